@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.20)
+project(context_anchoring VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(is_top_level OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(is_top_level ON)
+endif()
+
+option(CA_BUILD_TESTS "Build the test suite" ${is_top_level})
+option(CA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${is_top_level})
+option(CA_BUILD_APPS "Build the command-line programs" ${is_top_level})
+option(CA_WITH_PCL "Build the parts that need PCL (table extraction, PCD clouds)" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(ProjectHelpers)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(Boost 1.71 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(CLI11 REQUIRED)
+if(CA_WITH_PCL)
+  find_package(PCL 1.10 REQUIRED COMPONENTS common io sample_consensus segmentation surface filters)
+endif()
+
+add_subdirectory(pgm)
+add_subdirectory(features)
+add_subdirectory(anchoring)
+
+if(CA_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(CA_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(CA_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+include(CMakePackageConfigHelpers)
+write_basic_package_version_file(
+  ${PROJECT_BINARY_DIR}/pgmConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+configure_package_config_file(
+  cmake/pgmConfig.cmake.in ${PROJECT_BINARY_DIR}/pgmConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pgm)
+install(FILES ${PROJECT_BINARY_DIR}/pgmConfig.cmake ${PROJECT_BINARY_DIR}/pgmConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pgm)
+install(EXPORT pgmTargets NAMESPACE pgm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pgm)

@@ -1,0 +1,1 @@
+# The anchoring library: sources are added here as the module grows.

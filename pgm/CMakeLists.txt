@@ -1,0 +1,17 @@
+add_library(pgm
+  src/factor_graph.cpp
+  src/pairwise_model.cpp
+)
+add_library(pgm::pgm ALIAS pgm)
+target_include_directories(pgm PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(pgm PUBLIC cxx_std_20)
+target_link_libraries(pgm PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt Threads::Threads)
+ca_set_warnings(pgm)
+set_target_properties(pgm PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME pgm)
+
+install(TARGETS pgm EXPORT pgmTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/pgm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

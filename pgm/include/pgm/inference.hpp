@@ -1,0 +1,74 @@
+#pragma once
+// The two small interfaces every inference algorithm of the library sits
+// behind: MAP (an assignment and its energy) and marginals (variable and
+// factor beliefs, log Z). Each algorithm lives in its own header/source pair,
+// takes an Options struct with in-class defaults and a validate() that names
+// the bad field, and returns one of the result structs below.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pgm/factor_graph.hpp"
+
+namespace pgm {
+
+/// What an algorithm reports after each iteration (a sweep, a round of
+/// messages, a sample). Returning false from the callback stops the run; the
+/// result then says converged = false.
+struct IterationInfo {
+  int iteration = 0;        // 1-based
+  double change = 0.0;      // algorithm-specific: max message change, energy decrease, ...
+  double energy = 0.0;      // current energy where the algorithm has one, else NaN
+};
+using IterationCallback = std::function<bool(const IterationInfo&)>;
+
+/// Fields every result carries.
+struct RunStats {
+  int iterations = 0;
+  bool converged = false;
+  double last_change = 0.0;  // change of the last iteration (see IterationInfo)
+  double seconds = 0.0;      // wall time of solve()
+};
+
+struct MapResult : RunStats {
+  Assignment assignment;
+  double energy = 0.0;                 // -log_score(assignment)
+  std::optional<double> lower_bound;   // a proven lower bound on the minimal energy
+};
+
+struct MarginalResult : RunStats {
+  /// Normalised belief of each variable (cardinality entries).
+  std::vector<Eigen::ArrayXd> variable_beliefs;
+  /// Normalised belief of each factor, in its table order; empty when the
+  /// algorithm does not provide factor beliefs.
+  std::vector<Eigen::ArrayXd> factor_beliefs;
+  /// Natural log of the partition function (exact, or the method's estimate or
+  /// bound); empty when the method has none.
+  std::optional<double> log_z;
+};
+
+class MapSolver {
+ public:
+  virtual ~MapSolver() = default;
+  virtual std::string name() const = 0;
+  virtual MapResult solve(const FactorGraph& graph) const = 0;
+};
+
+class MarginalSolver {
+ public:
+  virtual ~MarginalSolver() = default;
+  virtual std::string name() const = 0;
+  virtual MarginalResult solve(const FactorGraph& graph) const = 0;
+};
+
+/// Thrown by Options::validate() with the name of the bad field.
+class OptionsError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+}  // namespace pgm

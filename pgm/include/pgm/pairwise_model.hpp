@@ -1,0 +1,82 @@
+#pragma once
+// The fast path for pairwise models: a flat, contiguous view of a factor graph
+// whose factors have arity at most two. Most CRFs of this library are
+// pairwise, and the pairwise algorithms (ICM, belief propagation, TRW-S, graph
+// cuts) run on this view rather than on generic tables.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "pgm/factor_graph.hpp"
+
+namespace pgm {
+
+class PairwiseModel {
+ public:
+  /// One undirected edge with its table: entry (a, b) for labels a of `i` and
+  /// b of `j` is at `pairwise()[offset + a + cardinality(i) * b]`.
+  struct Edge {
+    VarIndex i;
+    VarIndex j;
+    std::int64_t offset;
+  };
+  /// An edge as seen from one of its endpoints.
+  struct Incidence {
+    std::int32_t edge;   // index into edges()
+    VarIndex other;      // the other endpoint
+    bool is_first;       // true when the variable is edge.i
+  };
+
+  PairwiseModel() = default;
+
+  /// Flattens `graph`. Unary factors of one variable are summed, and so are
+  /// pairwise factors on the same unordered pair (oriented as first added);
+  /// constant (arity-0) factors go into constant(). Throws ModelError when a
+  /// factor has arity above two.
+  static PairwiseModel from(const FactorGraph& graph);
+
+  int num_variables() const { return static_cast<int>(cardinality_.size()); }
+  int num_edges() const { return static_cast<int>(edges_.size()); }
+  int cardinality(VarIndex v) const { return cardinality_[static_cast<std::size_t>(v)]; }
+  const std::vector<int>& cardinalities() const { return cardinality_; }
+  int max_cardinality() const { return max_cardinality_; }
+
+  /// Summed unary log-potentials of `v` (cardinality(v) entries).
+  std::span<const double> unary(VarIndex v) const {
+    const auto b = static_cast<std::size_t>(unary_offset_[static_cast<std::size_t>(v)]);
+    return {unary_.data() + b, static_cast<std::size_t>(cardinality(v))};
+  }
+  const std::vector<Edge>& edges() const { return edges_; }
+  const std::vector<double>& pairwise() const { return pairwise_; }
+  /// Log-potential of edge `e` at labels (a of edge.i, b of edge.j).
+  double edge_value(int e, int a, int b) const {
+    const Edge& ed = edges_[static_cast<std::size_t>(e)];
+    return pairwise_[static_cast<std::size_t>(ed.offset + a + cardinality(ed.i) * b)];
+  }
+  /// Edges incident to `v` (CSR, in edge order).
+  std::span<const Incidence> incident(VarIndex v) const {
+    const auto b = static_cast<std::size_t>(adj_offset_[static_cast<std::size_t>(v)]);
+    const auto e = static_cast<std::size_t>(adj_offset_[static_cast<std::size_t>(v) + 1]);
+    return {adj_.data() + b, e - b};
+  }
+  /// Sum of the constant factors.
+  double constant() const { return constant_; }
+
+  /// Log-score of a full assignment (same value as FactorGraph::log_score).
+  double log_score(const Assignment& a) const;
+  double energy(const Assignment& a) const { return -log_score(a); }
+
+ private:
+  std::vector<int> cardinality_;
+  int max_cardinality_ = 0;
+  std::vector<std::int64_t> unary_offset_;
+  std::vector<double> unary_;
+  std::vector<Edge> edges_;
+  std::vector<double> pairwise_;
+  std::vector<std::int64_t> adj_offset_;
+  std::vector<Incidence> adj_;
+  double constant_ = 0.0;
+};
+
+}  // namespace pgm

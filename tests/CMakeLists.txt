@@ -1,0 +1,2 @@
+add_subdirectory(pgm)
+add_subdirectory(features)
