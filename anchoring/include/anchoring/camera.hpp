@@ -1,0 +1,55 @@
+#pragma once
+// The pinhole camera of a recording and its pose in the map frame.
+
+#include <optional>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace anchoring {
+
+/// Pinhole intrinsics (pixels) and the depth range the sensor measures.
+struct CameraIntrinsics {
+  int width = 640;
+  int height = 480;
+  double fx = 525.0;
+  double fy = 525.0;
+  double cx = 319.5;
+  double cy = 239.5;
+  double min_depth = 0.3;  // metres
+  double max_depth = 4.0;  // metres
+};
+
+/// Pose of the camera's optical frame (z forward, x right, y down) in the map
+/// frame: p_map = orientation * p_camera + position.
+struct CameraPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+
+  Eigen::Vector3d to_map(const Eigen::Vector3d& p_camera) const {
+    return orientation * p_camera + position;
+  }
+  Eigen::Vector3d to_camera(const Eigen::Vector3d& p_map) const {
+    return orientation.conjugate() * (p_map - position);
+  }
+};
+
+/// Pixel coordinates (u right, v down; may lie outside the image) of a point
+/// in the camera frame; empty when the point is not in front of the camera.
+inline std::optional<Eigen::Vector2d> project(const CameraIntrinsics& k,
+                                              const Eigen::Vector3d& p_camera) {
+  if (!(p_camera.z() > 0.0)) return std::nullopt;
+  return Eigen::Vector2d(k.fx * p_camera.x() / p_camera.z() + k.cx,
+                         k.fy * p_camera.y() / p_camera.z() + k.cy);
+}
+
+/// True when the point (camera frame) projects inside the image and lies
+/// within the depth range.
+inline bool in_frustum(const CameraIntrinsics& k, const Eigen::Vector3d& p_camera) {
+  if (p_camera.z() < k.min_depth || p_camera.z() > k.max_depth) return false;
+  const auto uv = project(k, p_camera);
+  return uv && uv->x() >= -0.5 && uv->x() < k.width - 0.5 && uv->y() >= -0.5 &&
+         uv->y() < k.height - 0.5;
+}
+
+}  // namespace anchoring
