@@ -36,20 +36,10 @@ struct CameraPose {
 
 /// Pixel coordinates (u right, v down; may lie outside the image) of a point
 /// in the camera frame; empty when the point is not in front of the camera.
-inline std::optional<Eigen::Vector2d> project(const CameraIntrinsics& k,
-                                              const Eigen::Vector3d& p_camera) {
-  if (!(p_camera.z() > 0.0)) return std::nullopt;
-  return Eigen::Vector2d(k.fx * p_camera.x() / p_camera.z() + k.cx,
-                         k.fy * p_camera.y() / p_camera.z() + k.cy);
-}
+std::optional<Eigen::Vector2d> project(const CameraIntrinsics& k, const Eigen::Vector3d& p_camera);
 
 /// True when the point (camera frame) projects inside the image and lies
 /// within the depth range.
-inline bool in_frustum(const CameraIntrinsics& k, const Eigen::Vector3d& p_camera) {
-  if (p_camera.z() < k.min_depth || p_camera.z() > k.max_depth) return false;
-  const auto uv = project(k, p_camera);
-  return uv && uv->x() >= -0.5 && uv->x() < k.width - 0.5 && uv->y() >= -0.5 &&
-         uv->y() < k.height - 0.5;
-}
+bool in_frustum(const CameraIntrinsics& k, const Eigen::Vector3d& p_camera);
 
 }  // namespace anchoring

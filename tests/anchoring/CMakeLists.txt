@@ -1,0 +1,1 @@
+ca_add_test(NAME anchoring_camera_test SOURCES camera_test.cpp LIBS anchoring::anchoring)
