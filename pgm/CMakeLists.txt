@@ -1,6 +1,10 @@
 add_library(pgm
   src/factor_graph.cpp
   src/pairwise_model.cpp
+  src/text_io.cpp
+  src/uai_format.cpp
+  src/fg_format.cpp
+  src/model_file.cpp
 )
 add_library(pgm::pgm ALIAS pgm)
 target_include_directories(pgm PUBLIC

@@ -1,0 +1,81 @@
+#pragma once
+// Private helpers of the file formats: a whitespace tokenizer that tracks line
+// numbers for error messages, strict number parsing, and writing a file
+// through a temporary sibling and a rename.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pgm/format_error.hpp"
+
+namespace pgm::detail {
+
+class TokenReader {
+ public:
+  /// Reads all of `in`; `file` names it in messages. When `comment` is not
+  /// '\0', a token starting with it begins a comment running to the end of
+  /// the line.
+  TokenReader(std::istream& in, std::string file, char comment = '\0');
+
+  /// Reads the whole file at `path`; throws FormatError when it cannot be read.
+  static TokenReader from_file(const std::filesystem::path& path, char comment = '\0');
+
+  /// True when only whitespace and comments remain.
+  bool at_end();
+  /// The next token; throws "unexpected end of file, expected <what>".
+  std::string_view next(std::string_view what);
+  /// The next token as an integer in [min, max].
+  std::int64_t next_int(std::string_view what, std::int64_t min, std::int64_t max);
+  /// The next token as a finite double.
+  double next_double(std::string_view what);
+  /// Line of the last token returned (or of the end of the file).
+  std::size_t line() const { return token_line_; }
+  const std::string& file() const { return file_; }
+  /// Throws FormatError at the line of the last token.
+  [[noreturn]] void fail(const std::string& problem) const;
+  /// Counts the tokens that remain, without consuming them.
+  std::size_t remaining_tokens() const;
+
+  struct Token {
+    std::string_view text;  // valid while the reader lives
+    std::size_t line;
+  };
+  /// Consumes and returns all remaining tokens.
+  std::vector<Token> rest();
+
+ private:
+  void skip_space();
+
+  std::string file_;
+  std::string text_;
+  std::size_t pos_ = 0;
+  std::size_t line_ = 1;
+  std::size_t token_line_ = 1;
+  char comment_;
+};
+
+/// A token in quotes for messages (long tokens shortened).
+std::string quoted(std::string_view token);
+
+/// Strict parsers of a whole token (an optional leading '+' is accepted).
+/// parse_double accepts "inf"/"nan"; callers check finiteness.
+bool parse_int(std::string_view token, std::int64_t& value);
+bool parse_double(std::string_view token, double& value);
+
+/// Writes `path` by calling `body` on a stream to a temporary file next to it
+/// and renaming that over `path` once complete; on any failure the temporary
+/// file is removed and a previous `path` is left untouched. Throws FormatError
+/// when the file cannot be written.
+void write_atomically(const std::filesystem::path& path,
+                      const std::function<void(std::ostream&)>& body);
+
+/// Shortest text that reads back as the same double ("%.17g" fallback).
+std::string format_double(double x);
+
+}  // namespace pgm::detail

@@ -1,0 +1,406 @@
+#include "pgm/uai_format.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <sstream>
+
+#include "pgm/format_error.hpp"
+#include "text_io.hpp"
+
+namespace pgm {
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+constexpr std::int64_t kMaxCount = std::numeric_limits<std::int32_t>::max();
+// log(DBL_MAX): the largest log-potential whose potential is a finite double.
+const double kMaxLogPotential = std::log(std::numeric_limits<double>::max());
+
+std::string upper(std::string_view s) {
+  std::string u(s);
+  for (char& c : u) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return u;
+}
+
+// Our linear index (first scope variable fastest) for each UAI linear index
+// (last scope variable fastest), in UAI order.
+std::vector<std::size_t> uai_to_internal(const std::vector<int>& cards) {
+  std::size_t total = 1;
+  for (int k : cards) total *= static_cast<std::size_t>(k);
+  std::vector<std::size_t> strides(cards.size());
+  std::size_t s = 1;
+  for (std::size_t p = 0; p < cards.size(); ++p) {
+    strides[p] = s;
+    s *= static_cast<std::size_t>(cards[p]);
+  }
+  std::vector<std::size_t> map(total);
+  std::vector<int> labels(cards.size(), 0);
+  std::size_t internal = 0;
+  for (std::size_t u = 0; u < total; ++u) {
+    map[u] = internal;
+    // Odometer with the last position fastest.
+    for (std::size_t p = cards.size(); p-- > 0;) {
+      if (++labels[p] < cards[p]) {
+        internal += strides[p];
+        break;
+      }
+      internal -= strides[p] * static_cast<std::size_t>(cards[p] - 1);
+      labels[p] = 0;
+    }
+  }
+  return map;
+}
+
+std::string format_value(double x, int precision) {
+  if (precision <= 0) return detail::format_double(x);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", precision, x);
+  return buf;
+}
+
+}  // namespace
+
+UaiModel parse_uai(std::istream& in, const std::string& name) {
+  detail::TokenReader r(in, name);
+  UaiModel model;
+  const std::string header = upper(r.next("MARKOV or BAYES"));
+  if (header == "MARKOV") {
+    model.type = UaiModelType::kMarkov;
+  } else if (header == "BAYES") {
+    model.type = UaiModelType::kBayes;
+  } else {
+    r.fail("expected MARKOV or BAYES, found '" + header + "'");
+  }
+  const auto n = r.next_int("the number of variables", 0, kMaxCount);
+  for (std::int64_t v = 0; v < n; ++v) {
+    const auto k = r.next_int("the cardinality of variable " + std::to_string(v), 1, kMaxCount);
+    model.graph.add_variable(static_cast<int>(k));
+  }
+  const auto m = r.next_int("the number of factors", 0, kMaxCount);
+  std::vector<std::vector<VarIndex>> scopes(static_cast<std::size_t>(m));
+  std::vector<std::size_t> scope_lines(static_cast<std::size_t>(m));
+  for (std::int64_t f = 0; f < m; ++f) {
+    const std::string what = "the scope size of factor " + std::to_string(f);
+    const auto k = r.next_int(what, 0, n);
+    scope_lines[static_cast<std::size_t>(f)] = r.line();
+    auto& scope = scopes[static_cast<std::size_t>(f)];
+    for (std::int64_t p = 0; p < k; ++p) {
+      const auto v = r.next_int("a variable of factor " + std::to_string(f), 0, n - 1);
+      if (std::find(scope.begin(), scope.end(), static_cast<VarIndex>(v)) != scope.end()) {
+        r.fail("factor " + std::to_string(f) + " lists variable " + std::to_string(v) + " twice");
+      }
+      scope.push_back(static_cast<VarIndex>(v));
+    }
+  }
+  for (std::int64_t f = 0; f < m; ++f) {
+    const auto& scope = scopes[static_cast<std::size_t>(f)];
+    std::vector<int> cards;
+    std::size_t expected = 1;
+    for (VarIndex v : scope) {
+      cards.push_back(model.graph.cardinality(v));
+      expected *= static_cast<std::size_t>(cards.back());
+      if (expected > (std::size_t{1} << 40)) {
+        throw FormatError(name, scope_lines[static_cast<std::size_t>(f)],
+                          "the table of factor " + std::to_string(f) + " would be too large");
+      }
+    }
+    const std::string fname = "factor " + std::to_string(f);
+    const auto count = r.next_int("the number of table entries of " + fname, 0,
+                                  std::numeric_limits<std::int64_t>::max());
+    if (static_cast<std::size_t>(count) != expected) {
+      r.fail("expected " + std::to_string(expected) + " table entries for " + fname +
+             ", found " + std::to_string(count));
+    }
+    std::vector<double> values;
+    const std::string entry = "a table entry of " + fname;
+    for (std::size_t u = 0; u < expected; ++u) {
+      const double x = r.next_double(entry);
+      if (x < 0.0) r.fail("table entry of " + fname + " is negative: " + detail::format_double(x));
+      values.push_back(x);
+    }
+    const std::vector<std::size_t> map = uai_to_internal(cards);
+    Eigen::ArrayXd log_table(static_cast<Eigen::Index>(expected));
+    for (std::size_t u = 0; u < expected; ++u) {
+      log_table[static_cast<Eigen::Index>(map[u])] = values[u] > 0.0 ? std::log(values[u]) : kNegInf;
+    }
+    try {
+      model.graph.add_factor(scope, std::move(log_table));
+    } catch (const ModelError& e) {
+      r.fail(fname + ": " + e.what());
+    }
+  }
+  if (!r.at_end()) {
+    const auto extra = r.next("nothing");
+    r.fail("unexpected " + detail::quoted(extra) + " after the last factor table");
+  }
+  return model;
+}
+
+UaiModel read_uai(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
+  return parse_uai(in, path.string());
+}
+
+void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& name,
+               UaiModelType type) {
+  out << (type == UaiModelType::kBayes ? "BAYES" : "MARKOV") << '\n';
+  out << graph.num_variables() << '\n';
+  for (int v = 0; v < graph.num_variables(); ++v) {
+    out << (v > 0 ? " " : "") << graph.cardinality(v);
+  }
+  out << '\n' << graph.num_factors() << '\n';
+  for (const Factor& f : graph.factors()) {
+    out << f.arity();
+    for (VarIndex v : f.scope()) out << ' ' << v;
+    out << '\n';
+  }
+  for (int fi = 0; fi < graph.num_factors(); ++fi) {
+    const Factor& f = graph.factor(fi);
+    const std::vector<std::size_t> map = uai_to_internal(f.cardinalities());
+    const std::size_t row = f.arity() > 0 ? static_cast<std::size_t>(f.cardinalities().back()) : 1;
+    out << '\n' << f.size() << '\n';
+    for (std::size_t u = 0; u < map.size(); ++u) {
+      const double lp = f.log_table()[static_cast<Eigen::Index>(map[u])];
+      if (lp > kMaxLogPotential) {
+        throw FormatError(name, 0,
+                          "factor " + std::to_string(fi) + " has log-potential " +
+                              detail::format_double(lp) +
+                              ", whose potential is too large for a double");
+      }
+      out << (u % row == 0 ? "" : " ") << detail::format_double(std::exp(lp));
+      if ((u + 1) % row == 0) out << '\n';
+    }
+  }
+}
+
+void write_uai(const FactorGraph& graph, const std::filesystem::path& path, UaiModelType type) {
+  detail::write_atomically(path, [&](std::ostream& out) { write_uai(graph, out, path.string(), type); });
+}
+
+Evidence parse_uai_evidence(std::istream& in, const std::string& name, const FactorGraph& graph) {
+  detail::TokenReader r(in, name);
+  Evidence evidence;
+  if (r.at_end()) return evidence;
+  const std::size_t total = r.remaining_tokens();
+  const auto first = r.next_int("the number of observed variables", 0, kMaxCount);
+  std::int64_t count = first;
+  if (static_cast<std::size_t>(2 * first + 1) != total) {
+    // The older form: a sample count, then one sample.
+    if (first != 1 && total >= 2 && (total % 2) == 0) {
+      r.fail("evidence files with " + std::to_string(first) +
+             " samples are not supported (one sample expected)");
+    }
+    if (first != 1 || total < 2) {
+      r.fail("expected " + std::to_string(2 * first) + " tokens after the count " +
+             std::to_string(first) + ", found " + std::to_string(total - 1));
+    }
+    count = r.next_int("the number of observed variables", 0, kMaxCount);
+    if (static_cast<std::size_t>(2 * count + 2) != total) {
+      r.fail("expected " + std::to_string(2 * count) + " tokens after the count " +
+             std::to_string(count) + ", found " + std::to_string(total - 2));
+    }
+  }
+  std::vector<char> seen(static_cast<std::size_t>(graph.num_variables()), 0);
+  for (std::int64_t k = 0; k < count; ++k) {
+    const auto v = r.next_int("an observed variable", 0, graph.num_variables() - 1);
+    const auto x = r.next_int("the observed label of variable " + std::to_string(v), 0,
+                              graph.cardinality(static_cast<VarIndex>(v)) - 1);
+    if (seen[static_cast<std::size_t>(v)]) {
+      r.fail("variable " + std::to_string(v) + " is observed twice");
+    }
+    seen[static_cast<std::size_t>(v)] = 1;
+    evidence.emplace_back(static_cast<VarIndex>(v), static_cast<int>(x));
+  }
+  return evidence;
+}
+
+Evidence read_uai_evidence(const std::filesystem::path& path, const FactorGraph& graph) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
+  return parse_uai_evidence(in, path.string(), graph);
+}
+
+void write_uai_evidence(const Evidence& evidence, std::ostream& out) {
+  out << evidence.size();
+  for (const auto& [v, x] : evidence) out << ' ' << v << ' ' << x;
+  out << '\n';
+}
+
+void write_uai_evidence(const Evidence& evidence, const std::filesystem::path& path) {
+  detail::write_atomically(path, [&](std::ostream& out) { write_uai_evidence(evidence, out); });
+}
+
+std::string to_string(UaiTask task) {
+  switch (task) {
+    case UaiTask::kMar: return "MAR";
+    case UaiTask::kPr: return "PR";
+    case UaiTask::kMap: return "MAP";
+  }
+  return "MAR";
+}
+
+UaiTask parse_uai_task(std::string_view text) {
+  const std::string u = upper(text);
+  if (u == "MAR") return UaiTask::kMar;
+  if (u == "PR") return UaiTask::kPr;
+  if (u == "MAP" || u == "MPE") return UaiTask::kMap;
+  throw std::invalid_argument("unknown task '" + std::string(text) + "' (expected MAR, PR or MAP)");
+}
+
+namespace {
+
+using Tokens = std::vector<detail::TokenReader::Token>;
+
+// Whether tokens[from..] is exactly a 2014 MAR body.
+bool is_mar_body(const Tokens& t, std::size_t from) {
+  std::int64_t n = 0;
+  if (from >= t.size() || !detail::parse_int(t[from].text, n) || n < 0) return false;
+  std::size_t i = from + 1;
+  for (std::int64_t v = 0; v < n; ++v) {
+    std::int64_t k = 0;
+    if (i >= t.size() || !detail::parse_int(t[i].text, k) || k < 1) return false;
+    i += 1 + static_cast<std::size_t>(k);
+    if (i > t.size()) return false;
+  }
+  return i == t.size();
+}
+
+bool is_map_body(const Tokens& t, std::size_t from) {
+  std::int64_t n = 0;
+  if (from >= t.size() || !detail::parse_int(t[from].text, n) || n < 0) return false;
+  return t.size() - from == static_cast<std::size_t>(n) + 1;
+}
+
+bool is_one(const Tokens& t) {
+  std::int64_t x = 0;
+  return !t.empty() && detail::parse_int(t[0].text, x) && x == 1;
+}
+
+}  // namespace
+
+UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const FactorGraph* graph) {
+  detail::TokenReader r(in, name);
+  UaiSolution s;
+  const std::string_view word = r.next("the task (MAR, PR or MAP)");
+  try {
+    s.task = parse_uai_task(word);
+  } catch (const std::invalid_argument& e) {
+    r.fail(e.what());
+  }
+  const std::size_t task_line = r.line();
+  const Tokens t = r.rest();
+  auto fail_at = [&](std::size_t i, const std::string& problem) -> void {
+    throw FormatError(name, i < t.size() ? t[i].line : (t.empty() ? task_line : t.back().line),
+                      problem);
+  };
+  auto get_int = [&](std::size_t i, const std::string& what, std::int64_t lo, std::int64_t hi) {
+    std::int64_t x = 0;
+    if (i >= t.size()) fail_at(i, "unexpected end of file, expected " + what);
+    if (!detail::parse_int(t[i].text, x)) {
+      fail_at(i, "expected " + what + " (an integer), found " + detail::quoted(t[i].text));
+    }
+    if (x < lo || x > hi) {
+      fail_at(i, what + " " + std::to_string(x) + " is outside [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
+    }
+    return x;
+  };
+  auto get_double = [&](std::size_t i, const std::string& what) {
+    double x = 0.0;
+    if (i >= t.size()) fail_at(i, "unexpected end of file, expected " + what);
+    if (!detail::parse_double(t[i].text, x) || std::isnan(x)) {
+      fail_at(i, "expected " + what + " (a number), found " + detail::quoted(t[i].text));
+    }
+    return x;
+  };
+  const std::int64_t n_expected = graph ? graph->num_variables() : kMaxCount;
+  std::size_t i = 0;
+  switch (s.task) {
+    case UaiTask::kPr: {
+      if (t.size() == 2 && is_one(t)) i = 1;
+      const double x = get_double(i, "log10 of the partition function");
+      if (x == std::numeric_limits<double>::infinity()) fail_at(i, "log10 Z is +infinity");
+      s.log10_z = x;
+      ++i;
+      break;
+    }
+    case UaiTask::kMap: {
+      if (!is_map_body(t, 0) && is_one(t) && is_map_body(t, 1)) i = 1;
+      const auto n = get_int(i++, "the number of variables", graph ? n_expected : 0, n_expected);
+      for (std::int64_t v = 0; v < n; ++v) {
+        const std::int64_t hi = graph ? graph->cardinality(static_cast<VarIndex>(v)) - 1 : kMaxCount;
+        s.assignment.push_back(
+            static_cast<int>(get_int(i++, "the label of variable " + std::to_string(v), 0, hi)));
+      }
+      break;
+    }
+    case UaiTask::kMar: {
+      if (!is_mar_body(t, 0) && is_one(t) && is_mar_body(t, 1)) i = 1;
+      const auto n = get_int(i++, "the number of variables", graph ? n_expected : 0, n_expected);
+      for (std::int64_t v = 0; v < n; ++v) {
+        const std::string var = "variable " + std::to_string(v);
+        const std::int64_t card = graph ? graph->cardinality(static_cast<VarIndex>(v)) : 0;
+        const auto k = get_int(i++, "the cardinality of " + var, graph ? card : 1,
+                               graph ? card : kMaxCount);
+        Eigen::ArrayXd p(static_cast<Eigen::Index>(k));
+        for (std::int64_t a = 0; a < k; ++a) {
+          const double x = get_double(i, "a marginal of " + var);
+          if (!(x >= 0.0 && x <= 1.0)) {
+            fail_at(i, "marginal of " + var + " is outside [0, 1]: " + std::string(t[i].text));
+          }
+          p[static_cast<Eigen::Index>(a)] = x;
+          ++i;
+        }
+        s.marginals.push_back(std::move(p));
+      }
+      break;
+    }
+  }
+  if (i < t.size()) fail_at(i, "unexpected " + detail::quoted(t[i].text) + " after the solution");
+  return s;
+}
+
+UaiSolution read_uai_solution(const std::filesystem::path& path, const FactorGraph* graph) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
+  return parse_uai_solution(in, path.string(), graph);
+}
+
+void write_uai_solution(const UaiSolution& solution, std::ostream& out, int precision) {
+  out << to_string(solution.task) << '\n';
+  switch (solution.task) {
+    case UaiTask::kPr:
+      out << (std::isinf(solution.log10_z) ? std::string(solution.log10_z < 0 ? "-inf" : "inf")
+                                           : format_value(solution.log10_z, precision))
+          << '\n';
+      break;
+    case UaiTask::kMap:
+      out << solution.assignment.size();
+      for (int x : solution.assignment) out << ' ' << x;
+      out << '\n';
+      break;
+    case UaiTask::kMar:
+      out << solution.marginals.size();
+      for (const Eigen::ArrayXd& p : solution.marginals) {
+        out << ' ' << p.size();
+        for (Eigen::Index a = 0; a < p.size(); ++a) out << ' ' << format_value(p[a], precision);
+      }
+      out << '\n';
+      break;
+  }
+}
+
+void write_uai_solution(const UaiSolution& solution, const std::filesystem::path& path,
+                        int precision) {
+  detail::write_atomically(path,
+                           [&](std::ostream& out) { write_uai_solution(solution, out, precision); });
+}
+
+}  // namespace pgm
