@@ -5,6 +5,13 @@ add_library(pgm
   src/uai_format.cpp
   src/fg_format.cpp
   src/model_file.cpp
+  src/crf_model.cpp
+  src/crf_graph.cpp
+  src/crf_dataset.cpp
+  src/pseudo_likelihood.cpp
+  src/crf_trainer.cpp
+  src/crf_model_io.cpp
+  src/evaluation.cpp
 )
 add_library(pgm::pgm ALIAS pgm)
 target_include_directories(pgm PUBLIC
@@ -13,6 +20,7 @@ target_include_directories(pgm PUBLIC
 target_compile_features(pgm PUBLIC cxx_std_20)
 target_link_libraries(pgm PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt Threads::Threads)
 ca_set_warnings(pgm)
+target_link_libraries(pgm PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(pgm PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME pgm)
 
 install(TARGETS pgm EXPORT pgmTargets

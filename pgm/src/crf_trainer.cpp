@@ -1,0 +1,199 @@
+#include "pgm/crf_trainer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <nlopt.h>
+
+namespace pgm {
+
+std::string to_string(Optimizer o) {
+  switch (o) {
+    case Optimizer::kLbfgs: return "lbfgs";
+    case Optimizer::kTnewton: return "tnewton";
+    case Optimizer::kVarmetric: return "varmetric";
+    case Optimizer::kMma: return "mma";
+    case Optimizer::kCcsaq: return "ccsaq";
+  }
+  return "?";
+}
+
+Optimizer parse_optimizer(std::string_view name) {
+  for (Optimizer o : {Optimizer::kLbfgs, Optimizer::kTnewton, Optimizer::kVarmetric, Optimizer::kMma,
+                      Optimizer::kCcsaq})
+    if (to_string(o) == name) return o;
+  throw OptionsError("unknown optimiser '" + std::string(name) +
+                     "' (expected lbfgs, tnewton, varmetric, mma or ccsaq)");
+}
+
+void TrainerOptions::validate() const {
+  if (!(ftol_rel >= 0.0 && std::isfinite(ftol_rel))) throw OptionsError("TrainerOptions.ftol_rel must be >= 0");
+  if (!(xtol_rel >= 0.0 && std::isfinite(xtol_rel))) throw OptionsError("TrainerOptions.xtol_rel must be >= 0");
+  if (max_evaluations < 0) throw OptionsError("TrainerOptions.max_evaluations must be >= 0");
+  if (!(max_seconds >= 0.0 && std::isfinite(max_seconds))) throw OptionsError("TrainerOptions.max_seconds must be >= 0");
+  if (memory < 0) throw OptionsError("TrainerOptions.memory must be >= 0");
+}
+
+namespace {
+
+nlopt_algorithm nlopt_of(Optimizer o) {
+  switch (o) {
+    case Optimizer::kLbfgs: return NLOPT_LD_LBFGS;
+    case Optimizer::kTnewton: return NLOPT_LD_TNEWTON_PRECOND_RESTART;
+    case Optimizer::kVarmetric: return NLOPT_LD_VAR2;
+    case Optimizer::kMma: return NLOPT_LD_MMA;
+    case Optimizer::kCcsaq: return NLOPT_LD_CCSAQ;
+  }
+  return NLOPT_LD_LBFGS;
+}
+
+struct Context {
+  const PseudoLikelihood* objective;
+  const TrainerOptions* options;
+  std::chrono::steady_clock::time_point start;
+  nlopt_opt opt;
+  int evaluations = 0;
+  int iterations = 0;
+  double initial = 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_w;
+  double best_gradient_norm = 0.0;
+  bool stopped_by_callback = false;
+  std::string error;
+};
+
+double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
+  auto* ctx = static_cast<Context*>(data);
+  try {
+    std::vector<double> local;
+    std::span<double> g;
+    if (grad != nullptr) {
+      g = std::span<double>(grad, n);
+    } else {
+      local.resize(n);
+      g = local;
+    }
+    const double value = ctx->objective->evaluate(std::span<const double>(x, n), g);
+    double sq = 0.0;
+    for (double v : g) sq += v * v;
+    const double gnorm = std::sqrt(sq);
+    ++ctx->evaluations;
+    if (ctx->evaluations == 1) ctx->initial = value;
+    if (value < ctx->best) {
+      ctx->best = value;
+      ctx->best_w.assign(x, x + n);
+      ctx->best_gradient_norm = gnorm;
+      ++ctx->iterations;
+    }
+    if (ctx->options->callback) {
+      TrainingProgress p;
+      p.evaluation = ctx->evaluations;
+      p.iteration = ctx->iterations;
+      p.objective = value;
+      p.best_objective = ctx->best;
+      p.gradient_norm = gnorm;
+      p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx->start).count();
+      if (!ctx->options->callback(p)) {
+        ctx->stopped_by_callback = true;
+        nlopt_force_stop(ctx->opt);
+      }
+    }
+    return value;
+  } catch (const std::exception& e) {
+    ctx->error = e.what();
+    nlopt_force_stop(ctx->opt);
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+std::string termination_of(nlopt_result r, bool by_callback) {
+  if (by_callback) return "stopped by callback";
+  switch (r) {
+    case NLOPT_SUCCESS: return "success";
+    case NLOPT_STOPVAL_REACHED: return "stopval reached";
+    case NLOPT_FTOL_REACHED: return "ftol_rel reached";
+    case NLOPT_XTOL_REACHED: return "xtol_rel reached";
+    case NLOPT_MAXEVAL_REACHED: return "max_evaluations reached";
+    case NLOPT_MAXTIME_REACHED: return "max_seconds reached";
+    case NLOPT_FAILURE: return "failure";
+    case NLOPT_INVALID_ARGS: return "invalid arguments";
+    case NLOPT_OUT_OF_MEMORY: return "out of memory";
+    case NLOPT_ROUNDOFF_LIMITED: return "roundoff limited";
+    case NLOPT_FORCED_STOP: return "forced stop";
+    default: return "nlopt code " + std::to_string(static_cast<int>(r));
+  }
+}
+
+}  // namespace
+
+TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w, const TrainerOptions& options) {
+  options.validate();
+  const unsigned n = static_cast<unsigned>(objective.num_parameters());
+  if (w.size() != n)
+    throw ModelError("minimize: " + std::to_string(n) + " start weights expected, got " + std::to_string(w.size()));
+  TrainingSummary s;
+  s.algorithm = to_string(options.algorithm);
+  s.num_graphs = objective.num_graphs();
+  s.num_parameters = static_cast<int>(n);
+
+  Context ctx;
+  ctx.objective = &objective;
+  ctx.options = &options;
+  ctx.start = std::chrono::steady_clock::now();
+
+  if (n == 0) {
+    s.success = true;
+    s.termination = "no weights to train";
+    s.initial_objective = s.final_objective = objective.evaluate(std::span<const double>{}, {});
+    return s;
+  }
+
+  nlopt_opt opt = nlopt_create(nlopt_of(options.algorithm), n);
+  if (opt == nullptr) throw std::runtime_error("NLopt: cannot create the optimiser");
+  ctx.opt = opt;
+  nlopt_set_min_objective(opt, &nlopt_objective, &ctx);
+  nlopt_set_ftol_rel(opt, options.ftol_rel);
+  nlopt_set_xtol_rel(opt, options.xtol_rel);
+  if (options.max_evaluations > 0) nlopt_set_maxeval(opt, options.max_evaluations);
+  if (options.max_seconds > 0.0) nlopt_set_maxtime(opt, options.max_seconds);
+  if (options.memory > 0) nlopt_set_vector_storage(opt, static_cast<unsigned>(options.memory));
+
+  std::vector<double> x(w.begin(), w.end());
+  double fmin = 0.0;
+  const nlopt_result r = nlopt_optimize(opt, x.data(), &fmin);
+  nlopt_destroy(opt);
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.start).count();
+  if (!ctx.error.empty()) throw std::runtime_error("training stopped: " + ctx.error);
+  if (ctx.best_w.empty()) throw std::runtime_error("NLopt: " + termination_of(r, false) + " before any evaluation");
+
+  // The best evaluated point (NLopt's returned x can be a rejected trial
+  // point after a forced or round-off stop).
+  std::copy(ctx.best_w.begin(), ctx.best_w.end(), w.begin());
+  s.success = r > 0;
+  s.termination = termination_of(r, ctx.stopped_by_callback);
+  s.iterations = ctx.iterations;
+  s.evaluations = ctx.evaluations;
+  s.initial_objective = ctx.initial;
+  s.final_objective = ctx.best;
+  s.gradient_norm = ctx.best_gradient_norm;
+  return s;
+}
+
+TrainingSummary train(CrfModel& model, std::span<const LabelledGraph> graphs,
+                      const PseudoLikelihoodOptions& objective_options, const TrainerOptions& options,
+                      bool standardize) {
+  options.validate();
+  if (standardize) fit_standardization(model, graphs);
+  const PseudoLikelihood objective(model, graphs, objective_options);
+  std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  TrainingSummary s = minimize(objective, w, options);
+  s.l2_node = objective_options.l2_node;
+  s.l2_edge = objective_options.l2_edge;
+  s.class_weights = !objective_options.class_weights.empty();
+  model.set_parameters(w);
+  return s;
+}
+
+}  // namespace pgm
