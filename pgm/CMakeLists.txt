@@ -5,6 +5,10 @@ add_library(pgm
   src/uai_format.cpp
   src/fg_format.cpp
   src/model_file.cpp
+  src/detail/binary_cut.cpp
+  src/graph_cut.cpp
+  src/alpha_expansion.cpp
+  src/alpha_beta_swap.cpp
   src/crf_model.cpp
   src/crf_graph.cpp
   src/crf_dataset.cpp
@@ -20,6 +24,7 @@ target_include_directories(pgm PUBLIC
 target_compile_features(pgm PUBLIC cxx_std_20)
 target_link_libraries(pgm PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt Threads::Threads)
 ca_set_warnings(pgm)
+target_link_libraries(pgm PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 target_link_libraries(pgm PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(pgm PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME pgm)
 

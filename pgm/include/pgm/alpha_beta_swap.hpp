@@ -1,0 +1,55 @@
+#pragma once
+// Alpha-beta swap (Boykov, Veksler & Zabih 2001) for pairwise models: each
+// move lets the variables currently labelled alpha or beta exchange these two
+// labels freely, and the best such move is found by one s-t minimum cut
+// (construction and non-submodular terms: graph_cut.hpp).
+//
+// Guarantees. When every pairwise energy is a semi-metric (V(a,b) = V(b,a) >=
+// 0, zero iff a = b) every move is submodular, and the converged labelling
+// is a local minimum with respect to all swap moves: no swap of any pair of
+// labels lowers the energy. There is no approximation factor. For other
+// terms the moves are truncated (graph_cut.hpp) and the energy still never
+// increases: a move is only accepted when it lowers the true energy.
+
+#include <string>
+
+#include "pgm/graph_cut.hpp"
+#include "pgm/inference.hpp"
+
+namespace pgm {
+
+class AlphaBetaSwap : public MapSolver {
+ public:
+  struct Options {
+    /// Maximum number of sweeps; one sweep tries a swap move for every pair of
+    /// labels once, in lexicographic order.
+    int max_sweeps = 100;
+    /// Treatment of swap moves whose pairwise terms are not submodular.
+    NonSubmodular non_submodular = NonSubmodular::kTruncate;
+    /// Called after every sweep (change = energy decrease of the sweep);
+    /// returning false stops the run.
+    IterationCallback callback;
+
+    /// Throws OptionsError naming the bad field.
+    void validate() const;
+  };
+
+  AlphaBetaSwap() : AlphaBetaSwap(Options{}) {}
+  explicit AlphaBetaSwap(Options options);
+
+  std::string name() const override { return "alpha-beta-swap"; }
+  /// Starts from the labelling that minimises each unary energy. Result:
+  /// iterations = sweeps, converged = a sweep changed nothing. Throws
+  /// ModelError on factors of arity above two, or on a non-submodular move
+  /// under NonSubmodular::kReject.
+  MapResult solve(const FactorGraph& graph) const override { return run(graph); }
+  /// As solve(), with the truncation report.
+  GraphCutResult run(const FactorGraph& graph) const;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+}  // namespace pgm

@@ -1,0 +1,57 @@
+#pragma once
+// Alpha-expansion (Boykov, Veksler & Zabih 2001) for pairwise models: each
+// move lets every variable either keep its label or switch to one label
+// alpha, and the best such move is found by one s-t minimum cut
+// (detail of the construction and of non-submodular terms: graph_cut.hpp).
+//
+// Guarantees. When every pairwise energy is a metric on the labels
+// (V(a,b) = 0 iff a = b, symmetric, triangle inequality) every move is
+// submodular and the converged labelling x satisfies
+//   E(x) <= E_unary(x*) + 2c * E_pairwise(x*)
+// for every labelling x*, where c = max V(a,b) / min V(a,b) over a != b
+// (c = 1 for Potts terms, hence a factor 2). For non-metric terms the moves
+// are truncated (graph_cut.hpp) and the energy still never increases: a move
+// is only accepted when it lowers the true energy.
+
+#include <string>
+
+#include "pgm/graph_cut.hpp"
+#include "pgm/inference.hpp"
+
+namespace pgm {
+
+class AlphaExpansion : public MapSolver {
+ public:
+  struct Options {
+    /// Maximum number of sweeps; one sweep tries an expansion move for every
+    /// label once, in label order.
+    int max_sweeps = 100;
+    /// Treatment of expansion moves whose pairwise terms are not submodular.
+    NonSubmodular non_submodular = NonSubmodular::kTruncate;
+    /// Called after every sweep (change = energy decrease of the sweep);
+    /// returning false stops the run.
+    IterationCallback callback;
+
+    /// Throws OptionsError naming the bad field.
+    void validate() const;
+  };
+
+  AlphaExpansion() : AlphaExpansion(Options{}) {}
+  explicit AlphaExpansion(Options options);
+
+  std::string name() const override { return "alpha-expansion"; }
+  /// Starts from the labelling that minimises each unary energy. Result:
+  /// iterations = sweeps, converged = a sweep changed nothing. Throws
+  /// ModelError on factors of arity above two, or on a non-submodular move
+  /// under NonSubmodular::kReject.
+  MapResult solve(const FactorGraph& graph) const override { return run(graph); }
+  /// As solve(), with the truncation report.
+  GraphCutResult run(const FactorGraph& graph) const;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+}  // namespace pgm

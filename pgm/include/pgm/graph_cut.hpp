@@ -1,0 +1,71 @@
+#pragma once
+// Exact MAP for binary pairwise models with submodular terms by one s-t
+// minimum cut (Kolmogorov & Zabih 2004) on Boost.Graph's
+// boykov_kolmogorov_max_flow. Also the shared vocabulary of the move-making
+// algorithms built on cuts (AlphaExpansion, AlphaBetaSwap).
+//
+// Submodularity. A pairwise energy term E(x_i, x_j) of two binary variables
+// is submodular when E(0,0) + E(1,1) <= E(0,1) + E(1,0) (energy = minus
+// log-potential). A term that violates it cannot be represented by a cut. With
+// NonSubmodular::kTruncate the term is replaced by a submodular upper bound
+// (Rother et al. 2005, "truncation"): the off-diagonal entries are raised by
+// the excess, split equally (the move makers raise only entries the current
+// labelling does not use). The result then reports how many terms were
+// truncated and by how much; the labelling is exact for the truncated energy
+// only. With NonSubmodular::kReject such a term throws ModelError.
+//
+// Zero potentials (log-potential -infinity) become a finite cost larger than
+// the spread of all finite energies of the model, so the cut never overflows
+// and still minimises the number of violated hard constraints first.
+
+#include <string>
+
+#include "pgm/inference.hpp"
+
+namespace pgm {
+
+/// Treatment of pairwise terms that violate submodularity (see above).
+enum class NonSubmodular {
+  kTruncate,  // raise off-diagonal entries to the nearest submodular term, report it
+  kReject,    // throw ModelError naming the edge
+};
+
+/// MapResult of the cut-based solvers.
+struct GraphCutResult : MapResult {
+  /// Number of pairwise terms that had to be truncated, summed over all cuts
+  /// solved (0 means every cut was exact).
+  int truncated_terms = 0;
+  /// Largest amount (energy units) by which one entry was raised.
+  double max_truncation = 0.0;
+  /// Number of s-t minimum cuts solved.
+  int cuts = 0;
+};
+
+class GraphCut : public MapSolver {
+ public:
+  struct Options {
+    /// Treatment of non-submodular pairwise terms.
+    NonSubmodular non_submodular = NonSubmodular::kTruncate;
+
+    /// Nothing to check at present; kept for the common Options contract.
+    void validate() const {}
+  };
+
+  GraphCut() : GraphCut(Options{}) {}
+  explicit GraphCut(Options options);
+
+  std::string name() const override { return "graph-cut"; }
+  /// Throws ModelError when a variable has more than two labels or a factor
+  /// more than two variables. Result: iterations = cuts = 1, converged = true;
+  /// lower_bound is set (to the minimum) when no term was truncated.
+  MapResult solve(const FactorGraph& graph) const override { return run(graph); }
+  /// As solve(), with the truncation report.
+  GraphCutResult run(const FactorGraph& graph) const;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+}  // namespace pgm

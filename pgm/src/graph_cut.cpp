@@ -1,0 +1,90 @@
+#include "pgm/graph_cut.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "detail/binary_cut.hpp"
+#include "detail/pairwise_energy.hpp"
+#include "pgm/pairwise_model.hpp"
+
+namespace pgm {
+
+GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
+
+GraphCutResult GraphCut::run(const FactorGraph& graph) const {
+  const auto start = std::chrono::steady_clock::now();
+  const PairwiseModel model = PairwiseModel::from(graph);
+  const int n = model.num_variables();
+  for (int v = 0; v < n; ++v) {
+    if (model.cardinality(v) > 2) {
+      throw ModelError("graph-cut needs binary variables; variable " + std::to_string(v) + " has " +
+                       std::to_string(model.cardinality(v)) + " labels");
+    }
+  }
+  const detail::PairwiseEnergy energy(model);
+
+  // Variables with one label are fixed; their edges become unary terms.
+  std::vector<int> node(static_cast<std::size_t>(n), -1);
+  int num_nodes = 0;
+  for (int v = 0; v < n; ++v) {
+    if (model.cardinality(v) == 2) node[static_cast<std::size_t>(v)] = num_nodes++;
+  }
+  detail::BinaryCut cut(num_nodes);
+  GraphCutResult result;
+  for (int v = 0; v < n; ++v) {
+    const int k = node[static_cast<std::size_t>(v)];
+    const double* u = energy.unary(v);
+    if (k >= 0) {
+      cut.add_unary(k, u[0], u[1]);
+    } else {
+      cut.add_constant(u[0]);
+    }
+  }
+  for (int e = 0; e < model.num_edges(); ++e) {
+    const auto& ed = model.edges()[static_cast<std::size_t>(e)];
+    const int ni = node[static_cast<std::size_t>(ed.i)];
+    const int nj = node[static_cast<std::size_t>(ed.j)];
+    if (ni >= 0 && nj >= 0) {
+      const double e00 = energy.pair(e, 0, 0);
+      const double e01 = energy.pair(e, 0, 1);
+      const double e10 = energy.pair(e, 1, 0);
+      const double e11 = energy.pair(e, 1, 1);
+      if (e00 + e11 > e01 + e10 && options_.non_submodular == NonSubmodular::kReject) {
+        throw ModelError("graph-cut: the pairwise term of edge " + std::to_string(e) + " (variables " +
+                         std::to_string(ed.i) + ", " + std::to_string(ed.j) +
+                         ") is not submodular: E(0,0) + E(1,1) > E(0,1) + E(1,0)");
+      }
+      const double raised = cut.add_pairwise(ni, nj, e00, e01, e10, e11);
+      if (raised > 0.0) {
+        ++result.truncated_terms;
+        result.max_truncation = std::max(result.max_truncation, raised);
+      }
+    } else if (ni >= 0) {
+      cut.add_unary(ni, energy.pair(e, 0, 0), energy.pair(e, 1, 0));
+    } else if (nj >= 0) {
+      cut.add_unary(nj, energy.pair(e, 0, 0), energy.pair(e, 0, 1));
+    } else {
+      cut.add_constant(energy.pair(e, 0, 0));
+    }
+  }
+  std::vector<int> labels;
+  const double value = cut.minimise(labels);
+  result.assignment.assign(static_cast<std::size_t>(n), 0);
+  for (int v = 0; v < n; ++v) {
+    const int k = node[static_cast<std::size_t>(v)];
+    if (k >= 0) result.assignment[static_cast<std::size_t>(v)] = labels[static_cast<std::size_t>(k)];
+  }
+  result.energy = model.energy(result.assignment);
+  if (result.truncated_terms == 0) result.lower_bound = std::min(value - model.constant(), result.energy);
+  result.cuts = 1;
+  result.iterations = 1;
+  result.converged = true;
+  result.last_change = 0.0;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace pgm
