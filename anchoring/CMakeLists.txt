@@ -1,9 +1,16 @@
 add_library(anchoring
   src/camera.cpp
+  src/anchor.cpp
+  src/world_model.cpp
+  src/assignment.cpp
+  src/data_association.cpp
+  src/removed_object_detector.cpp
+  src/scene_graph.cpp
 )
 add_library(anchoring::anchoring ALIAS anchoring)
 target_include_directories(anchoring PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(anchoring PUBLIC cxx_std_20)
 target_link_libraries(anchoring PUBLIC pgm::pgm features::features Eigen3::Eigen)
+target_link_libraries(anchoring PUBLIC Boost::headers)
 ca_set_warnings(anchoring)

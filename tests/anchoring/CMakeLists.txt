@@ -1,1 +1,6 @@
 ca_add_test(NAME anchoring_camera_test SOURCES camera_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_world_model_test SOURCES world_model_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_assignment_test SOURCES assignment_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_data_association_test SOURCES data_association_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_removed_object_detector_test SOURCES removed_object_detector_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_scene_graph_test SOURCES scene_graph_test.cpp LIBS anchoring::anchoring)

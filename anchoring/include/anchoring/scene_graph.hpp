@@ -1,0 +1,51 @@
+#pragma once
+// The scene graph of joint object recognition (Section 4.3.2): a node for
+// every tracked anchor, then, recursively, a node for every untracked anchor
+// closer than the context range to a node already in the graph (objects out
+// of view but near observed ones); an edge between every pair of nodes within
+// the context range of each other.
+
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <boost/graph/adjacency_list.hpp>
+
+namespace anchoring {
+
+struct SceneGraphOptions {
+  /// Context range (metres, distance between box centroids) deciding both
+  /// which untracked anchors join and which nodes are linked. The paper gives
+  /// no value; 0.5 m links an object to its neighbours on a table setting
+  /// (a place setting is about 0.4 m wide) without joining the whole table.
+  double context_range = 0.5;
+  /// Throws pgm::OptionsError naming the bad field.
+  void validate() const;
+};
+
+/// Node property: the anchor a node stands for (index into the caller's list).
+struct SceneNode {
+  int anchor = -1;
+};
+
+using SceneGraphStructure =
+    boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, SceneNode>;
+
+struct SceneGraph {
+  SceneGraphStructure graph;
+  /// Node index -> anchor index; tracked anchors first (in input order), then
+  /// untracked anchors in the order they joined.
+  std::vector<int> anchor_of_node;
+  /// Edges as node pairs (first < second), sorted.
+  std::vector<std::pair<int, int>> edges;
+
+  int num_nodes() const { return static_cast<int>(anchor_of_node.size()); }
+  int num_edges() const { return static_cast<int>(edges.size()); }
+};
+
+/// Builds the scene graph over anchors with centroids `positions` and states
+/// `tracked` (same length; std::invalid_argument otherwise).
+SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
+                             const std::vector<bool>& tracked, const SceneGraphOptions& options = {});
+
+}  // namespace anchoring
