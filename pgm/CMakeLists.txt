@@ -9,6 +9,7 @@ add_library(pgm
   src/graph_cut.cpp
   src/alpha_expansion.cpp
   src/alpha_beta_swap.cpp
+  src/trw_s.cpp
   src/crf_model.cpp
   src/crf_graph.cpp
   src/crf_dataset.cpp

@@ -43,32 +43,31 @@ void for_each_assignment(const FactorGraph& g, F&& f) {
 
 inline Enumeration enumerate(const FactorGraph& g) {
   Enumeration r;
-  std::vector<std::pair<Assignment, double>> all;
+  double mx = -std::numeric_limits<double>::infinity();
   for_each_assignment(g, [&](const Assignment& a) {
     const double s = g.log_score(a);
-    all.emplace_back(a, s);
+    mx = std::max(mx, s);
     if (-s < r.min_energy) {
       r.min_energy = -s;
       r.argmin = a;
     }
   });
-  double mx = -std::numeric_limits<double>::infinity();
-  for (const auto& [a, s] : all) mx = std::max(mx, s);
   r.marginals.resize(static_cast<std::size_t>(g.num_variables()));
   for (int v = 0; v < g.num_variables(); ++v) {
     r.marginals[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(g.cardinality(v));
   }
+  if (r.argmin.empty()) r.argmin.assign(static_cast<std::size_t>(g.num_variables()), 0);
+  if (mx == -std::numeric_limits<double>::infinity()) return r;  // Z = 0
   double z = 0.0;
-  for (const auto& [a, s] : all) {
-    const double w = std::exp(s - mx);
+  for_each_assignment(g, [&](const Assignment& a) {
+    const double w = std::exp(g.log_score(a) - mx);
     z += w;
     for (int v = 0; v < g.num_variables(); ++v) {
       r.marginals[static_cast<std::size_t>(v)][a[static_cast<std::size_t>(v)]] += w;
     }
-  }
+  });
   for (auto& m : r.marginals) m /= z;
   r.log_z = mx + std::log(z);
-  if (r.argmin.empty()) r.argmin.assign(static_cast<std::size_t>(g.num_variables()), 0);
   return r;
 }
 

@@ -1,0 +1,60 @@
+#pragma once
+// Sequential tree-reweighted message passing, TRW-S (Kolmogorov 2006,
+// "Convergent tree-reweighted message passing for energy minimization"),
+// for pairwise models.
+//
+// The graph is covered by monotonic chains in variable-index order: a
+// variable with b earlier and f later neighbours lies on max(b, f, 1) chains
+// and shares its unary energy equally among them. One iteration is a forward
+// pass (messages to later neighbours) and a backward pass (to earlier ones);
+// the min-sum message of variable s to t is
+//   M_st(x_t) = min_{x_s} [ theta_s(x_s) + sum_u M_us(x_s) ] / n_s - M_ts(x_s) + theta_st(x_s, x_t).
+// After each iteration the solver computes the lower bound of the chain
+// decomposition of the current reparameterisation (exact minimisation of
+// every chain by dynamic programming) and a labelling by the sequential
+// rule of the paper (Sec. 3.4). The bound is a proven lower bound on the
+// minimal energy for any messages; the reported one is the best seen.
+// On tree-structured models the bound meets the energy of the labelling,
+// which is then optimal.
+//
+// Zero potentials are replaced by a finite cost above the spread of all
+// finite energies (the bound stays valid; see graph_cut.hpp).
+
+#include <string>
+
+#include "pgm/inference.hpp"
+
+namespace pgm {
+
+class TrwS : public MapSolver {
+ public:
+  struct Options {
+    /// Maximum number of iterations (one forward and one backward pass each).
+    int max_iterations = 100;
+    /// Energy units. The run stops, converged, when the labelling's energy
+    /// is within this of the lower bound, or when the lower bound rose by
+    /// less than this in one iteration.
+    double tolerance = 1e-6;
+    /// Called after every iteration (change = rise of the lower bound,
+    /// energy = best energy so far); returning false stops the run.
+    IterationCallback callback;
+
+    /// Throws OptionsError naming the bad field.
+    void validate() const;
+  };
+
+  TrwS() : TrwS(Options{}) {}
+  explicit TrwS(Options options);
+
+  std::string name() const override { return "trw-s"; }
+  /// The best labelling found and its energy; lower_bound is always set.
+  /// Throws ModelError on factors of arity above two.
+  MapResult solve(const FactorGraph& graph) const override;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+}  // namespace pgm
