@@ -14,3 +14,8 @@ target_compile_features(anchoring PUBLIC cxx_std_20)
 target_link_libraries(anchoring PUBLIC pgm::pgm features::features Eigen3::Eigen)
 target_link_libraries(anchoring PUBLIC Boost::headers)
 ca_set_warnings(anchoring)
+find_library(CA_LIBLINEAR NAMES liblinear.a linear REQUIRED)
+find_library(CA_BLAS NAMES blas REQUIRED)  # liblinear's dot products
+target_sources(anchoring PRIVATE src/similarity.cpp)
+target_link_libraries(anchoring PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(anchoring PRIVATE ${CA_LIBLINEAR} ${CA_BLAS})

@@ -4,3 +4,4 @@ ca_add_test(NAME anchoring_assignment_test SOURCES assignment_test.cpp LIBS anch
 ca_add_test(NAME anchoring_data_association_test SOURCES data_association_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_removed_object_detector_test SOURCES removed_object_detector_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_scene_graph_test SOURCES scene_graph_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_similarity_test SOURCES similarity_test.cpp LIBS anchoring::anchoring)
