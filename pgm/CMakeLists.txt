@@ -17,6 +17,9 @@ add_library(pgm
   src/crf_trainer.cpp
   src/crf_model_io.cpp
   src/evaluation.cpp
+  src/icm.cpp
+  src/greedy_icm.cpp
+  src/loopy_bp.cpp
 )
 add_library(pgm::pgm ALIAS pgm)
 target_include_directories(pgm PUBLIC

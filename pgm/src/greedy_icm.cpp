@@ -1,0 +1,123 @@
+#include "pgm/greedy_icm.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "local_moves.hpp"
+
+namespace pgm {
+
+void GreedyIcmOptions::validate() const {
+  if (max_steps < 1) throw OptionsError("max_steps must be at least 1, got " + std::to_string(max_steps));
+  if (start == IcmStart::kGiven && initial.empty()) {
+    throw OptionsError("initial: start is 'given' but no initial assignment was set");
+  }
+}
+
+GreedyIcm::GreedyIcm(Options options) : options_(std::move(options)) { options_.validate(); }
+
+namespace {
+
+template <class Local>
+MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = local.num_variables();
+  const auto un = static_cast<std::size_t>(n);
+  std::vector<int> x(un);
+  if (opt.start == IcmStart::kGiven) {
+    std::copy(opt.initial.begin(), opt.initial.end(), x.begin());
+  } else if (opt.start == IcmStart::kUnaryMaximum) {
+    detail::unary_maximum_start(local, x.data());
+  } else {
+    std::mt19937_64 rng(opt.seed);
+    detail::random_start(local, rng, x.data());
+  }
+
+  std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
+  std::vector<double> gain(un, 0.0);  // best energy decrease of one flip of v (0: none)
+  std::vector<int> target(un, 0);
+  auto refresh = [&](VarIndex v) {
+    local.scores(v, x.data(), scores.data());
+    const int b = detail::argmax(scores.data(), local.cardinality(v));
+    const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
+    const double best = scores[static_cast<std::size_t>(b)];
+    gain[static_cast<std::size_t>(v)] = best > cur ? best - cur : 0.0;
+    target[static_cast<std::size_t>(v)] = b;
+  };
+  for (int v = 0; v < n; ++v) refresh(v);
+
+  MapResult r;
+  double energy = -local.log_score(x.data());
+  int steps = 0;
+  bool converged = false;
+  while (true) {
+    int pick = -1;
+    for (int v = 0; v < n; ++v) {
+      if (gain[static_cast<std::size_t>(v)] > 0.0 &&
+          (pick < 0 || gain[static_cast<std::size_t>(v)] > gain[static_cast<std::size_t>(pick)])) {
+        pick = v;
+      }
+    }
+    if (pick < 0) {
+      converged = true;
+      break;
+    }
+    if (steps >= opt.max_steps) break;
+    const double g = gain[static_cast<std::size_t>(pick)];
+    x[static_cast<std::size_t>(pick)] = target[static_cast<std::size_t>(pick)];
+    ++steps;
+    refresh(pick);
+    local.for_each_neighbour(pick, refresh);
+    // An infinite gain leaves an impossible assignment: recompute rather than inf - inf.
+    const double e = std::isinf(g) || std::isinf(energy) ? -local.log_score(x.data()) : energy - g;
+    r.last_change = detail::energy_decrease(energy, e);
+    energy = e;
+    if (opt.callback && !opt.callback(IterationInfo{steps, r.last_change, energy})) break;
+  }
+  r.assignment.assign(x.begin(), x.end());
+  r.energy = -local.log_score(x.data());
+  r.iterations = steps;
+  r.converged = converged;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+void check_initial(const GreedyIcmOptions& opt, const std::vector<int>& card) {
+  if (opt.start != IcmStart::kGiven) return;
+  if (opt.initial.size() != card.size()) {
+    throw ModelError("initial assignment has " + std::to_string(opt.initial.size()) +
+                     " labels, the graph has " + std::to_string(card.size()) + " variables");
+  }
+  for (std::size_t v = 0; v < card.size(); ++v) {
+    if (opt.initial[v] < 0 || opt.initial[v] >= card[v]) {
+      throw ModelError("initial assignment: label " + std::to_string(opt.initial[v]) + " of variable " +
+                       std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+MapResult GreedyIcm::solve(const PairwiseModel& model) const {
+  check_initial(options_, model.cardinalities());
+  return run_greedy(detail::PairwiseLocal(model), options_);
+}
+
+MapResult GreedyIcm::solve(const FactorGraph& graph) const {
+  check_initial(options_, graph.cardinalities());
+  const auto t0 = std::chrono::steady_clock::now();
+  MapResult r;
+  if (graph.is_pairwise()) {
+    const PairwiseModel m = PairwiseModel::from(graph);
+    r = run_greedy(detail::PairwiseLocal(m), options_);
+  } else {
+    r = run_greedy(detail::GeneralLocal(graph), options_);
+  }
+  r.energy = graph.energy(r.assignment);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace pgm

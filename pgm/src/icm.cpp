@@ -1,0 +1,159 @@
+#include "pgm/icm.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "local_moves.hpp"
+
+namespace pgm {
+
+std::string to_string(IcmOrder o) {
+  switch (o) {
+    case IcmOrder::kIndex: return "index";
+    case IcmOrder::kRandom: return "random";
+  }
+  return "?";
+}
+
+IcmOrder parse_icm_order(std::string_view s) {
+  if (s == "index") return IcmOrder::kIndex;
+  if (s == "random") return IcmOrder::kRandom;
+  throw OptionsError("order: expected 'index' or 'random', got '" + std::string(s) + "'");
+}
+
+std::string to_string(IcmStart s) {
+  switch (s) {
+    case IcmStart::kUnaryMaximum: return "unary";
+    case IcmStart::kGiven: return "given";
+    case IcmStart::kRandom: return "random";
+  }
+  return "?";
+}
+
+IcmStart parse_icm_start(std::string_view s) {
+  if (s == "unary") return IcmStart::kUnaryMaximum;
+  if (s == "given") return IcmStart::kGiven;
+  if (s == "random") return IcmStart::kRandom;
+  throw OptionsError("start: expected 'unary', 'given' or 'random', got '" + std::string(s) + "'");
+}
+
+void IcmOptions::validate() const {
+  if (max_sweeps < 1) throw OptionsError("max_sweeps must be at least 1, got " + std::to_string(max_sweeps));
+  if (restarts < 0) throw OptionsError("restarts must be at least 0, got " + std::to_string(restarts));
+  if (start == IcmStart::kGiven && initial.empty()) {
+    throw OptionsError("initial: start is 'given' but no initial assignment was set");
+  }
+}
+
+Icm::Icm(Options options) : options_(std::move(options)) { options_.validate(); }
+
+namespace {
+
+template <class Local>
+MapResult run_icm(const Local& local, const IcmOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = local.num_variables();
+  const auto un = static_cast<std::size_t>(n);
+  std::mt19937_64 rng(opt.seed);
+  std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
+  std::vector<int> order(un);
+  std::iota(order.begin(), order.end(), 0);
+
+  MapResult best;
+  best.energy = std::numeric_limits<double>::infinity();
+  std::vector<int> x(un);
+  int total_sweeps = 0;
+  bool stopped = false;
+  bool have_best = false;
+
+  for (int run = 0; run <= opt.restarts && !stopped; ++run) {
+    if (run == 0 && opt.start == IcmStart::kGiven) {
+      std::copy(opt.initial.begin(), opt.initial.end(), x.begin());
+    } else if (run == 0 && opt.start == IcmStart::kUnaryMaximum) {
+      detail::unary_maximum_start(local, x.data());
+    } else {
+      detail::random_start(local, rng, x.data());
+    }
+    double energy = -local.log_score(x.data());
+    bool converged = false;
+    double last_change = 0.0;
+    int sweeps = 0;
+    while (sweeps < opt.max_sweeps) {
+      if (opt.order == IcmOrder::kRandom) std::shuffle(order.begin(), order.end(), rng);
+      int changed = 0;
+      for (int v : order) {
+        local.scores(v, x.data(), scores.data());
+        const int k = local.cardinality(v);
+        const int b = detail::argmax(scores.data(), k);
+        if (scores[static_cast<std::size_t>(b)] > scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])]) {
+          x[static_cast<std::size_t>(v)] = b;
+          ++changed;
+        }
+      }
+      ++sweeps;
+      ++total_sweeps;
+      const double e = changed ? -local.log_score(x.data()) : energy;
+      last_change = detail::energy_decrease(energy, e);
+      energy = e;
+      if (changed == 0) converged = true;
+      if (opt.callback && !opt.callback(IterationInfo{total_sweeps, last_change, energy})) {
+        stopped = true;
+        break;
+      }
+      if (changed == 0) break;
+    }
+    if (!have_best || energy < best.energy) {
+      have_best = true;
+      best.assignment.assign(x.begin(), x.end());
+      best.energy = energy;
+      best.converged = converged;
+      best.last_change = last_change;
+    }
+  }
+  if (stopped) best.converged = false;
+  best.iterations = total_sweeps;
+  best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
+}
+
+void check_initial(const IcmOptions& opt, const std::vector<int>& card) {
+  if (opt.start != IcmStart::kGiven) return;
+  if (opt.initial.size() != card.size()) {
+    throw ModelError("initial assignment has " + std::to_string(opt.initial.size()) +
+                     " labels, the graph has " + std::to_string(card.size()) + " variables");
+  }
+  for (std::size_t v = 0; v < card.size(); ++v) {
+    if (opt.initial[v] < 0 || opt.initial[v] >= card[v]) {
+      throw ModelError("initial assignment: label " + std::to_string(opt.initial[v]) + " of variable " +
+                       std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+MapResult Icm::solve(const PairwiseModel& model) const {
+  check_initial(options_, model.cardinalities());
+  return run_icm(detail::PairwiseLocal(model), options_);
+}
+
+MapResult Icm::solve(const FactorGraph& graph) const {
+  check_initial(options_, graph.cardinalities());
+  if (graph.is_pairwise()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PairwiseModel m = PairwiseModel::from(graph);
+    MapResult r = run_icm(detail::PairwiseLocal(m), options_);
+    r.energy = graph.energy(r.assignment);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  MapResult r = run_icm(detail::GeneralLocal(graph), options_);
+  r.energy = graph.energy(r.assignment);
+  return r;
+}
+
+}  // namespace pgm

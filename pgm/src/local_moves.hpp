@@ -1,0 +1,181 @@
+#pragma once
+// Private machinery shared by the single-variable local search methods (ICM,
+// greedy ICM): the local log-score of every label of one variable with the
+// rest of the assignment fixed, on the pairwise fast path or on any factor
+// graph, plus the start assignments.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "pgm/factor_graph.hpp"
+#include "pgm/pairwise_model.hpp"
+
+namespace pgm::detail {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+/// Local scores on the pairwise view.
+class PairwiseLocal {
+ public:
+  explicit PairwiseLocal(const PairwiseModel& m) : m_(m) {}
+
+  int num_variables() const { return m_.num_variables(); }
+  int cardinality(VarIndex v) const { return m_.cardinality(v); }
+  int max_cardinality() const { return m_.max_cardinality(); }
+  std::span<const double> unary(VarIndex v) const { return m_.unary(v); }
+
+  /// out[l] = log-score terms of `v` at label l, the others as in `x`.
+  void scores(VarIndex v, const int* x, double* out) const {
+    const int k = m_.cardinality(v);
+    const auto u = m_.unary(v);
+    for (int l = 0; l < k; ++l) out[l] = u[static_cast<std::size_t>(l)];
+    const double* pw = m_.pairwise().data();
+    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
+      const PairwiseModel::Edge& e = m_.edges()[static_cast<std::size_t>(inc.edge)];
+      const int xo = x[inc.other];
+      if (inc.is_first) {
+        const double* col = pw + e.offset + static_cast<std::int64_t>(k) * xo;
+        for (int l = 0; l < k; ++l) out[l] += col[l];
+      } else {
+        const int ki = m_.cardinality(e.i);
+        const double* row = pw + e.offset + xo;
+        for (int l = 0; l < k; ++l) out[l] += row[static_cast<std::int64_t>(ki) * l];
+      }
+    }
+  }
+
+  template <class F>
+  void for_each_neighbour(VarIndex v, F&& f) const {
+    for (const PairwiseModel::Incidence& inc : m_.incident(v)) f(inc.other);
+  }
+
+  double log_score(const int* x) const {
+    double s = m_.constant();
+    for (int v = 0; v < m_.num_variables(); ++v) s += m_.unary(v)[static_cast<std::size_t>(x[v])];
+    const double* pw = m_.pairwise().data();
+    for (const PairwiseModel::Edge& e : m_.edges()) {
+      s += pw[e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
+    }
+    return s;
+  }
+
+ private:
+  const PairwiseModel& m_;
+};
+
+/// Local scores on any factor graph.
+class GeneralLocal {
+ public:
+  explicit GeneralLocal(const FactorGraph& g) : g_(g) {
+    const int n = g.num_variables();
+    unary_offset_.resize(static_cast<std::size_t>(n) + 1, 0);
+    for (int v = 0; v < n; ++v) unary_offset_[static_cast<std::size_t>(v) + 1] = unary_offset_[static_cast<std::size_t>(v)] + g.cardinality(v);
+    unary_.assign(static_cast<std::size_t>(unary_offset_.back()), 0.0);
+    for (const Factor& f : g.factors()) {
+      if (f.arity() != 1) continue;
+      double* u = unary_.data() + unary_offset_[static_cast<std::size_t>(f.scope()[0])];
+      for (Eigen::Index a = 0; a < f.log_table().size(); ++a) u[a] += f.log_table()[a];
+    }
+    // Variable adjacency through shared factors (CSR, no duplicates).
+    std::vector<std::vector<VarIndex>> nb(static_cast<std::size_t>(n));
+    for (const Factor& f : g.factors()) {
+      for (VarIndex a : f.scope()) {
+        for (VarIndex b : f.scope()) {
+          if (a != b) nb[static_cast<std::size_t>(a)].push_back(b);
+        }
+      }
+    }
+    nb_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (int v = 0; v < n; ++v) {
+      auto& l = nb[static_cast<std::size_t>(v)];
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+      nb_offset_[static_cast<std::size_t>(v) + 1] = nb_offset_[static_cast<std::size_t>(v)] + static_cast<std::int64_t>(l.size());
+      nb_.insert(nb_.end(), l.begin(), l.end());
+    }
+  }
+
+  int num_variables() const { return g_.num_variables(); }
+  int cardinality(VarIndex v) const { return g_.cardinality(v); }
+  int max_cardinality() const { return g_.max_cardinality(); }
+  std::span<const double> unary(VarIndex v) const {
+    return {unary_.data() + unary_offset_[static_cast<std::size_t>(v)], static_cast<std::size_t>(g_.cardinality(v))};
+  }
+
+  void scores(VarIndex v, const int* x, double* out) const {
+    const int k = g_.cardinality(v);
+    std::fill(out, out + k, 0.0);
+    for (const FactorSlot& s : g_.factors_of(v)) {
+      const Factor& f = g_.factor(s.factor);
+      const auto& t = f.log_table();
+      std::size_t base = 0;
+      for (int p = 0; p < f.arity(); ++p) {
+        if (p == s.position) continue;
+        base += f.stride(p) * static_cast<std::size_t>(x[f.scope()[static_cast<std::size_t>(p)]]);
+      }
+      const std::size_t st = f.stride(s.position);
+      for (int l = 0; l < k; ++l) out[l] += t[static_cast<Eigen::Index>(base + st * static_cast<std::size_t>(l))];
+    }
+  }
+
+  template <class F>
+  void for_each_neighbour(VarIndex v, F&& f) const {
+    const auto b = nb_offset_[static_cast<std::size_t>(v)];
+    const auto e = nb_offset_[static_cast<std::size_t>(v) + 1];
+    for (auto k = b; k < e; ++k) f(nb_[static_cast<std::size_t>(k)]);
+  }
+
+  double log_score(const int* x) const {
+    double s = 0.0;
+    for (const Factor& f : g_.factors()) {
+      std::size_t idx = 0;
+      for (int p = 0; p < f.arity(); ++p) idx += f.stride(p) * static_cast<std::size_t>(x[f.scope()[static_cast<std::size_t>(p)]]);
+      s += f.log_table()[static_cast<Eigen::Index>(idx)];
+    }
+    return s;
+  }
+
+ private:
+  const FactorGraph& g_;
+  std::vector<std::int64_t> unary_offset_;
+  std::vector<double> unary_;
+  std::vector<std::int64_t> nb_offset_;
+  std::vector<VarIndex> nb_;
+};
+
+/// Index of the first largest entry.
+inline int argmax(const double* s, int k) {
+  int best = 0;
+  for (int l = 1; l < k; ++l) {
+    if (s[l] > s[best]) best = l;
+  }
+  return best;
+}
+
+template <class Local>
+void unary_maximum_start(const Local& local, int* x) {
+  for (int v = 0; v < local.num_variables(); ++v) {
+    const auto u = local.unary(v);
+    x[v] = argmax(u.data(), static_cast<int>(u.size()));
+  }
+}
+
+template <class Local>
+void random_start(const Local& local, std::mt19937_64& rng, int* x) {
+  for (int v = 0; v < local.num_variables(); ++v) {
+    std::uniform_int_distribution<int> d(0, local.cardinality(v) - 1);
+    x[v] = d(rng);
+  }
+}
+
+/// Energy decrease from `before` to `after` without inf - inf.
+inline double energy_decrease(double before, double after) {
+  return before == after ? 0.0 : before - after;
+}
+
+}  // namespace pgm::detail

@@ -1,0 +1,1125 @@
+#include "pgm/loopy_bp.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace pgm {
+
+std::string to_string(BpSchedule s) {
+  switch (s) {
+    case BpSchedule::kParallel: return "parallel";
+    case BpSchedule::kSequential: return "sequential";
+    case BpSchedule::kResidual: return "residual";
+  }
+  return "?";
+}
+
+BpSchedule parse_bp_schedule(std::string_view s) {
+  if (s == "parallel") return BpSchedule::kParallel;
+  if (s == "sequential") return BpSchedule::kSequential;
+  if (s == "residual") return BpSchedule::kResidual;
+  throw OptionsError("schedule: expected 'parallel', 'sequential' or 'residual', got '" + std::string(s) + "'");
+}
+
+std::string to_string(BpSemiring s) {
+  return s == BpSemiring::kSumProduct ? "sum" : "max";
+}
+
+BpSemiring parse_bp_semiring(std::string_view s) {
+  if (s == "sum") return BpSemiring::kSumProduct;
+  if (s == "max") return BpSemiring::kMaxProduct;
+  throw OptionsError("semiring: expected 'sum' or 'max', got '" + std::string(s) + "'");
+}
+
+void LoopyBpOptions::validate() const {
+  if (!(damping >= 0.0 && damping < 1.0)) {
+    throw OptionsError("damping must be in [0, 1), got " + std::to_string(damping));
+  }
+  if (!(tolerance >= 0.0) || std::isinf(tolerance)) {
+    throw OptionsError("tolerance must be finite and >= 0, got " + std::to_string(tolerance));
+  }
+  if (max_iterations < 1) {
+    throw OptionsError("max_iterations must be at least 1, got " + std::to_string(max_iterations));
+  }
+}
+
+LoopyBp::LoopyBp(Options options) : options_(std::move(options)) { options_.validate(); }
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+// Largest span of finite log-potentials in one table the pairwise fast path takes.
+constexpr double kMaxFastSpan = 700.0;
+// Products are rescaled when their largest entry falls below this.
+constexpr double kRescaleBelow = 1e-150;
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Indexed binary max-heap of message residuals; every message is always in it.
+class ResidualHeap {
+ public:
+  void reset(int m) {
+    key_.assign(static_cast<std::size_t>(m), 0.0);
+    heap_.resize(static_cast<std::size_t>(m));
+    pos_.resize(static_cast<std::size_t>(m));
+    for (int k = 0; k < m; ++k) {
+      heap_[static_cast<std::size_t>(k)] = k;
+      pos_[static_cast<std::size_t>(k)] = k;
+    }
+  }
+  bool empty() const { return heap_.empty(); }
+  int top() const { return heap_[0]; }
+  double top_key() const { return heap_.empty() ? 0.0 : key_[static_cast<std::size_t>(heap_[0])]; }
+  void set(int id, double key) {
+    const double old = key_[static_cast<std::size_t>(id)];
+    key_[static_cast<std::size_t>(id)] = key;
+    const std::size_t p = pos_[static_cast<std::size_t>(id)];
+    if (key > old) {
+      up(p);
+    } else {
+      down(p);
+    }
+  }
+
+ private:
+  double k(std::size_t p) const { return key_[static_cast<std::size_t>(heap_[p])]; }
+  void swap_at(std::size_t a, std::size_t b) {
+    std::swap(heap_[a], heap_[b]);
+    pos_[static_cast<std::size_t>(heap_[a])] = a;
+    pos_[static_cast<std::size_t>(heap_[b])] = b;
+  }
+  void up(std::size_t p) {
+    while (p > 0) {
+      const std::size_t q = (p - 1) / 2;
+      if (!(k(p) > k(q))) break;
+      swap_at(p, q);
+      p = q;
+    }
+  }
+  void down(std::size_t p) {
+    const std::size_t n = heap_.size();
+    while (true) {
+      const std::size_t l = 2 * p + 1;
+      if (l >= n) break;
+      std::size_t c = l;
+      if (l + 1 < n && k(l + 1) > k(l)) c = l + 1;
+      if (!(k(c) > k(p))) break;
+      swap_at(p, c);
+      p = c;
+    }
+  }
+  std::vector<double> key_;
+  std::vector<int> heap_;
+  std::vector<std::size_t> pos_;
+};
+
+// Log of sum of exp over [a, a + n); -inf for an empty or all -inf range.
+double log_sum_exp(const double* a, int n) {
+  double mx = kNegInf;
+  for (int k = 0; k < n; ++k) mx = std::max(mx, a[k]);
+  if (mx == kNegInf) return kNegInf;
+  double s = 0.0;
+  for (int k = 0; k < n; ++k) s += std::exp(a[k] - mx);
+  return mx + std::log(s);
+}
+
+// log((1 - d) e^a + d e^b) without overflow; -inf when both are -inf.
+double log_mix(double a, double b, double d) {
+  const double mx = std::max(a, b);
+  if (mx == kNegInf) return kNegInf;
+  return mx + std::log((1.0 - d) * std::exp(a - mx) + d * std::exp(b - mx));
+}
+
+struct RunControl {
+  BpSchedule schedule;
+  double tolerance;
+  int max_iterations;
+  const IterationCallback* callback;
+};
+
+// Runs iterations of an engine (sweep_parallel, sweep_sequential,
+// residual_iteration) and fills the stats.
+template <class Engine>
+void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
+  if (rc.schedule == BpSchedule::kResidual) en.residual_init();
+  for (int it = 1; it <= rc.max_iterations; ++it) {
+    double change = 0.0;
+    switch (rc.schedule) {
+      case BpSchedule::kParallel: change = en.sweep_parallel(); break;
+      case BpSchedule::kSequential: change = en.sweep_sequential(); break;
+      case BpSchedule::kResidual: change = en.residual_iteration(rc.tolerance); break;
+    }
+    stats.iterations = it;
+    stats.last_change = change;
+    const bool done = change < rc.tolerance;
+    if (done) stats.converged = true;
+    if (*rc.callback && !(*rc.callback)(IterationInfo{it, change, std::numeric_limits<double>::quiet_NaN()})) {
+      stats.converged = false;
+      return;
+    }
+    if (done) return;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Pairwise fast path.
+
+class PairwiseEngine {
+ public:
+  static bool fits(const PairwiseModel& m) {
+    auto span_ok = [](const double* t, std::size_t n) {
+      double mx = kNegInf;
+      double mn = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < n; ++k) {
+        if (t[k] == kNegInf) continue;
+        mx = std::max(mx, t[k]);
+        mn = std::min(mn, t[k]);
+      }
+      return mx == kNegInf || mx - mn <= kMaxFastSpan;
+    };
+    for (int v = 0; v < m.num_variables(); ++v) {
+      if (!span_ok(m.unary(v).data(), m.unary(v).size())) return false;
+    }
+    for (int e = 0; e < m.num_edges(); ++e) {
+      const auto& ed = m.edges()[static_cast<std::size_t>(e)];
+      const auto n = static_cast<std::size_t>(m.cardinality(ed.i)) * static_cast<std::size_t>(m.cardinality(ed.j));
+      if (!span_ok(m.pairwise().data() + ed.offset, n)) return false;
+    }
+    return true;
+  }
+
+  PairwiseEngine(const PairwiseModel& m, bool max_product, double damping)
+      : m_(m), max_(max_product), damping_(damping) {
+    const int n = m.num_variables();
+    const int ne = m.num_edges();
+    kmax_ = std::max(1, m.max_cardinality());
+    uoff_.resize(static_cast<std::size_t>(n) + 1, 0);
+    for (int v = 0; v < n; ++v) uoff_[static_cast<std::size_t>(v) + 1] = uoff_[static_cast<std::size_t>(v)] + m.cardinality(v);
+    phi_.resize(static_cast<std::size_t>(uoff_.back()));
+    for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
+    table_.resize(m.pairwise().size());
+    for (int e = 0; e < ne; ++e) {
+      const auto& ed = m.edges()[static_cast<std::size_t>(e)];
+      const auto sz = static_cast<std::size_t>(m.cardinality(ed.i)) * static_cast<std::size_t>(m.cardinality(ed.j));
+      to_linear(m.pairwise().data() + ed.offset, sz, table_.data() + ed.offset);
+    }
+    moff_.resize(2 * static_cast<std::size_t>(ne) + 1, 0);
+    for (int e = 0; e < ne; ++e) {
+      const auto& ed = m.edges()[static_cast<std::size_t>(e)];
+      moff_[2 * static_cast<std::size_t>(e) + 1] = moff_[2 * static_cast<std::size_t>(e)] + m.cardinality(ed.j);
+      moff_[2 * static_cast<std::size_t>(e) + 2] = moff_[2 * static_cast<std::size_t>(e) + 1] + m.cardinality(ed.i);
+    }
+    msg_.resize(static_cast<std::size_t>(moff_.back()));
+    for (int d = 0; d < 2 * ne; ++d) {
+      const int k = size_of(d);
+      std::fill(msg_.begin() + moff_[static_cast<std::size_t>(d)], msg_.begin() + moff_[static_cast<std::size_t>(d) + 1],
+                max_ ? 1.0 : 1.0 / k);
+    }
+    nxt_ = msg_;
+    ioff_.resize(static_cast<std::size_t>(n) + 1, 0);
+    for (int v = 0; v < n; ++v) {
+      for (const auto& inc : m.incident(v)) {
+        const int d_out = 2 * inc.edge + (inc.is_first ? 0 : 1);
+        in_.push_back(d_out ^ 1);
+        out_.push_back(d_out);
+      }
+      ioff_[static_cast<std::size_t>(v) + 1] = static_cast<std::int64_t>(in_.size());
+    }
+    b_.resize(static_cast<std::size_t>(kmax_));
+    c_.resize(static_cast<std::size_t>(kmax_));
+    tmp_.resize(static_cast<std::size_t>(kmax_));
+  }
+
+  double sweep_sequential() {
+    double change = 0.0;
+    for (int v = 0; v < m_.num_variables(); ++v) {
+      const double ls = product(v, msg_.data(), b_.data());
+      for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+        const int d = out_[static_cast<std::size_t>(t)];
+        double* cur = msg_.data() + moff_[static_cast<std::size_t>(d)];
+        send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
+        change = std::max(change, commit(tmp_.data(), cur, cur, size_of(d)));
+      }
+    }
+    return change;
+  }
+
+  double sweep_parallel() {
+    double change = 0.0;
+    for (int v = 0; v < m_.num_variables(); ++v) {
+      const double ls = product(v, msg_.data(), b_.data());
+      for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+        const int d = out_[static_cast<std::size_t>(t)];
+        send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
+        change = std::max(change, commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(d)],
+                                         nxt_.data() + moff_[static_cast<std::size_t>(d)], size_of(d)));
+      }
+    }
+    msg_.swap(nxt_);
+    return change;
+  }
+
+  void residual_init() {
+    cand_ = msg_;
+    const int nm = 2 * m_.num_edges();
+    heap_.reset(nm);
+    for (int v = 0; v < m_.num_variables(); ++v) refresh_candidates(v, -1);
+  }
+
+  // As many single updates as there are messages, largest residual first.
+  double residual_iteration(double tolerance) {
+    const int nm = 2 * m_.num_edges();
+    for (int step = 0; step < nm; ++step) {
+      if (heap_.top_key() < tolerance || heap_.top_key() == 0.0) break;
+      const int d = heap_.top();
+      const int k = size_of(d);
+      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(d)], k, msg_.data() + moff_[static_cast<std::size_t>(d)]);
+      heap_.set(d, 0.0);
+      refresh_candidates(target_of(d), d ^ 1);
+      // With damping the message is not yet at its computed value: recompute it.
+      if (damping_ > 0.0) refresh_one(source_of(d), d);
+    }
+    return heap_.top_key();
+  }
+
+  // Beliefs; returns false when some belief was all zero (a contradiction).
+  bool beliefs(std::vector<Eigen::ArrayXd>& var, std::vector<Eigen::ArrayXd>* edge) {
+    bool ok = true;
+    const int n = m_.num_variables();
+    var.assign(static_cast<std::size_t>(n), Eigen::ArrayXd());
+    for (int v = 0; v < n; ++v) {
+      const int k = m_.cardinality(v);
+      product(v, msg_.data(), b_.data());
+      Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(b_.data(), k);
+      const double s = bv.sum();
+      if (s > 0.0) {
+        bv /= s;
+      } else {
+        bv.setConstant(1.0 / k);
+        ok = false;
+      }
+      var[static_cast<std::size_t>(v)] = std::move(bv);
+    }
+    if (edge) {
+      edge->assign(static_cast<std::size_t>(m_.num_edges()), Eigen::ArrayXd());
+      for (int v = 0; v < n; ++v) {
+        const double ls = product(v, msg_.data(), b_.data());
+        for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+          const int d = out_[static_cast<std::size_t>(t)];
+          // Cavity of v towards the edge of d, kept per direction.
+          cavity(v, t, msg_.data(), b_.data(), ls, c_.data());
+          cav_store(d).assign(c_.begin(), c_.begin() + m_.cardinality(v));
+        }
+      }
+      for (int e = 0; e < m_.num_edges(); ++e) {
+        const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
+        const int ki = m_.cardinality(ed.i);
+        const int kj = m_.cardinality(ed.j);
+        const auto& a = cav_store(2 * e);      // cavity of i towards j
+        const auto& bb = cav_store(2 * e + 1);  // cavity of j towards i
+        Eigen::ArrayXd be(ki * kj);
+        const double* t = table_.data() + ed.offset;
+        for (int y = 0; y < kj; ++y) {
+          for (int x = 0; x < ki; ++x) be[x + ki * y] = a[static_cast<std::size_t>(x)] * t[x + ki * y] * bb[static_cast<std::size_t>(y)];
+        }
+        const double s = be.sum();
+        if (s > 0.0) {
+          be /= s;
+        } else {
+          be.setConstant(1.0 / (ki * kj));
+          ok = false;
+        }
+        (*edge)[static_cast<std::size_t>(e)] = std::move(be);
+      }
+    }
+    return ok;
+  }
+
+  // Bethe log Z from beliefs (see the Bethe free energy of a pairwise MRF).
+  double bethe_log_z(const std::vector<Eigen::ArrayXd>& var, const std::vector<Eigen::ArrayXd>& edge) const {
+    double lz = m_.constant();
+    for (int e = 0; e < m_.num_edges(); ++e) {
+      const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
+      const int ki = m_.cardinality(ed.i);
+      const int kj = m_.cardinality(ed.j);
+      const auto ui = m_.unary(ed.i);
+      const auto uj = m_.unary(ed.j);
+      const auto& be = edge[static_cast<std::size_t>(e)];
+      for (int y = 0; y < kj; ++y) {
+        for (int x = 0; x < ki; ++x) {
+          const double p = be[x + ki * y];
+          if (p <= 0.0) continue;
+          lz += p * (m_.edge_value(e, x, y) + ui[static_cast<std::size_t>(x)] + uj[static_cast<std::size_t>(y)] - std::log(p));
+        }
+      }
+    }
+    for (int v = 0; v < m_.num_variables(); ++v) {
+      const int deg = static_cast<int>(ioff_[static_cast<std::size_t>(v) + 1] - ioff_[static_cast<std::size_t>(v)]);
+      const auto u = m_.unary(v);
+      const auto& bv = var[static_cast<std::size_t>(v)];
+      double h = 0.0;
+      for (int x = 0; x < bv.size(); ++x) {
+        const double p = bv[x];
+        if (p <= 0.0) continue;
+        h += p * (std::log(p) - u[static_cast<std::size_t>(x)]);
+      }
+      lz += (deg - 1) * h;
+    }
+    return lz;
+  }
+
+  Assignment decode() const {
+    const int n = m_.num_variables();
+    Assignment x(static_cast<std::size_t>(n), -1);
+    std::vector<char> queued(static_cast<std::size_t>(n), 0);
+    std::vector<int> queue;
+    queue.reserve(static_cast<std::size_t>(n));
+    std::vector<double> s(static_cast<std::size_t>(kmax_));
+    for (int root = 0; root < n; ++root) {
+      if (queued[static_cast<std::size_t>(root)]) continue;
+      queue.clear();
+      queue.push_back(root);
+      queued[static_cast<std::size_t>(root)] = 1;
+      for (std::size_t h = 0; h < queue.size(); ++h) {
+        const int v = queue[h];
+        const int k = m_.cardinality(v);
+        const auto u = m_.unary(v);
+        for (int a = 0; a < k; ++a) s[static_cast<std::size_t>(a)] = u[static_cast<std::size_t>(a)];
+        auto t = ioff_[static_cast<std::size_t>(v)];
+        for (const auto& inc : m_.incident(v)) {
+          const int xo = x[static_cast<std::size_t>(inc.other)];
+          if (xo >= 0) {
+            for (int a = 0; a < k; ++a) {
+              s[static_cast<std::size_t>(a)] += inc.is_first ? m_.edge_value(inc.edge, a, xo) : m_.edge_value(inc.edge, xo, a);
+            }
+          } else {
+            const double* in = msg_.data() + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
+            for (int a = 0; a < k; ++a) s[static_cast<std::size_t>(a)] += std::log(in[a]);
+          }
+          ++t;
+        }
+        int best = 0;
+        for (int a = 1; a < k; ++a) {
+          if (s[static_cast<std::size_t>(a)] > s[static_cast<std::size_t>(best)]) best = a;
+        }
+        x[static_cast<std::size_t>(v)] = best;
+        for (const auto& inc : m_.incident(v)) {
+          if (!queued[static_cast<std::size_t>(inc.other)]) {
+            queued[static_cast<std::size_t>(inc.other)] = 1;
+            queue.push_back(inc.other);
+          }
+        }
+      }
+    }
+    return x;
+  }
+
+ private:
+  static void to_linear(const double* t, std::size_t n, double* out) {
+    double mx = kNegInf;
+    for (std::size_t k = 0; k < n; ++k) mx = std::max(mx, t[k]);
+    for (std::size_t k = 0; k < n; ++k) out[k] = mx == kNegInf ? 0.0 : std::exp(t[k] - mx);
+  }
+
+  int size_of(int d) const {
+    return static_cast<int>(moff_[static_cast<std::size_t>(d) + 1] - moff_[static_cast<std::size_t>(d)]);
+  }
+  int target_of(int d) const {
+    const auto& ed = m_.edges()[static_cast<std::size_t>(d / 2)];
+    return (d & 1) ? ed.i : ed.j;
+  }
+  int source_of(int d) const { return target_of(d ^ 1); }
+
+  std::vector<double>& cav_store(int d) {
+    if (cav_.size() != static_cast<std::size_t>(2 * m_.num_edges())) cav_.resize(static_cast<std::size_t>(2 * m_.num_edges()));
+    return cav_[static_cast<std::size_t>(d)];
+  }
+
+  // b = phi_v * product of incoming messages, rescaled; returns log of the
+  // factor the product was divided by.
+  double product(int v, const double* msgs, double* b) const {
+    const int k = m_.cardinality(v);
+    const double* phi = phi_.data() + uoff_[static_cast<std::size_t>(v)];
+    std::copy_n(phi, k, b);
+    double ls = 0.0;
+    for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+      const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
+      double mx = 0.0;
+      for (int a = 0; a < k; ++a) {
+        b[a] *= in[a];
+        mx = std::max(mx, b[a]);
+      }
+      if (mx < kRescaleBelow && mx > 0.0) {
+        const double inv = 1.0 / mx;
+        for (int a = 0; a < k; ++a) b[a] *= inv;
+        ls += std::log(mx);
+      }
+    }
+    return ls;
+  }
+
+  // Cavity of v without the message arriving through incidence t, scaled to
+  // maximum 1 (all zero when v has no possible label).
+  void cavity(int v, std::int64_t t, const double* msgs, const double* b, double ls, double* c) const {
+    const int k = m_.cardinality(v);
+    const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
+    double mx = 0.0;
+    for (int a = 0; a < k; ++a) {
+      double x;
+      if (b[a] != 0.0 && in[a] != 0.0) {
+        x = b[a] / in[a];
+      } else {
+        // Rare: a zero in the product; rebuild this entry without message t.
+        double l = std::log(phi_[static_cast<std::size_t>(uoff_[static_cast<std::size_t>(v)] + a)]) - ls;
+        for (auto r = ioff_[static_cast<std::size_t>(v)]; r < ioff_[static_cast<std::size_t>(v) + 1]; ++r) {
+          if (r == t) continue;
+          l += std::log(msgs[moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(r)])] + a]);
+        }
+        x = std::exp(l);
+      }
+      c[a] = x;
+      mx = std::max(mx, x);
+    }
+    if (mx > 0.0 && mx != 1.0) {
+      const double inv = 1.0 / mx;
+      for (int a = 0; a < k; ++a) c[a] *= inv;
+    }
+  }
+
+  // The new message of v through incidence t, normalised.
+  void send(int v, std::int64_t t, const double* msgs, const double* b, double ls, double* out) {
+    cavity(v, t, msgs, b, ls, c_.data());
+    const int d = out_[static_cast<std::size_t>(t)];
+    const auto& ed = m_.edges()[static_cast<std::size_t>(d / 2)];
+    const double* tab = table_.data() + ed.offset;
+    const int ki = m_.cardinality(ed.i);
+    const int kj = m_.cardinality(ed.j);
+    const double* c = c_.data();
+    if ((d & 1) == 0) {
+      // v = i, to j: out(y) = op_x c(x) T(x, y); columns are contiguous.
+      for (int y = 0; y < kj; ++y) {
+        const double* col = tab + static_cast<std::ptrdiff_t>(ki) * y;
+        double acc = 0.0;
+        if (max_) {
+          for (int x = 0; x < ki; ++x) acc = std::max(acc, c[x] * col[x]);
+        } else {
+          for (int x = 0; x < ki; ++x) acc += c[x] * col[x];
+        }
+        out[y] = acc;
+      }
+      normalise(out, kj);
+    } else {
+      // v = j, to i: out(x) = op_y T(x, y) c(y).
+      std::fill_n(out, ki, 0.0);
+      for (int y = 0; y < kj; ++y) {
+        const double* col = tab + static_cast<std::ptrdiff_t>(ki) * y;
+        const double cy = c[y];
+        if (max_) {
+          for (int x = 0; x < ki; ++x) out[x] = std::max(out[x], col[x] * cy);
+        } else {
+          for (int x = 0; x < ki; ++x) out[x] += col[x] * cy;
+        }
+      }
+      normalise(out, ki);
+    }
+  }
+
+  void normalise(double* m, int k) const {
+    double s = 0.0;
+    if (max_) {
+      for (int a = 0; a < k; ++a) s = std::max(s, m[a]);
+    } else {
+      for (int a = 0; a < k; ++a) s += m[a];
+    }
+    if (s > 0.0) {
+      const double inv = 1.0 / s;
+      for (int a = 0; a < k; ++a) m[a] *= inv;
+    } else {
+      std::fill_n(m, k, max_ ? 1.0 : 1.0 / k);
+    }
+  }
+
+  // dst = damped(computed, old); returns the largest entry change against old.
+  // dst may alias old.
+  double commit(double* computed, const double* old, double* dst, int k) const {
+    if (damping_ > 0.0) {
+      for (int a = 0; a < k; ++a) computed[a] = (1.0 - damping_) * computed[a] + damping_ * old[a];
+      if (max_) normalise(computed, k);
+    }
+    double ch = 0.0;
+    for (int a = 0; a < k; ++a) {
+      ch = std::max(ch, std::abs(computed[a] - old[a]));
+      dst[a] = computed[a];
+    }
+    return ch;
+  }
+
+  // Candidates of every message out of v except `skip`.
+  void refresh_candidates(int v, int skip) {
+    const double ls = product(v, msg_.data(), b_.data());
+    for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+      const int d = out_[static_cast<std::size_t>(t)];
+      if (d == skip) continue;
+      send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
+      const double r = commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(d)],
+                              cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d));
+      heap_.set(d, r);
+    }
+  }
+
+  void refresh_one(int v, int d) {
+    const double ls = product(v, msg_.data(), b_.data());
+    for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+      if (out_[static_cast<std::size_t>(t)] != d) continue;
+      send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
+      const double r = commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(d)],
+                              cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d));
+      heap_.set(d, r);
+    }
+  }
+
+  const PairwiseModel& m_;
+  bool max_;
+  double damping_;
+  int kmax_ = 1;
+  std::vector<std::int64_t> uoff_;
+  std::vector<double> phi_;
+  std::vector<double> table_;
+  std::vector<std::int64_t> moff_;
+  std::vector<double> msg_, nxt_, cand_;
+  std::vector<std::int64_t> ioff_;
+  std::vector<int> in_, out_;
+  std::vector<double> b_, c_, tmp_;
+  std::vector<std::vector<double>> cav_;
+  ResidualHeap heap_;
+};
+
+// ---------------------------------------------------------------------------
+// Any factor graph, log domain. Messages are factor-to-variable, one per
+// (factor, scope position) "slot"; variable-to-factor messages are cavities
+// of the variable sums lb.
+
+class GeneralEngine {
+ public:
+  GeneralEngine(const FactorGraph& g, bool max_product, double damping)
+      : g_(g), max_(max_product), damping_(damping) {
+    const int n = g.num_variables();
+    voff_.resize(static_cast<std::size_t>(n) + 1, 0);
+    for (int v = 0; v < n; ++v) voff_[static_cast<std::size_t>(v) + 1] = voff_[static_cast<std::size_t>(v)] + g.cardinality(v);
+    lb_.assign(static_cast<std::size_t>(voff_.back()), 0.0);
+    sbase_.resize(static_cast<std::size_t>(g.num_factors()) + 1, 0);
+    std::size_t max_table = 1;
+    for (int f = 0; f < g.num_factors(); ++f) {
+      sbase_[static_cast<std::size_t>(f) + 1] = sbase_[static_cast<std::size_t>(f)] + g.factor(f).arity();
+      max_table = std::max(max_table, g.factor(f).size());
+      max_arity_ = std::max(max_arity_, g.factor(f).arity());
+    }
+    const int ns = sbase_.back();
+    moff_.resize(static_cast<std::size_t>(ns) + 1, 0);
+    slot_var_.resize(static_cast<std::size_t>(ns));
+    for (int f = 0; f < g.num_factors(); ++f) {
+      const Factor& fac = g.factor(f);
+      for (int p = 0; p < fac.arity(); ++p) {
+        const int s = sbase_[static_cast<std::size_t>(f)] + p;
+        slot_var_[static_cast<std::size_t>(s)] = fac.scope()[static_cast<std::size_t>(p)];
+        moff_[static_cast<std::size_t>(s) + 1] = moff_[static_cast<std::size_t>(s)] + fac.cardinalities()[static_cast<std::size_t>(p)];
+      }
+    }
+    msg_.resize(static_cast<std::size_t>(moff_.back()));
+    for (int s = 0; s < ns; ++s) {
+      const int k = size_of(s);
+      std::fill_n(msg_.data() + moff_[static_cast<std::size_t>(s)], k, max_ ? 0.0 : -std::log(static_cast<double>(k)));
+    }
+    nxt_ = msg_;
+    for (int v = 0; v < n; ++v) recompute_lb(v);
+    vals_.resize(max_table);
+    const int kmax = std::max(1, g.max_cardinality());
+    cav_.resize(static_cast<std::size_t>(std::max(max_arity_, 1)) * static_cast<std::size_t>(kmax));
+    tmp_.resize(static_cast<std::size_t>(std::max(max_arity_, 1)) * static_cast<std::size_t>(kmax));
+    labels_.resize(static_cast<std::size_t>(std::max(max_arity_, 1)));
+    kmax_ = kmax;
+  }
+
+  double sweep_sequential() {
+    double change = 0.0;
+    for (int f = 0; f < g_.num_factors(); ++f) {
+      const Factor& fac = g_.factor(f);
+      if (fac.arity() == 0) continue;
+      cavities(f, cav_.data());
+      for (int p = 0; p < fac.arity(); ++p) message(f, p, cav_.data(), tmp_.data() + p * kmax_);
+      for (int p = 0; p < fac.arity(); ++p) {
+        const int s = sbase_[static_cast<std::size_t>(f)] + p;
+        double* cur = msg_.data() + moff_[static_cast<std::size_t>(s)];
+        change = std::max(change, commit(tmp_.data() + p * kmax_, cur, cur, size_of(s)));
+      }
+      for (VarIndex v : fac.scope()) recompute_lb(v);
+    }
+    return change;
+  }
+
+  double sweep_parallel() {
+    double change = 0.0;
+    for (int f = 0; f < g_.num_factors(); ++f) {
+      const Factor& fac = g_.factor(f);
+      if (fac.arity() == 0) continue;
+      cavities(f, cav_.data());
+      for (int p = 0; p < fac.arity(); ++p) {
+        const int s = sbase_[static_cast<std::size_t>(f)] + p;
+        message(f, p, cav_.data(), tmp_.data());
+        change = std::max(change, commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(s)],
+                                         nxt_.data() + moff_[static_cast<std::size_t>(s)], size_of(s)));
+      }
+    }
+    msg_.swap(nxt_);
+    for (int v = 0; v < g_.num_variables(); ++v) recompute_lb(v);
+    return change;
+  }
+
+  void residual_init() {
+    cand_ = msg_;
+    heap_.reset(sbase_.back());
+    for (int f = 0; f < g_.num_factors(); ++f) refresh_factor(f, -1);
+  }
+
+  double residual_iteration(double tolerance) {
+    const int ns = sbase_.back();
+    for (int step = 0; step < ns; ++step) {
+      if (heap_.top_key() < tolerance || heap_.top_key() == 0.0) break;
+      const int s = heap_.top();
+      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(s)], size_of(s), msg_.data() + moff_[static_cast<std::size_t>(s)]);
+      heap_.set(s, 0.0);
+      const VarIndex v = slot_var_[static_cast<std::size_t>(s)];
+      recompute_lb(v);
+      const int f = factor_of_slot(s);
+      for (const FactorSlot& fs : g_.factors_of(v)) {
+        if (fs.factor == f) continue;
+        refresh_factor(fs.factor, fs.position);
+      }
+      if (damping_ > 0.0) refresh_slot(f, s - sbase_[static_cast<std::size_t>(f)]);
+    }
+    return heap_.top_key();
+  }
+
+  bool beliefs(std::vector<Eigen::ArrayXd>& var, std::vector<Eigen::ArrayXd>& fac_beliefs) {
+    bool ok = true;
+    const int n = g_.num_variables();
+    var.assign(static_cast<std::size_t>(n), Eigen::ArrayXd());
+    for (int v = 0; v < n; ++v) {
+      const int k = g_.cardinality(v);
+      const double* l = lb_.data() + voff_[static_cast<std::size_t>(v)];
+      Eigen::ArrayXd b(k);
+      const double z = log_sum_exp(l, k);
+      if (z == kNegInf) {
+        b.setConstant(1.0 / k);
+        ok = false;
+      } else {
+        for (int a = 0; a < k; ++a) b[a] = std::exp(l[a] - z);
+      }
+      var[static_cast<std::size_t>(v)] = std::move(b);
+    }
+    fac_beliefs.assign(static_cast<std::size_t>(g_.num_factors()), Eigen::ArrayXd());
+    for (int f = 0; f < g_.num_factors(); ++f) {
+      const Factor& fac = g_.factor(f);
+      const std::size_t sz = fac.size();
+      cavities(f, cav_.data());
+      std::fill(labels_.begin(), labels_.end(), 0);
+      for (std::size_t idx = 0; idx < sz; ++idx) {
+        double val = fac.log_table()[static_cast<Eigen::Index>(idx)];
+        for (int q = 0; q < fac.arity(); ++q) val += cav_[static_cast<std::size_t>(q * kmax_ + labels_[static_cast<std::size_t>(q)])];
+        vals_[idx] = val;
+        advance(fac, labels_.data());
+      }
+      const double z = log_sum_exp(vals_.data(), static_cast<int>(sz));
+      Eigen::ArrayXd b(static_cast<Eigen::Index>(sz));
+      if (z == kNegInf) {
+        b.setConstant(1.0 / static_cast<double>(sz));
+        ok = false;
+      } else {
+        for (std::size_t idx = 0; idx < sz; ++idx) b[static_cast<Eigen::Index>(idx)] = std::exp(vals_[idx] - z);
+      }
+      fac_beliefs[static_cast<std::size_t>(f)] = std::move(b);
+    }
+    return ok;
+  }
+
+  double bethe_log_z(const std::vector<Eigen::ArrayXd>& var, const std::vector<Eigen::ArrayXd>& fb) const {
+    double lz = 0.0;
+    for (int f = 0; f < g_.num_factors(); ++f) {
+      const auto& t = g_.factor(f).log_table();
+      const auto& b = fb[static_cast<std::size_t>(f)];
+      for (Eigen::Index x = 0; x < b.size(); ++x) {
+        if (b[x] <= 0.0) continue;
+        lz += b[x] * (t[x] - std::log(b[x]));
+      }
+    }
+    for (int v = 0; v < g_.num_variables(); ++v) {
+      const int deg = static_cast<int>(g_.factors_of(v).size());
+      double h = 0.0;
+      const auto& b = var[static_cast<std::size_t>(v)];
+      for (Eigen::Index x = 0; x < b.size(); ++x) {
+        if (b[x] > 0.0) h += b[x] * std::log(b[x]);
+      }
+      lz += (deg - 1) * h;
+    }
+    return lz;
+  }
+
+  Assignment decode() {
+    const int n = g_.num_variables();
+    Assignment x(static_cast<std::size_t>(n), -1);
+    std::vector<char> queued(static_cast<std::size_t>(n), 0);
+    std::vector<int> queue;
+    std::vector<double> s(static_cast<std::size_t>(kmax_));
+    std::vector<double> cond(static_cast<std::size_t>(kmax_));
+    for (int root = 0; root < n; ++root) {
+      if (queued[static_cast<std::size_t>(root)]) continue;
+      queue.assign(1, root);
+      queued[static_cast<std::size_t>(root)] = 1;
+      for (std::size_t h = 0; h < queue.size(); ++h) {
+        const int v = queue[h];
+        const int k = g_.cardinality(v);
+        std::fill_n(s.data(), k, 0.0);
+        for (const FactorSlot& fs : g_.factors_of(v)) {
+          conditioned(fs.factor, fs.position, x, cond.data());
+          for (int a = 0; a < k; ++a) s[static_cast<std::size_t>(a)] += cond[static_cast<std::size_t>(a)];
+        }
+        int best = 0;
+        for (int a = 1; a < k; ++a) {
+          if (s[static_cast<std::size_t>(a)] > s[static_cast<std::size_t>(best)]) best = a;
+        }
+        x[static_cast<std::size_t>(v)] = best;
+        for (const FactorSlot& fs : g_.factors_of(v)) {
+          for (VarIndex u : g_.factor(fs.factor).scope()) {
+            if (!queued[static_cast<std::size_t>(u)]) {
+              queued[static_cast<std::size_t>(u)] = 1;
+              queue.push_back(u);
+            }
+          }
+        }
+      }
+    }
+    return x;
+  }
+
+ private:
+  int size_of(int s) const {
+    return static_cast<int>(moff_[static_cast<std::size_t>(s) + 1] - moff_[static_cast<std::size_t>(s)]);
+  }
+  int factor_of_slot(int s) const {
+    const auto it = std::upper_bound(sbase_.begin(), sbase_.end(), s);
+    return static_cast<int>(it - sbase_.begin()) - 1;
+  }
+  static void advance(const Factor& f, int* labels) {
+    for (int q = 0; q < f.arity(); ++q) {
+      if (++labels[q] < f.cardinalities()[static_cast<std::size_t>(q)]) return;
+      labels[q] = 0;
+    }
+  }
+
+  void recompute_lb(VarIndex v) {
+    const int k = g_.cardinality(v);
+    double* l = lb_.data() + voff_[static_cast<std::size_t>(v)];
+    std::fill_n(l, k, 0.0);
+    for (const FactorSlot& fs : g_.factors_of(v)) {
+      const double* m = msg_.data() + moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(fs.factor)] + fs.position)];
+      for (int a = 0; a < k; ++a) l[a] += m[a];
+    }
+  }
+
+  // cav[q * kmax_ + a]: variable-to-factor message of scope position q of f.
+  void cavities(int f, double* cav) const {
+    const Factor& fac = g_.factor(f);
+    for (int q = 0; q < fac.arity(); ++q) {
+      const VarIndex u = fac.scope()[static_cast<std::size_t>(q)];
+      const int k = g_.cardinality(u);
+      const double* l = lb_.data() + voff_[static_cast<std::size_t>(u)];
+      const double* m = msg_.data() + moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(f)] + q)];
+      double* c = cav + q * kmax_;
+      for (int a = 0; a < k; ++a) {
+        if (m[a] != kNegInf && l[a] != kNegInf) {
+          c[a] = l[a] - m[a];
+        } else {
+          double sum = 0.0;
+          for (const FactorSlot& fs : g_.factors_of(u)) {
+            if (fs.factor == f) continue;
+            sum += msg_[static_cast<std::size_t>(moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(fs.factor)] + fs.position)] + a)];
+          }
+          c[a] = sum;
+        }
+      }
+    }
+  }
+
+  // Normalised message of f to its scope position p, given the cavities.
+  void message(int f, int p, const double* cav, double* out) {
+    const Factor& fac = g_.factor(f);
+    const int k = fac.cardinalities()[static_cast<std::size_t>(p)];
+    const std::size_t sz = fac.size();
+    const auto& t = fac.log_table();
+    std::fill_n(out, k, kNegInf);
+    std::fill(labels_.begin(), labels_.end(), 0);
+    for (std::size_t idx = 0; idx < sz; ++idx) {
+      double val = t[static_cast<Eigen::Index>(idx)];
+      for (int q = 0; q < fac.arity(); ++q) {
+        if (q != p) val += cav[q * kmax_ + labels_[static_cast<std::size_t>(q)]];
+      }
+      vals_[idx] = val;
+      const int a = labels_[static_cast<std::size_t>(p)];
+      out[a] = std::max(out[a], val);
+      advance(fac, labels_.data());
+    }
+    if (!max_) {
+      // out holds the maxima per label: second pass sums exp(val - max).
+      tmp_sum_.assign(static_cast<std::size_t>(k), 0.0);
+      const std::size_t st = fac.stride(p);
+      for (std::size_t idx = 0; idx < sz; ++idx) {
+        const int a = static_cast<int>((idx / st) % static_cast<std::size_t>(k));
+        if (out[a] != kNegInf) tmp_sum_[static_cast<std::size_t>(a)] += std::exp(vals_[idx] - out[a]);
+      }
+      for (int a = 0; a < k; ++a) {
+        if (out[a] != kNegInf) out[a] += std::log(tmp_sum_[static_cast<std::size_t>(a)]);
+      }
+    }
+    normalise(out, k);
+  }
+
+  void normalise(double* m, int k) const {
+    const double z = max_ ? *std::max_element(m, m + k) : log_sum_exp(m, k);
+    if (z == kNegInf) {
+      std::fill_n(m, k, max_ ? 0.0 : -std::log(static_cast<double>(k)));
+      return;
+    }
+    for (int a = 0; a < k; ++a) m[a] -= z;
+  }
+
+  double commit(double* computed, const double* old, double* dst, int k) const {
+    if (damping_ > 0.0) {
+      for (int a = 0; a < k; ++a) computed[a] = log_mix(computed[a], old[a], damping_);
+      normalise(computed, k);
+    }
+    double ch = 0.0;
+    for (int a = 0; a < k; ++a) {
+      ch = std::max(ch, std::abs(std::exp(computed[a]) - std::exp(old[a])));
+      dst[a] = computed[a];
+    }
+    return ch;
+  }
+
+  // Candidates of every slot of f except scope position `skip`.
+  void refresh_factor(int f, int skip) {
+    const Factor& fac = g_.factor(f);
+    if (fac.arity() == 0) return;
+    cavities(f, cav_.data());
+    for (int p = 0; p < fac.arity(); ++p) {
+      if (p == skip) continue;
+      const int s = sbase_[static_cast<std::size_t>(f)] + p;
+      message(f, p, cav_.data(), tmp_.data());
+      heap_.set(s, commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(s)],
+                          cand_.data() + moff_[static_cast<std::size_t>(s)], size_of(s)));
+    }
+  }
+
+  void refresh_slot(int f, int p) {
+    cavities(f, cav_.data());
+    const int s = sbase_[static_cast<std::size_t>(f)] + p;
+    message(f, p, cav_.data(), tmp_.data());
+    heap_.set(s, commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(s)],
+                        cand_.data() + moff_[static_cast<std::size_t>(s)], size_of(s)));
+  }
+
+  // Message of f to position p with the fixed variables of x (label >= 0)
+  // clamped, in the engine's semiring (unnormalised).
+  void conditioned(int f, int p, const Assignment& x, double* out) {
+    const Factor& fac = g_.factor(f);
+    const int k = fac.cardinalities()[static_cast<std::size_t>(p)];
+    cavities(f, cav_.data());
+    const auto& t = fac.log_table();
+    std::vector<double> acc(static_cast<std::size_t>(k), kNegInf);
+    std::vector<std::vector<double>> terms(static_cast<std::size_t>(k));
+    std::fill(labels_.begin(), labels_.end(), 0);
+    for (std::size_t idx = 0; idx < fac.size(); ++idx) {
+      bool consistent = true;
+      double val = t[static_cast<Eigen::Index>(idx)];
+      for (int q = 0; q < fac.arity() && consistent; ++q) {
+        if (q == p) continue;
+        const int fixed = x[static_cast<std::size_t>(fac.scope()[static_cast<std::size_t>(q)])];
+        const int lab = labels_[static_cast<std::size_t>(q)];
+        if (fixed >= 0) {
+          consistent = (fixed == lab);
+        } else {
+          val += cav_[static_cast<std::size_t>(q * kmax_ + lab)];
+        }
+      }
+      if (consistent) {
+        const int a = labels_[static_cast<std::size_t>(p)];
+        if (max_) {
+          acc[static_cast<std::size_t>(a)] = std::max(acc[static_cast<std::size_t>(a)], val);
+        } else {
+          terms[static_cast<std::size_t>(a)].push_back(val);
+        }
+      }
+      advance(fac, labels_.data());
+    }
+    for (int a = 0; a < k; ++a) {
+      out[a] = max_ ? acc[static_cast<std::size_t>(a)]
+                    : log_sum_exp(terms[static_cast<std::size_t>(a)].data(),
+                                  static_cast<int>(terms[static_cast<std::size_t>(a)].size()));
+    }
+  }
+
+  const FactorGraph& g_;
+  bool max_;
+  double damping_;
+  int kmax_ = 1;
+  int max_arity_ = 0;
+  std::vector<std::int64_t> voff_;
+  std::vector<double> lb_;
+  std::vector<int> sbase_;
+  std::vector<std::int64_t> moff_;
+  std::vector<VarIndex> slot_var_;
+  std::vector<double> msg_, nxt_, cand_;
+  std::vector<double> vals_, cav_, tmp_, tmp_sum_;
+  std::vector<int> labels_;
+  ResidualHeap heap_;
+};
+
+RunControl control(const LoopyBpOptions& o) {
+  return RunControl{o.schedule, o.tolerance, o.max_iterations, &o.callback};
+}
+
+// Which merged edge (and orientation) each pairwise factor of `graph` became.
+struct EdgeOfFactor {
+  int edge = -1;
+  bool same_orientation = true;
+};
+
+std::vector<EdgeOfFactor> edges_of_factors(const FactorGraph& graph, const PairwiseModel& m) {
+  std::unordered_map<std::uint64_t, int> of_pair;
+  auto key = [](VarIndex a, VarIndex b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint64_t>(std::max(a, b));
+  };
+  for (int e = 0; e < m.num_edges(); ++e) of_pair.emplace(key(m.edges()[static_cast<std::size_t>(e)].i, m.edges()[static_cast<std::size_t>(e)].j), e);
+  std::vector<EdgeOfFactor> r(static_cast<std::size_t>(graph.num_factors()));
+  for (int f = 0; f < graph.num_factors(); ++f) {
+    const Factor& fac = graph.factor(f);
+    if (fac.arity() != 2) continue;
+    const int e = of_pair.at(key(fac.scope()[0], fac.scope()[1]));
+    r[static_cast<std::size_t>(f)] = {e, m.edges()[static_cast<std::size_t>(e)].i == fac.scope()[0]};
+  }
+  return r;
+}
+
+MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& o, bool max_product) {
+  PairwiseEngine en(m, max_product, o.damping);
+  MarginalResult r;
+  iterate(en, control(o), r);
+  const bool ok = en.beliefs(r.variable_beliefs, &r.factor_beliefs);
+  if (!max_product) r.log_z = ok ? en.bethe_log_z(r.variable_beliefs, r.factor_beliefs) : kNegInf;
+  return r;
+}
+
+}  // namespace
+
+MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model) const {
+  const auto t0 = Clock::now();
+  const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
+  MarginalResult r = pairwise_marginals(model, options_, maxp);
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+MapResult LoopyBp::solve_map(const PairwiseModel& model) const {
+  const auto t0 = Clock::now();
+  const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
+  PairwiseEngine en(model, maxp, options_.damping);
+  MapResult r;
+  iterate(en, control(options_), r);
+  r.assignment = en.decode();
+  r.energy = model.energy(r.assignment);
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+MarginalResult LoopyBp::solve_marginals(const FactorGraph& graph) const {
+  const auto t0 = Clock::now();
+  const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
+  MarginalResult r;
+  bool done = false;
+  if (options_.pairwise_fast_path && graph.is_pairwise()) {
+    const PairwiseModel m = PairwiseModel::from(graph);
+    if (PairwiseEngine::fits(m)) {
+      MarginalResult pr = pairwise_marginals(m, options_, maxp);
+      r = pr;
+      // Factor beliefs in the graph's own factors and table order.
+      const auto eof = edges_of_factors(graph, m);
+      r.factor_beliefs.assign(static_cast<std::size_t>(graph.num_factors()), Eigen::ArrayXd());
+      for (int f = 0; f < graph.num_factors(); ++f) {
+        const Factor& fac = graph.factor(f);
+        auto& out = r.factor_beliefs[static_cast<std::size_t>(f)];
+        if (fac.arity() == 0) {
+          out = Eigen::ArrayXd::Ones(1);
+        } else if (fac.arity() == 1) {
+          out = r.variable_beliefs[static_cast<std::size_t>(fac.scope()[0])];
+        } else {
+          const EdgeOfFactor ef = eof[static_cast<std::size_t>(f)];
+          const auto& be = pr.factor_beliefs[static_cast<std::size_t>(ef.edge)];
+          if (ef.same_orientation) {
+            out = be;
+          } else {
+            const int ka = fac.cardinalities()[0];
+            const int kb = fac.cardinalities()[1];
+            out.resize(ka * kb);
+            for (int b = 0; b < kb; ++b) {
+              for (int a = 0; a < ka; ++a) out[a + ka * b] = be[b + kb * a];
+            }
+          }
+        }
+      }
+      done = true;
+    }
+  }
+  if (!done) {
+    GeneralEngine en(graph, maxp, options_.damping);
+    iterate(en, control(options_), r);
+    const bool ok = en.beliefs(r.variable_beliefs, r.factor_beliefs);
+    if (!maxp) r.log_z = ok ? en.bethe_log_z(r.variable_beliefs, r.factor_beliefs) : kNegInf;
+  }
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+MapResult LoopyBp::solve_map(const FactorGraph& graph) const {
+  const auto t0 = Clock::now();
+  const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
+  MapResult r;
+  bool done = false;
+  if (options_.pairwise_fast_path && graph.is_pairwise()) {
+    const PairwiseModel m = PairwiseModel::from(graph);
+    if (PairwiseEngine::fits(m)) {
+      PairwiseEngine en(m, maxp, options_.damping);
+      iterate(en, control(options_), r);
+      r.assignment = en.decode();
+      done = true;
+    }
+  }
+  if (!done) {
+    GeneralEngine en(graph, maxp, options_.damping);
+    iterate(en, control(options_), r);
+    r.assignment = en.decode();
+  }
+  r.energy = graph.energy(r.assignment);
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+}  // namespace pgm
