@@ -10,6 +10,8 @@ add_library(pgm
   src/alpha_expansion.cpp
   src/alpha_beta_swap.cpp
   src/trw_s.cpp
+  src/gibbs.cpp
+  src/mean_field.cpp
   src/crf_model.cpp
   src/crf_graph.cpp
   src/crf_dataset.cpp

@@ -1,0 +1,69 @@
+#pragma once
+// Naive mean field on any factor graph: the fully factorised distribution
+// q(x) = prod_v q_v(x_v) that locally maximises the evidence lower bound
+//   L(q) = sum_f E_q[log psi_f(x_f)] + sum_v H(q_v) <= log Z,
+// by coordinate ascent in variable-index order:
+//   q_v(a) proportional to exp( sum_{f containing v} E_{q of the others}[log psi_f | x_v = a] ).
+// Each undamped update can only raise L, so the sweeps converge.
+//
+// The reported log_z is L(q) at the end of the run: a LOWER BOUND on the
+// exact log Z for any q (Jensen's inequality), not an estimate of it. Variable
+// beliefs are the q_v; factor beliefs the products of the q_v of their scope.
+// solve_map labels each variable by the largest q_v (ties: lowest label).
+//
+// Hard zeros: an entry with -infinity log-potential whose configuration has
+// positive mass under q makes the expectation -infinity, so q moves all mass
+// away from it; q never puts mass on a label that the current neighbours rule
+// out. If every label of a variable is ruled out its q_v is left unchanged.
+
+#include <string>
+
+#include "pgm/inference.hpp"
+#include "pgm/map_marginal_solver.hpp"
+
+namespace pgm {
+
+class MeanField : public MapMarginalSolver {
+ public:
+  /// Starting point of q.
+  enum class Init {
+    kUnary,    // q_v proportional to exp(sum of v's unary log-potentials)
+    kUniform,  // q_v uniform
+  };
+
+  struct Options {
+    /// Maximum number of sweeps over all variables (>= 1).
+    int max_iterations = 1000;
+    /// Converged when a sweep changes no q_v(a) by more than this
+    /// (probability units, >= 0).
+    double tolerance = 1e-9;
+    /// Weight of the old q_v in each update, in [0, 1): q = (1 - d) q_new + d q_old.
+    /// 0 is plain coordinate ascent (monotone in L); damping can help
+    /// oscillating models but loses monotonicity.
+    double damping = 0.0;
+    /// Starting point of q.
+    Init init = Init::kUnary;
+    /// Called after every sweep (change = largest change of a q_v(a), energy
+    /// = NaN); returning false stops the run (converged = false).
+    IterationCallback callback;
+
+    /// Throws OptionsError naming the bad field.
+    void validate() const;
+  };
+
+  MeanField() : MeanField(Options{}) {}
+  explicit MeanField(Options options);
+
+  std::string name() const override { return "mean-field"; }
+  /// The argmax labelling of q and its energy; no lower bound on the energy.
+  MapResult solve_map(const FactorGraph& graph) const override;
+  /// q as variable and factor beliefs; log_z = the evidence lower bound L(q).
+  MarginalResult solve_marginals(const FactorGraph& graph) const override;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+}  // namespace pgm
