@@ -10,7 +10,7 @@
 
 namespace pgm {
 
-void validate(const CrfModel& model, const LabelledGraph& g) {
+void validate(const CrfModel& model, const LabelledCrfGraph& g) {
   validate(model, g.graph);
   if (g.labels.size() != g.graph.nodes.size())
     throw ModelError(std::to_string(g.labels.size()) + " labels for " + std::to_string(g.graph.nodes.size()) +
@@ -73,7 +73,7 @@ class Parser {
   CrfDataset parse(const std::string& text) {
     CrfDataset ds;
     bool have_magic = false;
-    LabelledGraph* current = nullptr;
+    LabelledCrfGraph* current = nullptr;
     std::size_t pos = 0;
     line_ = 0;
     while (pos <= text.size()) {
@@ -161,7 +161,7 @@ class Parser {
     s.edge_types.push_back(std::move(et));
   }
 
-  void node(const std::vector<std::string_view>& tok, const CrfSchema& s, LabelledGraph& g) const {
+  void node(const std::vector<std::string_view>& tok, const CrfSchema& s, LabelledCrfGraph& g) const {
     // node TYPE LABEL x1 ... xF [confidence c1 ... cK]
     if (tok.size() < 3) fail("expected 'node TYPE LABEL features... [confidence c...]'");
     const int t = find(s.node_types, tok[1]);
@@ -192,7 +192,7 @@ class Parser {
     g.labels.push_back(label);
   }
 
-  void edge(const std::vector<std::string_view>& tok, const CrfSchema& s, LabelledGraph& g) const {
+  void edge(const std::vector<std::string_view>& tok, const CrfSchema& s, LabelledCrfGraph& g) const {
     // edge I J TYPE g1 ... gG
     if (tok.size() < 4) fail("expected 'edge FIRST SECOND TYPE features...'");
     CrfEdge e;
@@ -232,19 +232,19 @@ void check_name(const std::string& name, const std::string& what) {
 
 }  // namespace
 
-CrfDataset parse_dataset(const std::string& text, const std::string& source) {
+CrfDataset parse_crf_dataset(const std::string& text, const std::string& source) {
   return Parser(source).parse(text);
 }
 
-CrfDataset read_dataset(const std::filesystem::path& path) {
+CrfDataset read_crf_dataset(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path.string(), 0, "cannot open the dataset file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_dataset(ss.str(), path.string());
+  return parse_crf_dataset(ss.str(), path.string());
 }
 
-std::string format_dataset(const CrfDataset& ds) {
+std::string format_crf_dataset(const CrfDataset& ds) {
   std::string out;
   out += std::string(kMagic) + " " + std::to_string(kVersion) + "\n";
   for (const NodeType& nt : ds.schema.node_types) {
@@ -274,7 +274,7 @@ std::string format_dataset(const CrfDataset& ds) {
     }
     out += "\n";
   }
-  for (const LabelledGraph& g : ds.graphs) {
+  for (const LabelledCrfGraph& g : ds.graphs) {
     check_name(g.group, "group");
     out += "graph " + g.group + "\n";
     for (std::size_t i = 0; i < g.graph.nodes.size(); ++i) {
@@ -312,8 +312,8 @@ std::string format_dataset(const CrfDataset& ds) {
   return out;
 }
 
-void write_dataset(const std::filesystem::path& path, const CrfDataset& dataset) {
-  const std::string text = format_dataset(dataset);
+void write_crf_dataset(const std::filesystem::path& path, const CrfDataset& dataset) {
+  const std::string text = format_crf_dataset(dataset);
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   {
@@ -331,13 +331,13 @@ void write_dataset(const std::filesystem::path& path, const CrfDataset& dataset)
   }
 }
 
-std::vector<LabelledGraph> drop_edges(std::span<const LabelledGraph> graphs) {
-  std::vector<LabelledGraph> out(graphs.begin(), graphs.end());
-  for (LabelledGraph& g : out) g.graph.edges.clear();
+std::vector<LabelledCrfGraph> drop_edges(std::span<const LabelledCrfGraph> graphs) {
+  std::vector<LabelledCrfGraph> out(graphs.begin(), graphs.end());
+  for (LabelledCrfGraph& g : out) g.graph.edges.clear();
   return out;
 }
 
-std::vector<LabelledGraph> to_model_types(const CrfDataset& ds, const CrfModel& model, std::size_t* dropped_edges) {
+std::vector<LabelledCrfGraph> to_model_types(const CrfDataset& ds, const CrfModel& model, std::size_t* dropped_edges) {
   std::vector<int> node_map;
   for (const NodeType& nt : ds.schema.node_types) {
     const int t = model.find_node_type(nt.name);
@@ -363,8 +363,8 @@ std::vector<LabelledGraph> to_model_types(const CrfDataset& ds, const CrfModel& 
     edge_map.push_back(e);
   }
   std::size_t dropped = 0;
-  std::vector<LabelledGraph> out = ds.graphs;
-  for (LabelledGraph& g : out) {
+  std::vector<LabelledCrfGraph> out = ds.graphs;
+  for (LabelledCrfGraph& g : out) {
     for (CrfNode& n : g.graph.nodes) n.type = node_map[static_cast<std::size_t>(n.type)];
     std::vector<CrfEdge> kept;
     kept.reserve(g.graph.edges.size());
@@ -419,17 +419,17 @@ struct RunningMoments {
 
 }  // namespace
 
-void fit_standardization(CrfModel& model, std::span<const LabelledGraph> graphs) {
+void fit_standardization(CrfModel& model, std::span<const LabelledCrfGraph> graphs) {
   for (int t = 0; t < model.num_node_types(); ++t) {
     RunningMoments m(model.node_type(t).features.size());
-    for (const LabelledGraph& g : graphs)
+    for (const LabelledCrfGraph& g : graphs)
       for (const CrfNode& n : g.graph.nodes)
         if (n.type == t && n.features.size() == m.mean.size()) m.add(n.features);
     model.set_node_standardization(t, m.result());
   }
   for (int e = 0; e < model.num_edge_types(); ++e) {
     RunningMoments m(model.edge_type(e).features.size());
-    for (const LabelledGraph& g : graphs)
+    for (const LabelledCrfGraph& g : graphs)
       for (const CrfEdge& ed : g.graph.edges)
         if (ed.type == e && ed.features.size() == m.mean.size()) m.add(ed.features);
     model.set_edge_standardization(e, m.result());

@@ -23,7 +23,7 @@ json standardization_json(const Standardization& s) {
 
 }  // namespace
 
-std::string format_model(const CrfModel& model, const std::optional<TrainingSummary>& training) {
+std::string format_crf_model(const CrfModel& model, const std::optional<TrainingSummary>& training) {
   json doc;
   doc["format"] = kFormat;
   doc["version"] = kVersion;
@@ -100,9 +100,9 @@ std::string format_model(const CrfModel& model, const std::optional<TrainingSumm
   return doc.dump(1) + "\n";
 }
 
-void write_model(const std::filesystem::path& path, const CrfModel& model,
+void write_crf_model(const std::filesystem::path& path, const CrfModel& model,
                  const std::optional<TrainingSummary>& training) {
-  const std::string text = format_model(model, training);
+  const std::string text = format_crf_model(model, training);
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   {
@@ -362,14 +362,14 @@ class Reader {
 
 }  // namespace
 
-CrfModelFile parse_model(const std::string& text, const std::string& source) { return Reader(source).read(text); }
+CrfModelFile parse_crf_model(const std::string& text, const std::string& source) { return Reader(source).read(text); }
 
-CrfModelFile read_model(const std::filesystem::path& path) {
+CrfModelFile read_crf_model(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path.string(), 0, "cannot open the model file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_model(ss.str(), path.string());
+  return parse_crf_model(ss.str(), path.string());
 }
 
 }  // namespace pgm

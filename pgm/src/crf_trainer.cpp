@@ -181,7 +181,7 @@ TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w,
   return s;
 }
 
-TrainingSummary train(CrfModel& model, std::span<const LabelledGraph> graphs,
+TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                       const PseudoLikelihoodOptions& objective_options, const TrainerOptions& options,
                       bool standardize) {
   options.validate();

@@ -54,7 +54,7 @@ void ClassificationReport::finish() {
   macro_f1 = f1_count > 0 ? f1_sum / f1_count : 0.0;
 }
 
-std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::span<const LabelledGraph> graphs,
+std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                                     std::span<const Assignment> predictions) {
   if (graphs.size() != predictions.size())
     throw ModelError("score_predictions: " + std::to_string(predictions.size()) + " predictions for " +
@@ -62,7 +62,7 @@ std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::
   std::vector<ClassificationReport> reports;
   for (const NodeType& nt : model.node_types()) reports.emplace_back(nt.classes);
   for (std::size_t g = 0; g < graphs.size(); ++g) {
-    const LabelledGraph& lg = graphs[g];
+    const LabelledCrfGraph& lg = graphs[g];
     if (predictions[g].size() != lg.graph.nodes.size() || lg.labels.size() != lg.graph.nodes.size())
       throw ModelError("score_predictions: graph " + std::to_string(g) + " has a prediction or labels of the wrong size");
     for (std::size_t i = 0; i < lg.graph.nodes.size(); ++i)
@@ -72,15 +72,15 @@ std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::
   return reports;
 }
 
-std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledGraph> graphs,
+std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                 const MapSolver& solver) {
   std::vector<Assignment> out;
   out.reserve(graphs.size());
-  for (const LabelledGraph& g : graphs) out.push_back(solver.solve(instantiate(model, g.graph)).assignment);
+  for (const LabelledCrfGraph& g : graphs) out.push_back(solver.solve(instantiate(model, g.graph)).assignment);
   return out;
 }
 
-std::vector<Fold> leave_one_group_out(std::span<const LabelledGraph> graphs) {
+std::vector<Fold> leave_one_group_out(std::span<const LabelledCrfGraph> graphs) {
   std::vector<std::string> groups;
   std::unordered_map<std::string, int> index;
   std::vector<int> group_of(graphs.size());
@@ -97,15 +97,15 @@ std::vector<Fold> leave_one_group_out(std::span<const LabelledGraph> graphs) {
   return folds;
 }
 
-CrossValidationResult cross_validate(std::span<const LabelledGraph> graphs, std::span<const Fold> folds,
+CrossValidationResult cross_validate(std::span<const LabelledCrfGraph> graphs, std::span<const Fold> folds,
                                      const TrainFunction& train, const PredictFunction& predict_fn,
                                      const FoldCallback& on_fold) {
   CrossValidationResult result;
   using Clock = std::chrono::steady_clock;
   for (const Fold& fold : folds) {
     if (fold.train.empty() || fold.test.empty()) continue;
-    std::vector<LabelledGraph> train_set;
-    std::vector<LabelledGraph> test_set;
+    std::vector<LabelledCrfGraph> train_set;
+    std::vector<LabelledCrfGraph> test_set;
     train_set.reserve(fold.train.size());
     test_set.reserve(fold.test.size());
     for (int g : fold.train) train_set.push_back(graphs[static_cast<std::size_t>(g)]);

@@ -33,11 +33,11 @@ void PseudoLikelihoodOptions::validate() const {
 }
 
 std::vector<std::vector<double>> inverse_frequency_class_weights(const CrfModel& model,
-                                                                 std::span<const LabelledGraph> graphs) {
+                                                                 std::span<const LabelledCrfGraph> graphs) {
   std::vector<std::vector<double>> count(static_cast<std::size_t>(model.num_node_types()));
   for (int t = 0; t < model.num_node_types(); ++t)
     count[static_cast<std::size_t>(t)].assign(static_cast<std::size_t>(model.node_type(t).num_classes()), 0.0);
-  for (const LabelledGraph& g : graphs)
+  for (const LabelledCrfGraph& g : graphs)
     for (std::size_t i = 0; i < g.graph.nodes.size(); ++i) {
       const int t = g.graph.nodes[i].type;
       if (t < 0 || t >= model.num_node_types()) continue;
@@ -53,7 +53,7 @@ std::vector<std::vector<double>> inverse_frequency_class_weights(const CrfModel&
   return count;
 }
 
-PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const LabelledGraph> graphs,
+PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                    PseudoLikelihoodOptions options)
     : options_(std::move(options)) {
   options_.validate();
@@ -92,7 +92,7 @@ PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const Labell
   graph_edge_.push_back(0);
   std::vector<std::vector<Incidence>> local_incidence;
   for (std::size_t gi = 0; gi < graphs.size(); ++gi) {
-    const LabelledGraph& lg = graphs[gi];
+    const LabelledCrfGraph& lg = graphs[gi];
     try {
       validate(model, lg);
     } catch (const ModelError& err) {

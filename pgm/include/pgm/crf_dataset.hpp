@@ -15,7 +15,7 @@
 namespace pgm {
 
 /// A scene graph with its ground truth.
-struct LabelledGraph {
+struct LabelledCrfGraph {
   CrfGraph graph;
   /// Ground-truth class of each node, an index into the node type's classes.
   std::vector<int> labels;
@@ -34,24 +34,24 @@ struct CrfSchema {
 
 struct CrfDataset {
   CrfSchema schema;
-  std::vector<LabelledGraph> graphs;
+  std::vector<LabelledCrfGraph> graphs;
 };
 
 /// Throws ModelError unless `g` is a valid graph of `model` (see validate) with
 /// one label in range per node.
-void validate(const CrfModel& model, const LabelledGraph& g);
+void validate(const CrfModel& model, const LabelledCrfGraph& g);
 
 /// Reads a dataset file; throws FormatError naming the file and line.
-CrfDataset read_dataset(const std::filesystem::path& path);
+CrfDataset read_crf_dataset(const std::filesystem::path& path);
 /// Parses dataset text; `source` names it in error messages.
-CrfDataset parse_dataset(const std::string& text, const std::string& source = "<dataset>");
+CrfDataset parse_crf_dataset(const std::string& text, const std::string& source = "<dataset>");
 /// Writes a dataset (numbers printed so that they read back exactly) through a
 /// temporary file renamed into place; throws FormatError on I/O failure.
-void write_dataset(const std::filesystem::path& path, const CrfDataset& dataset);
-std::string format_dataset(const CrfDataset& dataset);
+void write_crf_dataset(const std::filesystem::path& path, const CrfDataset& dataset);
+std::string format_crf_dataset(const CrfDataset& dataset);
 
 /// A copy of `graphs` without any edges (the "local features only" baseline).
-std::vector<LabelledGraph> drop_edges(std::span<const LabelledGraph> graphs);
+std::vector<LabelledCrfGraph> drop_edges(std::span<const LabelledCrfGraph> graphs);
 
 /// Node and edge types of `model` converted into `dataset`'s indices:
 /// returns the graphs with node and edge type indices of `model`, matching
@@ -59,13 +59,13 @@ std::vector<LabelledGraph> drop_edges(std::span<const LabelledGraph> graphs);
 /// missing from the model or differs in classes or feature names, or an edge
 /// type the model has differs in endpoints or feature names. Edges whose type
 /// the model does not have are dropped; `dropped_edges` (if given) counts them.
-std::vector<LabelledGraph> to_model_types(const CrfDataset& dataset, const CrfModel& model,
+std::vector<LabelledCrfGraph> to_model_types(const CrfDataset& dataset, const CrfModel& model,
                                           std::size_t* dropped_edges = nullptr);
 
 /// Learns the standardisation of every node and edge type of `model` from the
 /// training graphs (mean and population standard deviation per feature; a
 /// feature with no spread, or never observed, gets mean 0 and scale 1 so it is
 /// left unchanged) and stores it in the model.
-void fit_standardization(CrfModel& model, std::span<const LabelledGraph> graphs);
+void fit_standardization(CrfModel& model, std::span<const LabelledCrfGraph> graphs);
 
 }  // namespace pgm

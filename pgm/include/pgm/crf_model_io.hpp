@@ -21,14 +21,14 @@ struct CrfModelFile {
 };
 
 /// The model as JSON text (format "pgm-crf-model", version 1).
-std::string format_model(const CrfModel& model, const std::optional<TrainingSummary>& training = std::nullopt);
+std::string format_crf_model(const CrfModel& model, const std::optional<TrainingSummary>& training = std::nullopt);
 /// Writes through a temporary file renamed into place; throws FormatError.
-void write_model(const std::filesystem::path& path, const CrfModel& model,
+void write_crf_model(const std::filesystem::path& path, const CrfModel& model,
                  const std::optional<TrainingSummary>& training = std::nullopt);
 
 /// Parses model text; throws FormatError naming `source` and the JSON field
 /// (e.g. "edge_types[0].weights[2].matrix") with what was expected.
-CrfModelFile parse_model(const std::string& text, const std::string& source = "<model>");
-CrfModelFile read_model(const std::filesystem::path& path);
+CrfModelFile parse_crf_model(const std::string& text, const std::string& source = "<model>");
+CrfModelFile read_crf_model(const std::filesystem::path& path);
 
 }  // namespace pgm

@@ -94,7 +94,7 @@ TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w,
 /// `graphs` (when `standardize`), binds the pseudo-likelihood, minimises it
 /// from the model's current weights and stores the result in the model.
 /// `graphs` use the model's type indices.
-TrainingSummary train(CrfModel& model, std::span<const LabelledGraph> graphs,
+TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                       const PseudoLikelihoodOptions& objective_options, const TrainerOptions& options,
                       bool standardize = true);
 

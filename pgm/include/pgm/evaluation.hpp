@@ -41,11 +41,11 @@ struct ClassificationReport {
 
 /// One report per node type of `model`, from the ground truth of `graphs`
 /// (model type indices) and one predicted assignment per graph.
-std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::span<const LabelledGraph> graphs,
+std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                                     std::span<const Assignment> predictions);
 
 /// MAP assignment of every graph under `model` by `solver`.
-std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledGraph> graphs,
+std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                 const MapSolver& solver);
 
 /// One fold: the graphs (indices into the dataset) to train and to test on.
@@ -57,7 +57,7 @@ struct Fold {
 
 /// One fold per distinct group (in order of first appearance): its graphs
 /// are the test set, all others the training set.
-std::vector<Fold> leave_one_group_out(std::span<const LabelledGraph> graphs);
+std::vector<Fold> leave_one_group_out(std::span<const LabelledCrfGraph> graphs);
 
 struct FoldResult {
   Fold fold;
@@ -72,16 +72,16 @@ struct CrossValidationResult {
 };
 
 /// Trains a model on a fold's training graphs.
-using TrainFunction = std::function<CrfModel(std::span<const LabelledGraph> train)>;
+using TrainFunction = std::function<CrfModel(std::span<const LabelledCrfGraph> train)>;
 /// Predicts one assignment per test graph with a trained model.
 using PredictFunction =
-    std::function<std::vector<Assignment>(const CrfModel& model, std::span<const LabelledGraph> test)>;
+    std::function<std::vector<Assignment>(const CrfModel& model, std::span<const LabelledCrfGraph> test)>;
 /// Called after each fold (for progress output); may be empty.
 using FoldCallback = std::function<void(const FoldResult&)>;
 
 /// Runs `train` and `predict` on every fold and scores the predictions.
 /// Folds with an empty training or test set are skipped.
-CrossValidationResult cross_validate(std::span<const LabelledGraph> graphs, std::span<const Fold> folds,
+CrossValidationResult cross_validate(std::span<const LabelledCrfGraph> graphs, std::span<const Fold> folds,
                                      const TrainFunction& train, const PredictFunction& predict,
                                      const FoldCallback& on_fold = {});
 

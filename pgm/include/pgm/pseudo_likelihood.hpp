@@ -43,7 +43,7 @@ struct PseudoLikelihoodOptions {
 /// (weight = total nodes of the type / (K * count of the class); 1 for an
 /// absent class), one vector per node type of `model`.
 std::vector<std::vector<double>> inverse_frequency_class_weights(const CrfModel& model,
-                                                                 std::span<const LabelledGraph> graphs);
+                                                                 std::span<const LabelledCrfGraph> graphs);
 
 class PseudoLikelihood {
  public:
@@ -53,7 +53,7 @@ class PseudoLikelihood {
   /// indices; throws ModelError when a graph is invalid for the model (message
   /// names the graph) or the dataset is empty, OptionsError on bad options.
   /// Keeps no reference to `model` or `graphs`.
-  PseudoLikelihood(const CrfModel& model, std::span<const LabelledGraph> graphs,
+  PseudoLikelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                    PseudoLikelihoodOptions options = {});
 
   int num_parameters() const { return num_parameters_; }
