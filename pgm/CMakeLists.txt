@@ -5,6 +5,8 @@ add_library(pgm
   src/uai_format.cpp
   src/fg_format.cpp
   src/model_file.cpp
+  src/brute_force.cpp
+  src/junction_tree.cpp
   src/detail/binary_cut.cpp
   src/graph_cut.cpp
   src/alpha_expansion.cpp

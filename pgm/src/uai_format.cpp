@@ -186,34 +186,49 @@ void write_uai(const FactorGraph& graph, const std::filesystem::path& path, UaiM
 
 Evidence parse_uai_evidence(std::istream& in, const std::string& name, const FactorGraph& graph) {
   detail::TokenReader r(in, name);
+  const auto t = r.rest();
   Evidence evidence;
-  if (r.at_end()) return evidence;
-  const std::size_t total = r.remaining_tokens();
-  const auto first = r.next_int("the number of observed variables", 0, kMaxCount);
+  if (t.empty()) return evidence;
+  auto fail_at = [&](std::size_t i, const std::string& problem) -> void {
+    throw FormatError(name, t[std::min(i, t.size() - 1)].line, problem);
+  };
+  auto get_int = [&](std::size_t i, const std::string& what, std::int64_t lo, std::int64_t hi) {
+    std::int64_t x = 0;
+    if (!detail::parse_int(t[i].text, x)) {
+      fail_at(i, "expected " + what + " (an integer), found " + detail::quoted(t[i].text));
+    }
+    if (x < lo || x > hi) {
+      fail_at(i, what + " " + std::to_string(x) + " is outside [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
+    }
+    return x;
+  };
+  const auto first = get_int(0, "the number of observed variables", 0, kMaxCount);
+  std::size_t i = 1;
   std::int64_t count = first;
-  if (static_cast<std::size_t>(2 * first + 1) != total) {
-    // The older form: a sample count, then one sample.
-    if (first != 1 && total >= 2 && (total % 2) == 0) {
-      r.fail("evidence files with " + std::to_string(first) +
-             " samples are not supported (one sample expected)");
+  if (static_cast<std::size_t>(2 * first + 1) != t.size()) {
+    std::int64_t second = -1;
+    if (t.size() >= 2 && detail::parse_int(t[1].text, second) && second >= 0) {
+      if (first == 1 && static_cast<std::size_t>(2 * second + 2) == t.size()) {
+        count = second;  // the older form: a sample count of 1, then one sample
+        i = 2;
+      } else if (first > 1 && static_cast<std::size_t>(1 + first * (2 * second + 1)) == t.size()) {
+        fail_at(0, "evidence files with " + std::to_string(first) +
+                       " samples are not supported (one sample expected)");
+      }
     }
-    if (first != 1 || total < 2) {
-      r.fail("expected " + std::to_string(2 * first) + " tokens after the count " +
-             std::to_string(first) + ", found " + std::to_string(total - 1));
-    }
-    count = r.next_int("the number of observed variables", 0, kMaxCount);
-    if (static_cast<std::size_t>(2 * count + 2) != total) {
-      r.fail("expected " + std::to_string(2 * count) + " tokens after the count " +
-             std::to_string(count) + ", found " + std::to_string(total - 2));
+    if (i == 1) {
+      fail_at(0, "expected " + std::to_string(2 * first) + " tokens after the count " +
+                     std::to_string(first) + ", found " + std::to_string(t.size() - 1));
     }
   }
   std::vector<char> seen(static_cast<std::size_t>(graph.num_variables()), 0);
-  for (std::int64_t k = 0; k < count; ++k) {
-    const auto v = r.next_int("an observed variable", 0, graph.num_variables() - 1);
-    const auto x = r.next_int("the observed label of variable " + std::to_string(v), 0,
-                              graph.cardinality(static_cast<VarIndex>(v)) - 1);
+  for (std::int64_t k = 0; k < count; ++k, i += 2) {
+    const auto v = get_int(i, "an observed variable", 0, graph.num_variables() - 1);
+    const auto x = get_int(i + 1, "the observed label of variable " + std::to_string(v), 0,
+                           graph.cardinality(static_cast<VarIndex>(v)) - 1);
     if (seen[static_cast<std::size_t>(v)]) {
-      r.fail("variable " + std::to_string(v) + " is observed twice");
+      fail_at(i, "variable " + std::to_string(v) + " is observed twice");
     }
     seen[static_cast<std::size_t>(v)] = 1;
     evidence.emplace_back(static_cast<VarIndex>(v), static_cast<int>(x));

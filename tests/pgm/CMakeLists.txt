@@ -11,3 +11,7 @@ ca_add_test(NAME pgm_pseudo_likelihood_test SOURCES pseudo_likelihood_test.cpp L
 ca_add_test(NAME pgm_crf_trainer_test SOURCES crf_trainer_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_crf_io_test SOURCES crf_io_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_evaluation_test SOURCES evaluation_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_uai_format_test SOURCES uai_format_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_fg_format_test SOURCES fg_format_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_brute_force_test SOURCES brute_force_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_junction_tree_test SOURCES junction_tree_test.cpp LIBS pgm::pgm)

@@ -1,0 +1,109 @@
+#pragma once
+// Exact inference on a junction tree (clique tree).
+//
+// 1. An elimination order of the variables is chosen by a greedy heuristic
+//    (min-fill by default) on the interaction graph (variables joined when
+//    they share a factor), or given by the caller.
+// 2. Eliminating the variables in that order yields the elimination cliques;
+//    cliques contained in another are merged away and the rest are joined
+//    along the elimination tree, which is a maximum-weight spanning tree of
+//    the clique graph with separator sizes as weights, so the tree has the
+//    running-intersection property. Disconnected models give a forest.
+// 3. Every factor is multiplied into one clique that contains its scope; two
+//    passes of messages (collect to each root, distribute back; Hugin form,
+//    in log space) calibrate the tree. Sum-product gives exact variable and
+//    factor beliefs and log Z; max-product and a traceback from each root give
+//    an exact MAP assignment.
+//
+// Time and memory are linear in the total number of clique states, which
+// grows exponentially with the width of the elimination order;
+// Options::max_clique_states bounds the largest clique table and is checked
+// before any table is allocated.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pgm/map_marginal_solver.hpp"
+
+namespace pgm {
+
+enum class EliminationHeuristic {
+  kMinFill,    // fewest fill edges added (ties: fewest clique states, lowest index)
+  kMinDegree,  // fewest remaining neighbours (ties: fewest clique states, lowest index)
+  kMinWeight,  // fewest states in the clique formed (ties: lowest index)
+  kGiven,      // JunctionTreeOptions::elimination_order
+};
+/// "min_fill" | "min_degree" | "min_weight" | "given".
+std::string to_string(EliminationHeuristic h);
+/// Parses the names of to_string; throws OptionsError listing them otherwise.
+EliminationHeuristic parse_elimination_heuristic(std::string_view text);
+
+struct JunctionTreeOptions {
+  /// How the elimination order is chosen.
+  EliminationHeuristic heuristic = EliminationHeuristic::kMinFill;
+  /// With kGiven: every variable exactly once, first eliminated first.
+  std::vector<VarIndex> elimination_order;
+  /// Largest number of states (product of cardinalities) a clique may have;
+  /// a model needing more throws InferenceError before allocating tables.
+  std::uint64_t max_clique_states = std::uint64_t{1} << 24;
+  /// Whether solve_marginals also fills MarginalResult::factor_beliefs.
+  bool factor_beliefs = true;
+
+  /// Throws OptionsError naming the bad field.
+  void validate() const;
+};
+
+/// The tree built for a graph: cliques, their parents and separators.
+struct JunctionTreeStructure {
+  /// The order in which variables were eliminated.
+  std::vector<VarIndex> elimination_order;
+  /// Variables of each clique, in increasing index order.
+  std::vector<std::vector<VarIndex>> cliques;
+  /// Parent clique of each clique, -1 for the root of each tree of the forest.
+  std::vector<int> parent;
+  /// Variables shared with the parent (empty for roots), increasing order.
+  std::vector<std::vector<VarIndex>> separators;
+  /// The clique each factor is multiplied into (-1 for constant factors).
+  std::vector<int> factor_clique;
+  /// A clique containing each variable.
+  std::vector<int> variable_clique;
+  /// States of the largest clique and of all cliques together.
+  std::uint64_t largest_clique_states = 0;
+  std::uint64_t total_clique_states = 0;
+
+  /// Number of variables of the largest clique minus one (-1 when empty).
+  int width() const;
+};
+
+class JunctionTree : public MapMarginalSolver {
+ public:
+  using Options = JunctionTreeOptions;
+
+  explicit JunctionTree(Options options = {});
+
+  std::string name() const override { return "junction_tree"; }
+
+  /// The elimination order, cliques and tree for `graph`, without any table.
+  /// Throws InferenceError when a clique exceeds max_clique_states, and
+  /// OptionsError when a given order is not a permutation of the variables.
+  JunctionTreeStructure structure(const FactorGraph& graph) const;
+
+  /// An exact MAP assignment (ties broken arbitrarily but consistently);
+  /// energy = lower_bound = its energy, +infinity when every assignment
+  /// violates a hard constraint. iterations = 1, converged = true.
+  MapResult solve_map(const FactorGraph& graph) const override;
+
+  /// Exact variable and factor beliefs and log Z. When Z = 0 log_z is
+  /// -infinity and the beliefs of an impossible component are uniform.
+  /// iterations = 1, converged = true.
+  MarginalResult solve_marginals(const FactorGraph& graph) const override;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+}  // namespace pgm

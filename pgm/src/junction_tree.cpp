@@ -1,0 +1,590 @@
+#include "pgm/junction_tree.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <tuple>
+#include <cassert>
+#include <iterator>
+
+#include "pgm/inference_error.hpp"
+
+namespace pgm {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool contains(const std::vector<VarIndex>& sorted, VarIndex v) {
+  return std::binary_search(sorted.begin(), sorted.end(), v);
+}
+
+void insert_sorted(std::vector<VarIndex>& sorted, VarIndex v) {
+  const auto it = std::lower_bound(sorted.begin(), sorted.end(), v);
+  if (it == sorted.end() || *it != v) sorted.insert(it, v);
+}
+
+void erase_sorted(std::vector<VarIndex>& sorted, VarIndex v) {
+  const auto it = std::lower_bound(sorted.begin(), sorted.end(), v);
+  if (it != sorted.end() && *it == v) sorted.erase(it);
+}
+
+// States of {v} and its neighbours, saturating at `cap` + 1.
+std::uint64_t clique_states(const FactorGraph& g, VarIndex v, const std::vector<VarIndex>& nbrs,
+                            std::uint64_t cap) {
+  std::uint64_t s = static_cast<std::uint64_t>(g.cardinality(v));
+  for (VarIndex u : nbrs) {
+    const auto k = static_cast<std::uint64_t>(g.cardinality(u));
+    if (s > (cap + 1) / k) return cap + 1;
+    s *= k;
+  }
+  return std::min(s, cap + 1);
+}
+
+// The elimination order and the elimination clique ({v} and its neighbours at
+// the time v is eliminated) of each variable.
+struct Elimination {
+  std::vector<VarIndex> order;
+  std::vector<std::vector<VarIndex>> clique;  // by variable, sorted
+};
+
+Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt) {
+  const int n = g.num_variables();
+  std::vector<std::vector<VarIndex>> adj(static_cast<std::size_t>(n));
+  for (const Factor& f : g.factors()) {
+    for (VarIndex a : f.scope()) {
+      for (VarIndex b : f.scope()) {
+        if (a != b) insert_sorted(adj[static_cast<std::size_t>(a)], b);
+      }
+    }
+  }
+  const std::uint64_t cap = opt.max_clique_states;
+  // Scores (primary, secondary); lower is eliminated first.
+  auto score = [&](VarIndex v) -> std::pair<double, double> {
+    const auto& nb = adj[static_cast<std::size_t>(v)];
+    const double weight = std::log(static_cast<double>(clique_states(g, v, nb, std::uint64_t{1} << 62)));
+    switch (opt.heuristic) {
+      case EliminationHeuristic::kMinFill: {
+        double fill = 0.0;
+        for (std::size_t a = 0; a < nb.size(); ++a) {
+          for (std::size_t b = a + 1; b < nb.size(); ++b) {
+            if (!contains(adj[static_cast<std::size_t>(nb[a])], nb[b])) fill += 1.0;
+          }
+        }
+        return {fill, weight};
+      }
+      case EliminationHeuristic::kMinDegree:
+        return {static_cast<double>(nb.size()), weight};
+      case EliminationHeuristic::kMinWeight:
+      case EliminationHeuristic::kGiven:
+        return {weight, 0.0};
+    }
+    return {0.0, 0.0};
+  };
+
+  Elimination e;
+  e.clique.resize(static_cast<std::size_t>(n));
+  std::vector<char> done(static_cast<std::size_t>(n), 0);
+  using Key = std::tuple<double, double, VarIndex>;
+  std::set<Key> queue;
+  std::vector<Key> key(static_cast<std::size_t>(n));
+  const bool given = opt.heuristic == EliminationHeuristic::kGiven;
+  if (given) {
+    if (opt.elimination_order.size() != static_cast<std::size_t>(n)) {
+      throw OptionsError("junction tree: elimination_order has " +
+                         std::to_string(opt.elimination_order.size()) + " entries, the graph has " +
+                         std::to_string(n) + " variables");
+    }
+    std::vector<char> seen(static_cast<std::size_t>(n), 0);
+    for (VarIndex v : opt.elimination_order) {
+      if (v < 0 || v >= n || seen[static_cast<std::size_t>(v)]) {
+        throw OptionsError("junction tree: elimination_order is not a permutation of the " +
+                           std::to_string(n) + " variables (entry " + std::to_string(v) + ")");
+      }
+      seen[static_cast<std::size_t>(v)] = 1;
+    }
+  } else {
+    for (VarIndex v = 0; v < n; ++v) {
+      const auto [p, s] = score(v);
+      key[static_cast<std::size_t>(v)] = {p, s, v};
+      queue.insert(key[static_cast<std::size_t>(v)]);
+    }
+  }
+  std::vector<VarIndex> touched;
+  for (int step = 0; step < n; ++step) {
+    VarIndex v;
+    if (given) {
+      v = opt.elimination_order[static_cast<std::size_t>(step)];
+    } else {
+      v = std::get<2>(*queue.begin());
+      queue.erase(queue.begin());
+    }
+    const auto vi = static_cast<std::size_t>(v);
+    const std::vector<VarIndex> nb = adj[vi];
+    const std::uint64_t states = clique_states(g, v, nb, cap);
+    if (states > cap) {
+      throw InferenceError("junction tree: eliminating variable " + std::to_string(v) + " (" +
+                           to_string(opt.heuristic) + " order, step " + std::to_string(step + 1) +
+                           ") forms a clique of " + std::to_string(nb.size() + 1) +
+                           " variables with more than " + std::to_string(cap) +
+                           " states (max_clique_states); the model is too wide for exact "
+                           "inference with this limit");
+    }
+    e.order.push_back(v);
+    std::vector<VarIndex>& c = e.clique[vi];
+    c = nb;
+    insert_sorted(c, v);
+    done[vi] = 1;
+    for (VarIndex a : nb) {
+      auto& na = adj[static_cast<std::size_t>(a)];
+      erase_sorted(na, v);
+      for (VarIndex b : nb) {
+        if (a != b) insert_sorted(na, b);
+      }
+    }
+    adj[vi].clear();
+    if (given) continue;
+    touched.clear();
+    for (VarIndex a : nb) {
+      touched.push_back(a);
+      if (opt.heuristic == EliminationHeuristic::kMinFill) {
+        for (VarIndex b : adj[static_cast<std::size_t>(a)]) touched.push_back(b);
+      }
+    }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    for (VarIndex u : touched) {
+      const auto ui = static_cast<std::size_t>(u);
+      if (done[ui]) continue;
+      queue.erase(key[ui]);
+      const auto [p, s] = score(u);
+      key[ui] = {p, s, u};
+      queue.insert(key[ui]);
+    }
+  }
+  return e;
+}
+
+// Visits a table over variables with cardinalities `cards` (first fastest)
+// together with the index j into a table over a subset of them, whose index
+// grows by inc[p] when position p grows by one. Entries are visited in runs
+// of consecutive indices i .. i + run - 1 sharing one j (the leading
+// positions that do not enter the subset): fn(i, j, run).
+template <typename Fn>
+void for_each_run(const std::vector<int>& cards, const std::vector<std::size_t>& inc,
+                  std::size_t size, Fn&& fn) {
+  const std::size_t k = cards.size();
+  std::size_t first = 0;
+  std::size_t run = 1;
+  while (first < k && inc[first] == 0) run *= static_cast<std::size_t>(cards[first++]);
+  std::vector<int> labels(k, 0);
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < size; i += run) {
+    fn(i, j, run);
+    for (std::size_t p = first; p < k; ++p) {
+      if (++labels[p] < cards[p]) {
+        j += inc[p];
+        break;
+      }
+      labels[p] = 0;
+      j -= inc[p] * static_cast<std::size_t>(cards[p] - 1);
+    }
+  }
+}
+
+struct Table {
+  std::vector<VarIndex> vars;
+  std::vector<int> cards;
+  Eigen::ArrayXd log;  // first variable fastest
+};
+
+// Per-position increments of the index into a table over `sub` (cards taken
+// from the graph) when the position of `t` grows by one.
+std::vector<std::size_t> increments(const FactorGraph& g, const std::vector<VarIndex>& vars,
+                                    const std::vector<VarIndex>& sub) {
+  std::vector<std::size_t> inc(vars.size(), 0);
+  std::size_t stride = 1;
+  for (VarIndex s : sub) {
+    const auto it = std::find(vars.begin(), vars.end(), s);
+    assert(it != vars.end());
+    inc[static_cast<std::size_t>(it - vars.begin())] = stride;
+    stride *= static_cast<std::size_t>(g.cardinality(s));
+  }
+  return inc;
+}
+
+std::size_t sub_size(const FactorGraph& g, const std::vector<VarIndex>& sub) {
+  std::size_t s = 1;
+  for (VarIndex v : sub) s *= static_cast<std::size_t>(g.cardinality(v));
+  return s;
+}
+
+enum class Reduce { kSum, kMax };
+
+// Marginal of `t` onto `sub` in log space (log-sum-exp or max).
+Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub,
+                        Reduce reduce) {
+  const auto inc = increments(g, t.vars, sub);
+  const auto size = static_cast<std::size_t>(t.log.size());
+  Eigen::ArrayXd m = Eigen::ArrayXd::Constant(static_cast<Eigen::Index>(sub_size(g, sub)), -kInf);
+  for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
+    const auto ji = static_cast<Eigen::Index>(j);
+    m[ji] = std::max(m[ji], t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).maxCoeff());
+  });
+  if (reduce == Reduce::kMax) return m;
+  Eigen::ArrayXd acc = Eigen::ArrayXd::Zero(m.size());
+  for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
+    const auto ji = static_cast<Eigen::Index>(j);
+    if (m[ji] > -kInf) {
+      acc[ji] += (t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) - m[ji]).exp().sum();
+    }
+  });
+  for (Eigen::Index j = 0; j < m.size(); ++j) {
+    if (m[j] > -kInf) m[j] += std::log(acc[j]);
+  }
+  return m;
+}
+
+// Sum of a probability table `p` (laid out like `t`) onto `sub`.
+Eigen::ArrayXd summed(const FactorGraph& g, const Table& t, const Eigen::ArrayXd& p,
+                      const std::vector<VarIndex>& sub) {
+  const auto inc = increments(g, t.vars, sub);
+  Eigen::ArrayXd m = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(sub_size(g, sub)));
+  for_each_run(t.cards, inc, static_cast<std::size_t>(p.size()),
+               [&](std::size_t i, std::size_t j, std::size_t run) {
+                 m[static_cast<Eigen::Index>(j)] +=
+                     p.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).sum();
+               });
+  return m;
+}
+
+// t(x) += s(x restricted to sub).
+void absorb(const FactorGraph& g, Table& t, const std::vector<VarIndex>& sub,
+            const Eigen::ArrayXd& s) {
+  const auto inc = increments(g, t.vars, sub);
+  for_each_run(t.cards, inc, static_cast<std::size_t>(t.log.size()),
+               [&](std::size_t i, std::size_t j, std::size_t run) {
+                 t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) +=
+                     s[static_cast<Eigen::Index>(j)];
+               });
+}
+
+double log_sum_exp(const Eigen::ArrayXd& a) {
+  const double m = a.size() > 0 ? a.maxCoeff() : -kInf;
+  if (m == -kInf) return -kInf;
+  return m + std::log((a - m).exp().sum());
+}
+
+// Clique tables with their factors multiplied in, and the tree order.
+struct Calibration {
+  std::vector<Table> tables;
+  std::vector<int> preorder;               // parents before children
+  std::vector<Eigen::ArrayXd> up;          // message from each clique to its parent
+  double constant = 0.0;                   // sum of constant factors
+};
+
+Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
+  Calibration c;
+  const std::size_t m = s.cliques.size();
+  c.tables.resize(m);
+  // Table layout: a pass over a clique table for a sub-scope visits runs of
+  // consecutive entries as long as the product of the cardinalities of the
+  // leading variables outside the sub-scope. Variables that take part in few
+  // passes (factors multiplied in, separator messages) therefore come first.
+  std::vector<std::vector<std::pair<int, VarIndex>>> weight(m);
+  for (std::size_t q = 0; q < m; ++q) {
+    for (VarIndex v : s.cliques[q]) weight[q].push_back({0, v});
+  }
+  auto add_weight = [&](std::size_t q, const std::vector<VarIndex>& sub, int w) {
+    for (auto& [count, v] : weight[q]) {
+      if (std::find(sub.begin(), sub.end(), v) != sub.end()) count += w;
+    }
+  };
+  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
+    const int q = s.factor_clique[static_cast<std::size_t>(f)];
+    if (q >= 0) add_weight(static_cast<std::size_t>(q), g.factor(f).scope(), 1);
+  }
+  for (std::size_t q = 0; q < m; ++q) {
+    if (s.parent[q] < 0) continue;
+    add_weight(q, s.separators[q], 3);
+    add_weight(static_cast<std::size_t>(s.parent[q]), s.separators[q], 3);
+  }
+  for (std::size_t q = 0; q < m; ++q) {
+    Table& t = c.tables[q];
+    std::sort(weight[q].begin(), weight[q].end());
+    for (const auto& [count, v] : weight[q]) t.vars.push_back(v);
+    for (VarIndex v : t.vars) t.cards.push_back(g.cardinality(v));
+    t.log = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(sub_size(g, t.vars)));
+  }
+  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
+    const Factor& fac = g.factor(f);
+    const int q = s.factor_clique[static_cast<std::size_t>(f)];
+    if (q < 0) {
+      c.constant += fac.log_table()[0];
+      continue;
+    }
+    absorb(g, c.tables[static_cast<std::size_t>(q)], fac.scope(), fac.log_table());
+  }
+  std::vector<std::vector<int>> children(m);
+  std::vector<int> stack;
+  for (std::size_t q = 0; q < m; ++q) {
+    if (s.parent[q] < 0) {
+      stack.push_back(static_cast<int>(q));
+    } else {
+      children[static_cast<std::size_t>(s.parent[q])].push_back(static_cast<int>(q));
+    }
+  }
+  while (!stack.empty()) {
+    const int q = stack.back();
+    stack.pop_back();
+    c.preorder.push_back(q);
+    for (int ch : children[static_cast<std::size_t>(q)]) stack.push_back(ch);
+  }
+  c.up.resize(m);
+  return c;
+}
+
+// Leaves to roots: each clique sends its marginal on the separator up.
+void collect(const FactorGraph& g, const JunctionTreeStructure& s, Calibration& c, Reduce reduce) {
+  for (auto it = c.preorder.rbegin(); it != c.preorder.rend(); ++it) {
+    const auto q = static_cast<std::size_t>(*it);
+    const int p = s.parent[q];
+    if (p < 0) continue;
+    c.up[q] = marginal(g, c.tables[q], s.separators[q], reduce);
+    absorb(g, c.tables[static_cast<std::size_t>(p)], s.separators[q], c.up[q]);
+  }
+}
+
+}  // namespace
+
+std::string to_string(EliminationHeuristic h) {
+  switch (h) {
+    case EliminationHeuristic::kMinFill: return "min_fill";
+    case EliminationHeuristic::kMinDegree: return "min_degree";
+    case EliminationHeuristic::kMinWeight: return "min_weight";
+    case EliminationHeuristic::kGiven: return "given";
+  }
+  return "min_fill";
+}
+
+EliminationHeuristic parse_elimination_heuristic(std::string_view text) {
+  for (auto h : {EliminationHeuristic::kMinFill, EliminationHeuristic::kMinDegree,
+                 EliminationHeuristic::kMinWeight, EliminationHeuristic::kGiven}) {
+    if (text == to_string(h)) return h;
+  }
+  throw OptionsError("unknown elimination heuristic '" + std::string(text) +
+                     "' (expected min_fill, min_degree, min_weight or given)");
+}
+
+void JunctionTreeOptions::validate() const {
+  if (max_clique_states < 1) {
+    throw OptionsError("junction tree: max_clique_states must be at least 1");
+  }
+  if (heuristic != EliminationHeuristic::kGiven && !elimination_order.empty()) {
+    throw OptionsError("junction tree: elimination_order is set but heuristic is not 'given'");
+  }
+}
+
+int JunctionTreeStructure::width() const {
+  int w = -1;
+  for (const auto& c : cliques) w = std::max(w, static_cast<int>(c.size()) - 1);
+  return w;
+}
+
+JunctionTree::JunctionTree(Options options) : options_(std::move(options)) { options_.validate(); }
+
+JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
+  const Elimination e = eliminate(graph, options_);
+  const int n = graph.num_variables();
+  JunctionTreeStructure s;
+  s.elimination_order = e.order;
+  std::vector<int> pos(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) pos[static_cast<std::size_t>(e.order[static_cast<std::size_t>(k)])] = k;
+  // Parent variable in the elimination tree: the first-eliminated other member
+  // of the clique.
+  std::vector<VarIndex> parent_var(static_cast<std::size_t>(n), -1);
+  std::vector<std::vector<VarIndex>> child_vars(static_cast<std::size_t>(n));
+  for (VarIndex v = 0; v < n; ++v) {
+    VarIndex best = -1;
+    for (VarIndex u : e.clique[static_cast<std::size_t>(v)]) {
+      if (u != v && (best < 0 || pos[static_cast<std::size_t>(u)] < pos[static_cast<std::size_t>(best)])) best = u;
+    }
+    parent_var[static_cast<std::size_t>(v)] = best;
+    if (best >= 0) child_vars[static_cast<std::size_t>(best)].push_back(v);
+  }
+  // A clique that is a child's clique minus the child is not maximal: it is
+  // represented by that child's clique.
+  std::vector<int> rep(static_cast<std::size_t>(n), -1);
+  for (VarIndex v : e.order) {
+    const auto vi = static_cast<std::size_t>(v);
+    for (VarIndex u : child_vars[vi]) {
+      if (e.clique[static_cast<std::size_t>(u)].size() == e.clique[vi].size() + 1) {
+        rep[vi] = rep[static_cast<std::size_t>(u)];
+        break;
+      }
+    }
+    if (rep[vi] < 0) {
+      rep[vi] = static_cast<int>(s.cliques.size());
+      s.cliques.push_back(e.clique[vi]);
+    }
+  }
+  const std::size_t m = s.cliques.size();
+  s.parent.assign(m, -1);
+  s.separators.assign(m, {});
+  for (VarIndex u = 0; u < n; ++u) {
+    const VarIndex v = parent_var[static_cast<std::size_t>(u)];
+    if (v < 0) continue;
+    const int a = rep[static_cast<std::size_t>(u)];
+    const int b = rep[static_cast<std::size_t>(v)];
+    if (a == b) continue;
+    assert(s.parent[static_cast<std::size_t>(a)] < 0);
+    s.parent[static_cast<std::size_t>(a)] = b;
+    auto& sep = s.separators[static_cast<std::size_t>(a)];
+    const auto& ca = s.cliques[static_cast<std::size_t>(a)];
+    const auto& cb = s.cliques[static_cast<std::size_t>(b)];
+    std::set_intersection(ca.begin(), ca.end(), cb.begin(), cb.end(), std::back_inserter(sep));
+  }
+  s.variable_clique.resize(static_cast<std::size_t>(n));
+  for (VarIndex v = 0; v < n; ++v) s.variable_clique[static_cast<std::size_t>(v)] = rep[static_cast<std::size_t>(v)];
+  s.factor_clique.resize(static_cast<std::size_t>(graph.num_factors()));
+  for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
+    const auto& scope = graph.factor(f).scope();
+    VarIndex first = -1;
+    for (VarIndex v : scope) {
+      if (first < 0 || pos[static_cast<std::size_t>(v)] < pos[static_cast<std::size_t>(first)]) first = v;
+    }
+    s.factor_clique[static_cast<std::size_t>(f)] = first < 0 ? -1 : rep[static_cast<std::size_t>(first)];
+  }
+  for (const auto& c : s.cliques) {
+    std::uint64_t states = 1;
+    for (VarIndex v : c) states *= static_cast<std::uint64_t>(graph.cardinality(v));
+    s.largest_clique_states = std::max(s.largest_clique_states, states);
+    s.total_clique_states += states;
+  }
+  return s;
+}
+
+MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const JunctionTreeStructure s = structure(graph);
+  Calibration c = initialise(graph, s);
+  collect(graph, s, c, Reduce::kSum);
+  MarginalResult r;
+  double log_z = c.constant;
+  for (std::size_t q = 0; q < s.cliques.size(); ++q) {
+    if (s.parent[q] < 0) log_z += log_sum_exp(c.tables[q].log);
+  }
+  // Roots to leaves: the parent's calibrated marginal on the separator,
+  // divided by what the child sent up (0/0 taken as 0).
+  for (int q : c.preorder) {
+    const auto qi = static_cast<std::size_t>(q);
+    const int p = s.parent[qi];
+    if (p < 0) continue;
+    Eigen::ArrayXd down = marginal(graph, c.tables[static_cast<std::size_t>(p)], s.separators[qi], Reduce::kSum);
+    const Eigen::ArrayXd& up = c.up[qi];
+    for (Eigen::Index j = 0; j < down.size(); ++j) down[j] = up[j] == -kInf ? 0.0 : down[j] - up[j];
+    absorb(graph, c.tables[qi], s.separators[qi], down);
+  }
+  // One exponentiation per clique entry, one clique at a time; beliefs are
+  // then plain sums.
+  std::vector<std::vector<VarIndex>> vars_of(s.cliques.size());
+  std::vector<std::vector<FactorIndex>> factors_of(s.cliques.size());
+  for (VarIndex v = 0; v < graph.num_variables(); ++v) {
+    vars_of[static_cast<std::size_t>(s.variable_clique[static_cast<std::size_t>(v)])].push_back(v);
+  }
+  r.variable_beliefs.resize(static_cast<std::size_t>(graph.num_variables()));
+  if (options_.factor_beliefs) {
+    r.factor_beliefs.assign(static_cast<std::size_t>(graph.num_factors()), Eigen::ArrayXd::Ones(1));
+    for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
+      const int q = s.factor_clique[static_cast<std::size_t>(f)];
+      if (q >= 0) factors_of[static_cast<std::size_t>(q)].push_back(f);
+    }
+  }
+  Eigen::ArrayXd prob;
+  for (std::size_t q = 0; q < s.cliques.size(); ++q) {
+    const Table& t = c.tables[q];
+    const double mx = t.log.maxCoeff();
+    if (mx == -kInf) {
+      prob = Eigen::ArrayXd::Constant(t.log.size(), 1.0 / static_cast<double>(t.log.size()));
+    } else {
+      prob = (t.log - mx).exp();
+    }
+    auto belief = [&](const std::vector<VarIndex>& sub) {
+      Eigen::ArrayXd b = summed(graph, t, prob, sub);
+      const double total = b.sum();
+      if (total > 0.0) {
+        b /= total;
+      } else {
+        b.setConstant(1.0 / static_cast<double>(b.size()));
+      }
+      return b;
+    };
+    for (VarIndex v : vars_of[q]) r.variable_beliefs[static_cast<std::size_t>(v)] = belief({v});
+    for (FactorIndex f : factors_of[q]) {
+      r.factor_beliefs[static_cast<std::size_t>(f)] = belief(graph.factor(f).scope());
+    }
+  }
+  r.log_z = std::isnan(log_z) ? -kInf : log_z;
+  r.iterations = 1;
+  r.converged = true;
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+MapResult JunctionTree::solve_map(const FactorGraph& graph) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const JunctionTreeStructure s = structure(graph);
+  Calibration c = initialise(graph, s);
+  collect(graph, s, c, Reduce::kMax);
+  Assignment a(static_cast<std::size_t>(graph.num_variables()), 0);
+  // Traceback: each clique picks its best entry consistent with the labels
+  // its parent already fixed on the separator.
+  for (int q : c.preorder) {
+    const auto qi = static_cast<std::size_t>(q);
+    const Table& t = c.tables[qi];
+    const auto& sep = s.separators[qi];
+    std::size_t target = 0;
+    std::size_t stride = 1;
+    for (VarIndex v : sep) {
+      target += stride * static_cast<std::size_t>(a[static_cast<std::size_t>(v)]);
+      stride *= static_cast<std::size_t>(graph.cardinality(v));
+    }
+    const auto inc = increments(graph, t.vars, sep);
+    std::size_t best = 0;
+    double best_value = -kInf;
+    bool found = false;
+    for_each_run(t.cards, inc, static_cast<std::size_t>(t.log.size()),
+                 [&](std::size_t i, std::size_t j, std::size_t run) {
+                   if (j != target) return;
+                   for (std::size_t k = i; k < i + run; ++k) {
+                     const double x = t.log[static_cast<Eigen::Index>(k)];
+                     if (!found || x > best_value) {
+                       found = true;
+                       best = k;
+                       best_value = x;
+                     }
+                   }
+                 });
+    for (std::size_t p = 0; p < t.vars.size(); ++p) {
+      const auto k = static_cast<std::size_t>(t.cards[p]);
+      a[static_cast<std::size_t>(t.vars[p])] = static_cast<int>(best % k);
+      best /= k;
+    }
+  }
+  MapResult r;
+  r.energy = graph.energy(a);
+  r.assignment = std::move(a);
+  r.lower_bound = r.energy;
+  r.iterations = 1;
+  r.converged = true;
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+}  // namespace pgm
