@@ -19,3 +19,5 @@ find_library(CA_BLAS NAMES blas REQUIRED)  # liblinear's dot products
 target_sources(anchoring PRIVATE src/similarity.cpp)
 target_link_libraries(anchoring PUBLIC nlohmann_json::nlohmann_json)
 target_link_libraries(anchoring PRIVATE ${CA_LIBLINEAR} ${CA_BLAS})
+target_sources(anchoring PRIVATE src/fluent.cpp src/fluent_listing.cpp src/blackboard_store.cpp src/blackboard.cpp)
+target_link_libraries(anchoring PRIVATE SQLite::SQLite3 yaml-cpp)

@@ -5,3 +5,8 @@ ca_add_test(NAME anchoring_data_association_test SOURCES data_association_test.c
 ca_add_test(NAME anchoring_removed_object_detector_test SOURCES removed_object_detector_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_scene_graph_test SOURCES scene_graph_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_similarity_test SOURCES similarity_test.cpp LIBS anchoring::anchoring)
+add_executable(anchoring_blackboard_writer blackboard_writer_main.cpp)
+target_link_libraries(anchoring_blackboard_writer PRIVATE anchoring::anchoring)
+ca_add_test(NAME anchoring_blackboard_test SOURCES blackboard_test.cpp LIBS anchoring::anchoring SQLite::SQLite3)
+target_compile_definitions(anchoring_blackboard_test PRIVATE BLACKBOARD_WRITER="$<TARGET_FILE:anchoring_blackboard_writer>")
+add_dependencies(anchoring_blackboard_test anchoring_blackboard_writer)
