@@ -12,6 +12,16 @@
 
 namespace pgm {
 
+std::string to_string(NonSubmodular t) {
+  return t == NonSubmodular::kReject ? "reject" : "truncate";
+}
+
+NonSubmodular parse_non_submodular(std::string_view name) {
+  if (name == "truncate") return NonSubmodular::kTruncate;
+  if (name == "reject") return NonSubmodular::kReject;
+  throw OptionsError("non_submodular: expected 'truncate' or 'reject', got '" + std::string(name) + "'");
+}
+
 GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
 
 GraphCutResult GraphCut::run(const FactorGraph& graph) const {

@@ -136,6 +136,16 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o) {
 
 }  // namespace
 
+std::string to_string(MeanField::Init init) {
+  return init == MeanField::Init::kUniform ? "uniform" : "unary";
+}
+
+MeanField::Init parse_mean_field_init(std::string_view name) {
+  if (name == "unary") return MeanField::Init::kUnary;
+  if (name == "uniform") return MeanField::Init::kUniform;
+  throw OptionsError("init: expected 'unary' or 'uniform', got '" + std::string(name) + "'");
+}
+
 void MeanField::Options::validate() const {
   if (max_iterations < 1) {
     throw OptionsError("mean-field: max_iterations must be at least 1, got " + std::to_string(max_iterations));

@@ -128,3 +128,16 @@ TEST(GraphCut, RejectsVariablesWithMoreThanTwoLabels) {
 
 }  // namespace
 }  // namespace pgm
+
+namespace pgm {
+namespace {
+
+TEST(GraphCut, ParsesTheNamesOfTheNonSubmodularTreatments) {
+  for (auto t : {NonSubmodular::kTruncate, NonSubmodular::kReject}) {
+    EXPECT_EQ(parse_non_submodular(to_string(t)), t);
+  }
+  EXPECT_THROW(parse_non_submodular("ignore"), OptionsError);
+}
+
+}  // namespace
+}  // namespace pgm

@@ -123,3 +123,16 @@ TEST(MeanField, ValidatesItsOptions) {
 
 }  // namespace
 }  // namespace pgm
+
+namespace pgm {
+namespace {
+
+TEST(MeanField, ParsesTheNamesOfItsStartingPoints) {
+  for (auto i : {MeanField::Init::kUnary, MeanField::Init::kUniform}) {
+    EXPECT_EQ(parse_mean_field_init(to_string(i)), i);
+  }
+  EXPECT_THROW(parse_mean_field_init("random"), OptionsError);
+}
+
+}  // namespace
+}  // namespace pgm

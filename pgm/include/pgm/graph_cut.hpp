@@ -19,6 +19,7 @@
 // and still minimises the number of violated hard constraints first.
 
 #include <string>
+#include <string_view>
 
 #include "pgm/inference.hpp"
 
@@ -29,6 +30,10 @@ enum class NonSubmodular {
   kTruncate,  // raise off-diagonal entries to the nearest submodular term, report it
   kReject,    // throw ModelError naming the edge
 };
+
+std::string to_string(NonSubmodular t);  // "truncate" | "reject"
+/// Parses a name printed by to_string; throws OptionsError listing the names.
+NonSubmodular parse_non_submodular(std::string_view name);
 
 /// MapResult of the cut-based solvers.
 struct GraphCutResult : MapResult {

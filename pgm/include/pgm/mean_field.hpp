@@ -17,6 +17,7 @@
 // out. If every label of a variable is ruled out its q_v is left unchanged.
 
 #include <string>
+#include <string_view>
 
 #include "pgm/inference.hpp"
 #include "pgm/map_marginal_solver.hpp"
@@ -65,5 +66,9 @@ class MeanField : public MapMarginalSolver {
  private:
   Options options_;
 };
+
+std::string to_string(MeanField::Init init);  // "unary" | "uniform"
+/// Parses a name printed by to_string; throws OptionsError listing the names.
+MeanField::Init parse_mean_field_init(std::string_view name);
 
 }  // namespace pgm
