@@ -15,6 +15,7 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "pgm-crf-model";
 constexpr int kVersion = 1;
+constexpr const char* kTop = "(top level)";
 
 json standardization_json(const Standardization& s) {
   if (s.empty()) return nullptr;
@@ -130,20 +131,23 @@ class Reader {
     throw FormatError(source_, 0, field + ": " + what);
   }
 
+  static std::string join(const std::string& field, const std::string& key) {
+    return field == kTop ? key : field + "." + key;
+  }
   const json& member(const json& obj, const std::string& field, const std::string& key) const {
     if (!obj.is_object()) fail(field, "expected an object");
     const auto it = obj.find(key);
-    if (it == obj.end()) fail(field + "." + key, "missing");
+    if (it == obj.end()) fail(join(field, key), "missing");
     return *it;
   }
   std::string string(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
-    if (!v.is_string()) fail(field + "." + key, "expected a string");
+    if (!v.is_string()) fail(join(field, key), "expected a string");
     return v.get<std::string>();
   }
   bool boolean(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
-    if (!v.is_boolean()) fail(field + "." + key, "expected true or false");
+    if (!v.is_boolean()) fail(join(field, key), "expected true or false");
     return v.get<bool>();
   }
   double number(const json& v, const std::string& field) const {
@@ -153,19 +157,19 @@ class Reader {
     return x;
   }
   double number(const json& obj, const std::string& field, const std::string& key) const {
-    return number(member(obj, field, key), field + "." + key);
+    return number(member(obj, field, key), join(field, key));
   }
   int integer(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
-    if (!v.is_number_integer()) fail(field + "." + key, "expected an integer");
+    if (!v.is_number_integer()) fail(join(field, key), "expected an integer");
     return v.get<int>();
   }
   std::vector<std::string> strings(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
-    if (!v.is_array()) fail(field + "." + key, "expected an array of strings");
+    if (!v.is_array()) fail(join(field, key), "expected an array of strings");
     std::vector<std::string> out;
     for (std::size_t k = 0; k < v.size(); ++k) {
-      if (!v[k].is_string()) fail(field + "." + key + "[" + std::to_string(k) + "]", "expected a string");
+      if (!v[k].is_string()) fail(join(field, key) + "[" + std::to_string(k) + "]", "expected a string");
       out.push_back(v[k].get<std::string>());
     }
     return out;
@@ -208,15 +212,15 @@ class Reader {
     } catch (const json::parse_error& e) {
       throw FormatError(source_, 0, std::string("not valid JSON: ") + e.what());
     }
-    if (!doc.is_object()) fail("(top level)", "expected a JSON object");
-    if (string(doc, "(top level)", "format") != kFormat)
+    if (!doc.is_object()) fail(kTop, "expected a JSON object");
+    if (string(doc, kTop, "format") != kFormat)
       fail("format", std::string("expected \"") + kFormat + "\"");
-    const int version = integer(doc, "(top level)", "version");
+    const int version = integer(doc, kTop, "version");
     if (version != kVersion)
       fail("version", "unsupported version " + std::to_string(version) + " (this reader knows " +
                           std::to_string(kVersion) + ")");
-    const json& jnts = member(doc, "(top level)", "node_types");
-    const json& jets = member(doc, "(top level)", "edge_types");
+    const json& jnts = member(doc, kTop, "node_types");
+    const json& jets = member(doc, kTop, "edge_types");
     if (!jnts.is_array()) fail("node_types", "expected an array");
     if (!jets.is_array()) fail("edge_types", "expected an array");
 
