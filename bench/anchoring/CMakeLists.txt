@@ -1,0 +1,1 @@
+ca_add_benchmark(NAME anchoring_blackboard_benchmark SOURCES blackboard_benchmark.cpp LIBS anchoring::anchoring)
