@@ -6,4 +6,7 @@
 
 namespace anchoring_app {
 
+// anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
+void add_import_kth_command(CLI::App& app);
+
 }  // namespace anchoring_app
