@@ -21,6 +21,9 @@ SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
                                 " positions but " + std::to_string(tracked.size()) + " states");
   }
   const double r2 = options.context_range * options.context_range;
+  auto within = [r2](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return (a.head<2>() - b.head<2>()).squaredNorm() <= r2;
+  };
   const std::size_t n = positions.size();
   SceneGraph sg;
   std::vector<char> in_graph(n, 0);
@@ -36,7 +39,7 @@ SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
     const Eigen::Vector3d& p = positions[static_cast<std::size_t>(sg.anchor_of_node[head])];
     for (std::size_t a = 0; a < n; ++a) {
       if (in_graph[a]) continue;
-      if ((positions[a] - p).squaredNorm() < r2) {
+      if (within(positions[a], p)) {
         in_graph[a] = 1;
         sg.anchor_of_node.push_back(static_cast<int>(a));
       }
@@ -49,7 +52,7 @@ SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
     const Eigen::Vector3d& pi = positions[static_cast<std::size_t>(sg.anchor_of_node[static_cast<std::size_t>(i)])];
     for (int j = i + 1; j < nodes; ++j) {
       const Eigen::Vector3d& pj = positions[static_cast<std::size_t>(sg.anchor_of_node[static_cast<std::size_t>(j)])];
-      if ((pi - pj).squaredNorm() < r2) {
+      if (within(pi, pj)) {
         sg.edges.emplace_back(i, j);
         boost::add_edge(static_cast<std::size_t>(i), static_cast<std::size_t>(j), sg.graph);
       }

@@ -61,14 +61,14 @@ TEST(SceneGraph, NodesAreTheComponentsReachableFromTrackedAnchors) {
     std::vector<Eigen::Vector3d> p;
     std::vector<bool> tracked;
     for (int i = 0; i < n; ++i) {
-      p.emplace_back(coord(rng), coord(rng), 0.75);
+      p.emplace_back(coord(rng), coord(rng), coord(rng));  // height does not count
       tracked.push_back(is_tracked(rng));
     }
     SceneGraphStructure all(static_cast<std::size_t>(n));
     int expected_edges = 0;
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j)
-        if ((p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).norm() < range)
+        if ((p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).head<2>().norm() <= range)
           boost::add_edge(static_cast<std::size_t>(i), static_cast<std::size_t>(j), all);
     std::vector<int> component(static_cast<std::size_t>(n));
     boost::connected_components(all, component.data());
@@ -82,7 +82,7 @@ TEST(SceneGraph, NodesAreTheComponentsReachableFromTrackedAnchors) {
     }
     for (int i : expected)
       for (int j : expected)
-        if (i < j && (p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).norm() < range) ++expected_edges;
+        if (i < j && (p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).head<2>().norm() <= range) ++expected_edges;
     const SceneGraph g = build_scene_graph(p, tracked, {.context_range = range});
     EXPECT_EQ(sorted(g.anchor_of_node), expected);
     EXPECT_EQ(g.num_edges(), expected_edges);

@@ -3,7 +3,7 @@
 // every tracked anchor, then, recursively, a node for every untracked anchor
 // closer than the context range to a node already in the graph (objects out
 // of view but near observed ones); an edge between every pair of nodes within
-// the context range of each other.
+// the context range of each other (horizontal centroid distance).
 
 #include <utility>
 #include <vector>
@@ -14,11 +14,14 @@
 namespace anchoring {
 
 struct SceneGraphOptions {
-  /// Context range (metres, distance between box centroids) deciding both
-  /// which untracked anchors join and which nodes are linked. The paper gives
-  /// no value; 0.5 m links an object to its neighbours on a table setting
-  /// (a place setting is about 0.4 m wide) without joining the whole table.
-  double context_range = 0.5;
+  /// Context range (metres, horizontal distance between box centroids, the
+  /// Table 3 hdist_centroids) deciding both which untracked anchors join and
+  /// which nodes are linked; two anchors are within range when their distance
+  /// is <= context_range (the same rule as anchoring/scene_features.hpp). The
+  /// paper gives no value; 0.6 m links an object to the neighbours of its
+  /// place setting and the shared items in the middle of the table without
+  /// linking the far side of a large table.
+  double context_range = 0.6;
   /// Throws pgm::OptionsError naming the bad field.
   void validate() const;
 };
