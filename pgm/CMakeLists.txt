@@ -24,6 +24,7 @@ add_library(pgm
   src/icm.cpp
   src/greedy_icm.cpp
   src/loopy_bp.cpp
+  src/methods.cpp
 )
 add_library(pgm::pgm ALIAS pgm)
 target_include_directories(pgm PUBLIC

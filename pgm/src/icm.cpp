@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -58,7 +59,10 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
-  std::mt19937_64 rng(opt.seed);
+  // Seeding a Mersenne twister costs more than a sweep of a small graph:
+  // only when something is random.
+  std::optional<std::mt19937_64> rng;
+  if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) rng.emplace(opt.seed);
   std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
   std::vector<int> order(un);
   std::iota(order.begin(), order.end(), 0);
@@ -66,6 +70,7 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   MapResult best;
   best.energy = std::numeric_limits<double>::infinity();
   std::vector<int> x(un);
+  std::vector<char> dirty(un, 1);
   int total_sweeps = 0;
   bool stopped = false;
   bool have_best = false;
@@ -76,27 +81,44 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     } else if (run == 0 && opt.start == IcmStart::kUnaryMaximum) {
       detail::unary_maximum_start(local, x.data());
     } else {
-      detail::random_start(local, rng, x.data());
+      detail::random_start(local, *rng, x.data());
     }
     double energy = -local.log_score(x.data());
     bool converged = false;
     double last_change = 0.0;
     int sweeps = 0;
+    // A variable whose neighbours kept their labels since it was last visited
+    // would keep its own: skipping it gives the same run as a full sweep.
+    std::fill(dirty.begin(), dirty.end(), char{1});
     while (sweeps < opt.max_sweeps) {
-      if (opt.order == IcmOrder::kRandom) std::shuffle(order.begin(), order.end(), rng);
+      if (opt.order == IcmOrder::kRandom) std::shuffle(order.begin(), order.end(), *rng);
       int changed = 0;
+      double gain = 0.0;
+      bool infinite_gain = false;
       for (int v : order) {
+        if (!dirty[static_cast<std::size_t>(v)]) continue;
+        dirty[static_cast<std::size_t>(v)] = 0;
         local.scores(v, x.data(), scores.data());
         const int k = local.cardinality(v);
         const int b = detail::argmax(scores.data(), k);
-        if (scores[static_cast<std::size_t>(b)] > scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])]) {
+        const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
+        const double best = scores[static_cast<std::size_t>(b)];
+        if (best > cur) {
           x[static_cast<std::size_t>(v)] = b;
           ++changed;
+          if (cur == detail::kNegInf) {
+            infinite_gain = true;
+          } else {
+            gain += best - cur;
+          }
+          local.for_each_neighbour(v, [&](VarIndex u) { dirty[static_cast<std::size_t>(u)] = 1; });
         }
       }
       ++sweeps;
       ++total_sweeps;
-      const double e = changed ? -local.log_score(x.data()) : energy;
+      const double e = !changed ? energy
+                       : (infinite_gain || std::isinf(energy)) ? -local.log_score(x.data())
+                                                                : energy - gain;
       last_change = detail::energy_decrease(energy, e);
       energy = e;
       if (changed == 0) converged = true;
@@ -106,6 +128,7 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
       }
       if (changed == 0) break;
     }
+    energy = -local.log_score(x.data());  // drop the rounding of the running sum
     if (!have_best || energy < best.energy) {
       have_best = true;
       best.assignment.assign(x.begin(), x.end());

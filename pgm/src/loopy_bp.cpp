@@ -171,6 +171,47 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
   }
 }
 
+// Reductions with four independent accumulators: the short vectors of the
+// pairwise path are otherwise bound by the latency of one dependency chain.
+inline double max_of(const double* x, int k) {
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  int a = 0;
+  for (; a + 4 <= k; a += 4) {
+    m0 = std::max(m0, x[a]);
+    m1 = std::max(m1, x[a + 1]);
+    m2 = std::max(m2, x[a + 2]);
+    m3 = std::max(m3, x[a + 3]);
+  }
+  for (; a < k; ++a) m0 = std::max(m0, x[a]);
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+
+inline double sum_of(const double* x, int k) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int a = 0;
+  for (; a + 4 <= k; a += 4) {
+    s0 += x[a];
+    s1 += x[a + 1];
+    s2 += x[a + 2];
+    s3 += x[a + 3];
+  }
+  for (; a < k; ++a) s0 += x[a];
+  return (s0 + s1) + (s2 + s3);
+}
+
+// Largest |x - y|, and copies x to dst (which may alias y).
+inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
+  double m0 = 0.0, m1 = 0.0;
+  int a = 0;
+  for (; a + 2 <= k; a += 2) {
+    m0 = std::max(m0, std::abs(x[a] - y[a]));
+    m1 = std::max(m1, std::abs(x[a + 1] - y[a + 1]));
+  }
+  for (; a < k; ++a) m0 = std::max(m0, std::abs(x[a] - y[a]));
+  std::copy_n(x, k, dst);
+  return std::max(m0, m1);
+}
+
 // ---------------------------------------------------------------------------
 // Pairwise fast path.
 
@@ -208,10 +249,18 @@ class PairwiseEngine {
     phi_.resize(static_cast<std::size_t>(uoff_.back()));
     for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
     table_.resize(m.pairwise().size());
+    table_t_.resize(m.pairwise().size());
     for (int e = 0; e < ne; ++e) {
       const auto& ed = m.edges()[static_cast<std::size_t>(e)];
-      const auto sz = static_cast<std::size_t>(m.cardinality(ed.i)) * static_cast<std::size_t>(m.cardinality(ed.j));
-      to_linear(m.pairwise().data() + ed.offset, sz, table_.data() + ed.offset);
+      const int ki = m.cardinality(ed.i);
+      const int kj = m.cardinality(ed.j);
+      const auto sz = static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj);
+      double* t = table_.data() + ed.offset;
+      to_linear(m.pairwise().data() + ed.offset, sz, t);
+      double* tt = table_t_.data() + ed.offset;
+      for (int y = 0; y < kj; ++y) {
+        for (int x = 0; x < ki; ++x) tt[y + kj * x] = t[x + ki * y];
+      }
     }
     moff_.resize(2 * static_cast<std::size_t>(ne) + 1, 0);
     for (int e = 0; e < ne; ++e) {
@@ -227,6 +276,7 @@ class PairwiseEngine {
     }
     nxt_ = msg_;
     ioff_.resize(static_cast<std::size_t>(n) + 1, 0);
+    int max_degree = 0;
     for (int v = 0; v < n; ++v) {
       for (const auto& inc : m.incident(v)) {
         const int d_out = 2 * inc.edge + (inc.is_first ? 0 : 1);
@@ -234,46 +284,25 @@ class PairwiseEngine {
         out_.push_back(d_out);
       }
       ioff_[static_cast<std::size_t>(v) + 1] = static_cast<std::int64_t>(in_.size());
+      max_degree = std::max(max_degree, static_cast<int>(m.incident(v).size()));
     }
-    b_.resize(static_cast<std::size_t>(kmax_));
+    prefix_.resize(static_cast<std::size_t>(max_degree + 1) * static_cast<std::size_t>(kmax_));
+    suffix_.resize(static_cast<std::size_t>(kmax_));
     c_.resize(static_cast<std::size_t>(kmax_));
     tmp_.resize(static_cast<std::size_t>(kmax_));
   }
 
-  double sweep_sequential() {
-    double change = 0.0;
-    for (int v = 0; v < m_.num_variables(); ++v) {
-      const double ls = product(v, msg_.data(), b_.data());
-      for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
-        const int d = out_[static_cast<std::size_t>(t)];
-        double* cur = msg_.data() + moff_[static_cast<std::size_t>(d)];
-        send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
-        change = std::max(change, commit(tmp_.data(), cur, cur, size_of(d)));
-      }
-    }
-    return change;
-  }
-
+  double sweep_sequential() { return max_ ? sweep<true, false>() : sweep<false, false>(); }
   double sweep_parallel() {
-    double change = 0.0;
-    for (int v = 0; v < m_.num_variables(); ++v) {
-      const double ls = product(v, msg_.data(), b_.data());
-      for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
-        const int d = out_[static_cast<std::size_t>(t)];
-        send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
-        change = std::max(change, commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(d)],
-                                         nxt_.data() + moff_[static_cast<std::size_t>(d)], size_of(d)));
-      }
-    }
+    const double ch = max_ ? sweep<true, true>() : sweep<false, true>();
     msg_.swap(nxt_);
-    return change;
+    return ch;
   }
 
   void residual_init() {
     cand_ = msg_;
-    const int nm = 2 * m_.num_edges();
-    heap_.reset(nm);
-    for (int v = 0; v < m_.num_variables(); ++v) refresh_candidates(v, -1);
+    heap_.reset(2 * m_.num_edges());
+    for (int v = 0; v < m_.num_variables(); ++v) refresh(v, -1, -1);
   }
 
   // As many single updates as there are messages, largest residual first.
@@ -282,12 +311,11 @@ class PairwiseEngine {
     for (int step = 0; step < nm; ++step) {
       if (heap_.top_key() < tolerance || heap_.top_key() == 0.0) break;
       const int d = heap_.top();
-      const int k = size_of(d);
-      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(d)], k, msg_.data() + moff_[static_cast<std::size_t>(d)]);
+      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d), msg_.data() + moff_[static_cast<std::size_t>(d)]);
       heap_.set(d, 0.0);
-      refresh_candidates(target_of(d), d ^ 1);
+      refresh(target_of(d), d ^ 1, -1);
       // With damping the message is not yet at its computed value: recompute it.
-      if (damping_ > 0.0) refresh_one(source_of(d), d);
+      if (damping_ > 0.0) refresh(source_of(d), -1, d);
     }
     return heap_.top_key();
   }
@@ -297,10 +325,13 @@ class PairwiseEngine {
     bool ok = true;
     const int n = m_.num_variables();
     var.assign(static_cast<std::size_t>(n), Eigen::ArrayXd());
+    std::vector<std::vector<double>> cav(edge ? 2 * static_cast<std::size_t>(m_.num_edges()) : 0);
     for (int v = 0; v < n; ++v) {
       const int k = m_.cardinality(v);
-      product(v, msg_.data(), b_.data());
-      Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(b_.data(), k);
+      const double* full = cavities(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
+        if (edge) cav[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)])].assign(c, c + k);
+      });
+      Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(full, k);
       const double s = bv.sum();
       if (s > 0.0) {
         bv /= s;
@@ -312,21 +343,12 @@ class PairwiseEngine {
     }
     if (edge) {
       edge->assign(static_cast<std::size_t>(m_.num_edges()), Eigen::ArrayXd());
-      for (int v = 0; v < n; ++v) {
-        const double ls = product(v, msg_.data(), b_.data());
-        for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
-          const int d = out_[static_cast<std::size_t>(t)];
-          // Cavity of v towards the edge of d, kept per direction.
-          cavity(v, t, msg_.data(), b_.data(), ls, c_.data());
-          cav_store(d).assign(c_.begin(), c_.begin() + m_.cardinality(v));
-        }
-      }
       for (int e = 0; e < m_.num_edges(); ++e) {
         const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
         const int ki = m_.cardinality(ed.i);
         const int kj = m_.cardinality(ed.j);
-        const auto& a = cav_store(2 * e);      // cavity of i towards j
-        const auto& bb = cav_store(2 * e + 1);  // cavity of j towards i
+        const auto& a = cav[2 * static_cast<std::size_t>(e)];       // cavity of i towards j
+        const auto& bb = cav[2 * static_cast<std::size_t>(e) + 1];  // cavity of j towards i
         Eigen::ArrayXd be(ki * kj);
         const double* t = table_.data() + ed.offset;
         for (int y = 0; y < kj; ++y) {
@@ -345,7 +367,7 @@ class PairwiseEngine {
     return ok;
   }
 
-  // Bethe log Z from beliefs (see the Bethe free energy of a pairwise MRF).
+  // Bethe log Z from beliefs (the Bethe free energy of a pairwise MRF).
   double bethe_log_z(const std::vector<Eigen::ArrayXd>& var, const std::vector<Eigen::ArrayXd>& edge) const {
     double lz = m_.constant();
     for (int e = 0; e < m_.num_edges(); ++e) {
@@ -440,152 +462,131 @@ class PairwiseEngine {
   }
   int source_of(int d) const { return target_of(d ^ 1); }
 
-  std::vector<double>& cav_store(int d) {
-    if (cav_.size() != static_cast<std::size_t>(2 * m_.num_edges())) cav_.resize(static_cast<std::size_t>(2 * m_.num_edges()));
-    return cav_[static_cast<std::size_t>(d)];
+  // Divides by the largest entry when it has become tiny, so long products do
+  // not underflow (the scale cancels in every normalisation).
+  static void rescale_if_tiny(double* x, int k) {
+    const double mx = max_of(x, k);
+    if (mx < kRescaleBelow && mx > 0.0) {
+      // Divide rather than multiply by 1 / mx: for a subnormal mx that
+      // reciprocal overflows.
+      for (int a = 0; a < k; ++a) x[a] /= mx;
+    }
   }
 
-  // b = phi_v * product of incoming messages, rescaled; returns log of the
-  // factor the product was divided by.
-  double product(int v, const double* msgs, double* b) const {
+  // For every incidence t of v (except the outgoing message `skip`, or only
+  // `only` when >= 0): the cavity phi_v * prod of incoming messages but the one
+  // through t, from prefix and suffix products (no division, so zeros need no
+  // special case). Calls sink(t, cavity). Returns the full product.
+  template <class Sink>
+  const double* cavities(int v, const double* msgs, int skip, int only, Sink&& sink) {
     const int k = m_.cardinality(v);
-    const double* phi = phi_.data() + uoff_[static_cast<std::size_t>(v)];
-    std::copy_n(phi, k, b);
-    double ls = 0.0;
-    for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
-      const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
-      double mx = 0.0;
-      for (int a = 0; a < k; ++a) {
-        b[a] *= in[a];
-        mx = std::max(mx, b[a]);
+    const auto t0 = ioff_[static_cast<std::size_t>(v)];
+    const int deg = static_cast<int>(ioff_[static_cast<std::size_t>(v) + 1] - t0);
+    double* pre = prefix_.data();
+    std::copy_n(phi_.data() + uoff_[static_cast<std::size_t>(v)], k, pre);
+    for (int t = 0; t < deg; ++t) {
+      const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
+      const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
+      double* q = pre + static_cast<std::ptrdiff_t>(t + 1) * k;
+      for (int a = 0; a < k; ++a) q[a] = p[a] * in[a];
+      rescale_if_tiny(q, k);
+    }
+    double* suf = suffix_.data();
+    std::fill_n(suf, k, 1.0);
+    double* c = c_.data();
+    for (int t = deg - 1; t >= 0; --t) {
+      const int d = out_[static_cast<std::size_t>(t0 + t)];
+      if (d != skip && (only < 0 || d == only)) {
+        const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
+        for (int a = 0; a < k; ++a) c[a] = p[a] * suf[a];
+        rescale_if_tiny(c, k);
+        sink(t0 + t, static_cast<const double*>(c));
       }
-      if (mx < kRescaleBelow && mx > 0.0) {
-        const double inv = 1.0 / mx;
-        for (int a = 0; a < k; ++a) b[a] *= inv;
-        ls += std::log(mx);
+      if (t > 0) {
+        const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
+        for (int a = 0; a < k; ++a) suf[a] *= in[a];
+        rescale_if_tiny(suf, k);
       }
     }
-    return ls;
+    return pre + static_cast<std::ptrdiff_t>(deg) * k;
   }
 
-  // Cavity of v without the message arriving through incidence t, scaled to
-  // maximum 1 (all zero when v has no possible label).
-  void cavity(int v, std::int64_t t, const double* msgs, const double* b, double ls, double* c) const {
-    const int k = m_.cardinality(v);
-    const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
-    double mx = 0.0;
-    for (int a = 0; a < k; ++a) {
-      double x;
-      if (b[a] != 0.0 && in[a] != 0.0) {
-        x = b[a] / in[a];
-      } else {
-        // Rare: a zero in the product; rebuild this entry without message t.
-        double l = std::log(phi_[static_cast<std::size_t>(uoff_[static_cast<std::size_t>(v)] + a)]) - ls;
-        for (auto r = ioff_[static_cast<std::size_t>(v)]; r < ioff_[static_cast<std::size_t>(v) + 1]; ++r) {
-          if (r == t) continue;
-          l += std::log(msgs[moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(r)])] + a]);
-        }
-        x = std::exp(l);
-      }
-      c[a] = x;
-      mx = std::max(mx, x);
-    }
-    if (mx > 0.0 && mx != 1.0) {
-      const double inv = 1.0 / mx;
-      for (int a = 0; a < k; ++a) c[a] *= inv;
-    }
-  }
-
-  // The new message of v through incidence t, normalised.
-  void send(int v, std::int64_t t, const double* msgs, const double* b, double ls, double* out) {
-    cavity(v, t, msgs, b, ls, c_.data());
-    const int d = out_[static_cast<std::size_t>(t)];
+  // The new message d from the cavity c of its source, normalised.
+  template <bool Max>
+  void send(int d, const double* c, double* out) const {
     const auto& ed = m_.edges()[static_cast<std::size_t>(d / 2)];
     const double* tab = table_.data() + ed.offset;
     const int ki = m_.cardinality(ed.i);
     const int kj = m_.cardinality(ed.j);
-    const double* c = c_.data();
-    if ((d & 1) == 0) {
-      // v = i, to j: out(y) = op_x c(x) T(x, y); columns are contiguous.
-      for (int y = 0; y < kj; ++y) {
-        const double* col = tab + static_cast<std::ptrdiff_t>(ki) * y;
-        double acc = 0.0;
-        if (max_) {
-          for (int x = 0; x < ki; ++x) acc = std::max(acc, c[x] * col[x]);
-        } else {
-          for (int x = 0; x < ki; ++x) acc += c[x] * col[x];
-        }
-        out[y] = acc;
-      }
-      normalise(out, kj);
-    } else {
-      // v = j, to i: out(x) = op_y T(x, y) c(y).
-      std::fill_n(out, ki, 0.0);
-      for (int y = 0; y < kj; ++y) {
-        const double* col = tab + static_cast<std::ptrdiff_t>(ki) * y;
-        const double cy = c[y];
-        if (max_) {
-          for (int x = 0; x < ki; ++x) out[x] = std::max(out[x], col[x] * cy);
-        } else {
-          for (int x = 0; x < ki; ++x) out[x] += col[x] * cy;
-        }
-      }
-      normalise(out, ki);
+    // out(r) = op_s A(r, s) c(s) with A column-major rows x cols: a sum of
+    // scaled contiguous columns, independent across r (no reduction chain).
+    // i to j uses the transposed table, j to i the table itself.
+    const bool to_j = (d & 1) == 0;
+    const double* a = to_j ? table_t_.data() + ed.offset : tab;
+    const int rows = to_j ? kj : ki;
+    const int cols = to_j ? ki : kj;
+    std::fill_n(out, rows, 0.0);
+    for (int s = 0; s < cols; ++s) {
+      const double* col = a + static_cast<std::ptrdiff_t>(rows) * s;
+      const double cs = c[s];
+      for (int r = 0; r < rows; ++r) out[r] = Max ? std::max(out[r], col[r] * cs) : out[r] + col[r] * cs;
     }
+    normalise<Max>(out, rows);
   }
 
-  void normalise(double* m, int k) const {
-    double s = 0.0;
-    if (max_) {
-      for (int a = 0; a < k; ++a) s = std::max(s, m[a]);
-    } else {
-      for (int a = 0; a < k; ++a) s += m[a];
-    }
+  template <bool Max>
+  static void normalise(double* m, int k) {
+    const double s = Max ? max_of(m, k) : sum_of(m, k);
     if (s > 0.0) {
       const double inv = 1.0 / s;
       for (int a = 0; a < k; ++a) m[a] *= inv;
     } else {
-      std::fill_n(m, k, max_ ? 1.0 : 1.0 / k);
+      std::fill_n(m, k, Max ? 1.0 : 1.0 / k);
     }
   }
 
   // dst = damped(computed, old); returns the largest entry change against old.
   // dst may alias old.
+  template <bool Max>
   double commit(double* computed, const double* old, double* dst, int k) const {
     if (damping_ > 0.0) {
       for (int a = 0; a < k; ++a) computed[a] = (1.0 - damping_) * computed[a] + damping_ * old[a];
-      if (max_) normalise(computed, k);
+      if (Max) normalise<true>(computed, k);
     }
-    double ch = 0.0;
-    for (int a = 0; a < k; ++a) {
-      ch = std::max(ch, std::abs(computed[a] - old[a]));
-      dst[a] = computed[a];
-    }
-    return ch;
+    return max_abs_diff_copy(computed, old, dst, k);
   }
 
-  // Candidates of every message out of v except `skip`.
-  void refresh_candidates(int v, int skip) {
-    const double ls = product(v, msg_.data(), b_.data());
-    for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
+  // One pass over the nodes in index order; Parallel writes into nxt_ from
+  // msg_, otherwise messages are replaced in place (each node sees the latest).
+  template <bool Max, bool Parallel>
+  double sweep() {
+    double change = 0.0;
+    double* dst_base = Parallel ? nxt_.data() : msg_.data();
+    for (int v = 0; v < m_.num_variables(); ++v) {
+      cavities(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
+        const int d = out_[static_cast<std::size_t>(t)];
+        send<Max>(d, c, tmp_.data());
+        const auto off = moff_[static_cast<std::size_t>(d)];
+        change = std::max(change, commit<Max>(tmp_.data(), msg_.data() + off, dst_base + off, size_of(d)));
+      });
+    }
+    return change;
+  }
+
+  // Candidates (and heap keys) of the messages out of v: all but `skip`, or only `only`.
+  void refresh(int v, int skip, int only) {
+    cavities(v, msg_.data(), skip, only, [&](std::int64_t t, const double* c) {
       const int d = out_[static_cast<std::size_t>(t)];
-      if (d == skip) continue;
-      send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
-      const double r = commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(d)],
-                              cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d));
+      if (max_) {
+        send<true>(d, c, tmp_.data());
+      } else {
+        send<false>(d, c, tmp_.data());
+      }
+      const auto off = moff_[static_cast<std::size_t>(d)];
+      const double r = max_ ? commit<true>(tmp_.data(), msg_.data() + off, cand_.data() + off, size_of(d))
+                            : commit<false>(tmp_.data(), msg_.data() + off, cand_.data() + off, size_of(d));
       heap_.set(d, r);
-    }
-  }
-
-  void refresh_one(int v, int d) {
-    const double ls = product(v, msg_.data(), b_.data());
-    for (auto t = ioff_[static_cast<std::size_t>(v)]; t < ioff_[static_cast<std::size_t>(v) + 1]; ++t) {
-      if (out_[static_cast<std::size_t>(t)] != d) continue;
-      send(v, t, msg_.data(), b_.data(), ls, tmp_.data());
-      const double r = commit(tmp_.data(), msg_.data() + moff_[static_cast<std::size_t>(d)],
-                              cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d));
-      heap_.set(d, r);
-    }
+    });
   }
 
   const PairwiseModel& m_;
@@ -594,13 +595,12 @@ class PairwiseEngine {
   int kmax_ = 1;
   std::vector<std::int64_t> uoff_;
   std::vector<double> phi_;
-  std::vector<double> table_;
+  std::vector<double> table_, table_t_;  // exp-tables, and their transposes
   std::vector<std::int64_t> moff_;
   std::vector<double> msg_, nxt_, cand_;
   std::vector<std::int64_t> ioff_;
   std::vector<int> in_, out_;
-  std::vector<double> b_, c_, tmp_;
-  std::vector<std::vector<double>> cav_;
+  std::vector<double> prefix_, suffix_, c_, tmp_;
   ResidualHeap heap_;
 };
 

@@ -19,6 +19,12 @@ enum class Method {
   kIcm,           // iterated conditional modes
   kGreedyIcm,     // ICM, one best flip per step
   kLoopyBp,       // loopy belief propagation (sum-product for marginals, max-product for MAP)
+  kTrwS,          // sequential tree-reweighted message passing (MAP + lower bound)
+  kGraphCut,      // one s-t minimum cut: exact on binary submodular models
+  kAlphaExpansion,  // alpha-expansion moves by graph cuts
+  kAlphaBetaSwap,   // alpha-beta swap moves by graph cuts
+  kGibbs,         // Gibbs sampling (marginals from samples, best sample as MAP)
+  kMeanField,     // naive mean field (marginals, lower bound on log Z)
 };
 
 /// Parameters given by name on the command line ("damping" -> "0.5"). Each
@@ -34,6 +40,9 @@ std::vector<Method> all_methods();
 
 bool supports_map(Method m);
 bool supports_marginals(Method m);
+
+/// One line of help: the parameters a method reads, their values and defaults.
+std::string describe_params(Method m);
 
 /// A configured solver; throws OptionsError when the method does not support
 /// the task or a parameter is unknown or invalid.

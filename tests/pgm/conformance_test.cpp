@@ -1,0 +1,231 @@
+// Every method of the registry against exact enumeration over the model zoo
+// of test_models.hpp, with the guarantees each method makes:
+//  - brute force and junction tree: exact MAP energy, marginals and log Z;
+//  - loopy BP: exact on trees and forests (sum-product marginals, factor
+//    beliefs and Bethe log Z within 1e-9; max-product an exact MAP), proper
+//    distributions without NaN elsewhere;
+//  - ICM and greedy ICM: never worse than the unary-maximum start, and a local
+//    optimum with respect to every single-variable change.
+//  - TRW-S: lower bound never above the optimum, exact MAP on forests;
+//  - graph cut: exact whenever it reports no truncation (a bound is given);
+//  - alpha-expansion and alpha-beta swap: never worse than their start;
+//  - mean field: log Z bound never above the exact log Z;
+//  - Gibbs (long run, models without hard zeros): marginals within five
+//    standard errors, allowing an autocorrelation time of 4.
+// The pairwise-only methods skip higher-order models, graph cut non-binary ones.
+
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pgm/methods.hpp"
+#include "test_models.hpp"
+
+namespace pgm {
+namespace {
+
+struct Config {
+  Method method;
+  MethodParams params;
+  std::string label;
+};
+
+std::vector<Config> configs() {
+  std::vector<Config> c;
+  for (Method m : all_methods()) c.push_back({m, {}, to_string(m)});
+  c.push_back({Method::kLoopyBp, {{"schedule", "parallel"}}, "lbp_parallel"});
+  c.push_back({Method::kLoopyBp, {{"schedule", "residual"}}, "lbp_residual"});
+  c.push_back({Method::kLoopyBp, {{"damping", "0.3"}}, "lbp_damped"});
+  c.push_back({Method::kLoopyBp, {{"fast_path", "0"}}, "lbp_log_domain"});
+  c.push_back({Method::kLoopyBp, {{"fast_path", "0"}, {"schedule", "residual"}}, "lbp_log_domain_residual"});
+  c.push_back({Method::kIcm, {{"order", "random"}, {"restarts", "3"}, {"seed", "7"}}, "icm_random_restarts"});
+  c.push_back({Method::kGibbs, {{"samples", "8000"}, {"seed", "3"}}, "gibbs_long"});
+  c.push_back({Method::kMeanField, {{"init", "uniform"}}, "mean_field_uniform"});
+  return c;
+}
+
+std::vector<test::NamedModel> all_models() {
+  auto a = test::model_zoo(false);
+  auto b = test::model_zoo(true);
+  for (auto& m : b) a.push_back(std::move(m));
+  return a;
+}
+
+bool exact_everywhere(Method m) { return m == Method::kBruteForce || m == Method::kJunctionTree; }
+
+bool accepts(Method m, const FactorGraph& g) {
+  const bool pairwise_only = m == Method::kTrwS || m == Method::kGraphCut || m == Method::kAlphaExpansion ||
+                             m == Method::kAlphaBetaSwap;
+  if (pairwise_only && !g.is_pairwise()) return false;
+  if (m == Method::kGraphCut && g.max_cardinality() > 2) return false;
+  return true;
+}
+
+Assignment unary_maximum(const FactorGraph& g) {
+  std::vector<Eigen::ArrayXd> u;
+  for (int v = 0; v < g.num_variables(); ++v) u.push_back(Eigen::ArrayXd::Zero(g.cardinality(v)));
+  for (const Factor& f : g.factors()) {
+    if (f.arity() == 1) u[static_cast<std::size_t>(f.scope()[0])] += f.log_table();
+  }
+  Assignment x;
+  for (const auto& a : u) {
+    int best = 0;
+    for (int l = 1; l < a.size(); ++l) {
+      if (a[l] > a[best]) best = l;
+    }
+    x.push_back(best);
+  }
+  return x;
+}
+
+double energy_of(const FactorGraph& g, const Assignment& x) { return -test::score_of(g, x); }
+
+class MapConformance : public ::testing::TestWithParam<Config> {};
+class MarginalConformance : public ::testing::TestWithParam<Config> {};
+
+TEST_P(MapConformance, AgreesWithEnumeration) {
+  const Config& c = GetParam();
+  const auto solver = make_map_solver(c.method, c.params);
+  for (const auto& model : all_models()) {
+    SCOPED_TRACE(model.name);
+    if (!accepts(c.method, model.graph)) continue;
+    const test::Exact ex = test::enumerate(model.graph);
+    const MapResult r = solver->solve(model.graph);
+    ASSERT_EQ(r.assignment.size(), static_cast<std::size_t>(model.graph.num_variables()));
+    for (int v = 0; v < model.graph.num_variables(); ++v) {
+      ASSERT_GE(r.assignment[static_cast<std::size_t>(v)], 0);
+      ASSERT_LT(r.assignment[static_cast<std::size_t>(v)], model.graph.cardinality(v));
+    }
+    const double e = energy_of(model.graph, r.assignment);
+    EXPECT_FALSE(std::isnan(r.energy));
+    if (std::isfinite(e)) {
+      EXPECT_NEAR(r.energy, e, 1e-9);
+    } else {
+      EXPECT_EQ(r.energy, e);
+    }
+    const bool feasible = std::isfinite(ex.min_energy);
+    if (exact_everywhere(c.method) || (c.method == Method::kLoopyBp && model.is_forest && feasible)) {
+      if (feasible) {
+        EXPECT_NEAR(e, ex.min_energy, 1e-9);
+      } else {
+        EXPECT_EQ(e, std::numeric_limits<double>::infinity());
+      }
+    } else {
+      EXPECT_GE(e, ex.min_energy - 1e-9);
+    }
+    if (c.method == Method::kTrwS) {
+      ASSERT_TRUE(r.lower_bound.has_value());
+      EXPECT_LE(*r.lower_bound, ex.min_energy + 1e-9) << "lower bound above the optimum";
+      if (model.is_forest && feasible) {
+        EXPECT_NEAR(e, ex.min_energy, 1e-9) << "not exact on a forest";
+      }
+    }
+    if (c.method == Method::kGraphCut && r.lower_bound && feasible) {
+      EXPECT_NEAR(e, ex.min_energy, 1e-9) << "cut without truncation not exact";
+      EXPECT_LE(*r.lower_bound, ex.min_energy + 1e-9);
+    }
+    if (c.method == Method::kAlphaExpansion || c.method == Method::kAlphaBetaSwap) {
+      EXPECT_LE(e, energy_of(model.graph, unary_maximum(model.graph)) + 1e-9) << "worse than its start";
+    }
+    if (c.method == Method::kIcm || c.method == Method::kGreedyIcm) {
+      EXPECT_LE(e, energy_of(model.graph, unary_maximum(model.graph)) + 1e-9) << "worse than its start";
+      Assignment y = r.assignment;
+      for (int v = 0; v < model.graph.num_variables(); ++v) {
+        for (int l = 0; l < model.graph.cardinality(v); ++l) {
+          y[static_cast<std::size_t>(v)] = l;
+          EXPECT_GE(energy_of(model.graph, y), e - 1e-9) << "flip of variable " << v << " to " << l << " improves";
+          y[static_cast<std::size_t>(v)] = r.assignment[static_cast<std::size_t>(v)];
+        }
+      }
+      EXPECT_TRUE(r.converged);
+    }
+  }
+}
+
+TEST_P(MarginalConformance, AgreesWithEnumeration) {
+  const Config& c = GetParam();
+  const auto solver = make_marginal_solver(c.method, c.params);
+  for (const auto& model : all_models()) {
+    SCOPED_TRACE(model.name);
+    const test::Exact ex = test::enumerate(model.graph);
+    const MarginalResult r = solver->solve(model.graph);
+    ASSERT_EQ(r.variable_beliefs.size(), static_cast<std::size_t>(model.graph.num_variables()));
+    if (c.method == Method::kMeanField) {
+      ASSERT_TRUE(r.log_z.has_value());
+      if (std::isfinite(ex.log_z)) {
+        EXPECT_LE(*r.log_z, ex.log_z + 1e-9) << "mean-field bound above log Z";
+      } else {
+        EXPECT_EQ(*r.log_z, -std::numeric_limits<double>::infinity()) << "bound above log Z = -inf";
+      }
+    }
+    if (c.label == "gibbs_long" && model.name.find("_zeros") == std::string::npos) {
+      const double tolerance = 5.0 * std::sqrt(0.25 * 4.0 / 8000.0);
+      for (int v = 0; v < model.graph.num_variables(); ++v) {
+        EXPECT_LT((r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)]).abs().maxCoeff(),
+                  tolerance)
+            << "variable " << v;
+      }
+    }
+    for (const auto& b : r.variable_beliefs) {
+      EXPECT_FALSE(b.isNaN().any());
+      EXPECT_TRUE((b >= 0.0).all());
+      EXPECT_NEAR(b.sum(), 1.0, 1e-9);
+    }
+    if (r.log_z) {
+      EXPECT_FALSE(std::isnan(*r.log_z));
+    }
+    const bool feasible = std::isfinite(ex.log_z);
+    const bool exact = exact_everywhere(c.method) || (c.method == Method::kLoopyBp && model.is_forest);
+    if (!exact) continue;
+    ASSERT_TRUE(r.log_z.has_value());
+    if (!feasible) {
+      EXPECT_EQ(*r.log_z, -std::numeric_limits<double>::infinity());
+      continue;
+    }
+    EXPECT_TRUE(r.converged);
+    EXPECT_NEAR(*r.log_z, ex.log_z, 1e-9);
+    for (int v = 0; v < model.graph.num_variables(); ++v) {
+      EXPECT_LT((r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)]).abs().maxCoeff(), 1e-9)
+          << "variable " << v;
+    }
+    ASSERT_EQ(r.factor_beliefs.size(), ex.factor_marginals.size());
+    for (std::size_t f = 0; f < ex.factor_marginals.size(); ++f) {
+      ASSERT_EQ(r.factor_beliefs[f].size(), ex.factor_marginals[f].size());
+      EXPECT_LT((r.factor_beliefs[f] - ex.factor_marginals[f]).abs().maxCoeff(), 1e-9) << "factor " << f;
+    }
+  }
+}
+
+std::string config_name(const ::testing::TestParamInfo<Config>& i) {
+  std::string s = i.param.label;
+  for (char& ch : s) {
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  }
+  return s;
+}
+
+std::vector<Config> map_configs() {
+  std::vector<Config> r;
+  for (auto& c : configs()) {
+    if (supports_map(c.method)) r.push_back(c);
+  }
+  return r;
+}
+
+std::vector<Config> marginal_configs() {
+  std::vector<Config> r;
+  for (auto& c : configs()) {
+    if (supports_marginals(c.method)) r.push_back(c);
+  }
+  return r;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryMethod, MapConformance, ::testing::ValuesIn(map_configs()), config_name);
+INSTANTIATE_TEST_SUITE_P(EveryMethod, MarginalConformance, ::testing::ValuesIn(marginal_configs()), config_name);
+
+}  // namespace
+}  // namespace pgm
