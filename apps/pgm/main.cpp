@@ -10,6 +10,9 @@ int main(int argc, char** argv) {
   pgm_app::add_infer_command(app);
   pgm_app::add_compare_command(app);
   pgm_app::add_convert_command(app);
+  pgm_app::add_train_command(app);
+  pgm_app::add_evaluate_command(app);
+  pgm_app::add_crossval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

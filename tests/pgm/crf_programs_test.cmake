@@ -1,0 +1,59 @@
+# End-to-end test of `pgm train`, `pgm evaluate` and `pgm crossval` on the
+# tiny fixture, and of their one-line errors on bad files.
+# Variables: PGM (the program), FIXTURES (tests/pgm/fixtures), WORK (a scratch directory).
+
+function(run expect_success)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(expect_success AND NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  if(NOT expect_success AND rc EQUAL 0)
+    message(FATAL_ERROR "should have failed: ${ARGN}\n${out}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+  set(err "${err}" PARENT_SCOPE)
+endfunction()
+
+function(expect_contains text fragment)
+  string(FIND "${text}" "${fragment}" pos)
+  if(pos EQUAL -1)
+    message(FATAL_ERROR "expected '${fragment}' in:\n${text}")
+  endif()
+endfunction()
+
+set(data ${FIXTURES}/crf_tiny.crfd)
+set(model ${WORK}/crf_programs_tiny.json)
+file(REMOVE ${model})
+
+run(TRUE ${PGM} train ${data} --out ${model} --edge-bias)
+expect_contains("${out}" "24 weights, 6 graphs")
+expect_contains("${err}" "objective")
+if(NOT EXISTS ${model})
+  message(FATAL_ERROR "pgm train wrote no model")
+endif()
+file(READ ${model} model_text)
+expect_contains("${model_text}" "\"format\": \"pgm-crf-model\"")
+
+run(TRUE ${PGM} evaluate ${model} ${data} --method icm)
+expect_contains("${out}" "node type object: accuracy 1.0000 (18 / 18)")
+
+run(TRUE ${PGM} crossval ${data} --edge-bias --quiet)
+expect_contains("${out}" "kitchen")
+expect_contains("${out}" "total over all folds")
+
+run(TRUE ${PGM} crossval ${data} --unary-only --quiet)
+expect_contains("${out}" "6 weights")
+
+file(WRITE ${WORK}/crf_programs_bad.crfd "pgm-crf-dataset 1\nnode_type o classes a b features x\ngraph g\nnode o a 1 2\n")
+run(FALSE ${PGM} train ${WORK}/crf_programs_bad.crfd --out ${WORK}/never.json)
+expect_contains("${err}" "crf_programs_bad.crfd:4: node has 2 features")
+if(EXISTS ${WORK}/never.json)
+  message(FATAL_ERROR "a failed training left a model file")
+endif()
+
+file(WRITE ${WORK}/crf_programs_bad.json "{\"format\": \"pgm-crf-model\", \"version\": 1}")
+run(FALSE ${PGM} evaluate ${WORK}/crf_programs_bad.json ${data})
+expect_contains("${err}" "node_types: missing")
+
+run(FALSE ${PGM} evaluate ${model} ${data} --method no-such-method)
+expect_contains("${err}" "pgm: ")
