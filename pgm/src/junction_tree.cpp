@@ -227,6 +227,13 @@ std::size_t sub_size(const FactorGraph& g, const std::vector<VarIndex>& sub) {
 
 enum class Reduce { kSum, kMax };
 
+// exp(x - shift) for log-weights x with exact zeros for x = -infinity
+// (Eigen's vectorised exp clamps its argument and would return about 1e-308).
+template <typename Derived>
+Eigen::ArrayXd exp_shifted(const Eigen::ArrayBase<Derived>& x, double shift) {
+  return (x > -kInf).select((x - shift).exp(), 0.0);
+}
+
 // Marginal of `t` onto `sub` in log space (log-sum-exp or max).
 Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub,
                         Reduce reduce) {
@@ -242,7 +249,7 @@ Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<
   for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
     const auto ji = static_cast<Eigen::Index>(j);
     if (m[ji] > -kInf) {
-      acc[ji] += (t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) - m[ji]).exp().sum();
+      acc[ji] += exp_shifted(t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)), m[ji]).sum();
     }
   });
   for (Eigen::Index j = 0; j < m.size(); ++j) {
@@ -278,7 +285,7 @@ void absorb(const FactorGraph& g, Table& t, const std::vector<VarIndex>& sub,
 double log_sum_exp(const Eigen::ArrayXd& a) {
   const double m = a.size() > 0 ? a.maxCoeff() : -kInf;
   if (m == -kInf) return -kInf;
-  return m + std::log((a - m).exp().sum());
+  return m + std::log(exp_shifted(a, m).sum());
 }
 
 // Clique tables with their factors multiplied in, and the tree order.
@@ -513,7 +520,7 @@ MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
     if (mx == -kInf) {
       prob = Eigen::ArrayXd::Constant(t.log.size(), 1.0 / static_cast<double>(t.log.size()));
     } else {
-      prob = (t.log - mx).exp();
+      prob = exp_shifted(t.log, mx);
     }
     auto belief = [&](const std::vector<VarIndex>& sub) {
       Eigen::ArrayXd b = summed(graph, t, prob, sub);

@@ -197,6 +197,17 @@ TEST(JunctionTree, IsExactOnForestsWithFreeAndConstantParts) {
   });
 }
 
+TEST(JunctionTree, ImpossibleLabelsGetExactlyZeroBelief) {
+  std::mt19937 rng(8);
+  const FactorGraph g = random_model(rng, {3, 3, 3}, {{0, 1}, {1, 2}}, 0.0).clamped({{1, 2}});
+  const MarginalResult r = JunctionTree().solve_marginals(g);
+  EXPECT_EQ(r.variable_beliefs[1][0], 0.0);
+  EXPECT_EQ(r.variable_beliefs[1][1], 0.0);
+  EXPECT_EQ(r.variable_beliefs[1][2], 1.0);
+  for (const auto& b : r.factor_beliefs) EXPECT_TRUE((b >= 0.0).all());
+  EXPECT_EQ(r.factor_beliefs[3][0], 0.0);  // the pairwise (0, 1) at x1 = 0
+}
+
 TEST(JunctionTree, ImpossibleModelsGiveMinusInfinity) {
   FactorGraph g;
   g.add_variables(3, 2);

@@ -1,0 +1,12 @@
+add_executable(pgm_app
+  main.cpp
+  infer_command.cpp
+  compare_command.cpp
+  convert_command.cpp
+  train_command.cpp
+  evaluate_command.cpp
+  crossval_command.cpp
+)
+set_target_properties(pgm_app PROPERTIES OUTPUT_NAME pgm)
+target_link_libraries(pgm_app PRIVATE pgm::pgm CLI11::CLI11)
+ca_set_warnings(pgm_app)

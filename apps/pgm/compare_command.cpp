@@ -1,0 +1,197 @@
+// pgm compare MODEL: runs several inference methods on one model and prints a
+// table against exact results (junction tree, where its width allows).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "pgm/inference_error.hpp"
+#include "pgm/junction_tree.hpp"
+#include "pgm/methods.hpp"
+#include "pgm/model_file.hpp"
+#include "pgm/uai_format.hpp"
+
+namespace pgm_app {
+
+namespace {
+
+std::vector<pgm::Method> parse_methods(const std::string& list) {
+  if (list.empty() || list == "all") return pgm::all_methods();
+  std::vector<pgm::Method> out;
+  std::stringstream in(list);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    if (!name.empty()) out.push_back(pgm::parse_method(name));
+  }
+  return out;
+}
+
+std::string fixed(double x, int digits) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+std::string sci(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2e", x);
+  return buf;
+}
+
+// Total-variation distance between two distributions.
+double tv(const Eigen::ArrayXd& p, const Eigen::ArrayXd& q) { return 0.5 * (p - q).abs().sum(); }
+
+struct Row {
+  std::string method, task, energy, gap, log_z, mean_tv, max_tv, iterations, converged, seconds;
+  std::string note;
+};
+
+void print_table(std::ostream& out, const std::vector<Row>& rows) {
+  const std::vector<std::string> head = {"method", "task", "energy", "gap", "log Z", "mean TV",
+                                         "max TV", "iters", "conv", "time [s]"};
+  auto cells = [](const Row& r) {
+    return std::vector<std::string>{r.method,  r.task,   r.energy,     r.gap,       r.log_z,
+                                    r.mean_tv, r.max_tv, r.iterations, r.converged, r.seconds};
+  };
+  std::vector<std::size_t> width(head.size());
+  for (std::size_t c = 0; c < head.size(); ++c) width[c] = head[c].size();
+  for (const Row& r : rows) {
+    if (!r.note.empty()) continue;
+    const auto cs = cells(r);
+    for (std::size_t c = 0; c < cs.size(); ++c) width[c] = std::max(width[c], cs[c].size());
+  }
+  auto line = [&](const std::vector<std::string>& cs) {
+    std::string s;
+    for (std::size_t c = 0; c < cs.size(); ++c) {
+      std::string cell = cs[c];
+      const std::size_t pad = width[c] - std::min(width[c], cell.size());
+      // Names left-aligned, numbers right-aligned.
+      s += c < 2 ? cell + std::string(pad, ' ') : std::string(pad, ' ') + cell;
+      if (c + 1 < cs.size()) s += "  ";
+    }
+    out << s << '\n';
+  };
+  line(head);
+  for (const Row& r : rows) {
+    if (r.note.empty()) {
+      line(cells(r));
+    } else {
+      std::string name = r.method + std::string(width[0] - std::min(width[0], r.method.size()), ' ');
+      std::string task = r.task + std::string(width[1] - std::min(width[1], r.task.size()), ' ');
+      out << name << "  " << task << "  " << r.note << '\n';
+    }
+  }
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  struct Args {
+    std::string model;
+    std::string methods;
+    std::string evidence;
+    std::uint64_t exact_limit = std::uint64_t{1} << 22;
+  };
+  auto args = std::make_shared<Args>();
+  std::string known;
+  for (pgm::Method m : pgm::all_methods()) known += (known.empty() ? "" : ", ") + pgm::to_string(m);
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "Run several inference methods on one model and compare them with exact results");
+  cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
+  cmd->add_option("--methods", args->methods, "Comma-separated methods (default: all of " + known + ")");
+  cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
+  cmd->add_option("--exact-limit", args->exact_limit,
+                  "Largest junction-tree clique (states) for the exact reference")
+      ->capture_default_str();
+  cmd->callback([args]() {
+    const std::vector<pgm::Method> methods = parse_methods(args->methods);
+    const pgm::LabelledGraph model = pgm::read_model(args->model);
+    pgm::FactorGraph graph = model.graph;
+    if (!args->evidence.empty()) {
+      graph = graph.clamped(pgm::read_uai_evidence(args->evidence, model.graph));
+    }
+    std::cout << "model " << args->model << ": " << graph.num_variables() << " variables (max "
+              << graph.max_cardinality() << " labels), " << graph.num_factors()
+              << " factors (max arity " << graph.max_arity() << ")\n";
+
+    std::optional<pgm::MarginalResult> exact;
+    std::optional<pgm::MapResult> exact_map;
+    {
+      pgm::JunctionTree::Options o;
+      o.max_clique_states = args->exact_limit;
+      o.factor_beliefs = false;
+      const pgm::JunctionTree jt(o);
+      try {
+        const pgm::JunctionTreeStructure s = jt.structure(graph);
+        exact = jt.solve_marginals(graph);
+        exact_map = jt.solve_map(graph);
+        std::cout << "exact (junction tree, min_fill): width " << s.width() << ", largest clique "
+                  << s.largest_clique_states << " states, log Z " << fixed(*exact->log_z, 6)
+                  << ", MAP energy " << fixed(exact_map->energy, 6) << "\n\n";
+      } catch (const pgm::InferenceError& e) {
+        std::cout << "exact: not feasible within --exact-limit " << args->exact_limit << " ("
+                  << e.what() << ")\n\n";
+      }
+    }
+
+    std::vector<Row> rows;
+    for (pgm::Method m : methods) {
+      const std::string name = pgm::to_string(m);
+      if (pgm::supports_map(m)) {
+        Row row{name, "MAP", "", "", "", "", "", "", "", "", ""};
+        try {
+          const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
+          row.energy = fixed(r.energy, 6);
+          row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
+          row.log_z = row.mean_tv = row.max_tv = "-";
+          row.iterations = std::to_string(r.iterations);
+          row.converged = r.converged ? "yes" : "no";
+          row.seconds = fixed(r.seconds, 4);
+        } catch (const std::exception& e) {
+          row.note = std::string("skipped: ") + e.what();
+        }
+        rows.push_back(row);
+      }
+      if (pgm::supports_marginals(m)) {
+        Row row{name, "MAR", "-", "-", "", "", "", "", "", "", ""};
+        try {
+          const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
+          row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
+          if (exact) {
+            double sum = 0.0, worst = 0.0;
+            for (std::size_t v = 0; v < r.variable_beliefs.size(); ++v) {
+              const double d = tv(r.variable_beliefs[v], exact->variable_beliefs[v]);
+              sum += d;
+              worst = std::max(worst, d);
+            }
+            const double n = std::max<double>(1.0, static_cast<double>(r.variable_beliefs.size()));
+            row.mean_tv = sci(sum / n);
+            row.max_tv = sci(worst);
+          } else {
+            row.mean_tv = row.max_tv = "-";
+          }
+          row.iterations = std::to_string(r.iterations);
+          row.converged = r.converged ? "yes" : "no";
+          row.seconds = fixed(r.seconds, 4);
+        } catch (const std::exception& e) {
+          row.note = std::string("skipped: ") + e.what();
+        }
+        rows.push_back(row);
+      }
+    }
+    print_table(std::cout, rows);
+    if (exact) {
+      std::cout << "\ngap: MAP energy minus the exact minimum; TV: total-variation distance of "
+                   "each variable's marginal to the exact one (mean and max over variables)\n";
+    }
+  });
+}
+
+}  // namespace pgm_app
