@@ -78,6 +78,8 @@ TEST(CrfTrainer, RecoversAModelAsAccurateAsTheTrueOne) {
 
   const double true_acc = map_accuracy(truth, test_set);
   const double learnt_acc = map_accuracy(learnt, test_set);
+  RecordProperty("true_model_accuracy", std::to_string(true_acc));
+  RecordProperty("learnt_model_accuracy", std::to_string(learnt_acc));
   EXPECT_GT(true_acc, 0.6);
   EXPECT_NEAR(learnt_acc, true_acc, 0.03) << "true " << true_acc << " learnt " << learnt_acc;
   // The weights themselves come back roughly (pseudo-likelihood is consistent).
