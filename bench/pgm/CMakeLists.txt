@@ -6,3 +6,4 @@ ca_add_benchmark(NAME pgm_trw_s_benchmark SOURCES trw_s_benchmark.cpp LIBS pgm::
 ca_add_benchmark(NAME pgm_graph_cut_benchmark SOURCES graph_cut_benchmark.cpp LIBS pgm::pgm)
 ca_add_benchmark(NAME pgm_gibbs_benchmark SOURCES gibbs_benchmark.cpp LIBS pgm::pgm)
 ca_add_benchmark(NAME pgm_mean_field_benchmark SOURCES mean_field_benchmark.cpp LIBS pgm::pgm)
+ca_add_benchmark(NAME pgm_junction_tree_benchmark SOURCES junction_tree_benchmark.cpp LIBS pgm::pgm)
