@@ -1,2 +1,3 @@
 
+add_subdirectory(anchoring)
 add_subdirectory(pgm)

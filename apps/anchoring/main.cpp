@@ -7,6 +7,8 @@
 int main(int argc, char** argv) {
   CLI::App app{"anchoring: context-aware 3D object anchoring for mobile robots"};
   app.require_subcommand(1);
+  anchoring_app::add_simulate_command(app);
+  anchoring_app::add_inspect_command(app);
   anchoring_app::add_import_kth_command(app);
   try {
     app.parse(argc, argv);

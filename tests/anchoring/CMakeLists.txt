@@ -11,4 +11,6 @@ target_compile_definitions(anchoring_blackboard_test PRIVATE BLACKBOARD_WRITER="
 add_dependencies(anchoring_blackboard_test anchoring_blackboard_writer)
 ca_add_test(NAME anchoring_similarity_test SOURCES similarity_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_scene_features_test SOURCES scene_features_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_recording_test SOURCES recording_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_simulator_test SOURCES simulator_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_model_test SOURCES anchoring_model_test.cpp LIBS anchoring::anchoring)

@@ -1,0 +1,163 @@
+#pragma once
+// A simulator of the paper's dataset (Section 5.1): restaurant-table scenes
+// observed by a robot that drives around the table and stops to look at it,
+// with a local recogniser whose per-track errors match the paper's baseline
+// (Table 7, column Loc), artifacts, localisation error and organized depth
+// clouds. See docs/anchoring/simulator.md for the model and every default.
+//
+// Determinism: every scene draws from its own std::mt19937_64 streams seeded
+// from (seed, scene index, purpose); all distributions (uniform, normal,
+// choices) are implemented here from the engine's raw 64-bit output, so a seed
+// gives the same recordings with any standard library.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "anchoring/camera.hpp"
+#include "anchoring/recording.hpp"
+#include "anchoring/recording_statistics.hpp"
+#include "features/organized_cloud.hpp"
+#include "features/oriented_box.hpp"
+#include "features/table.hpp"
+
+namespace anchoring {
+
+/// The nine categories of the paper's dataset, in recording order.
+const std::vector<std::string>& paper_categories();
+
+/// A bad simulator option; the message names the field.
+class SimulatorOptionsError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct SimulatorOptions {
+  // --- dataset ---
+  int scenes = 15;          // number of scenes (one recording each)
+  std::uint64_t seed = 1;   // all randomness derives from it
+
+  // --- table settings (per scene) ---
+  int min_place_settings = 2;    // place settings per table, drawn uniformly
+  int max_place_settings = 4;
+  double p_dish = 0.95;          // probability that a place setting has each item
+  double p_fork = 0.75;
+  double p_knife = 0.7;
+  double p_spoon = 0.55;
+  double p_mug = 0.7;
+  double p_sugar_pot = 0.7;      // probability of each shared item in the middle
+  double p_milk_pot = 0.6;
+  double p_coffee_jug = 0.55;
+  double p_table_sign = 0.6;
+  double size_variation = 0.1;   // relative spread of object sizes (uniform +-)
+
+  // --- robot ---
+  int min_stops = 3;             // observation stops per scene, drawn uniformly
+  int max_stops = 5;
+  double dwell_time = 20.0;      // seconds at each stop (+-20 %)
+  double drive_speed = 0.35;     // metres per second between stops
+  double min_standoff = 0.55;    // robot base to table edge, metres
+  double max_standoff = 0.95;
+  double min_camera_height = 1.05;  // metres above the floor
+  double max_camera_height = 1.3;
+  double pan_amplitude = 0.03;   // radians of slow pan while looking at the table
+  double frame_period = 0.5;     // seconds between frames
+
+  // --- camera and clouds ---
+  /// The sensor (an ASUS Xtion scaled to 160 x 120 pixels); also the
+  /// resolution at which visibility and occlusion are decided.
+  CameraIntrinsics camera{160, 120, 131.25, 131.25, 79.5, 59.5, 0.5, 3.5};
+  int cloud_every = 4;           // write a cloud on every N-th frame; 0 = never
+  double depth_noise = 1.0;      // scale of the Kinect-type noise model (0 = none)
+  double dropout = 0.01;         // probability that a measured pixel is NaN
+
+  // --- what the recogniser sees and tracks ---
+  double min_visible_fraction = 0.5;   // of an object's pixels unoccluded to start a track
+  double keep_visible_fraction = 0.3;  // ... to keep it
+  int min_visible_pixels = 3;          // at the camera resolution
+  double miss_probability = 0.02;      // a tracked object is not reported in a frame
+
+  // --- localisation and segmentation error ---
+  double localization_error = 0.12;      // metres: max translation error of the robot per stop
+  double localization_yaw_error = 0.015; // radians: max yaw error per stop
+  double position_noise = 0.01;          // metres (std dev) per detection
+  double size_noise = 0.08;              // relative (std dev) per detection
+
+  // --- local recogniser (Table 7, Loc) ---
+  double small_accuracy = 0.46;   // P(a track of a fork/knife/spoon looks like its category)
+  double other_accuracy = 0.91;   // the same for the six other categories
+  double artifact_rate = 0.05;    // fraction of tracks that are not real objects
+
+  // --- optional events ---
+  int removals = 0;   // objects removed per scene while the robot looks elsewhere
+  int fluents = 0;    // objects per scene announced as external fluents at the start
+
+  /// Throws SimulatorOptionsError naming the first bad field.
+  void validate() const;
+};
+
+/// One physical object of a simulated scene (true pose; objects never move).
+struct SimulatedObject {
+  std::string id;      // e.g. "mug_2"
+  int category = 0;    // index into paper_categories()
+  features::OrientedBox box;
+};
+
+/// A table and what stands on it.
+struct SimulatedScene {
+  std::string name;    // "scene_01", ...
+  features::Table table;
+  std::vector<SimulatedObject> objects;
+};
+
+/// The table setting of scene `index` (0-based) for these options.
+SimulatedScene generate_scene(const SimulatorOptions& options, int index);
+
+/// Labels of a rendered pixel.
+inline constexpr int kPixelNothing = -1;
+inline constexpr int kPixelFloor = -2;
+inline constexpr int kPixelTable = -3;
+
+/// A ray-cast view of a scene from the true camera pose.
+struct DepthRender {
+  features::OrganizedCloud cloud;   // camera frame, noise-free, NaN outside the depth range
+  std::vector<int> labels;          // per pixel: object index, kPixelFloor, kPixelTable or kPixelNothing
+  std::vector<int> visible_pixels;  // per object: pixels where it is the first surface hit
+  std::vector<int> full_pixels;     // per object: pixels it would cover if nothing occluded it
+};
+
+/// Ray-casts the table top (polygon at its height), the floor (z = 0) and the
+/// objects whose `active` flag is set (all when `active` is empty) through
+/// every pixel. Points nearer than min_depth or farther than max_depth are NaN
+/// and count for no object.
+DepthRender render_depth(const SimulatedScene& scene, const std::vector<bool>& active,
+                         const CameraIntrinsics& camera, const CameraPose& true_pose);
+
+/// Receives the recording's items in file order; `cloud` is set on frames
+/// that carry one.
+using RecordingSink = std::function<void(const RecordingItem& item, const features::OrganizedCloud* cloud)>;
+
+/// What the simulator knows beyond the recording, for tests and evaluation.
+struct SimulatedRecording {
+  RecordingHeader header;
+  SimulatedScene scene;
+  RecordingSummary summary;   // statistics of the emitted items
+  double max_position_error = 0.0;  // largest |reported - true| box centre, metres
+};
+
+/// Simulates scene `index` and passes every item to `sink`.
+SimulatedRecording simulate_scene(const SimulatorOptions& options, int index, const RecordingSink& sink);
+
+/// Progress of simulate_dataset: scene just finished (1-based) of total.
+using SimulationProgress = std::function<void(int done, int total, const SimulatedRecording& scene)>;
+
+/// The whole dataset: one recording directory per scene, `out/scene_01`, ...
+/// (written atomically). Returns the merged statistics of all scenes.
+RecordingSummary simulate_dataset(const SimulatorOptions& options, const std::filesystem::path& out,
+                                  const SimulationProgress& progress = {});
+
+}  // namespace anchoring

@@ -1,0 +1,9 @@
+add_executable(anchoring_app
+  main.cpp
+  import_kth_command.cpp
+  simulate_command.cpp
+  inspect_command.cpp
+)
+set_target_properties(anchoring_app PROPERTIES OUTPUT_NAME anchoring)
+target_link_libraries(anchoring_app PRIVATE anchoring::anchoring CLI11::CLI11)
+ca_set_warnings(anchoring_app)
