@@ -382,7 +382,7 @@ std::int64_t BlackboardStore::insert_fluent(const Fluent& f, FluentKind kind,
     s.run();
   } catch (const StoreError&) {
     if (sqlite3_extended_errcode(impl_->db) == SQLITE_CONSTRAINT_UNIQUE) {
-      throw BlackboardError(impl_->path + ": fluent '" + f.instance + "' is already open on the store");
+      throw BlackboardError("fluent '" + f.instance + "' is already open on the store " + impl_->path);
     }
     throw;
   }

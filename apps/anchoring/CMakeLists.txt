@@ -7,3 +7,4 @@ add_executable(anchoring_app
 set_target_properties(anchoring_app PROPERTIES OUTPUT_NAME anchoring)
 target_link_libraries(anchoring_app PRIVATE anchoring::anchoring CLI11::CLI11)
 ca_set_warnings(anchoring_app)
+target_sources(anchoring_app PRIVATE blackboard_command.cpp)

@@ -4,6 +4,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
+#include <string>
+
+#include "anchoring/blackboard.hpp"
+
 namespace anchoring_app {
 
 // anchoring simulate --out DIR [--scenes N] [--seed S] [options] (simulate_command.cpp).
@@ -13,5 +18,17 @@ void add_inspect_command(CLI::App& app);
 
 // anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
 void add_import_kth_command(CLI::App& app);
+
+// anchoring blackboard FILE objects|history|changes|export|import|check (blackboard_command.cpp).
+void add_blackboard_command(CLI::App& app);
+// The --blackboard flags of `anchoring run`: add_blackboard_flags(*run, flags) when building
+// the command, then `auto bb = open_blackboard(flags);` (empty without --blackboard) and
+// `bb->synchronize(changes)` once per frame.
+struct BlackboardFlags {
+  std::string path;                        // --blackboard FILE; empty = no blackboard
+  anchoring::Blackboard::Options options;  // thresholds and timeout
+};
+void add_blackboard_flags(CLI::App& run, BlackboardFlags& flags);
+std::optional<anchoring::Blackboard> open_blackboard(const BlackboardFlags& flags);
 
 }  // namespace anchoring_app

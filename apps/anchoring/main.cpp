@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   anchoring_app::add_simulate_command(app);
   anchoring_app::add_inspect_command(app);
   anchoring_app::add_import_kth_command(app);
+  anchoring_app::add_blackboard_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
