@@ -33,3 +33,10 @@ if(TARGET pgm_app)
   set_tests_properties(pgm_app_compare_runs_on_the_demo_model PROPERTIES
                        PASS_REGULAR_EXPRESSION "junction-tree +MAR +- +- +27\\.5356")
 endif()
+if(TARGET anchoring_app)
+  add_test(NAME anchoring_app_blackboard_import_export_query
+           COMMAND ${CMAKE_COMMAND} -DANCHORING=$<TARGET_FILE:anchoring_app>
+                   -DFIXTURES=${PROJECT_SOURCE_DIR}/tests/anchoring/fixtures/blackboard
+                   -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/golden/blackboard_listing2_export.yaml
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/blackboard
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/blackboard_cli.cmake)
