@@ -40,3 +40,4 @@ if(TARGET anchoring_app)
                    -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/golden/blackboard_listing2_export.yaml
                    -DDIR=${CMAKE_CURRENT_BINARY_DIR}/blackboard
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/blackboard_cli.cmake)
+endif()
