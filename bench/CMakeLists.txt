@@ -1,2 +1,3 @@
 add_subdirectory(pgm)
 add_subdirectory(anchoring)
+add_subdirectory(features)

@@ -1,0 +1,1 @@
+ca_add_benchmark(NAME features_feature_extraction_benchmark SOURCES feature_extraction_benchmark.cpp LIBS features::features)
