@@ -82,7 +82,6 @@ PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const Labell
   for (int e = 0; e < model.num_edge_types(); ++e) {
     const auto idx = model.edge_parameter_index(e);
     edge_index_.emplace_back(idx.begin(), idx.end());
-    edge_k1_.push_back(model.node_type(model.edge_type(e).first).num_classes());
     dense_offset_.push_back(static_cast<std::int64_t>(block_buffer_size_));
     block_buffer_size_ += idx.size();
   }

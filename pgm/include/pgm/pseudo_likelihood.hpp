@@ -13,6 +13,7 @@
 // types. See docs/pgm/training.md for the gradient.
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -96,7 +97,6 @@ class PseudoLikelihood {
   std::vector<double> confidence_floor_;  // per node type
   std::vector<int> node_offset_;          // per node type
   std::vector<std::vector<int>> edge_index_;  // per edge type, the model's dense -> free map
-  std::vector<int> edge_k1_;
   std::vector<std::int64_t> dense_offset_;    // per edge type, into a block's gradient buffer
   std::size_t block_buffer_size_ = 0;
   int max_classes_ = 1;
