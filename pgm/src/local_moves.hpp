@@ -30,7 +30,7 @@ class PairwiseLocal {
   std::span<const double> unary(VarIndex v) const { return m_.unary(v); }
 
   /// out[l] = log-score terms of `v` at label l, the others as in `x`.
-  void scores(VarIndex v, const int* x, double* out) const {
+  void scores(VarIndex v, const int* x, double* __restrict__ out) const {
     const int k = m_.cardinality(v);
     const auto u = m_.unary(v);
     for (int l = 0; l < k; ++l) out[l] = u[static_cast<std::size_t>(l)];
@@ -39,12 +39,13 @@ class PairwiseLocal {
       const PairwiseModel::Edge& e = m_.edges()[static_cast<std::size_t>(inc.edge)];
       const int xo = x[inc.other];
       if (inc.is_first) {
-        const double* col = pw + e.offset + static_cast<std::int64_t>(k) * xo;
+        const double* __restrict__ col = pw + e.offset + static_cast<std::int64_t>(k) * xo;
         for (int l = 0; l < k; ++l) out[l] += col[l];
       } else {
-        const int ki = m_.cardinality(e.i);
-        const double* row = pw + e.offset + xo;
-        for (int l = 0; l < k; ++l) out[l] += row[static_cast<std::int64_t>(ki) * l];
+        // v is the column variable: its labels are ki apart.
+        const std::ptrdiff_t ki = m_.cardinality(e.i);
+        const double* p = pw + e.offset + xo;
+        for (int l = 0; l < k; ++l, p += ki) out[l] += *p;
       }
     }
   }

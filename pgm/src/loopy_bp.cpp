@@ -513,7 +513,7 @@ class PairwiseEngine {
 
   // The new message d from the cavity c of its source, normalised.
   template <bool Max>
-  void send(int d, const double* c, double* out) const {
+  void send(int d, const double* __restrict__ c, double* __restrict__ out) const {
     const auto& ed = m_.edges()[static_cast<std::size_t>(d / 2)];
     const double* tab = table_.data() + ed.offset;
     const int ki = m_.cardinality(ed.i);
@@ -527,7 +527,7 @@ class PairwiseEngine {
     const int cols = to_j ? ki : kj;
     std::fill_n(out, rows, 0.0);
     for (int s = 0; s < cols; ++s) {
-      const double* col = a + static_cast<std::ptrdiff_t>(rows) * s;
+      const double* __restrict__ col = a + static_cast<std::ptrdiff_t>(rows) * s;
       const double cs = c[s];
       for (int r = 0; r < rows; ++r) out[r] = Max ? std::max(out[r], col[r] * cs) : out[r] + col[r] * cs;
     }
