@@ -1,1 +1,2 @@
 ca_add_benchmark(NAME anchoring_blackboard_benchmark SOURCES blackboard_benchmark.cpp LIBS anchoring::anchoring)
+ca_add_benchmark(NAME anchoring_scene_features_benchmark SOURCES scene_features_benchmark.cpp LIBS anchoring::anchoring)
