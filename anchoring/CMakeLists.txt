@@ -36,3 +36,4 @@ target_sources(anchoring PRIVATE src/scene_features.cpp)
 target_sources(anchoring PRIVATE src/recording_statistics.cpp src/simulator_scene.cpp src/simulator_render.cpp
   src/simulator.cpp)
 target_sources(anchoring PRIVATE src/anchoring_model.cpp)
+target_sources(anchoring PRIVATE src/anchoring_system.cpp src/training.cpp src/track_evaluation.cpp)

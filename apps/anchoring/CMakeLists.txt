@@ -3,6 +3,8 @@ add_executable(anchoring_app
   import_kth_command.cpp
   simulate_command.cpp
   inspect_command.cpp
+  train_command.cpp
+  run_command.cpp
 )
 set_target_properties(anchoring_app PROPERTIES OUTPUT_NAME anchoring)
 target_link_libraries(anchoring_app PRIVATE anchoring::anchoring CLI11::CLI11)

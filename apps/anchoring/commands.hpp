@@ -16,9 +16,6 @@ void add_simulate_command(CLI::App& app);
 // anchoring inspect RECORDING... (inspect_command.cpp).
 void add_inspect_command(CLI::App& app);
 
-// anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
-void add_import_kth_command(CLI::App& app);
-
 // anchoring blackboard FILE objects|history|changes|export|import|check (blackboard_command.cpp).
 void add_blackboard_command(CLI::App& app);
 // The --blackboard flags of `anchoring run`: add_blackboard_flags(*run, flags) when building
@@ -30,5 +27,13 @@ struct BlackboardFlags {
 };
 void add_blackboard_flags(CLI::App& run, BlackboardFlags& flags);
 std::optional<anchoring::Blackboard> open_blackboard(const BlackboardFlags& flags);
+
+// anchoring train RECORDINGS... --out MODEL (train_command.cpp).
+void add_train_command(CLI::App& app);
+// anchoring run RECORDING --model MODEL --out DIR (run_command.cpp).
+void add_run_command(CLI::App& app);
+
+// anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
+void add_import_kth_command(CLI::App& app);
 
 }  // namespace anchoring_app

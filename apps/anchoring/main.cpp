@@ -9,6 +9,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   anchoring_app::add_simulate_command(app);
   anchoring_app::add_inspect_command(app);
+  anchoring_app::add_train_command(app);
+  anchoring_app::add_run_command(app);
   anchoring_app::add_import_kth_command(app);
   anchoring_app::add_blackboard_command(app);
   try {

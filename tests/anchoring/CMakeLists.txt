@@ -13,4 +13,5 @@ ca_add_test(NAME anchoring_similarity_test SOURCES similarity_test.cpp LIBS anch
 ca_add_test(NAME anchoring_scene_features_test SOURCES scene_features_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_recording_test SOURCES recording_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_simulator_test SOURCES simulator_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_system_test SOURCES anchoring_system_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_model_test SOURCES anchoring_model_test.cpp LIBS anchoring::anchoring)

@@ -1,0 +1,185 @@
+#pragma once
+// The context-aware anchoring system (Section 4.2): the per-frame pipeline
+// that turns the local recogniser's detections into the persistent world
+// model, with an event log of every decision.
+//
+// Per frame, in the order of Section 4.2:
+//  1. Track: a detection whose track id belongs to a tracked anchor updates
+//     that anchor.
+//  2. Lose: tracked anchors whose track id is absent become untracked. A
+//     detection without track id (a recogniser that does not track) is always
+//     "new"; then every anchor is untracked here and must be reacquired.
+//  3. Reacquire / Discover: the remaining (new) detections against the
+//     untracked anchors in the gating region, by Algorithm 1 with the
+//     similarity SVM (or the nearest-neighbour baseline).
+//  4. Destroy: every untracked anchor left is checked by Algorithm 2 on the
+//     frame's cloud (when it has one).
+//  5. Joint recognition: the scene graph (Section 4.3.2) -> Table 2/3
+//     features -> CRF with the anchors' confidence vectors in the unary
+//     (Eq. 7) -> MAP inference (ICM by default) -> anchors relabelled.
+// Find (external fluents) is a separate call, made when a fluent arrives.
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "anchoring/anchoring_model.hpp"
+#include "anchoring/camera.hpp"
+#include "anchoring/data_association.hpp"
+#include "anchoring/recording.hpp"
+#include "anchoring/removed_object_detector.hpp"
+#include "anchoring/scene_graph.hpp"
+#include "anchoring/world_model.hpp"
+#include "features/organized_cloud.hpp"
+#include "pgm/crf_graph.hpp"
+#include "pgm/methods.hpp"
+
+namespace anchoring {
+
+/// How an anchor's category over a track is decided (Section 5.4).
+enum class TrackCategoryRule {
+  kMajorityVote,      // the class the CRF reported most often for the track (the paper)
+  kFusedProbability,  // argmax of the sum over the track's frames of log P(class)
+};
+std::string to_string(TrackCategoryRule r);
+/// "majority-vote" / "fused-probability"; throws pgm::OptionsError otherwise.
+TrackCategoryRule parse_track_category_rule(std::string_view name);
+
+struct AnchoringOptions {
+  /// Untracked anchors farther than this (metres, 3-D centroid distance) from
+  /// every new detection are not candidates for Reacquire (the gating region
+  /// of Section 4.2.2). The paper gives no value; localisation errors reach
+  /// 0.3 m in its data, so 1 m keeps every plausible anchor and leaves the
+  /// decision to the SVM while bounding the cost matrix. +infinity: all.
+  double gating_radius = 1.0;
+  AssociationOptions association;
+  /// Context range of the scene graph. NaN (the default) means the range the
+  /// model was trained with (AnchoringModel::context_range).
+  double context_range = std::numeric_limits<double>::quiet_NaN();
+  RemovedObjectOptions removed_object;
+  /// Run Algorithm 2 on frames that carry a cloud.
+  bool detect_removed = true;
+  /// Run the CRF. When false, an anchor's category is its local recogniser's
+  /// top class (the "Loc" baseline).
+  bool joint_recognition = true;
+  /// MAP inference method for the CRF; ICM as in the paper (Section 4.3.4).
+  pgm::Method inference = pgm::Method::kIcm;
+  pgm::MethodParams inference_params;
+  TrackCategoryRule track_category = TrackCategoryRule::kMajorityVote;
+  /// Use the recogniser's track ids. When false every detection is treated
+  /// as untracked input (the paper's "no tracking" mode).
+  bool use_track_ids = true;
+  /// Throws pgm::OptionsError naming the bad field.
+  void validate() const;
+};
+
+enum class EventKind { kFind, kTrack, kLose, kReacquire, kDiscover, kDestroy, kRelabel };
+std::string to_string(EventKind k);
+
+/// One decision of the system. Fields that do not apply keep their defaults.
+struct Event {
+  EventKind kind = EventKind::kTrack;
+  double stamp = 0.0;
+  std::int64_t frame = -1;  // 0-based frame count; -1 for Find
+  AnchorId anchor = -1;
+  std::string symbol;
+  int detection = -1;                   // index into the frame's detections
+  std::optional<TrackId> track_id;
+  /// Reacquire / Discover: s(x, a) of the pair the assignment proposed (NaN
+  /// when there was no candidate), the proposed anchor (-1 none) and the
+  /// number of candidate anchors in the gating region.
+  double similarity = std::numeric_limits<double>::quiet_NaN();
+  AnchorId proposed_anchor = -1;
+  int candidates = 0;
+  /// Destroy: points found inside the hull (Algorithm 2) and the threshold.
+  int points_inside = -1;
+  /// Relabel: the category before and after, and the probability of the new one.
+  int old_category = -1;
+  int new_category = -1;
+  double probability = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What one frame did.
+struct FrameResult {
+  std::vector<Event> events;
+  /// Per detection: the anchor it was associated to and that anchor's
+  /// category and probability after joint recognition (the local top class
+  /// without it).
+  std::vector<AnchorId> anchor_of_detection;
+  std::vector<int> category_of_detection;
+  std::vector<double> probability_of_detection;
+  /// Per detection: the class distribution joint recognition gave it
+  /// (conditional of the node given its neighbours' MAP labels; the
+  /// normalised confidences without joint recognition).
+  std::vector<Eigen::VectorXd> distribution_of_detection;
+  int scene_graph_nodes = 0;
+  int scene_graph_edges = 0;
+  double map_energy = std::numeric_limits<double>::quiet_NaN();
+  int map_iterations = 0;
+  int removal_checks = 0;  // untracked anchors tested by Algorithm 2
+};
+
+class AnchoringSystem {
+ public:
+  /// `model` must outlive the system. `camera` is needed for removed-object
+  /// detection (header.camera of a recording); without it no anchor is
+  /// destroyed. Throws pgm::OptionsError on bad options and
+  /// std::invalid_argument when the model lacks a trained part the options need.
+  AnchoringSystem(const AnchoringModel& model, AnchoringOptions options = {},
+                  std::optional<CameraIntrinsics> camera = std::nullopt);
+
+  /// Find: an external fluent creates an untracked anchor with its symbol,
+  /// category and box (confidence vector: one-hot of the category). A symbol
+  /// that is already anchored is ignored (empty result).
+  std::vector<Event> find(const FluentLine& fluent);
+
+  /// Runs the pipeline on one frame. `cloud` (camera frame, the camera's
+  /// size) enables removed-object detection for this frame. Detections must
+  /// have one confidence per category (std::invalid_argument otherwise).
+  FrameResult process(const Frame& frame, const features::OrganizedCloud* cloud = nullptr);
+
+  const WorldModel& world() const { return world_; }
+  const AnchoringOptions& options() const { return options_; }
+  double context_range() const { return scene_graph_options_.context_range; }
+  std::int64_t frames_processed() const { return frame_count_; }
+
+ private:
+  void joint_recognition(const Frame& frame, FrameResult& result);
+  void update_track_category(Anchor& a, int label, const Eigen::VectorXd& distribution) const;
+
+  const AnchoringModel& model_;
+  AnchoringOptions options_;
+  SceneGraphOptions scene_graph_options_;
+  std::optional<CameraIntrinsics> camera_;
+  RemovedObjectDetector removed_detector_;
+  std::unique_ptr<pgm::MapSolver> solver_;
+  WorldModel world_;
+  std::optional<features::Table> table_;
+  std::int64_t frame_count_ = 0;
+  // Scratch storage reused across frames.
+  pgm::CrfGraph crf_graph_;
+  std::vector<features::OrientedBox> node_boxes_;
+  std::vector<Eigen::VectorXd> node_confidences_;
+};
+
+/// The event as one JSON object (the run command's log line): kind, stamp,
+/// frame, anchor id and symbol, and the fields of its kind, with category
+/// names from `categories`.
+nlohmann::json to_json(const Event& e, const std::vector<std::string>& categories);
+/// The world model as JSON: one object per anchor with every Section 4.2 field.
+nlohmann::json to_json(const WorldModel& world);
+
+/// Conditional distribution of every variable of `graph` given the others at
+/// `assignment` (P(y_i = l | y_-i), exact for any factor graph): the
+/// "probability" of a MAP label that ICM reports.
+std::vector<Eigen::VectorXd> conditional_distributions(const pgm::FactorGraph& graph,
+                                                       const pgm::Assignment& assignment);
+
+}  // namespace anchoring

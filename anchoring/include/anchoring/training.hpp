@@ -1,0 +1,70 @@
+#pragma once
+// Training data from recordings with ground truth, and the training of both
+// learnt parts of the system (the `anchoring train` program).
+//
+// Section 5.3.1: the system is run with "perfect" object association — new
+// track ids are associated to the right untracked anchor by ground truth
+// instead of the SVM and the Hungarian method — and for every combination of
+// a new track id (or, without track ids, a detection) and an untracked
+// anchor in the gating region one similarity sample is recorded, labelled
+// "same object" when both are the same physical object. The same run yields
+// the CRF's training scene graphs: on every frame (or every N-th) the scene
+// graph of Section 4.3.2 over the anchors, with their last boxes and
+// confidence vectors, labelled with the true categories; artifacts (truth
+// object null) are left out of the graphs.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "anchoring/anchoring_model.hpp"
+#include "anchoring/recording_reader.hpp"
+#include "anchoring/similarity.hpp"
+#include "features/similarity_features.hpp"
+#include "pgm/crf_dataset.hpp"
+#include "pgm/crf_trainer.hpp"
+#include "pgm/pseudo_likelihood.hpp"
+
+namespace anchoring {
+
+struct TrainingDataOptions {
+  features::SimilarityFeatureSet feature_set = features::SimilarityFeatureSet::kA;
+  /// Gating radius (metres) for the similarity pairs, as AnchoringOptions.
+  double gating_radius = 1.0;
+  /// Context range (metres) of the training scene graphs, as SceneGraphOptions.
+  double context_range = 0.6;
+  /// Every frame_stride-th frame gives a CRF training graph (>= 1); consecutive
+  /// frames of a stop are nearly identical.
+  int frame_stride = 1;
+  /// Throws pgm::OptionsError naming the bad field.
+  void validate() const;
+};
+
+struct TrainingData {
+  std::vector<std::string> categories;
+  std::vector<SimilaritySample> similarity;
+  std::vector<pgm::LabelledCrfGraph> graphs;
+  int recordings = 0;
+  long frames = 0;
+};
+
+/// Reads the whole recording and appends its samples and graphs to `out`.
+/// The first recording sets out.categories; later ones must have the same
+/// (RecordingError otherwise). Every detection must carry ground truth
+/// (RecordingError naming the line otherwise).
+void collect_training_data(RecordingReader& reader, const TrainingDataOptions& options, TrainingData& out);
+
+struct AnchoringTrainingOptions {
+  TrainingDataOptions data;
+  SimilarityTrainingOptions similarity;  // its feature_set is taken from `data`
+  pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;  // Eq. 7
+  pgm::PseudoLikelihoodOptions objective;
+  pgm::TrainerOptions trainer;
+};
+
+/// Trains the CRF (pseudo-likelihood, standardised features) on data.graphs
+/// and the similarity SVM on data.similarity. Throws std::invalid_argument
+/// when a part has no usable data.
+AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options);
+
+}  // namespace anchoring

@@ -1,0 +1,192 @@
+#include "anchoring/training.hpp"
+
+#include <algorithm>
+#include <optional>
+#include <variant>
+
+#include "anchoring/data_association.hpp"
+#include "anchoring/scene_features.hpp"
+#include "anchoring/scene_graph.hpp"
+#include "pgm/inference.hpp"
+
+namespace anchoring {
+namespace {
+
+// An anchor of the perfect-association run.
+struct OracleAnchor {
+  std::optional<std::string> object;  // truth identity; empty for artifacts
+  int category = -1;                  // truth category index
+  features::OrientedBox box;
+  Eigen::VectorXd confidences;
+  std::optional<std::int64_t> track_id;
+  bool tracked = false;
+};
+
+}  // namespace
+
+void TrainingDataOptions::validate() const {
+  if (!(gating_radius > 0.0)) throw pgm::OptionsError("TrainingDataOptions.gating_radius must be > 0 (metres)");
+  if (!(context_range >= 0.0) || !std::isfinite(context_range)) {
+    throw pgm::OptionsError("TrainingDataOptions.context_range must be finite and >= 0 (metres)");
+  }
+  if (frame_stride < 1) throw pgm::OptionsError("TrainingDataOptions.frame_stride must be >= 1");
+}
+
+void collect_training_data(RecordingReader& reader, const TrainingDataOptions& options, TrainingData& out) {
+  options.validate();
+  const RecordingHeader& header = reader.header();
+  if (out.recordings == 0 && out.categories.empty()) {
+    out.categories = header.categories;
+  } else if (out.categories != header.categories) {
+    throw RecordingError(reader.file(), 1, "categories differ from those of the first training recording");
+  }
+  const auto& cats = out.categories;
+  const int k = static_cast<int>(cats.size());
+  const int nf = features::similarity_feature_count(options.feature_set, k);
+  std::vector<OracleAnchor> anchors;
+  std::optional<features::Table> table;
+  long frame_index = 0;
+  SceneGraphOptions sg_options;
+  sg_options.context_range = options.context_range;
+  SceneFeatureOptions feature_options;
+  feature_options.context_range = options.context_range;
+  std::vector<features::OrientedBox> boxes;
+  std::vector<Eigen::VectorXd> confidences;
+
+  while (auto item = reader.next()) {
+    if (const auto* truth = std::get_if<TruthLine>(&*item)) {
+      // Perfect removal: the anchors of removed objects go away.
+      std::erase_if(anchors, [&](const OracleAnchor& a) {
+        return a.object && std::find(truth->removed.begin(), truth->removed.end(), *a.object) != truth->removed.end();
+      });
+      continue;
+    }
+    const auto* frame = std::get_if<Frame>(&*item);
+    if (frame == nullptr) continue;  // fluents carry no ground truth identity
+    if (frame->table) table = frame->table;
+    ++out.frames;
+    std::vector<char> seen(anchors.size(), 0);
+    std::vector<std::size_t> fresh;
+    for (std::size_t i = 0; i < frame->detections.size(); ++i) {
+      const Detection& d = frame->detections[i];
+      if (!d.truth) {
+        throw RecordingError(reader.file(), reader.line_number(),
+                             "detection " + std::to_string(i) + " has no \"truth\": training needs ground truth");
+      }
+      bool tracked = false;
+      if (d.track_id) {
+        for (std::size_t a = 0; a < anchors.size() && !tracked; ++a) {
+          if (anchors[a].tracked && anchors[a].track_id == d.track_id) {
+            anchors[a].box = d.box;
+            anchors[a].confidences = Eigen::Map<const Eigen::VectorXd>(d.confidences.data(), k);
+            seen[a] = 1;
+            tracked = true;
+          }
+        }
+      }
+      if (!tracked) fresh.push_back(i);
+    }
+    for (std::size_t a = 0; a < anchors.size(); ++a) {
+      if (!seen[a]) {
+        anchors[a].tracked = false;
+        anchors[a].track_id.reset();
+      }
+    }
+    if (!fresh.empty()) {
+      std::vector<std::size_t> untracked;
+      std::vector<Eigen::Vector3d> untracked_pos, object_pos;
+      for (std::size_t a = 0; a < anchors.size(); ++a) {
+        if (!anchors[a].tracked) {
+          untracked.push_back(a);
+          untracked_pos.push_back(anchors[a].box.center);
+        }
+      }
+      for (std::size_t i : fresh) object_pos.push_back(frame->detections[i].box.center);
+      const std::vector<int> gated = gate_anchors(object_pos, untracked_pos, options.gating_radius);
+      std::vector<char> taken(anchors.size(), 0);
+      for (std::size_t i : fresh) {
+        const Detection& d = frame->detections[i];
+        const Eigen::Map<const Eigen::VectorXd> c(d.confidences.data(), k);
+        const features::SimilarityObject x{d.box, c};
+        for (int g : gated) {
+          const OracleAnchor& a = anchors[untracked[static_cast<std::size_t>(g)]];
+          SimilaritySample s;
+          s.features.resize(static_cast<std::size_t>(nf));
+          features::similarity_features(options.feature_set, x, features::SimilarityObject{a.box, a.confidences},
+                                        s.features);
+          s.same = d.truth->object && a.object && *d.truth->object == *a.object;
+          s.group = header.scene;
+          out.similarity.push_back(std::move(s));
+        }
+        // Ground-truth association: the untracked anchor of the same object.
+        std::size_t target = anchors.size();
+        if (d.truth->object) {
+          for (std::size_t a : untracked) {
+            if (!taken[a] && anchors[a].object == d.truth->object) target = a;
+          }
+        }
+        OracleAnchor fresh_anchor;
+        OracleAnchor& a = target < anchors.size() ? anchors[target] : fresh_anchor;
+        a.object = d.truth->object;
+        if (d.truth->category) {
+          a.category = static_cast<int>(std::find(cats.begin(), cats.end(), *d.truth->category) - cats.begin());
+          if (a.category >= k) {
+            throw RecordingError(reader.file(), reader.line_number(),
+                                 "truth category \"" + *d.truth->category + "\" is not a header category");
+          }
+        }
+        a.box = d.box;
+        a.confidences = c;
+        a.track_id = d.track_id;
+        a.tracked = true;
+        if (target < anchors.size()) {
+          taken[target] = 1;
+        } else {
+          anchors.push_back(std::move(fresh_anchor));
+          taken.push_back(1);
+        }
+      }
+    }
+    // The scene graph of this frame, artifacts left out.
+    if ((frame_index++ % options.frame_stride) != 0) continue;
+    std::vector<Eigen::Vector3d> positions;
+    std::vector<bool> tracked;
+    for (const auto& a : anchors) {
+      positions.push_back(a.box.center);
+      tracked.push_back(a.tracked);
+    }
+    const SceneGraph sg = build_scene_graph(positions, tracked, sg_options);
+    pgm::LabelledCrfGraph lg;
+    boxes.clear();
+    confidences.clear();
+    for (int node : sg.anchor_of_node) {
+      const OracleAnchor& a = anchors[static_cast<std::size_t>(node)];
+      if (!a.object || a.category < 0) continue;
+      boxes.push_back(a.box);
+      confidences.push_back(a.confidences);
+      lg.labels.push_back(a.category);
+    }
+    if (boxes.empty()) continue;
+    build_scene_graph(table.value_or(features::Table{}), boxes, confidences, feature_options, lg.graph);
+    lg.group = header.scene;
+    out.graphs.push_back(std::move(lg));
+  }
+  ++out.recordings;
+}
+
+AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options) {
+  if (data.categories.empty()) throw std::invalid_argument("training: no categories (no recording read)");
+  if (data.graphs.empty()) throw std::invalid_argument("training: the recordings gave no scene graph with a true object");
+  AnchoringModel m;
+  m.categories = data.categories;
+  m.context_range = options.data.context_range;
+  m.gating_radius = options.data.gating_radius;
+  m.crf = make_crf_model(data.categories, options.unary_mode);
+  m.crf_training = pgm::train(m.crf, data.graphs, options.objective, options.trainer, true);
+  SimilarityTrainingOptions sim = options.similarity;
+  sim.feature_set = options.data.feature_set;
+  m.similarity = SimilarityModel::train(data.similarity, static_cast<int>(data.categories.size()), sim);
+  return m;
+}
+
+}  // namespace anchoring

@@ -1,0 +1,169 @@
+// anchoring run RECORDING --model MODEL --out DIR: runs the context-aware
+// anchoring pipeline over a recording; writes DIR/events.jsonl (every Find,
+// Track, Lose, Reacquire, Discover, Destroy and Relabel with the anchor, the
+// detection and the scores that decided it) and DIR/world.json (the final
+// world model); progress on stderr, a summary on stdout.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <variant>
+
+#include "anchoring/anchoring_model.hpp"
+#include "anchoring/anchoring_system.hpp"
+#include "anchoring/recording_reader.hpp"
+#include "anchoring/track_evaluation.hpp"
+#include "commands.hpp"
+
+namespace anchoring_app {
+namespace {
+
+// Writes to `path` through `path.tmp`, renamed into place by commit().
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path) : path_(std::move(path)), tmp_(path_) {
+    tmp_ += ".tmp";
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw std::runtime_error(tmp_.string() + ": cannot open for writing");
+  }
+  ~AtomicFile() {
+    if (out_.is_open()) {
+      out_.close();
+      std::error_code ec;
+      std::filesystem::remove(tmp_, ec);
+    }
+  }
+  std::ofstream& stream() { return out_; }
+  void commit() {
+    out_.flush();
+    if (!out_) throw std::runtime_error(tmp_.string() + ": write failed");
+    out_.close();
+    std::filesystem::rename(tmp_, path_);
+  }
+
+ private:
+  std::filesystem::path path_, tmp_;
+  std::ofstream out_;
+};
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "Run the anchoring pipeline on a recording");
+  struct Flags {
+    std::string recording, model, out;
+    std::string association = "hungarian";
+    std::string inference = "icm";
+    std::string track_category = "majority-vote";
+    bool no_joint = false, no_removal = false, no_track_ids = false;
+    int progress_every = 200;
+    anchoring::AnchoringOptions options;
+  };
+  auto flags = std::make_shared<Flags>();
+  auto& o = flags->options;
+  cmd->add_option("recording", flags->recording, "Recording directory")->required();
+  cmd->add_option("--model", flags->model, "Model file written by `anchoring train`")->required();
+  cmd->add_option("--out", flags->out, "Output directory (events.jsonl, world.json)")->required();
+  cmd->add_option("--association", flags->association, "hungarian (Algorithm 1) or nearest-neighbour (Fig. 6)")
+      ->capture_default_str();
+  cmd->add_option("--threshold", o.association.threshold, "Reacquire when s(x, a) < threshold")->capture_default_str();
+  cmd->add_option("--gating-radius", o.gating_radius, "Candidate anchors within this distance of a new object (m)")
+      ->capture_default_str();
+  cmd->add_option("--context-range", o.context_range, "Scene-graph context range (m); default: the model's");
+  cmd->add_option("--min-points", o.removed_object.min_points, "Algorithm 2 point threshold n")->capture_default_str();
+  cmd->add_option("--inside-margin", o.removed_object.inside_margin, "Algorithm 2 hull margin (m)")
+      ->capture_default_str();
+  cmd->add_option("--inference", flags->inference, "MAP method of the pgm library (icm, greedy_icm, loopy_bp, ...)")
+      ->capture_default_str();
+  cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
+      ->capture_default_str();
+  cmd->add_flag("--no-joint", flags->no_joint, "Skip the CRF: categories from the local recogniser only");
+  cmd->add_flag("--no-removal", flags->no_removal, "Skip removed-object detection");
+  cmd->add_flag("--no-track-ids", flags->no_track_ids, "Ignore the recogniser's track ids");
+  cmd->add_option("--progress-every", flags->progress_every, "Frames between progress lines (0 = none)")
+      ->capture_default_str();
+  cmd->callback([flags] {
+    auto opt = flags->options;
+    opt.association.method = anchoring::parse_association_method(flags->association);
+    opt.inference = pgm::parse_method(flags->inference);
+    opt.track_category = anchoring::parse_track_category_rule(flags->track_category);
+    opt.joint_recognition = !flags->no_joint;
+    opt.detect_removed = !flags->no_removal;
+    opt.use_track_ids = !flags->no_track_ids;
+    const anchoring::AnchoringModel model = anchoring::read_anchoring_model(flags->model);
+    anchoring::RecordingReader reader(flags->recording);
+    if (reader.header().categories != model.categories) {
+      throw std::runtime_error(reader.file().string() + ":1: categories differ from those of the model " + flags->model);
+    }
+    anchoring::AnchoringSystem system(model, opt, reader.header().camera);
+    std::filesystem::create_directories(flags->out);
+    AtomicFile events(std::filesystem::path(flags->out) / "events.jsonl");
+    anchoring::TrackEvaluator evaluator(model.categories);
+    std::map<anchoring::EventKind, long> counts;
+    long frames = 0, detections = 0, clouds = 0;
+    double pipeline_seconds = 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    auto log = [&](const anchoring::Event& e) {
+      ++counts[e.kind];
+      events.stream() << anchoring::to_json(e, model.categories).dump() << '\n';
+    };
+    while (auto item = reader.next()) {
+      if (const auto* fluent = std::get_if<anchoring::FluentLine>(&*item)) {
+        for (const auto& e : system.find(*fluent)) log(e);
+        continue;
+      }
+      const auto* frame = std::get_if<anchoring::Frame>(&*item);
+      if (frame == nullptr) continue;  // truth lines are for evaluation only
+      std::optional<features::OrganizedCloud> cloud;
+      if (frame->cloud && opt.detect_removed && reader.header().camera) {
+        cloud = reader.load_cloud(*frame);
+        ++clouds;
+      }
+      const auto p0 = std::chrono::steady_clock::now();
+      const anchoring::FrameResult r = system.process(*frame, cloud ? &*cloud : nullptr);
+      pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
+      for (const auto& e : r.events) log(e);
+      evaluator.add(*frame, r);
+      ++frames;
+      detections += static_cast<long>(frame->detections.size());
+      if (flags->progress_every > 0 && frames % flags->progress_every == 0) {
+        std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame->stamp,
+                     system.world().size(), elapsed());
+      }
+    }
+    events.commit();
+    {
+      AtomicFile world(std::filesystem::path(flags->out) / "world.json");
+      world.stream() << anchoring::to_json(system.world()).dump(1) << '\n';
+      world.commit();
+    }
+    std::printf("frames: %ld, detections: %ld, clouds: %ld, anchors at the end: %d\n", frames, detections, clouds,
+                system.world().size());
+    std::printf("events:");
+    for (auto k : {anchoring::EventKind::kFind, anchoring::EventKind::kTrack, anchoring::EventKind::kLose,
+                   anchoring::EventKind::kReacquire, anchoring::EventKind::kDiscover, anchoring::EventKind::kDestroy,
+                   anchoring::EventKind::kRelabel}) {
+      std::printf(" %s %ld", anchoring::to_string(k).c_str(), counts[k]);
+    }
+    std::printf("\n");
+    const anchoring::TrackEvaluationReport rep = evaluator.report();
+    if (rep.tracks > 0) {
+      std::printf("per-track category accuracy (%d tracks): system (vote) %.2f %%, system (fused) %.2f %%, local %.2f %%\n",
+                  rep.tracks, 100 * rep.crf_vote.accuracy(), 100 * rep.crf_fused.accuracy(),
+                  100 * rep.local_vote.accuracy());
+      std::printf("  small objects (%d tracks): system %.2f %%, local %.2f %%\n", rep.crf_vote_small.total,
+                  100 * rep.crf_vote_small.accuracy(), 100 * rep.local_vote_small.accuracy());
+      std::printf("association: %d true objects, %.2f anchors per object (max %d), %d anchors shared by objects\n",
+                  rep.true_objects, rep.anchors_per_object_mean, rep.anchors_per_object_max,
+                  rep.objects_sharing_an_anchor);
+    }
+    std::printf("pipeline: %.3f ms per frame (without reading), total %.1f s\n",
+                frames > 0 ? 1e3 * pipeline_seconds / frames : 0.0, elapsed());
+    std::printf("written: %s/events.jsonl, %s/world.json\n", flags->out.c_str(), flags->out.c_str());
+  });
+}
+
+}  // namespace anchoring_app
