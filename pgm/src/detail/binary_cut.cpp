@@ -3,6 +3,12 @@
 #include <cassert>
 #include <cstddef>
 
+// GCC 12 reports a false -Wmaybe-uninitialized inside Boost's edge iterators
+// when the max-flow is inlined here.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 
@@ -101,3 +107,7 @@ double BinaryCut::minimise(std::vector<int>& labels) const {
 }
 
 }  // namespace pgm::detail
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
