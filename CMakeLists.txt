@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(context_anchoring VERSION 0.1.0 LANGUAGES CXX)
+project(context_anchoring VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
