@@ -104,7 +104,11 @@ std::vector<double> confidences(const TrackLook& look, Random& rng) {
   return c;
 }
 
-double round_to(double x, double step) { return std::round(x / step) * step; }
+// Rounds to a decimal step (1e-4, ...) so the file holds short numbers.
+double round_to(double x, double step) {
+  const double inv = std::round(1.0 / step);
+  return std::round(x * inv) / inv;
+}
 
 // The robot's belief of where it is differs from the truth by a rigid motion
 // in the plane: yaw about the camera's position, then a translation.
@@ -126,7 +130,7 @@ struct PlannedFrame {
   LocalisationError error;
   int stop = -1;        // index of the stop, -1 while driving
   int segment = 0;      // stop k and the drive after it share segment k
-  bool drive_start = false;
+  bool drive_middle = false;  // the robot looks along its way, away from the table
 };
 
 std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const SimulatedScene& scene, int index) {
@@ -199,7 +203,7 @@ std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const Simulated
       f.error.yaw = (1.0 - u) * st.error.yaw + u * nx.error.yaw;
       f.error.pivot = p;
       f.segment = k;
-      f.drive_start = i == 1;
+      f.drive_middle = i == (m + 1) / 2;
       frames.push_back(f);
       t += opt.frame_period;
     }
@@ -286,12 +290,12 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       emit(f, nullptr);
     }
   }
-  // Removals happen at the start of drives (the robot has turned away),
+  // Removals happen in the middle of drives (the robot has turned away),
   // spread over the drives after the first stop.
   std::vector<int> removal_segments;
   {
     int drives = 0;
-    for (const auto& f : frames) drives += f.drive_start;
+    for (const auto& f : frames) drives += f.drive_middle;
     for (int r = 0; r < opt.removals && drives > 0; ++r) removal_segments.push_back(r * drives / std::max(1, opt.removals));
   }
 
@@ -317,7 +321,7 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
 
   for (std::size_t fi = 0; fi < frames.size(); ++fi) {
     const auto& pf = frames[fi];
-    if (pf.drive_start) {
+    if (pf.drive_middle) {
       ++drive_index;
       const int times = static_cast<int>(std::count(removal_segments.begin(), removal_segments.end(), drive_index));
       TruthLine removed;
