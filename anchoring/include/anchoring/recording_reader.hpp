@@ -59,8 +59,9 @@ class RecordingReader {
   std::int64_t line_number() const { return line_; }
 
   /// Loads the organized cloud a frame references (its size must match the
-  /// header's camera). Throws RecordingError naming the line of that frame
-  /// when the frame has no cloud or the cloud is unreadable.
+  /// header's camera). Throws RecordingError (with the line last read, which
+  /// is the frame's when called right after next()) when the frame has no
+  /// cloud or the cloud is unreadable.
   features::OrganizedCloud load_cloud(const Frame& frame) const;
 
  private:
