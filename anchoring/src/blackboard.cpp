@@ -159,8 +159,11 @@ void Blackboard::reload_cache() {
 
   auto open = store_.open_fluents();
   std::unordered_map<std::string, std::vector<Fluent>> groups;
-  for (const auto& sf : open) {
-    if (!sf.object.empty()) groups[sf.object].push_back(sf.fluent);
+  std::unordered_map<std::string, std::vector<std::size_t>> parts;  // object -> indices into open
+  for (std::size_t i = 0; i < open.size(); ++i) {
+    if (open[i].object.empty()) continue;
+    groups[open[i].object].push_back(open[i].fluent);
+    parts[open[i].object].push_back(i);
   }
   for (const auto& sf : open) {
     if (sf.kind != FluentKind::kObject || index_.count(sf.object)) continue;
@@ -170,8 +173,8 @@ void Blackboard::reload_cache() {
     r.written.symbol = sf.object;
     r.written.category = sf.fluent.class_name;
     r.written_at = sf.fluent.start_time;
-    for (const auto& part : open) {
-      if (part.object != sf.object) continue;
+    for (const std::size_t j : parts[sf.object]) {
+      const StoredFluent& part = open[j];
       if (part.kind == FluentKind::kPose) {
         r.pose_id = part.id;
         r.pose_instance = part.fluent.instance;
