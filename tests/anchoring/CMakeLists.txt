@@ -15,3 +15,4 @@ ca_add_test(NAME anchoring_recording_test SOURCES recording_test.cpp LIBS anchor
 ca_add_test(NAME anchoring_simulator_test SOURCES simulator_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_system_test SOURCES anchoring_system_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_model_test SOURCES anchoring_model_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_end_to_end_test SOURCES anchoring_end_to_end_test.cpp LIBS anchoring::anchoring)

@@ -1,0 +1,169 @@
+// An end-to-end run on small simulated recordings with a known answer: train
+// on some scenes, run the pipeline on another, and check that anchors match
+// the true objects, removed objects are destroyed and context improves on
+// the local recogniser.
+#include <filesystem>
+#include <map>
+#include <set>
+#include <variant>
+
+#include <gtest/gtest.h>
+
+#include "anchoring/anchoring_system.hpp"
+#include "anchoring/recording_reader.hpp"
+#include "anchoring/simulator.hpp"
+#include "anchoring/track_evaluation.hpp"
+#include "anchoring/training.hpp"
+
+namespace anchoring {
+namespace {
+
+SimulatorOptions small_dataset() {
+  SimulatorOptions o;
+  o.scenes = 6;
+  o.seed = 11;
+  o.min_stops = 3;
+  o.max_stops = 4;
+  o.dwell_time = 5.0;
+  o.cloud_every = 2;
+  o.removals = 1;
+  return o;
+}
+
+class EndToEnd : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::filesystem::path(std::filesystem::path(::testing::TempDir()) / "anchoring_end_to_end");
+    std::filesystem::remove_all(*dir_);
+    simulate_dataset(small_dataset(), *dir_);
+    TrainingData data;
+    for (int s = 2; s <= small_dataset().scenes; ++s) {
+      RecordingReader reader(*dir_ / ("scene_0" + std::to_string(s)));
+      collect_training_data(reader, {}, data);
+    }
+    // The confidence as a log prior with moderate L2 is the configuration in
+    // which context beats the local recogniser on simulated data
+    // (docs/anchoring/pipeline.md); Eq. 7 alone does not on this data.
+    AnchoringTrainingOptions options;
+    options.unary_mode = pgm::UnaryMode::kConfidencePrior;
+    options.objective.l2_node = 0.1;
+    options.objective.l2_edge = 0.1;
+    options.objective.num_threads = 1;
+    options.trainer.max_evaluations = 400;
+    model_ = new AnchoringModel(train_anchoring_model(data, options));
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+    delete model_;
+  }
+
+  struct Run {
+    TrackEvaluationReport report;
+    // truth object -> anchors its detections went to (with counts)
+    std::map<std::string, std::map<AnchorId, int>> anchors_of_object;
+    std::set<std::string> removed;
+    std::set<AnchorId> destroyed;
+    std::set<AnchorId> final_anchors;
+  };
+
+  static Run run(const AnchoringOptions& options) {
+    RecordingReader reader(*dir_ / "scene_01");
+    AnchoringSystem sys(*model_, options, reader.header().camera);
+    TrackEvaluator evaluator(model_->categories);
+    Run out;
+    while (auto item = reader.next()) {
+      if (const auto* t = std::get_if<TruthLine>(&*item)) {
+        out.removed.insert(t->removed.begin(), t->removed.end());
+        continue;
+      }
+      if (const auto* f = std::get_if<FluentLine>(&*item)) {
+        sys.find(*f);
+        continue;
+      }
+      const Frame& frame = std::get<Frame>(*item);
+      std::optional<features::OrganizedCloud> cloud;
+      if (frame.cloud) cloud = reader.load_cloud(frame);
+      const FrameResult r = sys.process(frame, cloud ? &*cloud : nullptr);
+      evaluator.add(frame, r);
+      for (std::size_t i = 0; i < frame.detections.size(); ++i) {
+        const auto& truth = frame.detections[i].truth;
+        if (truth && truth->object) ++out.anchors_of_object[*truth->object][r.anchor_of_detection[i]];
+      }
+      for (const auto& e : r.events)
+        if (e.kind == EventKind::kDestroy) out.destroyed.insert(e.anchor);
+    }
+    for (const auto& a : sys.world().anchors()) out.final_anchors.insert(a.id);
+    out.report = evaluator.report();
+    return out;
+  }
+
+  // The anchor that received most of an object's detections.
+  static AnchorId main_anchor(const std::map<AnchorId, int>& counts) {
+    AnchorId best = -1;
+    int n = -1;
+    for (const auto& [a, c] : counts)
+      if (c > n) best = a, n = c;
+    return best;
+  }
+
+  static std::filesystem::path* dir_;
+  static AnchoringModel* model_;
+};
+
+std::filesystem::path* EndToEnd::dir_ = nullptr;
+AnchoringModel* EndToEnd::model_ = nullptr;
+
+TEST_F(EndToEnd, AnchorsMatchTheTrueObjects) {
+  const Run r = run({});
+  ASSERT_GT(r.anchors_of_object.size(), 3u);
+  int detections = 0, on_main_anchor = 0;
+  std::map<AnchorId, std::string> owner;
+  for (const auto& [object, counts] : r.anchors_of_object) {
+    const AnchorId main = main_anchor(counts);
+    for (const auto& [a, c] : counts) {
+      detections += c;
+      if (a == main) on_main_anchor += c;
+    }
+    // No two objects share their main anchor.
+    EXPECT_TRUE(owner.emplace(main, object).second) << object << " and " << owner[main];
+  }
+  EXPECT_GT(static_cast<double>(on_main_anchor) / detections, 0.9);
+  EXPECT_LT(r.report.anchors_per_object_mean, 1.5);
+}
+
+TEST_F(EndToEnd, RemovedObjectsAreDestroyedAndPresentOnesKept) {
+  const Run r = run({});
+  ASSERT_FALSE(r.removed.empty());
+  int removed_destroyed = 0, kept_destroyed = 0, kept = 0;
+  for (const auto& [object, counts] : r.anchors_of_object) {
+    const AnchorId main = main_anchor(counts);
+    if (r.removed.count(object)) {
+      removed_destroyed += r.destroyed.count(main) ? 1 : 0;
+    } else {
+      ++kept;
+      kept_destroyed += r.destroyed.count(main) && !r.final_anchors.count(main) ? 1 : 0;
+    }
+  }
+  EXPECT_GE(removed_destroyed, 1);
+  // Localisation error makes Algorithm 2 destroy the odd present object
+  // (docs/anchoring/pipeline.md, "Removed-object detection"); at most one here.
+  EXPECT_LE(kept_destroyed, 1);
+  EXPECT_GT(kept, 3);
+}
+
+TEST_F(EndToEnd, ContextImprovesOnTheLocalRecogniser) {
+  const Run r = run({});
+  EXPECT_GT(r.report.tracks, 10);
+  EXPECT_GT(r.report.crf_vote.accuracy(), r.report.local_vote.accuracy());
+}
+
+TEST_F(EndToEnd, RunsWithoutTrackIds) {
+  AnchoringOptions o;
+  o.use_track_ids = false;
+  const Run r = run(o);
+  EXPECT_LT(r.report.anchors_per_object_mean, 2.0);
+}
+
+}  // namespace
+}  // namespace anchoring
