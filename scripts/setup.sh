@@ -13,6 +13,7 @@ PACKAGES=(
   libpcl-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   liblinear-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcairo2-dev chromium
 )
 # Extra packages a caller may ask for (e.g. chromium for the browser test).
 if [[ -n "${EXTRA_PACKAGES:-}" ]]; then

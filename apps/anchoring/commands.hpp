@@ -33,6 +33,9 @@ void add_train_command(CLI::App& app);
 // anchoring run RECORDING --model MODEL --out DIR (run_command.cpp).
 void add_run_command(CLI::App& app);
 
+// anchoring evaluate DATASET_DIR --out DIR (evaluate_command.cpp).
+void add_evaluate_command(CLI::App& app);
+
 // anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
 void add_import_kth_command(CLI::App& app);
 

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   anchoring_app::add_run_command(app);
   anchoring_app::add_import_kth_command(app);
   anchoring_app::add_blackboard_command(app);
+  anchoring_app::add_evaluate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,7 @@
 // Track, Lose, Reacquire, Discover, Destroy and Relabel with the anchor, the
 // detection and the scores that decided it) and DIR/world.json (the final
 // world model); progress on stderr, a summary on stdout.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "anchoring/anchoring_model.hpp"
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/recording_reader.hpp"
+#include "anchoring/replay.hpp"
 #include "anchoring/track_evaluation.hpp"
 #include "commands.hpp"
 
@@ -60,6 +62,9 @@ void add_run_command(CLI::App& app) {
     bool no_joint = false, no_removal = false, no_track_ids = false;
     int progress_every = 200;
     anchoring::AnchoringOptions options;
+    bool replay = false;
+    int replay_stride = 1;
+    BlackboardFlags blackboard;
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
@@ -84,6 +89,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--no-track-ids", flags->no_track_ids, "Ignore the recogniser's track ids");
   cmd->add_option("--progress-every", flags->progress_every, "Frames between progress lines (0 = none)")
       ->capture_default_str();
+  cmd->add_flag("--replay", flags->replay, "Also write DIR/replay.html (visual replay) and DIR/last_frame.png");
+  cmd->add_option("--replay-stride", flags->replay_stride, "Frames between replay snapshots")->capture_default_str();
+  add_blackboard_flags(*cmd, flags->blackboard);
   cmd->callback([flags] {
     auto opt = flags->options;
     opt.association.method = anchoring::parse_association_method(flags->association);
@@ -101,6 +109,15 @@ void add_run_command(CLI::App& app) {
     std::filesystem::create_directories(flags->out);
     AtomicFile events(std::filesystem::path(flags->out) / "events.jsonl");
     anchoring::TrackEvaluator evaluator(model.categories);
+    std::optional<anchoring::ReplayRecorder> replay;
+    if (flags->replay) {
+      anchoring::ReplayOptions ro;
+      ro.frame_stride = flags->replay_stride;
+      ro.context_range = system.context_range();
+      ro.title = "anchoring replay: " + reader.header().scene;
+      replay.emplace(model.categories, reader.header().camera, ro);
+    }
+    auto blackboard = open_blackboard(flags->blackboard);
     std::map<anchoring::EventKind, long> counts;
     long frames = 0, detections = 0, clouds = 0;
     double pipeline_seconds = 0.0;
@@ -126,6 +143,37 @@ void add_run_command(CLI::App& app) {
       const anchoring::FrameResult r = system.process(*frame, cloud ? &*cloud : nullptr);
       pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
       for (const auto& e : r.events) log(e);
+      if (replay) replay->add(frames, *frame, system.world());
+      if (blackboard && frame->stamp > 0) {
+        anchoring::FrameChanges changes;
+        changes.stamp = frame->stamp;
+        auto state_of = [&](anchoring::AnchorId id) -> std::optional<anchoring::ObjectState> {
+          const int i = system.world().find_id(id);
+          if (i < 0) return std::nullopt;
+          const auto& a = system.world()[i];
+          const std::string category =
+              a.category >= 0 ? model.categories[static_cast<std::size_t>(a.category)] : std::string("object");
+          return anchoring::ObjectState::from_box(a.symbol, category, a.box);
+        };
+        std::vector<anchoring::AnchorId> discovered, updated;  // each anchor once per frame
+        for (const auto& e : r.events) {
+          if (e.kind == anchoring::EventKind::kDestroy) {
+            changes.destroyed.push_back(e.symbol);
+          } else if (e.kind == anchoring::EventKind::kDiscover) {
+            discovered.push_back(e.anchor);
+          } else if (std::find(updated.begin(), updated.end(), e.anchor) == updated.end()) {
+            updated.push_back(e.anchor);
+          }
+        }
+        for (auto id : discovered) {
+          if (auto s = state_of(id)) changes.discovered.push_back(*s);
+        }
+        for (auto id : updated) {
+          if (std::find(discovered.begin(), discovered.end(), id) != discovered.end()) continue;
+          if (auto s = state_of(id)) changes.updated.push_back(*s);
+        }
+        blackboard->synchronize(changes);
+      }
       evaluator.add(*frame, r);
       ++frames;
       detections += static_cast<long>(frame->detections.size());
@@ -163,6 +211,13 @@ void add_run_command(CLI::App& app) {
     std::printf("pipeline: %.3f ms per frame (without reading), total %.1f s\n",
                 frames > 0 ? 1e3 * pipeline_seconds / frames : 0.0, elapsed());
     std::printf("written: %s/events.jsonl, %s/world.json\n", flags->out.c_str(), flags->out.c_str());
+    if (replay) {
+      const std::filesystem::path dir(flags->out);
+      replay->write_html(dir / "replay.html");
+      replay->write_png(dir / "last_frame.png");
+      std::printf("written: %s, %s\n", (dir / "replay.html").c_str(), (dir / "last_frame.png").c_str());
+    }
+    if (blackboard) std::printf("written: %s (blackboard)\n", flags->blackboard.path.c_str());
   });
 }
 

@@ -1,0 +1,109 @@
+#pragma once
+// The visual replay of an anchoring run (the paper's Figs. 1 and 5): per
+// frame, a top view of the table polygon, every anchor's oriented box
+// coloured as tracked or untracked with its CRF label, the context edges of
+// the scene graph and the camera's field of view.
+//
+// Usage: one ReplayRecorder per run; after AnchoringSystem::process() of each
+// frame call add(frame, system.world()); at the end write_html() (one
+// self-contained page: the frames embedded as JSON, drawn on a canvas by
+// plain JavaScript, with a frame slider, a play button and a legend; it needs
+// no server and loads no external resource) and write_png() (the last frame,
+// drawn with cairo).
+//
+// The page reads `#frame=N` from its address to show frame N first, writes
+// the ids of the anchors it drew into <div id="drawn" data-frame="N"> and
+// any JavaScript error into <pre id="errors"> (used by the browser test).
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "anchoring/camera.hpp"
+#include "anchoring/recording.hpp"
+#include "anchoring/world_model.hpp"
+
+namespace anchoring {
+
+struct ReplayOptions {
+  /// Record every stride-th frame (>= 1); the last frame is always recorded.
+  int frame_stride = 1;
+  /// Context range (metres) of the scene-graph edges drawn; the system's
+  /// AnchoringSystem::context_range().
+  double context_range = 0.6;
+  /// Length (metres) of the field-of-view wedge; NaN: the camera's max_depth.
+  double fov_length = std::numeric_limits<double>::quiet_NaN();
+  /// PNG size in pixels (the longer side).
+  int png_size = 900;
+  /// Title shown on the page.
+  std::string title = "anchoring replay";
+  /// Throws pgm::OptionsError naming the bad field.
+  void validate() const;
+};
+
+/// One anchor as drawn in one frame.
+struct ReplayAnchor {
+  AnchorId id = -1;
+  std::string symbol;
+  std::string label;           // CRF category name ("" before the first joint recognition)
+  double probability = 0.0;    // of `label`
+  bool tracked = false;
+  std::array<Eigen::Vector2d, 4> corners;  // top view of the box, map frame (m)
+};
+
+/// One frame as drawn.
+struct ReplayFrame {
+  std::int64_t frame = 0;  // 0-based frame count of the run
+  double stamp = 0.0;
+  std::vector<Eigen::Vector2d> table;         // polygon (last table seen; empty if none yet)
+  Eigen::Vector2d camera = Eigen::Vector2d::Zero();
+  std::array<Eigen::Vector2d, 2> fov_edges;   // ends of the wedge's two sides
+  std::vector<ReplayAnchor> anchors;
+  std::vector<std::pair<AnchorId, AnchorId>> edges;  // scene-graph context edges
+  int detections = 0;
+};
+
+class ReplayRecorder {
+ public:
+  /// `camera`: the recording's intrinsics (default intrinsics when absent).
+  ReplayRecorder(std::vector<std::string> categories, std::optional<CameraIntrinsics> camera,
+                 ReplayOptions options = {});
+
+  /// Records the state after the system processed `frame` (`frame_index` is
+  /// its 0-based count). Frames off the stride are remembered only as the
+  /// candidate last frame.
+  void add(std::int64_t frame_index, const Frame& frame, const WorldModel& world);
+
+  /// Frames recorded (including a pending last frame).
+  std::vector<ReplayFrame> frames() const;
+  /// {"title", "categories", "frames": [...]} (the page's embedded data).
+  nlohmann::json to_json() const;
+  /// Writes the HTML page through a temporary file renamed into place.
+  /// Throws std::runtime_error naming the file on failure.
+  void write_html(const std::filesystem::path& path) const;
+  /// Writes a PNG of the last recorded frame (std::runtime_error without
+  /// frames or on a write failure).
+  void write_png(const std::filesystem::path& path) const;
+
+ private:
+  ReplayFrame snapshot(std::int64_t frame_index, const Frame& frame, const WorldModel& world) const;
+
+  std::vector<std::string> categories_;
+  CameraIntrinsics camera_;
+  ReplayOptions options_;
+  std::vector<ReplayFrame> frames_;
+  std::optional<ReplayFrame> pending_last_;
+  std::vector<Eigen::Vector2d> last_table_;
+};
+
+/// Draws one frame into a PNG file of `size` pixels (longer side) with cairo.
+void write_replay_png(const ReplayFrame& frame, const std::filesystem::path& path, int size = 900);
+
+}  // namespace anchoring
