@@ -16,3 +16,6 @@ ca_add_test(NAME anchoring_simulator_test SOURCES simulator_test.cpp LIBS anchor
 ca_add_test(NAME anchoring_system_test SOURCES anchoring_system_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_model_test SOURCES anchoring_model_test.cpp LIBS anchoring::anchoring)
 ca_add_test(NAME anchoring_end_to_end_test SOURCES anchoring_end_to_end_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_evaluation_test SOURCES evaluation_test.cpp LIBS anchoring::anchoring)
+target_compile_definitions(anchoring_evaluation_test PRIVATE ANCHORING_APP="$<TARGET_FILE:anchoring_app>")
+add_dependencies(anchoring_evaluation_test anchoring_app)
