@@ -144,9 +144,9 @@ void add_run_command(CLI::App& app) {
       pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
       for (const auto& e : r.events) log(e);
       if (replay) replay->add(frames, *frame, system.world());
-      if (blackboard && frame->stamp > 0) {
+      if (blackboard) {
         anchoring::FrameChanges changes;
-        changes.stamp = frame->stamp;
+        changes.stamp = std::max(frame->stamp, 1e-6);  // the blackboard needs stamps > 0
         auto state_of = [&](anchoring::AnchorId id) -> std::optional<anchoring::ObjectState> {
           const int i = system.world().find_id(id);
           if (i < 0) return std::nullopt;

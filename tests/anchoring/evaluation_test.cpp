@@ -67,8 +67,8 @@ void recount_scene(const fs::path& recording, const fs::path& events, Recount& o
     std::map<int, std::int64_t> anchor_of_detection;
     for (const auto& e : events_of_frame[frame_index]) {
       const std::string kind = e["kind"];
-      if (kind == "Relabel") category_of_anchor[e["anchor"].get<std::int64_t>()] = index_of(e["to"]);
-      if ((kind == "Track" || kind == "Reacquire" || kind == "Discover") && e.contains("detection")) {
+      if (kind == "relabel") category_of_anchor[e["anchor"].get<std::int64_t>()] = index_of(e["to"]);
+      if ((kind == "track" || kind == "reacquire" || kind == "discover") && e.contains("detection")) {
         anchor_of_detection[e["detection"].get<int>()] = e["anchor"].get<std::int64_t>();
       }
     }
