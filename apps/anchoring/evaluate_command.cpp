@@ -84,8 +84,9 @@ void write_confusion_png(const anchoring::EvaluationResults& r, const std::files
     cairo_move_to(cr, 8, top + i * cell + cell / 2 + 4);
     cairo_show_text(cr, r.categories[static_cast<std::size_t>(i)].c_str());
     cairo_save(cr);
-    cairo_move_to(cr, left + i * cell + cell / 2 + 4, top + k * cell + 70);
+    cairo_translate(cr, left + i * cell + cell / 2 + 4, top + k * cell + 75);
     cairo_rotate(cr, -M_PI / 2);
+    cairo_move_to(cr, 0, 0);
     cairo_show_text(cr, r.categories[static_cast<std::size_t>(i)].c_str());
     cairo_restore(cr);
   }
@@ -126,6 +127,9 @@ void write_similarity_png(const anchoring::EvaluationResults& r, const std::file
   if (m.trained() && m.num_features() == 2) {
     const double n0 = m.normal()[0] / m.scale()[0], n1 = m.normal()[1] / m.scale()[1];
     const double c = m.offset() - n0 * m.mean()[0] - n1 * m.mean()[1];
+    cairo_save(cr);
+    cairo_rectangle(cr, left, top, w - left - right, h - top - bottom);
+    cairo_clip(cr);
     cairo_set_source_rgb(cr, 0, 0, 0.8);
     cairo_set_line_width(cr, 2);
     if (std::abs(n1) > 1e-12) {
@@ -135,12 +139,8 @@ void write_similarity_png(const anchoring::EvaluationResults& r, const std::file
       cairo_move_to(cr, X(-c / n0), Y(0));
       cairo_line_to(cr, X(-c / n0), Y(ymax));
     }
-    cairo_save(cr);
-    cairo_rectangle(cr, left, top, w - left - right, h - top - bottom);
-    cairo_clip(cr);
     cairo_stroke(cr);
     cairo_restore(cr);
-    cairo_new_path(cr);
   }
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1);
@@ -154,8 +154,9 @@ void write_similarity_png(const anchoring::EvaluationResults& r, const std::file
   cairo_show_text(cr, text);
   cairo_save(cr);
   std::snprintf(text, sizeof text, "diff_object_types_norm, 0 .. %.2f", ymax);
-  cairo_move_to(cr, 20, h / 2 + 90);
+  cairo_translate(cr, 20, h / 2 + 90);
   cairo_rotate(cr, -M_PI / 2);
+  cairo_move_to(cr, 0, 0);
   cairo_show_text(cr, text);
   cairo_restore(cr);
   cairo_move_to(cr, left, 25);
