@@ -210,6 +210,11 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     const auto t_train = Clock::now();
     const AnchoringModel model = train_anchoring_model(train, options.training);
     res.timings.training_seconds.push_back(seconds_since(t_train));
+    // CRF+A: a CRF trained and run without local confidences (unary w_l . f).
+    TrainingData train_context = train;
+    for (auto& g : train_context.graphs)
+      for (auto& node : g.graph.nodes) node.confidence.clear();
+    const pgm::CrfModel context_crf = train_anchoring_model(train_context, options.training).crf;
 
     // Table 4: one SVM per feature set on the other scenes, scored on this one.
     const auto& test_all = per_scene[static_cast<std::size_t>(fold)].similarity;
@@ -250,11 +255,10 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     pgm::CrfGraph crf_graph;
     std::vector<features::OrientedBox> boxes;
     std::vector<Eigen::VectorXd> confidences;
-    const Eigen::VectorXd uniform = Eigen::VectorXd::Constant(k, 1.0 / k);
     long frames = 0;
     // MAP labels of `nodes` (anchor indices) over a scene graph with edges
-    // within the context range; `local` selects the anchors' confidences or
-    // uniform ones.
+    // within the context range; `local`: the system's CRF with the anchors'
+    // confidences, otherwise the context-only CRF without confidences.
     auto crf_labels = [&](const std::vector<int>& nodes, bool local) {
       std::vector<int> labels;
       if (nodes.empty()) return labels;
@@ -263,10 +267,13 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       confidences.clear();
       for (int a : nodes) {
         boxes.push_back(system.world()[a].box);
-        confidences.push_back(local ? system.world()[a].confidences : uniform);
+        confidences.push_back(system.world()[a].confidences);
       }
       build_scene_graph(table.value_or(features::Table{}), boxes, confidences, feature_options, crf_graph);
-      const pgm::FactorGraph fg = pgm::instantiate(model.crf, crf_graph);
+      if (!local) {
+        for (auto& node : crf_graph.nodes) node.confidence.clear();
+      }
+      const pgm::FactorGraph fg = pgm::instantiate(local ? model.crf : context_crf, crf_graph);
       const auto t1 = Clock::now();
       const pgm::MapResult map = solver->solve(fg);
       feature_time += std::chrono::duration<double>(t1 - t0).count();

@@ -10,7 +10,7 @@
 //   track id whose best assignment proposed an untracked anchor);
 // - Table 7: per-track category accuracy by majority vote (Section 5.4) of
 //   Loc (local top class), CRF+A (scene graph with the anchors out of view,
-//   uniform confidences), CRF+Loc (local confidences, tracked anchors of the
+//   a second CRF of the fold trained and run without confidences), CRF+Loc (local confidences, tracked anchors of the
 //   current frame only) and CRF+A+Loc (the full system), for the small
 //   objects (fork, knife, spoon), the others and in total;
 // - the CRF+A+Loc confusion matrix per track (Fig. 12), the similarity
