@@ -3,6 +3,9 @@
 // the true objects, removed objects are destroyed and context improves on
 // the local recogniser.
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 #include <map>
 #include <set>
 #include <variant>
@@ -33,7 +36,8 @@ SimulatorOptions small_dataset() {
 class EndToEnd : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new std::filesystem::path(std::filesystem::path(::testing::TempDir()) / "anchoring_end_to_end");
+    dir_ = new std::filesystem::path(std::filesystem::path(::testing::TempDir()) /
+                                     ("anchoring_end_to_end_" + std::to_string(::getpid())));
     std::filesystem::remove_all(*dir_);
     try {
       simulate_dataset(small_dataset(), *dir_);
@@ -66,7 +70,11 @@ class EndToEnd : public ::testing::Test {
   }
 
   void SetUp() override {
+#ifdef CA_HAVE_PCL
+    if (skip_reason_ != nullptr) FAIL() << "cannot simulate the recordings: " << *skip_reason_;
+#else
     if (skip_reason_ != nullptr) GTEST_SKIP() << "cannot simulate the recordings: " << *skip_reason_;
+#endif
   }
 
   struct Run {

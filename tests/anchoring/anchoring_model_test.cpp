@@ -5,6 +5,8 @@
 #include <fstream>
 #include <random>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "anchoring/scene_features.hpp"
@@ -39,7 +41,8 @@ TEST(AnchoringModel, CrfHasThePapersWeightCount) {
 
 TEST(AnchoringModel, RoundTripsThroughAFileBitForBit) {
   const AnchoringModel m = example_model();
-  const auto path = std::filesystem::path(::testing::TempDir()) / "anchoring_model_roundtrip.json";
+  const auto path = std::filesystem::path(::testing::TempDir()) /
+                    ("anchoring_model_roundtrip_" + std::to_string(::getpid()) + ".json");
   write_anchoring_model(path, m);
   const AnchoringModel back = read_anchoring_model(path);
   EXPECT_EQ(back.categories, m.categories);
