@@ -1,4 +1,5 @@
 #include "pgm/crf_dataset.hpp"
+#include "text_io.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -314,21 +315,7 @@ std::string format_crf_dataset(const CrfDataset& ds) {
 
 void write_crf_dataset(const std::filesystem::path& path, const CrfDataset& dataset) {
   const std::string text = format_crf_dataset(dataset);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FormatError(tmp.string(), 0, "cannot open for writing");
-    out << text;
-    out.close();
-    if (!out) throw FormatError(tmp.string(), 0, "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw FormatError(path.string(), 0, "cannot move the written file into place");
-  }
+  detail::write_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
 std::vector<LabelledCrfGraph> drop_edges(std::span<const LabelledCrfGraph> graphs) {

@@ -1,4 +1,5 @@
 #include "pgm/crf_model_io.hpp"
+#include "text_io.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -102,23 +103,9 @@ std::string format_crf_model(const CrfModel& model, const std::optional<Training
 }
 
 void write_crf_model(const std::filesystem::path& path, const CrfModel& model,
-                 const std::optional<TrainingSummary>& training) {
+                     const std::optional<TrainingSummary>& training) {
   const std::string text = format_crf_model(model, training);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FormatError(tmp.string(), 0, "cannot open for writing");
-    out << text;
-    out.close();
-    if (!out) throw FormatError(tmp.string(), 0, "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw FormatError(path.string(), 0, "cannot move the written file into place");
-  }
+  detail::write_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
 namespace {

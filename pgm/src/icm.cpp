@@ -143,29 +143,16 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   return best;
 }
 
-void check_initial(const IcmOptions& opt, const std::vector<int>& card) {
-  if (opt.start != IcmStart::kGiven) return;
-  if (opt.initial.size() != card.size()) {
-    throw ModelError("initial assignment has " + std::to_string(opt.initial.size()) +
-                     " labels, the graph has " + std::to_string(card.size()) + " variables");
-  }
-  for (std::size_t v = 0; v < card.size(); ++v) {
-    if (opt.initial[v] < 0 || opt.initial[v] >= card[v]) {
-      throw ModelError("initial assignment: label " + std::to_string(opt.initial[v]) + " of variable " +
-                       std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
-    }
-  }
-}
 
 }  // namespace
 
 MapResult Icm::solve(const PairwiseModel& model) const {
-  check_initial(options_, model.cardinalities());
+  detail::check_initial(options_.start, options_.initial, model.cardinalities());
   return run_icm(detail::PairwiseLocal(model), options_);
 }
 
 MapResult Icm::solve(const FactorGraph& graph) const {
-  check_initial(options_, graph.cardinalities());
+  detail::check_initial(options_.start, options_.initial, graph.cardinalities());
   if (graph.is_pairwise()) {
     const auto t0 = std::chrono::steady_clock::now();
     const PairwiseModel m = PairwiseModel::from(graph);

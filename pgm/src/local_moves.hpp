@@ -10,9 +10,11 @@
 #include <limits>
 #include <random>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "pgm/factor_graph.hpp"
+#include "pgm/icm.hpp"
 #include "pgm/pairwise_model.hpp"
 
 namespace pgm::detail {
@@ -150,6 +152,22 @@ class GeneralLocal {
 };
 
 /// Index of the first largest entry.
+/// Throws ModelError unless a given start assignment (start == kGiven) has one
+/// label in range per variable of cardinalities `card`.
+inline void check_initial(IcmStart start, const Assignment& initial, const std::vector<int>& card) {
+  if (start != IcmStart::kGiven) return;
+  if (initial.size() != card.size()) {
+    throw ModelError("initial assignment has " + std::to_string(initial.size()) +
+                     " labels, the graph has " + std::to_string(card.size()) + " variables");
+  }
+  for (std::size_t v = 0; v < card.size(); ++v) {
+    if (initial[v] < 0 || initial[v] >= card[v]) {
+      throw ModelError("initial assignment: label " + std::to_string(initial[v]) + " of variable " +
+                       std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
+    }
+  }
+}
+
 inline int argmax(const double* s, int k) {
   int best = 0;
   for (int l = 1; l < k; ++l) {
