@@ -1,4 +1,5 @@
 add_library(anchoring
+  src/atomic_file.cpp
   src/camera.cpp
   src/anchor.cpp
   src/world_model.cpp

@@ -1,4 +1,5 @@
 #include "anchoring/anchoring_model.hpp"
+#include "anchoring/atomic_file.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -80,20 +81,10 @@ AnchoringModel parse_anchoring_model(const std::string& text, const std::string&
 
 void write_anchoring_model(const std::filesystem::path& path, const AnchoringModel& model) {
   const std::string text = format_anchoring_model(model);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw AnchoringModelError(path.string() + ": cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) throw AnchoringModelError(path.string() + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw AnchoringModelError(path.string() + ": cannot rename the temporary file into place");
+  try {
+    write_text_atomically(path, text);
+  } catch (const std::runtime_error& e) {
+    throw AnchoringModelError(e.what());
   }
 }
 

@@ -1,4 +1,5 @@
 #include "anchoring/replay.hpp"
+#include "anchoring/atomic_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -209,18 +210,6 @@ nlohmann::json frame_json(const ReplayFrame& f) {
   return j;
 }
 
-void write_atomically(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 }  // namespace
 
@@ -343,7 +332,7 @@ void ReplayRecorder::write_html(const std::filesystem::path& path) const {
   page += escaped;
   page += "</script>";
   page += kPageTail;
-  write_atomically(path, page);
+  write_text_atomically(path, page);
 }
 
 void ReplayRecorder::write_png(const std::filesystem::path& path) const {

@@ -13,24 +13,13 @@
 #include <memory>
 #include <sstream>
 
+#include "anchoring/atomic_file.hpp"
 #include "anchoring/evaluation.hpp"
 #include "commands.hpp"
 
 namespace anchoring_app {
 namespace {
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 void finish_png(cairo_surface_t* surface, cairo_t* cr, const std::filesystem::path& path) {
   cairo_destroy(cr);
@@ -328,8 +317,8 @@ void add_evaluate_command(CLI::App& app) {
       command += " " + name + " " + opt_ptr->as<std::string>();
     }
     j["command"] = command;
-    write_text(out / "results.json", j.dump(1) + "\n");
-    write_text(out / "report.md", report_markdown(r, command, options));
+    anchoring::write_text_atomically(out / "results.json", j.dump(1) + "\n");
+    anchoring::write_text_atomically(out / "report.md", report_markdown(r, command, options));
     const auto& a = r.accuracy.at("CRF+A+Loc").total;
     std::printf("scenes: %zu, tracks: %d, CRF+A+Loc %.2f %%, Loc %.2f %%, association %.2f %%, %.1f s\n",
                 r.scenes.size(), a.total, 100 * a.accuracy(), 100 * r.accuracy.at("Loc").total.accuracy(),
