@@ -32,6 +32,7 @@ void observe(Anchor& a, const Detection& d, double stamp) {
   a.confidences = Eigen::Map<const Eigen::VectorXd>(d.confidences.data(), static_cast<Eigen::Index>(d.confidences.size()));
   a.last_seen = stamp;
   a.last_updated = stamp;
+  a.removal_evidence = 0;
 }
 
 void start_track(Anchor& a, int k) {
@@ -67,6 +68,10 @@ void AnchoringOptions::validate() const {
     throw pgm::OptionsError("AnchoringOptions.context_range must be NaN (model's) or finite and >= 0 (metres)");
   }
   removed_object.validate();
+  if (removal_confirmations < 1) {
+    throw pgm::OptionsError("AnchoringOptions.removal_confirmations must be >= 1, got " +
+                            std::to_string(removal_confirmations));
+  }
   if (!pgm::supports_map(inference)) {
     throw pgm::OptionsError("AnchoringOptions.inference: method " + pgm::to_string(inference) +
                             " does not compute a MAP assignment");
@@ -287,10 +292,15 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         continue;
       }
       ++result.removal_checks;
-      const RemovalResult r = removed_detector_.check(world_[a].box, frame.camera_pose, *camera_, *cloud);
-      if (r.outcome == RemovalCheck::kRemoved) {
+      const RemovalResult r = removed_detector_.check(world_[a].box, frame.camera_pose, *camera_, *cloud,
+                                                      table_ ? std::optional<double>(table_->height) : std::nullopt);
+      // A check that cannot see the whole box neither confirms nor clears.
+      if (r.outcome == RemovalCheck::kPresentOrOccluded) world_[a].removal_evidence = 0;
+      if (r.outcome == RemovalCheck::kRemoved) ++world_[a].removal_evidence;
+      if (r.outcome == RemovalCheck::kRemoved && world_[a].removal_evidence >= options_.removal_confirmations) {
         Event& e = event(EventKind::kDestroy, world_[a]);
         e.points_inside = r.points_inside;
+        e.removal_threshold = r.threshold;
         world_.remove(a);
       } else {
         ++a;
@@ -457,6 +467,7 @@ nlohmann::json to_json(const Event& e, const std::vector<std::string>& categorie
       break;
     case EventKind::kDestroy:
       j["points_inside"] = e.points_inside;
+      j["threshold"] = e.removal_threshold;
       break;
     case EventKind::kRelabel:
       j["from"] = e.old_category >= 0 ? nlohmann::json(category_name(e.old_category, categories)) : nlohmann::json(nullptr);

@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 #include <variant>
 
 #include "anchoring/recording_reader.hpp"
@@ -248,6 +249,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       if (!*events) throw std::runtime_error((options.events_dir / (scene + ".jsonl")).string() + ": cannot write");
     }
     std::unordered_map<AnchorId, std::string> object_of_anchor;  // truth object of an anchor's last detection
+    std::unordered_set<AnchorId> artifact_anchors;               // ... when that detection was an artifact
     std::map<std::string, double> removed_at;                   // truth: object -> stamp removed
     std::set<std::string> removed_with_anchor, removed_detected;
     std::map<std::int64_t, TrackVotes> tracks;
@@ -325,6 +327,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         }
         if (e.kind == EventKind::kDestroy) {
           ++res.removal.destroyed;
+          if (artifact_anchors.count(e.anchor)) ++res.removal.destroyed_artifact;
           const auto it = object_of_anchor.find(e.anchor);
           if (it != object_of_anchor.end()) {
             const auto rm = removed_at.find(it->second);
@@ -337,9 +340,15 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       }
       // Which anchor each detection went to, and its truth.
       for (std::size_t d = 0; d < frame.detections.size(); ++d) {
-        const auto obj = object_of_detection(static_cast<int>(d));
-        if (obj && d < r.anchor_of_detection.size() && r.anchor_of_detection[d] >= 0) {
-          object_of_anchor[r.anchor_of_detection[d]] = *obj;
+        if (d >= r.anchor_of_detection.size() || r.anchor_of_detection[d] < 0) continue;
+        const AnchorId anchor = r.anchor_of_detection[d];
+        const auto& truth = frame.detections[d].truth;
+        if (truth && !truth->object) {
+          artifact_anchors.insert(anchor);
+          object_of_anchor.erase(anchor);
+        } else if (truth) {
+          artifact_anchors.erase(anchor);
+          object_of_anchor[anchor] = *truth->object;
         }
       }
       // Table 7 votes of this frame. Anchor index of each detection first.
@@ -468,6 +477,8 @@ nlohmann::json to_json(const EvaluationResults& r) {
                            {"samples", samples},
                            {"svm", r.similarity_all.trained() ? r.similarity_all.to_json() : nlohmann::json(nullptr)}};
   j["removed_objects"] = {{"destroyed", r.removal.destroyed},     {"destroyed_removed", r.removal.destroyed_removed},
+                          {"destroyed_artifact", r.removal.destroyed_artifact},
+                          {"destroyed_present", r.removal.destroyed_present()},
                           {"removed", r.removal.removed},         {"removed_detected", r.removal.removed_detected},
                           {"precision", r.removal.precision()}, {"recall", r.removal.recall()}};
   const auto& t = r.timings;

@@ -19,6 +19,9 @@ std::string to_string(RemovalCheck c) {
 
 void RemovedObjectOptions::validate() const {
   if (min_points < 1) throw pgm::OptionsError("RemovedObjectOptions.min_points must be >= 1");
+  if (!(min_fraction > 0.0) || !std::isfinite(min_fraction)) {
+    throw pgm::OptionsError("RemovedObjectOptions.min_fraction must be finite and > 0");
+  }
   if (!(inside_margin >= 0.0) || !std::isfinite(inside_margin)) {
     throw pgm::OptionsError("RemovedObjectOptions.inside_margin must be finite and >= 0");
   }
@@ -76,13 +79,41 @@ ConvexHull convex_hull_planes(const std::vector<Eigen::Vector3d>& points) {
   return hull;
 }
 
+namespace {
+
+// Area of the convex hull of a few image points (Andrew's monotone chain and
+// the shoelace formula).
+double convex_area(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0.0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(h[k - 2], h[k - 1], p[i]) <= 0.0) --k;
+    h[k++] = p[i];
+  }
+  double area = 0.0;
+  for (std::size_t i = 0; i + 1 < k; ++i) area += h[i].x() * h[i + 1].y() - h[i + 1].x() * h[i].y();
+  return 0.5 * std::abs(area);
+}
+
+}  // namespace
+
 RemovedObjectDetector::RemovedObjectDetector(RemovedObjectOptions options) : options_(options) {
   options_.validate();
 }
 
-RemovalResult RemovedObjectDetector::check(const features::OrientedBox& box, const CameraPose& pose,
-                                           const CameraIntrinsics& camera,
-                                           const features::OrganizedCloud& cloud) const {
+RemovalResult RemovedObjectDetector::check(const features::OrientedBox& last_box, const CameraPose& pose,
+                                           const CameraIntrinsics& camera, const features::OrganizedCloud& cloud,
+                                           std::optional<double> support_height) const {
   if (cloud.width != camera.width || cloud.height != camera.height) {
     throw std::invalid_argument("removed-object detection: cloud is " + std::to_string(cloud.width) +
                                 " x " + std::to_string(cloud.height) + ", camera image is " +
@@ -90,9 +121,20 @@ RemovalResult RemovedObjectDetector::check(const features::OrientedBox& box, con
                                 std::to_string(camera.height));
   }
   RemovalResult result;
+  features::OrientedBox box = last_box;
+  if (support_height) {
+    const double bottom = box.center.z() - 0.5 * box.size.z();
+    const double top = box.center.z() + 0.5 * box.size.z();
+    if (bottom < *support_height && top > *support_height) {
+      box.center.z() = 0.5 * (*support_height + top);
+      box.size.z() = top - *support_height;
+    }
+  }
   // Lines 2-8: corners in the camera frame (B'), projected (B''), frustum test.
   std::vector<Eigen::Vector3d> hull_points;
   hull_points.reserve(9);
+  std::vector<Eigen::Vector2d> pixels;
+  pixels.reserve(8);
   double u_lo = camera.width, u_hi = 0.0, v_lo = camera.height, v_hi = 0.0;
   for (const Eigen::Vector3d& corner_map : box.corners()) {
     const Eigen::Vector3d b = pose.to_camera(corner_map);
@@ -105,6 +147,7 @@ RemovalResult RemovedObjectDetector::check(const features::OrientedBox& box, con
     v_lo = std::min(v_lo, v);
     v_hi = std::max(v_hi, v);
     hull_points.push_back(b);
+    pixels.emplace_back(u, v);
   }
   // Line 10: the hull of the corners and the camera origin.
   hull_points.emplace_back(Eigen::Vector3d::Zero());
@@ -116,12 +159,16 @@ RemovalResult RemovedObjectDetector::check(const features::OrientedBox& box, con
   result.v_min = std::max(0, static_cast<int>(std::floor(v_lo + 0.5)));
   result.v_max = std::min(camera.height - 1, static_cast<int>(std::floor(v_hi + 0.5)));
   const std::size_t planes = hull.normals.size();
-  // Flattened float planes for the inner loop.
+  // Flattened float planes for the inner loop. The margin applies to the
+  // faces of the box only: a face through the camera origin has offset 0.
+  double scale = 0.0;
+  for (const auto& p : hull_points) scale = std::max(scale, p.norm());
   std::array<Eigen::Vector4f, 16> plane{};
   const std::size_t used = std::min<std::size_t>(planes, plane.size());
   for (std::size_t k = 0; k < used; ++k) {
+    const bool box_face = std::abs(hull.offsets[k]) > 1e-7 * std::max(scale, 1.0);
     plane[k] << hull.normals[k].cast<float>(),
-        static_cast<float>(hull.offsets[k] - options_.inside_margin);
+        static_cast<float>(hull.offsets[k] - (box_face ? options_.inside_margin : 0.0));
   }
   int inside = 0;
   for (int v = result.v_min; v <= result.v_max; ++v) {
@@ -137,7 +184,10 @@ RemovalResult RemovedObjectDetector::check(const features::OrientedBox& box, con
     }
   }
   result.points_inside = inside;
-  result.outcome = inside >= options_.min_points ? RemovalCheck::kPresentOrOccluded : RemovalCheck::kRemoved;
+  result.projected_area = convex_area(std::move(pixels));
+  const double capped = std::ceil(options_.min_fraction * result.projected_area);
+  result.threshold = std::max(1, capped < options_.min_points ? static_cast<int>(capped) : options_.min_points);
+  result.outcome = inside >= result.threshold ? RemovalCheck::kPresentOrOccluded : RemovalCheck::kRemoved;
   return result;
 }
 

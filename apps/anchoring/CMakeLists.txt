@@ -5,6 +5,7 @@ add_executable(anchoring_app
   inspect_command.cpp
   train_command.cpp
   run_command.cpp
+  option_flags.cpp
 )
 set_target_properties(anchoring_app PROPERTIES OUTPUT_NAME anchoring)
 target_link_libraries(anchoring_app PRIVATE anchoring::anchoring CLI11::CLI11)

@@ -7,7 +7,10 @@
 #include <optional>
 #include <string>
 
+#include "anchoring/anchoring_system.hpp"
 #include "anchoring/blackboard.hpp"
+#include "pgm/crf_model.hpp"
+#include "pgm/pseudo_likelihood.hpp"
 
 namespace anchoring_app {
 
@@ -35,6 +38,14 @@ void add_run_command(CLI::App& app);
 
 // anchoring evaluate DATASET_DIR --out DIR (evaluate_command.cpp).
 void add_evaluate_command(CLI::App& app);
+
+// --min-points, --min-fraction, --inside-margin, --removal-confirmations (option_flags.cpp).
+void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
+// --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.
+struct CrfObjectiveFlags {
+  std::string unary_mode = pgm::to_string(pgm::UnaryMode::kConfidenceScaled);
+};
+void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective);
 
 // anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
 void add_import_kth_command(CLI::App& app);

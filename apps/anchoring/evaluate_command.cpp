@@ -212,7 +212,9 @@ std::string report_markdown(const anchoring::EvaluationResults& r, const std::st
   o << "## Fig. 11: similarity pairs of feature set (a) with the SVM boundary\n\n![similarity](similarity.png)\n\n";
   o << "## Removed-object detection (Algorithm 2) against the truth lines\n\n";
   o << "Destroy events: " << r.removal.destroyed << ", of removed objects: " << r.removal.destroyed_removed
-    << " (precision " << num(r.removal.precision()) << "); removed objects with an anchor: " << r.removal.removed
+    << ", of artifacts: " << r.removal.destroyed_artifact << ", of objects still present: "
+    << r.removal.destroyed_present() << " (precision " << num(r.removal.precision())
+    << "); removed objects with an anchor: " << r.removal.removed
     << ", detected: " << r.removal.removed_detected << " (recall " << num(r.removal.recall()) << ").\n\n";
   const auto& t = r.timings;
   double train = 0;
@@ -246,6 +248,8 @@ void add_evaluate_command(CLI::App& app) {
     std::string feature_set = "a";
     std::string association = "hungarian";
     std::string inference = "icm";
+    std::string track_category = "majority-vote";
+    CrfObjectiveFlags objective;
     anchoring::EvaluationOptions options;
     std::string command;
   };
@@ -269,12 +273,18 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--threshold", o.system.association.threshold, "Reacquire when s(x, a) < threshold")
       ->capture_default_str();
   cmd->add_option("--inference", flags->inference, "MAP method of the CRF")->capture_default_str();
+  cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
+      ->capture_default_str();
+  add_crf_objective_flags(*cmd, flags->objective, o.training.objective);
+  add_removal_flags(*cmd, o.system);
   cmd->callback([flags, cmd] {
     auto opt = flags->options;
     opt.training.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
     opt.training.data.gating_radius = opt.system.gating_radius;
     opt.system.association.method = anchoring::parse_association_method(flags->association);
     opt.system.inference = pgm::parse_method(flags->inference);
+    opt.system.track_category = anchoring::parse_track_category_rule(flags->track_category);
+    opt.training.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
     const std::filesystem::path out(flags->out);
     std::filesystem::create_directories(out);
     opt.events_dir = out / "events";
@@ -298,14 +308,18 @@ void add_evaluate_command(CLI::App& app) {
                               {"gating_radius", opt.system.gating_radius},
                               {"svm_c", opt.training.similarity.c},
                               {"svm_loss", anchoring::to_string(opt.training.similarity.loss)},
-                              {"unary_mode", "confidence_scaled"},
+                              {"unary_mode", pgm::to_string(opt.training.unary_mode)},
                               {"l2_node", opt.training.objective.l2_node},
                               {"l2_edge", opt.training.objective.l2_edge},
                               {"max_evaluations", opt.training.trainer.max_evaluations},
                               {"association", flags->association},
                               {"threshold", opt.system.association.threshold},
                               {"inference", flags->inference},
-                              {"track_category", anchoring::to_string(opt.system.track_category)}};
+                              {"track_category", anchoring::to_string(opt.system.track_category)},
+                              {"min_points", opt.system.removed_object.min_points},
+                              {"min_fraction", opt.system.removed_object.min_fraction},
+                              {"inside_margin", opt.system.removed_object.inside_margin},
+                              {"removal_confirmations", opt.system.removal_confirmations}};
     nlohmann::json j = anchoring::to_json(r);
     j["options"] = options;
     write_confusion_png(r, out / "confusion.png");

@@ -77,9 +77,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--gating-radius", o.gating_radius, "Candidate anchors within this distance of a new object (m)")
       ->capture_default_str();
   cmd->add_option("--context-range", o.context_range, "Scene-graph context range (m); default: the model's");
-  cmd->add_option("--min-points", o.removed_object.min_points, "Algorithm 2 point threshold n")->capture_default_str();
-  cmd->add_option("--inside-margin", o.removed_object.inside_margin, "Algorithm 2 hull margin (m)")
-      ->capture_default_str();
+  add_removal_flags(*cmd, o);
   cmd->add_option("--inference", flags->inference, "MAP method of the pgm library (icm, greedy_icm, loopy_bp, ...)")
       ->capture_default_str();
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")

@@ -20,7 +20,7 @@ void add_train_command(CLI::App& app) {
     std::vector<std::string> recordings;
     std::string out;
     std::string feature_set = "a";
-    std::string unary_mode = "confidence_scaled";
+    CrfObjectiveFlags objective;
     anchoring::AnchoringTrainingOptions options;
   };
   auto flags = std::make_shared<Flags>();
@@ -37,11 +37,7 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--svm-c", o.similarity.c, "SVM cost parameter C")->capture_default_str();
   cmd->add_flag("--balance-classes", o.similarity.balance_classes, "Weight SVM classes by inverse frequency");
-  cmd->add_option("--unary-mode", flags->unary_mode,
-                  "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
-      ->capture_default_str();
-  cmd->add_option("--l2-node", o.objective.l2_node, "L2 strength on unary weights")->capture_default_str();
-  cmd->add_option("--l2-edge", o.objective.l2_edge, "L2 strength on pairwise weights")->capture_default_str();
+  add_crf_objective_flags(*cmd, flags->objective, o.objective);
   cmd->add_option("--max-evaluations", o.trainer.max_evaluations, "Objective evaluations of the CRF optimiser")
       ->capture_default_str();
   cmd->add_option("--threads", o.objective.num_threads, "Worker threads for the objective (0 = all cores)")
@@ -49,7 +45,7 @@ void add_train_command(CLI::App& app) {
   cmd->callback([flags] {
     auto& opt = flags->options;
     opt.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
-    opt.unary_mode = pgm::parse_unary_mode(flags->unary_mode);
+    opt.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     anchoring::TrainingData data;

@@ -233,13 +233,54 @@ TEST(AnchoringSystem, DestroysAnUntrackedAnchorWhosePlaceIsSeenEmpty) {
   f.stamp = 3.0;
   r = sys.process(f, nullptr);
   EXPECT_EQ(r.removal_checks, 0);
-  // Nothing measured in front of or inside the box: removed.
+  // Nothing measured in front of or inside the box: removed, destroyed on the
+  // second such view in a row (removal_confirmations = 2).
   features::OrganizedCloud empty(k.width, k.height);
   f.stamp = 4.0;
   r = sys.process(f, &empty);
+  EXPECT_EQ(count(r, EventKind::kDestroy), 0);
+  EXPECT_EQ(sys.world()[0].removal_evidence, 1);
+  // Seen present again in between: the count starts over.
+  f.stamp = 5.0;
+  r = sys.process(f, &wall);
+  EXPECT_EQ(sys.world()[0].removal_evidence, 0);
+  f.stamp = 6.0;
+  r = sys.process(f, &empty);
+  EXPECT_EQ(count(r, EventKind::kDestroy), 0);
+  f.stamp = 7.0;
+  r = sys.process(f, &empty);
   ASSERT_EQ(count(r, EventKind::kDestroy), 1);
   EXPECT_EQ(first(r, EventKind::kDestroy)->points_inside, 0);
+  EXPECT_EQ(first(r, EventKind::kDestroy)->removal_threshold, 3);
   EXPECT_EQ(sys.world().size(), 0);
+}
+
+TEST(AnchoringSystem, OneEmptyViewDestroysWithOneConfirmation) {
+  const AnchoringModel model = hand_built_model();
+  CameraIntrinsics k;
+  k.width = 64;
+  k.height = 48;
+  k.fx = k.fy = 52.5;
+  k.cx = 31.5;
+  k.cy = 23.5;
+  AnchoringOptions o;
+  o.removed_object.min_points = 3;
+  o.removal_confirmations = 1;  // Algorithm 2 as the paper runs it
+  AnchoringSystem sys(model, o, k);
+  sys.process(frame(1.0, {detection(1, {1.5, 0.0, 0.0}, kMugConf)}));
+  Frame f = frame(2.0, {});
+  f.camera_pose = looking_along_x();
+  features::OrganizedCloud empty(k.width, k.height);
+  const FrameResult r = sys.process(f, &empty);
+  EXPECT_EQ(count(r, EventKind::kLose), 1);
+  EXPECT_EQ(count(r, EventKind::kDestroy), 1);
+  EXPECT_EQ(sys.world().size(), 0);
+}
+
+TEST(AnchoringSystem, RejectsZeroRemovalConfirmations) {
+  AnchoringOptions o;
+  o.removal_confirmations = 0;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
 }
 
 TEST(AnchoringSystem, DoesNotDestroyAnAnchorOutOfView) {

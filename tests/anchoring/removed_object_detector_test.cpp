@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "pgm/inference.hpp"
+
 namespace anchoring {
 namespace {
 
@@ -159,10 +161,80 @@ TEST(RemovedObjectDetector, ThresholdDecidesBetweenFewPointsAndEnough) {
   const OrganizedCloud cloud = scene.render();
   const int n = RemovedObjectDetector().check(anchor_box, scene.pose, scene.k, cloud).points_inside;
   ASSERT_GT(n, 1);
-  EXPECT_EQ(RemovedObjectDetector({.min_points = n}).check(anchor_box, scene.pose, scene.k, cloud).outcome,
+  // No cap from the projected area here: n alone decides.
+  EXPECT_EQ(RemovedObjectDetector({.min_points = n, .min_fraction = 1e9})
+                .check(anchor_box, scene.pose, scene.k, cloud)
+                .outcome,
             RemovalCheck::kPresentOrOccluded);
-  EXPECT_EQ(RemovedObjectDetector({.min_points = n + 1}).check(anchor_box, scene.pose, scene.k, cloud).outcome,
+  EXPECT_EQ(RemovedObjectDetector({.min_points = n + 1, .min_fraction = 1e9})
+                .check(anchor_box, scene.pose, scene.k, cloud)
+                .outcome,
             RemovalCheck::kRemoved);
+}
+
+// The projected area is the box's silhouette: count the pixels whose ray
+// hits the box when nothing else is in the scene.
+TEST(RemovedObjectDetector, ProjectedAreaMatchesTheRenderedSilhouette) {
+  Scene scene;
+  const OrientedBox anchor_box = box_on_table(1.4, 0.15, 0.2, 0.12, 0.15, 0.5);
+  scene.boxes.push_back(anchor_box);
+  scene.table_height = -10.0;  // no table in view
+  const OrganizedCloud cloud = scene.render();
+  int silhouette = 0;
+  for (const auto& p : cloud.points) silhouette += OrganizedCloud::is_valid(p) ? 1 : 0;
+  ASSERT_GT(silhouette, 200);
+  const RemovalResult r = RemovedObjectDetector().check(anchor_box, scene.pose, scene.k, cloud);
+  // Pixel centres against a continuous polygon: the difference is about half
+  // the perimeter in pixels at most.
+  EXPECT_NEAR(r.projected_area, silhouette, 0.1 * silhouette);
+  EXPECT_EQ(r.threshold, 20);  // a large box: n itself
+}
+
+// A knife far away in a low-resolution image covers too few pixels for a
+// fixed n = 20; the threshold follows its projected area instead.
+TEST(RemovedObjectDetector, ThinObjectFarAwayInALowResolutionCloudIsPresent) {
+  Scene scene;
+  scene.k.width = 160;
+  scene.k.height = 120;
+  scene.k.fx = scene.k.fy = 131.25;
+  scene.k.cx = 79.5;
+  scene.k.cy = 59.5;
+  const OrientedBox knife = box_on_table(2.2, 0.1, 0.22, 0.02, 0.012, 0.4);
+  scene.boxes.push_back(knife);
+  const OrganizedCloud there = scene.render();
+  const RemovalResult present = RemovedObjectDetector().check(knife, scene.pose, scene.k, there);
+  EXPECT_EQ(present.outcome, RemovalCheck::kPresentOrOccluded);
+  EXPECT_LT(present.points_inside, 20);
+  EXPECT_LT(present.threshold, 20);
+  EXPECT_GE(present.threshold, 1);
+  EXPECT_EQ(RemovedObjectDetector({.min_points = 20, .min_fraction = 1e9}).check(knife, scene.pose, scene.k, there).outcome,
+            RemovalCheck::kRemoved);
+  scene.boxes.clear();
+  EXPECT_EQ(RemovedObjectDetector().check(knife, scene.pose, scene.k, scene.render()).outcome, RemovalCheck::kRemoved);
+}
+
+// A last box that reached into the table (heights are measured with noise)
+// contains table points once its object is gone, unless the supporting
+// surface is known and cut off.
+TEST(RemovedObjectDetector, SupportSurfaceUnderTheBoxIsNoEvidence) {
+  Scene scene;
+  OrientedBox sunk = box_on_table(1.5, 0.0, 0.12, 0.12, 0.03);
+  sunk.center.z() -= 0.02;  // bottom 2 cm below the table top
+  const OrganizedCloud cloud = scene.render();
+  const RemovedObjectDetector detector;
+  const RemovalResult without = detector.check(sunk, scene.pose, scene.k, cloud);
+  EXPECT_EQ(without.outcome, RemovalCheck::kPresentOrOccluded);
+  const RemovalResult with = detector.check(sunk, scene.pose, scene.k, cloud, scene.table_height);
+  EXPECT_EQ(with.outcome, RemovalCheck::kRemoved);
+  EXPECT_EQ(with.points_inside, 0);
+  // The object still there is still found with the cut box.
+  scene.boxes.push_back(box_on_table(1.5, 0.0, 0.12, 0.12, 0.03));
+  EXPECT_EQ(detector.check(sunk, scene.pose, scene.k, scene.render(), scene.table_height).outcome,
+            RemovalCheck::kPresentOrOccluded);
+}
+
+TEST(RemovedObjectDetector, RejectsANonPositiveFraction) {
+  EXPECT_THROW(RemovedObjectDetector({.min_points = 20, .min_fraction = 0.0}), pgm::OptionsError);
 }
 
 TEST(RemovedObjectDetector, RejectsACloudOfTheWrongSize) {

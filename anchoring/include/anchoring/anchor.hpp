@@ -62,6 +62,9 @@ struct Anchor {
   /// True for anchors created by Find (external knowledge) that no detection
   /// has reacquired yet.
   bool from_fluent = false;
+  /// Consecutive removed-object checks that found the anchor's place empty
+  /// (see AnchoringOptions::removal_confirmations); 0 after every observation.
+  int removal_evidence = 0;
 
   /// Per-track statistics behind `track_category`: how often the CRF chose
   /// each class during the current track, and the sum of the log of the

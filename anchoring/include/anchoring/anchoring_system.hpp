@@ -64,6 +64,13 @@ struct AnchoringOptions {
   /// model was trained with (AnchoringModel::context_range).
   double context_range = std::numeric_limits<double>::quiet_NaN();
   RemovedObjectOptions removed_object;
+  /// An untracked anchor is destroyed when Algorithm 2 says "removed" on this
+  /// many consecutive clouds that show its whole box ("present or occluded"
+  /// starts the count again, a box not fully in view leaves it, Reacquire
+  /// clears it). 1 is the paper: destroy on the first empty view. 2 gives an
+  /// object the recogniser missed for a moment, or one the robot has just
+  /// come back to, time to be reacquired (docs/anchoring/pipeline.md).
+  int removal_confirmations = 2;
   /// Run Algorithm 2 on frames that carry a cloud.
   bool detect_removed = true;
   /// Run the CRF. When false, an anchor's category is its local recogniser's
@@ -98,8 +105,10 @@ struct Event {
   double similarity = std::numeric_limits<double>::quiet_NaN();
   AnchorId proposed_anchor = -1;
   int candidates = 0;
-  /// Destroy: points found inside the hull (Algorithm 2) and the threshold.
+  /// Destroy: points found inside the hull (Algorithm 2) and the threshold
+  /// they fell short of.
   int points_inside = -1;
+  int removal_threshold = -1;
   /// Relabel: the category before and after, and the probability of the new one.
   int old_category = -1;
   int new_category = -1;

@@ -82,11 +82,18 @@ struct MethodAccuracy {
 };
 
 struct RemovalScore {
-  int destroyed = 0;          // Destroy events
-  int destroyed_removed = 0;  // ... of an anchor whose object had been removed
-  int removed = 0;            // removed objects that had an anchor when removed
-  int removed_detected = 0;   // ... whose anchor was destroyed afterwards
-  double precision() const { return destroyed == 0 ? 0.0 : static_cast<double>(destroyed_removed) / destroyed; }
+  int destroyed = 0;           // Destroy events
+  int destroyed_removed = 0;   // ... of an anchor whose object had been removed
+  int destroyed_artifact = 0;  // ... of an anchor of an artifact (no physical object: truth object null)
+  int removed = 0;             // removed objects that had an anchor when removed
+  int removed_detected = 0;    // ... whose anchor was destroyed afterwards
+  /// Destroy events of objects still on the table.
+  int destroyed_present() const { return destroyed - destroyed_removed - destroyed_artifact; }
+  /// Share of the Destroy events that were right: the object was removed, or
+  /// there never was one.
+  double precision() const {
+    return destroyed == 0 ? 0.0 : static_cast<double>(destroyed_removed + destroyed_artifact) / destroyed;
+  }
   double recall() const { return removed == 0 ? 0.0 : static_cast<double>(removed_detected) / removed; }
 };
 

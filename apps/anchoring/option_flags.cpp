@@ -1,0 +1,27 @@
+// Flags shared by several subcommands: Algorithm 2's parameters (`run`,
+// `evaluate`) and the CRF training objective (`train`, `evaluate`).
+#include "commands.hpp"
+
+namespace anchoring_app {
+
+void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
+  cmd.add_option("--min-points", o.removed_object.min_points, "Algorithm 2 point threshold n")->capture_default_str();
+  cmd.add_option("--min-fraction", o.removed_object.min_fraction,
+                 "Cap n at this fraction of the box's projected area (pixels)")
+      ->capture_default_str();
+  cmd.add_option("--inside-margin", o.removed_object.inside_margin, "Algorithm 2 margin inside the box faces (m)")
+      ->capture_default_str();
+  cmd.add_option("--removal-confirmations", o.removal_confirmations,
+                 "Consecutive empty views of an untracked anchor before Destroy")
+      ->capture_default_str();
+}
+
+void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective) {
+  cmd.add_option("--unary-mode", flags.unary_mode,
+                 "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
+      ->capture_default_str();
+  cmd.add_option("--l2-node", objective.l2_node, "L2 strength on unary weights")->capture_default_str();
+  cmd.add_option("--l2-edge", objective.l2_edge, "L2 strength on pairwise weights")->capture_default_str();
+}
+
+}  // namespace anchoring_app
