@@ -174,6 +174,13 @@ void collect_training_data(RecordingReader& reader, const TrainingDataOptions& o
   ++out.recordings;
 }
 
+pgm::PseudoLikelihoodOptions default_crf_objective() {
+  pgm::PseudoLikelihoodOptions o;
+  o.l2_node = 1e-3;
+  o.l2_edge = 0.3;
+  return o;
+}
+
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options) {
   if (data.categories.empty()) throw std::invalid_argument("training: no categories (no recording read)");
   if (data.graphs.empty()) throw std::invalid_argument("training: the recordings gave no scene graph with a true object");

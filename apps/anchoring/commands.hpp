@@ -9,6 +9,7 @@
 
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/blackboard.hpp"
+#include "anchoring/training.hpp"
 #include "pgm/crf_model.hpp"
 #include "pgm/pseudo_likelihood.hpp"
 
@@ -43,7 +44,7 @@ void add_evaluate_command(CLI::App& app);
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
 // --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.
 struct CrfObjectiveFlags {
-  std::string unary_mode = pgm::to_string(pgm::UnaryMode::kConfidenceScaled);
+  std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);
 };
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective);
 

@@ -23,11 +23,11 @@ namespace {
 
 SimulatorOptions small_dataset() {
   SimulatorOptions o;
-  o.scenes = 6;
+  o.scenes = 10;
   o.seed = 11;
   o.min_stops = 3;
   o.max_stops = 4;
-  o.dwell_time = 5.0;
+  o.dwell_time = 10.0;
   o.cloud_every = 2;
   o.removals = 1;
   return o;
@@ -48,16 +48,11 @@ class EndToEnd : public ::testing::Test {
     }
     TrainingData data;
     for (int s = 2; s <= small_dataset().scenes; ++s) {
-      RecordingReader reader(*dir_ / ("scene_0" + std::to_string(s)));
+      RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
       collect_training_data(reader, {}, data);
     }
-    // The confidence as a log prior with moderate L2 is the configuration in
-    // which context beats the local recogniser on simulated data
-    // (docs/anchoring/pipeline.md); Eq. 7 alone does not on this data.
+    // The system's defaults: Eq. 7 and default_crf_objective().
     AnchoringTrainingOptions options;
-    options.unary_mode = pgm::UnaryMode::kConfidencePrior;
-    options.objective.l2_node = 0.1;
-    options.objective.l2_edge = 0.1;
     options.objective.num_threads = 1;
     options.trainer.max_evaluations = 400;
     model_ = new AnchoringModel(train_anchoring_model(data, options));

@@ -54,11 +54,21 @@ struct TrainingData {
 /// (RecordingError naming the line otherwise).
 void collect_training_data(RecordingReader& reader, const TrainingDataOptions& options, TrainingData& out);
 
+/// The CRF objective the system trains with: pgm's defaults except the L2
+/// strengths, L2 1e-3 on the unary weights and 0.3 on the pairwise weights.
+/// With the pairwise weights barely regularised (1e-3) pseudo-likelihood fits
+/// the co-occurrences of the training scenes, and on held-out scenes the CRF
+/// then does no better than the local recogniser; docs/anchoring/pipeline.md
+/// has the study.
+pgm::PseudoLikelihoodOptions default_crf_objective();
+
 struct AnchoringTrainingOptions {
   TrainingDataOptions data;
   SimilarityTrainingOptions similarity;  // its feature_set is taken from `data`
-  pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;  // Eq. 7
-  pgm::PseudoLikelihoodOptions objective;
+  /// Eq. 7, the paper's unary; kConfidencePrior (w_l . f + log c_l) recognises
+  /// better on the simulated data (docs/anchoring/pipeline.md).
+  pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;
+  pgm::PseudoLikelihoodOptions objective = default_crf_objective();
   pgm::TrainerOptions trainer;
 };
 
