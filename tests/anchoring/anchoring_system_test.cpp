@@ -206,14 +206,20 @@ CameraPose looking_along_x() {
   return p;
 }
 
-TEST(AnchoringSystem, DestroysAnUntrackedAnchorWhosePlaceIsSeenEmpty) {
-  const AnchoringModel model = hand_built_model();
+// A 64 x 48 camera (640 x 480 intrinsics scaled by 0.1).
+CameraIntrinsics small_camera() {
   CameraIntrinsics k;
   k.width = 64;
   k.height = 48;
   k.fx = k.fy = 52.5;
   k.cx = 31.5;
   k.cy = 23.5;
+  return k;
+}
+
+TEST(AnchoringSystem, DestroysAnUntrackedAnchorWhosePlaceIsSeenEmpty) {
+  const AnchoringModel model = hand_built_model();
+  const CameraIntrinsics k = small_camera();
   AnchoringOptions o;
   o.removed_object.min_points = 3;  // the 0.1 m box covers about 4 x 4 pixels of this small camera
   AnchoringSystem sys(model, o, k);
@@ -257,12 +263,7 @@ TEST(AnchoringSystem, DestroysAnUntrackedAnchorWhosePlaceIsSeenEmpty) {
 
 TEST(AnchoringSystem, OneEmptyViewDestroysWithOneConfirmation) {
   const AnchoringModel model = hand_built_model();
-  CameraIntrinsics k;
-  k.width = 64;
-  k.height = 48;
-  k.fx = k.fy = 52.5;
-  k.cx = 31.5;
-  k.cy = 23.5;
+  const CameraIntrinsics k = small_camera();
   AnchoringOptions o;
   o.removed_object.min_points = 3;
   o.removal_confirmations = 1;  // Algorithm 2 as the paper runs it
@@ -285,12 +286,7 @@ TEST(AnchoringSystem, RejectsZeroRemovalConfirmations) {
 
 TEST(AnchoringSystem, DoesNotDestroyAnAnchorOutOfView) {
   const AnchoringModel model = hand_built_model();
-  CameraIntrinsics k;
-  k.width = 64;
-  k.height = 48;
-  k.fx = k.fy = 52.5;
-  k.cx = 31.5;
-  k.cy = 23.5;
+  const CameraIntrinsics k = small_camera();
   AnchoringSystem sys(model, {}, k);
   sys.process(frame(1.0, {detection(1, {-1.5, 0.0, 0.0}, kMugConf)}));  // behind the camera
   Frame f = frame(2.0, {});
