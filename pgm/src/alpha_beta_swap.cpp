@@ -1,125 +1,36 @@
 #include "pgm/alpha_beta_swap.hpp"
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstddef>
 #include <string>
 #include <utility>
-#include <vector>
 
-#include "detail/binary_cut.hpp"
-#include "detail/pairwise_energy.hpp"
-#include "pgm/pairwise_model.hpp"
+#include "detail/move_making.hpp"
 
 namespace pgm {
-
-void AlphaBetaSwap::Options::validate() const {
-  if (max_sweeps < 1) {
-    throw OptionsError("alpha-beta-swap: max_sweeps must be at least 1, got " +
-                       std::to_string(max_sweeps));
-  }
-}
 
 AlphaBetaSwap::AlphaBetaSwap(Options options) : options_(std::move(options)) {
   options_.validate();
 }
 
 GraphCutResult AlphaBetaSwap::run(const FactorGraph& graph) const {
-  using Keep = detail::BinaryCut::Keep;
-  const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph);
-  const detail::PairwiseEnergy energy(model);
-  const int n = model.num_variables();
-  const auto& edges = model.edges();
-
-  GraphCutResult result;
-  std::vector<int> x = energy.unary_argmin();
-  double current = energy.finite_energy(x);
-  std::vector<int> node(static_cast<std::size_t>(n), -1);
-  std::vector<int> labels;
-  std::vector<int> candidate;
-  const int k_max = model.max_cardinality();
-
-  for (int sweep = 1; sweep <= options_.max_sweeps; ++sweep) {
-    const double sweep_start = current;
+  return detail::run_move_sweeps(graph, options_, [](detail::MoveMaker& maker) {
     bool improved = false;
+    const int k_max = maker.model().max_cardinality();
     for (int alpha = 0; alpha < k_max; ++alpha) {
       for (int beta = alpha + 1; beta < k_max; ++beta) {
-        // Binary variable per variable labelled alpha or beta that can take
-        // both: 0 means alpha, 1 means beta.
-        int num_nodes = 0;
-        for (int v = 0; v < n; ++v) {
-          const auto vi = static_cast<std::size_t>(v);
-          node[vi] = ((x[vi] == alpha || x[vi] == beta) && model.cardinality(v) > beta) ? num_nodes++ : -1;
-        }
-        if (num_nodes == 0) continue;
-        detail::BinaryCut cut(num_nodes);
-        for (int v = 0; v < n; ++v) {
-          const int k = node[static_cast<std::size_t>(v)];
-          if (k >= 0) cut.add_unary(k, energy.unary(v)[alpha], energy.unary(v)[beta]);
-        }
-        for (int e = 0; e < model.num_edges(); ++e) {
-          const auto& ed = edges[static_cast<std::size_t>(e)];
-          const int xi = x[static_cast<std::size_t>(ed.i)];
-          const int xj = x[static_cast<std::size_t>(ed.j)];
-          const int ni = node[static_cast<std::size_t>(ed.i)];
-          const int nj = node[static_cast<std::size_t>(ed.j)];
-          if (ni >= 0 && nj >= 0) {
-            const double e00 = energy.pair(e, alpha, alpha);
-            const double e01 = energy.pair(e, alpha, beta);
-            const double e10 = energy.pair(e, beta, alpha);
-            const double e11 = energy.pair(e, beta, beta);
-            if (e00 + e11 > e01 + e10 && options_.non_submodular == NonSubmodular::kReject) {
-              throw ModelError("alpha-beta-swap: the swap of labels " + std::to_string(alpha) + " and " +
-                               std::to_string(beta) + " is not submodular on edge " + std::to_string(e) +
-                               " (variables " + std::to_string(ed.i) + ", " + std::to_string(ed.j) +
-                               "); the pairwise term is not a semi-metric");
-            }
-            const Keep keep = static_cast<Keep>(2 * (xi == beta ? 1 : 0) + (xj == beta ? 1 : 0));
-            const double raised = cut.add_pairwise(ni, nj, e00, e01, e10, e11, keep);
-            if (raised > 0.0) {
-              ++result.truncated_terms;
-              result.max_truncation = std::max(result.max_truncation, raised);
-            }
-          } else if (ni >= 0) {
-            cut.add_unary(ni, energy.pair(e, alpha, xj), energy.pair(e, beta, xj));
-          } else if (nj >= 0) {
-            cut.add_unary(nj, energy.pair(e, xi, alpha), energy.pair(e, xi, beta));
-          }
-        }
-        cut.minimise(labels);
-        ++result.cuts;
-        candidate = x;
-        for (int v = 0; v < n; ++v) {
-          const int k = node[static_cast<std::size_t>(v)];
-          if (k >= 0) candidate[static_cast<std::size_t>(v)] = labels[static_cast<std::size_t>(k)] == 1 ? beta : alpha;
-        }
-        const double value = energy.finite_energy(candidate);
-        // Accept only strict decreases of the true (hard-cost) energy, so that
-        // truncated moves can never make things worse and the loop terminates.
-        if (value < current - 1e-12 * (1.0 + std::abs(current))) {
-          x.swap(candidate);
-          current = value;
-          improved = true;
-        }
+        // Every variable labelled alpha or beta that can take both: 0 means
+        // alpha, 1 means beta.
+        const auto choose = [&](int v, int xv) {
+          return (xv == alpha || xv == beta) && maker.model().cardinality(v) > beta ? detail::MoveChoice{alpha, beta}
+                                                                                      : detail::MoveChoice{};
+        };
+        const auto describe = [&] {
+          return "alpha-beta-swap: the swap of labels " + std::to_string(alpha) + " and " + std::to_string(beta);
+        };
+        improved = maker.move(choose, describe, "a semi-metric") || improved;
       }
     }
-    result.iterations = sweep;
-    result.last_change = sweep_start - current;
-    if (!improved) {
-      result.converged = true;
-      break;
-    }
-    if (options_.callback &&
-        !options_.callback({sweep, result.last_change, model.energy(x)})) {
-      break;
-    }
-  }
-  result.assignment = std::move(x);
-  result.energy = model.energy(result.assignment);
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return result;
+    return improved;
+  });
 }
 
 }  // namespace pgm

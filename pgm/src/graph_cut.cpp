@@ -22,6 +22,10 @@ NonSubmodular parse_non_submodular(std::string_view name) {
   throw OptionsError("non_submodular: expected 'truncate' or 'reject', got '" + std::string(name) + "'");
 }
 
+void MoveMakingOptions::validate() const {
+  if (max_sweeps < 1) throw OptionsError("max_sweeps must be at least 1, got " + std::to_string(max_sweeps));
+}
+
 GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
 
 GraphCutResult GraphCut::run(const FactorGraph& graph) const {

@@ -20,19 +20,7 @@ namespace pgm {
 
 class AlphaBetaSwap : public MapSolver {
  public:
-  struct Options {
-    /// Maximum number of sweeps; one sweep tries a swap move for every pair of
-    /// labels once, in lexicographic order.
-    int max_sweeps = 100;
-    /// Treatment of swap moves whose pairwise terms are not submodular.
-    NonSubmodular non_submodular = NonSubmodular::kTruncate;
-    /// Called after every sweep (change = energy decrease of the sweep);
-    /// returning false stops the run.
-    IterationCallback callback;
-
-    /// Throws OptionsError naming the bad field.
-    void validate() const;
-  };
+  using Options = MoveMakingOptions;
 
   AlphaBetaSwap() : AlphaBetaSwap(Options{}) {}
   explicit AlphaBetaSwap(Options options);

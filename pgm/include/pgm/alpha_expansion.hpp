@@ -22,19 +22,7 @@ namespace pgm {
 
 class AlphaExpansion : public MapSolver {
  public:
-  struct Options {
-    /// Maximum number of sweeps; one sweep tries an expansion move for every
-    /// label once, in label order.
-    int max_sweeps = 100;
-    /// Treatment of expansion moves whose pairwise terms are not submodular.
-    NonSubmodular non_submodular = NonSubmodular::kTruncate;
-    /// Called after every sweep (change = energy decrease of the sweep);
-    /// returning false stops the run.
-    IterationCallback callback;
-
-    /// Throws OptionsError naming the bad field.
-    void validate() const;
-  };
+  using Options = MoveMakingOptions;
 
   AlphaExpansion() : AlphaExpansion(Options{}) {}
   explicit AlphaExpansion(Options options);

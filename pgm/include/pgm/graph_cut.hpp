@@ -35,6 +35,22 @@ std::string to_string(NonSubmodular t);  // "truncate" | "reject"
 /// Parses a name printed by to_string; throws OptionsError listing the names.
 NonSubmodular parse_non_submodular(std::string_view name);
 
+/// Options of the move-making solvers (AlphaExpansion, AlphaBetaSwap).
+struct MoveMakingOptions {
+  /// Maximum number of sweeps; one sweep tries every move of the method once,
+  /// in order (alpha-expansion: every label; alpha-beta swap: every pair of
+  /// labels, lexicographically).
+  int max_sweeps = 100;
+  /// Treatment of moves whose pairwise terms are not submodular.
+  NonSubmodular non_submodular = NonSubmodular::kTruncate;
+  /// Called after every sweep (change = energy decrease of the sweep);
+  /// returning false stops the run.
+  IterationCallback callback;
+
+  /// Throws OptionsError naming the bad field.
+  void validate() const;
+};
+
 /// MapResult of the cut-based solvers.
 struct GraphCutResult : MapResult {
   /// Number of pairwise terms that had to be truncated, summed over all cuts
