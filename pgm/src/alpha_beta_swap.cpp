@@ -1,18 +1,13 @@
 #include "pgm/alpha_beta_swap.hpp"
 
 #include <string>
-#include <utility>
 
 #include "detail/move_making.hpp"
 
 namespace pgm {
 
-AlphaBetaSwap::AlphaBetaSwap(Options options) : options_(std::move(options)) {
-  options_.validate();
-}
-
 GraphCutResult AlphaBetaSwap::run(const FactorGraph& graph) const {
-  return detail::run_move_sweeps(graph, options_, [](detail::MoveMaker& maker) {
+  return detail::run_move_sweeps(graph, options(), [](detail::MoveMaker& maker) {
     bool improved = false;
     const int k_max = maker.model().max_cardinality();
     for (int alpha = 0; alpha < k_max; ++alpha) {

@@ -1,18 +1,13 @@
 #include "pgm/alpha_expansion.hpp"
 
 #include <string>
-#include <utility>
 
 #include "detail/move_making.hpp"
 
 namespace pgm {
 
-AlphaExpansion::AlphaExpansion(Options options) : options_(std::move(options)) {
-  options_.validate();
-}
-
 GraphCutResult AlphaExpansion::run(const FactorGraph& graph) const {
-  return detail::run_move_sweeps(graph, options_, [](detail::MoveMaker& maker) {
+  return detail::run_move_sweeps(graph, options(), [](detail::MoveMaker& maker) {
     bool improved = false;
     for (int alpha = 0; alpha < maker.model().max_cardinality(); ++alpha) {
       // Every variable that can take alpha and does not have it: 0 keeps its

@@ -12,32 +12,20 @@
 // increases: a move is only accepted when it lowers the true energy.
 
 #include <string>
+#include <utility>
 
 #include "pgm/graph_cut.hpp"
 #include "pgm/inference.hpp"
 
 namespace pgm {
 
-class AlphaBetaSwap : public MapSolver {
+class AlphaBetaSwap : public MoveMakingSolver {
  public:
-  using Options = MoveMakingOptions;
-
   AlphaBetaSwap() : AlphaBetaSwap(Options{}) {}
-  explicit AlphaBetaSwap(Options options);
+  explicit AlphaBetaSwap(Options options) : MoveMakingSolver(std::move(options)) {}
 
   std::string name() const override { return "alpha-beta-swap"; }
-  /// Starts from the labelling that minimises each unary energy. Result:
-  /// iterations = sweeps, converged = a sweep changed nothing. Throws
-  /// ModelError on factors of arity above two, or on a non-submodular move
-  /// under NonSubmodular::kReject.
-  MapResult solve(const FactorGraph& graph) const override { return run(graph); }
-  /// As solve(), with the truncation report.
-  GraphCutResult run(const FactorGraph& graph) const;
-
-  const Options& options() const { return options_; }
-
- private:
-  Options options_;
+  GraphCutResult run(const FactorGraph& graph) const override;
 };
 
 }  // namespace pgm

@@ -14,32 +14,20 @@
 // is only accepted when it lowers the true energy.
 
 #include <string>
+#include <utility>
 
 #include "pgm/graph_cut.hpp"
 #include "pgm/inference.hpp"
 
 namespace pgm {
 
-class AlphaExpansion : public MapSolver {
+class AlphaExpansion : public MoveMakingSolver {
  public:
-  using Options = MoveMakingOptions;
-
   AlphaExpansion() : AlphaExpansion(Options{}) {}
-  explicit AlphaExpansion(Options options);
+  explicit AlphaExpansion(Options options) : MoveMakingSolver(std::move(options)) {}
 
   std::string name() const override { return "alpha-expansion"; }
-  /// Starts from the labelling that minimises each unary energy. Result:
-  /// iterations = sweeps, converged = a sweep changed nothing. Throws
-  /// ModelError on factors of arity above two, or on a non-submodular move
-  /// under NonSubmodular::kReject.
-  MapResult solve(const FactorGraph& graph) const override { return run(graph); }
-  /// As solve(), with the truncation report.
-  GraphCutResult run(const FactorGraph& graph) const;
-
-  const Options& options() const { return options_; }
-
- private:
-  Options options_;
+  GraphCutResult run(const FactorGraph& graph) const override;
 };
 
 }  // namespace pgm

@@ -20,6 +20,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "pgm/inference.hpp"
 
@@ -60,6 +61,28 @@ struct GraphCutResult : MapResult {
   double max_truncation = 0.0;
   /// Number of s-t minimum cuts solved.
   int cuts = 0;
+};
+
+/// Base of the move-making solvers (AlphaExpansion, AlphaBetaSwap): both
+/// start from the labelling that minimises each unary energy and run sweeps of
+/// moves. Result: iterations = sweeps, converged = a sweep changed nothing.
+/// Throws ModelError on factors of arity above two, or on a non-submodular
+/// move under NonSubmodular::kReject.
+class MoveMakingSolver : public MapSolver {
+ public:
+  using Options = MoveMakingOptions;
+
+  MapResult solve(const FactorGraph& graph) const override { return run(graph); }
+  /// As solve(), with the truncation report.
+  virtual GraphCutResult run(const FactorGraph& graph) const = 0;
+
+  const Options& options() const { return options_; }
+
+ protected:
+  explicit MoveMakingSolver(Options options) : options_(std::move(options)) { options_.validate(); }
+
+ private:
+  Options options_;
 };
 
 class GraphCut : public MapSolver {
