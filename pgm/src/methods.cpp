@@ -152,131 +152,113 @@ class ParamReader {
   std::set<std::string> known_;
 };
 
+// The options of method `m` from `params`: `read(reader, options)` reads
+// each parameter into its field; unknown parameters and invalid options
+// throw OptionsError naming the method.
+template <class Options, class Read>
+Options read_options(Method m, const MethodParams& params, Read&& read) {
+  ParamReader r(m, params);
+  Options o;
+  read(r, o);
+  r.finish();
+  r.validate(o);
+  return o;
+}
+
 IcmStart parse_cli_start(std::string_view s) {
   if (s == "given") throw OptionsError("start: 'given' needs an assignment and is not available here; use 'unary' or 'random'");
   return parse_icm_start(s);
 }
 
 IcmOptions icm_options(const MethodParams& p) {
-  ParamReader r(Method::kIcm, p);
-  IcmOptions o;
-  r.choice("order", o.order, parse_icm_order);
-  r.choice("start", o.start, parse_cli_start);
-  r.integer("max_sweeps", o.max_sweeps);
-  r.integer("restarts", o.restarts);
-  r.integer("seed", o.seed);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<IcmOptions>(Method::kIcm, p, [](ParamReader& r, IcmOptions& o) {
+    r.choice("order", o.order, parse_icm_order);
+    r.choice("start", o.start, parse_cli_start);
+    r.integer("max_sweeps", o.max_sweeps);
+    r.integer("restarts", o.restarts);
+    r.integer("seed", o.seed);
+  });
 }
 
 GreedyIcmOptions greedy_icm_options(const MethodParams& p) {
-  ParamReader r(Method::kGreedyIcm, p);
-  GreedyIcmOptions o;
-  r.choice("start", o.start, parse_cli_start);
-  r.integer("max_steps", o.max_steps);
-  r.integer("seed", o.seed);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<GreedyIcmOptions>(Method::kGreedyIcm, p, [](ParamReader& r, GreedyIcmOptions& o) {
+    r.choice("start", o.start, parse_cli_start);
+    r.integer("max_steps", o.max_steps);
+    r.integer("seed", o.seed);
+  });
 }
 
 LoopyBpOptions lbp_options(const MethodParams& p) {
-  ParamReader r(Method::kLoopyBp, p);
-  LoopyBpOptions o;
-  r.choice("schedule", o.schedule, parse_bp_schedule);
-  if (r.find("semiring")) {
-    BpSemiring s{};
-    r.choice("semiring", s, parse_bp_semiring);
-    o.semiring = s;
-  }
-  r.real("damping", o.damping);
-  r.real("tol", o.tolerance);
-  r.integer("max_iter", o.max_iterations);
-  r.boolean("fast_path", o.pairwise_fast_path);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<LoopyBpOptions>(Method::kLoopyBp, p, [](ParamReader& r, LoopyBpOptions& o) {
+    r.choice("schedule", o.schedule, parse_bp_schedule);
+    if (r.find("semiring")) {
+      BpSemiring s{};
+      r.choice("semiring", s, parse_bp_semiring);
+      o.semiring = s;
+    }
+    r.real("damping", o.damping);
+    r.real("tol", o.tolerance);
+    r.integer("max_iter", o.max_iterations);
+    r.boolean("fast_path", o.pairwise_fast_path);
+  });
 }
 
 BruteForceOptions brute_force_options(const MethodParams& p) {
-  ParamReader r(Method::kBruteForce, p);
-  BruteForceOptions o;
-  r.integer("max_states", o.max_states);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<BruteForceOptions>(Method::kBruteForce, p, [](ParamReader& r, BruteForceOptions& o) {
+    r.integer("max_states", o.max_states);
+  });
 }
 
 JunctionTreeOptions junction_tree_options(const MethodParams& p) {
-  ParamReader r(Method::kJunctionTree, p);
-  JunctionTreeOptions o;
-  r.choice("heuristic", o.heuristic, [](std::string_view s) {
-    const EliminationHeuristic h = parse_elimination_heuristic(s);
-    if (h == EliminationHeuristic::kGiven) {
-      throw OptionsError("heuristic: 'given' needs an order and is not available here");
-    }
-    return h;
+  return read_options<JunctionTreeOptions>(Method::kJunctionTree, p, [](ParamReader& r, JunctionTreeOptions& o) {
+    r.choice("heuristic", o.heuristic, [](std::string_view s) {
+      const EliminationHeuristic h = parse_elimination_heuristic(s);
+      if (h == EliminationHeuristic::kGiven) {
+        throw OptionsError("heuristic: 'given' needs an order and is not available here");
+      }
+      return h;
+    });
+    r.integer("max_clique_states", o.max_clique_states);
   });
-  r.integer("max_clique_states", o.max_clique_states);
-  r.finish();
-  r.validate(o);
-  return o;
 }
 
 TrwS::Options trw_s_options(const MethodParams& p) {
-  ParamReader r(Method::kTrwS, p);
-  TrwS::Options o;
-  r.integer("max_iter", o.max_iterations);
-  r.real("tol", o.tolerance);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<TrwS::Options>(Method::kTrwS, p, [](ParamReader& r, TrwS::Options& o) {
+    r.integer("max_iter", o.max_iterations);
+    r.real("tol", o.tolerance);
+  });
 }
 
 GraphCut::Options graph_cut_options(const MethodParams& p) {
-  ParamReader r(Method::kGraphCut, p);
-  GraphCut::Options o;
-  r.choice("non_submodular", o.non_submodular, parse_non_submodular);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<GraphCut::Options>(Method::kGraphCut, p, [](ParamReader& r, GraphCut::Options& o) {
+    r.choice("non_submodular", o.non_submodular, parse_non_submodular);
+  });
 }
 
-template <class Options>
-Options move_options(Method m, const MethodParams& p) {
-  ParamReader r(m, p);
-  Options o;
-  r.integer("max_sweeps", o.max_sweeps);
-  r.choice("non_submodular", o.non_submodular, parse_non_submodular);
-  r.finish();
-  r.validate(o);
-  return o;
+MoveMakingOptions move_options(Method m, const MethodParams& p) {
+  return read_options<MoveMakingOptions>(m, p, [](ParamReader& r, MoveMakingOptions& o) {
+    r.integer("max_sweeps", o.max_sweeps);
+    r.choice("non_submodular", o.non_submodular, parse_non_submodular);
+  });
 }
 
 Gibbs::Options gibbs_options(const MethodParams& p) {
-  ParamReader r(Method::kGibbs, p);
-  Gibbs::Options o;
-  r.integer("seed", o.seed);
-  r.integer("burn_in", o.burn_in);
-  r.integer("samples", o.num_samples);
-  r.integer("thinning", o.thinning);
-  r.boolean("rao_blackwell", o.rao_blackwell);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<Gibbs::Options>(Method::kGibbs, p, [](ParamReader& r, Gibbs::Options& o) {
+    r.integer("seed", o.seed);
+    r.integer("burn_in", o.burn_in);
+    r.integer("samples", o.num_samples);
+    r.integer("thinning", o.thinning);
+    r.boolean("rao_blackwell", o.rao_blackwell);
+  });
 }
 
 MeanField::Options mean_field_options(const MethodParams& p) {
-  ParamReader r(Method::kMeanField, p);
-  MeanField::Options o;
-  r.integer("max_iter", o.max_iterations);
-  r.real("tol", o.tolerance);
-  r.real("damping", o.damping);
-  r.choice("init", o.init, parse_mean_field_init);
-  r.finish();
-  r.validate(o);
-  return o;
+  return read_options<MeanField::Options>(Method::kMeanField, p, [](ParamReader& r, MeanField::Options& o) {
+    r.integer("max_iter", o.max_iterations);
+    r.real("tol", o.tolerance);
+    r.real("damping", o.damping);
+    r.choice("init", o.init, parse_mean_field_init);
+  });
 }
 
 }  // namespace
@@ -313,9 +295,9 @@ std::unique_ptr<MapSolver> make_map_solver(Method m, const MethodParams& params)
     case Method::kTrwS: return std::make_unique<TrwS>(trw_s_options(params));
     case Method::kGraphCut: return std::make_unique<GraphCut>(graph_cut_options(params));
     case Method::kAlphaExpansion:
-      return std::make_unique<AlphaExpansion>(move_options<AlphaExpansion::Options>(m, params));
+      return std::make_unique<AlphaExpansion>(move_options(m, params));
     case Method::kAlphaBetaSwap:
-      return std::make_unique<AlphaBetaSwap>(move_options<AlphaBetaSwap::Options>(m, params));
+      return std::make_unique<AlphaBetaSwap>(move_options(m, params));
     case Method::kGibbs: return std::make_unique<Gibbs>(gibbs_options(params));
     case Method::kMeanField: return std::make_unique<MeanField>(mean_field_options(params));
   }
