@@ -40,6 +40,6 @@ target_sources(anchoring PRIVATE src/anchoring_model.cpp)
 target_sources(anchoring PRIVATE src/anchoring_system.cpp src/training.cpp src/track_evaluation.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CA_CAIRO REQUIRED IMPORTED_TARGET cairo)  # PNG drawing of the replay and the evaluation figures
-target_sources(anchoring PRIVATE src/replay.cpp)
+target_sources(anchoring PRIVATE src/replay.cpp src/png_file.cpp)
 target_link_libraries(anchoring PUBLIC PkgConfig::CA_CAIRO)
 target_sources(anchoring PRIVATE src/evaluation.cpp)

@@ -1,5 +1,7 @@
 #include "anchoring/replay.hpp"
+
 #include "anchoring/atomic_file.hpp"
+#include "anchoring/png_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -430,15 +432,7 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_move_to(cr, 8, 18);
   cairo_show_text(cr, caption);
-  cairo_destroy(cr);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  const cairo_status_t status = cairo_surface_write_to_png(surface, tmp.c_str());
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    throw std::runtime_error(path.string() + ": cannot write PNG (" + cairo_status_to_string(status) + ")");
-  }
-  std::filesystem::rename(tmp, path);
+  write_png_atomically(surface, cr, path);
 }
 
 }  // namespace anchoring

@@ -15,23 +15,11 @@
 
 #include "anchoring/atomic_file.hpp"
 #include "anchoring/evaluation.hpp"
+#include "anchoring/png_file.hpp"
 #include "commands.hpp"
 
 namespace anchoring_app {
 namespace {
-
-
-void finish_png(cairo_surface_t* surface, cairo_t* cr, const std::filesystem::path& path) {
-  cairo_destroy(cr);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  const cairo_status_t st = cairo_surface_write_to_png(surface, tmp.c_str());
-  cairo_surface_destroy(surface);
-  if (st != CAIRO_STATUS_SUCCESS) {
-    throw std::runtime_error(path.string() + ": cannot write PNG (" + cairo_status_to_string(st) + ")");
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 // Fig. 12: row-normalised confusion matrix, counts in the cells.
 void write_confusion_png(const anchoring::EvaluationResults& r, const std::filesystem::path& path) {
@@ -81,7 +69,7 @@ void write_confusion_png(const anchoring::EvaluationResults& r, const std::files
   }
   cairo_move_to(cr, 8, top - 8);
   cairo_show_text(cr, "truth \\ predicted");
-  finish_png(s, cr, path);
+  anchoring::write_png_atomically(s, cr, path);
 }
 
 // Fig. 11: distance vs. type difference of the set (a) pairs, with the
@@ -150,7 +138,7 @@ void write_similarity_png(const anchoring::EvaluationResults& r, const std::file
   cairo_restore(cr);
   cairo_move_to(cr, left, 25);
   cairo_show_text(cr, "green: same object, red: different object, blue: SVM boundary (set a)");
-  finish_png(s, cr, path);
+  anchoring::write_png_atomically(s, cr, path);
 }
 
 std::string pct(double x) {
