@@ -252,6 +252,8 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     std::unordered_set<AnchorId> artifact_anchors;               // ... when that detection was an artifact
     std::map<std::string, double> removed_at;                   // truth: object -> stamp removed
     std::set<std::string> removed_with_anchor, removed_detected;
+    std::vector<std::pair<std::string, double>> present_destroyed;  // object still there, stamp of its Destroy
+    std::map<std::string, double> last_anchored;                    // object -> last stamp a detection of it was anchored
     std::map<std::int64_t, TrackVotes> tracks;
     std::optional<features::Table> table;
     pgm::CrfGraph crf_graph;
@@ -334,6 +336,8 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
             if (rm != removed_at.end() && rm->second <= e.stamp) {
               ++res.removal.destroyed_removed;
               removed_detected.insert(it->second);
+            } else {
+              present_destroyed.emplace_back(it->second, e.stamp);
             }
           }
         }
@@ -349,6 +353,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         } else if (truth) {
           artifact_anchors.erase(anchor);
           object_of_anchor[anchor] = *truth->object;
+          last_anchored[*truth->object] = frame.stamp;
         }
       }
       // Table 7 votes of this frame. Anchor index of each detection first.
@@ -393,6 +398,10 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         const int full = d < r.category_of_detection.size() ? r.category_of_detection[d] : -1;
         if (full >= 0 && full < k) ++tv.votes[3][static_cast<std::size_t>(full)];
       }
+    }
+    for (const auto& [object, stamp] : present_destroyed) {
+      const auto it = last_anchored.find(object);
+      if (it != last_anchored.end() && it->second > stamp) ++res.removal.destroyed_present_reanchored;
     }
     res.removal.removed += static_cast<int>(removed_with_anchor.size());
     for (const auto& o : removed_with_anchor) res.removal.removed_detected += removed_detected.count(o) ? 1 : 0;
@@ -479,6 +488,7 @@ nlohmann::json to_json(const EvaluationResults& r) {
   j["removed_objects"] = {{"destroyed", r.removal.destroyed},     {"destroyed_removed", r.removal.destroyed_removed},
                           {"destroyed_artifact", r.removal.destroyed_artifact},
                           {"destroyed_present", r.removal.destroyed_present()},
+                          {"destroyed_present_reanchored", r.removal.destroyed_present_reanchored},
                           {"removed", r.removal.removed},         {"removed_detected", r.removal.removed_detected},
                           {"precision", r.removal.precision()}, {"recall", r.removal.recall()}};
   const auto& t = r.timings;

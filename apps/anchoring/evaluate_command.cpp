@@ -201,7 +201,8 @@ std::string report_markdown(const anchoring::EvaluationResults& r, const std::st
   o << "## Removed-object detection (Algorithm 2) against the truth lines\n\n";
   o << "Destroy events: " << r.removal.destroyed << ", of removed objects: " << r.removal.destroyed_removed
     << ", of artifacts: " << r.removal.destroyed_artifact << ", of objects still present: "
-    << r.removal.destroyed_present() << " (precision " << num(r.removal.precision())
+    << r.removal.destroyed_present() << " (" << r.removal.destroyed_present_reanchored
+    << " of them anchored again later; precision " << num(r.removal.precision())
     << "); removed objects with an anchor: " << r.removal.removed
     << ", detected: " << r.removal.removed_detected << " (recall " << num(r.removal.recall()) << ").\n\n";
   const auto& t = r.timings;

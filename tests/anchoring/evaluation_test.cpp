@@ -144,9 +144,15 @@ TEST(Evaluation, WritesEveryFigureAndItsAccuraciesAgreeWithARecountFromTheEventL
                           "inference_seconds_per_scene_graph", "frame_pipeline_seconds_per_frame"}) {
     EXPECT_TRUE(r["timings"].contains(key)) << key;
   }
-  for (const char* key : {"precision", "recall", "destroyed", "removed"}) {
+  for (const char* key : {"precision", "recall", "destroyed", "destroyed_removed", "destroyed_artifact",
+                          "destroyed_present", "destroyed_present_reanchored", "removed", "removed_detected"}) {
     EXPECT_TRUE(r["removed_objects"].contains(key)) << key;
   }
+  // Every Destroy is of exactly one kind.
+  const auto& ro = r["removed_objects"];
+  EXPECT_EQ(ro["destroyed"].get<int>(), ro["destroyed_removed"].get<int>() + ro["destroyed_artifact"].get<int>() +
+                                            ro["destroyed_present"].get<int>());
+  EXPECT_LE(ro["destroyed_present_reanchored"].get<int>(), ro["destroyed_present"].get<int>());
   EXPECT_EQ(r["scenes"].size(), 3u);
   EXPECT_EQ(r["timings"]["training_seconds_per_fold"].size(), 3u);
   for (const char* f : {"report.md", "confusion.png", "similarity.png"}) {

@@ -85,6 +85,9 @@ struct RemovalScore {
   int destroyed = 0;           // Destroy events
   int destroyed_removed = 0;   // ... of an anchor whose object had been removed
   int destroyed_artifact = 0;  // ... of an anchor of an artifact (no physical object: truth object null)
+  /// Destroy events of present objects after which the object was anchored
+  /// again (a new anchor, or the Reacquire of another, took its detections).
+  int destroyed_present_reanchored = 0;
   int removed = 0;             // removed objects that had an anchor when removed
   int removed_detected = 0;    // ... whose anchor was destroyed afterwards
   /// Destroy events of objects still on the table.
