@@ -81,10 +81,23 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
   m.adj_offset_ = degree;
   m.adj_.resize(static_cast<std::size_t>(degree[static_cast<std::size_t>(n)]));
   std::vector<std::int64_t> fill(degree.begin(), degree.end() - 1);
+  // Oriented tables: edge e's table as stored (from e.i) at 2 * offset, its
+  // transpose (from e.j) right after it.
+  m.oriented_.resize(2 * m.pairwise_.size());
   for (int k = 0; k < static_cast<int>(m.edges_.size()); ++k) {
     const Edge& e = m.edges_[static_cast<std::size_t>(k)];
-    m.adj_[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.i)]++)] = {k, e.j, true};
-    m.adj_[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.j)]++)] = {k, e.i, false};
+    const int ki = m.cardinality(e.i);
+    const int kj = m.cardinality(e.j);
+    const std::int64_t from_i = 2 * e.offset;
+    const std::int64_t from_j = from_i + static_cast<std::int64_t>(ki) * kj;
+    const double* t = m.pairwise_.data() + e.offset;
+    std::copy_n(t, static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj), m.oriented_.data() + from_i);
+    double* tt = m.oriented_.data() + from_j;
+    for (int b = 0; b < kj; ++b) {
+      for (int a = 0; a < ki; ++a) tt[b + kj * a] = t[a + ki * b];
+    }
+    m.adj_[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.i)]++)] = {k, e.j, true, from_i};
+    m.adj_[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.j)]++)] = {k, e.i, false, from_j};
   }
   return m;
 }

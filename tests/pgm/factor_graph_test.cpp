@@ -109,6 +109,40 @@ TEST(PairwiseModel, MergesParallelFactorsAndMatchesTheGraphScore) {
   EXPECT_FALSE(m.incident(1)[0].is_first);
 }
 
+TEST(PairwiseModel, OrientsEveryEdgeTableFromBothEndpoints) {
+  FactorGraph g;
+  g.add_variable(2);
+  g.add_variable(3);
+  g.add_variable(4);
+  Eigen::MatrixXd a(2, 3);
+  a << 1, 2, 3,
+       4, 5, 6;
+  Eigen::MatrixXd b(4, 3);  // oriented (2, 1)
+  b << 10, 11, 12,
+       13, 14, 15,
+       16, 17, 18,
+       19, 20, 21;
+  g.add_pairwise(0, 1, a);
+  g.add_pairwise(2, 1, b);
+  const PairwiseModel m = PairwiseModel::from(g);
+  const auto& t = m.oriented_pairwise();
+  for (VarIndex v = 0; v < m.num_variables(); ++v) {
+    for (const PairwiseModel::Incidence& inc : m.incident(v)) {
+      for (int x = 0; x < m.cardinality(v); ++x) {
+        for (int y = 0; y < m.cardinality(inc.other); ++y) {
+          const double expected = inc.is_first ? m.edge_value(inc.edge, x, y) : m.edge_value(inc.edge, y, x);
+          EXPECT_EQ(t[static_cast<std::size_t>(inc.table + x + m.cardinality(v) * y)], expected)
+              << "variable " << v << ", edge " << inc.edge << ", labels " << x << ", " << y;
+        }
+      }
+    }
+  }
+  for (int e = 0; e < m.num_edges(); ++e) {
+    const PairwiseModel::Edge& ed = m.edges()[static_cast<std::size_t>(e)];
+    EXPECT_EQ(t[static_cast<std::size_t>(2 * ed.offset + 1 + m.cardinality(ed.i) * 2)], m.edge_value(e, 1, 2));
+  }
+}
+
 TEST(PairwiseModel, RejectsHigherOrderFactors) {
   FactorGraph g;
   g.add_variables(3, 2);

@@ -26,6 +26,12 @@ class PairwiseModel {
     std::int32_t edge;   // index into edges()
     VarIndex other;      // the other endpoint
     bool is_first;       // true when the variable is edge.i
+    /// Offset of the edge's table oriented from this endpoint v: entry (a, b)
+    /// for label a of v and b of `other` is at
+    /// `oriented_pairwise()[table + a + cardinality(v) * b]`, so the
+    /// log-potentials of all labels of v against one label of `other` are
+    /// contiguous whichever endpoint v is.
+    std::int64_t table = 0;
   };
 
   PairwiseModel() = default;
@@ -49,6 +55,10 @@ class PairwiseModel {
   }
   const std::vector<Edge>& edges() const { return edges_; }
   const std::vector<double>& pairwise() const { return pairwise_; }
+  /// Every edge table twice, oriented from each endpoint (see Incidence::table):
+  /// edge e's table as stored (oriented from e.i) at `2 * e.offset`, its
+  /// transpose (oriented from e.j) right after it.
+  const std::vector<double>& oriented_pairwise() const { return oriented_; }
   /// Log-potential of edge `e` at labels (a of edge.i, b of edge.j).
   double edge_value(int e, int a, int b) const {
     const Edge& ed = edges_[static_cast<std::size_t>(e)];
@@ -74,6 +84,7 @@ class PairwiseModel {
   std::vector<double> unary_;
   std::vector<Edge> edges_;
   std::vector<double> pairwise_;
+  std::vector<double> oriented_;
   std::vector<std::int64_t> adj_offset_;
   std::vector<Incidence> adj_;
   double constant_ = 0.0;
