@@ -11,6 +11,7 @@
 #include <random>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pgm/factor_graph.hpp"
@@ -33,23 +34,7 @@ class PairwiseLocal {
 
   /// out[l] = log-score terms of `v` at label l, the others as in `x`.
   void scores(VarIndex v, const int* x, double* __restrict__ out) const {
-    const int k = m_.cardinality(v);
-    const auto u = m_.unary(v);
-    for (int l = 0; l < k; ++l) out[l] = u[static_cast<std::size_t>(l)];
-    const double* pw = m_.pairwise().data();
-    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
-      const PairwiseModel::Edge& e = m_.edges()[static_cast<std::size_t>(inc.edge)];
-      const int xo = x[inc.other];
-      if (inc.is_first) {
-        const double* __restrict__ col = pw + e.offset + static_cast<std::int64_t>(k) * xo;
-        for (int l = 0; l < k; ++l) out[l] += col[l];
-      } else {
-        // v is the column variable: its labels are ki apart.
-        const std::ptrdiff_t ki = m_.cardinality(e.i);
-        const double* p = pw + e.offset + xo;
-        for (int l = 0; l < k; ++l, p += ki) out[l] += *p;
-      }
-    }
+    scores_by_size(std::make_integer_sequence<int, kFixedLabels>(), v, x, out);
   }
 
   template <class F>
@@ -60,14 +45,52 @@ class PairwiseLocal {
   double log_score(const int* x) const {
     double s = m_.constant();
     for (int v = 0; v < m_.num_variables(); ++v) s += m_.unary(v)[static_cast<std::size_t>(x[v])];
-    const double* pw = m_.pairwise().data();
+    // The copies oriented from e.i hold the same values in the lines the
+    // scores read, which are then already cached.
+    const double* pw = m_.oriented_pairwise().data();
     for (const PairwiseModel::Edge& e : m_.edges()) {
-      s += pw[e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
+      s += pw[2 * e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
     }
     return s;
   }
 
  private:
+  // Label counts up to this get a loop of fixed length, whose running sums the
+  // compiler keeps in registers.
+  static constexpr int kFixedLabels = 16;
+
+  // Every incidence adds one contiguous column of the table oriented from v
+  // (the labels of v against the other endpoint's label). Both paths add the
+  // columns in incidence order, so they give the same sums.
+  template <int... K>
+  void scores_by_size(std::integer_sequence<int, K...>, VarIndex v, const int* x, double* __restrict__ out) const {
+    const int k = m_.cardinality(v);
+    if (!((k == K + 1 && (scores_fixed<K + 1>(v, x, out), true)) || ...)) scores_any(k, v, x, out);
+  }
+
+  template <int K>
+  void scores_fixed(VarIndex v, const int* x, double* __restrict__ out) const {
+    const double* u = m_.unary(v).data();
+    double s[K];
+    for (int l = 0; l < K; ++l) s[l] = u[l];
+    const double* tab = m_.oriented_pairwise().data();
+    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
+      const double* __restrict__ col = tab + inc.table + K * x[inc.other];
+      for (int l = 0; l < K; ++l) s[l] += col[l];
+    }
+    for (int l = 0; l < K; ++l) out[l] = s[l];
+  }
+
+  void scores_any(int k, VarIndex v, const int* x, double* __restrict__ out) const {
+    const double* u = m_.unary(v).data();
+    for (int l = 0; l < k; ++l) out[l] = u[l];
+    const double* tab = m_.oriented_pairwise().data();
+    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
+      const double* __restrict__ col = tab + inc.table + static_cast<std::int64_t>(k) * x[inc.other];
+      for (int l = 0; l < k; ++l) out[l] += col[l];
+    }
+  }
+
   const PairwiseModel& m_;
 };
 
@@ -151,7 +174,6 @@ class GeneralLocal {
   std::vector<VarIndex> nb_;
 };
 
-/// Index of the first largest entry.
 /// Throws ModelError unless a given start assignment (start == kGiven) has one
 /// label in range per variable of cardinalities `card`.
 inline void check_initial(IcmStart start, const Assignment& initial, const std::vector<int>& card) {
@@ -168,6 +190,7 @@ inline void check_initial(IcmStart start, const Assignment& initial, const std::
   }
 }
 
+/// Index of the first largest entry.
 inline int argmax(const double* s, int k) {
   int best = 0;
   for (int l = 1; l < k; ++l) {
