@@ -64,7 +64,9 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   std::optional<std::mt19937_64> rng;
   if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) rng.emplace(opt.seed);
   std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
-  std::vector<int> order(un);
+  // Only a random order needs a permutation (one allocation less per solve).
+  const bool random_order = opt.order == IcmOrder::kRandom;
+  std::vector<int> order(random_order ? un : 0);
   std::iota(order.begin(), order.end(), 0);
 
   MapResult best;
@@ -91,11 +93,12 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     // would keep its own: skipping it gives the same run as a full sweep.
     std::fill(dirty.begin(), dirty.end(), char{1});
     while (sweeps < opt.max_sweeps) {
-      if (opt.order == IcmOrder::kRandom) std::shuffle(order.begin(), order.end(), *rng);
+      if (random_order) std::shuffle(order.begin(), order.end(), *rng);
       int changed = 0;
       double gain = 0.0;
       bool infinite_gain = false;
-      for (int v : order) {
+      for (int i = 0; i < n; ++i) {
+        const int v = random_order ? order[static_cast<std::size_t>(i)] : i;
         if (!dirty[static_cast<std::size_t>(v)]) continue;
         dirty[static_cast<std::size_t>(v)] = 0;
         local.scores(v, x.data(), scores.data());
@@ -131,7 +134,12 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     energy = -local.log_score(x.data());  // drop the rounding of the running sum
     if (!have_best || energy < best.energy) {
       have_best = true;
-      best.assignment.assign(x.begin(), x.end());
+      // The last run needs x no more.
+      if (run == opt.restarts || stopped) {
+        best.assignment = std::move(x);
+      } else {
+        best.assignment.assign(x.begin(), x.end());
+      }
       best.energy = energy;
       best.converged = converged;
       best.last_change = last_change;
