@@ -173,7 +173,10 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
 
 // Reductions with four independent accumulators: the short vectors of the
 // pairwise path are otherwise bound by the latency of one dependency chain.
-inline double max_of(const double* x, int k) {
+// These and the message helpers below are forced inline: with a fixed length
+// they unroll into a few instructions on registers, and as calls they would
+// make the compiler keep the vectors in memory.
+[[gnu::always_inline]] inline double max_of(const double* x, int k) {
   double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
   int a = 0;
   for (; a + 4 <= k; a += 4) {
@@ -186,7 +189,7 @@ inline double max_of(const double* x, int k) {
   return std::max(std::max(m0, m1), std::max(m2, m3));
 }
 
-inline double sum_of(const double* x, int k) {
+[[gnu::always_inline]] inline double sum_of(const double* x, int k) {
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   int a = 0;
   for (; a + 4 <= k; a += 4) {
@@ -200,7 +203,7 @@ inline double sum_of(const double* x, int k) {
 }
 
 // Largest |x - y|, and copies x to dst (which may alias y).
-inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
+[[gnu::always_inline]] inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
   double m0 = 0.0, m1 = 0.0;
   int a = 0;
   for (; a + 2 <= k; a += 2) {
@@ -328,7 +331,7 @@ class PairwiseEngine {
     std::vector<std::vector<double>> cav(edge ? 2 * static_cast<std::size_t>(m_.num_edges()) : 0);
     for (int v = 0; v < n; ++v) {
       const int k = m_.cardinality(v);
-      const double* full = cavities(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
+      const double* full = cavities<0>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
         if (edge) cav[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)])].assign(c, c + k);
       });
       Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(full, k);
@@ -462,9 +465,17 @@ class PairwiseEngine {
   }
   int source_of(int d) const { return target_of(d ^ 1); }
 
+  // Label counts up to this get loops of fixed length: the compiler unrolls
+  // them and keeps short vectors (a message being summed, the suffix product)
+  // in registers. The fixed and the general code do the same operations in the
+  // same order, so they give the same messages.
+  static constexpr int kFixedLabels = 16;
+
   // Divides by the largest entry when it has become tiny, so long products do
-  // not underflow (the scale cancels in every normalisation).
-  static void rescale_if_tiny(double* x, int k) {
+  // not underflow (the scale cancels in every normalisation). K > 0 fixes k.
+  template <int K>
+  [[gnu::always_inline]] static void rescale_if_tiny(double* x, int k) {
+    if constexpr (K > 0) k = K;
     const double mx = max_of(x, k);
     if (mx < kRescaleBelow && mx > 0.0) {
       // Divide rather than multiply by 1 / mx: for a subnormal mx that
@@ -476,10 +487,11 @@ class PairwiseEngine {
   // For every incidence t of v (except the outgoing message `skip`, or only
   // `only` when >= 0): the cavity phi_v * prod of incoming messages but the one
   // through t, from prefix and suffix products (no division, so zeros need no
-  // special case). Calls sink(t, cavity). Returns the full product.
-  template <class Sink>
+  // special case). Calls sink(t, cavity). Returns the full product. K > 0 is
+  // the cardinality of v.
+  template <int K, class Sink>
   const double* cavities(int v, const double* msgs, int skip, int only, Sink&& sink) {
-    const int k = m_.cardinality(v);
+    const int k = K > 0 ? K : m_.cardinality(v);
     const auto t0 = ioff_[static_cast<std::size_t>(v)];
     const int deg = static_cast<int>(ioff_[static_cast<std::size_t>(v) + 1] - t0);
     double* pre = prefix_.data();
@@ -489,7 +501,7 @@ class PairwiseEngine {
       const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
       double* q = pre + static_cast<std::ptrdiff_t>(t + 1) * k;
       for (int a = 0; a < k; ++a) q[a] = p[a] * in[a];
-      rescale_if_tiny(q, k);
+      rescale_if_tiny<K>(q, k);
     }
     double* suf = suffix_.data();
     std::fill_n(suf, k, 1.0);
@@ -499,32 +511,47 @@ class PairwiseEngine {
       if (d != skip && (only < 0 || d == only)) {
         const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
         for (int a = 0; a < k; ++a) c[a] = p[a] * suf[a];
-        rescale_if_tiny(c, k);
+        rescale_if_tiny<K>(c, k);
         sink(t0 + t, static_cast<const double*>(c));
       }
       if (t > 0) {
         const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
         for (int a = 0; a < k; ++a) suf[a] *= in[a];
-        rescale_if_tiny(suf, k);
+        rescale_if_tiny<K>(suf, k);
       }
     }
     return pre + static_cast<std::ptrdiff_t>(deg) * k;
   }
 
-  // The new message d from the cavity c of its source, normalised.
-  template <bool Max>
-  void send(int d, const double* __restrict__ c, double* __restrict__ out) const {
+  // Computes message d from the cavity c of its source, normalised and
+  // damped, writes it to dst (which may alias old, its current value) and
+  // returns its largest entry change. K > 0: the source has K labels, and the
+  // fixed path applies when the target has K too.
+  template <bool Max, int K>
+  double send(int d, const double* __restrict__ c, const double* old, double* dst) {
     const auto& ed = m_.edges()[static_cast<std::size_t>(d / 2)];
-    const double* tab = table_.data() + ed.offset;
-    const int ki = m_.cardinality(ed.i);
-    const int kj = m_.cardinality(ed.j);
     // out(r) = op_s A(r, s) c(s) with A column-major rows x cols: a sum of
     // scaled contiguous columns, independent across r (no reduction chain).
     // i to j uses the transposed table, j to i the table itself.
     const bool to_j = (d & 1) == 0;
-    const double* a = to_j ? table_t_.data() + ed.offset : tab;
-    const int rows = to_j ? kj : ki;
-    const int cols = to_j ? ki : kj;
+    const double* a = (to_j ? table_t_.data() : table_.data()) + ed.offset;
+    const int rows = m_.cardinality(to_j ? ed.j : ed.i);
+    if constexpr (K > 0) {
+      if (rows == K) return send_from<Max, K>(a, K, K, c, old, dst);
+    }
+    return send_from<Max, 0>(a, rows, m_.cardinality(to_j ? ed.i : ed.j), c, old, dst);
+  }
+
+  // send() on the table a (rows x cols); R > 0 fixes rows = cols = R.
+  template <bool Max, int R>
+  [[gnu::always_inline]] double send_from(const double* __restrict__ a, int rows, int cols, const double* __restrict__ c, const double* old,
+                   double* dst) {
+    if constexpr (R > 0) {
+      rows = R;
+      cols = R;
+    }
+    double fixed[R > 0 ? R : 1];
+    double* __restrict__ out = R > 0 ? fixed : tmp_.data();
     std::fill_n(out, rows, 0.0);
     for (int s = 0; s < cols; ++s) {
       const double* __restrict__ col = a + static_cast<std::ptrdiff_t>(rows) * s;
@@ -532,10 +559,11 @@ class PairwiseEngine {
       for (int r = 0; r < rows; ++r) out[r] = Max ? std::max(out[r], col[r] * cs) : out[r] + col[r] * cs;
     }
     normalise<Max>(out, rows);
+    return commit<Max>(out, old, dst, rows);
   }
 
   template <bool Max>
-  static void normalise(double* m, int k) {
+  [[gnu::always_inline]] static void normalise(double* m, int k) {
     const double s = Max ? max_of(m, k) : sum_of(m, k);
     if (s > 0.0) {
       const double inv = 1.0 / s;
@@ -548,7 +576,7 @@ class PairwiseEngine {
   // dst = damped(computed, old); returns the largest entry change against old.
   // dst may alias old.
   template <bool Max>
-  double commit(double* computed, const double* old, double* dst, int k) const {
+  [[gnu::always_inline]] double commit(double* computed, const double* old, double* dst, int k) const {
     if (damping_ > 0.0) {
       for (int a = 0; a < k; ++a) computed[a] = (1.0 - damping_) * computed[a] + damping_ * old[a];
       if (Max) normalise<true>(computed, k);
@@ -561,30 +589,42 @@ class PairwiseEngine {
   template <bool Max, bool Parallel>
   double sweep() {
     double change = 0.0;
-    double* dst_base = Parallel ? nxt_.data() : msg_.data();
     for (int v = 0; v < m_.num_variables(); ++v) {
-      cavities(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
-        const int d = out_[static_cast<std::size_t>(t)];
-        send<Max>(d, c, tmp_.data());
-        const auto off = moff_[static_cast<std::size_t>(d)];
-        change = std::max(change, commit<Max>(tmp_.data(), msg_.data() + off, dst_base + off, size_of(d)));
-      });
+      change = std::max(change, update_by_size<Max, Parallel>(std::make_integer_sequence<int, kFixedLabels>(), v));
     }
+    return change;
+  }
+
+  template <bool Max, bool Parallel, int... K>
+  double update_by_size(std::integer_sequence<int, K...>, int v) {
+    const int k = m_.cardinality(v);
+    double change = 0.0;
+    if (!((k == K + 1 && (change = update<Max, Parallel, K + 1>(v), true)) || ...)) {
+      change = update<Max, Parallel, 0>(v);
+    }
+    return change;
+  }
+
+  // The messages out of v; K > 0 is its cardinality.
+  template <bool Max, bool Parallel, int K>
+  double update(int v) {
+    double change = 0.0;
+    double* dst_base = Parallel ? nxt_.data() : msg_.data();
+    cavities<K>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
+      const int d = out_[static_cast<std::size_t>(t)];
+      const auto off = moff_[static_cast<std::size_t>(d)];
+      change = std::max(change, send<Max, K>(d, c, msg_.data() + off, dst_base + off));
+    });
     return change;
   }
 
   // Candidates (and heap keys) of the messages out of v: all but `skip`, or only `only`.
   void refresh(int v, int skip, int only) {
-    cavities(v, msg_.data(), skip, only, [&](std::int64_t t, const double* c) {
+    cavities<0>(v, msg_.data(), skip, only, [&](std::int64_t t, const double* c) {
       const int d = out_[static_cast<std::size_t>(t)];
-      if (max_) {
-        send<true>(d, c, tmp_.data());
-      } else {
-        send<false>(d, c, tmp_.data());
-      }
       const auto off = moff_[static_cast<std::size_t>(d)];
-      const double r = max_ ? commit<true>(tmp_.data(), msg_.data() + off, cand_.data() + off, size_of(d))
-                            : commit<false>(tmp_.data(), msg_.data() + off, cand_.data() + off, size_of(d));
+      const double r = max_ ? send<true, 0>(d, c, msg_.data() + off, cand_.data() + off)
+                            : send<false, 0>(d, c, msg_.data() + off, cand_.data() + off);
       heap_.set(d, r);
     });
   }
