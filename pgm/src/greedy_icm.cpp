@@ -39,8 +39,7 @@ MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt) {
   std::vector<double> gain(un, 0.0);  // best energy decrease of one flip of v (0: none)
   std::vector<int> target(un, 0);
   auto refresh = [&](VarIndex v) {
-    local.scores(v, x.data(), scores.data());
-    const int b = detail::argmax(scores.data(), local.cardinality(v));
+    const int b = local.best_label(v, x.data(), scores.data());
     const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
     const double best = scores[static_cast<std::size_t>(b)];
     gain[static_cast<std::size_t>(v)] = best > cur ? best - cur : 0.0;

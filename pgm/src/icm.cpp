@@ -101,9 +101,7 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
         const int v = random_order ? order[static_cast<std::size_t>(i)] : i;
         if (!dirty[static_cast<std::size_t>(v)]) continue;
         dirty[static_cast<std::size_t>(v)] = 0;
-        local.scores(v, x.data(), scores.data());
-        const int k = local.cardinality(v);
-        const int b = detail::argmax(scores.data(), k);
+        const int b = local.best_label(v, x.data(), scores.data());
         const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
         const double best = scores[static_cast<std::size_t>(b)];
         if (best > cur) {

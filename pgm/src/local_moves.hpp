@@ -22,6 +22,15 @@ namespace pgm::detail {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
+/// Index of the first largest entry.
+inline int argmax(const double* s, int k) {
+  int best = 0;
+  for (int l = 1; l < k; ++l) {
+    if (s[l] > s[best]) best = l;
+  }
+  return best;
+}
+
 /// Local scores on the pairwise view.
 class PairwiseLocal {
  public:
@@ -32,9 +41,10 @@ class PairwiseLocal {
   int max_cardinality() const { return m_.max_cardinality(); }
   std::span<const double> unary(VarIndex v) const { return m_.unary(v); }
 
-  /// out[l] = log-score terms of `v` at label l, the others as in `x`.
-  void scores(VarIndex v, const int* x, double* __restrict__ out) const {
-    scores_by_size(std::make_integer_sequence<int, kFixedLabels>(), v, x, out);
+  /// out[l] = log-score terms of `v` at label l, the others as in `x`;
+  /// returns the first l with the largest out[l].
+  int best_label(VarIndex v, const int* x, double* __restrict__ out) const {
+    return best_label_by_size(std::make_integer_sequence<int, kFixedLabels>(), v, x, out);
   }
 
   template <class F>
@@ -63,13 +73,18 @@ class PairwiseLocal {
   // (the labels of v against the other endpoint's label). Both paths add the
   // columns in incidence order, so they give the same sums.
   template <int... K>
-  void scores_by_size(std::integer_sequence<int, K...>, VarIndex v, const int* x, double* __restrict__ out) const {
+  int best_label_by_size(std::integer_sequence<int, K...>, VarIndex v, const int* x, double* __restrict__ out) const {
     const int k = m_.cardinality(v);
-    if (!((k == K + 1 && (scores_fixed<K + 1>(v, x, out), true)) || ...)) scores_any(k, v, x, out);
+    int best = 0;
+    if (!((k == K + 1 && (best = best_label_fixed<K + 1>(v, x, out), true)) || ...)) {
+      scores_any(k, v, x, out);
+      best = argmax(out, k);
+    }
+    return best;
   }
 
   template <int K>
-  void scores_fixed(VarIndex v, const int* x, double* __restrict__ out) const {
+  int best_label_fixed(VarIndex v, const int* x, double* __restrict__ out) const {
     const double* u = m_.unary(v).data();
     double s[K];
     for (int l = 0; l < K; ++l) s[l] = u[l];
@@ -79,6 +94,16 @@ class PairwiseLocal {
       for (int l = 0; l < K; ++l) s[l] += col[l];
     }
     for (int l = 0; l < K; ++l) out[l] = s[l];
+    // argmax() with the largest value so far in a register.
+    int best = 0;
+    double top = s[0];
+    for (int l = 1; l < K; ++l) {
+      if (s[l] > top) {
+        top = s[l];
+        best = l;
+      }
+    }
+    return best;
   }
 
   void scores_any(int k, VarIndex v, const int* x, double* __restrict__ out) const {
@@ -133,7 +158,8 @@ class GeneralLocal {
     return {unary_.data() + unary_offset_[static_cast<std::size_t>(v)], static_cast<std::size_t>(g_.cardinality(v))};
   }
 
-  void scores(VarIndex v, const int* x, double* out) const {
+  /// As PairwiseLocal::best_label.
+  int best_label(VarIndex v, const int* x, double* out) const {
     const int k = g_.cardinality(v);
     std::fill(out, out + k, 0.0);
     for (const FactorSlot& s : g_.factors_of(v)) {
@@ -147,6 +173,7 @@ class GeneralLocal {
       const std::size_t st = f.stride(s.position);
       for (int l = 0; l < k; ++l) out[l] += t[static_cast<Eigen::Index>(base + st * static_cast<std::size_t>(l))];
     }
+    return argmax(out, k);
   }
 
   template <class F>
@@ -188,15 +215,6 @@ inline void check_initial(IcmStart start, const Assignment& initial, const std::
                        std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
     }
   }
-}
-
-/// Index of the first largest entry.
-inline int argmax(const double* s, int k) {
-  int best = 0;
-  for (int l = 1; l < k; ++l) {
-    if (s[l] > s[best]) best = l;
-  }
-  return best;
 }
 
 template <class Local>
