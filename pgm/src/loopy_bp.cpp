@@ -176,8 +176,11 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
 // These and the message helpers below are forced inline: with a fixed length
 // they unroll into a few instructions on registers, and as calls they would
 // make the compiler keep the vectors in memory.
+// max_of takes k >= 1 entries that are all >= 0 (products of probabilities):
+// starting from x[0] rather than 0 gives the same maximum without a compare
+// against a constant per accumulator.
 [[gnu::always_inline]] inline double max_of(const double* x, int k) {
-  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  double m0 = x[0], m1 = x[0], m2 = x[0], m3 = x[0];
   int a = 0;
   for (; a + 4 <= k; a += 4) {
     m0 = std::max(m0, x[a]);
@@ -202,9 +205,10 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
   return (s0 + s1) + (s2 + s3);
 }
 
-// Largest |x - y|, and copies x to dst (which may alias y).
+// Largest |x - y| over k >= 1 finite entries, and copies x to dst (which may
+// alias y). As in max_of, the accumulators start from an entry.
 [[gnu::always_inline]] inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
-  double m0 = 0.0, m1 = 0.0;
+  double m0 = std::abs(x[0] - y[0]), m1 = m0;
   int a = 0;
   for (; a + 2 <= k; a += 2) {
     m0 = std::max(m0, std::abs(x[a] - y[a]));
@@ -484,6 +488,24 @@ class PairwiseEngine {
     }
   }
 
+  // q = p * in, then rescaled if tiny. The restrict-qualified arguments let
+  // the compiler vectorise the fixed-length loops.
+  template <int K>
+  [[gnu::always_inline]] static void product(const double* __restrict__ p, const double* __restrict__ in,
+                                             double* __restrict__ q, int k) {
+    if constexpr (K > 0) k = K;
+    for (int a = 0; a < k; ++a) q[a] = p[a] * in[a];
+    rescale_if_tiny<K>(q, k);
+  }
+
+  // x *= in, then rescaled if tiny.
+  template <int K>
+  [[gnu::always_inline]] static void multiply(double* __restrict__ x, const double* __restrict__ in, int k) {
+    if constexpr (K > 0) k = K;
+    for (int a = 0; a < k; ++a) x[a] *= in[a];
+    rescale_if_tiny<K>(x, k);
+  }
+
   // For every incidence t of v (except the outgoing message `skip`, or only
   // `only` when >= 0): the cavity phi_v * prod of incoming messages but the one
   // through t, from prefix and suffix products (no division, so zeros need no
@@ -498,10 +520,7 @@ class PairwiseEngine {
     std::copy_n(phi_.data() + uoff_[static_cast<std::size_t>(v)], k, pre);
     for (int t = 0; t < deg; ++t) {
       const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
-      const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
-      double* q = pre + static_cast<std::ptrdiff_t>(t + 1) * k;
-      for (int a = 0; a < k; ++a) q[a] = p[a] * in[a];
-      rescale_if_tiny<K>(q, k);
+      product<K>(pre + static_cast<std::ptrdiff_t>(t) * k, in, pre + static_cast<std::ptrdiff_t>(t + 1) * k, k);
     }
     double* suf = suffix_.data();
     std::fill_n(suf, k, 1.0);
@@ -509,16 +528,10 @@ class PairwiseEngine {
     for (int t = deg - 1; t >= 0; --t) {
       const int d = out_[static_cast<std::size_t>(t0 + t)];
       if (d != skip && (only < 0 || d == only)) {
-        const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
-        for (int a = 0; a < k; ++a) c[a] = p[a] * suf[a];
-        rescale_if_tiny<K>(c, k);
+        product<K>(pre + static_cast<std::ptrdiff_t>(t) * k, suf, c, k);
         sink(t0 + t, static_cast<const double*>(c));
       }
-      if (t > 0) {
-        const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
-        for (int a = 0; a < k; ++a) suf[a] *= in[a];
-        rescale_if_tiny<K>(suf, k);
-      }
+      if (t > 0) multiply<K>(suf, msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])], k);
     }
     return pre + static_cast<std::ptrdiff_t>(deg) * k;
   }
@@ -589,31 +602,30 @@ class PairwiseEngine {
   template <bool Max, bool Parallel>
   double sweep() {
     double change = 0.0;
+    double* dst = Parallel ? nxt_.data() : msg_.data();
     for (int v = 0; v < m_.num_variables(); ++v) {
-      change = std::max(change, update_by_size<Max, Parallel>(std::make_integer_sequence<int, kFixedLabels>(), v));
+      change = std::max(change, update_by_size<Max>(std::make_integer_sequence<int, kFixedLabels>(), v, dst));
     }
     return change;
   }
 
-  template <bool Max, bool Parallel, int... K>
-  double update_by_size(std::integer_sequence<int, K...>, int v) {
+  template <bool Max, int... K>
+  double update_by_size(std::integer_sequence<int, K...>, int v, double* dst) {
     const int k = m_.cardinality(v);
     double change = 0.0;
-    if (!((k == K + 1 && (change = update<Max, Parallel, K + 1>(v), true)) || ...)) {
-      change = update<Max, Parallel, 0>(v);
-    }
+    if (!((k == K + 1 && (change = update<Max, K + 1>(v, dst), true)) || ...)) change = update<Max, 0>(v, dst);
     return change;
   }
 
-  // The messages out of v; K > 0 is its cardinality.
-  template <bool Max, bool Parallel, int K>
-  double update(int v) {
+  // The messages out of v, written into dst (msg_ or nxt_); K > 0 is the
+  // cardinality of v.
+  template <bool Max, int K>
+  double update(int v, double* dst) {
     double change = 0.0;
-    double* dst_base = Parallel ? nxt_.data() : msg_.data();
     cavities<K>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
       const int d = out_[static_cast<std::size_t>(t)];
       const auto off = moff_[static_cast<std::size_t>(d)];
-      change = std::max(change, send<Max, K>(d, c, msg_.data() + off, dst_base + off));
+      change = std::max(change, send<Max, K>(d, c, msg_.data() + off, dst + off));
     });
     return change;
   }
