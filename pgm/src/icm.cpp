@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
-#include <optional>
 #include <random>
 #include <vector>
 
@@ -59,10 +59,13 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
-  // Seeding a Mersenne twister costs more than a sweep of a small graph:
-  // only when something is random.
-  std::optional<std::mt19937_64> rng;
-  if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) rng.emplace(opt.seed);
+  // Seeding a Mersenne twister costs more than a sweep of a small graph, and
+  // so does clearing the 2.5 kB of an empty std::optional holding one: only
+  // when something is random.
+  std::unique_ptr<std::mt19937_64> rng;
+  if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) {
+    rng = std::make_unique<std::mt19937_64>(opt.seed);
+  }
   std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
   // Only a random order needs a permutation (one allocation less per solve).
   const bool random_order = opt.order == IcmOrder::kRandom;

@@ -22,11 +22,16 @@ namespace pgm::detail {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
-/// Index of the first largest entry.
+/// Index of the first largest entry. The largest value so far is kept rather
+/// than reloaded as s[best]: the same comparisons, with one load less each.
 inline int argmax(const double* s, int k) {
   int best = 0;
+  double top = s[0];
   for (int l = 1; l < k; ++l) {
-    if (s[l] > s[best]) best = l;
+    if (s[l] > top) {
+      top = s[l];
+      best = l;
+    }
   }
   return best;
 }
@@ -94,16 +99,7 @@ class PairwiseLocal {
       for (int l = 0; l < K; ++l) s[l] += col[l];
     }
     for (int l = 0; l < K; ++l) out[l] = s[l];
-    // argmax() with the largest value so far in a register.
-    int best = 0;
-    double top = s[0];
-    for (int l = 1; l < K; ++l) {
-      if (s[l] > top) {
-        top = s[l];
-        best = l;
-      }
-    }
-    return best;
+    return argmax(s, K);
   }
 
   void scores_any(int k, VarIndex v, const int* x, double* __restrict__ out) const {
