@@ -332,11 +332,13 @@ class PairwiseEngine {
     bool ok = true;
     const int n = m_.num_variables();
     var.assign(static_cast<std::size_t>(n), Eigen::ArrayXd());
-    std::vector<std::vector<double>> cav(edge ? 2 * static_cast<std::size_t>(m_.num_edges()) : 0);
+    // The cavity of v towards message d has the size of the reverse message
+    // d ^ 1, so one flat buffer laid out like the messages holds them all.
+    std::vector<double> cav(edge ? msg_.size() : 0);
     for (int v = 0; v < n; ++v) {
       const int k = m_.cardinality(v);
       const double* full = cavities<0>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
-        if (edge) cav[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)])].assign(c, c + k);
+        if (edge) std::copy_n(c, k, cav.data() + moff_[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)] ^ 1)]);
       });
       Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(full, k);
       const double s = bv.sum();
@@ -354,8 +356,8 @@ class PairwiseEngine {
         const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
         const int ki = m_.cardinality(ed.i);
         const int kj = m_.cardinality(ed.j);
-        const auto& a = cav[2 * static_cast<std::size_t>(e)];       // cavity of i towards j
-        const auto& bb = cav[2 * static_cast<std::size_t>(e) + 1];  // cavity of j towards i
+        const double* a = cav.data() + moff_[2 * static_cast<std::size_t>(e) + 1];  // cavity of i towards j
+        const double* bb = cav.data() + moff_[2 * static_cast<std::size_t>(e)];     // cavity of j towards i
         Eigen::ArrayXd be(ki * kj);
         const double* t = table_.data() + ed.offset;
         for (int y = 0; y < kj; ++y) {
@@ -566,6 +568,8 @@ class PairwiseEngine {
     double fixed[R > 0 ? R : 1];
     double* __restrict__ out = R > 0 ? fixed : tmp_.data();
     std::fill_n(out, rows, 0.0);
+    // Two columns per iteration halve the loop overhead of short columns.
+#pragma GCC unroll 2
     for (int s = 0; s < cols; ++s) {
       const double* __restrict__ col = a + static_cast<std::ptrdiff_t>(rows) * s;
       const double cs = c[s];
