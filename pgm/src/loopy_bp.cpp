@@ -174,10 +174,11 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
 // Reductions with four independent accumulators: the short vectors of the
 // pairwise path are otherwise bound by the latency of one dependency chain.
 // These and the message helpers below are forced inline: with a fixed length
-// they unroll into a few instructions on registers, and as calls they would
+// they unroll into a few instructions on registers, while as calls they would
 // make the compiler keep the vectors in memory.
-// max_of takes k >= 1 entries that are all >= 0 (products of probabilities):
-// starting from x[0] rather than 0 gives the same maximum without a compare
+
+// Largest of k >= 1 entries that are all >= 0 (products of probabilities).
+// Starting from x[0] rather than 0 gives the same maximum without a compare
 // against a constant per accumulator.
 [[gnu::always_inline]] inline double max_of(const double* x, int k) {
   double m0 = x[0], m1 = x[0], m2 = x[0], m3 = x[0];
@@ -559,8 +560,8 @@ class PairwiseEngine {
 
   // send() on the table a (rows x cols); R > 0 fixes rows = cols = R.
   template <bool Max, int R>
-  [[gnu::always_inline]] double send_from(const double* __restrict__ a, int rows, int cols, const double* __restrict__ c, const double* old,
-                   double* dst) {
+  [[gnu::always_inline]] double send_from(const double* __restrict__ a, int rows, int cols,
+                                         const double* __restrict__ c, const double* old, double* dst) {
     if constexpr (R > 0) {
       rows = R;
       cols = R;
