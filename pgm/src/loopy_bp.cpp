@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <unordered_map>
 #include <utility>
@@ -175,12 +176,36 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
 // pairwise path are otherwise bound by the latency of one dependency chain.
 // These and the message helpers below are forced inline: with a fixed length
 // they unroll into a few instructions on registers, while as calls they would
-// make the compiler keep the vectors in memory.
+// make the compiler keep the vectors in memory. K > 0 fixes k = K and works on
+// pairs of entries (GCC vector extension; SSE2 registers), which the compiler
+// does not find on its own for these reductions; every lane does the same
+// operations in the same order as the scalar code, so the results agree.
+
+using Pair = double __attribute__((vector_size(16)));
+
+[[gnu::always_inline]] inline Pair load_pair(const double* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+[[gnu::always_inline]] inline void store_pair(double* p, Pair v) { std::memcpy(p, &v, sizeof v); }
 
 // Largest of k >= 1 entries that are all >= 0 (products of probabilities).
 // Starting from x[0] rather than 0 gives the same maximum without a compare
 // against a constant per accumulator.
+template <int K>
 [[gnu::always_inline]] inline double max_of(const double* x, int k) {
+  if constexpr (K >= 2) {
+    Pair m = load_pair(x);
+    for (int a = 2; a + 2 <= K; a += 2) {
+      const Pair p = load_pair(x + a);
+      m = p > m ? p : m;
+    }
+    double r = m[1] > m[0] ? m[1] : m[0];
+    if constexpr (K % 2 == 1) r = x[K - 1] > r ? x[K - 1] : r;
+    return r;
+  }
   double m0 = x[0], m1 = x[0], m2 = x[0], m3 = x[0];
   int a = 0;
   for (; a + 4 <= k; a += 4) {
@@ -193,7 +218,22 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
   return std::max(std::max(m0, m1), std::max(m2, m3));
 }
 
+template <int K>
 [[gnu::always_inline]] inline double sum_of(const double* x, int k) {
+  if constexpr (K >= 4) {
+    // Lanes (s0, s1) and (s2, s3) of the scalar code.
+    Pair lo = {0.0, 0.0};
+    Pair hi = {0.0, 0.0};
+    int a = 0;
+    for (; a + 4 <= K; a += 4) {
+      lo += load_pair(x + a);
+      hi += load_pair(x + a + 2);
+    }
+    double s0 = lo[0];
+    for (; a < K; ++a) s0 += x[a];
+    return (s0 + lo[1]) + (hi[0] + hi[1]);
+  }
+  if constexpr (K > 0) k = K;
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   int a = 0;
   for (; a + 4 <= k; a += 4) {
@@ -207,8 +247,30 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
 }
 
 // Largest |x - y| over k >= 1 finite entries, and copies x to dst (which may
-// alias y). As in max_of, the accumulators start from an entry.
+// alias y: each pair of y is read before that pair of dst is written). As in
+// max_of, the scalar accumulators start from an entry; the pairs start from 0,
+// which is below every |x - y|.
+template <int K>
 [[gnu::always_inline]] inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
+  if constexpr (K >= 2) {
+    Pair m = {0.0, 0.0};
+    for (int a = 0; a + 2 <= K; a += 2) {
+      const Pair xv = load_pair(x + a);
+      const Pair d = xv - load_pair(y + a);
+      const Pair nd = -d;
+      const Pair ad = d > nd ? d : nd;
+      m = ad > m ? ad : m;
+      store_pair(dst + a, xv);
+    }
+    double r = m[1] > m[0] ? m[1] : m[0];
+    if constexpr (K % 2 == 1) {
+      const double d = std::abs(x[K - 1] - y[K - 1]);
+      r = d > r ? d : r;
+      dst[K - 1] = x[K - 1];
+    }
+    return r;
+  }
+  if constexpr (K > 0) k = K;
   double m0 = std::abs(x[0] - y[0]), m1 = m0;
   int a = 0;
   for (; a + 2 <= k; a += 2) {
@@ -483,7 +545,7 @@ class PairwiseEngine {
   template <int K>
   [[gnu::always_inline]] static void rescale_if_tiny(double* x, int k) {
     if constexpr (K > 0) k = K;
-    const double mx = max_of(x, k);
+    const double mx = max_of<K>(x, k);
     if (mx < kRescaleBelow && mx > 0.0) {
       // Divide rather than multiply by 1 / mx: for a subnormal mx that
       // reciprocal overflows.
@@ -576,13 +638,14 @@ class PairwiseEngine {
       const double cs = c[s];
       for (int r = 0; r < rows; ++r) out[r] = Max ? std::max(out[r], col[r] * cs) : out[r] + col[r] * cs;
     }
-    normalise<Max>(out, rows);
-    return commit<Max>(out, old, dst, rows);
+    normalise<Max, R>(out, rows);
+    return commit<Max, R>(out, old, dst, rows);
   }
 
-  template <bool Max>
+  template <bool Max, int K>
   [[gnu::always_inline]] static void normalise(double* m, int k) {
-    const double s = Max ? max_of(m, k) : sum_of(m, k);
+    if constexpr (K > 0) k = K;
+    const double s = Max ? max_of<K>(m, k) : sum_of<K>(m, k);
     if (s > 0.0) {
       const double inv = 1.0 / s;
       for (int a = 0; a < k; ++a) m[a] *= inv;
@@ -593,13 +656,13 @@ class PairwiseEngine {
 
   // dst = damped(computed, old); returns the largest entry change against old.
   // dst may alias old.
-  template <bool Max>
+  template <bool Max, int K>
   [[gnu::always_inline]] double commit(double* computed, const double* old, double* dst, int k) const {
     if (damping_ > 0.0) {
       for (int a = 0; a < k; ++a) computed[a] = (1.0 - damping_) * computed[a] + damping_ * old[a];
-      if (Max) normalise<true>(computed, k);
+      if (Max) normalise<true, K>(computed, k);
     }
-    return max_abs_diff_copy(computed, old, dst, k);
+    return max_abs_diff_copy<K>(computed, old, dst, k);
   }
 
   // One pass over the nodes in index order; Parallel writes into nxt_ from
