@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
-#include <optional>
 #include <random>
 #include <vector>
 
@@ -59,12 +59,17 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
-  // Seeding a Mersenne twister costs more than a sweep of a small graph:
-  // only when something is random.
-  std::optional<std::mt19937_64> rng;
-  if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) rng.emplace(opt.seed);
+  // Seeding a Mersenne twister costs more than a sweep of a small graph, and
+  // so does clearing the 2.5 kB of an empty std::optional holding one: only
+  // when something is random.
+  std::unique_ptr<std::mt19937_64> rng;
+  if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) {
+    rng = std::make_unique<std::mt19937_64>(opt.seed);
+  }
   std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
-  std::vector<int> order(un);
+  // Only a random order needs a permutation (one allocation less per solve).
+  const bool random_order = opt.order == IcmOrder::kRandom;
+  std::vector<int> order(random_order ? un : 0);
   std::iota(order.begin(), order.end(), 0);
 
   MapResult best;
@@ -91,16 +96,15 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     // would keep its own: skipping it gives the same run as a full sweep.
     std::fill(dirty.begin(), dirty.end(), char{1});
     while (sweeps < opt.max_sweeps) {
-      if (opt.order == IcmOrder::kRandom) std::shuffle(order.begin(), order.end(), *rng);
+      if (random_order) std::shuffle(order.begin(), order.end(), *rng);
       int changed = 0;
       double gain = 0.0;
       bool infinite_gain = false;
-      for (int v : order) {
+      for (int i = 0; i < n; ++i) {
+        const int v = random_order ? order[static_cast<std::size_t>(i)] : i;
         if (!dirty[static_cast<std::size_t>(v)]) continue;
         dirty[static_cast<std::size_t>(v)] = 0;
-        local.scores(v, x.data(), scores.data());
-        const int k = local.cardinality(v);
-        const int b = detail::argmax(scores.data(), k);
+        const int b = local.best_label(v, x.data(), scores.data());
         const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
         const double best = scores[static_cast<std::size_t>(b)];
         if (best > cur) {
@@ -131,7 +135,12 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     energy = -local.log_score(x.data());  // drop the rounding of the running sum
     if (!have_best || energy < best.energy) {
       have_best = true;
-      best.assignment.assign(x.begin(), x.end());
+      // The last run needs x no more.
+      if (run == opt.restarts || stopped) {
+        best.assignment = std::move(x);
+      } else {
+        best.assignment.assign(x.begin(), x.end());
+      }
       best.energy = energy;
       best.converged = converged;
       best.last_change = last_change;

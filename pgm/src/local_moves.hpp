@@ -11,6 +11,7 @@
 #include <random>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pgm/factor_graph.hpp"
@@ -20,6 +21,20 @@
 namespace pgm::detail {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+/// Index of the first largest entry. The largest value so far is kept rather
+/// than reloaded as s[best]: the same comparisons, with one load less each.
+inline int argmax(const double* s, int k) {
+  int best = 0;
+  double top = s[0];
+  for (int l = 1; l < k; ++l) {
+    if (s[l] > top) {
+      top = s[l];
+      best = l;
+    }
+  }
+  return best;
+}
 
 /// Local scores on the pairwise view.
 class PairwiseLocal {
@@ -31,25 +46,10 @@ class PairwiseLocal {
   int max_cardinality() const { return m_.max_cardinality(); }
   std::span<const double> unary(VarIndex v) const { return m_.unary(v); }
 
-  /// out[l] = log-score terms of `v` at label l, the others as in `x`.
-  void scores(VarIndex v, const int* x, double* __restrict__ out) const {
-    const int k = m_.cardinality(v);
-    const auto u = m_.unary(v);
-    for (int l = 0; l < k; ++l) out[l] = u[static_cast<std::size_t>(l)];
-    const double* pw = m_.pairwise().data();
-    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
-      const PairwiseModel::Edge& e = m_.edges()[static_cast<std::size_t>(inc.edge)];
-      const int xo = x[inc.other];
-      if (inc.is_first) {
-        const double* __restrict__ col = pw + e.offset + static_cast<std::int64_t>(k) * xo;
-        for (int l = 0; l < k; ++l) out[l] += col[l];
-      } else {
-        // v is the column variable: its labels are ki apart.
-        const std::ptrdiff_t ki = m_.cardinality(e.i);
-        const double* p = pw + e.offset + xo;
-        for (int l = 0; l < k; ++l, p += ki) out[l] += *p;
-      }
-    }
+  /// out[l] = log-score terms of `v` at label l, the others as in `x`;
+  /// returns the first l with the largest out[l].
+  int best_label(VarIndex v, const int* x, double* __restrict__ out) const {
+    return best_label_by_size(std::make_integer_sequence<int, kFixedLabels>(), v, x, out);
   }
 
   template <class F>
@@ -60,14 +60,58 @@ class PairwiseLocal {
   double log_score(const int* x) const {
     double s = m_.constant();
     for (int v = 0; v < m_.num_variables(); ++v) s += m_.unary(v)[static_cast<std::size_t>(x[v])];
-    const double* pw = m_.pairwise().data();
+    // The copies oriented from e.i hold the same values in the lines the
+    // scores read, which are then already cached.
+    const double* pw = m_.oriented_pairwise().data();
     for (const PairwiseModel::Edge& e : m_.edges()) {
-      s += pw[e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
+      s += pw[2 * e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
     }
     return s;
   }
 
  private:
+  // Label counts up to this get a loop of fixed length, whose running sums the
+  // compiler keeps in registers.
+  static constexpr int kFixedLabels = 16;
+
+  // Every incidence adds one contiguous column of the table oriented from v
+  // (the labels of v against the other endpoint's label). Both paths add the
+  // columns in incidence order, so they give the same sums.
+  template <int... K>
+  int best_label_by_size(std::integer_sequence<int, K...>, VarIndex v, const int* x, double* __restrict__ out) const {
+    const int k = m_.cardinality(v);
+    int best = 0;
+    if (!((k == K + 1 && (best = best_label_fixed<K + 1>(v, x, out), true)) || ...)) {
+      scores_any(k, v, x, out);
+      best = argmax(out, k);
+    }
+    return best;
+  }
+
+  template <int K>
+  int best_label_fixed(VarIndex v, const int* x, double* __restrict__ out) const {
+    const double* u = m_.unary(v).data();
+    double s[K];
+    for (int l = 0; l < K; ++l) s[l] = u[l];
+    const double* tab = m_.oriented_pairwise().data();
+    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
+      const double* __restrict__ col = tab + inc.table + K * x[inc.other];
+      for (int l = 0; l < K; ++l) s[l] += col[l];
+    }
+    for (int l = 0; l < K; ++l) out[l] = s[l];
+    return argmax(s, K);
+  }
+
+  void scores_any(int k, VarIndex v, const int* x, double* __restrict__ out) const {
+    const double* u = m_.unary(v).data();
+    for (int l = 0; l < k; ++l) out[l] = u[l];
+    const double* tab = m_.oriented_pairwise().data();
+    for (const PairwiseModel::Incidence& inc : m_.incident(v)) {
+      const double* __restrict__ col = tab + inc.table + static_cast<std::int64_t>(k) * x[inc.other];
+      for (int l = 0; l < k; ++l) out[l] += col[l];
+    }
+  }
+
   const PairwiseModel& m_;
 };
 
@@ -110,7 +154,8 @@ class GeneralLocal {
     return {unary_.data() + unary_offset_[static_cast<std::size_t>(v)], static_cast<std::size_t>(g_.cardinality(v))};
   }
 
-  void scores(VarIndex v, const int* x, double* out) const {
+  /// As PairwiseLocal::best_label.
+  int best_label(VarIndex v, const int* x, double* out) const {
     const int k = g_.cardinality(v);
     std::fill(out, out + k, 0.0);
     for (const FactorSlot& s : g_.factors_of(v)) {
@@ -124,6 +169,7 @@ class GeneralLocal {
       const std::size_t st = f.stride(s.position);
       for (int l = 0; l < k; ++l) out[l] += t[static_cast<Eigen::Index>(base + st * static_cast<std::size_t>(l))];
     }
+    return argmax(out, k);
   }
 
   template <class F>
@@ -151,7 +197,6 @@ class GeneralLocal {
   std::vector<VarIndex> nb_;
 };
 
-/// Index of the first largest entry.
 /// Throws ModelError unless a given start assignment (start == kGiven) has one
 /// label in range per variable of cardinalities `card`.
 inline void check_initial(IcmStart start, const Assignment& initial, const std::vector<int>& card) {
@@ -166,14 +211,6 @@ inline void check_initial(IcmStart start, const Assignment& initial, const std::
                        std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
     }
   }
-}
-
-inline int argmax(const double* s, int k) {
-  int best = 0;
-  for (int l = 1; l < k; ++l) {
-    if (s[l] > s[best]) best = l;
-  }
-  return best;
 }
 
 template <class Local>

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <unordered_map>
 #include <utility>
@@ -173,8 +174,39 @@ void iterate(Engine& en, const RunControl& rc, RunStats& stats) {
 
 // Reductions with four independent accumulators: the short vectors of the
 // pairwise path are otherwise bound by the latency of one dependency chain.
-inline double max_of(const double* x, int k) {
-  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+// These and the message helpers below are forced inline: with a fixed length
+// they unroll into a few instructions on registers, while as calls they would
+// make the compiler keep the vectors in memory. K > 0 fixes k = K and works on
+// pairs of entries (GCC vector extension; SSE2 registers), which the compiler
+// does not find on its own for these reductions; every lane does the same
+// operations in the same order as the scalar code, so the results agree.
+
+using Pair = double __attribute__((vector_size(16)));
+
+[[gnu::always_inline]] inline Pair load_pair(const double* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+[[gnu::always_inline]] inline void store_pair(double* p, Pair v) { std::memcpy(p, &v, sizeof v); }
+
+// Largest of k >= 1 entries that are all >= 0 (products of probabilities).
+// Starting from x[0] rather than 0 gives the same maximum without a compare
+// against a constant per accumulator.
+template <int K>
+[[gnu::always_inline]] inline double max_of(const double* x, int k) {
+  if constexpr (K >= 2) {
+    Pair m = load_pair(x);
+    for (int a = 2; a + 2 <= K; a += 2) {
+      const Pair p = load_pair(x + a);
+      m = p > m ? p : m;
+    }
+    double r = m[1] > m[0] ? m[1] : m[0];
+    if constexpr (K % 2 == 1) r = x[K - 1] > r ? x[K - 1] : r;
+    return r;
+  }
+  double m0 = x[0], m1 = x[0], m2 = x[0], m3 = x[0];
   int a = 0;
   for (; a + 4 <= k; a += 4) {
     m0 = std::max(m0, x[a]);
@@ -186,7 +218,22 @@ inline double max_of(const double* x, int k) {
   return std::max(std::max(m0, m1), std::max(m2, m3));
 }
 
-inline double sum_of(const double* x, int k) {
+template <int K>
+[[gnu::always_inline]] inline double sum_of(const double* x, int k) {
+  if constexpr (K >= 4) {
+    // Lanes (s0, s1) and (s2, s3) of the scalar code.
+    Pair lo = {0.0, 0.0};
+    Pair hi = {0.0, 0.0};
+    int a = 0;
+    for (; a + 4 <= K; a += 4) {
+      lo += load_pair(x + a);
+      hi += load_pair(x + a + 2);
+    }
+    double s0 = lo[0];
+    for (; a < K; ++a) s0 += x[a];
+    return (s0 + lo[1]) + (hi[0] + hi[1]);
+  }
+  if constexpr (K > 0) k = K;
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   int a = 0;
   for (; a + 4 <= k; a += 4) {
@@ -199,9 +246,32 @@ inline double sum_of(const double* x, int k) {
   return (s0 + s1) + (s2 + s3);
 }
 
-// Largest |x - y|, and copies x to dst (which may alias y).
-inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
-  double m0 = 0.0, m1 = 0.0;
+// Largest |x - y| over k >= 1 finite entries, and copies x to dst (which may
+// alias y: each pair of y is read before that pair of dst is written). As in
+// max_of, the scalar accumulators start from an entry; the pairs start from 0,
+// which is below every |x - y|.
+template <int K>
+[[gnu::always_inline]] inline double max_abs_diff_copy(const double* x, const double* y, double* dst, int k) {
+  if constexpr (K >= 2) {
+    Pair m = {0.0, 0.0};
+    for (int a = 0; a + 2 <= K; a += 2) {
+      const Pair xv = load_pair(x + a);
+      const Pair d = xv - load_pair(y + a);
+      const Pair nd = -d;
+      const Pair ad = d > nd ? d : nd;
+      m = ad > m ? ad : m;
+      store_pair(dst + a, xv);
+    }
+    double r = m[1] > m[0] ? m[1] : m[0];
+    if constexpr (K % 2 == 1) {
+      const double d = std::abs(x[K - 1] - y[K - 1]);
+      r = d > r ? d : r;
+      dst[K - 1] = x[K - 1];
+    }
+    return r;
+  }
+  if constexpr (K > 0) k = K;
+  double m0 = std::abs(x[0] - y[0]), m1 = m0;
   int a = 0;
   for (; a + 2 <= k; a += 2) {
     m0 = std::max(m0, std::abs(x[a] - y[a]));
@@ -325,11 +395,13 @@ class PairwiseEngine {
     bool ok = true;
     const int n = m_.num_variables();
     var.assign(static_cast<std::size_t>(n), Eigen::ArrayXd());
-    std::vector<std::vector<double>> cav(edge ? 2 * static_cast<std::size_t>(m_.num_edges()) : 0);
+    // The cavity of v towards message d has the size of the reverse message
+    // d ^ 1, so one flat buffer laid out like the messages holds them all.
+    std::vector<double> cav(edge ? msg_.size() : 0);
     for (int v = 0; v < n; ++v) {
       const int k = m_.cardinality(v);
-      const double* full = cavities(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
-        if (edge) cav[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)])].assign(c, c + k);
+      const double* full = cavities<0>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
+        if (edge) std::copy_n(c, k, cav.data() + moff_[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)] ^ 1)]);
       });
       Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(full, k);
       const double s = bv.sum();
@@ -347,8 +419,8 @@ class PairwiseEngine {
         const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
         const int ki = m_.cardinality(ed.i);
         const int kj = m_.cardinality(ed.j);
-        const auto& a = cav[2 * static_cast<std::size_t>(e)];       // cavity of i towards j
-        const auto& bb = cav[2 * static_cast<std::size_t>(e) + 1];  // cavity of j towards i
+        const double* a = cav.data() + moff_[2 * static_cast<std::size_t>(e) + 1];  // cavity of i towards j
+        const double* bb = cav.data() + moff_[2 * static_cast<std::size_t>(e)];     // cavity of j towards i
         Eigen::ArrayXd be(ki * kj);
         const double* t = table_.data() + ed.offset;
         for (int y = 0; y < kj; ++y) {
@@ -462,10 +534,18 @@ class PairwiseEngine {
   }
   int source_of(int d) const { return target_of(d ^ 1); }
 
+  // Label counts up to this get loops of fixed length: the compiler unrolls
+  // them and keeps short vectors (a message being summed, the suffix product)
+  // in registers. The fixed and the general code do the same operations in the
+  // same order, so they give the same messages.
+  static constexpr int kFixedLabels = 16;
+
   // Divides by the largest entry when it has become tiny, so long products do
-  // not underflow (the scale cancels in every normalisation).
-  static void rescale_if_tiny(double* x, int k) {
-    const double mx = max_of(x, k);
+  // not underflow (the scale cancels in every normalisation). K > 0 fixes k.
+  template <int K>
+  [[gnu::always_inline]] static void rescale_if_tiny(double* x, int k) {
+    if constexpr (K > 0) k = K;
+    const double mx = max_of<K>(x, k);
     if (mx < kRescaleBelow && mx > 0.0) {
       // Divide rather than multiply by 1 / mx: for a subnormal mx that
       // reciprocal overflows.
@@ -473,23 +553,39 @@ class PairwiseEngine {
     }
   }
 
+  // q = p * in, then rescaled if tiny. The restrict-qualified arguments let
+  // the compiler vectorise the fixed-length loops.
+  template <int K>
+  [[gnu::always_inline]] static void product(const double* __restrict__ p, const double* __restrict__ in,
+                                             double* __restrict__ q, int k) {
+    if constexpr (K > 0) k = K;
+    for (int a = 0; a < k; ++a) q[a] = p[a] * in[a];
+    rescale_if_tiny<K>(q, k);
+  }
+
+  // x *= in, then rescaled if tiny.
+  template <int K>
+  [[gnu::always_inline]] static void multiply(double* __restrict__ x, const double* __restrict__ in, int k) {
+    if constexpr (K > 0) k = K;
+    for (int a = 0; a < k; ++a) x[a] *= in[a];
+    rescale_if_tiny<K>(x, k);
+  }
+
   // For every incidence t of v (except the outgoing message `skip`, or only
   // `only` when >= 0): the cavity phi_v * prod of incoming messages but the one
   // through t, from prefix and suffix products (no division, so zeros need no
-  // special case). Calls sink(t, cavity). Returns the full product.
-  template <class Sink>
+  // special case). Calls sink(t, cavity). Returns the full product. K > 0 is
+  // the cardinality of v.
+  template <int K, class Sink>
   const double* cavities(int v, const double* msgs, int skip, int only, Sink&& sink) {
-    const int k = m_.cardinality(v);
+    const int k = K > 0 ? K : m_.cardinality(v);
     const auto t0 = ioff_[static_cast<std::size_t>(v)];
     const int deg = static_cast<int>(ioff_[static_cast<std::size_t>(v) + 1] - t0);
     double* pre = prefix_.data();
     std::copy_n(phi_.data() + uoff_[static_cast<std::size_t>(v)], k, pre);
     for (int t = 0; t < deg; ++t) {
       const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
-      const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
-      double* q = pre + static_cast<std::ptrdiff_t>(t + 1) * k;
-      for (int a = 0; a < k; ++a) q[a] = p[a] * in[a];
-      rescale_if_tiny(q, k);
+      product<K>(pre + static_cast<std::ptrdiff_t>(t) * k, in, pre + static_cast<std::ptrdiff_t>(t + 1) * k, k);
     }
     double* suf = suffix_.data();
     std::fill_n(suf, k, 1.0);
@@ -497,46 +593,59 @@ class PairwiseEngine {
     for (int t = deg - 1; t >= 0; --t) {
       const int d = out_[static_cast<std::size_t>(t0 + t)];
       if (d != skip && (only < 0 || d == only)) {
-        const double* p = pre + static_cast<std::ptrdiff_t>(t) * k;
-        for (int a = 0; a < k; ++a) c[a] = p[a] * suf[a];
-        rescale_if_tiny(c, k);
+        product<K>(pre + static_cast<std::ptrdiff_t>(t) * k, suf, c, k);
         sink(t0 + t, static_cast<const double*>(c));
       }
-      if (t > 0) {
-        const double* in = msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])];
-        for (int a = 0; a < k; ++a) suf[a] *= in[a];
-        rescale_if_tiny(suf, k);
-      }
+      if (t > 0) multiply<K>(suf, msgs + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t0 + t)])], k);
     }
     return pre + static_cast<std::ptrdiff_t>(deg) * k;
   }
 
-  // The new message d from the cavity c of its source, normalised.
-  template <bool Max>
-  void send(int d, const double* __restrict__ c, double* __restrict__ out) const {
+  // Computes message d from the cavity c of its source, normalised and
+  // damped, writes it to dst (which may alias old, its current value) and
+  // returns its largest entry change. K > 0: the source has K labels, and the
+  // fixed path applies when the target has K too.
+  template <bool Max, int K>
+  double send(int d, const double* __restrict__ c, const double* old, double* dst) {
     const auto& ed = m_.edges()[static_cast<std::size_t>(d / 2)];
-    const double* tab = table_.data() + ed.offset;
-    const int ki = m_.cardinality(ed.i);
-    const int kj = m_.cardinality(ed.j);
     // out(r) = op_s A(r, s) c(s) with A column-major rows x cols: a sum of
     // scaled contiguous columns, independent across r (no reduction chain).
     // i to j uses the transposed table, j to i the table itself.
     const bool to_j = (d & 1) == 0;
-    const double* a = to_j ? table_t_.data() + ed.offset : tab;
-    const int rows = to_j ? kj : ki;
-    const int cols = to_j ? ki : kj;
+    const double* a = (to_j ? table_t_.data() : table_.data()) + ed.offset;
+    const int rows = m_.cardinality(to_j ? ed.j : ed.i);
+    if constexpr (K > 0) {
+      if (rows == K) return send_from<Max, K>(a, K, K, c, old, dst);
+    }
+    return send_from<Max, 0>(a, rows, m_.cardinality(to_j ? ed.i : ed.j), c, old, dst);
+  }
+
+  // send() on the table a (rows x cols); R > 0 fixes rows = cols = R.
+  template <bool Max, int R>
+  [[gnu::always_inline]] double send_from(const double* __restrict__ a, int rows, int cols,
+                                         const double* __restrict__ c, const double* old, double* dst) {
+    if constexpr (R > 0) {
+      rows = R;
+      cols = R;
+    }
+    double fixed[R > 0 ? R : 1];
+    double* __restrict__ out = R > 0 ? fixed : tmp_.data();
     std::fill_n(out, rows, 0.0);
+    // Two columns per iteration halve the loop overhead of short columns.
+#pragma GCC unroll 2
     for (int s = 0; s < cols; ++s) {
       const double* __restrict__ col = a + static_cast<std::ptrdiff_t>(rows) * s;
       const double cs = c[s];
       for (int r = 0; r < rows; ++r) out[r] = Max ? std::max(out[r], col[r] * cs) : out[r] + col[r] * cs;
     }
-    normalise<Max>(out, rows);
+    normalise<Max, R>(out, rows);
+    return commit<Max, R>(out, old, dst, rows);
   }
 
-  template <bool Max>
-  static void normalise(double* m, int k) {
-    const double s = Max ? max_of(m, k) : sum_of(m, k);
+  template <bool Max, int K>
+  [[gnu::always_inline]] static void normalise(double* m, int k) {
+    if constexpr (K > 0) k = K;
+    const double s = Max ? max_of<K>(m, k) : sum_of<K>(m, k);
     if (s > 0.0) {
       const double inv = 1.0 / s;
       for (int a = 0; a < k; ++a) m[a] *= inv;
@@ -547,13 +656,13 @@ class PairwiseEngine {
 
   // dst = damped(computed, old); returns the largest entry change against old.
   // dst may alias old.
-  template <bool Max>
-  double commit(double* computed, const double* old, double* dst, int k) const {
+  template <bool Max, int K>
+  [[gnu::always_inline]] double commit(double* computed, const double* old, double* dst, int k) const {
     if (damping_ > 0.0) {
       for (int a = 0; a < k; ++a) computed[a] = (1.0 - damping_) * computed[a] + damping_ * old[a];
-      if (Max) normalise<true>(computed, k);
+      if (Max) normalise<true, K>(computed, k);
     }
-    return max_abs_diff_copy(computed, old, dst, k);
+    return max_abs_diff_copy<K>(computed, old, dst, k);
   }
 
   // One pass over the nodes in index order; Parallel writes into nxt_ from
@@ -561,30 +670,41 @@ class PairwiseEngine {
   template <bool Max, bool Parallel>
   double sweep() {
     double change = 0.0;
-    double* dst_base = Parallel ? nxt_.data() : msg_.data();
+    double* dst = Parallel ? nxt_.data() : msg_.data();
     for (int v = 0; v < m_.num_variables(); ++v) {
-      cavities(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
-        const int d = out_[static_cast<std::size_t>(t)];
-        send<Max>(d, c, tmp_.data());
-        const auto off = moff_[static_cast<std::size_t>(d)];
-        change = std::max(change, commit<Max>(tmp_.data(), msg_.data() + off, dst_base + off, size_of(d)));
-      });
+      change = std::max(change, update_by_size<Max>(std::make_integer_sequence<int, kFixedLabels>(), v, dst));
     }
+    return change;
+  }
+
+  template <bool Max, int... K>
+  double update_by_size(std::integer_sequence<int, K...>, int v, double* dst) {
+    const int k = m_.cardinality(v);
+    double change = 0.0;
+    if (!((k == K + 1 && (change = update<Max, K + 1>(v, dst), true)) || ...)) change = update<Max, 0>(v, dst);
+    return change;
+  }
+
+  // The messages out of v, written into dst (msg_ or nxt_); K > 0 is the
+  // cardinality of v.
+  template <bool Max, int K>
+  double update(int v, double* dst) {
+    double change = 0.0;
+    cavities<K>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
+      const int d = out_[static_cast<std::size_t>(t)];
+      const auto off = moff_[static_cast<std::size_t>(d)];
+      change = std::max(change, send<Max, K>(d, c, msg_.data() + off, dst + off));
+    });
     return change;
   }
 
   // Candidates (and heap keys) of the messages out of v: all but `skip`, or only `only`.
   void refresh(int v, int skip, int only) {
-    cavities(v, msg_.data(), skip, only, [&](std::int64_t t, const double* c) {
+    cavities<0>(v, msg_.data(), skip, only, [&](std::int64_t t, const double* c) {
       const int d = out_[static_cast<std::size_t>(t)];
-      if (max_) {
-        send<true>(d, c, tmp_.data());
-      } else {
-        send<false>(d, c, tmp_.data());
-      }
       const auto off = moff_[static_cast<std::size_t>(d)];
-      const double r = max_ ? commit<true>(tmp_.data(), msg_.data() + off, cand_.data() + off, size_of(d))
-                            : commit<false>(tmp_.data(), msg_.data() + off, cand_.data() + off, size_of(d));
+      const double r = max_ ? send<true, 0>(d, c, msg_.data() + off, cand_.data() + off)
+                            : send<false, 0>(d, c, msg_.data() + off, cand_.data() + off);
       heap_.set(d, r);
     });
   }
