@@ -30,12 +30,12 @@ struct SceneShape {
 inline pgm::CrfModel shape_model(const SceneShape& s, pgm::UnaryMode mode = pgm::UnaryMode::kConfidenceScaled) {
   pgm::NodeType nt;
   nt.name = "object";
-  for (int c = 0; c < s.classes; ++c) nt.classes.push_back("class" + std::to_string(c));
-  for (int f = 0; f < s.node_features; ++f) nt.features.push_back("f" + std::to_string(f));
+  for (int c = 0; c < s.classes; ++c) nt.classes.push_back(std::string("class").append(std::to_string(c)));
+  for (int f = 0; f < s.node_features; ++f) nt.features.push_back(std::string("f").append(std::to_string(f)));
   nt.unary_mode = mode;
   pgm::EdgeType et;
   et.name = "near";
-  for (int f = 0; f < s.edge_features; ++f) et.features.push_back("g" + std::to_string(f));
+  for (int f = 0; f < s.edge_features; ++f) et.features.push_back(std::string("g").append(std::to_string(f)));
   et.bias = s.edge_bias;
   return pgm::CrfModel({nt}, {et});
 }
