@@ -6,6 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <vector>
 
 #include "bench_models.hpp"
@@ -42,6 +43,35 @@ void BM_LbpSceneGraphSweep(benchmark::State& state) {
 BENCHMARK(BM_LbpSceneGraphSweep)
     ->ArgNames({"schedule", "max"})
     ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({1, 1});
+
+// The sweeps alone, without the setup of a solve (exp-tables, message
+// buffers) and its end (beliefs, Bethe log Z): the wall time from the end of
+// the first sweep to the end of the last, through the per-sweep callback.
+void BM_LbpSceneGraphSweepOnly(benchmark::State& state) {
+  const PairwiseModel m = PairwiseModel::from(bench::scene_graph_crf(1));
+  const int sweeps = 101;
+  LoopyBp::Options o;
+  o.schedule = static_cast<BpSchedule>(state.range(0));
+  o.semiring = state.range(1) ? BpSemiring::kMaxProduct : BpSemiring::kSumProduct;
+  o.tolerance = 0.0;
+  o.max_iterations = sweeps;
+  std::chrono::steady_clock::time_point first, last;
+  o.callback = [&](const IterationInfo& info) {
+    if (info.iteration == 1) first = std::chrono::steady_clock::now();
+    if (info.iteration == sweeps) last = std::chrono::steady_clock::now();
+    return true;
+  };
+  const LoopyBp bp(o);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(bp.solve_marginals(m).variable_beliefs.data());
+    state.SetIterationTime(std::chrono::duration<double>(last - first).count());
+  }
+  per_sweep(state, sweeps - 1);
+}
+BENCHMARK(BM_LbpSceneGraphSweepOnly)
+    ->ArgNames({"schedule", "max"})
+    ->Args({0, 0})->Args({1, 0})->Args({1, 1})
+    ->UseManualTime();
 
 // A complete solve (to tolerance 1e-9) per scene graph, as the anchoring system runs it.
 void BM_LbpSceneGraphSolve(benchmark::State& state) {

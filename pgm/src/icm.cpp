@@ -66,7 +66,13 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) {
     rng = std::make_unique<std::mt19937_64>(opt.seed);
   }
-  std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
+  // Scores and dirty flags of small graphs live on the stack: two heap
+  // allocations are a sizeable part of a solve on a scene graph.
+  constexpr int kSmall = 64;
+  const int kmax = std::max(local.max_cardinality(), 1);
+  double small_scores[kSmall];
+  std::vector<double> big_scores(kmax > kSmall ? static_cast<std::size_t>(kmax) : 0);
+  double* scores = kmax > kSmall ? big_scores.data() : small_scores;
   // Only a random order needs a permutation (one allocation less per solve).
   const bool random_order = opt.order == IcmOrder::kRandom;
   std::vector<int> order(random_order ? un : 0);
@@ -75,7 +81,9 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
   MapResult best;
   best.energy = std::numeric_limits<double>::infinity();
   std::vector<int> x(un);
-  std::vector<char> dirty(un, 1);
+  char small_dirty[kSmall];
+  std::vector<char> big_dirty(n > kSmall ? un : 0);
+  char* dirty = n > kSmall ? big_dirty.data() : small_dirty;
   int total_sweeps = 0;
   bool stopped = false;
   bool have_best = false;
@@ -94,7 +102,7 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     int sweeps = 0;
     // A variable whose neighbours kept their labels since it was last visited
     // would keep its own: skipping it gives the same run as a full sweep.
-    std::fill(dirty.begin(), dirty.end(), char{1});
+    std::fill_n(dirty, n, char{1});
     while (sweeps < opt.max_sweeps) {
       if (random_order) std::shuffle(order.begin(), order.end(), *rng);
       int changed = 0;
@@ -104,7 +112,7 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
         const int v = random_order ? order[static_cast<std::size_t>(i)] : i;
         if (!dirty[static_cast<std::size_t>(v)]) continue;
         dirty[static_cast<std::size_t>(v)] = 0;
-        const int b = local.best_label(v, x.data(), scores.data());
+        const int b = local.best_label(v, x.data(), scores);
         const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
         const double best = scores[static_cast<std::size_t>(b)];
         if (best > cur) {

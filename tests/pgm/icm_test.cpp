@@ -57,6 +57,29 @@ TEST(Icm, StaysInALocalOptimumThatSingleFlipsCannotLeave) {
   EXPECT_EQ(r.iterations, 1);
 }
 
+// Beyond the sizes whose work buffers live on the stack (more than 64
+// variables and labels): still a single-flip local optimum.
+TEST(Icm, LargeModelsEndInASingleFlipLocalOptimum) {
+  for (const int labels : {3, 70}) {
+    test::ModelSpec s;
+    s.labels = labels;
+    s.seed = 9;
+    const FactorGraph g = test::grid(12, 12, s);
+    const MapResult r = Icm().solve(g);
+    ASSERT_TRUE(r.converged);
+    EXPECT_NEAR(r.energy, g.energy(r.assignment), 1e-9);
+    Assignment x = r.assignment;
+    for (int v = 0; v < g.num_variables(); ++v) {
+      const int keep = x[static_cast<std::size_t>(v)];
+      for (int l = 0; l < g.cardinality(v); ++l) {
+        x[static_cast<std::size_t>(v)] = l;
+        EXPECT_GE(g.energy(x), r.energy - 1e-9) << "variable " << v << " label " << l;
+      }
+      x[static_cast<std::size_t>(v)] = keep;
+    }
+  }
+}
+
 TEST(Icm, RandomRestartsKeepTheLowestEnergyRun) {
   Icm::Options o;
   o.restarts = 6;
