@@ -320,13 +320,14 @@ class PairwiseEngine {
     for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
     table_.resize(m.pairwise().size());
     table_t_.resize(m.pairwise().size());
+    table_shift_.resize(static_cast<std::size_t>(ne));
     for (int e = 0; e < ne; ++e) {
       const auto& ed = m.edges()[static_cast<std::size_t>(e)];
       const int ki = m.cardinality(ed.i);
       const int kj = m.cardinality(ed.j);
       const auto sz = static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj);
       double* t = table_.data() + ed.offset;
-      to_linear(m.pairwise().data() + ed.offset, sz, t);
+      table_shift_[static_cast<std::size_t>(e)] = to_linear(m.pairwise().data() + ed.offset, sz, t);
       double* tt = table_t_.data() + ed.offset;
       for (int y = 0; y < kj; ++y) {
         for (int x = 0; x < ki; ++x) tt[y + kj * x] = t[x + ki * y];
@@ -414,6 +415,9 @@ class PairwiseEngine {
       var[static_cast<std::size_t>(v)] = std::move(bv);
     }
     if (edge) {
+      edge_energy_ = 0.0;
+      la_.resize(static_cast<std::size_t>(kmax_));
+      lb_.resize(static_cast<std::size_t>(kmax_));
       edge->assign(static_cast<std::size_t>(m_.num_edges()), Eigen::ArrayXd());
       for (int e = 0; e < m_.num_edges(); ++e) {
         const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
@@ -429,6 +433,24 @@ class PairwiseEngine {
         const double s = be.sum();
         if (s > 0.0) {
           be /= s;
+          // The Bethe edge term sum p (E(x, y) + u_i(x) + u_j(y) - log p) with
+          // log p = log a(x) + E(x, y) - shift + log b(y) - log s: E cancels,
+          // and ki + kj logs replace ki * kj.
+          const auto ui = m_.unary(ed.i);
+          const auto uj = m_.unary(ed.j);
+          for (int x = 0; x < ki; ++x) la_[static_cast<std::size_t>(x)] = a[x] > 0.0 ? std::log(a[x]) : 0.0;
+          for (int y = 0; y < kj; ++y) lb_[static_cast<std::size_t>(y)] = bb[y] > 0.0 ? std::log(bb[y]) : 0.0;
+          double term = 0.0, mass = 0.0;
+          for (int y = 0; y < kj; ++y) {
+            for (int x = 0; x < ki; ++x) {
+              const double p = be[x + ki * y];
+              if (p <= 0.0) continue;
+              term += p * (ui[static_cast<std::size_t>(x)] + uj[static_cast<std::size_t>(y)] -
+                           la_[static_cast<std::size_t>(x)] - lb_[static_cast<std::size_t>(y)]);
+              mass += p;
+            }
+          }
+          edge_energy_ += term + mass * (table_shift_[static_cast<std::size_t>(e)] + std::log(s));
         } else {
           be.setConstant(1.0 / (ki * kj));
           ok = false;
@@ -439,24 +461,10 @@ class PairwiseEngine {
     return ok;
   }
 
-  // Bethe log Z from beliefs (the Bethe free energy of a pairwise MRF).
-  double bethe_log_z(const std::vector<Eigen::ArrayXd>& var, const std::vector<Eigen::ArrayXd>& edge) const {
-    double lz = m_.constant();
-    for (int e = 0; e < m_.num_edges(); ++e) {
-      const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
-      const int ki = m_.cardinality(ed.i);
-      const int kj = m_.cardinality(ed.j);
-      const auto ui = m_.unary(ed.i);
-      const auto uj = m_.unary(ed.j);
-      const auto& be = edge[static_cast<std::size_t>(e)];
-      for (int y = 0; y < kj; ++y) {
-        for (int x = 0; x < ki; ++x) {
-          const double p = be[x + ki * y];
-          if (p <= 0.0) continue;
-          lz += p * (m_.edge_value(e, x, y) + ui[static_cast<std::size_t>(x)] + uj[static_cast<std::size_t>(y)] - std::log(p));
-        }
-      }
-    }
+  // Bethe log Z (the Bethe free energy of a pairwise MRF) from the variable
+  // beliefs and the edge terms that beliefs() summed with the edge beliefs.
+  double bethe_log_z(const std::vector<Eigen::ArrayXd>& var) const {
+    double lz = m_.constant() + edge_energy_;
     for (int v = 0; v < m_.num_variables(); ++v) {
       const int deg = static_cast<int>(ioff_[static_cast<std::size_t>(v) + 1] - ioff_[static_cast<std::size_t>(v)]);
       const auto u = m_.unary(v);
@@ -519,10 +527,12 @@ class PairwiseEngine {
   }
 
  private:
-  static void to_linear(const double* t, std::size_t n, double* out) {
+  // out = exp(t - max t); returns max t (the shift), -inf when all are zero.
+  static double to_linear(const double* t, std::size_t n, double* out) {
     double mx = kNegInf;
     for (std::size_t k = 0; k < n; ++k) mx = std::max(mx, t[k]);
     for (std::size_t k = 0; k < n; ++k) out[k] = mx == kNegInf ? 0.0 : std::exp(t[k] - mx);
+    return mx;
   }
 
   int size_of(int d) const {
@@ -721,6 +731,9 @@ class PairwiseEngine {
   std::vector<std::int64_t> ioff_;
   std::vector<int> in_, out_;
   std::vector<double> prefix_, suffix_, c_, tmp_;
+  std::vector<double> table_shift_;  // per edge: the max log-potential taken out of its exp-table
+  double edge_energy_ = 0.0;         // sum over the edges of the Bethe edge terms (see beliefs)
+  std::vector<double> la_, lb_;      // logs of the two cavities of one edge
   ResidualHeap heap_;
 };
 
@@ -1144,7 +1157,7 @@ MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& 
   MarginalResult r;
   iterate(en, control(o), r);
   const bool ok = en.beliefs(r.variable_beliefs, &r.factor_beliefs);
-  if (!max_product) r.log_z = ok ? en.bethe_log_z(r.variable_beliefs, r.factor_beliefs) : kNegInf;
+  if (!max_product) r.log_z = ok ? en.bethe_log_z(r.variable_beliefs) : kNegInf;
   return r;
 }
 
