@@ -433,28 +433,12 @@ class PairwiseEngine {
         const double s = be.sum();
         if (s > 0.0) {
           be /= s;
-          // The Bethe edge term sum p (E(x, y) + u_i(x) + u_j(y) - log p) with
-          // log p = log a(x) + E(x, y) - shift + log b(y) - log s: E cancels,
-          // and ki + kj logs replace ki * kj.
-          const auto ui = m_.unary(ed.i);
-          const auto uj = m_.unary(ed.j);
-          for (int x = 0; x < ki; ++x) la_[static_cast<std::size_t>(x)] = a[x] > 0.0 ? std::log(a[x]) : 0.0;
-          for (int y = 0; y < kj; ++y) lb_[static_cast<std::size_t>(y)] = bb[y] > 0.0 ? std::log(bb[y]) : 0.0;
-          double term = 0.0, mass = 0.0;
-          for (int y = 0; y < kj; ++y) {
-            for (int x = 0; x < ki; ++x) {
-              const double p = be[x + ki * y];
-              if (p <= 0.0) continue;
-              term += p * (ui[static_cast<std::size_t>(x)] + uj[static_cast<std::size_t>(y)] -
-                           la_[static_cast<std::size_t>(x)] - lb_[static_cast<std::size_t>(y)]);
-              mass += p;
-            }
-          }
-          edge_energy_ += term + mass * (table_shift_[static_cast<std::size_t>(e)] + std::log(s));
         } else {
           be.setConstant(1.0 / (ki * kj));
           ok = false;
         }
+        // Max-product reports no log Z.
+        if (!max_ && s > 0.0) edge_energy_ += bethe_edge_term(e, a, bb, be, s);
         (*edge)[static_cast<std::size_t>(e)] = std::move(be);
       }
     }
@@ -527,6 +511,31 @@ class PairwiseEngine {
   }
 
  private:
+  // The Bethe edge term sum p (E(x, y) + u_i(x) + u_j(y) - log p) of edge e
+  // whose normalised belief be came from the cavities a (of i) and b (of j)
+  // with normaliser s: log p = log a(x) + E(x, y) - shift + log b(y) - log s,
+  // so E cancels and ki + kj logarithms replace ki * kj.
+  double bethe_edge_term(int e, const double* a, const double* b, const Eigen::ArrayXd& be, double s) {
+    const auto& ed = m_.edges()[static_cast<std::size_t>(e)];
+    const int ki = m_.cardinality(ed.i);
+    const int kj = m_.cardinality(ed.j);
+    const auto ui = m_.unary(ed.i);
+    const auto uj = m_.unary(ed.j);
+    for (int x = 0; x < ki; ++x) la_[static_cast<std::size_t>(x)] = a[x] > 0.0 ? std::log(a[x]) : 0.0;
+    for (int y = 0; y < kj; ++y) lb_[static_cast<std::size_t>(y)] = b[y] > 0.0 ? std::log(b[y]) : 0.0;
+    double term = 0.0, mass = 0.0;
+    for (int y = 0; y < kj; ++y) {
+      for (int x = 0; x < ki; ++x) {
+        const double p = be[x + ki * y];
+        if (p <= 0.0) continue;
+        term += p * (ui[static_cast<std::size_t>(x)] + uj[static_cast<std::size_t>(y)] -
+                     la_[static_cast<std::size_t>(x)] - lb_[static_cast<std::size_t>(y)]);
+        mass += p;
+      }
+    }
+    return term + mass * (table_shift_[static_cast<std::size_t>(e)] + std::log(s));
+  }
+
   // out = exp(t - max t); returns max t (the shift), -inf when all are zero.
   static double to_linear(const double* t, std::size_t n, double* out) {
     double mx = kNegInf;
