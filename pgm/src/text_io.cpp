@@ -22,6 +22,29 @@ bool is_space(char c) {
 
 }  // namespace
 
+void TokenList::fail(std::size_t i, const std::string& problem) const {
+  throw FormatError(file_, i < t_.size() ? t_[i].line : (t_.empty() ? fallback_line_ : t_.back().line), problem);
+}
+
+std::int64_t TokenList::get_int(std::size_t i, const std::string& what, std::int64_t lo, std::int64_t hi) const {
+  std::int64_t x = 0;
+  if (i >= t_.size()) fail(i, "unexpected end of file, expected " + what);
+  if (!parse_int(t_[i].text, x)) fail(i, "expected " + what + " (an integer), found " + quoted(t_[i].text));
+  if (x < lo || x > hi) {
+    fail(i, what + " " + std::to_string(x) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return x;
+}
+
+double TokenList::get_double(std::size_t i, const std::string& what) const {
+  double x = 0.0;
+  if (i >= t_.size()) fail(i, "unexpected end of file, expected " + what);
+  if (!parse_double(t_[i].text, x) || std::isnan(x)) {
+    fail(i, "expected " + what + " (a number), found " + quoted(t_[i].text));
+  }
+  return x;
+}
+
 std::string quoted(std::string_view token) {
   constexpr std::size_t kMaxShown = 40;
   std::string s(token.substr(0, kMaxShown));

@@ -10,6 +10,7 @@
 #include <iosfwd>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pgm/format_error.hpp"
@@ -58,6 +59,27 @@ class TokenReader {
   std::size_t line_ = 1;
   std::size_t token_line_ = 1;
   char comment_;
+};
+
+/// Tokens already taken from a TokenReader, read by index: for formats whose
+/// layout is known only after counting the tokens. Holds a reference to them.
+class TokenList {
+ public:
+  /// `fallback_line`: the line of errors when there is no token at all.
+  TokenList(std::string file, const std::vector<TokenReader::Token>& tokens, std::size_t fallback_line)
+      : file_(std::move(file)), t_(tokens), fallback_line_(fallback_line) {}
+
+  /// Throws FormatError at the line of token i (the last one's past the end).
+  [[noreturn]] void fail(std::size_t i, const std::string& problem) const;
+  /// Token i as an integer in [lo, hi] ("unexpected end of file" past the end).
+  std::int64_t get_int(std::size_t i, const std::string& what, std::int64_t lo, std::int64_t hi) const;
+  /// Token i as a number, infinities allowed, NaN not.
+  double get_double(std::size_t i, const std::string& what) const;
+
+ private:
+  std::string file_;
+  const std::vector<TokenReader::Token>& t_;
+  std::size_t fallback_line_;
 };
 
 /// A token in quotes for messages (long tokens shortened).

@@ -189,21 +189,8 @@ Evidence parse_uai_evidence(std::istream& in, const std::string& name, const Fac
   const auto t = r.rest();
   Evidence evidence;
   if (t.empty()) return evidence;
-  auto fail_at = [&](std::size_t i, const std::string& problem) -> void {
-    throw FormatError(name, t[std::min(i, t.size() - 1)].line, problem);
-  };
-  auto get_int = [&](std::size_t i, const std::string& what, std::int64_t lo, std::int64_t hi) {
-    std::int64_t x = 0;
-    if (!detail::parse_int(t[i].text, x)) {
-      fail_at(i, "expected " + what + " (an integer), found " + detail::quoted(t[i].text));
-    }
-    if (x < lo || x > hi) {
-      fail_at(i, what + " " + std::to_string(x) + " is outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-    }
-    return x;
-  };
-  const auto first = get_int(0, "the number of observed variables", 0, kMaxCount);
+  const detail::TokenList tokens(name, t, r.line());
+  const auto first = tokens.get_int(0, "the number of observed variables", 0, kMaxCount);
   std::size_t i = 1;
   std::int64_t count = first;
   if (static_cast<std::size_t>(2 * first + 1) != t.size()) {
@@ -213,22 +200,22 @@ Evidence parse_uai_evidence(std::istream& in, const std::string& name, const Fac
         count = second;  // the older form: a sample count of 1, then one sample
         i = 2;
       } else if (first > 1 && static_cast<std::size_t>(1 + first * (2 * second + 1)) == t.size()) {
-        fail_at(0, "evidence files with " + std::to_string(first) +
+        tokens.fail(0, "evidence files with " + std::to_string(first) +
                        " samples are not supported (one sample expected)");
       }
     }
     if (i == 1) {
-      fail_at(0, "expected " + std::to_string(2 * first) + " tokens after the count " +
+      tokens.fail(0, "expected " + std::to_string(2 * first) + " tokens after the count " +
                      std::to_string(first) + ", found " + std::to_string(t.size() - 1));
     }
   }
   std::vector<char> seen(static_cast<std::size_t>(graph.num_variables()), 0);
   for (std::int64_t k = 0; k < count; ++k, i += 2) {
-    const auto v = get_int(i, "an observed variable", 0, graph.num_variables() - 1);
-    const auto x = get_int(i + 1, "the observed label of variable " + std::to_string(v), 0,
+    const auto v = tokens.get_int(i, "an observed variable", 0, graph.num_variables() - 1);
+    const auto x = tokens.get_int(i + 1, "the observed label of variable " + std::to_string(v), 0,
                            graph.cardinality(static_cast<VarIndex>(v)) - 1);
     if (seen[static_cast<std::size_t>(v)]) {
-      fail_at(i, "variable " + std::to_string(v) + " is observed twice");
+      tokens.fail(i, "variable " + std::to_string(v) + " is observed twice");
     }
     seen[static_cast<std::size_t>(v)] = 1;
     evidence.emplace_back(static_cast<VarIndex>(v), static_cast<int>(x));
@@ -311,64 +298,41 @@ UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const 
   }
   const std::size_t task_line = r.line();
   const Tokens t = r.rest();
-  auto fail_at = [&](std::size_t i, const std::string& problem) -> void {
-    throw FormatError(name, i < t.size() ? t[i].line : (t.empty() ? task_line : t.back().line),
-                      problem);
-  };
-  auto get_int = [&](std::size_t i, const std::string& what, std::int64_t lo, std::int64_t hi) {
-    std::int64_t x = 0;
-    if (i >= t.size()) fail_at(i, "unexpected end of file, expected " + what);
-    if (!detail::parse_int(t[i].text, x)) {
-      fail_at(i, "expected " + what + " (an integer), found " + detail::quoted(t[i].text));
-    }
-    if (x < lo || x > hi) {
-      fail_at(i, what + " " + std::to_string(x) + " is outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-    }
-    return x;
-  };
-  auto get_double = [&](std::size_t i, const std::string& what) {
-    double x = 0.0;
-    if (i >= t.size()) fail_at(i, "unexpected end of file, expected " + what);
-    if (!detail::parse_double(t[i].text, x) || std::isnan(x)) {
-      fail_at(i, "expected " + what + " (a number), found " + detail::quoted(t[i].text));
-    }
-    return x;
-  };
+  const detail::TokenList tokens(name, t, task_line);
   const std::int64_t n_expected = graph ? graph->num_variables() : kMaxCount;
   std::size_t i = 0;
   switch (s.task) {
     case UaiTask::kPr: {
       if (t.size() == 2 && is_one(t)) i = 1;
-      const double x = get_double(i, "log10 of the partition function");
-      if (x == std::numeric_limits<double>::infinity()) fail_at(i, "log10 Z is +infinity");
+      const double x = tokens.get_double(i, "log10 of the partition function");
+      if (x == std::numeric_limits<double>::infinity()) tokens.fail(i, "log10 Z is +infinity");
       s.log10_z = x;
       ++i;
       break;
     }
     case UaiTask::kMap: {
       if (!is_map_body(t, 0) && is_one(t) && is_map_body(t, 1)) i = 1;
-      const auto n = get_int(i++, "the number of variables", graph ? n_expected : 0, n_expected);
+      const auto n = tokens.get_int(i++, "the number of variables", graph ? n_expected : 0, n_expected);
       for (std::int64_t v = 0; v < n; ++v) {
         const std::int64_t hi = graph ? graph->cardinality(static_cast<VarIndex>(v)) - 1 : kMaxCount;
         s.assignment.push_back(
-            static_cast<int>(get_int(i++, "the label of variable " + std::to_string(v), 0, hi)));
+            static_cast<int>(tokens.get_int(i++, "the label of variable " + std::to_string(v), 0, hi)));
       }
       break;
     }
     case UaiTask::kMar: {
       if (!is_mar_body(t, 0) && is_one(t) && is_mar_body(t, 1)) i = 1;
-      const auto n = get_int(i++, "the number of variables", graph ? n_expected : 0, n_expected);
+      const auto n = tokens.get_int(i++, "the number of variables", graph ? n_expected : 0, n_expected);
       for (std::int64_t v = 0; v < n; ++v) {
         const std::string var = "variable " + std::to_string(v);
         const std::int64_t card = graph ? graph->cardinality(static_cast<VarIndex>(v)) : 0;
-        const auto k = get_int(i++, "the cardinality of " + var, graph ? card : 1,
+        const auto k = tokens.get_int(i++, "the cardinality of " + var, graph ? card : 1,
                                graph ? card : kMaxCount);
         Eigen::ArrayXd p(static_cast<Eigen::Index>(k));
         for (std::int64_t a = 0; a < k; ++a) {
-          const double x = get_double(i, "a marginal of " + var);
+          const double x = tokens.get_double(i, "a marginal of " + var);
           if (!(x >= 0.0 && x <= 1.0)) {
-            fail_at(i, "marginal of " + var + " is outside [0, 1]: " + std::string(t[i].text));
+            tokens.fail(i, "marginal of " + var + " is outside [0, 1]: " + std::string(t[i].text));
           }
           p[static_cast<Eigen::Index>(a)] = x;
           ++i;
@@ -378,7 +342,7 @@ UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const 
       break;
     }
   }
-  if (i < t.size()) fail_at(i, "unexpected " + detail::quoted(t[i].text) + " after the solution");
+  if (i < t.size()) tokens.fail(i, "unexpected " + detail::quoted(t[i].text) + " after the solution");
   return s;
 }
 
