@@ -21,6 +21,11 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
       throw std::runtime_error(path.string() + ": write failed");
     }
   }
+  move_into_place(tmp, path);
+}
+
+void move_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);

@@ -1,5 +1,7 @@
 #include "anchoring/png_file.hpp"
 
+#include "anchoring/atomic_file.hpp"
+
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -17,11 +19,7 @@ void write_png_atomically(cairo_surface_t* surface, cairo_t* cr, const std::file
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path.string() + ": cannot write PNG (" + cairo_status_to_string(status) + ")");
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path.string() + ": cannot move the written file into place");
-  }
+  move_into_place(tmp, path);
 }
 
 }  // namespace anchoring

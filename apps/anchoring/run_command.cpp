@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "anchoring/anchoring_model.hpp"
+#include "anchoring/atomic_file.hpp"
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/replay.hpp"
@@ -42,7 +43,7 @@ class AtomicFile {
     out_.flush();
     if (!out_) throw std::runtime_error(tmp_.string() + ": write failed");
     out_.close();
-    std::filesystem::rename(tmp_, path_);
+    anchoring::move_into_place(tmp_, path_);
   }
 
  private:

@@ -12,4 +12,8 @@ namespace anchoring {
 /// std::runtime_error is thrown with a message naming the file.
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);
 
+/// The last step of such a write: renames the written `tmp` over `path`; on
+/// failure removes `tmp` and throws std::runtime_error naming `path`.
+void move_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
 }  // namespace anchoring
