@@ -8,7 +8,6 @@
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
-#include <unordered_set>
 #include <variant>
 
 #include "anchoring/recording_reader.hpp"
@@ -248,8 +247,8 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       events.emplace(options.events_dir / (scene + ".jsonl"), std::ios::binary | std::ios::trunc);
       if (!*events) throw std::runtime_error((options.events_dir / (scene + ".jsonl")).string() + ": cannot write");
     }
-    std::unordered_map<AnchorId, std::string> object_of_anchor;  // truth object of an anchor's last detection
-    std::unordered_set<AnchorId> artifact_anchors;               // ... when that detection was an artifact
+    // Truth object of an anchor's last detection; empty for an artifact.
+    std::unordered_map<AnchorId, std::optional<std::string>> object_of_anchor;
     std::map<std::string, double> removed_at;                   // truth: object -> stamp removed
     std::set<std::string> removed_with_anchor, removed_detected;
     std::vector<std::pair<std::string, double>> present_destroyed;  // object still there, stamp of its Destroy
@@ -297,7 +296,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         for (const auto& o : truth->removed) {
           removed_at.emplace(o, truth->stamp);
           for (const auto& [id, obj] : object_of_anchor) {
-            if (obj == o && system.world().find_id(id) >= 0) removed_with_anchor.insert(o);
+            if (obj && *obj == o && system.world().find_id(id) >= 0) removed_with_anchor.insert(o);
           }
         }
         continue;
@@ -321,7 +320,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         if ((e.kind == EventKind::kReacquire || e.kind == EventKind::kDiscover) && e.proposed_anchor >= 0) {
           const auto obj = object_of_detection(e.detection);
           const auto it = object_of_anchor.find(e.proposed_anchor);
-          const bool same = obj && it != object_of_anchor.end() && it->second == *obj;
+          const bool same = obj && it != object_of_anchor.end() && it->second == obj;
           const bool associated = e.kind == EventKind::kReacquire;
           auto& d = res.decisions;
           (same ? (associated ? d.same_associated : d.same_created)
@@ -329,15 +328,17 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         }
         if (e.kind == EventKind::kDestroy) {
           ++res.removal.destroyed;
-          if (artifact_anchors.count(e.anchor)) ++res.removal.destroyed_artifact;
           const auto it = object_of_anchor.find(e.anchor);
-          if (it != object_of_anchor.end()) {
-            const auto rm = removed_at.find(it->second);
+          if (it != object_of_anchor.end() && !it->second) {
+            ++res.removal.destroyed_artifact;
+          } else if (it != object_of_anchor.end()) {
+            const std::string& object = *it->second;
+            const auto rm = removed_at.find(object);
             if (rm != removed_at.end() && rm->second <= e.stamp) {
               ++res.removal.destroyed_removed;
-              removed_detected.insert(it->second);
+              removed_detected.insert(object);
             } else {
-              present_destroyed.emplace_back(it->second, e.stamp);
+              present_destroyed.emplace_back(object, e.stamp);
             }
           }
         }
@@ -347,14 +348,9 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         if (d >= r.anchor_of_detection.size() || r.anchor_of_detection[d] < 0) continue;
         const AnchorId anchor = r.anchor_of_detection[d];
         const auto& truth = frame.detections[d].truth;
-        if (truth && !truth->object) {
-          artifact_anchors.insert(anchor);
-          object_of_anchor.erase(anchor);
-        } else if (truth) {
-          artifact_anchors.erase(anchor);
-          object_of_anchor[anchor] = *truth->object;
-          last_anchored[*truth->object] = frame.stamp;
-        }
+        if (!truth) continue;
+        object_of_anchor[anchor] = truth->object;
+        if (truth->object) last_anchored[*truth->object] = frame.stamp;
       }
       // Table 7 votes of this frame. Anchor index of each detection first.
       std::unordered_map<AnchorId, int> index_of;
