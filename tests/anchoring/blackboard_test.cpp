@@ -572,6 +572,55 @@ TEST(BlackboardStore, RestartContinuesWithTheSameSymbolsAndCounters) {
   EXPECT_TRUE(bb.store().check().empty());
 }
 
+// Runs SQL on a store through its own connection (to damage or age it).
+void exec_sql(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* err = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
+  const std::string message = err ? err : "";
+  sqlite3_free(err);
+  sqlite3_close(db);
+  ASSERT_EQ(rc, SQLITE_OK) << message;
+}
+
+TEST(BlackboardStore, CheckReportsEveryKindOfDamage) {
+  TempDir dir;
+  const auto path = dir.file("bb.db");
+  {
+    Blackboard bb(path);
+    write_scenario(bb);
+    EXPECT_TRUE(bb.store().check().empty());
+  }
+  exec_sql(path,
+           // frame 2 claims one fluent more than it wrote, frame 3 one property fewer
+           "UPDATE frame SET started = started + 1 WHERE id = 2;"
+           "UPDATE frame SET properties = properties - 1 WHERE id = 3;"
+           // a fluent of a transaction that never committed, and one (of frame 1) ended by one
+           "INSERT INTO fluent(class, instance, kind, object, revision, start_time, finish_time, frame, "
+           "end_frame) VALUES ('Pose', 'ghost', 4, '', -1, 1.0, NULL, 99, NULL);"
+           "INSERT INTO fluent(class, instance, kind, object, revision, start_time, finish_time, frame, "
+           "end_frame) VALUES ('Pose', 'ghost2', 4, '', -1, 1.0, 2.0, 1, 77);"
+           // a fluent that finishes before it starts
+           "UPDATE fluent SET finish_time = 0.5 WHERE instance = 'poseMug1_0';"
+           // mug2's box reference dangles, and its box pose is ended without the rest
+           "UPDATE property SET txt = 'bBoxMug9_0' WHERE txt = 'bBoxMug2_0';"
+           "UPDATE fluent SET finish_time = 3.5 WHERE instance = 'poseBBMug2_0';");
+  Blackboard::Options ro;
+  ro.store.mode = BlackboardStore::Mode::kReadOnly;
+  const Blackboard bb(path, ro);
+  const std::vector<std::string> expected = {
+      "frame 1: recorded 4/0/14 started/ended/properties, found 5/0/14",  // ghost2
+      "frame 2: recorded 4/3/14 started/ended/properties, found 3/3/14",
+      "frame 3: recorded 4/0/13 started/ended/properties, found 4/0/14",
+      "2 fluents of uncommitted frames",
+      "fluent poseMug1_0: finishes before it starts",
+      "fluent mug2: hasBBox refers to unknown 'bBoxMug9_0'",
+      "object mug2: half-written (open pose/box/box pose 1/1/0)",
+  };
+  EXPECT_EQ(bb.store().check(), expected);
+}
+
 TEST(BlackboardStore, RefusesAStoreOfAnotherVersion) {
   TempDir dir;
   const auto path = dir.file("bb.db");
