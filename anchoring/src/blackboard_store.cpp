@@ -15,8 +15,10 @@ namespace anchoring {
 namespace detail {
 namespace {
 
-// The schema of version 1. Open fluents have finish_time NULL; the partial
-// unique index keeps at most one open fluent per instance name.
+// The schema of the current version (BlackboardStore::kVersion). Open
+// fluents have finish_time NULL; the partial unique index keeps at most one
+// open fluent per instance name. fluent_frame, fluent_end_frame and
+// property_frame (version 2) serve check()'s per-transaction counts.
 constexpr const char* kSchema = R"sql(
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL) WITHOUT ROWID;
 CREATE TABLE frame(
@@ -42,6 +44,8 @@ CREATE INDEX fluent_instance ON fluent(instance);
 CREATE INDEX fluent_start ON fluent(start_time);
 CREATE INDEX fluent_finish ON fluent(finish_time);
 CREATE UNIQUE INDEX fluent_open_instance ON fluent(instance) WHERE finish_time IS NULL;
+CREATE INDEX fluent_frame ON fluent(frame);
+CREATE INDEX fluent_end_frame ON fluent(end_frame) WHERE end_frame IS NOT NULL;
 CREATE TABLE property(
   fluent INTEGER NOT NULL,
   ordinal INTEGER NOT NULL,
@@ -53,8 +57,22 @@ CREATE TABLE property(
   frame INTEGER NOT NULL,
   PRIMARY KEY(fluent, ordinal)) WITHOUT ROWID;
 CREATE INDEX property_added ON property(added_time);
+CREATE INDEX property_frame ON property(frame);
 CREATE TABLE counter(prefix TEXT PRIMARY KEY, next INTEGER NOT NULL) WITHOUT ROWID;
 )sql";
+
+// What upgrades a store of version v to v + 1, at kMigrations[v - 1]. A
+// migration only adds (indexes, tables); every store of an older version is
+// also readable as it is.
+constexpr std::array<const char*, 1> kMigrations = {
+    // 1 -> 2: indexes for the per-transaction counts of check().
+    R"sql(
+CREATE INDEX IF NOT EXISTS fluent_frame ON fluent(frame);
+CREATE INDEX IF NOT EXISTS fluent_end_frame ON fluent(end_frame) WHERE end_frame IS NOT NULL;
+CREATE INDEX IF NOT EXISTS property_frame ON property(frame);
+)sql",
+};
+static_assert(kMigrations.size() == BlackboardStore::kVersion - 1);
 
 constexpr const char* kFluentColumns =
     "f.id, f.class, f.instance, f.kind, f.object, f.revision, f.start_time, f.finish_time, "
@@ -254,10 +272,27 @@ struct BlackboardStore::Impl {
     } else if (!has_meta) {
       throw StoreError(path + ": not a blackboard store (an SQLite database without its meta table)");
     }
-    check_version();
+    const int version = check_version();
     if (options.mode != Mode::kReadOnly) {
       exec("PRAGMA journal_mode=WAL");
       exec(options.full_sync ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
+      if (version < kVersion) upgrade();
+    }
+  }
+
+  // Brings a store of an older version to kVersion in one transaction (a
+  // concurrent opener may have done it meanwhile: the version is read again).
+  void upgrade() {
+    exec("BEGIN IMMEDIATE");
+    try {
+      for (int v = check_version(); v < kVersion; ++v) {
+        exec(detail::kMigrations[static_cast<std::size_t>(v - 1)]);
+      }
+      sql("UPDATE meta SET value = ? WHERE key = 'version'").bind(std::to_string(kVersion)).run();
+      exec("COMMIT");
+    } catch (...) {
+      sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw;
     }
   }
 
@@ -284,7 +319,8 @@ struct BlackboardStore::Impl {
     }
   }
 
-  void check_version() {
+  // The store's version, 1 to kVersion; anything else raises StoreError.
+  int check_version() {
     std::string format, version;
     Statement& s = sql("SELECT key, value FROM meta");
     while (s.step()) {
@@ -295,10 +331,11 @@ struct BlackboardStore::Impl {
       throw StoreError(path + ": not a blackboard store (meta format is '" + format +
                        "', expected '" + kFormat + "')");
     }
-    if (version != std::to_string(kVersion)) {
-      throw StoreError(path + ": blackboard store version " + (version.empty() ? "?" : version) +
-                       ", this program reads version " + std::to_string(kVersion));
+    for (int v = 1; v <= kVersion; ++v) {
+      if (version == std::to_string(v)) return v;
     }
+    throw StoreError(path + ": blackboard store version " + (version.empty() ? "?" : version) +
+                     ", this program reads versions 1 to " + std::to_string(kVersion));
   }
 };
 
@@ -537,21 +574,43 @@ std::vector<std::string> BlackboardStore::check() const {
         if (s.text(0) != "ok") problems.push_back("sqlite: " + s.text(0));
       }
     }
-    // Every frame's counts against its rows.
+    // Every frame's counts against its rows: three grouped counts, each one
+    // pass over an index in frame order, merged with the frames in id order
+    // (linear; a correlated count per frame would scan per frame without the
+    // indexes of version 2).
     {
-      Statement& s = impl_->sql(
-          "SELECT fr.id, fr.started, fr.ended, fr.properties, "
-          "(SELECT count(*) FROM fluent WHERE frame = fr.id), "
-          "(SELECT count(*) FROM fluent WHERE end_frame = fr.id), "
-          "(SELECT count(*) FROM property WHERE frame = fr.id) FROM frame fr");
-      while (s.step()) {
-        if (s.integer(1) != s.integer(4) || s.integer(2) != s.integer(5) ||
-            s.integer(3) != s.integer(6)) {
-          problems.push_back("frame " + std::to_string(s.integer(0)) + ": recorded " +
-                             std::to_string(s.integer(1)) + "/" + std::to_string(s.integer(2)) + "/" +
-                             std::to_string(s.integer(3)) + " started/ended/properties, found " +
-                             std::to_string(s.integer(4)) + "/" + std::to_string(s.integer(5)) + "/" +
-                             std::to_string(s.integer(6)));
+      std::vector<FrameRecord> recorded;
+      {
+        Statement& s = impl_->sql("SELECT id, stamp, writer, started, ended, properties FROM frame ORDER BY id");
+        while (s.step()) recorded.push_back(frame_row(s));
+      }
+      auto grouped = [&](const char* text) {
+        std::vector<std::pair<std::int64_t, std::int64_t>> out;  // (frame, rows), by frame
+        Statement& s = impl_->sql(text);
+        while (s.step()) out.emplace_back(s.integer(0), s.integer(1));
+        return out;
+      };
+      const auto started = grouped("SELECT frame, count(*) FROM fluent GROUP BY frame ORDER BY frame");
+      const auto ended = grouped(
+          "SELECT end_frame, count(*) FROM fluent WHERE end_frame IS NOT NULL GROUP BY end_frame "
+          "ORDER BY end_frame");
+      const auto properties = grouped("SELECT frame, count(*) FROM property GROUP BY frame ORDER BY frame");
+      // The rows of frame `id` in a grouped count, advancing its cursor.
+      auto rows_of = [](const std::vector<std::pair<std::int64_t, std::int64_t>>& counts, std::size_t& at,
+                        std::int64_t id) -> std::int64_t {
+        while (at < counts.size() && counts[at].first < id) ++at;
+        return at < counts.size() && counts[at].first == id ? counts[at].second : 0;
+      };
+      std::size_t si = 0, ei = 0, pi = 0;
+      for (const FrameRecord& fr : recorded) {
+        const std::int64_t s = rows_of(started, si, fr.id);
+        const std::int64_t e = rows_of(ended, ei, fr.id);
+        const std::int64_t p = rows_of(properties, pi, fr.id);
+        if (fr.started != s || fr.ended != e || fr.properties != p) {
+          problems.push_back("frame " + std::to_string(fr.id) + ": recorded " + std::to_string(fr.started) +
+                             "/" + std::to_string(fr.ended) + "/" + std::to_string(fr.properties) +
+                             " started/ended/properties, found " + std::to_string(s) + "/" +
+                             std::to_string(e) + "/" + std::to_string(p));
         }
       }
       Statement& orphans = impl_->sql(

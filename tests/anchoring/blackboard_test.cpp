@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -621,6 +622,117 @@ TEST(BlackboardStore, CheckReportsEveryKindOfDamage) {
   EXPECT_EQ(bb.store().check(), expected);
 }
 
+// The schema of version 1, as stores written before version 2 have it.
+constexpr const char* kVersion1Schema = R"sql(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL) WITHOUT ROWID;
+CREATE TABLE frame(
+  id INTEGER PRIMARY KEY,
+  stamp REAL,
+  writer TEXT NOT NULL,
+  started INTEGER NOT NULL,
+  ended INTEGER NOT NULL,
+  properties INTEGER NOT NULL);
+CREATE TABLE fluent(
+  id INTEGER PRIMARY KEY,
+  class TEXT NOT NULL,
+  instance TEXT NOT NULL,
+  kind INTEGER NOT NULL,
+  object TEXT NOT NULL,
+  revision INTEGER NOT NULL,
+  start_time REAL NOT NULL,
+  finish_time REAL,
+  frame INTEGER NOT NULL,
+  end_frame INTEGER);
+CREATE INDEX fluent_object ON fluent(object, kind);
+CREATE INDEX fluent_instance ON fluent(instance);
+CREATE INDEX fluent_start ON fluent(start_time);
+CREATE INDEX fluent_finish ON fluent(finish_time);
+CREATE UNIQUE INDEX fluent_open_instance ON fluent(instance) WHERE finish_time IS NULL;
+CREATE TABLE property(
+  fluent INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  name TEXT NOT NULL,
+  type TEXT NOT NULL,
+  num REAL,
+  txt TEXT,
+  added_time REAL NOT NULL,
+  frame INTEGER NOT NULL,
+  PRIMARY KEY(fluent, ordinal)) WITHOUT ROWID;
+CREATE INDEX property_added ON property(added_time);
+CREATE TABLE counter(prefix TEXT PRIMARY KEY, next INTEGER NOT NULL) WITHOUT ROWID;
+INSERT INTO meta(key, value) VALUES ('format', 'context-anchoring-blackboard'), ('version', '1');
+)sql";
+
+std::set<std::string> index_names(const std::string& path) {
+  sqlite3* db = nullptr;
+  std::set<std::string> names;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) return names;
+  sqlite3_stmt* s = nullptr;
+  sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'index' AND sql IS NOT NULL", -1, &s,
+                     nullptr);
+  while (sqlite3_step(s) == SQLITE_ROW) names.insert(reinterpret_cast<const char*>(sqlite3_column_text(s, 0)));
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return names;
+}
+
+TEST(BlackboardStore, UpgradesAVersion1StoreWhenOpenedForWritingAndKeepsItsData) {
+  TempDir dir;
+  const auto source = dir.file("source.db");
+  const auto old = dir.file("old.db");
+  std::string listing;
+  std::size_t frames = 0;
+  {
+    Blackboard bb(source);
+    write_scenario(bb);
+    listing = to_listing(bb.all_fluents());
+    frames = bb.store().frames().size();
+  }
+  // A version 1 store holding the scenario's rows.
+  exec_sql(old, kVersion1Schema);
+  exec_sql(old, "ATTACH '" + source + "' AS src;"
+                "INSERT INTO frame SELECT * FROM src.frame;"
+                "INSERT INTO fluent SELECT * FROM src.fluent;"
+                "INSERT INTO property SELECT * FROM src.property;"
+                "INSERT INTO counter SELECT * FROM src.counter;");
+  const std::set<std::string> added = {"fluent_frame", "fluent_end_frame", "property_frame"};
+  auto has_added_indexes = [&] {
+    const auto names = index_names(old);
+    return std::includes(names.begin(), names.end(), added.begin(), added.end());
+  };
+  ASSERT_FALSE(has_added_indexes());
+
+  {  // read-only: read as it is, left at version 1
+    Blackboard::Options ro;
+    ro.store.mode = BlackboardStore::Mode::kReadOnly;
+    const Blackboard bb(old, ro);
+    EXPECT_EQ(to_listing(bb.all_fluents()), listing);
+    EXPECT_TRUE(bb.store().check().empty());
+  }
+  EXPECT_FALSE(has_added_indexes());
+
+  {  // writable: upgraded on open
+    Blackboard bb(old);
+    EXPECT_TRUE(has_added_indexes());
+    EXPECT_EQ(to_listing(bb.all_fluents()), listing);
+    EXPECT_EQ(bb.store().frames().size(), frames);
+    EXPECT_TRUE(bb.store().check().empty());
+    auto c = frame(5.0);
+    c.discovered = {mug(7.0)};
+    EXPECT_EQ(bb.synchronize(c).discovered, std::vector<std::string>{"mug3"});  // counters kept
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(old.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'version'", -1, &s, nullptr);
+  ASSERT_EQ(sqlite3_step(s), SQLITE_ROW);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(sqlite3_column_text(s, 0))), "2");
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  Blackboard reopened(old);  // a second open finds it current
+  EXPECT_TRUE(reopened.store().check().empty());
+}
+
 TEST(BlackboardStore, RefusesAStoreOfAnotherVersion) {
   TempDir dir;
   const auto path = dir.file("bb.db");
@@ -634,7 +746,7 @@ TEST(BlackboardStore, RefusesAStoreOfAnotherVersion) {
     Blackboard bb(path);
     FAIL() << "expected a StoreError";
   } catch (const StoreError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": blackboard store version 99, this program reads version 1");
+    EXPECT_EQ(std::string(e.what()), path + ": blackboard store version 99, this program reads versions 1 to 2");
   }
 }
 

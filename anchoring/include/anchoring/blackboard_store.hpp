@@ -10,8 +10,10 @@
 //   keeps writing;
 // - nothing is deleted: fluents are inserted and ended, properties appended.
 //
-// Schema version kVersion; opening a store of another version, or a file that
-// is not a blackboard store, raises StoreError naming the file.
+// Schema version kVersion. A store of an older version is upgraded when it is
+// opened for writing (one transaction; upgrades only add indexes) and read as
+// it is when opened read-only. Opening a store of a newer or unknown version,
+// or a file that is not a blackboard store, raises StoreError naming the file.
 // This class is the storage layer only; the fluent policy (names, thresholds,
 // Find) lives in Blackboard.
 
@@ -55,7 +57,7 @@ struct FrameRecord {
 
 class BlackboardStore {
  public:
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 2;
   static constexpr const char* kFormat = "context-anchoring-blackboard";
 
   enum class Mode {
