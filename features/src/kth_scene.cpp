@@ -54,6 +54,17 @@ class FieldReader {
     return v;
   }
 
+  // A length or position in metres: finite and within kKthMaxCoordinate, so
+  // that the squares and products of the features cannot overflow.
+  double coordinate(const pt::ptree& node, const std::string& path) const {
+    const double v = number(node, path);
+    if (std::abs(v) > kKthMaxCoordinate) {
+      fail("field <" + path + "> is '" + text(node, path) + "', expected metres within +-" +
+           std::to_string(static_cast<long>(kKthMaxCoordinate)));
+    }
+    return v;
+  }
+
  private:
   const std::string& source_;
   std::string where_;
@@ -112,8 +123,8 @@ KthScene parse_kth_scene(std::istream& in, const std::string& source) {
   scene.desk = kth_desk_of(source);
   const FieldReader top(source, "");
   const pt::ptree& scenario = top.child(tree, "scenario");
-  scene.length = top.number(scenario, "dimensions.length");
-  scene.width = top.number(scenario, "dimensions.width");
+  scene.length = top.coordinate(scenario, "dimensions.length");
+  scene.width = top.coordinate(scenario, "dimensions.width");
   if (!(scene.length > 0.0) || !(scene.width > 0.0)) {
     top.fail("table <dimensions> must be positive, found length " + std::to_string(scene.length) +
              " and width " + std::to_string(scene.width));
@@ -138,15 +149,15 @@ KthScene parse_kth_scene(std::istream& in, const std::string& source) {
     if (obj.name.empty()) pre.fail("field <name> is empty");
     const FieldReader r(source, "object " + std::to_string(index) + " (" + obj.name + ")");
     obj.category = kth_category(obj.name);
-    const double x = r.number(node, "pose.x");
-    const double y = r.number(node, "pose.y");
-    const double z = r.number(node, "pose.z");
+    const double x = r.coordinate(node, "pose.x");
+    const double y = r.coordinate(node, "pose.y");
+    const double z = r.coordinate(node, "pose.z");
     obj.roll = r.number(node, "pose.roll");
     obj.pitch = r.number(node, "pose.pitch");
     const double yaw = r.number(node, "pose.yaw");
-    const double l = r.number(node, "dimensions.length");
-    const double w = r.number(node, "dimensions.width");
-    const double h = r.number(node, "dimensions.height");
+    const double l = r.coordinate(node, "dimensions.length");
+    const double w = r.coordinate(node, "dimensions.width");
+    const double h = r.coordinate(node, "dimensions.height");
     if (l < 0.0 || w < 0.0 || h < 0.0) r.fail("box <dimensions> must not be negative");
     obj.box = kth_box_from_corner(x, y, z, yaw, l, w, h);
     scene.objects.push_back(std::move(obj));

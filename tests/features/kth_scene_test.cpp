@@ -144,6 +144,27 @@ TEST(KthScene, MissingAndBadFieldsAreNamed) {
   EXPECT_NE(m.find("positive"), std::string::npos) << m;
 }
 
+TEST(KthScene, RejectsCoordinatesWhoseSquaresOverflowNamingTheFile) {
+  const std::string xml = kMinimal;
+  const std::string far = std::string(xml).replace(xml.find("<x>0.1</x>"), 10, "<x>1e308</x>");
+  std::string m = message_of(far);
+  EXPECT_NE(m.find("bad.xml: object 1 (Pen3): field <pose.x> is '1e308'"), std::string::npos) << m;
+
+  const std::string wide =
+      std::string(xml).replace(xml.find("<length>1.0</length>"), 20, "<length>1e200</length>");
+  m = message_of(wide);
+  EXPECT_NE(m.find("bad.xml: field <dimensions.length> is '1e200'"), std::string::npos) << m;
+
+  const std::string huge_box =
+      std::string(xml).replace(xml.find("<height>0.01</height>"), 21, "<height>-1e300</height>");
+  m = message_of(huge_box);
+  EXPECT_NE(m.find("dimensions.height"), std::string::npos) << m;
+
+  // The bound itself is accepted.
+  const std::string at_bound = std::string(xml).replace(xml.find("<x>0.1</x>"), 10, "<x>-1e6</x>");
+  EXPECT_EQ(message_of(at_bound), "no error");
+}
+
 TEST(KthScene, MissingFileAndEmptyDirectoryThrow) {
   EXPECT_THROW(read_kth_scene(kFixtures / "does-not-exist.xml"), KthFormatError);
   EXPECT_THROW(read_kth_directory(kFixtures / "no-such-dir"), KthFormatError);

@@ -29,6 +29,12 @@
 
 namespace features {
 
+/// Largest magnitude of a position or length in a scene file, metres. A desk
+/// scene spans a few metres; anything beyond this bound is a broken file, and
+/// the bound keeps squares and products in the features far from overflow
+/// (a position of 1e308 would otherwise give an infinite distance).
+inline constexpr double kKthMaxCoordinate = 1e6;
+
 /// Malformed file: the message names the file and, where known, the line or
 /// the missing / bad field.
 class KthFormatError : public std::runtime_error {
@@ -71,7 +77,8 @@ OrientedBox kth_box_from_corner(double x, double y, double z, double yaw, double
                                 double width, double height);
 
 /// Parses one scenario; `source` names the input in error messages and sets
-/// KthScene::source / desk. Throws KthFormatError.
+/// KthScene::source / desk. Throws KthFormatError, also for a position or
+/// length beyond kKthMaxCoordinate.
 KthScene parse_kth_scene(std::istream& in, const std::string& source);
 
 /// Reads one scenario file. Throws KthFormatError (also when it cannot be opened).
