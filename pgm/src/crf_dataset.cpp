@@ -217,7 +217,7 @@ class Parser {
   }
 
   std::string source_;
-  int line_ = 0;
+  std::size_t line_ = 0;
 };
 
 void put_number(std::string& out, double x) {
@@ -234,15 +234,11 @@ void check_name(const std::string& name, const std::string& what) {
 }  // namespace
 
 CrfDataset parse_crf_dataset(const std::string& text, const std::string& source) {
-  return Parser(source).parse(text);
+  return detail::with_file_errors(source, [&] { return Parser(source).parse(text); });
 }
 
 CrfDataset read_crf_dataset(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), 0, "cannot open the dataset file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_crf_dataset(ss.str(), path.string());
+  return parse_crf_dataset(detail::read_text_file(path), path.string());
 }
 
 std::string format_crf_dataset(const CrfDataset& ds) {

@@ -1,8 +1,11 @@
 #include "pgm/crf_model_io.hpp"
 #include "text_io.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <system_error>
 
@@ -149,6 +152,13 @@ class Reader {
   int integer(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
     if (!v.is_number_integer()) fail(join(field, key), "expected an integer");
+    constexpr auto kMax = std::numeric_limits<int>::max();
+    constexpr auto kMin = std::numeric_limits<int>::min();
+    if (v.is_number_unsigned() ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)
+                               : v.get<std::int64_t>() < kMin || v.get<std::int64_t>() > kMax) {
+      fail(join(field, key), "integer " + v.dump() + " is outside [" + std::to_string(kMin) + ", " +
+                                 std::to_string(kMax) + "]");
+    }
     return v.get<int>();
   }
   std::vector<std::string> strings(const json& obj, const std::string& field, const std::string& key) const {
@@ -192,11 +202,40 @@ class Reader {
     return s;
   }
 
+  // Every weight is written out, one number each: a model claiming more
+  // weights than its text could hold is rejected before they are sized.
+  void check_weight_count(const std::vector<NodeType>& nts, const std::vector<EdgeType>& ets,
+                          std::size_t text_size) const {
+    const std::size_t limit = text_size / 2 + 1;
+    std::size_t total = 0;
+    auto add = [&](std::size_t a, std::size_t b, std::size_t c, const std::string& field) {
+      std::size_t n = a;
+      for (std::size_t x : {b, c}) {
+        if (x != 0 && n > limit / x) n = limit + 1;
+        else n *= x;
+      }
+      if (n > limit - std::min(total, limit)) {
+        fail(field, "declares more weights than the " + std::to_string(text_size) +
+                        " bytes of the file can hold");
+      }
+      total += n;
+    };
+    for (std::size_t t = 0; t < nts.size(); ++t) {
+      add(nts[t].classes.size(), static_cast<std::size_t>(nts[t].num_effective_features()), 1,
+          "node_types[" + std::to_string(t) + "]");
+    }
+    for (std::size_t e = 0; e < ets.size(); ++e) {
+      add(nts[static_cast<std::size_t>(ets[e].first)].classes.size(),
+          nts[static_cast<std::size_t>(ets[e].second)].classes.size(),
+          static_cast<std::size_t>(ets[e].num_effective_features()), "edge_types[" + std::to_string(e) + "]");
+    }
+  }
+
   CrfModelFile read(const std::string& text) {
     json doc;
     try {
       doc = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // also out_of_range: a number too large for a double
       throw FormatError(source_, 0, std::string("not valid JSON: ") + e.what());
     }
     if (!doc.is_object()) fail(kTop, "expected a JSON object");
@@ -266,6 +305,7 @@ class Reader {
       ets.push_back(std::move(et));
     }
 
+    check_weight_count(nts, ets, text.size());
     CrfModelFile out;
     try {
       out.model = CrfModel(nts, ets);
@@ -274,6 +314,8 @@ class Reader {
     }
     CrfModel& m = out.model;
     std::vector<double> w(static_cast<std::size_t>(m.num_parameters()), 0.0);
+    // The edge types own disjoint parameters: one record of the slots set.
+    std::vector<char> seen(w.size(), 0);
     for (int t = 0; t < m.num_node_types(); ++t) {
       const std::string f = "node_types[" + std::to_string(t) + "]";
       const NodeType& nt = m.node_type(t);
@@ -295,7 +337,6 @@ class Reader {
       const int k2 = m.node_type(et.second).num_classes();
       const int nf = et.num_effective_features();
       const auto idx = m.edge_parameter_index(e);
-      std::vector<char> seen(w.size(), 0);
       const json& ws = jets[static_cast<std::size_t>(e)]["weights"];
       for (int k = 0; k < nf; ++k) {
         const std::string wf = f + ".weights[" + std::to_string(k) + "].matrix";
@@ -353,14 +394,12 @@ class Reader {
 
 }  // namespace
 
-CrfModelFile parse_crf_model(const std::string& text, const std::string& source) { return Reader(source).read(text); }
+CrfModelFile parse_crf_model(const std::string& text, const std::string& source) {
+  return detail::with_file_errors(source, [&] { return Reader(source).read(text); });
+}
 
 CrfModelFile read_crf_model(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), 0, "cannot open the model file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_crf_model(ss.str(), path.string());
+  return parse_crf_model(detail::read_text_file(path), path.string());
 }
 
 }  // namespace pgm

@@ -18,7 +18,10 @@ namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 constexpr std::int64_t kMaxCount = std::numeric_limits<std::int32_t>::max();
-constexpr std::size_t kMaxTable = std::size_t{1} << 40;
+// The .fg format lists only non-zero entries, so a short file can declare a
+// huge dense table; the tables of one model may hold at most this many
+// entries in all (512 MiB of doubles).
+constexpr std::size_t kMaxModelEntries = std::size_t{1} << 26;
 
 struct RawFactor {
   std::vector<std::int64_t> labels;
@@ -30,13 +33,17 @@ struct LabelInfo {
   std::size_t line;
 };
 
-}  // namespace
-
-LabelledGraph parse_fg(std::istream& in, const std::string& name) {
-  detail::TokenReader r(in, name, '#');
+LabelledGraph parse_fg_tokens(detail::TokenReader& r, const std::string& name) {
   const auto m = r.next_int("the number of factors", 0, kMaxCount);
+  // Each factor takes at least two more tokens (its number of variables and
+  // of non-zero entries): a larger count cannot be true.
+  if (static_cast<std::size_t>(m) > r.remaining_tokens() / 2) {
+    r.fail("the file declares " + std::to_string(m) + " factors but holds only " +
+           std::to_string(r.remaining_tokens()) + " more tokens (at least 2 per factor)");
+  }
   std::vector<RawFactor> raw(static_cast<std::size_t>(m));
   std::unordered_map<std::int64_t, LabelInfo> seen;
+  std::size_t model_entries = 0;
   for (std::int64_t f = 0; f < m; ++f) {
     const std::string fname = "factor " + std::to_string(f);
     RawFactor& rf = raw[static_cast<std::size_t>(f)];
@@ -61,8 +68,12 @@ LabelledGraph parse_fg(std::istream& in, const std::string& name) {
                std::to_string(it->second.line));
       }
       size *= static_cast<std::size_t>(card);
-      if (size > kMaxTable) r.fail("the table of " + fname + " would be too large");
+      if (size > kMaxModelEntries - model_entries) {
+        r.fail("the table of " + fname + " would be too large: the tables of a model may hold at most " +
+               std::to_string(kMaxModelEntries) + " entries in all");
+      }
     }
+    model_entries += size;
     const auto nnz = r.next_int("the number of non-zero entries of " + fname, 0,
                                 static_cast<std::int64_t>(size));
     rf.log_table = Eigen::ArrayXd::Constant(static_cast<Eigen::Index>(size), kNegInf);
@@ -106,10 +117,21 @@ LabelledGraph parse_fg(std::istream& in, const std::string& name) {
   return out;
 }
 
+}  // namespace
+
+LabelledGraph parse_fg(std::istream& in, const std::string& name) {
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r(in, name, '#');
+    return parse_fg_tokens(r, name);
+  });
+}
+
 LabelledGraph read_fg(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
-  return parse_fg(in, path.string());
+  const std::string name = path.string();
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r = detail::TokenReader::from_file(path, '#');
+    return parse_fg_tokens(r, name);
+  });
 }
 
 void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, std::ostream& out,

@@ -54,17 +54,48 @@ std::string quoted(std::string_view token) {
 
 TokenReader::TokenReader(std::istream& in, std::string file, char comment)
     : file_(std::move(file)), comment_(comment) {
-  text_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  // A stream on a directory throws from its buffer (libstdc++'s
+  // "basic_filebuf::underflow"); report it as a read error of the file.
+  try {
+    text_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure& e) {
+    throw FormatError(file_, 0, std::string("read error: ") + e.what());
+  }
   if (in.bad()) throw FormatError(file_, 0, "read error");
 }
 
+TokenReader::TokenReader(std::string text, std::string file, char comment)
+    : file_(std::move(file)), text_(std::move(text)), comment_(comment) {}
+
 TokenReader TokenReader::from_file(const std::filesystem::path& path, char comment) {
+  return TokenReader(read_text_file(path), path.string(), comment);
+}
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw FormatError(path.string(), 0, "is a directory, expected a file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw FormatError(path.string(), 0, std::string("cannot open for reading: ") +
                                             std::strerror(errno));
   }
-  return TokenReader(in, path.string(), comment);
+  std::string text;
+  try {
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure& e) {
+    throw FormatError(path.string(), 0, std::string("read error: ") + e.what());
+  } catch (const std::bad_alloc&) {
+    throw_out_of_memory(path.string());
+  }
+  if (in.bad()) throw FormatError(path.string(), 0, "read error");
+  return text;
+}
+
+void throw_out_of_memory(const std::string& file) {
+  throw FormatError(file, 0,
+                    "out of memory while reading (the sizes the file declares do not fit in memory)");
 }
 
 void TokenReader::skip_space() {

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -26,6 +28,8 @@ class TokenReader {
 
   /// Reads the whole file at `path`; throws FormatError when it cannot be read.
   static TokenReader from_file(const std::filesystem::path& path, char comment = '\0');
+  /// Reads `text`; `file` names it in messages.
+  TokenReader(std::string text, std::string file, char comment);
 
   /// True when only whitespace and comments remain.
   bool at_end();
@@ -82,6 +86,17 @@ class TokenList {
   std::size_t fallback_line_;
 };
 
+/// The whole content of the regular file `path`. Throws FormatError naming
+/// the file when it does not exist, is a directory or cannot be read.
+std::string read_text_file(const std::filesystem::path& path);
+
+/// Runs `parse` and turns running out of memory (std::bad_alloc, or a
+/// container's std::length_error) into a FormatError naming `file`: the
+/// parsers bound every size by the input, so this means the file declares
+/// more than this machine holds.
+template <class Parse>
+auto with_file_errors(const std::string& file, Parse&& parse) -> decltype(parse());
+
 /// A token in quotes for messages (long tokens shortened).
 std::string quoted(std::string_view token);
 
@@ -99,5 +114,18 @@ void write_atomically(const std::filesystem::path& path,
 
 /// Shortest text that reads back as the same double ("%.17g" fallback).
 std::string format_double(double x);
+
+[[noreturn]] void throw_out_of_memory(const std::string& file);
+
+template <class Parse>
+auto with_file_errors(const std::string& file, Parse&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const std::bad_alloc&) {
+    throw_out_of_memory(file);
+  } catch (const std::length_error&) {
+    throw_out_of_memory(file);
+  }
+}
 
 }  // namespace pgm::detail

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <istream>
@@ -66,8 +67,9 @@ std::string format_value(double x, int precision) {
 
 }  // namespace
 
-UaiModel parse_uai(std::istream& in, const std::string& name) {
-  detail::TokenReader r(in, name);
+namespace {
+
+UaiModel parse_uai_tokens(detail::TokenReader& r, const std::string& name) {
   UaiModel model;
   const std::string header = upper(r.next("MARKOV or BAYES"));
   if (header == "MARKOV") {
@@ -83,6 +85,13 @@ UaiModel parse_uai(std::istream& in, const std::string& name) {
     model.graph.add_variable(static_cast<int>(k));
   }
   const auto m = r.next_int("the number of factors", 0, kMaxCount);
+  // Each factor takes at least two more tokens (its scope size and its
+  // number of table entries): a larger count cannot be true, and sizing
+  // the scopes by it would let a few bytes claim gigabytes.
+  if (static_cast<std::size_t>(m) > r.remaining_tokens() / 2) {
+    r.fail("the file declares " + std::to_string(m) + " factors but holds only " +
+           std::to_string(r.remaining_tokens()) + " more tokens (at least 2 per factor)");
+  }
   std::vector<std::vector<VarIndex>> scopes(static_cast<std::size_t>(m));
   std::vector<std::size_t> scope_lines(static_cast<std::size_t>(m));
   for (std::int64_t f = 0; f < m; ++f) {
@@ -142,10 +151,21 @@ UaiModel parse_uai(std::istream& in, const std::string& name) {
   return model;
 }
 
+}  // namespace
+
+UaiModel parse_uai(std::istream& in, const std::string& name) {
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r(in, name);
+    return parse_uai_tokens(r, name);
+  });
+}
+
 UaiModel read_uai(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
-  return parse_uai(in, path.string());
+  const std::string name = path.string();
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r = detail::TokenReader::from_file(path);
+    return parse_uai_tokens(r, name);
+  });
 }
 
 void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& name,
@@ -184,8 +204,9 @@ void write_uai(const FactorGraph& graph, const std::filesystem::path& path, UaiM
   detail::write_atomically(path, [&](std::ostream& out) { write_uai(graph, out, path.string(), type); });
 }
 
-Evidence parse_uai_evidence(std::istream& in, const std::string& name, const FactorGraph& graph) {
-  detail::TokenReader r(in, name);
+namespace {
+
+Evidence parse_evidence_tokens(detail::TokenReader& r, const std::string& name, const FactorGraph& graph) {
   const auto t = r.rest();
   Evidence evidence;
   if (t.empty()) return evidence;
@@ -195,11 +216,13 @@ Evidence parse_uai_evidence(std::istream& in, const std::string& name, const Fac
   std::int64_t count = first;
   if (static_cast<std::size_t>(2 * first + 1) != t.size()) {
     std::int64_t second = -1;
-    if (t.size() >= 2 && detail::parse_int(t[1].text, second) && second >= 0) {
-      if (first == 1 && static_cast<std::size_t>(2 * second + 2) == t.size()) {
+    // second <= kMaxCount keeps the products below within 64 unsigned bits.
+    if (t.size() >= 2 && detail::parse_int(t[1].text, second) && second >= 0 && second <= kMaxCount) {
+      const auto per_sample = 2 * static_cast<std::uint64_t>(second) + 1;
+      if (first == 1 && per_sample + 1 == t.size()) {
         count = second;  // the older form: a sample count of 1, then one sample
         i = 2;
-      } else if (first > 1 && static_cast<std::size_t>(1 + first * (2 * second + 1)) == t.size()) {
+      } else if (first > 1 && 1 + static_cast<std::uint64_t>(first) * per_sample == t.size()) {
         tokens.fail(0, "evidence files with " + std::to_string(first) +
                        " samples are not supported (one sample expected)");
       }
@@ -223,10 +246,21 @@ Evidence parse_uai_evidence(std::istream& in, const std::string& name, const Fac
   return evidence;
 }
 
+}  // namespace
+
+Evidence parse_uai_evidence(std::istream& in, const std::string& name, const FactorGraph& graph) {
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r(in, name);
+    return parse_evidence_tokens(r, name, graph);
+  });
+}
+
 Evidence read_uai_evidence(const std::filesystem::path& path, const FactorGraph& graph) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
-  return parse_uai_evidence(in, path.string(), graph);
+  const std::string name = path.string();
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r = detail::TokenReader::from_file(path);
+    return parse_evidence_tokens(r, name, graph);
+  });
 }
 
 void write_uai_evidence(const Evidence& evidence, std::ostream& out) {
@@ -268,6 +302,7 @@ bool is_mar_body(const Tokens& t, std::size_t from) {
   for (std::int64_t v = 0; v < n; ++v) {
     std::int64_t k = 0;
     if (i >= t.size() || !detail::parse_int(t[i].text, k) || k < 1) return false;
+    if (static_cast<std::uint64_t>(k) >= t.size() - i) return false;
     i += 1 + static_cast<std::size_t>(k);
     if (i > t.size()) return false;
   }
@@ -285,10 +320,7 @@ bool is_one(const Tokens& t) {
   return !t.empty() && detail::parse_int(t[0].text, x) && x == 1;
 }
 
-}  // namespace
-
-UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const FactorGraph* graph) {
-  detail::TokenReader r(in, name);
+UaiSolution parse_solution_tokens(detail::TokenReader& r, const std::string& name, const FactorGraph* graph) {
   UaiSolution s;
   const std::string_view word = r.next("the task (MAR, PR or MAP)");
   try {
@@ -328,6 +360,11 @@ UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const 
         const std::int64_t card = graph ? graph->cardinality(static_cast<VarIndex>(v)) : 0;
         const auto k = tokens.get_int(i++, "the cardinality of " + var, graph ? card : 1,
                                graph ? card : kMaxCount);
+        if (static_cast<std::size_t>(k) > t.size() - std::min(i, t.size())) {
+          tokens.fail(i - 1, "the cardinality of " + var + " is " + std::to_string(k) +
+                                 " but only " + std::to_string(t.size() - std::min(i, t.size())) +
+                                 " tokens follow");
+        }
         Eigen::ArrayXd p(static_cast<Eigen::Index>(k));
         for (std::int64_t a = 0; a < k; ++a) {
           const double x = tokens.get_double(i, "a marginal of " + var);
@@ -346,10 +383,21 @@ UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const 
   return s;
 }
 
+}  // namespace
+
+UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const FactorGraph* graph) {
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r(in, name);
+    return parse_solution_tokens(r, name, graph);
+  });
+}
+
 UaiSolution read_uai_solution(const std::filesystem::path& path, const FactorGraph* graph) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), 0, "cannot open for reading");
-  return parse_uai_solution(in, path.string(), graph);
+  const std::string name = path.string();
+  return detail::with_file_errors(name, [&] {
+    detail::TokenReader r = detail::TokenReader::from_file(path);
+    return parse_solution_tokens(r, name, graph);
+  });
 }
 
 void write_uai_solution(const UaiSolution& solution, std::ostream& out, int precision) {

@@ -28,6 +28,26 @@ if(TARGET pgm_app)
            COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DMODEL=${pgm_fixtures}/truncated.uai
                    -DLINE=9 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/truncated.MAR
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/malformed_model.cmake)
+  # Bad input files: one line naming the file and the problem, exit status 1.
+  set(bad ${CMAKE_CURRENT_BINARY_DIR}/bad_input)
+  function(pgm_bad_input_test name args expect)
+    add_test(NAME pgm_app_${name}
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:pgm_app> "-DARGS=${args}" "-DEXPECT=${expect}"
+                     ${ARGN} -P ${CMAKE_CURRENT_SOURCE_DIR}/fails_naming_file.cmake)
+  endfunction()
+  pgm_bad_input_test(infer_on_a_directory_names_it "infer|${bad}/dir.uai|--task|MAR"
+                     "^pgm: [^\n]*dir\\.uai: is a directory" -DMAKE_DIRECTORY=${bad}/dir.uai)
+  pgm_bad_input_test(infer_with_a_directory_as_evidence_names_it
+                     "infer|${pgm_fixtures}/small.uai|--evidence|${bad}/evid.d|--task|MAR"
+                     "^pgm: [^\n]*evid\\.d: is a directory" -DMAKE_DIRECTORY=${bad}/evid.d)
+  pgm_bad_input_test(train_on_a_directory_names_it "train|${bad}/data.d|--out|${bad}/m.json"
+                     "^pgm: [^\n]*data\\.d: is a directory" -DMAKE_DIRECTORY=${bad}/data.d)
+  pgm_bad_input_test(infer_on_a_factor_count_beyond_the_file_names_it "infer|${bad}/huge.uai|--task|MAR"
+                     "^pgm: [^\n]*huge\\.uai:4: the file declares 600000000 factors"
+                     -DWRITE_FILE=${bad}/huge.uai "-DCONTENT=MARKOV\\n1\\n2\\n600000000\\n")
+  pgm_bad_input_test(infer_on_a_huge_sparse_fg_table_names_it "infer|${bad}/huge.fg|--task|MAR"
+                     "^pgm: [^\n]*huge\\.fg:4: the table of factor 0 would be too large"
+                     -DWRITE_FILE=${bad}/huge.fg "-DCONTENT=1\\n1\\n0\\n2000000000\\n0\\n")
   add_test(NAME pgm_app_compare_runs_on_the_demo_model
            COMMAND $<TARGET_FILE:pgm_app> compare ${PROJECT_SOURCE_DIR}/data/models/potts_4x4.uai)
   set_tests_properties(pgm_app_compare_runs_on_the_demo_model PROPERTIES
