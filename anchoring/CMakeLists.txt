@@ -1,5 +1,4 @@
 add_library(anchoring
-  src/atomic_file.cpp
   src/camera.cpp
   src/anchor.cpp
   src/world_model.cpp

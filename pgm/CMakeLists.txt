@@ -2,6 +2,7 @@ add_library(pgm
   src/factor_graph.cpp
   src/pairwise_model.cpp
   src/text_io.cpp
+  src/output_file.cpp
   src/uai_format.cpp
   src/fg_format.cpp
   src/model_file.cpp

@@ -1,5 +1,5 @@
 #include "anchoring/anchoring_model.hpp"
-#include "anchoring/atomic_file.hpp"
+#include "pgm/output_file.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -82,7 +82,7 @@ AnchoringModel parse_anchoring_model(const std::string& text, const std::string&
 void write_anchoring_model(const std::filesystem::path& path, const AnchoringModel& model) {
   const std::string text = format_anchoring_model(model);
   try {
-    write_text_atomically(path, text);
+    pgm::write_output_file(path, [&](std::ostream& out) { out << text; });
   } catch (const std::runtime_error& e) {
     throw AnchoringModelError(e.what());
   }

@@ -1,6 +1,6 @@
 #include "anchoring/fluent_listing.hpp"
 
-#include <unistd.h>
+#include "pgm/output_file.hpp"
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -243,22 +243,10 @@ std::string to_listing(const std::vector<Fluent>& fluents) {
 }
 
 void save_listing(const std::string& path, const std::vector<Fluent>& fluents) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw BlackboardError(path + ": cannot write listing");
-    write_listing(out, fluents);
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw BlackboardError(path + ": error while writing listing");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw BlackboardError(path + ": cannot write listing: " + ec.message());
+  try {
+    pgm::write_output_file(path, [&](std::ostream& out) { write_listing(out, fluents); });
+  } catch (const pgm::OutputError& e) {
+    throw BlackboardError(e.what());
   }
 }
 
@@ -287,10 +275,17 @@ std::vector<Fluent> parse_listing(const std::string& text, const std::string& so
 }
 
 std::vector<Fluent> load_listing(const std::string& path) {
+  // A directory opens like a file on POSIX and then reads as empty: an
+  // empty listing, zero fluents.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ListingError(path + ": is a directory, not a fluent listing");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ListingError(path + ": cannot read listing");
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw ListingError(path + ": cannot read listing");
   return parse_listing(text.str(), path);
 }
 

@@ -1,25 +1,28 @@
 #include "anchoring/png_file.hpp"
 
-#include "anchoring/atomic_file.hpp"
-
 #include <stdexcept>
 #include <string>
-#include <system_error>
+
+#include "pgm/output_file.hpp"
 
 namespace anchoring {
 
 void write_png_atomically(cairo_surface_t* surface, cairo_t* cr, const std::filesystem::path& path) {
   cairo_destroy(cr);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  const cairo_status_t status = cairo_surface_write_to_png(surface, tmp.c_str());
-  cairo_surface_destroy(surface);
-  std::error_code ec;
-  if (status != CAIRO_STATUS_SUCCESS) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path.string() + ": cannot write PNG (" + cairo_status_to_string(status) + ")");
+  cairo_status_t status = CAIRO_STATUS_SUCCESS;
+  try {
+    pgm::OutputFile out(path);
+    status = cairo_surface_write_to_png(surface, out.path_for_writing().c_str());
+    cairo_surface_destroy(surface);
+    surface = nullptr;
+    if (status != CAIRO_STATUS_SUCCESS) {
+      throw std::runtime_error(path.string() + ": cannot write PNG (" + cairo_status_to_string(status) + ")");
+    }
+    out.commit();
+  } catch (...) {
+    if (surface != nullptr) cairo_surface_destroy(surface);
+    throw;
   }
-  move_into_place(tmp, path);
 }
 
 }  // namespace anchoring

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "anchoring/point_cloud_io.hpp"
+#include "anchoring/recording_reader.hpp"
 
 namespace anchoring {
 
@@ -36,13 +37,20 @@ std::string frame_cloud_name(std::int64_t index) {
 RecordingWriter::RecordingWriter(std::filesystem::path directory, RecordingHeader header)
     : directory_(std::move(directory)), header_(std::move(header)) {
   if (header_.categories.empty()) throw RecordingWriteError("recording header: no categories");
+  if (const std::string problem = scene_name_problem(header_.scene); !problem.empty()) {
+    throw RecordingWriteError("recording header: " + problem);
+  }
   std::error_code ec;
   std::filesystem::create_directories(directory_, ec);
   if (ec) throw RecordingWriteError("cannot create directory '" + directory_.string() + "': " + ec.message());
   final_path_ = directory_ / "recording.jsonl";
-  temp_path_ = directory_ / "recording.jsonl.tmp";
-  out_.open(temp_path_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw RecordingWriteError("cannot write '" + temp_path_.string() + "'");
+  pgm::remove_stale_temporaries(directory_);
+  pgm::remove_stale_temporaries(directory_ / "clouds");
+  try {
+    out_ = std::make_unique<pgm::OutputFile>(final_path_);
+  } catch (const pgm::OutputError& e) {
+    throw RecordingWriteError(e.what());
+  }
   json h{{"type", "header"},
          {"format", "anchoring-recording"},
          {"version", kRecordingFormatVersion},
@@ -50,17 +58,11 @@ RecordingWriter::RecordingWriter(std::filesystem::path directory, RecordingHeade
          {"categories", header_.categories}};
   if (header_.camera) h["camera"] = to_json(*header_.camera);
   const std::string text = h.dump();
-  out_ << text << '\n';
+  out_->stream() << text << '\n';
   json_bytes_ += text.size() + 1;
 }
 
-RecordingWriter::~RecordingWriter() {
-  if (!closed_) {
-    out_.close();
-    std::error_code ec;
-    std::filesystem::remove(temp_path_, ec);
-  }
-}
+RecordingWriter::~RecordingWriter() = default;  // an uncommitted OutputFile removes its temporary
 
 void RecordingWriter::write_line(const std::string& text, double stamp, bool is_frame) {
   if (closed_) throw RecordingWriteError("write after close: " + final_path_.string());
@@ -69,8 +71,8 @@ void RecordingWriter::write_line(const std::string& text, double stamp, bool is_
   if (is_frame && last_frame_stamp_ && !(stamp > *last_frame_stamp_)) {
     throw RecordingWriteError("frame stamps must increase strictly");
   }
-  out_ << text << '\n';
-  if (!out_) throw RecordingWriteError("write error on '" + temp_path_.string() + "'");
+  out_->stream() << text << '\n';
+  if (!out_->stream()) throw RecordingWriteError("write error on '" + final_path_.string() + "'");
   json_bytes_ += text.size() + 1;
   last_stamp_ = stamp;
   if (is_frame) last_frame_stamp_ = stamp;
@@ -149,13 +151,14 @@ void RecordingWriter::write(const RecordingItem& item, const features::Organized
 
 void RecordingWriter::close() {
   if (closed_) return;
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok) throw RecordingWriteError("write error on '" + temp_path_.string() + "'");
-  std::error_code ec;
-  std::filesystem::rename(temp_path_, final_path_, ec);
-  if (ec) throw RecordingWriteError("cannot rename '" + temp_path_.string() + "': " + ec.message());
+  try {
+    out_->commit();
+  } catch (const pgm::OutputError& e) {
+    out_.reset();
+    closed_ = true;
+    throw RecordingWriteError(e.what());
+  }
+  out_.reset();
   closed_ = true;
 }
 

@@ -1,6 +1,5 @@
 #include "anchoring/replay.hpp"
 
-#include "anchoring/atomic_file.hpp"
 #include "anchoring/png_file.hpp"
 
 #include <algorithm>
@@ -13,6 +12,7 @@
 
 #include "anchoring/scene_graph.hpp"
 #include "pgm/inference.hpp"
+#include "pgm/output_file.hpp"
 
 namespace anchoring {
 namespace {
@@ -334,7 +334,7 @@ void ReplayRecorder::write_html(const std::filesystem::path& path) const {
   page += escaped;
   page += "</script>";
   page += kPageTail;
-  write_text_atomically(path, page);
+  pgm::write_output_file(path, [&](std::ostream& out) { out << page; });
 }
 
 void ReplayRecorder::write_png(const std::filesystem::path& path) const {

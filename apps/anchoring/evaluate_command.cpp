@@ -13,7 +13,7 @@
 #include <memory>
 #include <sstream>
 
-#include "anchoring/atomic_file.hpp"
+#include "pgm/output_file.hpp"
 #include "anchoring/evaluation.hpp"
 #include "anchoring/png_file.hpp"
 #include "commands.hpp"
@@ -320,8 +320,8 @@ void add_evaluate_command(CLI::App& app) {
       command += " " + name + " " + opt_ptr->as<std::string>();
     }
     j["command"] = command;
-    anchoring::write_text_atomically(out / "results.json", j.dump(1) + "\n");
-    anchoring::write_text_atomically(out / "report.md", report_markdown(r, command, options));
+    pgm::write_output_file(out / "results.json", [&](std::ostream& o) { o << j.dump(1) << "\n"; });
+    pgm::write_output_file(out / "report.md", [&](std::ostream& o) { o << report_markdown(r, command, options); });
     const auto& a = r.accuracy.at("CRF+A+Loc").total;
     std::printf("scenes: %zu, tracks: %d, CRF+A+Loc %.2f %%, Loc %.2f %%, association %.2f %%, %.1f s\n",
                 r.scenes.size(), a.total, 100 * a.accuracy(), 100 * r.accuracy.at("Loc").total.accuracy(),

@@ -13,43 +13,15 @@
 #include <variant>
 
 #include "anchoring/anchoring_model.hpp"
-#include "anchoring/atomic_file.hpp"
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/replay.hpp"
 #include "anchoring/track_evaluation.hpp"
 #include "commands.hpp"
+#include "pgm/output_file.hpp"
 
 namespace anchoring_app {
 namespace {
-
-// Writes to `path` through `path.tmp`, renamed into place by commit().
-class AtomicFile {
- public:
-  explicit AtomicFile(std::filesystem::path path) : path_(std::move(path)), tmp_(path_) {
-    tmp_ += ".tmp";
-    out_.open(tmp_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw std::runtime_error(tmp_.string() + ": cannot open for writing");
-  }
-  ~AtomicFile() {
-    if (out_.is_open()) {
-      out_.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp_, ec);
-    }
-  }
-  std::ofstream& stream() { return out_; }
-  void commit() {
-    out_.flush();
-    if (!out_) throw std::runtime_error(tmp_.string() + ": write failed");
-    out_.close();
-    anchoring::move_into_place(tmp_, path_);
-  }
-
- private:
-  std::filesystem::path path_, tmp_;
-  std::ofstream out_;
-};
 
 }  // namespace
 
@@ -105,8 +77,18 @@ void add_run_command(CLI::App& app) {
       throw std::runtime_error(reader.file().string() + ":1: categories differ from those of the model " + flags->model);
     }
     anchoring::AnchoringSystem system(model, opt, reader.header().camera);
+    {
+      // Refused before any work: an output that would overwrite an input.
+      const std::vector<std::filesystem::path> inputs{reader.file(), flags->model};
+      const std::filesystem::path dir(flags->out);
+      for (const char* name : {"events.jsonl", "world.json", "replay.html", "last_frame.png"}) {
+        pgm::ensure_not_an_input(dir / name, inputs);
+      }
+      if (!flags->blackboard.path.empty()) pgm::ensure_not_an_input(flags->blackboard.path, inputs);
+    }
     std::filesystem::create_directories(flags->out);
-    AtomicFile events(std::filesystem::path(flags->out) / "events.jsonl");
+    pgm::remove_stale_temporaries(flags->out);
+    pgm::OutputFile events(std::filesystem::path(flags->out) / "events.jsonl");
     anchoring::TrackEvaluator evaluator(model.categories);
     std::optional<anchoring::ReplayRecorder> replay;
     if (flags->replay) {
@@ -183,7 +165,7 @@ void add_run_command(CLI::App& app) {
     }
     events.commit();
     {
-      AtomicFile world(std::filesystem::path(flags->out) / "world.json");
+      pgm::OutputFile world(std::filesystem::path(flags->out) / "world.json");
       world.stream() << anchoring::to_json(system.world()).dump(1) << '\n';
       world.commit();
     }

@@ -1,4 +1,5 @@
 #include "pgm/crf_dataset.hpp"
+#include "pgm/output_file.hpp"
 #include "text_io.hpp"
 
 #include <algorithm>
@@ -311,7 +312,7 @@ std::string format_crf_dataset(const CrfDataset& ds) {
 
 void write_crf_dataset(const std::filesystem::path& path, const CrfDataset& dataset) {
   const std::string text = format_crf_dataset(dataset);
-  detail::write_atomically(path, [&](std::ostream& out) { out << text; });
+  write_output_file(path, [&](std::ostream& out) { out << text; });
 }
 
 std::vector<LabelledCrfGraph> drop_edges(std::span<const LabelledCrfGraph> graphs) {

@@ -1,4 +1,5 @@
 #include "pgm/crf_model_io.hpp"
+#include "pgm/output_file.hpp"
 #include "text_io.hpp"
 
 #include <algorithm>
@@ -108,7 +109,7 @@ std::string format_crf_model(const CrfModel& model, const std::optional<Training
 void write_crf_model(const std::filesystem::path& path, const CrfModel& model,
                      const std::optional<TrainingSummary>& training) {
   const std::string text = format_crf_model(model, training);
-  detail::write_atomically(path, [&](std::ostream& out) { out << text; });
+  write_output_file(path, [&](std::ostream& out) { out << text; });
 }
 
 namespace {

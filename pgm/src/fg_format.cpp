@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "pgm/format_error.hpp"
+#include "pgm/output_file.hpp"
 #include "text_io.hpp"
 
 namespace pgm {
@@ -189,7 +190,7 @@ void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, st
 
 void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels,
               const std::filesystem::path& path) {
-  detail::write_atomically(path,
+  write_output_file(path,
                            [&](std::ostream& out) { write_fg(graph, labels, out, path.string()); });
 }
 

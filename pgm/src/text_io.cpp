@@ -10,7 +10,6 @@
 #include <sstream>
 #include <system_error>
 
-#include <unistd.h>
 
 namespace pgm::detail {
 
@@ -201,41 +200,6 @@ std::size_t TokenReader::remaining_tokens() const {
     }
   }
   return count;
-}
-
-void write_atomically(const std::filesystem::path& path,
-                      const std::function<void(std::ostream&)>& body) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw FormatError(path.string(), 0, std::string("cannot open for writing: ") +
-                                              std::strerror(errno));
-    }
-    try {
-      body(out);
-      out.flush();
-    } catch (...) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw;
-    }
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw FormatError(path.string(), 0, "write error");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw FormatError(path.string(), 0, "cannot replace the file: " + ec.message());
-  }
 }
 
 std::string format_double(double x) {

@@ -1,12 +1,11 @@
 #pragma once
 // Private helpers of the file formats: a whitespace tokenizer that tracks line
-// numbers for error messages, strict number parsing, and writing a file
-// through a temporary sibling and a rename.
+// numbers for error messages and strict number parsing. Files are written
+// through pgm/output_file.hpp.
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <iosfwd>
 #include <new>
 #include <stdexcept>
@@ -104,13 +103,6 @@ std::string quoted(std::string_view token);
 /// parse_double accepts "inf"/"nan"; callers check finiteness.
 bool parse_int(std::string_view token, std::int64_t& value);
 bool parse_double(std::string_view token, double& value);
-
-/// Writes `path` by calling `body` on a stream to a temporary file next to it
-/// and renaming that over `path` once complete; on any failure the temporary
-/// file is removed and a previous `path` is left untouched. Throws FormatError
-/// when the file cannot be written.
-void write_atomically(const std::filesystem::path& path,
-                      const std::function<void(std::ostream&)>& body);
 
 /// Shortest text that reads back as the same double ("%.17g" fallback).
 std::string format_double(double x);

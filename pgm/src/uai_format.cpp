@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "pgm/format_error.hpp"
+#include "pgm/output_file.hpp"
 #include "text_io.hpp"
 
 namespace pgm {
@@ -201,7 +202,7 @@ void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& n
 }
 
 void write_uai(const FactorGraph& graph, const std::filesystem::path& path, UaiModelType type) {
-  detail::write_atomically(path, [&](std::ostream& out) { write_uai(graph, out, path.string(), type); });
+  write_output_file(path, [&](std::ostream& out) { write_uai(graph, out, path.string(), type); });
 }
 
 namespace {
@@ -270,7 +271,7 @@ void write_uai_evidence(const Evidence& evidence, std::ostream& out) {
 }
 
 void write_uai_evidence(const Evidence& evidence, const std::filesystem::path& path) {
-  detail::write_atomically(path, [&](std::ostream& out) { write_uai_evidence(evidence, out); });
+  write_output_file(path, [&](std::ostream& out) { write_uai_evidence(evidence, out); });
 }
 
 std::string to_string(UaiTask task) {
@@ -426,7 +427,7 @@ void write_uai_solution(const UaiSolution& solution, std::ostream& out, int prec
 
 void write_uai_solution(const UaiSolution& solution, const std::filesystem::path& path,
                         int precision) {
-  detail::write_atomically(path,
+  write_output_file(path,
                            [&](std::ostream& out) { write_uai_solution(solution, out, precision); });
 }
 

@@ -1,3 +1,4 @@
+#include "pgm/output_file.hpp"
 #include "anchoring/anchoring_model.hpp"
 
 #include <cmath>
@@ -51,7 +52,7 @@ TEST(AnchoringModel, RoundTripsThroughAFileBitForBit) {
   EXPECT_EQ(back.similarity.offset(), m.similarity.offset());
   EXPECT_EQ(back.context_range, 0.55);
   EXPECT_EQ(back.gating_radius, 0.8);
-  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+  EXPECT_FALSE(std::filesystem::exists(pgm::temporary_path_for(path)));
 }
 
 TEST(AnchoringModel, MalformedFilesNameTheProblem) {

@@ -1,6 +1,6 @@
 #pragma once
 // Writing a cairo drawing as a PNG file, the same way as the text outputs
-// (atomic_file.hpp): through a temporary file and a rename.
+// (pgm/output_file.hpp): through a temporary file and a rename.
 
 #include <filesystem>
 

@@ -6,12 +6,13 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 
 #include "anchoring/recording.hpp"
 #include "features/organized_cloud.hpp"
+#include "pgm/output_file.hpp"
 
 namespace anchoring {
 
@@ -52,9 +53,8 @@ class RecordingWriter {
 
   std::filesystem::path directory_;
   std::filesystem::path final_path_;
-  std::filesystem::path temp_path_;
   RecordingHeader header_;
-  std::ofstream out_;
+  std::unique_ptr<pgm::OutputFile> out_;
   bool closed_ = false;
   std::optional<double> last_frame_stamp_;
   std::optional<double> last_stamp_;
