@@ -16,6 +16,7 @@
 #include "anchoring/track_evaluation.hpp"
 #include "pgm/crf_model.hpp"
 #include "pgm/inference.hpp"
+#include "pgm/output_file.hpp"
 
 namespace anchoring {
 namespace {
@@ -154,8 +155,10 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
   for (int i = 0; i < n; ++i) {
     RecordingReader reader(recordings[static_cast<std::size_t>(i)], {.check_clouds = false});
     collect_training_data(reader, data_options, per_scene[static_cast<std::size_t>(i)]);
-    res.scenes.push_back(reader.header().scene.empty() ? recordings[static_cast<std::size_t>(i)].filename().string()
-                                                       : reader.header().scene);
+    std::string scene = reader.header().scene;
+    if (scene.empty()) scene = recordings[static_cast<std::size_t>(i)].filename().string();
+    if (scene.empty() || !scene_name_problem(scene).empty()) scene = "recording_" + std::to_string(i + 1);
+    res.scenes.push_back(std::move(scene));
     say("collected training data of " + res.scenes.back(), 0, n);
   }
   res.categories = per_scene[0].categories;
@@ -189,7 +192,21 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
   res.confusion.assign(static_cast<std::size_t>(k), std::vector<int>(static_cast<std::size_t>(k), 0));
   double feature_time = 0, inference_time = 0, pipeline_time = 0;
   long graphs_timed = 0, frames_total = 0;
-  if (!options.events_dir.empty()) std::filesystem::create_directories(options.events_dir);
+  // One event log per fold, named after its scene (validated by the reader
+  // to be a plain file name); recordings of one scene get a numbered suffix.
+  std::vector<std::string> event_log_names;
+  for (int i = 0; i < n; ++i) {
+    const std::string& scene = res.scenes[static_cast<std::size_t>(i)];
+    std::string name = scene + ".jsonl";
+    for (int copy = 2; std::find(event_log_names.begin(), event_log_names.end(), name) != event_log_names.end(); ++copy) {
+      name = scene + "-" + std::to_string(copy) + ".jsonl";
+    }
+    event_log_names.push_back(std::move(name));
+  }
+  if (!options.events_dir.empty()) {
+    std::filesystem::create_directories(options.events_dir);
+    pgm::remove_stale_temporaries(options.events_dir);
+  }
 
   for (int fold = 0; fold < n; ++fold) {
     const std::string& scene = res.scenes[static_cast<std::size_t>(fold)];
@@ -242,10 +259,11 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     feature_options.context_range = system.context_range();
     SceneGraphOptions sg_options;
     sg_options.context_range = system.context_range();
-    std::optional<std::ofstream> events;
+    std::optional<pgm::OutputFile> events_file;
+    std::ostream* events = nullptr;
     if (!options.events_dir.empty()) {
-      events.emplace(options.events_dir / (scene + ".jsonl"), std::ios::binary | std::ios::trunc);
-      if (!*events) throw std::runtime_error((options.events_dir / (scene + ".jsonl")).string() + ": cannot write");
+      events_file.emplace(options.events_dir / event_log_names[static_cast<std::size_t>(fold)]);
+      events = &events_file->stream();
     }
     // Truth object of an anchor's last detection; empty for an artifact.
     std::unordered_map<AnchorId, std::optional<std::string>> object_of_anchor;
@@ -401,6 +419,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     }
     res.removal.removed += static_cast<int>(removed_with_anchor.size());
     for (const auto& o : removed_with_anchor) res.removal.removed_detected += removed_detected.count(o) ? 1 : 0;
+    if (events_file) events_file->commit();
     frames_total += frames;
     FoldResult fr;
     fr.scene = scene;

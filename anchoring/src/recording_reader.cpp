@@ -1,6 +1,8 @@
 #include "anchoring/recording_reader.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 #include <unordered_set>
 
@@ -68,6 +70,10 @@ std::int64_t integer(const json& j, const std::string& path) {
     field_fail(path, std::string("expected an integer, found ") +
                          (j.is_number() ? "a non-integral number" : type_name(j)));
   }
+  if (j.is_number_unsigned() &&
+      j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    field_fail(path, "integer " + j.dump() + " is too large");
+  }
   return j.get<std::int64_t>();
 }
 
@@ -119,8 +125,17 @@ CameraIntrinsics parse_camera(const json& j) {
   const std::string p = "camera";
   object(j, p);
   CameraIntrinsics k;
-  k.width = static_cast<int>(integer(require(j, p, "width"), "camera.width"));
-  k.height = static_cast<int>(integer(require(j, p, "height"), "camera.height"));
+  const std::int64_t width = integer(require(j, p, "width"), "camera.width");
+  const std::int64_t height = integer(require(j, p, "height"), "camera.height");
+  if (width <= 0 || height <= 0) field_fail(p, "width and height must be positive");
+  if (width > kMaxImageSide || height > kMaxImageSide || width * height > kMaxImagePixels) {
+    field_fail(p, std::to_string(width) + "x" + std::to_string(height) +
+                      " is larger than the largest supported image (sides up to " +
+                      std::to_string(kMaxImageSide) + ", " + std::to_string(kMaxImagePixels) +
+                      " pixels in all)");
+  }
+  k.width = static_cast<int>(width);
+  k.height = static_cast<int>(height);
   k.fx = number(require(j, p, "fx"), "camera.fx");
   k.fy = number(require(j, p, "fy"), "camera.fy");
   k.cx = number(require(j, p, "cx"), "camera.cx");
@@ -169,9 +184,39 @@ features::Table parse_table(const json& j) {
 
 }  // namespace
 
+std::filesystem::path recording_file(const std::filesystem::path& directory) { return directory / "recording.jsonl"; }
+
+std::string scene_name_problem(const std::string& scene) {
+  if (scene == "." || scene == "..") return "the scene name '" + scene + "' is not a name";
+  for (const char c : scene) {
+    if (c == '/' || c == '\\') return "the scene name holds a path separator ('" + std::string(1, c) + "')";
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "the scene name holds a control character";
+  }
+  return {};
+}
+
+std::string cloud_path_problem(const std::string& cloud) {
+  if (cloud.empty()) return "the cloud path is empty";
+  if (cloud.find('\0') != std::string::npos) return "the cloud path holds a NUL character";
+  const std::filesystem::path p(cloud);
+  if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) {
+    return "the cloud path '" + cloud + "' is absolute; it must be relative to the recording directory";
+  }
+  int depth = 0;
+  for (const auto& part : p) {
+    const std::string s = part.string();
+    if (s == "..") {
+      if (--depth < 0) return "the cloud path '" + cloud + "' leads out of the recording directory";
+    } else if (!s.empty() && s != ".") {
+      ++depth;
+    }
+  }
+  return {};
+}
+
 RecordingReader::RecordingReader(std::filesystem::path directory, RecordingReaderOptions options)
     : directory_(std::move(directory)), options_(options) {
-  file_ = directory_ / "recording.jsonl";
+  file_ = recording_file(directory_);
   std::error_code ec;
   if (!std::filesystem::is_directory(directory_, ec)) {
     throw RecordingError(directory_, 0, "not a recording directory (does not exist or is not a directory)");
@@ -207,6 +252,9 @@ RecordingReader::RecordingReader(std::filesystem::path directory, RecordingReade
                                 std::to_string(kRecordingFormatVersion) + ")");
     }
     header_.scene = string(require(j, "", "scene"), "scene");
+    if (const std::string problem = scene_name_problem(header_.scene); !problem.empty()) {
+      field_fail("scene", problem);
+    }
     const json& cats = array(require(j, "", "categories"), "categories");
     if (cats.empty()) field_fail("categories", "expected at least one category");
     std::unordered_set<std::string> seen;
@@ -287,6 +335,7 @@ RecordingItem RecordingReader::parse_line(const std::string& text) {
       if (auto it = j.find("table"); it != j.end() && !it->is_null()) f.table = parse_table(*it);
       if (auto it = j.find("cloud"); it != j.end() && !it->is_null()) {
         f.cloud = string(*it, "cloud");
+        if (const std::string problem = cloud_path_problem(*f.cloud); !problem.empty()) field_fail("cloud", problem);
         if (!header_.camera) field_fail("cloud", "a cloud is referenced but the header has no camera");
         if (options_.check_clouds) {
           const auto path = directory_ / *f.cloud;

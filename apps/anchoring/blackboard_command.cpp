@@ -12,7 +12,9 @@
 
 #include "anchoring/blackboard.hpp"
 #include "anchoring/fluent_listing.hpp"
+#include "pgm/output_file.hpp"
 #include "commands.hpp"
+#include "flag_checks.hpp"
 
 namespace anchoring_app {
 
@@ -78,7 +80,8 @@ void add_blackboard_command(CLI::App& app) {
   bb->require_subcommand(1);
 
   CLI::App* objects = bb->add_subcommand("objects", "Objects valid at a time (default: now)");
-  CLI::Option* at = objects->add_option("--at", args->at, "Time in seconds");
+  CLI::Option* at =
+      objects->add_option("--at", args->at, "Time in seconds")->check(flag_checks::finite());
   objects->callback([args, at] {
     const auto board = open_read_only(args->store);
     const auto states = at->count() ? board.objects_at(args->at) : board.current_objects();
@@ -104,8 +107,8 @@ void add_blackboard_command(CLI::App& app) {
   });
 
   CLI::App* changes = bb->add_subcommand("changes", "Fluents started, ended or extended in (T1, T2]");
-  changes->add_option("--from", args->from, "T1, seconds")->required();
-  changes->add_option("--to", args->to, "T2, seconds")->required();
+  changes->add_option("--from", args->from, "T1, seconds")->required()->check(flag_checks::finite());
+  changes->add_option("--to", args->to, "T2, seconds")->required()->check(flag_checks::finite());
   changes->callback([args] {
     if (args->to < args->from) throw std::runtime_error("--to must not be before --from");
     const auto board = open_read_only(args->store);
@@ -120,6 +123,7 @@ void add_blackboard_command(CLI::App& app) {
   exp->add_flag("--yaml", args->yaml, "YAML fluent listing (the only format)")->required();
   exp->add_option("--out", args->out, "Output file (default: stdout); written via a temporary file");
   exp->callback([args] {
+    if (!args->out.empty()) pgm::ensure_not_an_input(args->out, {args->store});
     const auto board = open_read_only(args->store);
     const auto fluents = board.all_fluents();
     if (args->out.empty()) {

@@ -2,6 +2,7 @@
 // directory of annotated KTH desk scenes (KTH-3D-TOTAL XML) into a labelled
 // CRF dataset for `pgm train / evaluate / crossval` (one graph per scene,
 // group = desk). See docs/features/kth-desk-scenes.md.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -10,6 +11,7 @@
 #include "commands.hpp"
 #include "features/kth_scene.hpp"
 #include "pgm/crf_dataset.hpp"
+#include "pgm/output_file.hpp"
 
 namespace anchoring_app {
 
@@ -30,6 +32,10 @@ void add_import_kth_command(CLI::App& app) {
     anchoring::SceneFeatureOptions options;
     options.context_range = flags->context_range;
     options.validate();
+    std::vector<std::filesystem::path> inputs{flags->dir};
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(flags->dir, ec)) inputs.push_back(e.path());
+    pgm::ensure_not_an_input(flags->out, inputs);
     const auto scenes = features::read_kth_directory(flags->dir);
     const pgm::CrfDataset ds = anchoring::kth_dataset(scenes, options);
     pgm::write_crf_dataset(flags->out, ds);

@@ -11,6 +11,7 @@
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/training.hpp"
 #include "commands.hpp"
+#include "pgm/output_file.hpp"
 
 namespace anchoring_app {
 
@@ -48,6 +49,9 @@ void add_train_command(CLI::App& app) {
     opt.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    std::vector<std::filesystem::path> inputs;
+    for (const auto& r : flags->recordings) inputs.push_back(anchoring::recording_file(r));
+    pgm::ensure_not_an_input(flags->out, inputs);
     anchoring::TrainingData data;
     for (std::size_t i = 0; i < flags->recordings.size(); ++i) {
       anchoring::RecordingReader reader(flags->recordings[i], {.check_clouds = false});

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "pgm/model_file.hpp"
+#include "pgm/output_file.hpp"
 
 namespace pgm_app {
 
@@ -19,6 +20,7 @@ void add_convert_command(CLI::App& app) {
   cmd->add_option("IN", args->in, "Model to read (.uai or .fg)")->required();
   cmd->add_option("OUT", args->out, "Model to write (.uai or .fg)")->required();
   cmd->callback([args]() {
+    pgm::ensure_not_an_input(args->out, {args->in});
     const pgm::LabelledGraph m = pgm::read_model(args->in);
     pgm::model_format_of(args->out);  // reject an unknown extension before any work
     pgm::write_model(m.graph, m.labels, args->out);

@@ -11,6 +11,7 @@
 #include "pgm/format_error.hpp"
 #include "pgm/methods.hpp"
 #include "pgm/model_file.hpp"
+#include "pgm/output_file.hpp"
 #include "pgm/uai_format.hpp"
 
 namespace pgm_app {
@@ -59,6 +60,7 @@ void add_infer_command(CLI::App& app) {
       ->check(CLI::Range(0, 17));
   cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
   cmd->callback([args]() {
+    if (!args->output.empty()) pgm::ensure_not_an_input(args->output, {args->model, args->evidence});
     pgm::UaiTask task;
     try {
       task = pgm::parse_uai_task(args->task);

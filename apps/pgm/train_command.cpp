@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "crf_options.hpp"
 #include "pgm/crf_model_io.hpp"
+#include "pgm/output_file.hpp"
 
 namespace pgm_app {
 
@@ -21,6 +22,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out,-o", args->out, "Model file to write (JSON)")->required();
   add_crf_train_flags(*cmd, args->flags);
   cmd->callback([args]() {
+    pgm::ensure_not_an_input(args->out, {args->dataset});
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
     pgm::CrfModel model = build_model(ds.schema, args->flags);
     std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, model);

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pgm/output_file.hpp"
 #include "anchoring/point_cloud_io.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/recording_writer.hpp"
@@ -139,7 +140,7 @@ TEST(RecordingRoundTrip, EveryLineTypeIsReadBackAsWritten) {
     EXPECT_EQ(w.clouds_written(), 1);
   }
   ASSERT_TRUE(fs::exists(dir / "recording.jsonl"));
-  EXPECT_FALSE(fs::exists(dir / "recording.jsonl.tmp"));
+  EXPECT_FALSE(fs::exists(pgm::temporary_path_for(dir / "recording.jsonl")));
 
   RecordingReader r(dir);
   EXPECT_EQ(r.header().scene, "scene_x");
@@ -213,7 +214,7 @@ TEST(RecordingWriter, LeavesNothingBehindWhenNotClosed) {
     w.write(f);
   }
   EXPECT_FALSE(fs::exists(dir / "recording.jsonl"));
-  EXPECT_FALSE(fs::exists(dir / "recording.jsonl.tmp"));
+  EXPECT_FALSE(fs::exists(pgm::temporary_path_for(dir / "recording.jsonl")));
 }
 
 TEST(RecordingWriter, RejectsWhatWouldBeUnreadable) {
@@ -409,4 +410,34 @@ TEST(RecordingReader, ReadsTheSharedExampleRecording) {
   EXPECT_EQ(truths, 1);
   EXPECT_EQ(artifacts, 1);
   EXPECT_EQ(ids, (std::vector<std::int64_t>{1, 2, 1, 3}));
+}
+
+TEST(RecordingReader, RejectsSceneNamesThatWouldBecomePaths) {
+  const std::string head = R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": )";
+  const std::string tail = R"(, "categories": ["a"]})";
+  expect_error("scene_up", {head + R"("../../x")" + tail}, 1, "path separator");
+  expect_error("scene_abs", {head + R"("/tmp/x")" + tail}, 1, "path separator");
+  expect_error("scene_back", {head + R"("a\\b")" + tail}, 1, "path separator");
+  expect_error("scene_dotdot", {head + R"("..")" + tail}, 1, "is not a name");
+  expect_error("scene_ctrl", {head + R"("a\nb")" + tail}, 1, "control character");
+  EXPECT_EQ(scene_name_problem("scene_03"), "");
+  EXPECT_EQ(scene_name_problem("table 2 (kitchen)"), "");
+}
+
+TEST(RecordingReader, RejectsCloudPathsThatLeaveTheRecordingDirectory) {
+  expect_error("cloud_escape", {kHeader, frame(0.0, "", R"(, "cloud": "../../../../etc/passwd")")}, 2,
+               "leads out of the recording directory");
+  expect_error("cloud_inner_escape", {kHeader, frame(0.0, "", R"(, "cloud": "clouds/../../x.pcd")")}, 2,
+               "leads out of the recording directory");
+  expect_error("cloud_absolute", {kHeader, frame(0.0, "", R"(, "cloud": "/etc/passwd")")}, 2, "is absolute");
+  EXPECT_EQ(cloud_path_problem("clouds/000001.pcd"), "");
+  EXPECT_EQ(cloud_path_problem("clouds/../clouds/000001.pcd"), "");
+  EXPECT_EQ(cloud_path_problem("./a.pcd"), "");
+}
+
+TEST(RecordingWriter, RefusesASceneNameThatIsAPath) {
+  RecordingHeader h;
+  h.scene = "../escape";
+  h.categories = {"a"};
+  EXPECT_THROW(RecordingWriter(fs::temp_directory_path() / "recording_writer_bad_scene", h), RecordingWriteError);
 }

@@ -36,17 +36,17 @@ if(TARGET pgm_app)
                      ${ARGN} -P ${CMAKE_CURRENT_SOURCE_DIR}/fails_naming_file.cmake)
   endfunction()
   pgm_bad_input_test(infer_on_a_directory_names_it "infer|${bad}/dir.uai|--task|MAR"
-                     "^pgm: [^\n]*dir\\.uai: is a directory" -DMAKE_DIRECTORY=${bad}/dir.uai)
+                     "^pgm: .*dir\\.uai: is a directory" -DMAKE_DIRECTORY=${bad}/dir.uai)
   pgm_bad_input_test(infer_with_a_directory_as_evidence_names_it
                      "infer|${pgm_fixtures}/small.uai|--evidence|${bad}/evid.d|--task|MAR"
-                     "^pgm: [^\n]*evid\\.d: is a directory" -DMAKE_DIRECTORY=${bad}/evid.d)
+                     "^pgm: .*evid\\.d: is a directory" -DMAKE_DIRECTORY=${bad}/evid.d)
   pgm_bad_input_test(train_on_a_directory_names_it "train|${bad}/data.d|--out|${bad}/m.json"
-                     "^pgm: [^\n]*data\\.d: is a directory" -DMAKE_DIRECTORY=${bad}/data.d)
+                     "^pgm: .*data\\.d: is a directory" -DMAKE_DIRECTORY=${bad}/data.d)
   pgm_bad_input_test(infer_on_a_factor_count_beyond_the_file_names_it "infer|${bad}/huge.uai|--task|MAR"
-                     "^pgm: [^\n]*huge\\.uai:4: the file declares 600000000 factors"
+                     "^pgm: .*huge\\.uai:4: the file declares 600000000 factors"
                      -DWRITE_FILE=${bad}/huge.uai "-DCONTENT=MARKOV\\n1\\n2\\n600000000\\n")
   pgm_bad_input_test(infer_on_a_huge_sparse_fg_table_names_it "infer|${bad}/huge.fg|--task|MAR"
-                     "^pgm: [^\n]*huge\\.fg:4: the table of factor 0 would be too large"
+                     "^pgm: .*huge\\.fg:4: the table of factor 0 would be too large"
                      -DWRITE_FILE=${bad}/huge.fg "-DCONTENT=1\\n1\\n0\\n2000000000\\n0\\n")
   add_test(NAME pgm_app_compare_runs_on_the_demo_model
            COMMAND $<TARGET_FILE:pgm_app> compare ${PROJECT_SOURCE_DIR}/data/models/potts_4x4.uai)
@@ -68,4 +68,22 @@ if(TARGET anchoring_app)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser.cmake)
   set_tests_properties(anchoring_app_replay_page_draws_the_anchors_of_a_frame_in_chromium PROPERTIES
                        SKIP_REGULAR_EXPRESSION "SKIP:")
+endif()
+if(TARGET pgm_app AND TARGET anchoring_app)
+  add_test(NAME apps_outputs_never_destroy_inputs_and_data_never_names_paths
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=$<TARGET_FILE:anchoring_app>
+                   -DFIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures
+                   -DCRFD=${PROJECT_SOURCE_DIR}/tests/pgm/fixtures/crf_tiny.crfd
+                   -DDEMO=${PROJECT_SOURCE_DIR}/data/demo -DKTH=${PROJECT_SOURCE_DIR}/data/fixtures/kth
+                   -DLISTING=${PROJECT_SOURCE_DIR}/tests/anchoring/fixtures/blackboard/listing2.yaml
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/output_safety
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/output_safety.cmake)
+endif()
+if(TARGET pgm_app AND TARGET anchoring_app)
+  add_test(NAME apps_reject_nan_and_negative_numeric_flags
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=$<TARGET_FILE:anchoring_app>
+                   -DKTH=${PROJECT_SOURCE_DIR}/data/fixtures/kth
+                   -DRECORDINGS=${PROJECT_SOURCE_DIR}/data/fixtures/recordings/tiny
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/number_flags
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/number_flags.cmake)
 endif()

@@ -32,6 +32,19 @@ class RecordingError : public std::runtime_error {
   std::string problem_;
 };
 
+/// The JSON-lines file of the recording in `directory`.
+std::filesystem::path recording_file(const std::filesystem::path& directory);
+
+/// Why `scene` cannot name a file (empty when it can): a scene name becomes
+/// part of output file names, so it may not be "." or "..", hold a
+/// path separator ('/' or '\\') or a control character.
+std::string scene_name_problem(const std::string& scene);
+
+/// Why `cloud` (a frame's cloud path) does not stay inside the recording
+/// directory (empty when it does): it must be relative, and no ".." may lead
+/// out of the directory.
+std::string cloud_path_problem(const std::string& cloud);
+
 struct RecordingReaderOptions {
   /// Check every referenced cloud when its frame is read: the file must exist
   /// and its PCD header must state the camera's width x height. Costs one
