@@ -10,5 +10,6 @@ add_executable(anchoring_app
 set_target_properties(anchoring_app PROPERTIES OUTPUT_NAME anchoring)
 target_link_libraries(anchoring_app PRIVATE anchoring::anchoring CLI11::CLI11)
 ca_set_warnings(anchoring_app)
+target_include_directories(anchoring_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_sources(anchoring_app PRIVATE blackboard_command.cpp)
 target_sources(anchoring_app PRIVATE evaluate_command.cpp)

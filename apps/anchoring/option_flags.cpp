@@ -1,6 +1,7 @@
 // Flags shared by several subcommands: Algorithm 2's parameters (`run`,
 // `evaluate`) and the CRF training objective (`train`, `evaluate`).
 #include "commands.hpp"
+#include "flag_checks.hpp"
 
 namespace anchoring_app {
 
@@ -20,8 +21,12 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::Pseud
   cmd.add_option("--unary-mode", flags.unary_mode,
                  "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
       ->capture_default_str();
-  cmd.add_option("--l2-node", objective.l2_node, "L2 strength on unary weights")->capture_default_str();
-  cmd.add_option("--l2-edge", objective.l2_edge, "L2 strength on pairwise weights")->capture_default_str();
+  cmd.add_option("--l2-node", objective.l2_node, "L2 strength on unary weights")
+      ->capture_default_str()
+      ->check(flag_checks::finite_non_negative());
+  cmd.add_option("--l2-edge", objective.l2_edge, "L2 strength on pairwise weights")
+      ->capture_default_str()
+      ->check(flag_checks::finite_non_negative());
 }
 
 }  // namespace anchoring_app

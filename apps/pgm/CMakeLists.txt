@@ -10,3 +10,4 @@ add_executable(pgm_app
 set_target_properties(pgm_app PROPERTIES OUTPUT_NAME pgm)
 target_link_libraries(pgm_app PRIVATE pgm::pgm CLI11::CLI11)
 ca_set_warnings(pgm_app)
+target_include_directories(pgm_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)

@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <sstream>
@@ -18,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flag_checks.hpp"
 #include "pgm/crf_dataset.hpp"
 #include "pgm/crf_model.hpp"
 #include "pgm/crf_trainer.hpp"
@@ -35,7 +37,7 @@ struct CrfTrainFlags {
   std::vector<std::string> ties;  // NAME=KIND or NAME=transpose:SOURCE
   bool no_standardize = false;
   bool unary_only = false;
-  double l2 = -1.0;
+  std::optional<double> l2;  // both strengths at once; empty = --l2-node and --l2-edge apply
   double l2_node = 1e-3;
   double l2_edge = 1e-3;
   std::string class_weights = "none";
@@ -59,9 +61,16 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
                  "Tie of one edge feature, NAME=KIND (full, symmetric, diagonal) or NAME=transpose:OTHER; repeatable");
   cmd.add_flag("--no-standardize", f.no_standardize, "Use raw features (no standardisation learnt from the data)");
   cmd.add_flag("--unary-only", f.unary_only, "Drop all edges: local features only");
-  cmd.add_option("--l2", f.l2, "L2 strength for node and edge weights (overrides --l2-node and --l2-edge)");
-  cmd.add_option("--l2-node", f.l2_node, "L2 strength for node weights")->capture_default_str();
-  cmd.add_option("--l2-edge", f.l2_edge, "L2 strength for edge weights")->capture_default_str();
+  cmd.add_option_function<double>(
+         "--l2", [&f](const double& v) { f.l2 = v; },
+         "L2 strength for node and edge weights (overrides --l2-node and --l2-edge)")
+      ->check(flag_checks::finite_non_negative());
+  cmd.add_option("--l2-node", f.l2_node, "L2 strength for node weights")
+      ->capture_default_str()
+      ->check(flag_checks::finite_non_negative());
+  cmd.add_option("--l2-edge", f.l2_edge, "L2 strength for edge weights")
+      ->capture_default_str()
+      ->check(flag_checks::finite_non_negative());
   cmd.add_option("--class-weights", f.class_weights, "none, or inverse (inverse class frequency)")
       ->capture_default_str();
   cmd.add_option("--algorithm", f.algorithm, "NLopt algorithm: lbfgs, tnewton, varmetric, mma, ccsaq")
@@ -126,8 +135,8 @@ inline pgm::CrfModel build_model(const pgm::CrfSchema& schema, const CrfTrainFla
 inline pgm::PseudoLikelihoodOptions objective_options(const CrfTrainFlags& f, const pgm::CrfModel& model,
                                                       std::span<const pgm::LabelledCrfGraph> graphs) {
   pgm::PseudoLikelihoodOptions o;
-  o.l2_node = f.l2 >= 0.0 ? f.l2 : f.l2_node;
-  o.l2_edge = f.l2 >= 0.0 ? f.l2 : f.l2_edge;
+  o.l2_node = f.l2.value_or(f.l2_node);
+  o.l2_edge = f.l2.value_or(f.l2_edge);
   o.num_threads = f.threads;
   if (f.class_weights == "inverse") {
     o.class_weights = pgm::inverse_frequency_class_weights(model, graphs);

@@ -42,7 +42,8 @@ void save_listing(const std::string& path, const std::vector<Fluent>& fluents);
 
 /// Parses a listing; `source` names it in error messages.
 std::vector<Fluent> parse_listing(const std::string& text, const std::string& source);
-/// Reads and parses a listing file; throws ListingError when unreadable.
+/// Reads and parses a listing file; throws ListingError when unreadable or a
+/// directory.
 std::vector<Fluent> load_listing(const std::string& path);
 
 }  // namespace anchoring

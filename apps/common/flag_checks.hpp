@@ -1,0 +1,49 @@
+#pragma once
+// Validators for numeric command-line flags shared by the programs. CLI11's
+// own range checks let NaN through (every comparison with NaN is false), so a
+// flag given "nan" would silently act like an unset one; these reject it.
+// A failed check is a CLI11 ValidationError: "--flag: <what is wrong>".
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace flag_checks {
+
+/// The value of `text` when it is a finite number (no nan, inf or overflow).
+inline std::optional<double> finite_value(const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+/// A finite number.
+inline CLI::Validator finite() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (!finite_value(text)) return "expected a finite number, found '" + text + "'";
+        return {};
+      },
+      "FINITE");
+}
+
+/// A finite number >= 0.
+inline CLI::Validator finite_non_negative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const auto v = finite_value(text);
+        if (!v || *v < 0.0) return "expected a finite number >= 0, found '" + text + "'";
+        return {};
+      },
+      "FINITE >= 0");
+}
+
+}  // namespace flag_checks
