@@ -8,6 +8,13 @@
 
 namespace anchoring {
 
+/// The largest images a recording or a PCD file may declare: each side at
+/// most kMaxImageSide pixels and at most kMaxImagePixels in all (a cloud of
+/// that size takes about 400 MB as floats), so that a header alone cannot
+/// make a reader allocate more.
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr long kMaxImagePixels = 1L << 25;
+
 /// Pinhole intrinsics (pixels) and the depth range the sensor measures.
 struct CameraIntrinsics {
   int width = 640;
