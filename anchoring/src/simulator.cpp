@@ -5,8 +5,12 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "anchoring/recording_writer.hpp"
+#include "pgm/output_file.hpp"
 #include "simulator_geometry.hpp"
 #include "simulator_random.hpp"
 
@@ -53,7 +57,9 @@ struct TrackLook {
   Vector3d size_scale = Vector3d::Ones();
 };
 
-TrackLook make_look(const SimulatorOptions& opt, int truth, bool artifact, Random& rng) {
+// `rank_rng` draws the true category's rank (its own stream, so that the
+// truth-rank bias changes nothing but the scores).
+TrackLook make_look(const SimulatorOptions& opt, int truth, bool artifact, Random& rng, Random& rank_rng) {
   TrackLook look;
   if (artifact) {
     look.apparent = rng.integer(0, kCategories - 1);
@@ -74,7 +80,23 @@ TrackLook make_look(const SimulatorOptions& opt, int truth, bool artifact, Rando
     look.logits[j] = rng.normal(0.0, 0.35);
     if (j != a) look.logits[j] += 3.0 * rows[a][j] / max_w * rng.uniform(0.6, 1.0);
   }
-  if (look.apparent != truth) look.logits[static_cast<std::size_t>(truth)] += 0.5;
+  // The true category's rank among the wrong ones: it takes the score of the
+  // best of them with probability truth_rank_bias, otherwise that of one drawn
+  // uniformly (both draws are made for every real track).
+  {
+    const bool favoured = rank_rng.bernoulli(opt.truth_rank_bias);
+    const int slot = rank_rng.integer(0, kCategories - 2);
+    if (look.apparent != truth) {
+      std::vector<std::size_t> wrong;
+      for (std::size_t j = 0; j < kCategories; ++j) {
+        if (j != a) wrong.push_back(j);
+      }
+      std::stable_sort(wrong.begin(), wrong.end(),
+                       [&](std::size_t x, std::size_t y) { return look.logits[x] > look.logits[y]; });
+      const std::size_t with = wrong[favoured ? 0 : static_cast<std::size_t>(slot)];
+      std::swap(look.logits[static_cast<std::size_t>(truth)], look.logits[with]);
+    }
+  }
   double second = -1e9;
   for (std::size_t j = 0; j < kCategories; ++j) {
     if (j != a) second = std::max(second, look.logits[j]);
@@ -133,6 +155,56 @@ struct PlannedFrame {
   bool drive_middle = false;  // the robot looks along its way, away from the table
 };
 
+// Whole-table view: what must be in the frustum at a stop.
+struct ViewPoints {
+  std::vector<Vector3d> objects;  // every object's corners
+  std::vector<Vector3d> table;    // the table top's vertices
+};
+
+ViewPoints view_points(const SimulatedScene& scene) {
+  ViewPoints v;
+  for (const auto& o : scene.objects) {
+    for (const auto& c : o.box.corners()) v.objects.push_back(c);
+  }
+  for (const auto& p : scene.table.polygon) v.table.emplace_back(p.x(), p.y(), scene.table.height);
+  return v;
+}
+
+// Whether every point lies in the frustum, one pixel inside the border and
+// clear of the depth limits, from `position` looking along `look` panned by
+// -pan, 0 and +pan.
+bool all_in_view(const CameraIntrinsics& k, const Vector3d& position, const Vector3d& look, double pan,
+                 const std::vector<Vector3d>& points) {
+  for (const double a : {-pan, 0.0, pan}) {
+    CameraPose pose;
+    pose.position = position;
+    pose.orientation = detail::look_along(Eigen::AngleAxisd(a, Vector3d::UnitZ()) * look);
+    for (const auto& p : points) {
+      const Vector3d q = pose.to_camera(p);
+      if (!(q.z() > k.min_depth + 0.05 && q.z() < k.max_depth - 0.1)) return false;
+      const double u = k.fx * q.x() / q.z() + k.cx, v = k.fy * q.y() / q.z() + k.cy;
+      if (!(u >= 1.0 && u <= k.width - 2.0 && v >= 1.0 && v <= k.height - 2.0)) return false;
+    }
+  }
+  return true;
+}
+
+// The direction from `position` that centres the points' spread of azimuth
+// and elevation.
+Vector3d centring_direction(const Vector3d& position, const std::vector<Vector3d>& points, const Vector3d& towards) {
+  const double ref = std::atan2(towards.y() - position.y(), towards.x() - position.x());
+  double az0 = 1e9, az1 = -1e9, el0 = 1e9, el1 = -1e9;
+  for (const auto& p : points) {
+    const Vector3d d = p - position;
+    const double az = detail::wrap_angle(std::atan2(d.y(), d.x()) - ref);
+    const double el = std::atan2(d.z(), d.head<2>().norm());
+    az0 = std::min(az0, az), az1 = std::max(az1, az);
+    el0 = std::min(el0, el), el1 = std::max(el1, el);
+  }
+  const double yaw = ref + 0.5 * (az0 + az1), pitch = 0.5 * (el0 + el1);
+  return {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch)};
+}
+
 std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const SimulatedScene& scene, int index) {
   Random rng(opt.seed, static_cast<std::uint64_t>(index), detail::kStreamPath);
   const auto& poly = scene.table.polygon;
@@ -160,6 +232,41 @@ std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const Simulated
     const double exit = detail::ray_exit(poly, c, d);
     return std::pair<Vector2d, Vector2d>(c + d * (exit + standoff), c + d * (0.35 * exit));
   };
+  // Whole-table view: each stop stands back from its drawn standoff in 5 cm
+  // steps until all objects and the table top are in view (or, when the table
+  // does not fit in the depth range, all objects), looking at their middle.
+  const ViewPoints points = view_points(scene);
+  Vector3d view_centre(c.x(), c.y(), scene.table.height);
+  if (!points.objects.empty()) {
+    Eigen::AlignedBox3d b;
+    for (const auto& p : points.objects) b.extend(p);
+    view_centre = b.center();
+  }
+  std::vector<Vector3d> stop_look(static_cast<std::size_t>(stops));
+  for (int k = 0; k < stops && opt.whole_table_view; ++k) {
+    auto& st = s[static_cast<std::size_t>(k)];
+    std::vector<Vector3d> both = points.objects;
+    both.insert(both.end(), points.table.begin(), points.table.end());
+    bool found = false;
+    for (const auto* required : std::array<const std::vector<Vector3d>*, 2>{&both, &points.objects}) {
+      for (double extra = 0.0; extra <= 3.0 && !found; extra += 0.05) {
+        const Vector2d b = base_at(st.theta, st.standoff + extra).first;
+        const Vector3d cam(b.x(), b.y(), st.height);
+        const Vector3d look = centring_direction(cam, required->empty() ? points.table : *required, view_centre);
+        if (all_in_view(opt.camera, cam, look, opt.pan_amplitude, *required)) {
+          st.standoff += extra;
+          stop_look[static_cast<std::size_t>(k)] = look;
+          found = true;
+        }
+      }
+      if (found) break;
+    }
+    if (!found) {  // nothing fits: the farthest place tried, looking at the middle
+      st.standoff += 3.0;
+      const Vector2d b = base_at(st.theta, st.standoff).first;
+      stop_look[static_cast<std::size_t>(k)] = view_centre - Vector3d(b.x(), b.y(), st.height);
+    }
+  }
   std::vector<PlannedFrame> frames;
   double t = 0.0;
   const double pan_phase = rng.uniform(0.0, 2.0 * M_PI);
@@ -167,7 +274,8 @@ std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const Simulated
     const auto& st = s[static_cast<std::size_t>(k)];
     const auto [base, target] = base_at(st.theta, st.standoff);
     const Vector3d cam(base.x(), base.y(), st.height);
-    const Vector3d look = Vector3d(target.x(), target.y(), scene.table.height) - cam;
+    const Vector3d look = opt.whole_table_view ? stop_look[static_cast<std::size_t>(k)]
+                                               : Vector3d(Vector3d(target.x(), target.y(), scene.table.height) - cam);
     const int n = std::max(1, static_cast<int>(std::lround(st.dwell / opt.frame_period)));
     for (int i = 0; i < n; ++i) {
       PlannedFrame f;
@@ -192,7 +300,7 @@ std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const Simulated
       const double theta = st.theta + u * (nx.theta - st.theta);
       const auto [b, tg] = base_at(theta, st.standoff + u * (nx.standoff - st.standoff));
       const Vector3d p(b.x(), b.y(), st.height + u * (nx.height - st.height));
-      const Vector3d to_table = Vector3d(tg.x(), tg.y(), scene.table.height) - p;
+      const Vector3d to_table = opt.whole_table_view ? Vector3d(view_centre - p) : Vector3d(Vector3d(tg.x(), tg.y(), scene.table.height) - p);
       const Vector3d travel = Vector3d(-std::sin(theta), std::cos(theta), -0.25).normalized();
       const double alpha = u < 0.3 ? u / 0.3 : (u > 0.7 ? (1.0 - u) / 0.3 : 1.0);
       PlannedFrame f;
@@ -214,7 +322,7 @@ std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const Simulated
 RecordingHeader make_header(const SimulatorOptions& opt, const std::string& scene) {
   RecordingHeader h;
   h.scene = scene;
-  h.categories = paper_categories();
+  h.categories = simulated_categories(opt);
   h.camera = opt.camera;
   return h;
 }
@@ -257,6 +365,12 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
   out.header = make_header(opt, out.scene.name);
   const auto& scene = out.scene;
   const auto& cats = paper_categories();
+  // Confidence vectors follow the header's order: entry p is the score of
+  // paper category paper_index[p].
+  std::vector<std::size_t> paper_index(out.header.categories.size());
+  for (std::size_t p = 0; p < paper_index.size(); ++p) {
+    paper_index[p] = static_cast<std::size_t>(std::find(cats.begin(), cats.end(), out.header.categories[p]) - cats.begin());
+  }
   const auto& k = opt.camera;
   RecordingStatistics stats;
   stats.begin(out.header);
@@ -268,6 +382,7 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
   Random rec_rng(opt.seed, static_cast<std::uint64_t>(index), detail::kStreamRecogniser);
   Random cloud_rng(opt.seed, static_cast<std::uint64_t>(index), detail::kStreamCloud);
   Random event_rng(opt.seed, static_cast<std::uint64_t>(index), detail::kStreamEvents);
+  Random rank_rng(opt.seed, static_cast<std::uint64_t>(index), detail::kStreamTruthRank);
   const auto frames = plan_path(opt, scene, index);
   const std::size_t n_obj = scene.objects.size();
 
@@ -367,7 +482,9 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
         d.box.size[a] = round_to(std::max(0.005, truth_box.size[a] * look.size_scale[a] * (1.0 + rec_rng.normal(0.0, opt.size_noise))), 1e-4);
       }
       d.box.yaw = round_to(detail::wrap_angle(truth_box.yaw + err.yaw + look.yaw_offset + rec_rng.normal(0.0, 0.05)), 1e-4);
-      d.confidences = confidences(look, rec_rng);
+      const std::vector<double> scores = confidences(look, rec_rng);
+      d.confidences.resize(scores.size());
+      for (std::size_t p = 0; p < scores.size(); ++p) d.confidences[p] = scores[paper_index[p]];
       DetectionTruth t;
       if (object) {
         t.object = object->id;
@@ -395,7 +512,7 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
         if (rec_rng.bernoulli(opt.miss_probability)) continue;  // a missed frame does not break the track
       } else if (start && !tracked) {
         st.track = next_track++;
-        st.look = make_look(opt, obj.category, false, rec_rng);
+        st.look = make_look(opt, obj.category, false, rec_rng, rank_rng);
         ++new_tracks;
       } else {
         st.track = -1;
@@ -421,7 +538,7 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       a.box.size = Vector3d(rec_rng.uniform(0.03, 0.25), rec_rng.uniform(0.02, 0.15), rec_rng.uniform(0.01, 0.2));
       a.box.center = at + Vector3d(0, 0, a.box.size.z() / 2.0);
       a.box.yaw = rec_rng.uniform(-M_PI, M_PI);
-      a.look = make_look(opt, 0, true, rec_rng);
+      a.look = make_look(opt, 0, true, rec_rng, rank_rng);
       a.track = next_track++;
       a.frames_left = rec_rng.integer(1, 16);
       artifacts.push_back(a);
@@ -450,13 +567,173 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
   return out;
 }
 
+namespace {
+
+constexpr const char* kManifestFormat = "anchoring-simulation";
+constexpr int kManifestVersion = 1;
+
+std::string scene_name(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "scene_%02d", index + 1);
+  return name;
+}
+
+nlohmann::json to_json(const SimulatorOptions& o) {
+  const auto& k = o.camera;
+  return nlohmann::json{
+      {"scenes", o.scenes},
+      {"seed", o.seed},
+      {"min_place_settings", o.min_place_settings},
+      {"max_place_settings", o.max_place_settings},
+      {"p_dish", o.p_dish},
+      {"p_fork", o.p_fork},
+      {"p_knife", o.p_knife},
+      {"p_spoon", o.p_spoon},
+      {"p_mug", o.p_mug},
+      {"p_sugar_pot", o.p_sugar_pot},
+      {"p_milk_pot", o.p_milk_pot},
+      {"p_coffee_jug", o.p_coffee_jug},
+      {"p_table_sign", o.p_table_sign},
+      {"size_variation", o.size_variation},
+      {"table_shape", to_string(o.table_shape)},
+      {"table_min_yaw", o.table_min_yaw},
+      {"table_max_yaw", o.table_max_yaw},
+      {"table_placement", to_string(o.table_placement)},
+      {"table_min_center", {o.table_min_center.x(), o.table_min_center.y()}},
+      {"table_max_center", {o.table_max_center.x(), o.table_max_center.y()}},
+      {"table_min_distance", o.table_min_distance},
+      {"table_max_distance", o.table_max_distance},
+      {"min_stops", o.min_stops},
+      {"max_stops", o.max_stops},
+      {"dwell_time", o.dwell_time},
+      {"drive_speed", o.drive_speed},
+      {"min_standoff", o.min_standoff},
+      {"max_standoff", o.max_standoff},
+      {"min_camera_height", o.min_camera_height},
+      {"max_camera_height", o.max_camera_height},
+      {"pan_amplitude", o.pan_amplitude},
+      {"frame_period", o.frame_period},
+      {"whole_table_view", o.whole_table_view},
+      {"camera",
+       {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+        {"min_depth", k.min_depth}, {"max_depth", k.max_depth}}},
+      {"cloud_every", o.cloud_every},
+      {"depth_noise", o.depth_noise},
+      {"dropout", o.dropout},
+      {"min_visible_fraction", o.min_visible_fraction},
+      {"keep_visible_fraction", o.keep_visible_fraction},
+      {"min_visible_pixels", o.min_visible_pixels},
+      {"miss_probability", o.miss_probability},
+      {"localization_error", o.localization_error},
+      {"localization_yaw_error", o.localization_yaw_error},
+      {"position_noise", o.position_noise},
+      {"size_noise", o.size_noise},
+      {"small_accuracy", o.small_accuracy},
+      {"other_accuracy", o.other_accuracy},
+      {"artifact_rate", o.artifact_rate},
+      {"truth_rank_bias", o.truth_rank_bias},
+      {"category_order", to_string(o.category_order)},
+      {"removals", o.removals},
+      {"fluents", o.fluents},
+  };
+}
+
+bool is_scene_directory_name(const std::string& name) {
+  if (name.size() < 8 || name.rfind("scene_", 0) != 0) return false;
+  return std::all_of(name.begin() + 6, name.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+}
+
+// Why `dir` (a scene_* directory) is not one the simulator wrote; empty when it is.
+std::string foreign_content_of_scene(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "recording.jsonl", ec)) return dir.string() + " has no recording.jsonl";
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name == "recording.jsonl" || pgm::is_temporary_name(name)) continue;
+    if (name != "clouds" || !e.is_directory(ec) || e.is_symlink(ec)) return e.path().string() + " was not written by the simulator";
+    for (const auto& c : fs::directory_iterator(e.path())) {
+      const std::string cn = c.path().filename().string();
+      const bool pcd = cn.size() > 4 && cn.compare(cn.size() - 4, 4, ".pcd") == 0 && c.is_regular_file(ec) && !c.is_symlink(ec);
+      if (!pcd && !pgm::is_temporary_name(cn)) return c.path().string() + " was not written by the simulator";
+    }
+  }
+  return {};
+}
+
+void write_manifest(const SimulatorOptions& opt, const std::filesystem::path& out) {
+  nlohmann::json scenes = nlohmann::json::array();
+  for (int i = 0; i < opt.scenes; ++i) scenes.push_back(scene_name(i));
+  const nlohmann::json j{{"format", kManifestFormat},
+                         {"version", kManifestVersion},
+                         {"seed", opt.seed},
+                         {"categories", simulated_categories(opt)},
+                         {"scenes", scenes},
+                         {"options", to_json(opt)}};
+  pgm::write_output_file(out / kSimulationManifest, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+}
+
+}  // namespace
+
+void prepare_simulation_output(const std::filesystem::path& out, ExistingOutput existing) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::symlink_status(out, ec);
+  if (!fs::exists(status)) {
+    fs::create_directories(out, ec);
+    if (ec) throw SimulationOutputError("cannot create the output directory '" + out.string() + "': " + ec.message());
+    return;
+  }
+  if (!fs::is_directory(out, ec)) throw SimulationOutputError("the output '" + out.string() + "' is not a directory");
+  if (fs::is_empty(out, ec) && !ec) return;
+  if (existing == ExistingOutput::kRefuse) {
+    throw SimulationOutputError("the output directory '" + out.string() +
+                                "' is not empty; give an empty or new directory, or --force to replace a previous "
+                                "simulator output there");
+  }
+  const fs::path manifest = out / kSimulationManifest;
+  bool marked = false;
+  if (fs::is_regular_file(manifest, ec) && !fs::is_symlink(manifest, ec)) {
+    std::ifstream in(manifest);
+    const auto j = nlohmann::json::parse(in, nullptr, false);
+    marked = j.is_object() && j.value("format", std::string()) == kManifestFormat;
+  }
+  if (!marked) {
+    throw SimulationOutputError("refusing to clear '" + out.string() + "': it does not look like a simulator output (no " +
+                                kSimulationManifest + " written by `anchoring simulate`)");
+  }
+  // Check everything before removing anything.
+  std::vector<fs::path> scenes, temporaries;
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (name == kSimulationManifest) continue;
+    if (pgm::is_temporary_name(name) && e.is_regular_file(ec) && !e.is_symlink(ec)) {
+      temporaries.push_back(e.path());
+      continue;
+    }
+    if (is_scene_directory_name(name) && e.is_directory(ec) && !e.is_symlink(ec)) {
+      if (const std::string why = foreign_content_of_scene(e.path()); !why.empty()) {
+        throw SimulationOutputError("refusing to clear '" + out.string() + "': " + why);
+      }
+      scenes.push_back(e.path());
+      continue;
+    }
+    throw SimulationOutputError("refusing to clear '" + out.string() + "': " + e.path().string() +
+                                " was not written by the simulator");
+  }
+  for (const auto& d : scenes) fs::remove_all(d);
+  for (const auto& f : temporaries) fs::remove(f);
+  fs::remove(manifest);
+}
+
 RecordingSummary simulate_dataset(const SimulatorOptions& opt, const std::filesystem::path& out,
-                                  const SimulationProgress& progress) {
+                                  const SimulationProgress& progress, ExistingOutput existing) {
   opt.validate();
+  prepare_simulation_output(out, existing);
+  write_manifest(opt, out);
   RecordingSummary total;
   for (int i = 0; i < opt.scenes; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "scene_%02d", i + 1);
+    const std::string name = scene_name(i);
     RecordingWriter writer(out / name, make_header(opt, name));
     const auto rec = simulate_scene(opt, i, [&](const RecordingItem& item, const features::OrganizedCloud* cloud) {
       writer.write(item, cloud);

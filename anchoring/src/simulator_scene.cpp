@@ -17,6 +17,47 @@ const std::vector<std::string>& paper_categories() {
   return kCategories;
 }
 
+std::string to_string(TableShape shape) {
+  switch (shape) {
+    case TableShape::kRectangular: return "rectangular";
+    case TableShape::kRound: return "round";
+    default: return "mixed";
+  }
+}
+
+std::string to_string(TablePlacement placement) {
+  return placement == TablePlacement::kDistance ? "distance" : "box";
+}
+
+std::string to_string(CategoryOrder order) { return order == CategoryOrder::kPermuted ? "permuted" : "paper"; }
+
+TableShape parse_table_shape(const std::string& text) {
+  if (text == "mixed") return TableShape::kMixed;
+  if (text == "rectangular") return TableShape::kRectangular;
+  if (text == "round") return TableShape::kRound;
+  throw SimulatorOptionsError("simulator option 'table_shape': expected mixed, rectangular or round, found '" + text + "'");
+}
+
+CategoryOrder parse_category_order(const std::string& text) {
+  if (text == "paper" || text == "default") return CategoryOrder::kPaper;
+  if (text == "permuted") return CategoryOrder::kPermuted;
+  throw SimulatorOptionsError("simulator option 'category_order': expected default (or paper) or permuted, found '" + text + "'");
+}
+
+std::vector<std::string> simulated_categories(const SimulatorOptions& options) {
+  std::vector<std::string> c = paper_categories();
+  if (options.category_order != CategoryOrder::kPermuted) return c;
+  // Fisher-Yates from the dataset's own stream, redrawn in the unlikely case
+  // of the identity so that "permuted" always changes the order.
+  detail::Random rng(options.seed, 0, detail::kStreamCategories);
+  do {
+    for (std::size_t i = c.size(); i > 1; --i) {
+      std::swap(c[i - 1], c[static_cast<std::size_t>(rng.integer(0, static_cast<int>(i) - 1))]);
+    }
+  } while (c == paper_categories());
+  return c;
+}
+
 void SimulatorOptions::validate() const {
   auto fail = [](const std::string& field, const std::string& what) {
     throw SimulatorOptionsError("simulator option '" + field + "': " + what);
@@ -43,6 +84,25 @@ void SimulatorOptions::validate() const {
   }
   if (!(artifact_rate >= 0.0 && artifact_rate < 0.5)) fail("artifact_rate", "must be in [0, 0.5)");
   if (!(size_variation >= 0.0 && size_variation < 0.5)) fail("size_variation", "must be in [0, 0.5)");
+  if (table_shape != TableShape::kMixed && table_shape != TableShape::kRectangular && table_shape != TableShape::kRound) {
+    fail("table_shape", "must be kMixed, kRectangular or kRound");
+  }
+  if (!(table_min_yaw >= -2.0 * M_PI && table_max_yaw <= 2.0 * M_PI && table_min_yaw <= table_max_yaw)) {
+    fail("table_min_yaw", "expected -2 pi <= table_min_yaw <= table_max_yaw <= 2 pi (radians)");
+  }
+  if (table_placement == TablePlacement::kBox) {
+    if (!(table_min_center.allFinite() && table_max_center.allFinite() &&
+          (table_min_center.array() <= table_max_center.array()).all() && table_min_center.cwiseAbs().maxCoeff() <= 1e4 &&
+          table_max_center.cwiseAbs().maxCoeff() <= 1e4)) {
+      fail("table_min_center", "expected finite table_min_center <= table_max_center in each coordinate, within 10 km");
+    }
+  } else if (table_placement == TablePlacement::kDistance) {
+    if (!(table_min_distance >= 0.0 && table_max_distance >= table_min_distance && table_max_distance <= 1e4)) {
+      fail("table_min_distance", "expected 0 <= table_min_distance <= table_max_distance <= 10 km");
+    }
+  } else {
+    fail("table_placement", "must be kBox or kDistance");
+  }
   if (min_stops < 1 || max_stops < min_stops || max_stops > 20) fail("max_stops", "expected 1 <= min_stops <= max_stops <= 20");
   positive(dwell_time, "dwell_time");
   positive(drive_speed, "drive_speed");
@@ -65,8 +125,13 @@ void SimulatorOptions::validate() const {
   if (min_visible_pixels < 1) fail("min_visible_pixels", "must be at least 1");
   non_negative(localization_error, "localization_error");
   non_negative(localization_yaw_error, "localization_yaw_error");
+  if (!(localization_yaw_error < 0.5)) fail("localization_yaw_error", "must be below 0.5 rad");
   non_negative(position_noise, "position_noise");
   if (!(size_noise >= 0.0 && size_noise < 0.3)) fail("size_noise", "must be in [0, 0.3)");
+  probability(truth_rank_bias, "truth_rank_bias");
+  if (category_order != CategoryOrder::kPaper && category_order != CategoryOrder::kPermuted) {
+    fail("category_order", "must be kPaper or kPermuted");
+  }
   if (removals < 0) fail("removals", "must not be negative");
   if (fluents < 0) fail("fluents", "must not be negative");
 }
@@ -94,8 +159,13 @@ Eigen::Vector3d typical_size(int category) {
   }
 }
 
-std::vector<Vector2d> make_table_polygon(Random& rng) {
-  const double kind = rng.uniform();
+// The polygon of a table, counter-clockwise in the map. The number of draws
+// before the shape's own ones does not depend on the options, so the default
+// dataset is the one of the mixed shapes.
+std::vector<Vector2d> make_table_polygon(const SimulatorOptions& options, Random& rng) {
+  double kind = rng.uniform();
+  if (options.table_shape == TableShape::kRectangular) kind = 0.25;
+  if (options.table_shape == TableShape::kRound) kind = 0.7;
   std::vector<Vector2d> p;
   if (kind < 0.5) {  // rectangle
     const double l = rng.uniform(1.2, 2.2), w = rng.uniform(0.7, 1.0);
@@ -116,8 +186,19 @@ std::vector<Vector2d> make_table_polygon(Random& rng) {
   }
   // Centre, rotate and place it somewhere in the room.
   const Vector2d c = features::polygon_centroid(p);
-  const double yaw = rng.uniform(-M_PI, M_PI);
-  const Vector2d offset(rng.uniform(2.0, 6.0), rng.uniform(2.0, 6.0));
+  const double yaw = rng.uniform(options.table_min_yaw, options.table_max_yaw);
+  // Two draws, the first for y and the second for x (the order in which the
+  // datasets made before these options drew them).
+  const double w = rng.uniform(), u = rng.uniform();
+  Vector2d offset;
+  if (options.table_placement == TablePlacement::kDistance) {
+    const double d = options.table_min_distance + (options.table_max_distance - options.table_min_distance) * u;
+    const double a = -M_PI + 2.0 * M_PI * w;
+    offset = Vector2d(d * std::cos(a), d * std::sin(a));
+  } else {
+    const Vector2d lo = options.table_min_center, hi = options.table_max_center;
+    offset = Vector2d(lo.x() + (hi.x() - lo.x()) * u, lo.y() + (hi.y() - lo.y()) * w);
+  }
   const Eigen::Rotation2Dd rot(yaw);
   for (auto& v : p) v = rot * (v - c) + offset;
   return p;  // counter-clockwise
@@ -173,7 +254,7 @@ SimulatedScene generate_scene(const SimulatorOptions& options, int index) {
   std::snprintf(name, sizeof name, "scene_%02d", index + 1);
   scene.name = name;
   const double height = rng.uniform(0.72, 0.78);
-  scene.table = features::Table::from_polygon(make_table_polygon(rng), height);
+  scene.table = features::Table::from_polygon(make_table_polygon(options, rng), height);
   const auto& poly = scene.table.polygon;
 
   std::vector<int> per_category(9, 0);

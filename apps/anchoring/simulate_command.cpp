@@ -17,10 +17,20 @@ void add_simulate_command(CLI::App& app) {
     int width = 160;
     int height = 120;
     bool no_clouds = false;
+    bool force = false;
+    std::string table_shape = "mixed";
+    std::vector<double> table_yaw;
+    std::vector<double> table_offset;
+    std::vector<double> table_distance;
+    std::string category_order = "default";
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
-  cmd->add_option("--out", flags->out, "Output directory (receives scene_01/, scene_02/, ...)")->required();
+  cmd->add_option("--out", flags->out, "Output directory (receives simulation.json, scene_01/, scene_02/, ...); "
+                                       "must be new or empty unless --force")
+      ->required();
+  cmd->add_flag("--force", flags->force,
+                "Replace a previous simulator output in --out (only what the simulator wrote; anything else is refused)");
   cmd->add_option("--scenes", o.scenes, "Number of scenes")->capture_default_str();
   cmd->add_option("--seed", o.seed, "Random seed (same seed, same dataset)")->capture_default_str();
   cmd->add_option("--width", flags->width, "Camera width in pixels (640 x 480 intrinsics scaled)")->capture_default_str();
@@ -38,10 +48,38 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--other-accuracy", o.other_accuracy, "Local top-1 accuracy per track on the other categories")
       ->capture_default_str();
   cmd->add_option("--artifact-rate", o.artifact_rate, "Fraction of tracks that are artifacts")->capture_default_str();
-  cmd->add_option("--localization-error", o.localization_error, "Max localisation translation error per stop (m)")
+  cmd->add_option("--truth-rank-bias", o.truth_rank_bias,
+                  "In [0, 1]: how much a wrongly recognised track favours its true category as second choice "
+                  "(0 = its rank among the wrong categories is uniform)")
       ->capture_default_str();
-  cmd->add_option("--localization-yaw-error", o.localization_yaw_error, "Max localisation yaw error per stop (rad)")
+  cmd->add_option("--category-order", flags->category_order,
+                  "Order of the categories in the headers: default (the paper's) or permuted (drawn from the seed)")
+      ->check(CLI::IsMember({"default", "paper", "permuted"}))
       ->capture_default_str();
+  cmd->add_option("--localization-error,--localisation-error", o.localization_error,
+                  "Localisation translation error per stop: radius (m) of the disc it is uniform in")
+      ->capture_default_str();
+  cmd->add_option("--localization-yaw-error,--localisation-yaw-error", o.localization_yaw_error,
+                  "Localisation yaw error per stop: uniform in +-this (rad)")
+      ->capture_default_str();
+  cmd->add_option("--table-shape", flags->table_shape, "Table shapes: mixed, rectangular or round")
+      ->check(CLI::IsMember({"mixed", "rectangular", "round"}))
+      ->capture_default_str();
+  cmd->add_option("--table-yaw", flags->table_yaw,
+                  "Table yaw in radians: A (fixed) or A,B (uniform in [A, B]); default uniform in [-pi, pi]")
+      ->expected(1, 2)
+      ->delimiter(',');
+  auto* offset = cmd->add_option("--table-offset", flags->table_offset,
+                                 "Table centre X,Y in the map (m); default uniform in [2, 6] x [2, 6]")
+                     ->expected(2)
+                     ->delimiter(',');
+  cmd->add_option("--table-distance", flags->table_distance,
+                  "Table centre at distance D, or uniform in [D1, D2], from the map origin (m), in a random direction")
+      ->expected(1, 2)
+      ->delimiter(',')
+      ->excludes(offset);
+  cmd->add_flag("--whole-table-view", o.whole_table_view,
+                "Place each stop's camera so that every object (and the table top when it fits) is in view");
   cmd->add_option("--position-noise", o.position_noise, "Detection centre noise, std dev (m)")->capture_default_str();
   cmd->add_option("--depth-noise", o.depth_noise, "Scale of the depth noise model (0 = none)")->capture_default_str();
   cmd->add_option("--dropout", o.dropout, "Probability that a measured pixel is NaN")->capture_default_str();
@@ -60,6 +98,21 @@ void add_simulate_command(CLI::App& app) {
     opt.camera.cx = flags->width / 2.0 - 0.5;
     opt.camera.cy = flags->height / 2.0 - 0.5;
     if (flags->no_clouds) opt.cloud_every = 0;
+    opt.table_shape = anchoring::parse_table_shape(flags->table_shape);
+    opt.category_order = anchoring::parse_category_order(flags->category_order);
+    if (!flags->table_yaw.empty()) {
+      opt.table_min_yaw = flags->table_yaw.front();
+      opt.table_max_yaw = flags->table_yaw.back();
+    }
+    if (!flags->table_offset.empty()) {
+      opt.table_placement = anchoring::TablePlacement::kBox;
+      opt.table_min_center = opt.table_max_center = Eigen::Vector2d(flags->table_offset[0], flags->table_offset[1]);
+    }
+    if (!flags->table_distance.empty()) {
+      opt.table_placement = anchoring::TablePlacement::kDistance;
+      opt.table_min_distance = flags->table_distance.front();
+      opt.table_max_distance = flags->table_distance.back();
+    }
     opt.validate();
     const auto t0 = std::chrono::steady_clock::now();
     const auto summary = anchoring::simulate_dataset(
@@ -68,7 +121,8 @@ void add_simulate_command(CLI::App& app) {
           std::fprintf(stderr, "simulate: scene %d/%d (%s: %zu objects, %lld frames, %lld tracks) %.1f s\n", done, total,
                        rec.scene.name.c_str(), rec.scene.objects.size(), static_cast<long long>(rec.summary.frames),
                        static_cast<long long>(rec.summary.tracks), s);
-        });
+        },
+        flags->force ? anchoring::ExistingOutput::kReplacePrevious : anchoring::ExistingOutput::kRefuse);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::error_code ec;
     std::uintmax_t bytes = 0;

@@ -13,10 +13,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "anchoring/camera.hpp"
 #include "anchoring/recording.hpp"
@@ -27,7 +30,7 @@
 
 namespace anchoring {
 
-/// The nine categories of the paper's dataset, in recording order.
+/// The nine categories of the paper's dataset, in the default recording order.
 const std::vector<std::string>& paper_categories();
 
 /// A bad simulator option; the message names the field.
@@ -35,6 +38,34 @@ class SimulatorOptionsError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+/// The shapes of the simulated tables.
+enum class TableShape {
+  kMixed,        // rectangles 50 %, squares 15 %, round 15 %, L-shaped 20 % of the scenes
+  kRectangular,  // rectangles only (1.2-2.2 m x 0.7-1.0 m)
+  kRound,        // round tables only (a 24-gon, radius 0.5-0.65 m)
+};
+
+/// Where a table's centre lies in the map.
+enum class TablePlacement {
+  kBox,       // uniform in [table_min_center, table_max_center], coordinate-wise
+  kDistance,  // uniform distance in [table_min_distance, table_max_distance] from the origin, uniform direction
+};
+
+/// The order of the categories in the recordings' headers (and so in every
+/// confidence vector).
+enum class CategoryOrder {
+  kPaper,     // paper_categories()
+  kPermuted,  // a permutation of it drawn from the seed, the same for every scene of a dataset
+};
+
+std::string to_string(TableShape shape);
+std::string to_string(TablePlacement placement);
+std::string to_string(CategoryOrder order);
+/// "mixed", "rectangular", "round"; throws SimulatorOptionsError otherwise.
+TableShape parse_table_shape(const std::string& text);
+/// "paper" (or "default"), "permuted"; throws SimulatorOptionsError otherwise.
+CategoryOrder parse_category_order(const std::string& text);
 
 struct SimulatorOptions {
   // --- dataset ---
@@ -55,6 +86,16 @@ struct SimulatorOptions {
   double p_table_sign = 0.6;
   double size_variation = 0.1;   // relative spread of object sizes (uniform +-)
 
+  // --- table shape and pose in the map (per scene) ---
+  TableShape table_shape = TableShape::kMixed;
+  double table_min_yaw = -std::numbers::pi;  // radians: the table's yaw, uniform in [min, max] (equal: fixed)
+  double table_max_yaw = std::numbers::pi;
+  TablePlacement table_placement = TablePlacement::kBox;
+  Eigen::Vector2d table_min_center{2.0, 2.0};  // metres: kBox, the centre's x and y uniform in [min, max]
+  Eigen::Vector2d table_max_center{6.0, 6.0};
+  double table_min_distance = 3.0;   // metres: kDistance, the centre's distance from the map origin
+  double table_max_distance = 8.0;
+
   // --- robot ---
   int min_stops = 3;             // observation stops per scene, drawn uniformly
   int max_stops = 5;
@@ -66,6 +107,10 @@ struct SimulatorOptions {
   double max_camera_height = 1.3;
   double pan_amplitude = 0.03;   // radians of slow pan while looking at the table
   double frame_period = 0.5;     // seconds between frames
+  /// Each stop's camera looks at the middle of the table setting and stands
+  /// back (beyond the drawn standoff) until every object, and the whole table
+  /// top when that fits in the depth range, is in the frustum at every pan angle.
+  bool whole_table_view = false;
 
   // --- camera and clouds ---
   /// The sensor (an ASUS Xtion scaled to 160 x 120 pixels); also the
@@ -82,8 +127,8 @@ struct SimulatorOptions {
   double miss_probability = 0.02;      // a tracked object is not reported in a frame
 
   // --- localisation and segmentation error ---
-  double localization_error = 0.12;      // metres: max translation error of the robot per stop
-  double localization_yaw_error = 0.015; // radians: max yaw error per stop
+  double localization_error = 0.12;      // metres: radius of the disc the per-stop translation error is uniform in
+  double localization_yaw_error = 0.015; // radians: the per-stop yaw error is uniform in [-this, this]
   double position_noise = 0.01;          // metres (std dev) per detection
   double size_noise = 0.08;              // relative (std dev) per detection
 
@@ -91,6 +136,14 @@ struct SimulatorOptions {
   double small_accuracy = 0.46;   // P(a track of a fork/knife/spoon looks like its category)
   double other_accuracy = 0.91;   // the same for the six other categories
   double artifact_rate = 0.05;    // fraction of tracks that are not real objects
+  /// In [0, 1]: how much a wrongly recognised track favours its true category
+  /// as the second choice. For such a track the true category takes the
+  /// highest score of the K - 1 wrong categories with probability
+  /// truth_rank_bias, and otherwise the score of one of the K - 1 drawn
+  /// uniformly; 0 (neutral) makes its rank among them uniform, 1 makes it
+  /// always the second choice of the track.
+  double truth_rank_bias = 0.0;
+  CategoryOrder category_order = CategoryOrder::kPaper;
 
   // --- optional events ---
   int removals = 0;   // objects removed per scene while the robot looks elsewhere
@@ -100,10 +153,14 @@ struct SimulatorOptions {
   void validate() const;
 };
 
+/// The recordings' category list for these options (paper_categories(), or
+/// its permutation for CategoryOrder::kPermuted).
+std::vector<std::string> simulated_categories(const SimulatorOptions& options);
+
 /// One physical object of a simulated scene (true pose; objects never move).
 struct SimulatedObject {
   std::string id;      // e.g. "mug_2"
-  int category = 0;    // index into paper_categories()
+  int category = 0;    // index into paper_categories() (not the header's order)
   features::OrientedBox box;
 };
 
@@ -155,9 +212,36 @@ SimulatedRecording simulate_scene(const SimulatorOptions& options, int index, co
 /// Progress of simulate_dataset: scene just finished (1-based) of total.
 using SimulationProgress = std::function<void(int done, int total, const SimulatedRecording& scene)>;
 
-/// The whole dataset: one recording directory per scene, `out/scene_01`, ...
-/// (written atomically). Returns the merged statistics of all scenes.
+/// The file simulate_dataset writes at the top of its output directory: the
+/// options and the scenes, and the mark of a simulator output.
+inline constexpr const char* kSimulationManifest = "simulation.json";
+
+/// An output directory the simulator refuses to write to or to clear.
+class SimulationOutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// What simulate_dataset does with an output directory that is not empty.
+enum class ExistingOutput {
+  kRefuse,           // throw SimulationOutputError
+  kReplacePrevious,  // a previous simulator output is removed first; anything else is refused
+};
+
+/// Makes `out` ready for simulate_dataset: creates it when missing and leaves
+/// an empty directory as it is. A non-empty directory is refused with
+/// kRefuse. With kReplacePrevious it must hold only what the simulator
+/// writes: simulation.json (with the simulator's format mark), directories
+/// scene_* that hold recording.jsonl (and only that, clouds/*.pcd and the
+/// writers' temporary files); those are removed. Anything else, or a
+/// directory without the manifest, is refused and nothing is removed.
+void prepare_simulation_output(const std::filesystem::path& out, ExistingOutput existing);
+
+/// The whole dataset: prepare_simulation_output(out, existing), then
+/// out/simulation.json and one recording directory per scene, `out/scene_01`,
+/// ... (each written atomically). Returns the merged statistics of all scenes.
 RecordingSummary simulate_dataset(const SimulatorOptions& options, const std::filesystem::path& out,
-                                  const SimulationProgress& progress = {});
+                                  const SimulationProgress& progress = {},
+                                  ExistingOutput existing = ExistingOutput::kRefuse);
 
 }  // namespace anchoring
