@@ -545,6 +545,16 @@ std::vector<FrameRecord> BlackboardStore::frames() const {
   });
 }
 
+std::int64_t BlackboardStore::fluent_count() const {
+  return impl_->read([&] {
+    Statement& s = impl_->sql("SELECT count(*) FROM fluent");
+    s.step();
+    const std::int64_t n = s.integer(0);
+    s.reset();
+    return n;
+  });
+}
+
 std::optional<FrameRecord> BlackboardStore::last_frame() const {
   return impl_->read([&] {
     std::optional<FrameRecord> out;

@@ -159,7 +159,7 @@ void add_blackboard_command(CLI::App& app) {
       throw std::runtime_error(args->store + ": " + std::to_string(problems.size()) + " problems");
     }
     std::cout << "ok: " << board.store().frames().size() << " transactions, "
-              << board.all_fluents().size() << " fluents\n";
+              << board.store().fluent_count() << " fluents\n";
   });
 }
 

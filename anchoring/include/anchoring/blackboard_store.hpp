@@ -115,6 +115,8 @@ class BlackboardStore {
   /// Largest revision per object (for naming the next fluents).
   std::vector<std::pair<std::string, int>> max_revisions() const;
   std::vector<FrameRecord> frames() const;
+  /// Number of fluents on the store (without reading them).
+  std::int64_t fluent_count() const;
   std::optional<FrameRecord> last_frame() const;
   /// Changes whenever another connection commits (PRAGMA data_version).
   std::int64_t data_version() const;
