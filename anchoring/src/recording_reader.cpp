@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <sstream>
 #include <unordered_set>
 
@@ -221,6 +222,9 @@ RecordingReader::RecordingReader(std::filesystem::path directory, RecordingReade
   if (!std::filesystem::is_directory(directory_, ec)) {
     throw RecordingError(directory_, 0, "not a recording directory (does not exist or is not a directory)");
   }
+  if (std::filesystem::is_directory(file_, ec)) {
+    throw RecordingError(file_, 0, "is a directory, expected the recording's JSON-lines file");
+  }
   in_.open(file_);
   if (!in_) throw RecordingError(file_, 0, "cannot open the recording (recording.jsonl is missing or unreadable)");
 
@@ -276,10 +280,14 @@ void RecordingReader::fail(const std::string& problem) const {
 
 std::optional<RecordingItem> RecordingReader::next() {
   std::string text;
-  while (std::getline(in_, text)) {
-    ++line_;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    return parse_line(text);
+  try {
+    while (std::getline(in_, text)) {
+      ++line_;
+      if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+      return parse_line(text);
+    }
+  } catch (const std::bad_alloc&) {
+    fail("out of memory reading the line");
   }
   if (in_.bad()) fail("read error");
   return std::nullopt;

@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <optional>
+#include <sstream>
 
 #include <boost/property_tree/ptree.hpp>
 #include <boost/property_tree/xml_parser.hpp>
@@ -111,12 +114,59 @@ OrientedBox kth_box_from_corner(double x, double y, double z, double yaw, double
   return b;
 }
 
+namespace {
+
+// Boost's XML parser (rapidxml) and the tree it builds recurse once per
+// nesting level: a deep enough file overflows the stack. The scene files
+// nest five levels; anything past kMaxNesting is refused before parsing.
+// The count is of tags outside comments and declarations; a quoted '>' in
+// an attribute may make it overestimate, never underestimate.
+constexpr int kMaxNesting = 256;
+
+bool nests_too_deep(const std::string& text) {
+  int depth = 0;
+  for (std::size_t p = text.find('<'); p != std::string::npos; p = text.find('<', p + 1)) {
+    if (p + 1 >= text.size()) break;
+    const char c = text[p + 1];
+    if (c == '/') {
+      --depth;
+    } else if (c == '!' || c == '?') {
+      const char* end = text.compare(p, 4, "<!--") == 0 ? "-->" : ">";
+      const std::size_t q = text.find(end, p + 1);
+      if (q == std::string::npos) break;
+      p = q;
+    } else {
+      const std::size_t q = text.find('>', p + 1);
+      if (q == std::string::npos) break;
+      if (text[q - 1] != '/') ++depth;
+      if (depth > kMaxNesting) return true;
+      p = q;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 KthScene parse_kth_scene(std::istream& in, const std::string& source) {
+  std::string text;
+  try {
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure& e) {
+    throw KthFormatError(source + ": cannot read the file: " + e.what());
+  }
+  if (in.bad()) throw KthFormatError(source + ": cannot read the file");
+  if (nests_too_deep(text)) {
+    throw KthFormatError(source + ": elements nest deeper than " + std::to_string(kMaxNesting) + " levels");
+  }
   pt::ptree tree;
   try {
-    pt::read_xml(in, tree, pt::xml_parser::trim_whitespace);
+    std::istringstream xml(text);
+    pt::read_xml(xml, tree, pt::xml_parser::trim_whitespace);
   } catch (const pt::xml_parser_error& e) {
     throw KthFormatError(source + ":" + std::to_string(e.line()) + ": malformed XML: " + e.message());
+  } catch (const std::bad_alloc&) {
+    throw KthFormatError(source + ": out of memory while parsing the XML");
   }
   KthScene scene;
   scene.source = source;
@@ -136,7 +186,9 @@ KthScene parse_kth_scene(std::istream& in, const std::string& source) {
   std::optional<long> declared;
   if (all.get_child_optional("numberOfObjects")) {
     const double n = top.number(all, "numberOfObjects");
-    if (n < 0 || n != std::floor(n)) top.fail("<allObjects.numberOfObjects> must be a count");
+    if (n < 0 || n != std::floor(n) || n > std::numeric_limits<int>::max()) {
+      top.fail("<allObjects.numberOfObjects> must be a count");
+    }
     declared = static_cast<long>(n);
   }
   int index = 0;
@@ -167,6 +219,8 @@ KthScene parse_kth_scene(std::istream& in, const std::string& source) {
 }
 
 KthScene read_kth_scene(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw KthFormatError(file.string() + ": is a directory, expected a file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw KthFormatError(file.string() + ": cannot open the file");
   KthScene s = parse_kth_scene(in, file.string());

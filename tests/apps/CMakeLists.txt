@@ -54,6 +54,18 @@ if(TARGET pgm_app)
                        PASS_REGULAR_EXPRESSION "junction-tree +MAR +- +- +27\\.5356")
 endif()
 if(TARGET anchoring_app)
+  add_test(NAME anchoring_app_inspect_rejects_a_huge_camera_naming_the_file
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:anchoring_app>
+                   "-DARGS=inspect|${CMAKE_CURRENT_SOURCE_DIR}/fixtures/huge_camera"
+                   "-DEXPECT=^anchoring: .*huge_camera/recording\\.jsonl:1: header: field 'camera': 100000x100000 is larger"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/fails_naming_file.cmake)
+  if(CA_WITH_PCL)
+    add_test(NAME anchoring_app_inspect_rejects_a_bare_pcd_data_line_naming_the_file
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:anchoring_app>
+                     "-DARGS=inspect|${CMAKE_CURRENT_SOURCE_DIR}/fixtures/bare_data_cloud"
+                     "-DEXPECT=^anchoring: .*recording\\.jsonl:2: .*clouds/0\\.pcd': header line 11: DATA must be followed by"
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/fails_naming_file.cmake)
+  endif()
   add_test(NAME anchoring_app_blackboard_import_export_query
            COMMAND ${CMAKE_COMMAND} -DANCHORING=$<TARGET_FILE:anchoring_app>
                    -DFIXTURES=${PROJECT_SOURCE_DIR}/tests/anchoring/fixtures/blackboard

@@ -4,6 +4,7 @@ ca_add_test(NAME features_unary_features_test SOURCES unary_features_test.cpp LI
 ca_add_test(NAME features_pairwise_features_test SOURCES pairwise_features_test.cpp LIBS features::features)
 ca_add_test(NAME features_similarity_features_test SOURCES similarity_features_test.cpp LIBS features::features)
 ca_add_test(NAME features_kth_scene_test SOURCES kth_scene_test.cpp LIBS features::features)
+ca_add_test(NAME features_kth_scene_malformed_test SOURCES kth_scene_malformed_test.cpp LIBS features::features)
 if(CA_WITH_PCL)
   ca_add_test(NAME features_table_extraction_test SOURCES table_extraction_test.cpp LIBS features::features)
 endif()
