@@ -513,6 +513,7 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       } else if (start && !tracked) {
         st.track = next_track++;
         st.look = make_look(opt, obj.category, false, rec_rng, rank_rng);
+        out.apparent_category[st.track] = cats[static_cast<std::size_t>(st.look.apparent)];
         ++new_tracks;
       } else {
         st.track = -1;

@@ -393,3 +393,517 @@ TEST(Simulator, DefaultScenesLookLikeThePapersTables) {
   }
   EXPECT_NEAR(objects, 144, 30);  // Section 5.1: 144 objects in 15 scenes
 }
+
+namespace {
+
+std::vector<const Frame*> frames_of(const Collected& c) {
+  std::vector<const Frame*> f;
+  for (const auto& item : c.items) {
+    if (const auto* frame = std::get_if<Frame>(&item)) f.push_back(frame);
+  }
+  return f;
+}
+
+// The stops of a recording: runs of at least three consecutive frames with
+// the same reported camera position (the robot only pans while it stands).
+std::vector<std::vector<const Frame*>> stops_of(const Collected& c) {
+  std::vector<std::vector<const Frame*>> stops;
+  std::vector<const Frame*> run;
+  auto flush = [&] {
+    if (run.size() >= 3) stops.push_back(run);
+    run.clear();
+  };
+  for (const Frame* f : frames_of(c)) {
+    if (!run.empty() && (f->camera_pose.position - run.back()->camera_pose.position).norm() > 1e-9) flush();
+    run.push_back(f);
+  }
+  flush();
+  return stops;
+}
+
+int top_index(const std::vector<double>& c) {
+  return static_cast<int>(std::max_element(c.begin(), c.end()) - c.begin());
+}
+
+// The second-highest entry (ties broken by the lower index).
+int second_index(const std::vector<double>& c) {
+  const int top = top_index(c);
+  int best = -1;
+  for (int j = 0; j < static_cast<int>(c.size()); ++j) {
+    if (j != top && (best < 0 || c[static_cast<std::size_t>(j)] > c[static_cast<std::size_t>(best)])) best = j;
+  }
+  return best;
+}
+
+struct SecondChoice {
+  int tracks = 0;            // tracks whose apparent category is wrong
+  double best_wrong = 0.0;   // mean over them of the fraction of detections where the truth
+                             // scores highest of the categories other than the apparent one
+  double second = 0.0;       // the same for: the truth is second, among detections whose top-1 is wrong
+  double persistent = 0.0;   // mean over them of the fraction of detections whose top-1 is the apparent category
+};
+
+SecondChoice second_choice_of_truth(const SimulatorOptions& o, int scenes) {
+  struct Track {
+    std::string truth;
+    std::vector<std::vector<double>> confidences;
+  };
+  SecondChoice out;
+  for (int s = 0; s < scenes; ++s) {
+    SimulatedRecording info;
+    const auto c = collect(o, s, &info);
+    const auto& cats = info.header.categories;
+    std::map<std::int64_t, Track> tracks;
+    for (const Frame* f : frames_of(c)) {
+      for (const auto& d : f->detections) {
+        if (d.truth->is_artifact()) continue;
+        auto& t = tracks[*d.track_id];
+        t.truth = *d.truth->category;
+        t.confidences.push_back(d.confidences);
+      }
+    }
+    for (const auto& [id, t] : tracks) {
+      const std::string& apparent = info.apparent_category.at(id);
+      if (apparent == t.truth) continue;
+      const auto a = static_cast<std::size_t>(std::find(cats.begin(), cats.end(), apparent) - cats.begin());
+      const auto truth = static_cast<std::size_t>(std::find(cats.begin(), cats.end(), t.truth) - cats.begin());
+      int best = 0, wrong_top = 0, second = 0, on_apparent = 0;
+      for (const auto& cv : t.confidences) {
+        bool highest = true;
+        for (std::size_t j = 0; j < cv.size(); ++j) {
+          if (j != a && j != truth && cv[j] >= cv[truth]) highest = false;
+        }
+        best += highest;
+        on_apparent += static_cast<std::size_t>(top_index(cv)) == a;
+        if (static_cast<std::size_t>(top_index(cv)) != truth) {
+          ++wrong_top;
+          second += static_cast<std::size_t>(second_index(cv)) == truth;
+        }
+      }
+      const auto n = static_cast<double>(t.confidences.size());
+      ++out.tracks;
+      out.best_wrong += best / n;
+      out.persistent += on_apparent / n;
+      out.second += wrong_top > 0 ? static_cast<double>(second) / wrong_top : 0.0;
+    }
+  }
+  out.best_wrong /= out.tracks;
+  out.second /= out.tracks;
+  out.persistent /= out.tracks;
+  return out;
+}
+
+}  // namespace
+
+TEST(Simulator, TheTruthIsSecondChoiceOfAWrongTrackAtTheChanceRateByDefault) {
+  auto o = small_options();
+  o.small_accuracy = 0.0;  // every track looks like another category
+  o.other_accuracy = 0.0;
+  o.artifact_rate = 0.0;
+  EXPECT_EQ(o.truth_rank_bias, 0.0);
+  const auto neutral = second_choice_of_truth(o, 12);
+  ASSERT_GT(neutral.tracks, 300);
+  // The truth's rank among the K - 1 = 8 wrong categories is uniform. A
+  // track's rank persists, so the tracks (not the detections) are the
+  // independent samples; a per-track fraction varies less than a Bernoulli
+  // draw, so 4 binomial standard errors over the tracks bound the mean.
+  const double chance = 1.0 / 8.0;
+  const double tolerance = 4.0 * std::sqrt(chance * (1.0 - chance) / neutral.tracks);
+  EXPECT_NEAR(neutral.best_wrong, chance, tolerance) << neutral.tracks << " wrong tracks";
+  // Seen in the recording alone: among the detections whose top-1 is wrong,
+  // the truth is the second choice at about the same rate (a little lower,
+  // as the odd frame whose top-1 is not the apparent category has that one
+  // second).
+  EXPECT_NEAR(neutral.second, chance, tolerance);
+  // Errors persist along a track, with some frame-to-frame variation.
+  EXPECT_GT(neutral.persistent, 0.75);
+  EXPECT_LT(neutral.persistent, 0.999);
+
+  o.truth_rank_bias = 1.0;  // always the best of the wrong categories
+  const auto favoured = second_choice_of_truth(o, 4);
+  EXPECT_GT(favoured.best_wrong, 0.6);
+  EXPECT_GT(favoured.second, 0.6);
+  o.truth_rank_bias = 0.5;
+  const auto half = second_choice_of_truth(o, 4);
+  EXPECT_GT(half.best_wrong, chance + 0.15);
+  EXPECT_LT(half.best_wrong, favoured.best_wrong);
+}
+
+TEST(Simulator, TheTruthRankBiasChangesOnlyTheScores) {
+  auto o = small_options();
+  o.small_accuracy = 0.3;
+  const auto ca = collect(o, 0);
+  o.truth_rank_bias = 1.0;
+  const auto cb = collect(o, 0);
+  const auto a = frames_of(ca), b = frames_of(cb);
+  ASSERT_EQ(a.size(), b.size());
+  int differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i]->detections.size(), b[i]->detections.size());
+    for (std::size_t j = 0; j < a[i]->detections.size(); ++j) {
+      EXPECT_EQ(a[i]->detections[j].track_id, b[i]->detections[j].track_id);
+      EXPECT_EQ(a[i]->detections[j].box.center, b[i]->detections[j].box.center);
+      differ += a[i]->detections[j].confidences != b[i]->detections[j].confidences;
+    }
+  }
+  EXPECT_GT(differ, 0);
+}
+
+TEST(Simulator, LocalisationErrorIsHeldForAStopAndDiffersBetweenStops) {
+  auto o = small_options();
+  o.localization_error = 0.1;
+  o.localization_yaw_error = 0.0;
+  o.position_noise = 0.0;
+  o.artifact_rate = 0.0;
+  auto stop_errors = [&](const SimulatorOptions& opt) {
+    std::vector<std::vector<Eigen::Vector2d>> per_scene;  // per scene: the error of each stop
+    for (int s = 0; s < 8; ++s) {
+      SimulatedRecording info;
+      const auto c = collect(opt, s, &info);
+      std::map<std::string, Eigen::Vector3d> truth;
+      for (const auto& obj : info.scene.objects) truth[obj.id] = obj.box.center;
+      std::vector<Eigen::Vector2d> errors;
+      for (const auto& stop : stops_of(c)) {
+        std::optional<Eigen::Vector2d> e;
+        for (const Frame* f : stop) {
+          for (const auto& d : f->detections) {
+            const Eigen::Vector2d di = (d.box.center - truth.at(*d.truth->object)).head<2>();
+            if (!e) e = di;
+            EXPECT_LT((di - *e).norm(), 1e-3) << "one error for the whole stop";
+          }
+        }
+        if (e) errors.push_back(*e);
+      }
+      per_scene.push_back(errors);
+    }
+    return per_scene;
+  };
+  const auto errors = stop_errors(o);
+  double radius_sum = 0.0, pair_sum = 0.0;
+  int stops = 0, pairs = 0;
+  for (const auto& scene : errors) {
+    for (std::size_t i = 0; i < scene.size(); ++i) {
+      EXPECT_LE(scene[i].norm(), o.localization_error + 1e-3);
+      radius_sum += scene[i].norm();
+      ++stops;
+      for (std::size_t j = i + 1; j < scene.size(); ++j) {
+        pair_sum += (scene[i] - scene[j]).norm();
+        ++pairs;
+      }
+    }
+  }
+  ASSERT_GT(stops, 20);
+  // Uniform in a disc of radius R: mean distance from the centre 2R/3 (sd
+  // R/sqrt(18)); mean distance between two stops 128 R / (45 pi) = 0.905 R.
+  const double r = o.localization_error;
+  EXPECT_NEAR(radius_sum / stops, 2.0 * r / 3.0, 4.0 * r / std::sqrt(18.0 * stops));
+  EXPECT_NEAR(pair_sum / pairs, 0.905 * r, 0.3 * r);
+
+  o.localization_error = 0.0;
+  for (const auto& scene : stop_errors(o)) {
+    for (const auto& e : scene) EXPECT_LT(e.norm(), 1e-3);
+  }
+}
+
+TEST(Simulator, TablesAreRotatedAndPlacedAsConfigured) {
+  auto o = small_options();
+  o.table_shape = TableShape::kRectangular;
+  o.table_min_yaw = o.table_max_yaw = 0.7;
+  o.table_min_center = o.table_max_center = Eigen::Vector2d(12.0, -7.0);
+  for (int s = 0; s < 4; ++s) {
+    const auto scene = generate_scene(o, s);
+    const auto& p = scene.table.polygon;
+    ASSERT_EQ(p.size(), 4u);
+    EXPECT_NEAR((scene.table.center - Eigen::Vector2d(12.0, -7.0)).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(std::atan2(p[1].y() - p[0].y(), p[1].x() - p[0].x()), 0.7, 1e-9);
+    EXPECT_NEAR((p[1] - p[0]).dot(p[2] - p[1]), 0.0, 1e-9);  // a rectangle
+    EXPECT_GE(scene.objects.size(), 3u);
+    for (const auto& obj : scene.objects) EXPECT_TRUE(inside_polygon(p, obj.box.center.head<2>())) << obj.id;
+  }
+  // The recording's table is the true one where there is no localisation error.
+  o.localization_error = 0.0;
+  o.localization_yaw_error = 0.0;
+  SimulatedRecording info;
+  const auto c = collect(o, 0, &info);
+  int with_table = 0;
+  for (const Frame* f : frames_of(c)) {
+    if (!f->table) continue;
+    ++with_table;
+    ASSERT_EQ(f->table->polygon.size(), 4u);
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_LT((f->table->polygon[i] - info.scene.table.polygon[i]).norm(), 1e-3);
+  }
+  EXPECT_GT(with_table, 10);
+
+  // At a distance from the origin, in varied directions.
+  o.table_placement = TablePlacement::kDistance;
+  o.table_min_distance = o.table_max_distance = 20.0;
+  o.table_min_yaw = -3.0;
+  o.table_max_yaw = 3.0;
+  std::set<int> quadrants;
+  for (int s = 0; s < 8; ++s) {
+    const auto scene = generate_scene(o, s);
+    EXPECT_NEAR(scene.table.center.norm(), 20.0, 1e-9);
+    quadrants.insert((scene.table.center.x() > 0) + 2 * (scene.table.center.y() > 0));
+    EXPECT_GE(scene.objects.size(), 3u);
+  }
+  EXPECT_GE(quadrants.size(), 2u);
+}
+
+TEST(Simulator, RoundTablesAreDiscsWithObjectsOnThem) {
+  auto o = small_options();
+  o.table_shape = TableShape::kRound;
+  std::size_t objects = 0;
+  for (int s = 0; s < 6; ++s) {
+    const auto scene = generate_scene(o, s);
+    const auto& p = scene.table.polygon;
+    ASSERT_EQ(p.size(), 24u);
+    const double r = (p[0] - scene.table.center).norm();
+    EXPECT_GE(r, 0.5 - 1e-9);
+    EXPECT_LE(r, 0.65 + 1e-9);
+    for (const auto& v : p) EXPECT_NEAR((v - scene.table.center).norm(), r, 1e-9);
+    for (const auto& obj : scene.objects) {
+      EXPECT_LT((obj.box.center.head<2>() - scene.table.center).norm(), r) << obj.id;
+      EXPECT_NEAR(obj.box.center.z() - obj.box.size.z() / 2, scene.table.height, 1e-9);
+    }
+    objects += scene.objects.size();
+  }
+  EXPECT_GT(objects, 6u * 4u);
+}
+
+TEST(Simulator, TheDefaultTablesAreOfMixedShapes) {
+  const SimulatorOptions o;
+  std::set<std::size_t> vertices;
+  for (int s = 0; s < o.scenes; ++s) vertices.insert(generate_scene(o, s).table.polygon.size());
+  EXPECT_GE(vertices.size(), 3u);  // rectangles and squares (4), L-shapes (6), round (24)
+}
+
+TEST(Simulator, WholeTableViewSeesEveryObjectAtEveryStop) {
+  auto o = small_options();
+  o.whole_table_view = true;
+  o.miss_probability = 0.0;
+  o.localization_error = 0.0;  // the reported camera pose is the true one
+  o.localization_yaw_error = 0.0;
+  struct Coverage {
+    double in_frustum = 0.0;  // of (object, stop frame): all eight corners in the frustum
+    double detected = 0.0;    // of (object, stop): detected in the stop
+  };
+  auto coverage = [](const SimulatorOptions& opt, int scenes) {
+    int pairs = 0, detected = 0, frame_pairs = 0, inside = 0;
+    for (int s = 0; s < scenes; ++s) {
+      SimulatedRecording info;
+      const auto c = collect(opt, s, &info);
+      for (const auto& stop : stops_of(c)) {
+        std::set<std::string> seen;
+        for (const Frame* f : stop) {
+          for (const auto& d : f->detections) {
+            if (d.truth->object) seen.insert(*d.truth->object);
+          }
+          for (const auto& obj : info.scene.objects) {
+            bool all = true;
+            for (const auto& corner : obj.box.corners()) all &= in_frustum(opt.camera, f->camera_pose.to_camera(corner));
+            ++frame_pairs;
+            inside += all;
+          }
+        }
+        for (const auto& obj : info.scene.objects) {
+          ++pairs;
+          detected += seen.count(obj.id) > 0;
+        }
+      }
+    }
+    return Coverage{static_cast<double>(inside) / frame_pairs, static_cast<double>(detected) / pairs};
+  };
+  const auto whole = coverage(o, 6);
+  EXPECT_EQ(whole.in_frustum, 1.0);  // every object at every frame of every stop
+  o.whole_table_view = false;
+  const auto part = coverage(o, 6);
+  EXPECT_LT(part.in_frustum, 0.97);  // without it stops see only part of some tables
+  // Whether an object in view is detected still depends on occlusion and
+  // its size in pixels: seen from above, all but the odd one are detected at
+  // every stop.
+  o.whole_table_view = true;
+  o.min_camera_height = 1.8;
+  o.max_camera_height = 2.0;
+  const auto above = coverage(o, 6);
+  EXPECT_EQ(above.in_frustum, 1.0);
+  EXPECT_GT(above.detected, 0.98);
+}
+
+TEST(Simulator, PermutedCategoryOrderIsConsistentEverywhere) {
+  auto o = small_options();
+  o.category_order = CategoryOrder::kPermuted;
+  const auto cats = simulated_categories(o);
+  EXPECT_NE(cats, paper_categories());
+  auto sorted = cats, paper = paper_categories();
+  std::sort(sorted.begin(), sorted.end());
+  std::sort(paper.begin(), paper.end());
+  EXPECT_EQ(sorted, paper);
+  o.seed = 2;
+  EXPECT_NE(simulated_categories(o), cats);  // drawn from the seed
+  o.seed = 1;
+  o.small_accuracy = 1.0;
+  o.other_accuracy = 1.0;
+  o.artifact_rate = 0.0;
+  RecordingSummary total;
+  for (int s = 0; s < 3; ++s) {
+    SimulatedRecording info;
+    const auto c = collect(o, s, &info);
+    EXPECT_EQ(info.header.categories, cats);  // the same order for every scene
+    total.merge(info.summary);
+    int correct = 0, all = 0;
+    for (const Frame* f : frames_of(c)) {
+      for (const auto& d : f->detections) {
+        ASSERT_EQ(d.confidences.size(), cats.size());
+        correct += cats[static_cast<std::size_t>(top_index(d.confidences))] == *d.truth->category;
+        ++all;
+      }
+    }
+    EXPECT_GT(static_cast<double>(correct) / all, 0.7);  // the vectors follow the header's order
+  }
+  EXPECT_GT(total.small_track_accuracy(), 0.85);  // the summary reads the header's order
+  EXPECT_GT(total.other_track_accuracy(), 0.95);
+  // Only the order changes: the scores are those of the default order.
+  auto d = o;
+  d.category_order = CategoryOrder::kPaper;
+  const auto ca = collect(d, 0), ce = collect(o, 0);
+  const auto pa = frames_of(ca), pe = frames_of(ce);
+  ASSERT_EQ(pa.size(), pe.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa[i]->detections.size(), pe[i]->detections.size());
+    for (std::size_t j = 0; j < pa[i]->detections.size(); ++j) {
+      for (std::size_t k = 0; k < cats.size(); ++k) {
+        const auto p = static_cast<std::size_t>(std::find(paper_categories().begin(), paper_categories().end(), cats[k]) -
+                                                paper_categories().begin());
+        EXPECT_EQ(pe[i]->detections[j].confidences[k], pa[i]->detections[j].confidences[p]);
+      }
+    }
+  }
+}
+
+TEST(Simulator, DefaultsOtherThanTheTruthRankReproduceTheDemoRecording) {
+  // data/demo/recording is scene_01 of `anchoring simulate --scenes 4 --seed
+  // 2024 --min-stops 2 --max-stops 3 --dwell-time 12 --width 80 --height 60
+  // --cloud-every 6 --removals 1`, made before the truth-rank bias became
+  // neutral: everything but the confidence vectors must be the same.
+  const fs::path demo = fs::path(CA_SOURCE_DIR) / "data/demo/recording";
+  if (!fs::exists(demo / "recording.jsonl")) GTEST_SKIP() << "no " << demo;
+  SimulatorOptions o;
+  o.scenes = 4;
+  o.seed = 2024;
+  o.min_stops = 2;
+  o.max_stops = 3;
+  o.dwell_time = 12;
+  o.camera = CameraIntrinsics{80, 60, 65.625, 65.625, 39.5, 29.5, 0.5, 3.5};
+  o.cloud_every = 6;
+  o.removals = 1;
+  const auto c = collect(o, 0);
+  RecordingReader reader(demo);
+  std::size_t i = 0;
+  while (auto item = reader.next()) {
+    ASSERT_LT(i, c.items.size());
+    const auto& mine = c.items[i++];
+    ASSERT_EQ(item->index(), mine.index());
+    const auto* a = std::get_if<Frame>(&*item);
+    if (!a) continue;
+    const auto& b = std::get<Frame>(mine);
+    EXPECT_EQ(a->stamp, b.stamp);
+    EXPECT_LT((a->camera_pose.position - b.camera_pose.position).norm(), 1e-9);
+    ASSERT_EQ(a->table.has_value(), b.table.has_value());
+    if (a->table) {
+      EXPECT_EQ(a->table->polygon, b.table->polygon);
+    }
+    ASSERT_EQ(a->detections.size(), b.detections.size()) << "frame at " << a->stamp;
+    for (std::size_t j = 0; j < a->detections.size(); ++j) {
+      EXPECT_EQ(a->detections[j].track_id, b.detections[j].track_id);
+      EXPECT_LT((a->detections[j].box.center - b.detections[j].box.center).norm(), 1e-9);
+      EXPECT_EQ(a->detections[j].truth->object, b.detections[j].truth->object);
+    }
+  }
+  EXPECT_EQ(i, c.items.size());
+}
+
+TEST(Simulator, RefusesANonEmptyOutputAndReplacesOnlyAPreviousSimulatorOutput) {
+  auto o = small_options();
+  o.scenes = 2;
+  o.min_stops = o.max_stops = 2;
+  o.dwell_time = 2.0;
+  const fs::path base = fs::temp_directory_path() / ("simulator_test_out_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  auto touch = [](const fs::path& p) { std::ofstream(p) << "mine\n"; };
+
+  // A directory with someone's file: refused, with or without force, untouched.
+  fs::create_directories(base / "user");
+  touch(base / "user/notes.txt");
+  EXPECT_THROW(simulate_dataset(o, base / "user"), SimulationOutputError);
+  EXPECT_THROW(simulate_dataset(o, base / "user", {}, ExistingOutput::kReplacePrevious), SimulationOutputError);
+  EXPECT_EQ(slurp(base / "user/notes.txt"), "mine\n");
+  EXPECT_FALSE(fs::exists(base / "user" / kSimulationManifest));
+  // Even one that looks like a scene but has no manifest.
+  fs::create_directories(base / "fake/scene_01");
+  touch(base / "fake/scene_01/recording.jsonl");
+  EXPECT_THROW(simulate_dataset(o, base / "fake", {}, ExistingOutput::kReplacePrevious), SimulationOutputError);
+  EXPECT_TRUE(fs::exists(base / "fake/scene_01/recording.jsonl"));
+
+  // A new directory, then the same one again.
+  const fs::path out = base / "sim";
+  simulate_dataset(o, out);
+  EXPECT_TRUE(fs::exists(out / kSimulationManifest));
+  EXPECT_TRUE(fs::exists(out / "scene_02/recording.jsonl"));
+  EXPECT_NE(slurp(out / kSimulationManifest).find("\"truth_rank_bias\""), std::string::npos);
+  EXPECT_THROW(simulate_dataset(o, out), SimulationOutputError);
+  EXPECT_TRUE(fs::exists(out / "scene_02/recording.jsonl"));
+  // Forced: the previous output is replaced (fewer scenes: scene_02 goes).
+  o.scenes = 1;
+  o.seed = 5;
+  simulate_dataset(o, out, {}, ExistingOutput::kReplacePrevious);
+  EXPECT_TRUE(fs::exists(out / "scene_01/recording.jsonl"));
+  EXPECT_FALSE(fs::exists(out / "scene_02"));
+  EXPECT_NE(slurp(out / kSimulationManifest).find("\"seed\": 5"), std::string::npos);
+  // Anything the simulator did not write blocks the replacement, and nothing is removed.
+  touch(out / "scene_01/notes.txt");
+  EXPECT_THROW(simulate_dataset(o, out, {}, ExistingOutput::kReplacePrevious), SimulationOutputError);
+  EXPECT_TRUE(fs::exists(out / "scene_01/recording.jsonl"));
+  fs::remove(out / "scene_01/notes.txt");
+  touch(out / "results.csv");
+  EXPECT_THROW(simulate_dataset(o, out, {}, ExistingOutput::kReplacePrevious), SimulationOutputError);
+  EXPECT_TRUE(fs::exists(out / "scene_01/recording.jsonl"));
+  EXPECT_TRUE(fs::exists(out / kSimulationManifest));
+  fs::remove(out / "results.csv");
+  simulate_dataset(o, out, {}, ExistingOutput::kReplacePrevious);
+  // An empty directory is fine; a file is not a directory.
+  fs::create_directories(base / "empty");
+  simulate_dataset(o, base / "empty");
+  touch(base / "file");
+  EXPECT_THROW(simulate_dataset(o, base / "file", {}, ExistingOutput::kReplacePrevious), SimulationOutputError);
+  fs::remove_all(base);
+}
+
+TEST(Simulator, ValidatesTheNewOptionsByName) {
+  auto expect_field = [](const SimulatorOptions& o, const std::string& field) {
+    try {
+      o.validate();
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const SimulatorOptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  auto o = small_options();
+  o.truth_rank_bias = 1.5;
+  expect_field(o, "truth_rank_bias");
+  o = small_options();
+  o.table_min_yaw = 1.0;
+  o.table_max_yaw = 0.5;
+  expect_field(o, "table_min_yaw");
+  o = small_options();
+  o.table_min_center = Eigen::Vector2d(3.0, 0.0);
+  o.table_max_center = Eigen::Vector2d(2.0, 1.0);
+  expect_field(o, "table_min_center");
+  o = small_options();
+  o.table_placement = TablePlacement::kDistance;
+  o.table_min_distance = -1.0;
+  expect_field(o, "table_min_distance");
+  EXPECT_THROW(parse_table_shape("oval"), SimulatorOptionsError);
+  EXPECT_EQ(parse_table_shape("round"), TableShape::kRound);
+  EXPECT_EQ(parse_category_order("default"), CategoryOrder::kPaper);
+  EXPECT_EQ(parse_category_order("permuted"), CategoryOrder::kPermuted);
+}

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -204,6 +205,9 @@ struct SimulatedRecording {
   SimulatedScene scene;
   RecordingSummary summary;   // statistics of the emitted items
   double max_position_error = 0.0;  // largest |reported - true| box centre, metres
+  /// Per track id of a real object: the category the track looks like to the
+  /// recogniser (its persistent top class), one of the header's.
+  std::map<std::int64_t, std::string> apparent_category;
 };
 
 /// Simulates scene `index` and passes every item to `sink`.
