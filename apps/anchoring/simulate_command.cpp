@@ -22,6 +22,7 @@ void add_simulate_command(CLI::App& app) {
     std::vector<double> table_yaw;
     std::vector<double> table_offset;
     std::vector<double> table_distance;
+    std::vector<double> camera_height;
     std::string category_order = "default";
   };
   auto flags = std::make_shared<Flags>();
@@ -78,6 +79,10 @@ void add_simulate_command(CLI::App& app) {
       ->expected(1, 2)
       ->delimiter(',')
       ->excludes(offset);
+  cmd->add_option("--camera-height", flags->camera_height,
+                  "Camera height above the floor (m): H (fixed) or H1,H2 (uniform per stop); default 1.05,1.3")
+      ->expected(1, 2)
+      ->delimiter(',');
   cmd->add_flag("--whole-table-view", o.whole_table_view,
                 "Place each stop's camera so that every object (and the table top when it fits) is in view");
   cmd->add_option("--position-noise", o.position_noise, "Detection centre noise, std dev (m)")->capture_default_str();
@@ -103,6 +108,10 @@ void add_simulate_command(CLI::App& app) {
     if (!flags->table_yaw.empty()) {
       opt.table_min_yaw = flags->table_yaw.front();
       opt.table_max_yaw = flags->table_yaw.back();
+    }
+    if (!flags->camera_height.empty()) {
+      opt.min_camera_height = flags->camera_height.front();
+      opt.max_camera_height = flags->camera_height.back();
     }
     if (!flags->table_offset.empty()) {
       opt.table_placement = anchoring::TablePlacement::kBox;
