@@ -6,6 +6,7 @@ add_library(anchoring
   src/data_association.cpp
   src/removed_object_detector.cpp
   src/scene_graph.cpp
+  src/run_driver.cpp
 )
 add_library(anchoring::anchoring ALIAS anchoring)
 target_include_directories(anchoring PUBLIC

@@ -1,7 +1,10 @@
 #include "anchoring/anchoring_system.hpp"
 
+#include <cstdint>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "anchoring/scene_features.hpp"
@@ -33,6 +36,40 @@ void observe(Anchor& a, const Detection& d, double stamp) {
   a.last_seen = stamp;
   a.last_updated = stamp;
   a.removal_evidence = 0;
+  a.missed_frames = 0;
+  a.unseen_views = 0;
+}
+
+// The rectangle (u0, v0, u1, v1) a box projects to, and the depth of its
+// centre; empty when a corner is behind the camera.
+struct Projection {
+  double u0, v0, u1, v1, depth;
+  double area() const { return std::max(0.0, u1 - u0) * std::max(0.0, v1 - v0); }
+};
+
+std::optional<Projection> project_box(const features::OrientedBox& box, const CameraPose& pose,
+                                      const CameraIntrinsics& k, bool& fully_in_view) {
+  fully_in_view = true;
+  Projection r{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+               -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0.0};
+  for (const auto& c : box.corners()) {
+    const Eigen::Vector3d pc = pose.to_camera(c);
+    if (!in_frustum(k, pc)) fully_in_view = false;
+    const auto uv = project(k, pc);
+    if (!uv) return std::nullopt;
+    r.u0 = std::min(r.u0, uv->x());
+    r.v0 = std::min(r.v0, uv->y());
+    r.u1 = std::max(r.u1, uv->x());
+    r.v1 = std::max(r.v1, uv->y());
+  }
+  r.depth = pose.to_camera(box.center).z();
+  return r;
+}
+
+double overlap_area(const Projection& a, const Projection& b) {
+  const double w = std::min(a.u1, b.u1) - std::max(a.u0, b.u0);
+  const double h = std::min(a.v1, b.v1) - std::max(a.v0, b.v0);
+  return w > 0.0 && h > 0.0 ? w * h : 0.0;
 }
 
 void start_track(Anchor& a, int k) {
@@ -61,6 +98,29 @@ TrackCategoryRule parse_track_category_rule(std::string_view name) {
                           std::string(name) + "\"");
 }
 
+void NegativeEvidenceOptions::validate() const {
+  if (lose_after_views < 1) throw pgm::OptionsError("NegativeEvidenceOptions.lose_after_views must be >= 1");
+  if (destroy_after_views < 1) throw pgm::OptionsError("NegativeEvidenceOptions.destroy_after_views must be >= 1");
+  if (!(hidden_fraction > 0.0 && hidden_fraction <= 1.0)) {
+    throw pgm::OptionsError("NegativeEvidenceOptions.hidden_fraction must be in (0, 1]");
+  }
+  if (!(occluder_depth_margin >= 0.0) || !std::isfinite(occluder_depth_margin)) {
+    throw pgm::OptionsError("NegativeEvidenceOptions.occluder_depth_margin must be finite and >= 0 (metres)");
+  }
+  const CameraIntrinsics& k = assumed_camera;
+  if (k.width < 1 || k.height < 1 || !(k.fx > 0.0) || !(k.fy > 0.0) || !(k.min_depth >= 0.0) ||
+      !(k.max_depth > k.min_depth)) {
+    throw pgm::OptionsError("NegativeEvidenceOptions.assumed_camera is not a valid camera");
+  }
+}
+
+void MergeOptions::validate() const {
+  if (!(max_distance >= 0.0) || !std::isfinite(max_distance)) {
+    throw pgm::OptionsError("MergeOptions.max_distance must be finite and >= 0 (metres)");
+  }
+  if (std::isnan(max_similarity)) throw pgm::OptionsError("MergeOptions.max_similarity must be a number");
+}
+
 void AnchoringOptions::validate() const {
   if (!(gating_radius > 0.0)) throw pgm::OptionsError("AnchoringOptions.gating_radius must be > 0 (metres)");
   association.validate();
@@ -72,6 +132,14 @@ void AnchoringOptions::validate() const {
     throw pgm::OptionsError("AnchoringOptions.removal_confirmations must be >= 1, got " +
                             std::to_string(removal_confirmations));
   }
+  if (lose_after_missed_frames < 1) {
+    throw pgm::OptionsError("AnchoringOptions.lose_after_missed_frames must be >= 1, got " +
+                            std::to_string(lose_after_missed_frames));
+  }
+  negative_evidence.validate();
+  merge.validate();
+  drift.validate();
+  if (!(drift_reset_distance > 0.0)) throw pgm::OptionsError("AnchoringOptions.drift_reset_distance must be > 0 (metres)");
   if (!pgm::supports_map(inference)) {
     throw pgm::OptionsError("AnchoringOptions.inference: method " + pgm::to_string(inference) +
                             " does not compute a MAP assignment");
@@ -87,6 +155,7 @@ std::string to_string(EventKind k) {
     case EventKind::kDiscover: return "discover";
     case EventKind::kDestroy: return "destroy";
     case EventKind::kRelabel: return "relabel";
+    case EventKind::kMerge: return "merge";
   }
   return "?";
 }
@@ -176,15 +245,23 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     return result.events.back();
   };
 
-  // 1. Track.
+  // 1. Track: the detection's track id belongs to a tracked anchor.
   std::vector<char> matched_anchor(static_cast<std::size_t>(world_.size()), 0);
   std::vector<int> new_detections;
   for (std::size_t i = 0; i < nd; ++i) {
     const Detection& d = frame.detections[i];
     int hit = -1;
+    bool returning = false;
     if (options_.use_track_ids && d.track_id) {
       for (int a = 0; a < world_.size() && hit < 0; ++a) {
         if (world_[a].tracked() && world_[a].track_id == d.track_id) hit = a;
+      }
+      // A track id seen before, whose anchor was lost: the same track.
+      for (int a = 0; a < world_.size() && hit < 0 && options_.reacquire_returning_track_ids; ++a) {
+        if (!world_[a].tracked() && world_[a].last_track_id == d.track_id && !matched_anchor[static_cast<std::size_t>(a)]) {
+          hit = a;
+          returning = true;
+        }
       }
     }
     if (hit < 0) {
@@ -195,31 +272,83 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     observe(a, d, frame.stamp);
     matched_anchor[static_cast<std::size_t>(hit)] = 1;
     result.anchor_of_detection[i] = a.id;
-    Event& e = event(EventKind::kTrack, a);
-    e.detection = static_cast<int>(i);
-    e.track_id = d.track_id;
+    if (returning) {
+      a.state = AnchorState::kTracked;
+      a.track_id = d.track_id;
+      a.from_fluent = false;
+      Event& e = event(EventKind::kReacquire, a);
+      e.detection = static_cast<int>(i);
+      e.track_id = d.track_id;
+      e.returning = true;
+      e.proposed_anchor = a.id;
+    } else {
+      Event& e = event(EventKind::kTrack, a);
+      e.detection = static_cast<int>(i);
+      e.track_id = d.track_id;
+    }
   }
-  // 2. Lose.
+  // Negative evidence needs to know which boxes the camera shows, on frames
+  // without a cloud (with one, Algorithm 2 decides).
+  const bool negative = options_.negative_evidence.enabled && cloud == nullptr;
+  const std::vector<char> visible = negative ? visible_anchors(frame) : std::vector<char>();
+  auto lose = [&](Anchor& an, int unseen) {
+    Event& e = event(EventKind::kLose, an);
+    e.track_id = an.track_id;
+    e.unseen_views = unseen;
+    an.state = AnchorState::kUntracked;
+    an.track_id.reset();
+    an.missed_frames = 0;
+    an.last_updated = frame.stamp;
+  };
+  // 2. Lose: a tracked anchor whose track id has been missing too long.
+  std::vector<char> missed(static_cast<std::size_t>(world_.size()), 0);
   for (int a = 0; a < world_.size(); ++a) {
     Anchor& an = world_[a];
     if (!an.tracked() || matched_anchor[static_cast<std::size_t>(a)]) continue;
-    Event& e = event(EventKind::kLose, an);
-    e.track_id = an.track_id;
-    an.state = AnchorState::kUntracked;
-    an.track_id.reset();
-    an.last_updated = frame.stamp;
+    ++an.missed_frames;
+    // Without a track id (a recogniser that does not track) nothing can say
+    // that a later detection continues the track: lost at once.
+    if (!an.track_id || an.missed_frames >= options_.lose_after_missed_frames) {
+      lose(an, 0);
+    } else {
+      missed[static_cast<std::size_t>(a)] = 1;
+    }
   }
-  // 3. Reacquire / Discover (Algorithm 1).
+  // 3. Reacquire / Discover (Algorithm 1): new track ids against the
+  // untracked anchors, and the tracked ones whose id is missing, in the
+  // gating region.
   if (!new_detections.empty()) {
     std::vector<int> untracked;
     std::vector<Eigen::Vector3d> untracked_pos, object_pos;
     for (int a = 0; a < world_.size(); ++a) {
-      if (!world_[a].tracked()) {
+      if (!world_[a].tracked() || missed[static_cast<std::size_t>(a)]) {
+        if (matched_anchor[static_cast<std::size_t>(a)]) continue;
         untracked.push_back(a);
         untracked_pos.push_back(world_[a].position);
       }
     }
-    for (int i : new_detections) object_pos.push_back(frame.detections[static_cast<std::size_t>(i)].box.center);
+    // Localisation drift of this stop: estimated from a burst of new objects,
+    // kept for the stop's later frames, forgotten when the camera moves on.
+    if (drift_camera_ && (frame.camera_pose.position - *drift_camera_).norm() > options_.drift_reset_distance) {
+      drift_.setZero();
+      drift_camera_.reset();
+    }
+    if (options_.drift.enabled) {
+      std::vector<Eigen::Vector3d> raw;
+      std::vector<int> object_classes, anchor_classes;
+      for (int i : new_detections) {
+        const Detection& d = frame.detections[static_cast<std::size_t>(i)];
+        raw.push_back(d.box.center);
+        object_classes.push_back(static_cast<int>(std::max_element(d.confidences.begin(), d.confidences.end()) -
+                                                  d.confidences.begin()));
+      }
+      for (int a : untracked) anchor_classes.push_back(argmax(world_[a].confidences));
+      if (const auto est = estimate_common_offset(raw, object_classes, untracked_pos, anchor_classes, options_.drift)) {
+        drift_ = Eigen::Vector3d(est->offset.x(), est->offset.y(), 0.0);
+        drift_camera_ = frame.camera_pose.position;
+      }
+    }
+    for (int i : new_detections) object_pos.push_back(frame.detections[static_cast<std::size_t>(i)].box.center + drift_);
     const std::vector<int> gated = gate_anchors(object_pos, untracked_pos, options_.gating_radius);
     std::vector<int> candidates;
     for (int g : gated) candidates.push_back(untracked[static_cast<std::size_t>(g)]);
@@ -227,7 +356,9 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     for (std::size_t r = 0; r < new_detections.size(); ++r) {
       const Detection& d = frame.detections[static_cast<std::size_t>(new_detections[r])];
       const Eigen::Map<const Eigen::VectorXd> c(d.confidences.data(), k);
-      const features::SimilarityObject x{d.box, c};
+      features::OrientedBox shifted = d.box;
+      shifted.center += drift_;
+      const features::SimilarityObject x{shifted, c};
       for (std::size_t j = 0; j < candidates.size(); ++j) {
         const Anchor& an = world_[candidates[j]];
         s(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j)) =
@@ -244,7 +375,10 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
       const int chosen = assoc.anchor_of_object[r];
       const int proposed = assoc.proposed_anchor_of_object[r];
       if (chosen >= 0) {
-        Anchor& an = world_[candidates[static_cast<std::size_t>(chosen)]];
+        const int ai = candidates[static_cast<std::size_t>(chosen)];
+        Anchor& an = world_[ai];
+        matched_anchor[static_cast<std::size_t>(ai)] = 1;
+        missed[static_cast<std::size_t>(ai)] = 0;
         const std::optional<TrackId> track = options_.use_track_ids ? d.track_id : std::nullopt;
         // A new track id starts a new track; without track ids the anchor's
         // whole life counts as one track.
@@ -274,6 +408,8 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
           an.category = local;
         }
         const int idx = world_.add(std::move(an), local);
+        matched_anchor.push_back(1);
+        missed.push_back(0);
         result.anchor_of_detection[di] = world_[idx].id;
         Event& e = event(EventKind::kDiscover, world_[idx]);
         e.detection = static_cast<int>(di);
@@ -284,7 +420,8 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
       }
     }
   }
-  // 4. Destroy (Algorithm 2) on every untracked anchor.
+  // 4. Destroy: Algorithm 2 on every untracked anchor when the frame has a
+  // cloud; negative evidence without one.
   if (options_.detect_removed && cloud != nullptr && camera_) {
     for (int a = 0; a < world_.size();) {
       if (world_[a].tracked()) {
@@ -306,7 +443,32 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         ++a;
       }
     }
+  } else if (negative) {
+    // Indices of `visible` are those before Discover added anchors; the new
+    // ones were just observed. A tracked anchor whose id is missing and whose
+    // box the camera shows empty is lost; an untracked one is destroyed.
+    const int before = static_cast<int>(visible.size());
+    std::vector<AnchorId> destroy;
+    for (int a = 0; a < before; ++a) {
+      Anchor& an = world_[a];
+      if (matched_anchor[static_cast<std::size_t>(a)]) continue;
+      an.unseen_views = visible[static_cast<std::size_t>(a)] ? an.unseen_views + 1 : 0;
+      if (an.tracked() && an.unseen_views >= options_.negative_evidence.lose_after_views) {
+        lose(an, an.unseen_views);
+      } else if (!an.tracked() && options_.detect_removed &&
+                 an.unseen_views >= options_.negative_evidence.destroy_after_views) {
+        destroy.push_back(an.id);
+      }
+    }
+    for (AnchorId id : destroy) {
+      const int a = world_.find_id(id);
+      Event& e = event(EventKind::kDestroy, world_[a]);
+      e.unseen_views = world_[a].unseen_views;
+      world_.remove(a);
+    }
   }
+  // Merge the duplicates the evidence shows.
+  if (options_.merge.enabled) merge_duplicates(frame, frame_index, result);
   // 5. Joint recognition.
   joint_recognition(frame, result);
 
@@ -319,6 +481,137 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     result.probability_of_detection[i] = world_[a].category_probability;
   }
   return result;
+}
+
+std::uint64_t AnchoringSystem::pair_key(AnchorId a, AnchorId b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (hi << 32) ^ lo;
+}
+
+std::vector<char> AnchoringSystem::visible_anchors(const Frame& frame) const {
+  const CameraIntrinsics& k = camera_ ? *camera_ : options_.negative_evidence.assumed_camera;
+  const NegativeEvidenceOptions& o = options_.negative_evidence;
+  std::vector<Projection> detections;
+  detections.reserve(frame.detections.size());
+  for (const Detection& d : frame.detections) {
+    bool full = false;
+    if (auto p = project_box(d.box, frame.camera_pose, k, full)) detections.push_back(*p);
+  }
+  std::vector<char> visible(static_cast<std::size_t>(world_.size()), 0);
+  for (int a = 0; a < world_.size(); ++a) {
+    bool full = false;
+    const auto p = project_box(world_[a].box, frame.camera_pose, k, full);
+    if (!p || !full || !(p->area() > 0.0)) continue;
+    double covered = 0.0;
+    for (const Projection& d : detections) {
+      if (d.depth + o.occluder_depth_margin < p->depth) covered += overlap_area(*p, d);
+    }
+    visible[static_cast<std::size_t>(a)] = covered < o.hidden_fraction * p->area() ? 1 : 0;
+  }
+  return visible;
+}
+
+void AnchoringSystem::merge_duplicates(const Frame& frame, std::int64_t frame_index, FrameResult& result) {
+  const MergeOptions& o = options_.merge;
+  const double r2 = o.max_distance * o.max_distance;
+  auto close = [&](const Anchor& a, const Anchor& b) {
+    return (a.position - b.position).head<2>().squaredNorm() <= r2;
+  };
+  // An anchor observed now against one that is not: now's positions carry
+  // this stop's drift.
+  auto close_across = [&](const Anchor& old_anchor, const Anchor& observed) {
+    return (old_anchor.position - observed.position - drift_).head<2>().squaredNorm() <= r2;
+  };
+  // Anchors observed in this frame, by index.
+  std::vector<int> observed;
+  for (AnchorId id : result.anchor_of_detection) {
+    if (id < 0) continue;
+    const int a = world_.find_id(id);
+    if (a >= 0) observed.push_back(a);
+  }
+  // Nearby pairs seen together now are never one object.
+  for (std::size_t i = 0; i < observed.size(); ++i) {
+    for (std::size_t j = i + 1; j < observed.size(); ++j) {
+      const Anchor& a = world_[observed[i]];
+      const Anchor& b = world_[observed[j]];
+      if (a.id != b.id && close(a, b)) seen_together_.insert(pair_key(a.id, b.id));
+    }
+  }
+  // Each anchor observed now against the anchors not observed now.
+  std::vector<char> is_observed(static_cast<std::size_t>(world_.size()), 0);
+  for (int a : observed) is_observed[static_cast<std::size_t>(a)] = 1;
+  std::vector<std::pair<AnchorId, AnchorId>> merges;  // (kept, merged away)
+  for (int b : observed) {
+    const Anchor& nb = world_[b];
+    int best = -1;
+    double best_s = o.max_similarity;
+    for (int a = 0; a < world_.size(); ++a) {
+      if (is_observed[static_cast<std::size_t>(a)]) continue;
+      const Anchor& na = world_[a];
+      if (!close_across(na, nb) || seen_together_.count(pair_key(na.id, nb.id))) continue;
+      features::OrientedBox shifted = nb.box;
+      shifted.center += drift_;
+      const double s = model_.similarity.similarity(features::SimilarityObject{shifted, nb.confidences},
+                                                    features::SimilarityObject{na.box, na.confidences});
+      if (s < best_s) {
+        best_s = s;
+        best = a;
+      }
+    }
+    if (best < 0) continue;
+    const Anchor& na = world_[best];
+    const bool already = std::any_of(merges.begin(), merges.end(), [&](const auto& m) {
+      return m.first == na.id || m.second == na.id || m.first == nb.id || m.second == nb.id;
+    });
+    if (already) continue;
+    merges.emplace_back(std::min(na.id, nb.id), std::max(na.id, nb.id));
+  }
+  for (const auto& [kept_id, gone_id] : merges) {
+    const int ki = world_.find_id(kept_id);
+    const int gi = world_.find_id(gone_id);
+    Anchor& kept = world_[ki];
+    const Anchor& gone = world_[gi];
+    // The observed one of the two carries this frame's observation and track.
+    const bool gone_is_observed = std::find(result.anchor_of_detection.begin(), result.anchor_of_detection.end(),
+                                            gone_id) != result.anchor_of_detection.end();
+    if (gone_is_observed) {
+      kept.box = gone.box;
+      kept.position = gone.position;
+      kept.yaw = gone.yaw;
+      kept.confidences = gone.confidences;
+      kept.state = gone.state;
+      kept.track_id = gone.track_id;
+      kept.last_track_id = gone.last_track_id;
+      kept.last_seen = gone.last_seen;
+      kept.track_votes = gone.track_votes;
+      kept.track_log_probability = gone.track_log_probability;
+      kept.track_frames = gone.track_frames;
+      kept.track_category = gone.track_category;
+      kept.removal_evidence = 0;
+      kept.missed_frames = 0;
+      kept.unseen_views = 0;
+      kept.from_fluent = false;
+      if (kept.category < 0) {
+        kept.category = gone.category;
+        kept.category_probability = gone.category_probability;
+      }
+    }
+    kept.last_updated = frame.stamp;
+    Event e;
+    e.kind = EventKind::kMerge;
+    e.stamp = frame.stamp;
+    e.frame = frame_index;
+    e.anchor = gone.id;
+    e.symbol = gone.symbol;
+    e.merged_into = kept.id;
+    e.track_id = gone_is_observed ? gone.track_id : kept.track_id;
+    result.events.push_back(std::move(e));
+    for (AnchorId& id : result.anchor_of_detection) {
+      if (id == gone_id) id = kept_id;
+    }
+    world_.remove(gi);
+  }
 }
 
 void AnchoringSystem::update_track_category(Anchor& a, int label, const Eigen::VectorXd& distribution) const {
@@ -461,13 +754,24 @@ nlohmann::json to_json(const Event& e, const std::vector<std::string>& categorie
   switch (e.kind) {
     case EventKind::kReacquire:
     case EventKind::kDiscover:
+      if (e.returning) j["returning"] = true;
       j["similarity"] = finite_or_null(e.similarity);
       j["proposed_anchor"] = e.proposed_anchor >= 0 ? nlohmann::json(e.proposed_anchor) : nlohmann::json(nullptr);
       j["candidates"] = e.candidates;
       break;
     case EventKind::kDestroy:
-      j["points_inside"] = e.points_inside;
-      j["threshold"] = e.removal_threshold;
+      if (e.unseen_views > 0) {
+        j["unseen_views"] = e.unseen_views;
+      } else {
+        j["points_inside"] = e.points_inside;
+        j["threshold"] = e.removal_threshold;
+      }
+      break;
+    case EventKind::kLose:
+      if (e.unseen_views > 0) j["unseen_views"] = e.unseen_views;
+      break;
+    case EventKind::kMerge:
+      j["merged_into"] = e.merged_into;
       break;
     case EventKind::kRelabel:
       j["from"] = e.old_category >= 0 ? nlohmann::json(category_name(e.old_category, categories)) : nlohmann::json(nullptr);

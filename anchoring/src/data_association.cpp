@@ -89,4 +89,87 @@ std::vector<int> gate_anchors(const std::vector<Eigen::Vector3d>& object_positio
   return out;
 }
 
+void OffsetOptions::validate() const {
+  if (!(max_offset >= 0.0) || !std::isfinite(max_offset)) {
+    throw pgm::OptionsError("OffsetOptions.max_offset must be finite and >= 0 (metres)");
+  }
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
+    throw pgm::OptionsError("OffsetOptions.tolerance must be finite and > 0 (metres)");
+  }
+  if (min_support < 1) throw pgm::OptionsError("OffsetOptions.min_support must be >= 1");
+}
+
+std::optional<OffsetEstimate> estimate_common_offset(const std::vector<Eigen::Vector3d>& objects,
+                                                     const std::vector<int>& object_classes,
+                                                     const std::vector<Eigen::Vector3d>& anchors,
+                                                     const std::vector<int>& anchor_classes,
+                                                     const OffsetOptions& options) {
+  const std::size_t n = objects.size();
+  const std::size_t m = anchors.size();
+  if (n < static_cast<std::size_t>(options.min_support) || m == 0) return std::nullopt;
+  // Candidate offsets: anchor - object of every compatible pair in range.
+  struct Pair {
+    std::size_t object;
+    Eigen::Vector2d offset;
+  };
+  std::vector<Pair> pairs;
+  const double r2 = options.max_offset * options.max_offset;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < m; ++j) {
+      const int ci = object_classes[i];
+      const int cj = anchor_classes[j];
+      if (ci >= 0 && cj >= 0 && ci != cj) continue;
+      const Eigen::Vector2d d = (anchors[j] - objects[i]).head<2>();
+      if (d.squaredNorm() <= r2) pairs.push_back({i, d});
+    }
+  }
+  const double t2 = options.tolerance * options.tolerance;
+  std::vector<int> last_vote(n, -1);
+  // Objects with a pair within the tolerance of `t`.
+  auto support = [&](const Eigen::Vector2d& t, int vote) {
+    int count = 0;
+    for (const Pair& p : pairs) {
+      if (last_vote[p.object] == vote || (p.offset - t).squaredNorm() > t2) continue;
+      last_vote[p.object] = vote;
+      ++count;
+    }
+    return count;
+  };
+  int vote = 0;
+  const int without = support(Eigen::Vector2d::Zero(), vote++);
+  int best = -1;
+  std::size_t best_pair = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const int s = support(pairs[k].offset, vote++);
+    if (s > best) {
+      best = s;
+      best_pair = k;
+    }
+  }
+  if (best < options.min_support || best <= without) return std::nullopt;
+  // Refine: the mean of each supporter's closest pair to the winning offset.
+  const Eigen::Vector2d t0 = pairs[best_pair].offset;
+  std::vector<double> closest(n, std::numeric_limits<double>::infinity());
+  std::vector<Eigen::Vector2d> chosen(n, Eigen::Vector2d::Zero());
+  for (const Pair& p : pairs) {
+    const double d2 = (p.offset - t0).squaredNorm();
+    if (d2 <= t2 && d2 < closest[p.object]) {
+      closest[p.object] = d2;
+      chosen[p.object] = p.offset;
+    }
+  }
+  OffsetEstimate e;
+  int used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isfinite(closest[i])) {
+      e.offset += chosen[i];
+      ++used;
+    }
+  }
+  e.offset /= used;
+  e.support = best;
+  e.support_without = without;
+  return e;
+}
+
 }  // namespace anchoring

@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "anchoring/recording_reader.hpp"
+#include "anchoring/run_driver.hpp"
 #include "anchoring/scene_features.hpp"
 #include "anchoring/scene_graph.hpp"
 #include "anchoring/track_evaluation.hpp"
@@ -260,13 +261,16 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     SceneGraphOptions sg_options;
     sg_options.context_range = system.context_range();
     std::optional<pgm::OutputFile> events_file;
-    std::ostream* events = nullptr;
+    std::optional<EventLogObserver> event_log;
     if (!options.events_dir.empty()) {
       events_file.emplace(options.events_dir / event_log_names[static_cast<std::size_t>(fold)]);
-      events = &events_file->stream();
+      event_log.emplace(events_file->stream(), cats);
     }
     // Truth object of an anchor's last detection; empty for an artifact.
     std::unordered_map<AnchorId, std::optional<std::string>> object_of_anchor;
+    // Every anchor's detections by truth object ("" for artifacts), over its life.
+    std::unordered_map<AnchorId, std::map<std::string, int>> detections_of_anchor;
+    std::set<TrackId> seen_track_ids;
     std::map<std::string, double> removed_at;                   // truth: object -> stamp removed
     std::set<std::string> removed_with_anchor, removed_detected;
     std::vector<std::pair<std::string, double>> present_destroyed;  // object still there, stamp of its Destroy
@@ -276,7 +280,6 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     pgm::CrfGraph crf_graph;
     std::vector<features::OrientedBox> boxes;
     std::vector<Eigen::VectorXd> confidences;
-    long frames = 0;
     // MAP labels of `nodes` (anchor indices) over a scene graph with edges
     // within the context range; `local`: the system's CRF with the anchors'
     // confidences, otherwise the context-only CRF without confidences.
@@ -303,30 +306,16 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       labels.assign(map.assignment.begin(), map.assignment.end());
       return labels;
     };
-    while (auto item = reader.next()) {
-      if (const auto* fluent = std::get_if<FluentLine>(&*item)) {
-        for (const auto& e : system.find(*fluent)) {
-          if (events) *events << to_json(e, cats).dump() << '\n';
+    auto on_truth = [&](const TruthLine& truth, const AnchoringSystem& sys) {
+      for (const auto& o : truth.removed) {
+        removed_at.emplace(o, truth.stamp);
+        for (const auto& [id, obj] : object_of_anchor) {
+          if (obj && *obj == o && sys.world().find_id(id) >= 0) removed_with_anchor.insert(o);
         }
-        continue;
       }
-      if (const auto* truth = std::get_if<TruthLine>(&*item)) {
-        for (const auto& o : truth->removed) {
-          removed_at.emplace(o, truth->stamp);
-          for (const auto& [id, obj] : object_of_anchor) {
-            if (obj && *obj == o && system.world().find_id(id) >= 0) removed_with_anchor.insert(o);
-          }
-        }
-        continue;
-      }
-      const auto& frame = std::get<Frame>(*item);
+    };
+    auto on_frame = [&](std::int64_t, const Frame& frame, const FrameResult& r, const AnchoringSystem& sys) {
       if (frame.table) table = frame.table;
-      std::optional<features::OrganizedCloud> cloud;
-      if (frame.cloud && options.system.detect_removed && reader.header().camera) cloud = reader.load_cloud(frame);
-      const auto p0 = Clock::now();
-      const FrameResult r = system.process(frame, cloud ? &*cloud : nullptr);
-      pipeline_time += seconds_since(p0);
-      ++frames;
       auto object_of_detection = [&](int d) -> std::optional<std::string> {
         if (d < 0 || d >= static_cast<int>(frame.detections.size())) return std::nullopt;
         const auto& t = frame.detections[static_cast<std::size_t>(d)].truth;
@@ -334,15 +323,31 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         return *t->object;
       };
       for (const auto& e : r.events) {
-        if (events) *events << to_json(e, cats).dump() << '\n';
-        if ((e.kind == EventKind::kReacquire || e.kind == EventKind::kDiscover) && e.proposed_anchor >= 0) {
-          const auto obj = object_of_detection(e.detection);
-          const auto it = object_of_anchor.find(e.proposed_anchor);
-          const bool same = obj && it != object_of_anchor.end() && it->second == obj;
-          const bool associated = e.kind == EventKind::kReacquire;
-          auto& d = res.decisions;
-          (same ? (associated ? d.same_associated : d.same_created)
-                : (associated ? d.different_associated : d.different_created))++;
+        if (e.kind == EventKind::kMerge) {
+          ++res.world_model.merges;
+          auto& into = detections_of_anchor[e.merged_into];
+          for (const auto& [obj, count] : detections_of_anchor[e.anchor]) into[obj] += count;
+          detections_of_anchor.erase(e.anchor);
+          const auto it = object_of_anchor.find(e.anchor);
+          if (it != object_of_anchor.end()) {
+            const bool same = object_of_anchor.count(e.merged_into) && object_of_anchor[e.merged_into] == it->second;
+            ++(same ? res.world_model.merges_right : res.world_model.merges_wrong);
+          }
+        }
+        if (e.kind == EventKind::kReacquire || e.kind == EventKind::kDiscover) {
+          // Tables 5/6 as the paper counts them: one decision per new track
+          // id; a track id seen before is a returning track.
+          const bool returning = e.track_id && seen_track_ids.count(*e.track_id) > 0;
+          if (e.track_id) seen_track_ids.insert(*e.track_id);
+          if (e.proposed_anchor >= 0) {
+            const auto obj = object_of_detection(e.detection);
+            const auto it = object_of_anchor.find(e.proposed_anchor);
+            const bool same = obj && it != object_of_anchor.end() && it->second == obj;
+            const bool associated = e.kind == EventKind::kReacquire;
+            auto& d = returning ? res.returning_decisions : res.decisions;
+            (same ? (associated ? d.same_associated : d.same_created)
+                  : (associated ? d.different_associated : d.different_created))++;
+          }
         }
         if (e.kind == EventKind::kDestroy) {
           ++res.removal.destroyed;
@@ -368,21 +373,22 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         const auto& truth = frame.detections[d].truth;
         if (!truth) continue;
         object_of_anchor[anchor] = truth->object;
+        ++detections_of_anchor[anchor][truth->object.value_or("")];
         if (truth->object) last_anchored[*truth->object] = frame.stamp;
       }
       // Table 7 votes of this frame. Anchor index of each detection first.
       std::unordered_map<AnchorId, int> index_of;
-      for (int a = 0; a < system.world().size(); ++a) index_of[system.world()[a].id] = a;
+      for (int a = 0; a < sys.world().size(); ++a) index_of[sys.world()[a].id] = a;
       std::vector<Eigen::Vector3d> positions;
       std::vector<bool> tracked;
       std::vector<int> tracked_nodes;
-      for (int a = 0; a < system.world().size(); ++a) {
-        positions.push_back(system.world()[a].position);
-        tracked.push_back(system.world()[a].tracked());
-        if (system.world()[a].tracked()) tracked_nodes.push_back(a);
+      for (int a = 0; a < sys.world().size(); ++a) {
+        positions.push_back(sys.world()[a].position);
+        tracked.push_back(sys.world()[a].tracked());
+        if (sys.world()[a].tracked()) tracked_nodes.push_back(a);
       }
       const SceneGraph sg = build_scene_graph(positions, tracked, sg_options);
-      std::vector<int> crf_a_label(static_cast<std::size_t>(system.world().size()), -1);
+      std::vector<int> crf_a_label(static_cast<std::size_t>(sys.world().size()), -1);
       std::vector<int> crf_loc_label(crf_a_label.size(), -1);
       if (options.system.joint_recognition) {
         const auto la = crf_labels(sg.anchor_of_node, false);
@@ -411,6 +417,32 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         }
         const int full = d < r.category_of_detection.size() ? r.category_of_detection[d] : -1;
         if (full >= 0 && full < k) ++tv.votes[3][static_cast<std::size_t>(full)];
+      }
+    };
+    CallbackObserver scorer(on_frame, {}, on_truth);
+    std::vector<RunObserver*> observers;
+    if (event_log) observers.push_back(&*event_log);
+    observers.push_back(&scorer);
+    const RunStatistics run = run_recording(reader, system, observers);
+    pipeline_time += run.pipeline_seconds;
+    const long frames = run.frames;
+    // World model: every anchor by the majority truth object of its detections.
+    {
+      std::map<std::string, int> anchors_of_object;
+      for (const auto& [id, counts] : detections_of_anchor) {
+        const auto best = std::max_element(counts.begin(), counts.end(),
+                                           [](const auto& x, const auto& y) { return x.second < y.second; });
+        if (best == counts.end()) continue;
+        if (best->first.empty()) {
+          ++res.world_model.artifact_anchors;
+        } else {
+          ++anchors_of_object[best->first];
+        }
+      }
+      for (const auto& [obj, count] : anchors_of_object) {
+        ++res.world_model.objects;
+        res.world_model.object_anchors += count;
+        res.world_model.duplicates += count - 1;
       }
     }
     for (const auto& [object, stamp] : present_destroyed) {
@@ -460,6 +492,9 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
   for (const auto& [name, c] : res.similarity_counts) res.similarity[name] = make_binary_report(c[0], c[1], c[2], c[3]);
   const auto& d = res.decisions;
   res.association = make_binary_report(d.same_associated, d.same_created, d.different_associated, d.different_created);
+  const auto& rd = res.returning_decisions;
+  res.returning_association =
+      make_binary_report(rd.same_associated, rd.same_created, rd.different_associated, rd.different_created);
   res.timings.scene_graphs = graphs_timed;
   res.timings.frames = frames_total;
   res.timings.feature_extraction_seconds = graphs_timed ? feature_time / graphs_timed : 0.0;
@@ -483,12 +518,22 @@ nlohmann::json to_json(const EvaluationResults& r) {
                           {"different_as_same", c[2]}, {"different_as_different", c[3]}};
   }
   j["table4_similarity"] = t4;
-  const auto& d = r.decisions;
-  j["table5_decisions"] = {{"different_object", {{"created_new", d.different_created}, {"associated", d.different_associated}}},
-                           {"same_object", {{"created_new", d.same_created}, {"associated", d.same_associated}}},
-                           {"total", d.total()},
-                           {"accuracy", d.total() ? static_cast<double>(d.different_created + d.same_associated) / d.total() : 0.0}};
+  auto decisions_json = [](const AssociationDecisions& d) {
+    return nlohmann::json{
+        {"different_object", {{"created_new", d.different_created}, {"associated", d.different_associated}}},
+        {"same_object", {{"created_new", d.same_created}, {"associated", d.same_associated}}},
+        {"total", d.total()},
+        {"accuracy", d.total() ? static_cast<double>(d.different_created + d.same_associated) / d.total() : 0.0}};
+  };
+  j["table5_decisions"] = decisions_json(r.decisions);
   j["table6_association"] = report_json(r.association);
+  j["returning_track_ids"] = {{"decisions", decisions_json(r.returning_decisions)},
+                              {"association", report_json(r.returning_association)}};
+  const auto& w = r.world_model;
+  j["world_model"] = {{"anchors_per_object", w.anchors_per_object()}, {"objects", w.objects},
+                      {"object_anchors", w.object_anchors},         {"duplicates", w.duplicates},
+                      {"artifact_anchors", w.artifact_anchors},     {"merges", w.merges},
+                      {"merges_right", w.merges_right},             {"merges_wrong", w.merges_wrong}};
   nlohmann::json t7;
   for (const auto& [name, acc] : r.accuracy) {
     t7[name] = {{"small", cell_json(acc.small)}, {"others", cell_json(acc.others)}, {"total", cell_json(acc.total)}};

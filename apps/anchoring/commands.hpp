@@ -42,6 +42,8 @@ void add_evaluate_command(CLI::App& app);
 
 // --min-points, --min-fraction, --inside-margin, --removal-confirmations (option_flags.cpp).
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
+// Life cycle, negative evidence and merging (`run`, `evaluate`).
+void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
 // --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.
 struct CrfObjectiveFlags {
   std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);

@@ -266,6 +266,7 @@ void add_evaluate_command(CLI::App& app) {
       ->capture_default_str();
   add_crf_objective_flags(*cmd, flags->objective, o.training.objective);
   add_removal_flags(*cmd, o.system);
+  add_world_model_flags(*cmd, o.system);
   cmd->callback([flags, cmd] {
     auto opt = flags->options;
     opt.training.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);

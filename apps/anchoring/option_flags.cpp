@@ -17,6 +17,31 @@ void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
       ->capture_default_str();
 }
 
+void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
+  cmd.add_option("--lose-after-missed-frames", o.lose_after_missed_frames,
+                 "Frames a track id may be missing before its anchor is lost (1 = the paper: at once)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_flag("--no-returning-track-ids{false}", o.reacquire_returning_track_ids,
+               "Re-associate a track id that comes back after Lose through the similarity, as a new one");
+  cmd.add_flag("--no-negative-evidence{false}", o.negative_evidence.enabled,
+               "Never lose or destroy an anchor because its box is seen empty on frames without a cloud");
+  cmd.add_option("--lose-after-unseen-views", o.negative_evidence.lose_after_views,
+                 "Negative evidence: views of an empty box before a tracked anchor is lost")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--destroy-after-unseen-views", o.negative_evidence.destroy_after_views,
+                 "Negative evidence: views of an empty box before an untracked anchor is destroyed")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_flag("--no-merge{false}", o.merge.enabled, "Never merge duplicate anchors");
+  cmd.add_option("--merge-distance", o.merge.max_distance, "Merging: largest horizontal centroid distance (m)")
+      ->capture_default_str()
+      ->check(flag_checks::finite_non_negative());
+  cmd.add_option("--merge-similarity", o.merge.max_similarity, "Merging: s(x, a) must be below this (negative = same)")
+      ->capture_default_str();
+}
+
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective) {
   cmd.add_option("--unary-mode", flags.unary_mode,
                  "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")

@@ -16,6 +16,7 @@
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/replay.hpp"
+#include "anchoring/run_driver.hpp"
 #include "anchoring/track_evaluation.hpp"
 #include "commands.hpp"
 #include "pgm/output_file.hpp"
@@ -51,6 +52,7 @@ void add_run_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--context-range", o.context_range, "Scene-graph context range (m); default: the model's");
   add_removal_flags(*cmd, o);
+  add_world_model_flags(*cmd, o);
   cmd->add_option("--inference", flags->inference, "MAP method of the pgm library (icm, greedy_icm, loopy_bp, ...)")
       ->capture_default_str();
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
@@ -99,84 +101,34 @@ void add_run_command(CLI::App& app) {
       replay.emplace(model.categories, reader.header().camera, ro);
     }
     auto blackboard = open_blackboard(flags->blackboard);
-    std::map<anchoring::EventKind, long> counts;
-    long frames = 0, detections = 0, clouds = 0;
-    double pipeline_seconds = 0.0;
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-    auto log = [&](const anchoring::Event& e) {
-      ++counts[e.kind];
-      events.stream() << anchoring::to_json(e, model.categories).dump() << '\n';
-    };
-    while (auto item = reader.next()) {
-      if (const auto* fluent = std::get_if<anchoring::FluentLine>(&*item)) {
-        for (const auto& e : system.find(*fluent)) log(e);
-        continue;
-      }
-      const auto* frame = std::get_if<anchoring::Frame>(&*item);
-      if (frame == nullptr) continue;  // truth lines are for evaluation only
-      std::optional<features::OrganizedCloud> cloud;
-      if (frame->cloud && opt.detect_removed && reader.header().camera) {
-        cloud = reader.load_cloud(*frame);
-        ++clouds;
-      }
-      const auto p0 = std::chrono::steady_clock::now();
-      const anchoring::FrameResult r = system.process(*frame, cloud ? &*cloud : nullptr);
-      pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
-      for (const auto& e : r.events) log(e);
-      if (replay) replay->add(frames, *frame, system.world());
-      if (blackboard) {
-        anchoring::FrameChanges changes;
-        changes.stamp = std::max(frame->stamp, 1e-6);  // the blackboard needs stamps > 0
-        auto state_of = [&](anchoring::AnchorId id) -> std::optional<anchoring::ObjectState> {
-          const int i = system.world().find_id(id);
-          if (i < 0) return std::nullopt;
-          const auto& a = system.world()[i];
-          const std::string category =
-              a.category >= 0 ? model.categories[static_cast<std::size_t>(a.category)] : std::string("object");
-          return anchoring::ObjectState::from_box(a.symbol, category, a.box);
-        };
-        std::vector<anchoring::AnchorId> discovered, updated;  // each anchor once per frame
-        for (const auto& e : r.events) {
-          if (e.kind == anchoring::EventKind::kDestroy) {
-            changes.destroyed.push_back(e.symbol);
-          } else if (e.kind == anchoring::EventKind::kDiscover) {
-            discovered.push_back(e.anchor);
-          } else if (std::find(updated.begin(), updated.end(), e.anchor) == updated.end()) {
-            updated.push_back(e.anchor);
-          }
-        }
-        for (auto id : discovered) {
-          if (auto s = state_of(id)) changes.discovered.push_back(*s);
-        }
-        for (auto id : updated) {
-          if (std::find(discovered.begin(), discovered.end(), id) != discovered.end()) continue;
-          if (auto s = state_of(id)) changes.updated.push_back(*s);
-        }
-        blackboard->synchronize(changes);
-      }
-      evaluator.add(*frame, r);
-      ++frames;
-      detections += static_cast<long>(frame->detections.size());
+    anchoring::EventLogObserver log(events.stream(), model.categories);
+    anchoring::CallbackObserver per_frame([&](std::int64_t index, const anchoring::Frame& frame,
+                                                   const anchoring::FrameResult& r, const anchoring::AnchoringSystem& s) {
+      if (replay) replay->add(index, frame, s.world());
+      evaluator.add(frame, r);
+      const long frames = static_cast<long>(index + 1);
       if (flags->progress_every > 0 && frames % flags->progress_every == 0) {
-        std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame->stamp,
-                     system.world().size(), elapsed());
+        std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame.stamp,
+                     s.world().size(), elapsed());
       }
-    }
+    });
+    std::vector<anchoring::RunObserver*> observers{&log, &per_frame};
+    std::optional<anchoring::BlackboardObserver> board;
+    if (blackboard) observers.push_back(&board.emplace(*blackboard));
+    const anchoring::RunStatistics stats = anchoring::run_recording(reader, system, observers);
+    const long frames = stats.frames;
     events.commit();
     {
       pgm::OutputFile world(std::filesystem::path(flags->out) / "world.json");
       world.stream() << anchoring::to_json(system.world()).dump(1) << '\n';
       world.commit();
     }
-    std::printf("frames: %ld, detections: %ld, clouds: %ld, anchors at the end: %d\n", frames, detections, clouds,
-                system.world().size());
+    std::printf("frames: %ld, detections: %ld, clouds: %ld, anchors at the end: %d\n", frames, stats.detections,
+                stats.clouds, system.world().size());
     std::printf("events:");
-    for (auto k : {anchoring::EventKind::kFind, anchoring::EventKind::kTrack, anchoring::EventKind::kLose,
-                   anchoring::EventKind::kReacquire, anchoring::EventKind::kDiscover, anchoring::EventKind::kDestroy,
-                   anchoring::EventKind::kRelabel}) {
-      std::printf(" %s %ld", anchoring::to_string(k).c_str(), counts[k]);
-    }
+    for (auto k : anchoring::kEventKinds) std::printf(" %s %ld", anchoring::to_string(k).c_str(), log.count(k));
     std::printf("\n");
     const anchoring::TrackEvaluationReport rep = evaluator.report();
     if (rep.tracks > 0) {
@@ -190,7 +142,7 @@ void add_run_command(CLI::App& app) {
                   rep.objects_sharing_an_anchor);
     }
     std::printf("pipeline: %.3f ms per frame (without reading), total %.1f s\n",
-                frames > 0 ? 1e3 * pipeline_seconds / frames : 0.0, elapsed());
+                frames > 0 ? 1e3 * stats.pipeline_seconds / frames : 0.0, elapsed());
     std::printf("written: %s/events.jsonl, %s/world.json\n", flags->out.c_str(), flags->out.c_str());
     if (replay) {
       const std::filesystem::path dir(flags->out);

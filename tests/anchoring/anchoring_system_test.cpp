@@ -54,9 +54,16 @@ const Event* first(const FrameResult& r, EventKind k) {
 
 const std::vector<double> kMugConf{0.8, 0.1, 0.1};
 
+// The paper's life cycle: Lose on the first frame without the track id.
+AnchoringOptions lose_at_once() {
+  AnchoringOptions o;
+  o.lose_after_missed_frames = 1;
+  return o;
+}
+
 TEST(AnchoringSystem, DiscoverThenTrackThenLose) {
   const AnchoringModel model = hand_built_model();
-  AnchoringSystem sys(model);
+  AnchoringSystem sys(model, lose_at_once());
   FrameResult r = sys.process(frame(1.0, {detection(7, {1.0, 0.0, 0.8}, kMugConf)}));
   ASSERT_EQ(count(r, EventKind::kDiscover), 1);
   EXPECT_EQ(first(r, EventKind::kDiscover)->candidates, 0);
@@ -220,7 +227,7 @@ CameraIntrinsics small_camera() {
 TEST(AnchoringSystem, DestroysAnUntrackedAnchorWhosePlaceIsSeenEmpty) {
   const AnchoringModel model = hand_built_model();
   const CameraIntrinsics k = small_camera();
-  AnchoringOptions o;
+  AnchoringOptions o = lose_at_once();
   o.removed_object.min_points = 3;  // the 0.1 m box covers about 4 x 4 pixels of this small camera
   AnchoringSystem sys(model, o, k);
   sys.process(frame(1.0, {detection(1, {1.5, 0.0, 0.0}, kMugConf)}));
@@ -264,7 +271,7 @@ TEST(AnchoringSystem, DestroysAnUntrackedAnchorWhosePlaceIsSeenEmpty) {
 TEST(AnchoringSystem, OneEmptyViewDestroysWithOneConfirmation) {
   const AnchoringModel model = hand_built_model();
   const CameraIntrinsics k = small_camera();
-  AnchoringOptions o;
+  AnchoringOptions o = lose_at_once();
   o.removed_object.min_points = 3;
   o.removal_confirmations = 1;  // Algorithm 2 as the paper runs it
   AnchoringSystem sys(model, o, k);
@@ -313,7 +320,7 @@ TEST(AnchoringSystem, JointRecognitionUsesContextOfAnchorsOutOfView) {
   w[static_cast<std::size_t>(idx[static_cast<std::size_t>((kDish + k * kFork) * f_count + bias)])] = 2.0;
   model.crf.set_parameters(w);
 
-  AnchoringSystem sys(model);
+  AnchoringSystem sys(model, lose_at_once());
   sys.process(frame(1.0, {detection(1, {1.0, 0.3, 0.8}, {0.05, 0.05, 0.9})}));  // a dish
   sys.process(frame(2.0, {}));                                                  // the dish goes out of view
   const FrameResult r = sys.process(frame(3.0, {detection(2, {1.0, 0.0, 0.8}, {0.55, 0.45, 0.0})}));
@@ -322,14 +329,14 @@ TEST(AnchoringSystem, JointRecognitionUsesContextOfAnchorsOutOfView) {
   ASSERT_EQ(r.category_of_detection.size(), 1u);
   EXPECT_EQ(r.category_of_detection[0], kFork);
   // Without the CRF the local top class wins.
-  AnchoringOptions local;
+  AnchoringOptions local = lose_at_once();
   local.joint_recognition = false;
   AnchoringSystem loc(model, local);
   loc.process(frame(1.0, {detection(1, {1.0, 0.3, 0.8}, {0.05, 0.05, 0.9})}));
   loc.process(frame(2.0, {}));
   EXPECT_EQ(loc.process(frame(3.0, {detection(2, {1.0, 0.0, 0.8}, {0.55, 0.45, 0.0})})).category_of_detection[0], kMug);
   // Out of context range: no edge, the local evidence decides.
-  AnchoringSystem far(model);
+  AnchoringSystem far(model, lose_at_once());
   far.process(frame(1.0, {detection(1, {1.0, 0.9, 0.8}, {0.05, 0.05, 0.9})}));
   far.process(frame(2.0, {}));
   const FrameResult rf = far.process(frame(3.0, {detection(2, {1.0, 0.0, 0.8}, {0.55, 0.45, 0.0})}));
@@ -399,6 +406,232 @@ TEST(AnchoringSystem, RejectsDetectionsWithTheWrongNumberOfConfidences) {
   const AnchoringModel model = hand_built_model();
   AnchoringSystem sys(model);
   EXPECT_THROW(sys.process(frame(1.0, {detection(1, {1, 0, 0.8}, {0.5, 0.5})})), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace anchoring
+
+namespace anchoring {
+namespace {
+
+TEST(AnchoringLifeCycle, ATrackIdMissingForAFewFramesKeepsItsAnchor) {
+  const AnchoringModel model = hand_built_model();
+  AnchoringOptions o;
+  o.lose_after_missed_frames = 3;
+  AnchoringSystem sys(model, o);
+  sys.process(frame(1.0, {detection(7, {1.0, 0.0, 0.8}, kMugConf)}));
+  for (double t : {2.0, 3.0}) {
+    const FrameResult r = sys.process(frame(t, {}));
+    EXPECT_EQ(count(r, EventKind::kLose), 0) << t;
+    EXPECT_TRUE(sys.world()[0].tracked());
+  }
+  // The id comes back: Track, not a new decision.
+  FrameResult r = sys.process(frame(4.0, {detection(7, {1.01, 0.0, 0.8}, kMugConf)}));
+  EXPECT_EQ(count(r, EventKind::kTrack), 1);
+  EXPECT_EQ(count(r, EventKind::kReacquire) + count(r, EventKind::kDiscover), 0);
+  EXPECT_EQ(sys.world()[0].missed_frames, 0);
+  // Missing three frames in a row: lost on the third.
+  EXPECT_EQ(count(sys.process(frame(5.0, {})), EventKind::kLose), 0);
+  EXPECT_EQ(count(sys.process(frame(6.0, {})), EventKind::kLose), 0);
+  EXPECT_EQ(count(sys.process(frame(7.0, {})), EventKind::kLose), 1);
+  EXPECT_FALSE(sys.world()[0].tracked());
+  EXPECT_EQ(sys.world()[0].last_track_id, 7);
+}
+
+TEST(AnchoringLifeCycle, AReturningTrackIdIsReacquiredWithoutTheSimilarity) {
+  const AnchoringModel model = hand_built_model();
+  AnchoringOptions o;
+  o.lose_after_missed_frames = 1;
+  o.association.threshold = -10.0;  // the similarity would never reacquire
+  AnchoringSystem sys(model, o);
+  sys.process(frame(1.0, {detection(7, {1.0, 0.0, 0.8}, kMugConf)}));
+  sys.process(frame(2.0, {}));
+  const FrameResult r = sys.process(frame(3.0, {detection(7, {1.2, 0.0, 0.8}, kMugConf)}));
+  ASSERT_EQ(count(r, EventKind::kReacquire), 1);
+  EXPECT_TRUE(first(r, EventKind::kReacquire)->returning);
+  EXPECT_EQ(sys.world().size(), 1);
+  EXPECT_TRUE(sys.world()[0].tracked());
+  EXPECT_EQ(to_json(*first(r, EventKind::kReacquire), kCategories)["returning"], true);
+  // Switched off: the similarity decides, and here creates a new anchor.
+  o.reacquire_returning_track_ids = false;
+  AnchoringSystem plain(model, o);
+  plain.process(frame(1.0, {detection(7, {1.0, 0.0, 0.8}, kMugConf)}));
+  plain.process(frame(2.0, {}));
+  EXPECT_EQ(count(plain.process(frame(3.0, {detection(7, {1.2, 0.0, 0.8}, kMugConf)})), EventKind::kDiscover), 1);
+}
+
+TEST(AnchoringLifeCycle, ANewTrackIdMayClaimAnAnchorWhoseIdIsMissing) {
+  const AnchoringModel model = hand_built_model();
+  AnchoringSystem sys(model);  // lose_after_missed_frames > 1
+  sys.process(frame(1.0, {detection(7, {1.0, 0.0, 0.8}, kMugConf)}));
+  const FrameResult r = sys.process(frame(2.0, {detection(8, {1.02, 0.0, 0.8}, kMugConf)}));
+  ASSERT_EQ(count(r, EventKind::kReacquire), 1);
+  EXPECT_EQ(count(r, EventKind::kDiscover), 0);
+  EXPECT_EQ(sys.world().size(), 1);
+  EXPECT_EQ(sys.world()[0].track_id, 8);
+}
+
+TEST(NegativeEvidence, AnAnchorSeenEmptyWithoutACloudIsLostThenDestroyed) {
+  const AnchoringModel model = hand_built_model();
+  const CameraIntrinsics k = small_camera();
+  AnchoringSystem sys(model, {}, k);  // lose after 2 unseen views, destroy after 4
+  Frame f = frame(1.0, {detection(1, {1.5, 0.0, 0.0}, kMugConf)});
+  f.camera_pose = looking_along_x();
+  sys.process(f);
+  f.detections.clear();
+  std::vector<int> loses, destroys;
+  for (int i = 0; i < 4; ++i) {
+    f.stamp = 2.0 + i;
+    const FrameResult r = sys.process(f);
+    loses.push_back(count(r, EventKind::kLose));
+    destroys.push_back(count(r, EventKind::kDestroy));
+  }
+  EXPECT_EQ(loses, (std::vector<int>{0, 1, 0, 0}));
+  EXPECT_EQ(destroys, (std::vector<int>{0, 0, 0, 1}));
+  EXPECT_EQ(sys.world().size(), 0);
+}
+
+TEST(NegativeEvidence, NoEvidenceOutOfViewBehindACloserDetectionOrWithACloud) {
+  const AnchoringModel model = hand_built_model();
+  const CameraIntrinsics k = small_camera();
+  AnchoringOptions o;
+  o.negative_evidence.destroy_after_views = 1;
+  o.negative_evidence.lose_after_views = 1;
+  // Out of view: behind the camera.
+  {
+    AnchoringSystem sys(model, o, k);
+    Frame f = frame(1.0, {detection(1, {-1.5, 0.0, 0.0}, kMugConf)});
+    f.camera_pose = looking_along_x();
+    sys.process(f);
+    f.detections.clear();
+    for (double t : {2.0, 3.0, 4.0}) {
+      f.stamp = t;
+      sys.process(f);
+    }
+    EXPECT_EQ(sys.world().size(), 1);
+    EXPECT_EQ(sys.world()[0].unseen_views, 0);
+  }
+  // Hidden behind a large box detected closer to the camera.
+  {
+    AnchoringSystem sys(model, o, k);
+    Frame f = frame(1.0, {detection(1, {1.5, 0.0, 0.0}, kMugConf)});
+    f.camera_pose = looking_along_x();
+    sys.process(f);
+    Detection wall = detection(2, {0.8, 0.0, 0.0}, {0.1, 0.1, 0.8});
+    wall.box.size = Eigen::Vector3d(0.05, 0.4, 0.4);
+    f.detections = {wall};
+    for (double t : {2.0, 3.0, 4.0}) {
+      f.stamp = t;
+      sys.process(f);
+    }
+    ASSERT_EQ(sys.world().size(), 2);
+    EXPECT_EQ(sys.world()[0].unseen_views, 0);
+  }
+  // A frame with a cloud is Algorithm 2's, not negative evidence's.
+  {
+    AnchoringSystem sys(model, o, k);
+    Frame f = frame(1.0, {detection(1, {1.5, 0.0, 0.0}, kMugConf)});
+    f.camera_pose = looking_along_x();
+    sys.process(f);
+    f.detections.clear();
+    features::OrganizedCloud wall(k.width, k.height);
+    for (int v = 0; v < k.height; ++v)
+      for (int u = 0; u < k.width; ++u)
+        wall.at(u, v) = Eigen::Vector3f((u - k.cx) / k.fx * 1.5, (v - k.cy) / k.fy * 1.5, 1.5);
+    f.stamp = 2.0;
+    sys.process(f, &wall);
+    EXPECT_EQ(sys.world().size(), 1);
+    EXPECT_EQ(sys.world()[0].unseen_views, 0);
+  }
+}
+
+TEST(Merging, ADuplicateOfAnObjectIsMergedIntoTheOlderAnchor) {
+  const AnchoringModel model = hand_built_model();
+  AnchoringOptions o;
+  o.lose_after_missed_frames = 1;
+  o.reacquire_returning_track_ids = false;
+  o.association.threshold = -10.0;  // association never reacquires: a duplicate is made
+  AnchoringSystem sys(model, o);
+  sys.process(frame(1.0, {detection(1, {1.0, 0.0, 0.8}, kMugConf)}));
+  sys.process(frame(2.0, {}));
+  const std::string older = sys.world()[0].symbol;
+  const AnchorId older_id = sys.world()[0].id;
+  const FrameResult r = sys.process(frame(3.0, {detection(2, {1.02, 0.0, 0.8}, kMugConf)}));
+  ASSERT_EQ(count(r, EventKind::kDiscover), 1);
+  ASSERT_EQ(count(r, EventKind::kMerge), 1);
+  const Event& m = *first(r, EventKind::kMerge);
+  EXPECT_EQ(m.merged_into, older_id);
+  EXPECT_NE(m.symbol, older);
+  ASSERT_EQ(sys.world().size(), 1);
+  EXPECT_EQ(sys.world()[0].symbol, older);
+  EXPECT_TRUE(sys.world()[0].tracked());
+  EXPECT_EQ(sys.world()[0].track_id, 2);
+  EXPECT_NEAR(sys.world()[0].position.x(), 1.02, 1e-12);
+  ASSERT_EQ(r.anchor_of_detection.size(), 1u);
+  EXPECT_EQ(r.anchor_of_detection[0], older_id);
+  EXPECT_EQ(to_json(m, kCategories)["merged_into"], older_id);
+}
+
+TEST(Merging, AnchorsSeenTogetherFarApartOrDissimilarAreNotMerged) {
+  const AnchoringModel model = hand_built_model();
+  AnchoringOptions o;
+  o.association.threshold = -10.0;
+  // Seen together in one frame: two objects, never one.
+  {
+    AnchoringSystem sys(model, o);
+    sys.process(frame(1.0, {detection(1, {1.0, 0.0, 0.8}, kMugConf), detection(2, {1.03, 0.0, 0.8}, kMugConf)}));
+    for (double t : {2.0, 3.0, 4.0}) {
+      const FrameResult r = sys.process(frame(t, {detection(2, {1.03, 0.0, 0.8}, kMugConf)}));
+      EXPECT_EQ(count(r, EventKind::kMerge), 0);
+    }
+    EXPECT_EQ(sys.world().size(), 2);
+  }
+  // Farther apart than max_distance.
+  {
+    AnchoringOptions far = o;
+    far.lose_after_missed_frames = 1;
+    AnchoringSystem sys(model, far);
+    sys.process(frame(1.0, {detection(1, {1.0, 0.0, 0.8}, kMugConf)}));
+    sys.process(frame(2.0, {}));
+    EXPECT_EQ(count(sys.process(frame(3.0, {detection(2, {1.1, 0.0, 0.8}, kMugConf)})), EventKind::kMerge), 0);
+    EXPECT_EQ(sys.world().size(), 2);
+  }
+  // The similarity says "different" (another class).
+  {
+    AnchoringOptions diff = o;
+    diff.lose_after_missed_frames = 1;
+    AnchoringSystem sys(model, diff);
+    sys.process(frame(1.0, {detection(1, {1.0, 0.0, 0.8}, kMugConf)}));
+    sys.process(frame(2.0, {}));
+    EXPECT_EQ(count(sys.process(frame(3.0, {detection(2, {1.0, 0.0, 0.8}, {0.0, 0.1, 0.9})})), EventKind::kMerge), 0);
+    EXPECT_EQ(sys.world().size(), 2);
+  }
+  // Switched off.
+  {
+    AnchoringOptions off = o;
+    off.lose_after_missed_frames = 1;
+    off.merge.enabled = false;
+    AnchoringSystem sys(model, off);
+    sys.process(frame(1.0, {detection(1, {1.0, 0.0, 0.8}, kMugConf)}));
+    sys.process(frame(2.0, {}));
+    EXPECT_EQ(count(sys.process(frame(3.0, {detection(2, {1.0, 0.0, 0.8}, kMugConf)})), EventKind::kMerge), 0);
+  }
+}
+
+TEST(AnchoringOptions, RejectsBadLifeCycleNegativeEvidenceAndMergeOptions) {
+  AnchoringOptions o;
+  o.lose_after_missed_frames = 0;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
+  o = {};
+  o.negative_evidence.destroy_after_views = 0;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
+  o = {};
+  o.negative_evidence.hidden_fraction = 1.5;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
+  o = {};
+  o.merge.max_distance = -1.0;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
+  EXPECT_NO_THROW(AnchoringOptions{}.validate());
 }
 
 }  // namespace

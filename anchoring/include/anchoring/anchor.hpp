@@ -65,6 +65,14 @@ struct Anchor {
   /// Consecutive removed-object checks that found the anchor's place empty
   /// (see AnchoringOptions::removal_confirmations); 0 after every observation.
   int removal_evidence = 0;
+  /// Consecutive frames in which the anchor was tracked but its track id was
+  /// missing (AnchoringOptions::lose_after_missed_frames); 0 after Track.
+  int missed_frames = 0;
+  /// Consecutive frames without a cloud in which the anchor's box was in full
+  /// view, not hidden behind a closer detection, and no detection was
+  /// associated with it (negative evidence, NegativeEvidenceOptions); 0
+  /// after every observation and on every frame that does not show it.
+  int unseen_views = 0;
 
   /// Per-track statistics behind `track_category`: how often the CRF chose
   /// each class during the current track, and the sum of the log of the

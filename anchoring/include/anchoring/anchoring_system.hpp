@@ -19,12 +19,14 @@
 //     (Eq. 7) -> MAP inference (ICM by default) -> anchors relabelled.
 // Find (external fluents) is a separate call, made when a fluent arrives.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include <Eigen/Core>
@@ -52,6 +54,46 @@ std::string to_string(TrackCategoryRule r);
 /// "majority-vote" / "fused-probability"; throws pgm::OptionsError otherwise.
 TrackCategoryRule parse_track_category_rule(std::string_view name);
 
+/// Negative evidence without clouds: the detection-based counterpart of
+/// Algorithm 2, used on frames that carry no cloud. An anchor whose whole box
+/// is in the camera's view (every corner in the frustum and the depth range),
+/// that is not hidden behind a closer detection, and with which no detection
+/// of the frame is associated, gathers one "unseen view".
+struct NegativeEvidenceOptions {
+  bool enabled = true;
+  /// A tracked anchor is lost after this many consecutive unseen views.
+  int lose_after_views = 2;
+  /// An untracked anchor is destroyed after this many consecutive unseen
+  /// views (a view that does not show the box leaves the count; an
+  /// observation clears it).
+  int destroy_after_views = 4;
+  /// An anchor is hidden when this fraction of the rectangle its box projects
+  /// to is covered by the rectangles of the frame's detections whose centres
+  /// are closer to the camera (by at least `occluder_depth_margin` metres).
+  double hidden_fraction = 0.3;
+  double occluder_depth_margin = 0.02;
+  /// Intrinsics used when the recording has none (a recording without
+  /// clouds need not give them): a 640 x 480 RGB-D camera with a 62 x 49
+  /// degree field of view and a 0.3-4 m depth range.
+  CameraIntrinsics assumed_camera;
+  void validate() const;
+};
+
+/// Merging duplicate anchors: two anchors that the evidence says are one
+/// object become one. A pair is merged when (1) the horizontal distance of
+/// their centroids is at most `max_distance` metres, (2) the similarity
+/// s(x, a) of the newer one's observation against the older anchor is below
+/// `max_similarity` (negative = "same object", Section 4.2.1), and (3) they
+/// were never both associated with detections of one frame. The older anchor
+/// (smaller id) keeps its symbol and takes the newer one's observation and
+/// track; the event log has a Merge, the blackboard ends the merged symbol.
+struct MergeOptions {
+  bool enabled = true;
+  double max_distance = 0.05;
+  double max_similarity = 0.0;
+  void validate() const;
+};
+
 struct AnchoringOptions {
   /// Untracked anchors farther than this (metres, 3-D centroid distance) from
   /// every new detection are not candidates for Reacquire (the gating region
@@ -71,6 +113,25 @@ struct AnchoringOptions {
   /// object the recogniser missed for a moment, or one the robot has just
   /// come back to, time to be reacquired (docs/anchoring/pipeline.md).
   int removal_confirmations = 2;
+  /// Life cycle (Section 4.2, Fig. 4): a tracked anchor whose track id is
+  /// missing from a frame stays tracked, and Track resumes when the id comes
+  /// back, until the id has been missing for this many consecutive frames;
+  /// then Lose. 1 loses on the first missed frame. Meanwhile a new track id
+  /// may still claim the anchor through the similarity (the recogniser may
+  /// have switched ids), and negative evidence may lose it sooner.
+  int lose_after_missed_frames = 10;
+  /// A track id that comes back after its anchor was lost is the same
+  /// track: the anchor, while untracked, is reacquired directly (a Reacquire
+  /// with `returning`), without the similarity.
+  bool reacquire_returning_track_ids = true;
+  NegativeEvidenceOptions negative_evidence;
+  MergeOptions merge;
+  /// Localisation drift: the common offset of a frame's new objects against
+  /// the candidate anchors, applied to the objects' positions before the
+  /// similarity and the gating (and to merging). Kept for the later frames
+  /// of the same stop (until the camera moves by `drift_reset_distance`).
+  OffsetOptions drift;
+  double drift_reset_distance = 0.3;
   /// Run Algorithm 2 on frames that carry a cloud.
   bool detect_removed = true;
   /// Run the CRF. When false, an anchor's category is its local recogniser's
@@ -87,7 +148,10 @@ struct AnchoringOptions {
   void validate() const;
 };
 
-enum class EventKind { kFind, kTrack, kLose, kReacquire, kDiscover, kDestroy, kRelabel };
+enum class EventKind { kFind, kTrack, kLose, kReacquire, kDiscover, kDestroy, kRelabel, kMerge };
+inline constexpr std::array<EventKind, 8> kEventKinds = {EventKind::kFind,      EventKind::kTrack,    EventKind::kLose,
+                                                         EventKind::kReacquire, EventKind::kDiscover, EventKind::kDestroy,
+                                                         EventKind::kRelabel,   EventKind::kMerge};
 std::string to_string(EventKind k);
 
 /// One decision of the system. Fields that do not apply keep their defaults.
@@ -109,6 +173,13 @@ struct Event {
   /// they fell short of.
   int points_inside = -1;
   int removal_threshold = -1;
+  /// Lose / Destroy by negative evidence: the unseen views that decided it
+  /// (0 when it was not negative evidence).
+  int unseen_views = 0;
+  /// Reacquire of a track id seen before (no similarity was computed).
+  bool returning = false;
+  /// Merge: `anchor` / `symbol` is the anchor merged away, into this one.
+  AnchorId merged_into = -1;
   /// Relabel: the category before and after, and the probability of the new one.
   int old_category = -1;
   int new_category = -1;
@@ -162,6 +233,11 @@ class AnchoringSystem {
  private:
   void joint_recognition(const Frame& frame, FrameResult& result);
   void update_track_category(Anchor& a, int label, const Eigen::VectorXd& distribution) const;
+  /// Per anchor index: whether its box is in full view and not hidden behind
+  /// a closer detection of `frame`.
+  std::vector<char> visible_anchors(const Frame& frame) const;
+  void merge_duplicates(const Frame& frame, std::int64_t frame_index, FrameResult& result);
+  static std::uint64_t pair_key(AnchorId a, AnchorId b);
 
   const AnchoringModel& model_;
   AnchoringOptions options_;
@@ -172,6 +248,13 @@ class AnchoringSystem {
   WorldModel world_;
   std::optional<features::Table> table_;
   std::int64_t frame_count_ = 0;
+  // Pairs of nearby anchors that were associated with detections of one
+  // frame (never merged); keys from pair_key.
+  std::unordered_set<std::uint64_t> seen_together_;
+  // Localisation drift of the current stop and the camera position it was
+  // estimated at.
+  Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> drift_camera_;
   // Scratch storage reused across frames.
   pgm::CrfGraph crf_graph_;
   std::vector<features::OrientedBox> node_boxes_;

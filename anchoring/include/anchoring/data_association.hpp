@@ -4,6 +4,7 @@
 // method, then a threshold on the similarity) and the greedy nearest-
 // neighbour baseline of Fig. 6.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -52,5 +53,43 @@ AssociationResult associate(const Eigen::MatrixXd& similarity, const Association
 /// position. A radius of +infinity keeps every anchor.
 std::vector<int> gate_anchors(const std::vector<Eigen::Vector3d>& object_positions,
                               const std::vector<Eigen::Vector3d>& anchor_positions, double radius);
+
+/// Localisation drift between observation stops: when the robot's pose
+/// estimate is off by a few centimetres at a new stop, every object it sees
+/// there lands shifted by the same planar offset, which can exceed the
+/// spacing of cutlery. OffsetOptions tune its estimate from the new objects
+/// of a frame and the candidate anchors (estimate_common_offset).
+struct OffsetOptions {
+  /// Estimate and apply the offset.
+  bool enabled = true;
+  /// Largest offset considered (metres, horizontal).
+  double max_offset = 0.35;
+  /// Pairs within this distance (metres) of an offset support it.
+  double tolerance = 0.03;
+  /// Fewest new objects that must support an offset before it is used; an
+  /// offset must also be supported by more objects than no offset at all.
+  int min_support = 3;
+  /// Throws pgm::OptionsError naming the bad field.
+  void validate() const;
+};
+
+struct OffsetEstimate {
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // add to an object's position to reach the anchors' map
+  int support = 0;                                    // objects that agree with it
+  int support_without = 0;                            // objects that agree with no offset
+};
+
+/// The common horizontal offset t that brings the most objects onto an
+/// anchor of the same class (object + t within `tolerance` of the anchor),
+/// found by voting over every object-anchor pair of the same class closer
+/// than `max_offset`, then averaged over its supporters. `object_classes` and
+/// `anchor_classes` are class indices (-1 matches any). Empty when fewer than
+/// `min_support` objects support the best offset or when no offset does
+/// better than none.
+std::optional<OffsetEstimate> estimate_common_offset(const std::vector<Eigen::Vector3d>& objects,
+                                                     const std::vector<int>& object_classes,
+                                                     const std::vector<Eigen::Vector3d>& anchors,
+                                                     const std::vector<int>& anchor_classes,
+                                                     const OffsetOptions& options);
 
 }  // namespace anchoring

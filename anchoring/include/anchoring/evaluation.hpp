@@ -100,6 +100,20 @@ struct RemovalScore {
   double recall() const { return removed == 0 ? 0.0 : static_cast<double>(removed_detected) / removed; }
 };
 
+/// How well the world model keeps one anchor per object. Every anchor that
+/// ever existed is counted with the truth object most of its detections came
+/// from (an anchor merged into another hands its detections over).
+struct WorldModelScore {
+  int objects = 0;           // real objects that are the majority object of some anchor
+  int object_anchors = 0;    // anchors whose detections are mostly a real object
+  int duplicates = 0;        // object_anchors - objects
+  int artifact_anchors = 0;  // anchors whose detections are mostly artifacts
+  int merges = 0;            // Merge events
+  int merges_right = 0;      // ... of two anchors of the same object
+  int merges_wrong = 0;      // ... of anchors of different objects (or an artifact)
+  double anchors_per_object() const { return objects == 0 ? 0.0 : static_cast<double>(object_anchors) / objects; }
+};
+
 struct EvaluationTimings {
   std::vector<double> training_seconds;       // per fold
   double feature_extraction_seconds = 0.0;    // per scene graph (mean)
@@ -128,8 +142,15 @@ struct EvaluationResults {
   /// Table 4, keys "a".."d".
   std::map<std::string, BinaryReport> similarity;
   std::map<std::string, std::array<int, 4>> similarity_counts;  // same->same, same->diff, diff->same, diff->diff
-  AssociationDecisions decisions;  // Table 5
-  BinaryReport association;        // Table 6
+  /// Table 5 / 6 as the paper counts them: one decision per new track id
+  /// (its first Reacquire / Discover) that had an untracked anchor to choose.
+  AssociationDecisions decisions;
+  BinaryReport association;
+  /// The same for track ids seen before (a Reacquire / Discover of a track
+  /// that had been lost), reported apart: most are trivially right.
+  AssociationDecisions returning_decisions;
+  BinaryReport returning_association;
+  WorldModelScore world_model;
   /// Table 7, keys kTable7Methods.
   std::map<std::string, MethodAccuracy> accuracy;
   /// Fig. 12: rows truth, columns the CRF+A+Loc track category (per track).
