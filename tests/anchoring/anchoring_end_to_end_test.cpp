@@ -181,5 +181,75 @@ TEST_F(EndToEnd, RunsWithoutTrackIds) {
   EXPECT_LT(r.report.anchors_per_object_mean, 2.0);
 }
 
+// Conditions the system was not tuned on (docs/anchoring/simulator.md): no
+// clouds, 0.1 m localisation error per stop, a rotated round table far from
+// the map origin, every object in view at every stop, the categories in a
+// permuted order and the neutral truth rank. Trains on two tiny scenes and
+// runs on a third.
+TEST(EndToEndUnderOtherConditions, TrainsAndRunsOnRotatedRoundTablesWithPermutedCategoriesAndNoClouds) {
+  SimulatorOptions o;
+  o.scenes = 3;
+  o.seed = 23;
+  o.camera = CameraIntrinsics{80, 60, 65.625, 65.625, 39.5, 29.5, 0.5, 3.5};
+  o.min_visible_pixels = 2;
+  o.min_stops = 2;
+  o.max_stops = 3;
+  o.dwell_time = 6.0;
+  o.cloud_every = 0;
+  o.localization_error = 0.1;
+  o.table_shape = TableShape::kRound;
+  o.table_min_yaw = o.table_max_yaw = 1.1;
+  o.table_placement = TablePlacement::kDistance;
+  o.table_min_distance = o.table_max_distance = 15.0;
+  o.whole_table_view = true;
+  o.category_order = CategoryOrder::kPermuted;
+  const auto dir = std::filesystem::path(::testing::TempDir()) / ("anchoring_end_to_end_other_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  simulate_dataset(o, dir);
+
+  TrainingData data;
+  for (const char* scene : {"scene_02", "scene_03"}) {
+    RecordingReader reader(dir / scene);
+    collect_training_data(reader, {}, data);
+  }
+  EXPECT_EQ(data.categories, simulated_categories(o));
+  EXPECT_NE(data.categories, paper_categories());
+  AnchoringTrainingOptions training;
+  training.objective.num_threads = 1;
+  training.trainer.max_evaluations = 200;
+  const AnchoringModel model = train_anchoring_model(data, training);
+
+  RecordingReader reader(dir / "scene_01");
+  AnchoringSystem sys(model, {}, reader.header().camera);
+  std::int64_t frames = 0, detections = 0, unassociated = 0;
+  std::set<std::string> objects;
+  std::map<std::string, std::set<AnchorId>> anchors_of_object;
+  while (auto item = reader.next()) {
+    const auto* frame = std::get_if<Frame>(&*item);
+    if (!frame) continue;
+    ++frames;
+    const FrameResult r = sys.process(*frame, nullptr);
+    ASSERT_EQ(r.anchor_of_detection.size(), frame->detections.size());
+    for (std::size_t i = 0; i < frame->detections.size(); ++i) {
+      ++detections;
+      unassociated += r.anchor_of_detection[i] < 0;
+      const auto& truth = frame->detections[i].truth;
+      if (truth && truth->object) {
+        objects.insert(*truth->object);
+        anchors_of_object[*truth->object].insert(r.anchor_of_detection[i]);
+      }
+    }
+  }
+  EXPECT_GT(frames, 20);
+  EXPECT_GT(detections, 100);
+  EXPECT_EQ(unassociated, 0);  // every detection went to an anchor
+  EXPECT_GE(sys.world().anchors().size(), objects.size() / 2);
+  EXPECT_GT(objects.size(), 3u);
+  std::size_t anchors = 0;
+  for (const auto& [object, a] : anchors_of_object) anchors += a.size();
+  EXPECT_LT(static_cast<double>(anchors) / objects.size(), 2.5);  // tracks of one object mostly share an anchor
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace anchoring
