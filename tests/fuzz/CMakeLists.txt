@@ -33,11 +33,8 @@ foreach(entry IN LISTS ca_fuzz_harnesses)
   target_link_libraries(${name}_replay PRIVATE ${name}_harness)
   ca_set_warnings(${name}_replay)
   if(CA_BUILD_TESTS)
-    set(inputs ${ca_fuzz_corpus}/${name})
-    if(EXISTS ${ca_fuzz_reproducers}/${name})
-      list(APPEND inputs ${ca_fuzz_reproducers}/${name})
-    endif()
-    add_test(NAME fuzz_replay_${name} COMMAND ${name}_replay ${inputs})
+    add_test(NAME fuzz_replay_${name}
+             COMMAND ${name}_replay ${ca_fuzz_corpus}/${name} ${ca_fuzz_reproducers}/${name})
   endif()
 
   if(CA_FUZZ)

@@ -1,7 +1,8 @@
 // Replays inputs through a harness's LLVMFuzzerTestOneInput with the normal
 // compiler: every file named on the command line, or found (recursively) in a
-// directory named there. Exits 1 when an exception escapes the entry point,
-// naming the input; a crash ends the process with a signal. CTest runs it on
+// directory named there (a path that does not exist is skipped). Exits 1
+// when an exception escapes the entry point, naming the input; a crash ends
+// the process with a signal. CTest runs it on
 // tests/fuzz/corpus/<harness> and tests/fuzz/reproducers/<harness>.
 #include <algorithm>
 #include <cstddef>
@@ -26,8 +27,11 @@ int main(int argc, char** argv) {
       }
     } else if (std::filesystem::is_regular_file(p)) {
       files.push_back(p);
+    } else if (!std::filesystem::exists(p)) {
+      // A harness without reproducers yet has no directory for them.
+      std::cerr << "replay: " << p.string() << ": not present, skipped\n";
     } else {
-      std::cerr << "replay: " << p.string() << ": no such file or directory\n";
+      std::cerr << "replay: " << p.string() << ": not a file or directory\n";
       return 2;
     }
   }
