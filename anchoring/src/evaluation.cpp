@@ -226,6 +226,16 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     }
     train.similarity = subset(train_all, main_cols);
     const auto t_train = Clock::now();
+    if (options.training.graphs != CrfTrainingGraphs::kPerfect) {
+      // The CRF of the fold learns from the graphs the pipeline builds on the
+      // fold's training scenes, with the fold's similarity SVM.
+      std::vector<std::filesystem::path> train_recordings;
+      for (int j = 0; j < n; ++j) {
+        if (j != fold) train_recordings.push_back(recordings[static_cast<std::size_t>(j)]);
+      }
+      const SimilarityModel svm = train_similarity_model(train, options.training);
+      train.graphs = crf_training_graphs(train, svm, train_recordings, options.training, options.system);
+    }
     const AnchoringModel model = train_anchoring_model(train, options.training);
     res.timings.training_seconds.push_back(seconds_since(t_train));
     // CRF+A: a CRF trained and run without local confidences (unary w_l . f).

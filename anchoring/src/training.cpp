@@ -1,10 +1,13 @@
 #include "anchoring/training.hpp"
 
 #include <algorithm>
+#include <map>
+#include <unordered_map>
 #include <optional>
 #include <variant>
 
 #include "anchoring/data_association.hpp"
+#include "anchoring/run_driver.hpp"
 #include "anchoring/scene_features.hpp"
 #include "anchoring/scene_graph.hpp"
 #include "pgm/inference.hpp"
@@ -174,6 +177,133 @@ void collect_training_data(RecordingReader& reader, const TrainingDataOptions& o
   ++out.recordings;
 }
 
+std::string to_string(CrfTrainingGraphs g) {
+  switch (g) {
+    case CrfTrainingGraphs::kPipeline: return "pipeline";
+    case CrfTrainingGraphs::kPerfect: return "perfect";
+    case CrfTrainingGraphs::kBoth: return "both";
+  }
+  return "?";
+}
+
+CrfTrainingGraphs parse_crf_training_graphs(std::string_view name) {
+  if (name == "pipeline") return CrfTrainingGraphs::kPipeline;
+  if (name == "perfect") return CrfTrainingGraphs::kPerfect;
+  if (name == "both") return CrfTrainingGraphs::kBoth;
+  throw pgm::OptionsError("CRF training graphs: expected \"pipeline\", \"perfect\" or \"both\", found \"" +
+                          std::string(name) + "\"");
+}
+
+void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model, const AnchoringOptions& system_options,
+                             const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out) {
+  options.validate();
+  AnchoringOptions so = system_options;
+  so.joint_recognition = false;
+  AnchoringSystem system(model, so, reader.header().camera);
+  const auto& cats = model.categories;
+  const int k = static_cast<int>(cats.size());
+  const std::string group = reader.header().scene;
+  // Every anchor's detections by truth object ("" for artifacts), and each
+  // object's category.
+  std::unordered_map<AnchorId, std::map<std::string, int>> detections_of;
+  std::map<std::string, int> category_of;
+  SceneGraphOptions sg_options;
+  sg_options.context_range = options.context_range;
+  SceneFeatureOptions feature_options;
+  feature_options.context_range = options.context_range;
+  std::optional<features::Table> table;
+  std::vector<features::OrientedBox> boxes;
+  std::vector<Eigen::VectorXd> confidences;
+  CallbackObserver collect([&](std::int64_t index, const Frame& frame, const FrameResult& r, const AnchoringSystem& sys) {
+    if (frame.table) table = frame.table;
+    for (const auto& e : r.events) {
+      if (e.kind != EventKind::kMerge) continue;
+      auto& into = detections_of[e.merged_into];
+      for (const auto& [obj, n] : detections_of[e.anchor]) into[obj] += n;
+      detections_of.erase(e.anchor);
+    }
+    for (std::size_t d = 0; d < frame.detections.size(); ++d) {
+      const Detection& det = frame.detections[d];
+      if (!det.truth) {
+        throw RecordingError(reader.file(), reader.line_number(),
+                             "detection " + std::to_string(d) + " has no \"truth\": training needs ground truth");
+      }
+      if (d >= r.anchor_of_detection.size() || r.anchor_of_detection[d] < 0) continue;
+      const std::string object = det.truth->object.value_or("");
+      ++detections_of[r.anchor_of_detection[d]][object];
+      if (!object.empty() && det.truth->category) {
+        const auto it = std::find(cats.begin(), cats.end(), *det.truth->category);
+        if (it == cats.end()) {
+          throw RecordingError(reader.file(), reader.line_number(),
+                               "truth category \"" + *det.truth->category + "\" is not a header category");
+        }
+        category_of[object] = static_cast<int>(it - cats.begin());
+      }
+    }
+    if (index % options.frame_stride != 0) return;
+    const WorldModel& world = sys.world();
+    std::vector<Eigen::Vector3d> positions;
+    std::vector<bool> tracked;
+    for (const Anchor& a : world.anchors()) {
+      positions.push_back(a.position);
+      tracked.push_back(a.tracked());
+    }
+    const SceneGraph sg = build_scene_graph(positions, tracked, sg_options);
+    pgm::LabelledCrfGraph lg;
+    boxes.clear();
+    confidences.clear();
+    for (int node : sg.anchor_of_node) {
+      const Anchor& a = world[node];
+      const auto it = detections_of.find(a.id);
+      if (it == detections_of.end() || it->second.empty()) continue;
+      const auto best = std::max_element(it->second.begin(), it->second.end(),
+                                         [](const auto& x, const auto& y) { return x.second < y.second; });
+      if (best->first.empty()) continue;  // an artifact's anchor
+      const auto c = category_of.find(best->first);
+      if (c == category_of.end() || c->second < 0 || c->second >= k) continue;
+      boxes.push_back(a.box);
+      confidences.push_back(a.confidences);
+      lg.labels.push_back(c->second);
+    }
+    if (boxes.empty()) return;
+    build_scene_graph(table.value_or(features::Table{}), boxes, confidences, feature_options, lg.graph);
+    lg.group = group;
+    out.push_back(std::move(lg));
+  });
+  RunObserver* observers[] = {&collect};
+  RunDriverOptions driver;
+  driver.load_clouds = so.detect_removed;
+  run_recording(reader, system, observers, driver);
+}
+
+SimilarityModel train_similarity_model(const TrainingData& data, const AnchoringTrainingOptions& options) {
+  SimilarityTrainingOptions sim = options.similarity;
+  sim.feature_set = options.data.feature_set;
+  return SimilarityModel::train(data.similarity, static_cast<int>(data.categories.size()), sim);
+}
+
+std::vector<pgm::LabelledCrfGraph> crf_training_graphs(const TrainingData& data, const SimilarityModel& similarity,
+                                                       const std::vector<std::filesystem::path>& recordings,
+                                                       const AnchoringTrainingOptions& options,
+                                                       const AnchoringOptions& system_options) {
+  std::vector<pgm::LabelledCrfGraph> graphs;
+  if (options.graphs != CrfTrainingGraphs::kPipeline) graphs = data.graphs;
+  if (options.graphs == CrfTrainingGraphs::kPerfect) return graphs;
+  AnchoringModel model;
+  model.categories = data.categories;
+  model.context_range = options.data.context_range;
+  model.gating_radius = options.data.gating_radius;
+  model.similarity = similarity;
+  for (const auto& r : recordings) {
+    RecordingReader reader(r, {.check_clouds = false});
+    if (reader.header().categories != data.categories) {
+      throw RecordingError(reader.file(), 1, "categories differ from those of the first training recording");
+    }
+    collect_pipeline_graphs(reader, model, system_options, options.data, graphs);
+  }
+  return graphs;
+}
+
 pgm::PseudoLikelihoodOptions default_crf_objective() {
   pgm::PseudoLikelihoodOptions o;
   o.l2_node = 1e-3;
@@ -190,9 +320,7 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   m.gating_radius = options.data.gating_radius;
   m.crf = make_crf_model(data.categories, options.unary_mode);
   m.crf_training = pgm::train(m.crf, data.graphs, options.objective, options.trainer, true);
-  SimilarityTrainingOptions sim = options.similarity;
-  sim.feature_set = options.data.feature_set;
-  m.similarity = SimilarityModel::train(data.similarity, static_cast<int>(data.categories.size()), sim);
+  m.similarity = train_similarity_model(data, options);
   return m;
 }
 

@@ -47,6 +47,7 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
 // --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.
 struct CrfObjectiveFlags {
   std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);
+  std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
 };
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective);
 

@@ -275,6 +275,7 @@ void add_evaluate_command(CLI::App& app) {
     opt.system.inference = pgm::parse_method(flags->inference);
     opt.system.track_category = anchoring::parse_track_category_rule(flags->track_category);
     opt.training.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
+    opt.training.graphs = anchoring::parse_crf_training_graphs(flags->objective.crf_graphs);
     const std::filesystem::path out(flags->out);
     std::filesystem::create_directories(out);
     opt.events_dir = out / "events";
@@ -299,6 +300,7 @@ void add_evaluate_command(CLI::App& app) {
                               {"svm_c", opt.training.similarity.c},
                               {"svm_loss", anchoring::to_string(opt.training.similarity.loss)},
                               {"unary_mode", pgm::to_string(opt.training.unary_mode)},
+                              {"crf_graphs", anchoring::to_string(opt.training.graphs)},
                               {"l2_node", opt.training.objective.l2_node},
                               {"l2_edge", opt.training.objective.l2_edge},
                               {"max_evaluations", opt.training.trainer.max_evaluations},

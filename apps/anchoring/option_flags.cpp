@@ -46,6 +46,10 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::Pseud
   cmd.add_option("--unary-mode", flags.unary_mode,
                  "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
       ->capture_default_str();
+  cmd.add_option("--crf-graphs", flags.crf_graphs,
+                 "CRF training graphs: pipeline (built by the system itself), perfect (perfect association) or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"pipeline", "perfect", "both"}));
   cmd.add_option("--l2-node", objective.l2_node, "L2 strength on unary weights")
       ->capture_default_str()
       ->check(flag_checks::finite_non_negative());

@@ -47,6 +47,7 @@ void add_train_command(CLI::App& app) {
     auto& opt = flags->options;
     opt.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
     opt.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
+    opt.graphs = anchoring::parse_crf_training_graphs(flags->objective.crf_graphs);
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     std::vector<std::filesystem::path> inputs;
@@ -67,6 +68,17 @@ void add_train_command(CLI::App& app) {
       }
       return true;
     };
+    if (opt.graphs != anchoring::CrfTrainingGraphs::kPerfect) {
+      // The CRF learns from the scene graphs the pipeline itself builds with
+      // the similarity SVM trained here.
+      const anchoring::SimilarityModel svm = anchoring::train_similarity_model(data, opt);
+      anchoring::AnchoringOptions system;
+      system.gating_radius = opt.data.gating_radius;
+      const std::vector<std::filesystem::path> recordings(flags->recordings.begin(), flags->recordings.end());
+      data.graphs = anchoring::crf_training_graphs(data, svm, recordings, opt, system);
+      std::fprintf(stderr, "train: %zu scene graphs from the pipeline's own runs (%s) %.1f s\n", data.graphs.size(),
+                   anchoring::to_string(opt.graphs).c_str(), elapsed());
+    }
     const anchoring::AnchoringModel model = anchoring::train_anchoring_model(data, opt);
     anchoring::write_anchoring_model(flags->out, model);
     const anchoring::SimilarityReport rep = model.similarity.evaluate(data.similarity);

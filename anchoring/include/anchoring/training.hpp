@@ -13,11 +13,14 @@
 // confidence vectors, labelled with the true categories; artifacts (truth
 // object null) are left out of the graphs.
 
+#include <filesystem>
 #include <functional>
+#include <string_view>
 #include <string>
 #include <vector>
 
 #include "anchoring/anchoring_model.hpp"
+#include "anchoring/anchoring_system.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/similarity.hpp"
 #include "features/similarity_features.hpp"
@@ -54,6 +57,31 @@ struct TrainingData {
 /// (RecordingError naming the line otherwise).
 void collect_training_data(RecordingReader& reader, const TrainingDataOptions& options, TrainingData& out);
 
+/// Which scene graphs the CRF is trained on.
+enum class CrfTrainingGraphs {
+  /// The graphs the pipeline itself builds on the training recordings (its
+  /// own association with the trained similarity SVM, its duplicates and
+  /// losses): what the CRF meets at run time. Each anchor is labelled with the
+  /// true category of the object most of its detections came from; anchors of
+  /// artifacts are left out.
+  kPipeline,
+  /// The graphs of the perfect-association run (Section 5.3.1).
+  kPerfect,
+  /// Both.
+  kBoth,
+};
+std::string to_string(CrfTrainingGraphs g);
+/// "pipeline" / "perfect" / "both"; throws pgm::OptionsError otherwise.
+CrfTrainingGraphs parse_crf_training_graphs(std::string_view name);
+
+/// Runs the anchoring pipeline of `system_options` (joint recognition off:
+/// the graphs do not depend on the CRF) with `model`'s similarity SVM over
+/// the recording, and appends the labelled scene graph of every
+/// `options.frame_stride`-th frame to `out` (see kPipeline). Every detection
+/// must carry ground truth (RecordingError otherwise).
+void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model, const AnchoringOptions& system_options,
+                             const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out);
+
 /// The CRF objective the system trains with: pgm's defaults except the L2
 /// strengths, L2 1e-3 on the unary weights and 0.3 on the pairwise weights.
 /// With the pairwise weights barely regularised (1e-3) pseudo-likelihood fits
@@ -70,11 +98,24 @@ struct AnchoringTrainingOptions {
   pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;
   pgm::PseudoLikelihoodOptions objective = default_crf_objective();
   pgm::TrainerOptions trainer;
+  CrfTrainingGraphs graphs = CrfTrainingGraphs::kPipeline;
 };
 
 /// Trains the CRF (pseudo-likelihood, standardised features) on data.graphs
 /// and the similarity SVM on data.similarity. Throws std::invalid_argument
 /// when a part has no usable data.
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options);
+
+/// The similarity SVM alone, from data.similarity (as train_anchoring_model).
+SimilarityModel train_similarity_model(const TrainingData& data, const AnchoringTrainingOptions& options);
+
+/// The CRF's training graphs as options.graphs says: data.graphs (the
+/// perfect-association run), the graphs the pipeline of `system_options`
+/// builds on `recordings` with the similarity SVM `similarity`, or both.
+/// `recordings` must be the recordings `data` was collected from.
+std::vector<pgm::LabelledCrfGraph> crf_training_graphs(const TrainingData& data, const SimilarityModel& similarity,
+                                                       const std::vector<std::filesystem::path>& recordings,
+                                                       const AnchoringTrainingOptions& options,
+                                                       const AnchoringOptions& system_options);
 
 }  // namespace anchoring
