@@ -21,9 +21,12 @@
 namespace anchoring {
 namespace {
 
+// Scenes 1..kHeldOut are held out; the model is trained on the others.
+constexpr int kHeldOut = 3;
+
 SimulatorOptions small_dataset() {
   SimulatorOptions o;
-  o.scenes = 10;
+  o.scenes = 13;
   o.seed = 11;
   o.min_stops = 3;
   o.max_stops = 4;
@@ -47,14 +50,19 @@ class EndToEnd : public ::testing::Test {
       return;
     }
     TrainingData data;
-    for (int s = 2; s <= small_dataset().scenes; ++s) {
-      RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
+    std::vector<std::filesystem::path> training;
+    for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
+      training.push_back(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
+      RecordingReader reader(training.back());
       collect_training_data(reader, {}, data);
     }
-    // The system's defaults: Eq. 7 and default_crf_objective().
+    // The system's defaults: Eq. 7, default_crf_objective(), and the CRF's
+    // training graphs as the defaults say.
     AnchoringTrainingOptions options;
     options.objective.num_threads = 1;
     options.trainer.max_evaluations = 400;
+    const SimilarityModel svm = train_similarity_model(data, options);
+    data.graphs = crf_training_graphs(data, svm, training, options, AnchoringOptions{});
     model_ = new AnchoringModel(train_anchoring_model(data, options));
   }
   static void TearDownTestSuite() {
@@ -81,8 +89,8 @@ class EndToEnd : public ::testing::Test {
     std::set<AnchorId> final_anchors;
   };
 
-  static Run run(const AnchoringOptions& options) {
-    RecordingReader reader(*dir_ / "scene_01");
+  static Run run(const AnchoringOptions& options, int scene = 1) {
+    RecordingReader reader(*dir_ / ("scene_0" + std::to_string(scene)));
     AnchoringSystem sys(*model_, options, reader.header().camera);
     TrackEvaluator evaluator(model_->categories);
     Run out;
@@ -168,10 +176,19 @@ TEST_F(EndToEnd, RemovedObjectsAreDestroyedAndPresentOnesKept) {
   EXPECT_GT(kept, 3);
 }
 
+// Over every held-out scene: one scene of some 25 tracks is too few to show
+// a difference of a few tracks.
 TEST_F(EndToEnd, ContextImprovesOnTheLocalRecogniser) {
-  const Run r = run({});
-  EXPECT_GT(r.report.tracks, 10);
-  EXPECT_GT(r.report.crf_vote.accuracy(), r.report.local_vote.accuracy());
+  int tracks = 0, crf = 0, local = 0;
+  for (int scene = 1; scene <= kHeldOut; ++scene) {
+    const Run r = run({}, scene);
+    tracks += r.report.tracks;
+    crf += r.report.crf_vote.correct;
+    local += r.report.local_vote.correct;
+  }
+  EXPECT_GT(tracks, 40);
+  EXPECT_GT(crf, local) << tracks << " tracks";
+  std::printf("%d tracks: CRF %d right, local %d\n", tracks, crf, local);
 }
 
 TEST_F(EndToEnd, RunsWithoutTrackIds) {

@@ -98,7 +98,10 @@ struct AnchoringTrainingOptions {
   pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;
   pgm::PseudoLikelihoodOptions objective = default_crf_objective();
   pgm::TrainerOptions trainer;
-  CrfTrainingGraphs graphs = CrfTrainingGraphs::kPipeline;
+  /// The perfect-association graphs by default: on the study seed (101,
+  /// never reported) they gave 89.1 % against the pipeline's 87.4 %
+  /// (docs/anchoring/pipeline.md).
+  CrfTrainingGraphs graphs = CrfTrainingGraphs::kPerfect;
 };
 
 /// Trains the CRF (pseudo-likelihood, standardised features) on data.graphs
