@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cstdint>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -62,6 +63,7 @@ PcdHeader check_pcd_header(const std::filesystem::path& path) {
   std::vector<long> sizes, counts;
   long width = -1, height = -1, points = -1;
   std::string data;
+  std::set<std::string> seen_keys;
   std::size_t offset = 0;
   std::string line;
   int number = 0;
@@ -76,6 +78,11 @@ PcdHeader check_pcd_header(const std::filesystem::path& path) {
     if (t.empty() || t[0][0] == '#') continue;
     const std::string key = t[0];
     t.erase(t.begin());
+    // PCL reads a repeated entry again over the first, and a second FIELDS
+    // line makes it use freed memory (PCL 1.13): each entry once.
+    if (!seen_keys.insert(key == "COLUMNS" ? "FIELDS" : key).second) {
+      bad_pcd(path, where + key + " appears a second time");
+    }
     auto one_count = [&](long max) {
       long v = 0;
       if (t.size() != 1 || !parse_count(t[0], max, v)) {
@@ -95,6 +102,12 @@ PcdHeader check_pcd_header(const std::filesystem::path& path) {
       if (!numbers) bad_pcd(path, where + "VIEWPOINT must be 7 numbers");
     } else if (key == "FIELDS" || key == "COLUMNS") {
       if (t.empty()) bad_pcd(path, where + key + " names no field");
+      if (t.size() > static_cast<std::size_t>(kMaxPointBytes)) bad_pcd(path, where + "more than 1024 fields");
+      for (std::size_t a = 0; a < t.size(); ++a) {
+        for (std::size_t b = a + 1; b < t.size(); ++b) {
+          if (t[a] == t[b]) bad_pcd(path, where + "field '" + t[a] + "' listed twice");
+        }
+      }
       fields = t;
     } else if (key == "SIZE" || key == "COUNT") {
       std::vector<long>& out = key == "SIZE" ? sizes : counts;

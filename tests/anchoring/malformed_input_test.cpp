@@ -159,6 +159,19 @@ TEST(PointCloudIo, RejectsHeadersPclWouldMisread) {
                    "POINTS is not WIDTH x HEIGHT");
 }
 
+TEST(PointCloudIo, RejectsRepeatedHeaderEntriesAndFields) {
+  // A second FIELDS line made PCL 1.13 read freed memory (found by the pcd fuzzer).
+  std::string twice = pcd_header("4", "3", "12", "ascii");
+  twice.insert(twice.find("FIELDS"), "FIELDS a b c\n");
+  expect_pcd_error(write_pcd("fields_twice", twice, "0 0 0\n"), camera_of(4, 3), "FIELDS appears a second time");
+  std::string columns = pcd_header("4", "3", "12", "ascii");
+  columns.insert(columns.find("SIZE"), "COLUMNS x y z\n");
+  expect_pcd_error(write_pcd("columns", columns), camera_of(4, 3), "COLUMNS appears a second time");
+  std::string same = pcd_header("4", "3", "12", "ascii");
+  same.replace(same.find("FIELDS x y z"), 12, "FIELDS x y x");
+  expect_pcd_error(write_pcd("same_field", same), camera_of(4, 3), "field 'x' listed twice");
+}
+
 TEST(PointCloudIo, ADirectoryIsAnErrorNamingIt) {
   const auto dir = fresh_dir("directory") / "cloud.pcd";
   fs::create_directories(dir);
