@@ -101,7 +101,14 @@ struct AnchoringOptions {
   /// 0.3 m in its data, so 1 m keeps every plausible anchor and leaves the
   /// decision to the SVM while bounding the cost matrix. +infinity: all.
   double gating_radius = 1.0;
-  AssociationOptions association;
+  /// Algorithm 1's threshold on s(x, a) is 0.3 here, not the SVM's boundary
+  /// 0: the signed distance is measured on standardised features, and pairs
+  /// of one object seen from two stops (localisation drift, a different
+  /// apparent class under the new track id) land just on the "different"
+  /// side. On the study seed 101 (never reported) 0.3 raised the right
+  /// decisions on new track ids from 89.8 % to 95.8 % and cut the anchors
+  /// per object from 1.22 to 1.08 (docs/anchoring/pipeline.md).
+  AssociationOptions association{AssociationMethod::kHungarian, 0.3};
   /// Context range of the scene graph. NaN (the default) means the range the
   /// model was trained with (AnchoringModel::context_range).
   double context_range = std::numeric_limits<double>::quiet_NaN();
