@@ -75,7 +75,17 @@ PcdHeader check_pcd_header(const std::filesystem::path& path) {
     std::istringstream words(line);
     std::vector<std::string> t;
     for (std::string w; words >> w;) t.push_back(w);
+    // PCL 1.13 stops reading the header at a line of only white space (even
+    // a lone "\r") and then dereferences a null pointer; it splits on space,
+    // tab and CR only, so other control characters would make it see other
+    // tokens than these.
+    if (t.empty() && !line.empty()) bad_pcd(path, where + "a line of only white space");
     if (t.empty() || t[0][0] == '#') continue;
+    for (const char c : line) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') {
+        bad_pcd(path, where + "a control character in the header");
+      }
+    }
     const std::string key = t[0];
     t.erase(t.begin());
     // PCL reads a repeated entry again over the first, and a second FIELDS

@@ -172,6 +172,22 @@ TEST(PointCloudIo, RejectsRepeatedHeaderEntriesAndFields) {
   expect_pcd_error(write_pcd("same_field", same), camera_of(4, 3), "field 'x' listed twice");
 }
 
+TEST(PointCloudIo, RejectsHeaderLinesOfOnlyWhiteSpaceAndControlCharacters) {
+  // PCL 1.13 dereferenced a null pointer after a header line of only white
+  // space (found by the pcd fuzzer with a form feed; a CRLF blank line does it too).
+  for (const std::string blank : {"   ", "\t", "\r", "\f"}) {
+    std::string header = pcd_header("4", "3", "12", "ascii");
+    header.insert(header.find("FIELDS"), blank + "\n");
+    expect_pcd_error(write_pcd("blank", header, "0 0 0\n"), camera_of(4, 3), "header line 3: a line of only white space");
+  }
+  std::string control = pcd_header("4", "3", "12", "ascii");
+  control.replace(control.find("FIELDS x y z"), 12, "FIELDS x\vy z");
+  expect_pcd_error(write_pcd("control", control), camera_of(4, 3), "a control character in the header");
+  std::string empty_line = pcd_header("4", "3", "12", "ascii");
+  empty_line.insert(empty_line.find("FIELDS"), "\n");
+  EXPECT_EQ(read_pcd_size(write_pcd("empty_line", empty_line, std::string(12 * 6, '0'))).width, 4);
+}
+
 TEST(PointCloudIo, ADirectoryIsAnErrorNamingIt) {
   const auto dir = fresh_dir("directory") / "cloud.pcd";
   fs::create_directories(dir);
