@@ -12,16 +12,43 @@
 
 namespace pgm {
 
-void validate(const CrfModel& model, const LabelledCrfGraph& g) {
+namespace {
+
+constexpr std::string_view kUnlabelledToken = "?";
+
+}  // namespace
+
+void validate(const CrfModel& model, const LabelledCrfGraph& g, UnlabelledNodes unlabelled) {
   validate(model, g.graph);
   if (g.labels.size() != g.graph.nodes.size())
     throw ModelError(std::to_string(g.labels.size()) + " labels for " + std::to_string(g.graph.nodes.size()) +
                      " nodes");
   for (std::size_t i = 0; i < g.labels.size(); ++i) {
+    if (g.labels[i] == kUnlabelled) {
+      if (unlabelled == UnlabelledNodes::kAccept) continue;
+      throw ModelError("node " + std::to_string(i) + " has no class ('?'); every node needs a label here");
+    }
     const int k = model.node_type(g.graph.nodes[i].type).num_classes();
     if (g.labels[i] < 0 || g.labels[i] >= k)
       throw ModelError("node " + std::to_string(i) + ": label " + std::to_string(g.labels[i]) +
                        " out of range [0, " + std::to_string(k) + ")");
+  }
+}
+
+std::size_t count_unlabelled(std::span<const LabelledCrfGraph> graphs) {
+  std::size_t n = 0;
+  for (const LabelledCrfGraph& g : graphs)
+    n += static_cast<std::size_t>(std::count(g.labels.begin(), g.labels.end(), kUnlabelled));
+  return n;
+}
+
+void require_labelled(std::span<const LabelledCrfGraph> graphs, const std::string& what) {
+  for (std::size_t g = 0; g < graphs.size(); ++g) {
+    const auto& labels = graphs[g].labels;
+    const auto it = std::find(labels.begin(), labels.end(), kUnlabelled);
+    if (it != labels.end())
+      throw ModelError(what + ": graph " + std::to_string(g) + " (group '" + graphs[g].group + "'), node " +
+                       std::to_string(it - labels.begin()) + " has no class ('?'); training needs every node labelled");
   }
 }
 
@@ -139,7 +166,11 @@ class Parser {
     nt.name = std::string(tok[1]);
     if (find(s.node_types, nt.name) >= 0) fail("node type '" + nt.name + "' declared twice");
     std::size_t k = 3;
-    for (; k < tok.size() && tok[k] != "features"; ++k) nt.classes.emplace_back(tok[k]);
+    for (; k < tok.size() && tok[k] != "features"; ++k) {
+      if (tok[k] == kUnlabelledToken)
+        fail("node type '" + nt.name + "': '?' is not a class name (it marks a node without a class)");
+      nt.classes.emplace_back(tok[k]);
+    }
     if (k == tok.size()) fail("node type '" + nt.name + "': missing 'features' (it may list no names)");
     if (nt.classes.empty()) fail("node type '" + nt.name + "' has no classes");
     for (++k; k < tok.size(); ++k) nt.features.emplace_back(tok[k]);
@@ -169,10 +200,11 @@ class Parser {
     const int t = find(s.node_types, tok[1]);
     if (t < 0) fail("unknown node type '" + std::string(tok[1]) + "'");
     const NodeType& nt = s.node_types[static_cast<std::size_t>(t)];
-    int label = -1;
+    int label = kUnlabelled;
     for (std::size_t c = 0; c < nt.classes.size(); ++c)
       if (nt.classes[c] == tok[2]) label = static_cast<int>(c);
-    if (label < 0) fail("unknown class '" + std::string(tok[2]) + "' for node type '" + nt.name + "'");
+    if (label == kUnlabelled && tok[2] != kUnlabelledToken)
+      fail("unknown class '" + std::string(tok[2]) + "' for node type '" + nt.name + "' (or '?' for no class)");
     CrfNode n;
     n.type = t;
     std::size_t k = 3;
@@ -250,6 +282,9 @@ std::string format_crf_dataset(const CrfDataset& ds) {
     out += "node_type " + nt.name + " classes";
     for (const auto& c : nt.classes) {
       check_name(c, "class");
+      if (c == kUnlabelledToken)
+        throw FormatError("<dataset>", 0,
+                          "cannot write class '?' of node type '" + nt.name + "': '?' marks a node without a class");
       out += " " + c;
     }
     out += " features";
@@ -279,9 +314,12 @@ std::string format_crf_dataset(const CrfDataset& ds) {
       const CrfNode& n = g.graph.nodes[i];
       if (n.type < 0 || n.type >= nnt) throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad type");
       const NodeType& nt = ds.schema.node_types[static_cast<std::size_t>(n.type)];
-      const int y = i < g.labels.size() ? g.labels[i] : -1;
-      if (y < 0 || y >= nt.num_classes()) throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad label");
-      out += "node " + nt.name + " " + nt.classes[static_cast<std::size_t>(y)];
+      if (i >= g.labels.size()) throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": no label");
+      const int y = g.labels[i];
+      if (y != kUnlabelled && (y < 0 || y >= nt.num_classes()))
+        throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad label");
+      out += "node " + nt.name + " ";
+      out += y == kUnlabelled ? std::string(kUnlabelledToken) : nt.classes[static_cast<std::size_t>(y)];
       for (double x : n.features) {
         out += ' ';
         put_number(out, x);

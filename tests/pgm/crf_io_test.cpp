@@ -255,5 +255,72 @@ TEST(CrfDataset, ConvertsToModelTypesByNameAndDropsUnknownEdgeTypes) {
   EXPECT_TRUE(drop_edges(graphs)[0].graph.edges.empty());
 }
 
+TEST(CrfDatasetFile, AQuestionMarkClassReadsAndWritesAsUnlabelled) {
+  const std::string text =
+      "pgm-crf-dataset 1\n"
+      "node_type object classes mug plate features volume\n"
+      "graph kitchen\n"
+      "node object ? 0.25 confidence 0.9 0.1\n"
+      "node object plate 0.5\n"
+      "graph new-scene\n"
+      "node object ? 0.2\n";
+  const CrfDataset ds = parse_crf_dataset(text, "unlabelled.crfd");
+  ASSERT_EQ(ds.graphs.size(), 2u);
+  EXPECT_EQ(ds.graphs[0].labels, (std::vector<int>{kUnlabelled, 1}));
+  EXPECT_EQ(ds.graphs[1].labels, (std::vector<int>{kUnlabelled}));
+  EXPECT_EQ(count_unlabelled(ds.graphs), 2u);
+  const std::string written = format_crf_dataset(ds);
+  EXPECT_NE(written.find("node object ? 0.25 confidence 0.9 0.1\n"), std::string::npos) << written;
+  EXPECT_NE(written.find("node object ? 0.2\n"), std::string::npos) << written;
+  const CrfDataset back = parse_crf_dataset(written);
+  EXPECT_TRUE(same(ds, back));
+
+  const auto path = temp_path("unlabelled.crfd");
+  write_crf_dataset(path, ds);
+  EXPECT_TRUE(same(read_crf_dataset(path), ds));
+  std::filesystem::remove(path);
+}
+
+TEST(CrfDatasetFile, AQuestionMarkIsNoClassName) {
+  expect_dataset_error("pgm-crf-dataset 1\nnode_type o classes a ? features\n", 2, "'?' is not a class name");
+  CrfDataset ds = small_dataset();
+  ds.schema.node_types[0].classes[1] = "?";
+  EXPECT_THROW(format_crf_dataset(ds), FormatError);
+  ds = small_dataset();
+  ds.graphs[0].labels[0] = -2;
+  EXPECT_THROW(format_crf_dataset(ds), FormatError);
+}
+
+TEST(CrfDataset, ValidationAcceptsUnlabelledNodesOnlyWhenAsked) {
+  const CrfDataset ds = small_dataset();
+  CrfModel m(ds.schema.node_types, ds.schema.edge_types);
+  LabelledCrfGraph g = ds.graphs[0];
+  g.labels[1] = kUnlabelled;
+  EXPECT_NO_THROW(validate(m, g, UnlabelledNodes::kAccept));
+  try {
+    validate(m, g);
+    FAIL() << "expected ModelError";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("node 1 has no class ('?')"), std::string::npos) << e.what();
+  }
+  g.labels[1] = 2;  // out of range either way
+  EXPECT_THROW(validate(m, g, UnlabelledNodes::kAccept), ModelError);
+  EXPECT_THROW(validate(m, g, UnlabelledNodes::kReject), ModelError);
+}
+
+TEST(CrfDataset, RequireLabelledNamesTheGraphAndNode) {
+  CrfDataset ds = small_dataset();
+  EXPECT_NO_THROW(require_labelled(ds.graphs, "train.crfd"));
+  EXPECT_EQ(count_unlabelled(ds.graphs), 0u);
+  ds.graphs[1].labels[0] = kUnlabelled;
+  try {
+    require_labelled(ds.graphs, "train.crfd");
+    FAIL() << "expected ModelError";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "train.crfd: graph 1 (group 'scene-2'), node 0 has no class ('?'); training needs every node labelled");
+  }
+}
+
 }  // namespace
 }  // namespace pgm

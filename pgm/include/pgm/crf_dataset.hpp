@@ -14,10 +14,15 @@
 
 namespace pgm {
 
+/// The label of a node whose class is not known (`?` in a dataset file): a
+/// scene to classify rather than to learn from or to score.
+inline constexpr int kUnlabelled = -1;
+
 /// A scene graph with its ground truth.
 struct LabelledCrfGraph {
   CrfGraph graph;
-  /// Ground-truth class of each node, an index into the node type's classes.
+  /// Ground-truth class of each node, an index into the node type's classes,
+  /// or kUnlabelled.
   std::vector<int> labels;
   /// The group this graph belongs to (e.g. the scene it came from);
   /// leave-one-group-out cross-validation never splits a group.
@@ -37,11 +42,28 @@ struct CrfDataset {
   std::vector<LabelledCrfGraph> graphs;
 };
 
-/// Throws ModelError unless `g` is a valid graph of `model` (see validate) with
-/// one label in range per node.
-void validate(const CrfModel& model, const LabelledCrfGraph& g);
+/// Whether validate() accepts nodes labelled kUnlabelled.
+enum class UnlabelledNodes {
+  kReject,  // every node needs a class (training)
+  kAccept,  // kUnlabelled is allowed (prediction, scoring)
+};
 
-/// Reads a dataset file; throws FormatError naming the file and line.
+/// Throws ModelError unless `g` is a valid graph of `model` (see validate) with
+/// one label per node, in range or (with UnlabelledNodes::kAccept) kUnlabelled.
+void validate(const CrfModel& model, const LabelledCrfGraph& g,
+              UnlabelledNodes unlabelled = UnlabelledNodes::kReject);
+
+/// Number of nodes labelled kUnlabelled in `graphs`.
+std::size_t count_unlabelled(std::span<const LabelledCrfGraph> graphs);
+
+/// Throws ModelError naming the first graph (index and group) and node whose
+/// label is kUnlabelled: "WHAT: graph 3 (group 'kitchen'), node 2 has no class
+/// ('?'); training needs every node labelled". `what` names the data (e.g. the
+/// dataset file).
+void require_labelled(std::span<const LabelledCrfGraph> graphs, const std::string& what);
+
+/// Reads a dataset file; throws FormatError naming the file and line. A node
+/// class `?` reads as kUnlabelled (and is written back as `?`).
 CrfDataset read_crf_dataset(const std::filesystem::path& path);
 /// Parses dataset text; `source` names it in error messages.
 CrfDataset parse_crf_dataset(const std::string& text, const std::string& source = "<dataset>");
