@@ -66,7 +66,8 @@ std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::
     if (predictions[g].size() != lg.graph.nodes.size() || lg.labels.size() != lg.graph.nodes.size())
       throw ModelError("score_predictions: graph " + std::to_string(g) + " has a prediction or labels of the wrong size");
     for (std::size_t i = 0; i < lg.graph.nodes.size(); ++i)
-      reports[static_cast<std::size_t>(lg.graph.nodes[i].type)].add(lg.labels[i], predictions[g][i]);
+      if (lg.labels[i] != kUnlabelled)
+        reports[static_cast<std::size_t>(lg.graph.nodes[i].type)].add(lg.labels[i], predictions[g][i]);
   }
   for (auto& r : reports) r.finish();
   return reports;
@@ -77,6 +78,69 @@ std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledC
   std::vector<Assignment> out;
   out.reserve(graphs.size());
   for (const LabelledCrfGraph& g : graphs) out.push_back(solver.solve(instantiate(model, g.graph)).assignment);
+  return out;
+}
+
+void MethodScores::merge(const MethodScores& other) {
+  if (other.method != method) throw ModelError("method scores: merging '" + other.method + "' into '" + method + "'");
+  if (other.node_types != node_types || other.reports.size() != reports.size())
+    throw ModelError("method scores of '" + method + "': merging scores of different node types");
+  for (std::size_t t = 0; t < reports.size(); ++t) reports[t].merge(other.reports[t]);
+  graphs += other.graphs;
+  energy_sum += other.energy_sum;
+  seconds += other.seconds;
+}
+
+void MethodScores::finish() {
+  total = 0;
+  correct = 0;
+  double f1_sum = 0.0;
+  int f1_count = 0;
+  for (ClassificationReport& r : reports) {
+    r.finish();
+    total += r.total;
+    correct += r.correct;
+    for (Eigen::Index c = 0; c < r.confusion.rows(); ++c)
+      if (r.confusion.row(c).sum() > 0 || r.confusion.col(c).sum() > 0) {
+        f1_sum += r.f1[static_cast<std::size_t>(c)];
+        ++f1_count;
+      }
+  }
+  accuracy = total > 0 ? static_cast<double>(correct) / total : 0.0;
+  macro_f1 = f1_count > 0 ? f1_sum / f1_count : 0.0;
+  mean_energy = graphs > 0 ? energy_sum / graphs : 0.0;
+  seconds_per_graph = graphs > 0 ? seconds / graphs : 0.0;
+}
+
+std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
+                                           std::span<const NamedMapSolver> solvers) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<MethodScores> out(solvers.size());
+  for (std::size_t m = 0; m < solvers.size(); ++m) {
+    if (!solvers[m].solver) throw ModelError("evaluate_methods: method '" + solvers[m].name + "' has no solver");
+    out[m].method = solvers[m].name;
+    for (const NodeType& nt : model.node_types()) {
+      out[m].node_types.push_back(nt.name);
+      out[m].reports.emplace_back(nt.classes);
+    }
+  }
+  for (const LabelledCrfGraph& g : graphs) {
+    validate(model, g, UnlabelledNodes::kAccept);
+    const FactorGraph fg = instantiate(model, g.graph);
+    for (std::size_t m = 0; m < solvers.size(); ++m) {
+      const auto t0 = Clock::now();
+      const MapResult r = solvers[m].solver->solve(fg);
+      const auto t1 = Clock::now();
+      MethodScores& s = out[m];
+      s.seconds += std::chrono::duration<double>(t1 - t0).count();
+      s.energy_sum += fg.energy(r.assignment);
+      ++s.graphs;
+      for (std::size_t i = 0; i < g.graph.nodes.size(); ++i)
+        if (g.labels[i] != kUnlabelled)
+          s.reports[static_cast<std::size_t>(g.graph.nodes[i].type)].add(g.labels[i], r.assignment[i]);
+    }
+  }
+  for (MethodScores& s : out) s.finish();
   return out;
 }
 

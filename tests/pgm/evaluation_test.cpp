@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "crf_test_util.hpp"
+#include "pgm/methods.hpp"
 
 namespace pgm {
 namespace {
@@ -81,6 +82,122 @@ TEST(CrossValidate, TrainsPerFoldAndSumsTheCounts) {
   EXPECT_EQ(result.total[0].total, 4);
   EXPECT_DOUBLE_EQ(result.total[0].accuracy, 0.5);
   EXPECT_DOUBLE_EQ(result.total[0].recall[0], 1.0);
+}
+
+TEST(ScorePredictions, SkipsUnlabelledNodes) {
+  CrfModel model({NodeType{"o", {"a", "b"}, {}, false, UnaryMode::kLinear, 1e-6}}, {});
+  LabelledCrfGraph g;
+  g.graph.nodes = {{0, {}, {}}, {0, {}, {}}, {0, {}, {}}};
+  g.labels = {0, kUnlabelled, 1};
+  const std::vector<LabelledCrfGraph> graphs{g};
+  const std::vector<Assignment> pred{{0, 1, 0}};
+  const auto reports = score_predictions(model, graphs, pred);
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_EQ(reports[0].total, 2);
+  EXPECT_EQ(reports[0].correct, 1);
+  EXPECT_EQ(reports[0].confusion(1, 0), 1);
+  EXPECT_EQ(reports[0].support, (std::vector<int>{1, 1}));
+}
+
+// Two classes; unary scores a: 0, b: 1 (bias weights); an edge adds 2.5 when
+// both ends are a. A two-node graph then scores aa 2.5, ab 1, ba 1, bb 2: the
+// unary start bb is a local optimum for ICM, the exact MAP is aa.
+CrfModel two_class_model() {
+  NodeType nt{"o", {"a", "b"}, {}, true, UnaryMode::kLinear, 1e-6};
+  EdgeType et{"near", 0, 0, {}, true, {}};
+  CrfModel model({nt}, {et});
+  const std::vector<double> w{0.0, 1.0, 2.5, 0.0, 0.0, 0.0};
+  model.set_parameters(w);
+  return model;
+}
+
+std::vector<LabelledCrfGraph> two_graphs() {
+  LabelledCrfGraph pair;
+  pair.group = "x";
+  pair.graph.nodes = {{0, {}, {}}, {0, {}, {}}};
+  pair.graph.edges = {{0, 1, 0, {}}};
+  pair.labels = {0, kUnlabelled};
+  LabelledCrfGraph single;
+  single.group = "y";
+  single.graph.nodes = {{0, {}, {}}};
+  single.labels = {1};
+  return {pair, single};
+}
+
+std::vector<NamedMapSolver> icm_and_junction_tree() {
+  std::vector<NamedMapSolver> solvers;
+  solvers.push_back({"icm", make_map_solver(Method::kIcm)});
+  solvers.push_back({"junction-tree", make_map_solver(Method::kJunctionTree)});
+  return solvers;
+}
+
+TEST(EvaluateMethods, ScoresEnergiesAndCountsMatchHandComputedValues) {
+  const CrfModel model = two_class_model();
+  const auto graphs = two_graphs();
+  const auto solvers = icm_and_junction_tree();
+  const std::vector<MethodScores> s = evaluate_methods(model, graphs, solvers);
+  ASSERT_EQ(s.size(), 2u);
+
+  EXPECT_EQ(s[0].method, "icm");
+  EXPECT_EQ(s[0].node_types, (std::vector<std::string>{"o"}));
+  EXPECT_EQ(s[0].graphs, 2);
+  EXPECT_EQ(s[0].total, 2);  // the unlabelled node is not scored
+  EXPECT_EQ(s[0].correct, 1);
+  EXPECT_DOUBLE_EQ(s[0].accuracy, 0.5);
+  // a: never predicted, F1 0; b: precision 1/2, recall 1, F1 2/3.
+  EXPECT_DOUBLE_EQ(s[0].reports[0].f1[1], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s[0].macro_f1, (0.0 + 2.0 / 3.0) / 2.0);
+  EXPECT_DOUBLE_EQ(s[0].energy_sum, -2.0 + -1.0);
+  EXPECT_DOUBLE_EQ(s[0].mean_energy, -1.5);
+  EXPECT_GE(s[0].seconds, 0.0);
+  EXPECT_DOUBLE_EQ(s[0].seconds_per_graph, s[0].seconds / 2.0);
+
+  EXPECT_EQ(s[1].method, "junction-tree");
+  EXPECT_EQ(s[1].correct, 2);
+  EXPECT_DOUBLE_EQ(s[1].accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(s[1].macro_f1, 1.0);
+  EXPECT_DOUBLE_EQ(s[1].mean_energy, (-2.5 + -1.0) / 2.0);
+}
+
+TEST(EvaluateMethods, MergedFoldsEqualOneRunOverAllGraphs) {
+  const CrfModel model = two_class_model();
+  const auto graphs = two_graphs();
+  const auto solvers = icm_and_junction_tree();
+  const std::vector<MethodScores> whole = evaluate_methods(model, graphs, solvers);
+  std::vector<MethodScores> merged = evaluate_methods(model, std::span(graphs).first(1), solvers);
+  const std::vector<MethodScores> second = evaluate_methods(model, std::span(graphs).last(1), solvers);
+  for (std::size_t m = 0; m < merged.size(); ++m) {
+    merged[m].merge(second[m]);
+    merged[m].finish();
+    EXPECT_EQ(merged[m].graphs, whole[m].graphs);
+    EXPECT_EQ(merged[m].total, whole[m].total);
+    EXPECT_EQ(merged[m].correct, whole[m].correct);
+    EXPECT_DOUBLE_EQ(merged[m].macro_f1, whole[m].macro_f1);
+    EXPECT_DOUBLE_EQ(merged[m].mean_energy, whole[m].mean_energy);
+    EXPECT_EQ(merged[m].reports[0].confusion, whole[m].reports[0].confusion);
+  }
+  EXPECT_THROW(merged[0].merge(merged[1]), ModelError);
+}
+
+TEST(EvaluateMethods, AFullyUnlabelledDatasetIsSolvedButNotScored) {
+  const CrfModel model = two_class_model();
+  auto graphs = two_graphs();
+  for (auto& g : graphs) std::fill(g.labels.begin(), g.labels.end(), kUnlabelled);
+  const auto solvers = icm_and_junction_tree();
+  const std::vector<MethodScores> s = evaluate_methods(model, graphs, solvers);
+  EXPECT_EQ(s[1].graphs, 2);
+  EXPECT_EQ(s[1].total, 0);
+  EXPECT_DOUBLE_EQ(s[1].accuracy, 0.0);
+  EXPECT_DOUBLE_EQ(s[1].macro_f1, 0.0);
+  EXPECT_DOUBLE_EQ(s[1].mean_energy, -1.75);
+}
+
+TEST(EvaluateMethods, RejectsALabelOutOfRange) {
+  const CrfModel model = two_class_model();
+  auto graphs = two_graphs();
+  graphs[1].labels = {2};
+  const auto solvers = icm_and_junction_tree();
+  EXPECT_THROW(evaluate_methods(model, graphs, solvers), ModelError);
 }
 
 }  // namespace

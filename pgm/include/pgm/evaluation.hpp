@@ -4,6 +4,7 @@
 // cross-validation (the paper's leave-one-scene-out, Section 5.2).
 
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -40,13 +41,57 @@ struct ClassificationReport {
 };
 
 /// One report per node type of `model`, from the ground truth of `graphs`
-/// (model type indices) and one predicted assignment per graph.
+/// (model type indices) and one predicted assignment per graph. Nodes
+/// labelled kUnlabelled are not counted.
 std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                                     std::span<const Assignment> predictions);
 
 /// MAP assignment of every graph under `model` by `solver`.
 std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                 const MapSolver& solver);
+
+/// A MAP solver with the name reports give it (e.g. to_string(Method)).
+struct NamedMapSolver {
+  std::string name;
+  std::unique_ptr<MapSolver> solver;
+};
+
+/// The scores of one MAP method over a set of graphs. Counts and sums, so the
+/// scores of several runs (the folds of a cross-validation) can be merged;
+/// finish() derives the summary fields.
+struct MethodScores {
+  std::string method;
+  /// Node type names of the model, in model order; reports[t] scores type t.
+  std::vector<std::string> node_types;
+  std::vector<ClassificationReport> reports;
+  int graphs = 0;             // graphs solved
+  double energy_sum = 0.0;    // sum over graphs of the energy (minus the log-score) of the predicted assignment
+  double seconds = 0.0;       // wall time of MapSolver::solve summed over graphs (instantiation excluded)
+
+  // Set by finish():
+  int total = 0;              // labelled nodes scored, over all node types
+  int correct = 0;
+  double accuracy = 0.0;      // correct / total (0 when total == 0)
+  /// Mean F1 over the (node type, class) pairs that occur or are predicted;
+  /// with one node type, that type's macro F1.
+  double macro_f1 = 0.0;
+  double mean_energy = 0.0;        // energy_sum / graphs (0 without graphs)
+  double seconds_per_graph = 0.0;  // seconds / graphs (0 without graphs)
+
+  /// Adds another run's counts and sums: same method name and node types and
+  /// classes, else ModelError. Call finish() afterwards.
+  void merge(const MethodScores& other);
+  /// Finishes the reports and recomputes the summary fields.
+  void finish();
+};
+
+/// Runs every solver on every graph (each graph instantiated once under
+/// `model`; model type indices, labels may be kUnlabelled) and scores its MAP
+/// assignments against the labels: one finished MethodScores per solver, in
+/// the order given. The energy is FactorGraph::energy of the assignment, the
+/// time that of solve() alone.
+std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
+                                           std::span<const NamedMapSolver> solvers);
 
 /// One fold: the graphs (indices into the dataset) to train and to test on.
 struct Fold {
