@@ -91,6 +91,10 @@ void CrfModel::build_layout() {
         case TieKind::kDiagonal:
           for (int a = 0; a < k1; ++a) at(a, a, f) = off++;
           break;
+        case TieKind::kPotts:
+          for (int a = 0; a < k1; ++a) at(a, a, f) = off;
+          ++off;
+          break;
         case TieKind::kTranspose:
           break;
       }
@@ -284,14 +288,15 @@ std::string to_string(TieKind k) {
     case TieKind::kSymmetric: return "symmetric";
     case TieKind::kTranspose: return "transpose";
     case TieKind::kDiagonal: return "diagonal";
+    case TieKind::kPotts: return "potts";
   }
   return "?";
 }
 
 TieKind parse_tie_kind(const std::string& name) {
-  for (TieKind k : {TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal})
+  for (TieKind k : {TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal, TieKind::kPotts})
     if (to_string(k) == name) return k;
-  throw ModelError("unknown weight tie '" + name + "' (expected full, symmetric, transpose or diagonal)");
+  throw ModelError("unknown weight tie '" + name + "' (expected full, symmetric, transpose, diagonal or potts)");
 }
 
 }  // namespace pgm

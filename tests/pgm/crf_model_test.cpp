@@ -42,14 +42,14 @@ TEST(CrfModel, DefaultConfigurationHasThePapersWeightCount) {
 TEST(CrfModel, TiesChangeTheWeightCount) {
   EdgeType et = paper_edge_type();
   et.ties = {{TieKind::kSymmetric, -1}, {TieKind::kFull, -1},     {TieKind::kDiagonal, -1},
-             {TieKind::kFull, -1},      {TieKind::kTranspose, 3}, {TieKind::kFull, -1}};
+             {TieKind::kFull, -1},      {TieKind::kTranspose, 3}, {TieKind::kPotts, -1}};
   const CrfModel m({paper_node_type()}, {et});
-  EXPECT_EQ(m.num_edge_parameters(), 45 + 81 + 9 + 81 + 0 + 81);
+  EXPECT_EQ(m.num_edge_parameters(), 45 + 81 + 9 + 81 + 0 + 1);
 }
 
 TEST(CrfModel, TiedMatricesHaveTheirStructure) {
   std::mt19937 rng(1);
-  for (TieKind tie : {TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal}) {
+  for (TieKind tie : {TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal, TieKind::kPotts}) {
     CrfModel m = small_model(4, 1, 2, UnaryMode::kLinear, tie);
     randomize_weights(m, rng);
     const Eigen::MatrixXd t0 = m.pairwise_weights(0, 0);
@@ -64,6 +64,10 @@ TEST(CrfModel, TiedMatricesHaveTheirStructure) {
     if (tie == TieKind::kDiagonal) {
       EXPECT_EQ(t0, Eigen::MatrixXd(t0.diagonal().asDiagonal()));
       EXPECT_NE(t0(2, 2), 0.0);
+    }
+    if (tie == TieKind::kPotts) {
+      EXPECT_EQ(t0, Eigen::MatrixXd(Eigen::MatrixXd::Identity(4, 4) * t0(0, 0)));
+      EXPECT_NE(t0(0, 0), 0.0);
     }
     EXPECT_NE(t1, t1.transpose());
   }

@@ -105,7 +105,8 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 INSTANTIATE_TEST_SUITE_P(
     EveryUnaryModeAndTie, PseudoLikelihoodGradient,
     ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior),
-                       ::testing::Values(TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal),
+                       ::testing::Values(TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal,
+                                         TieKind::kPotts),
                        ::testing::Bool(), ::testing::Bool()),
     case_name);
 

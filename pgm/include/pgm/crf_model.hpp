@@ -37,6 +37,9 @@ enum class TieKind {
   kSymmetric,  // theta_f(a, b) = theta_f(b, a); K (K + 1) / 2 weights; needs K1 == K2
   kTranspose,  // theta_f = theta_s^T for another feature s of the same edge type; no weights
   kDiagonal,   // theta_f(a, a) free, off-diagonal entries 0; K weights; needs K1 == K2
+  kPotts,      // theta_f(a, a) = w_f for every a, off-diagonal entries 0; one weight; needs K1 == K2.
+               // How the feature changes the odds that the two ends share their class: the
+               // identifiable part of a matrix that does not depend on the classes.
 };
 
 struct WeightTie {
@@ -146,8 +149,8 @@ class CrfModel {
   /// for a structural zero (off-diagonal of a diagonal tie). The table is
   /// indexed [(a + K1 * b) * F + f]. Full: one weight per (a, b), row-major
   /// in a. Symmetric: one weight per a <= b, in the order (0,0), (0,1), ...,
-  /// (0,K-1), (1,1), ... Diagonal: K weights. Transpose: the source's entry
-  /// (b, a).
+  /// (0,K-1), (1,1), ... Diagonal: K weights. Potts: one weight shared by
+  /// every (a, a). Transpose: the source's entry (b, a).
   std::span<const int> edge_parameter_index(int e) const {
     return edge_index_[static_cast<std::size_t>(e)];
   }
@@ -197,7 +200,7 @@ class CrfModel {
 std::string to_string(UnaryMode m);
 /// Throws ModelError listing the known names.
 UnaryMode parse_unary_mode(const std::string& name);
-/// "full", "symmetric", "transpose", "diagonal".
+/// "full", "symmetric", "transpose", "diagonal", "potts".
 std::string to_string(TieKind k);
 TieKind parse_tie_kind(const std::string& name);
 
