@@ -11,6 +11,7 @@ void add_compare_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
+void add_predict_command(CLI::App& app);
 void add_crossval_command(CLI::App& app);
 
 }  // namespace pgm_app

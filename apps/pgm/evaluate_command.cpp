@@ -1,12 +1,14 @@
-// pgm evaluate MODEL DATASET --method NAME: MAP accuracy of a trained CRF.
+// pgm evaluate MODEL DATASET --methods a,b: MAP accuracy, macro F1, energy and
+// time of one or more inference methods on a labelled dataset.
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
-#include "crf_options.hpp"
+#include "method_table.hpp"
 #include "pgm/crf_model_io.hpp"
+#include "pgm/output_file.hpp"
 
 namespace pgm_app {
 
@@ -14,30 +16,52 @@ void add_evaluate_command(CLI::App& app) {
   struct Args {
     std::string model;
     std::string dataset;
-    std::string method = "icm";
+    std::string methods;
+    std::string method;
     std::vector<std::string> params;
+    std::string json;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Score a trained CRF's MAP labels on a labelled dataset");
   cmd->add_option("MODEL", args->model, "Model file written by pgm train")->required();
   cmd->add_option("DATASET", args->dataset, "Labelled scene graphs (pgm-crf-dataset file)")->required();
-  cmd->add_option("--method,-m", args->method, "MAP inference method")->capture_default_str();
-  cmd->add_option("--param", args->params, "Method parameter KEY=VALUE; repeatable");
+  CLI::Option* methods =
+      cmd->add_option("--methods", args->methods, "Comma-separated MAP inference methods (default: icm)");
+  cmd->add_option("--method,-m", args->method, "One MAP inference method (the same as --methods NAME)")
+      ->excludes(methods);
+  cmd->add_option("--param", args->params,
+                  "Method parameter KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable");
+  cmd->add_option("--json", args->json, "Also write the scores as JSON to this file ('-': stdout, instead of the table)");
   cmd->callback([args]() {
+    if (!args->json.empty()) pgm::ensure_not_an_input(args->json, {args->model, args->dataset});
+    const std::string list = !args->method.empty() ? args->method : !args->methods.empty() ? args->methods : "icm";
+    const std::vector<pgm::Method> method_list = parse_method_list(list);
+    const std::vector<pgm::NamedMapSolver> solvers = make_map_solvers(method_list, args->params);
     const pgm::CrfModelFile mf = pgm::read_crf_model(args->model);
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
     std::size_t dropped = 0;
     const std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, mf.model, &dropped);
-    if (dropped > 0)
-      std::cerr << "note: " << dropped << " edges of types the model does not have are ignored\n";
-    const auto solver = pgm::make_map_solver(pgm::parse_method(args->method), method_params(args->params));
-    const auto pred = pgm::predict(mf.model, graphs, *solver);
-    const auto reports = pgm::score_predictions(mf.model, graphs, pred);
-    std::cout << "model " << args->model << ", dataset " << args->dataset << " (" << graphs.size()
-              << " graphs), method " << args->method << '\n';
-    for (int t = 0; t < mf.model.num_node_types(); ++t)
-      if (reports[static_cast<std::size_t>(t)].total > 0)
-        print_report(std::cout, mf.model.node_type(t).name, reports[static_cast<std::size_t>(t)]);
+    if (dropped > 0) std::cerr << "note: " << dropped << " edges of types the model does not have are ignored\n";
+    if (const std::size_t unlabelled = pgm::count_unlabelled(graphs); unlabelled > 0)
+      std::cerr << "note: " << unlabelled << " nodes without a class ('?') are predicted but not scored\n";
+    const std::vector<pgm::MethodScores> scores = pgm::evaluate_methods(mf.model, graphs, solvers);
+    if (args->json != "-") {
+      std::string names;
+      for (const auto& s : scores) names += (names.empty() ? "" : ", ") + s.method;
+      std::cout << "model " << args->model << ", dataset " << args->dataset << " (" << graphs.size() << " graphs), "
+                << (scores.size() == 1 ? "method " : "methods ") << names << '\n';
+      print_method_table(std::cout, scores);
+      std::cout << '\n';
+      print_method_reports(std::cout, scores);
+    }
+    if (!args->json.empty()) {
+      nlohmann::ordered_json doc;
+      doc["model"] = args->model;
+      doc["dataset"] = args->dataset;
+      doc["graphs"] = graphs.size();
+      doc["methods"] = method_scores_json(scores);
+      write_json(args->json, doc);
+    }
   });
 }
 

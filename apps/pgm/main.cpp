@@ -1,4 +1,4 @@
-// pgm: inference, format conversion and CRF training from the command line.
+// pgm: inference, format conversion, CRF training and prediction from the command line.
 #include <exception>
 #include <iostream>
 
@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   pgm_app::add_convert_command(app);
   pgm_app::add_train_command(app);
   pgm_app::add_evaluate_command(app);
+  pgm_app::add_predict_command(app);
   pgm_app::add_crossval_command(app);
   try {
     app.parse(argc, argv);

@@ -23,4 +23,7 @@ if(TARGET pgm_app)
   add_test(NAME pgm_crf_programs
            COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DFIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/crf_programs_test.cmake)
+  add_test(NAME pgm_predict_programs
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DFIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/predict_programs_test.cmake)
 endif()
