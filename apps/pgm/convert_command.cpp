@@ -29,8 +29,7 @@ void add_convert_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "convert",
       "Convert a model between .uai and .fg, or write one CRF scene graph as a model (formats chosen by extension)");
-  cmd->add_option("FILES", args->files, "IN OUT (model to read, model to write), or OUT with --model")
-      ->expected(0, 2);
+  cmd->add_option("FILES", args->files, "IN OUT (model to read, model to write), or OUT with --model")->expected(0, 2);
   cmd->add_option("--out,-o", args->out, "Model to write (instead of the last positional argument)");
   CLI::Option* model = cmd->add_option("--model", args->model, "CRF model file written by pgm train");
   CLI::Option* dataset = cmd->add_option("--dataset", args->dataset, "Scene graphs (pgm-crf-dataset file)");
@@ -57,8 +56,8 @@ void add_convert_command(CLI::App& app) {
       pgm::model_format_of(args->out);  // reject an unknown extension before any work
       const pgm::LabelledGraph m = pgm::read_model(in);
       pgm::write_model(m.graph, m.labels, args->out);
-      std::cerr << "pgm convert: " << in << " -> " << args->out << " (" << m.graph.num_variables()
-                << " variables, " << m.graph.num_factors() << " factors)\n";
+      std::cerr << "pgm convert: " << in << " -> " << args->out << " (" << m.graph.num_variables() << " variables, "
+                << m.graph.num_factors() << " factors)\n";
       return;
     }
 
@@ -79,9 +78,9 @@ void add_convert_command(CLI::App& app) {
     std::vector<std::int64_t> labels(static_cast<std::size_t>(fg.num_variables()));
     std::iota(labels.begin(), labels.end(), std::int64_t{0});
     pgm::write_model(fg, labels, args->out);
-    std::cerr << "pgm convert: graph " << args->graph << " (group " << g.group << ") of " << args->dataset
-              << " under " << args->model << " -> " << args->out << " (" << fg.num_variables() << " variables, "
-              << fg.num_factors() << " factors)\n";
+    std::cerr << "pgm convert: graph " << args->graph << " (group " << g.group << ") of " << args->dataset << " under "
+              << args->model << " -> " << args->out << " (" << fg.num_variables() << " variables, " << fg.num_factors()
+              << " factors)\n";
   });
 }
 

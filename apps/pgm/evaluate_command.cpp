@@ -31,7 +31,8 @@ void add_evaluate_command(CLI::App& app) {
       ->excludes(methods);
   cmd->add_option("--param", args->params,
                   "Method parameter KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable");
-  cmd->add_option("--json", args->json, "Also write the scores as JSON to this file ('-': stdout, instead of the table)");
+  cmd->add_option("--json", args->json,
+                  "Also write the scores as JSON to this file ('-': stdout, instead of the table)");
   cmd->callback([args]() {
     if (!args->json.empty()) pgm::ensure_not_an_input(args->json, {args->model, args->dataset});
     const std::string list = !args->method.empty() ? args->method : !args->methods.empty() ? args->methods : "icm";

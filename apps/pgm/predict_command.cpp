@@ -57,8 +57,8 @@ nlohmann::ordered_json to_json(const std::string& model_path, const std::string&
   doc["model"] = model_path;
   doc["dataset"] = dataset_path;
   doc["method"] = method;
-  doc["marginals_method"] = marginals_method.empty() ? nlohmann::ordered_json(nullptr)
-                                                     : nlohmann::ordered_json(marginals_method);
+  doc["marginals_method"] =
+      marginals_method.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(marginals_method);
   nlohmann::ordered_json jgraphs = nlohmann::ordered_json::array();
   for (std::size_t g = 0; g < graphs.size(); ++g) {
     nlohmann::ordered_json jg;
@@ -78,7 +78,8 @@ nlohmann::ordered_json to_json(const std::string& model_path, const std::string&
                                               : nlohmann::ordered_json(nt.classes[static_cast<std::size_t>(truth)]);
       if (p.marginals) {
         nlohmann::ordered_json jm = nlohmann::ordered_json::object();
-        for (std::size_t c = 0; c < nt.classes.size(); ++c) jm[nt.classes[c]] = (*p.marginals)(static_cast<Eigen::Index>(c));
+        for (std::size_t c = 0; c < nt.classes.size(); ++c)
+          jm[nt.classes[c]] = (*p.marginals)(static_cast<Eigen::Index>(c));
         jn["marginals"] = std::move(jm);
       } else {
         jn["marginals"] = nullptr;
@@ -146,14 +147,15 @@ void add_predict_command(CLI::App& app) {
       "predict", "Classify the nodes of scene graphs with a trained CRF (classes and marginals as JSON or CSV)");
   cmd->add_option("MODEL", args->model, "Model file written by pgm train")->required();
   cmd->add_option("DATASET", args->dataset, "Scene graphs (pgm-crf-dataset file; classes may be '?')")->required();
-  cmd->add_option("--method,-m", args->method, "MAP inference method giving each node's class")
-      ->capture_default_str();
+  cmd->add_option("--method,-m", args->method, "MAP inference method giving each node's class")->capture_default_str();
   cmd->add_option("--marginals", args->marginals,
                   "Marginal method for the per-class marginals, or none (default: --method when it computes "
                   "marginals, else none)");
   cmd->add_option("--param", args->params,
                   "Method parameter KEY=VALUE (both methods) or METHOD:KEY=VALUE (one method); repeatable");
-  cmd->add_option("--format", args->format, "json or csv")->capture_default_str()->check(CLI::IsMember({"json", "csv"}));
+  cmd->add_option("--format", args->format, "json or csv")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"json", "csv"}));
   cmd->add_option("--out,-o", args->out, "Output file ('-': stdout)")->capture_default_str();
   cmd->callback([args]() {
     pgm::ensure_not_an_input(args->out, {args->model, args->dataset});
@@ -180,7 +182,12 @@ void add_predict_command(CLI::App& app) {
 
     std::vector<GraphPrediction> pred(graphs.size());
     for (std::size_t g = 0; g < graphs.size(); ++g) {
-      pgm::validate(mf.model, graphs[g], pgm::UnlabelledNodes::kAccept);
+      try {
+        pgm::validate(mf.model, graphs[g], pgm::UnlabelledNodes::kAccept);
+      } catch (const pgm::ModelError& e) {
+        throw pgm::ModelError(args->dataset + ": graph " + std::to_string(g) + " (group '" + graphs[g].group +
+                              "'): " + e.what());
+      }
       const pgm::FactorGraph fg = pgm::instantiate(mf.model, graphs[g].graph);
       const pgm::MapResult map = map_solver->solve(fg);
       pred[g].energy = fg.energy(map.assignment);

@@ -314,7 +314,8 @@ std::string format_crf_dataset(const CrfDataset& ds) {
       const CrfNode& n = g.graph.nodes[i];
       if (n.type < 0 || n.type >= nnt) throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad type");
       const NodeType& nt = ds.schema.node_types[static_cast<std::size_t>(n.type)];
-      if (i >= g.labels.size()) throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": no label");
+      if (i >= g.labels.size())
+        throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": no label");
       const int y = g.labels[i];
       if (y != kUnlabelled && (y < 0 || y >= nt.num_classes()))
         throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad label");

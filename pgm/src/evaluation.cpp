@@ -82,6 +82,11 @@ std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledC
 }
 
 void MethodScores::merge(const MethodScores& other) {
+  if (method.empty() && reports.empty() && graphs == 0) {
+    method = other.method;
+    node_types = other.node_types;
+    for (const ClassificationReport& r : other.reports) reports.emplace_back(r.classes);
+  }
   if (other.method != method) throw ModelError("method scores: merging '" + other.method + "' into '" + method + "'");
   if (other.node_types != node_types || other.reports.size() != reports.size())
     throw ModelError("method scores of '" + method + "': merging scores of different node types");
@@ -124,8 +129,13 @@ std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<cons
       out[m].reports.emplace_back(nt.classes);
     }
   }
-  for (const LabelledCrfGraph& g : graphs) {
-    validate(model, g, UnlabelledNodes::kAccept);
+  for (std::size_t k = 0; k < graphs.size(); ++k) {
+    const LabelledCrfGraph& g = graphs[k];
+    try {
+      validate(model, g, UnlabelledNodes::kAccept);
+    } catch (const ModelError& e) {
+      throw ModelError("graph " + std::to_string(k) + " (group '" + g.group + "'): " + e.what());
+    }
     const FactorGraph fg = instantiate(model, g.graph);
     for (std::size_t m = 0; m < solvers.size(); ++m) {
       const auto t0 = Clock::now();

@@ -177,6 +177,16 @@ TEST(EvaluateMethods, MergedFoldsEqualOneRunOverAllGraphs) {
     EXPECT_EQ(merged[m].reports[0].confusion, whole[m].reports[0].confusion);
   }
   EXPECT_THROW(merged[0].merge(merged[1]), ModelError);
+
+  MethodScores sum;  // default-constructed: takes the first run's method and node types
+  sum.merge(whole[1]);
+  sum.merge(whole[1]);
+  sum.finish();
+  EXPECT_EQ(sum.method, "junction-tree");
+  EXPECT_EQ(sum.graphs, 4);
+  EXPECT_EQ(sum.total, 2 * whole[1].total);
+  EXPECT_DOUBLE_EQ(sum.accuracy, whole[1].accuracy);
+  EXPECT_DOUBLE_EQ(sum.mean_energy, whole[1].mean_energy);
 }
 
 TEST(EvaluateMethods, AFullyUnlabelledDatasetIsSolvedButNotScored) {
@@ -197,7 +207,13 @@ TEST(EvaluateMethods, RejectsALabelOutOfRange) {
   auto graphs = two_graphs();
   graphs[1].labels = {2};
   const auto solvers = icm_and_junction_tree();
-  EXPECT_THROW(evaluate_methods(model, graphs, solvers), ModelError);
+  try {
+    evaluate_methods(model, graphs, solvers);
+    FAIL() << "expected ModelError";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("graph 1 (group 'y'): node 0: label 2 out of range"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

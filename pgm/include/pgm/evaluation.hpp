@@ -79,7 +79,9 @@ struct MethodScores {
   double seconds_per_graph = 0.0;  // seconds / graphs (0 without graphs)
 
   /// Adds another run's counts and sums: same method name and node types and
-  /// classes, else ModelError. Call finish() afterwards.
+  /// classes, else ModelError; a default-constructed MethodScores takes the
+  /// other's method and node types, so folds can be summed into one. Call
+  /// finish() afterwards.
   void merge(const MethodScores& other);
   /// Finishes the reports and recomputes the summary fields.
   void finish();
@@ -89,7 +91,8 @@ struct MethodScores {
 /// `model`; model type indices, labels may be kUnlabelled) and scores its MAP
 /// assignments against the labels: one finished MethodScores per solver, in
 /// the order given. The energy is FactorGraph::energy of the assignment, the
-/// time that of solve() alone.
+/// time that of solve() alone. Throws ModelError naming the graph (index and
+/// group) when a graph does not fit the model (see validate).
 std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                            std::span<const NamedMapSolver> solvers);
 
