@@ -1,9 +1,11 @@
 #include "pgm/crf_trainer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include <nlopt.h>
 
@@ -34,6 +36,8 @@ void TrainerOptions::validate() const {
   if (max_evaluations < 0) throw OptionsError("TrainerOptions.max_evaluations must be >= 0");
   if (!(max_seconds >= 0.0 && std::isfinite(max_seconds))) throw OptionsError("TrainerOptions.max_seconds must be >= 0");
   if (memory < 0) throw OptionsError("TrainerOptions.memory must be >= 0");
+  if (!(subgradient_step > 0.0 && std::isfinite(subgradient_step)))
+    throw OptionsError("TrainerOptions.subgradient_step must be finite and > 0");
 }
 
 namespace {
@@ -126,6 +130,85 @@ std::string termination_of(nlopt_result r, bool by_callback) {
   }
 }
 
+// Full-batch subgradient descent with diminishing, normalised steps: after
+// evaluation t the weights move by subgradient_step / sqrt(t) against g / |g|.
+// The objective need not decrease from one step to the next, so the best point
+// evaluated is kept; for a convex objective the best value tends to the
+// minimum as the steps shrink (their sum diverges), at a rate of about
+// 1 / sqrt(t).
+TrainingSummary minimize_subgradient(const TrainingObjective& objective, std::span<double> w,
+                                     const TrainerOptions& options, TrainingSummary s) {
+  if (options.max_evaluations == 0 && options.max_seconds == 0.0 && options.xtol_rel == 0.0 && !options.callback)
+    throw OptionsError("TrainerOptions: the subgradient method (non-smooth objective) needs max_evaluations, "
+                       "max_seconds, xtol_rel or a callback to stop");
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const std::size_t n = w.size();
+  std::vector<double> x(w.begin(), w.end());
+  std::vector<double> g(n);
+  std::vector<double> best_w;
+  double best = std::numeric_limits<double>::infinity();
+  for (int t = 1;; ++t) {
+    const double value = objective.evaluate(x, g);
+    if (!std::isfinite(value)) throw std::runtime_error("training stopped: the objective is not finite");
+    double sq = 0.0;
+    for (double v : g) sq += v * v;
+    const double gnorm = std::sqrt(sq);
+    ++s.evaluations;
+    if (s.evaluations == 1) s.initial_objective = value;
+    if (value < best) {
+      best = value;
+      best_w = x;
+      s.gradient_norm = gnorm;
+      ++s.iterations;
+    }
+    if (options.callback) {
+      TrainingProgress p;
+      p.evaluation = s.evaluations;
+      p.iteration = s.iterations;
+      p.objective = value;
+      p.best_objective = best;
+      p.gradient_norm = gnorm;
+      p.seconds = elapsed();
+      if (!options.callback(p)) {
+        s.termination = "stopped by callback";
+        s.success = false;
+        break;
+      }
+    }
+    if (gnorm == 0.0) {
+      s.termination = "zero subgradient";
+      s.success = true;
+      break;
+    }
+    if (options.max_evaluations > 0 && s.evaluations >= options.max_evaluations) {
+      s.termination = "max_evaluations reached";
+      s.success = true;
+      break;
+    }
+    if (options.max_seconds > 0.0 && elapsed() >= options.max_seconds) {
+      s.termination = "max_seconds reached";
+      s.success = true;
+      break;
+    }
+    const double step = options.subgradient_step / std::sqrt(static_cast<double>(t));
+    double xsq = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      x[k] -= step * g[k] / gnorm;
+      xsq += x[k] * x[k];
+    }
+    if (options.xtol_rel > 0.0 && step < options.xtol_rel * std::sqrt(xsq)) {
+      s.termination = "xtol_rel reached";
+      s.success = true;
+      break;
+    }
+  }
+  std::copy(best_w.begin(), best_w.end(), w.begin());
+  s.final_objective = best;
+  s.seconds = elapsed();
+  return s;
+}
+
 }  // namespace
 
 TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w, const TrainerOptions& options) {
@@ -148,6 +231,10 @@ TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w,
     s.termination = "no weights to train";
     s.initial_objective = s.final_objective = objective.evaluate(std::span<const double>{}, {});
     return s;
+  }
+  if (!objective.smooth()) {
+    s.algorithm = "subgradient";
+    return minimize_subgradient(objective, w, options, s);
   }
 
   nlopt_opt opt = nlopt_create(nlopt_of(options.algorithm), n);

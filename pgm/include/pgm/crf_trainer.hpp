@@ -57,6 +57,13 @@ struct TrainerOptions {
   /// Vectors kept by the limited-memory methods (L-BFGS, variable metric);
   /// 0 = NLopt's default.
   int memory = 0;
+  /// Non-smooth objectives (TrainingObjective::smooth() false) are minimised
+  /// by full-batch subgradient descent instead of `algorithm`: evaluation t
+  /// is followed by a step of Euclidean length subgradient_step / sqrt(t)
+  /// against the normalised subgradient, and the best point evaluated is
+  /// returned. In weight units, > 0. ftol_rel and memory do not apply there;
+  /// xtol_rel stops it once the step is below xtol_rel times |w|.
+  double subgradient_step = 1.0;
   /// Called after every evaluation; may be empty.
   TrainingCallback callback;
 
@@ -68,7 +75,7 @@ struct TrainerOptions {
 struct TrainingSummary {
   std::string algorithm;       // to_string(Optimizer)
   std::string termination;     // e.g. "ftol_rel reached", "max_evaluations reached"
-  bool success = false;        // NLopt returned a success code (a stopping criterion was met)
+  bool success = false;        // a stopping criterion was met (NLopt: a success code); not a claim of optimality
   int iterations = 0;          // evaluations that improved the objective
   int evaluations = 0;         // objective + gradient evaluations
   double initial_objective = 0.0;
@@ -85,7 +92,10 @@ struct TrainingSummary {
 };
 
 /// Minimises `objective` from `w` (num_parameters() entries, the start point)
-/// and leaves the best weights found in `w`. NLopt failures that leave no
+/// and leaves the best weights found in `w`: with NLopt when
+/// objective.smooth(), by the subgradient method of
+/// TrainerOptions::subgradient_step otherwise (summary algorithm
+/// "subgradient"). NLopt failures that leave no
 /// usable point (invalid arguments, out of memory) throw std::runtime_error;
 /// round-off stops keep the best point and are reported in the summary.
 TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w, const TrainerOptions& options);
