@@ -11,6 +11,7 @@ ca_add_test(NAME pgm_conformance_test SOURCES conformance_test.cpp LIBS pgm::pgm
 ca_add_test(NAME pgm_crf_model_test SOURCES crf_model_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_pseudo_likelihood_test SOURCES pseudo_likelihood_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_crf_trainer_test SOURCES crf_trainer_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_training_objective_test SOURCES training_objective_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_crf_io_test SOURCES crf_io_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_evaluation_test SOURCES evaluation_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_uai_format_test SOURCES uai_format_test.cpp LIBS pgm::pgm)
