@@ -18,10 +18,12 @@ add_library(pgm
   src/crf_model.cpp
   src/crf_graph.cpp
   src/crf_dataset.cpp
+  src/training_objective.cpp
   src/detail/graph_objective.cpp
   src/likelihood.cpp
   src/bethe_likelihood.cpp
   src/max_margin.cpp
+  src/model_selection.cpp
   src/pseudo_likelihood.cpp
   src/crf_trainer.cpp
   src/crf_model_io.cpp

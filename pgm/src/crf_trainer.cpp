@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -54,7 +55,7 @@ nlopt_algorithm nlopt_of(Optimizer o) {
 }
 
 struct Context {
-  const PseudoLikelihood* objective;
+  const TrainingObjective* objective;
   const TrainerOptions* options;
   std::chrono::steady_clock::time_point start;
   nlopt_opt opt;
@@ -211,7 +212,7 @@ TrainingSummary minimize_subgradient(const TrainingObjective& objective, std::sp
 
 }  // namespace
 
-TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w, const TrainerOptions& options) {
+TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w, const TrainerOptions& options) {
   options.validate();
   const unsigned n = static_cast<unsigned>(objective.num_parameters());
   if (w.size() != n)
@@ -273,9 +274,10 @@ TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                       bool standardize) {
   options.validate();
   if (standardize) fit_standardization(model, graphs);
-  const PseudoLikelihood objective(model, graphs, objective_options);
+  const std::unique_ptr<TrainingObjective> objective = make_objective(model, graphs, objective_options);
   std::vector<double> w(model.parameters().begin(), model.parameters().end());
-  TrainingSummary s = minimize(objective, w, options);
+  TrainingSummary s = minimize(*objective, w, options);
+  s.objective = to_string(objective_options.kind);
   s.l2_node = objective_options.l2_node;
   s.l2_edge = objective_options.l2_edge;
   s.class_weights = !objective_options.class_weights.empty();

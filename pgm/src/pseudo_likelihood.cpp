@@ -19,40 +19,6 @@ constexpr int kBlockGraphs = 16;
 
 }  // namespace
 
-void PseudoLikelihoodOptions::validate() const {
-  if (!(l2_node >= 0.0 && std::isfinite(l2_node)))
-    throw OptionsError("PseudoLikelihoodOptions.l2_node must be finite and >= 0");
-  if (!(l2_edge >= 0.0 && std::isfinite(l2_edge)))
-    throw OptionsError("PseudoLikelihoodOptions.l2_edge must be finite and >= 0");
-  if (num_threads < 0) throw OptionsError("PseudoLikelihoodOptions.num_threads must be >= 0");
-  for (std::size_t t = 0; t < class_weights.size(); ++t)
-    for (double c : class_weights[t])
-      if (!(c > 0.0 && std::isfinite(c)))
-        throw OptionsError("PseudoLikelihoodOptions.class_weights[" + std::to_string(t) +
-                           "] must be finite and positive");
-}
-
-std::vector<std::vector<double>> inverse_frequency_class_weights(const CrfModel& model,
-                                                                 std::span<const LabelledCrfGraph> graphs) {
-  std::vector<std::vector<double>> count(static_cast<std::size_t>(model.num_node_types()));
-  for (int t = 0; t < model.num_node_types(); ++t)
-    count[static_cast<std::size_t>(t)].assign(static_cast<std::size_t>(model.node_type(t).num_classes()), 0.0);
-  for (const LabelledCrfGraph& g : graphs)
-    for (std::size_t i = 0; i < g.graph.nodes.size(); ++i) {
-      const int t = g.graph.nodes[i].type;
-      if (t < 0 || t >= model.num_node_types()) continue;
-      const int y = g.labels[i];
-      if (y >= 0 && y < model.node_type(t).num_classes()) count[static_cast<std::size_t>(t)][static_cast<std::size_t>(y)] += 1.0;
-    }
-  for (auto& c : count) {
-    double total = 0.0;
-    for (double x : c) total += x;
-    const double k = static_cast<double>(c.size());
-    for (double& x : c) x = x > 0.0 ? total / (k * x) : 1.0;
-  }
-  return count;
-}
-
 PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                    PseudoLikelihoodOptions options)
     : options_(std::move(options)) {

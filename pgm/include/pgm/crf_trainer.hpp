@@ -1,10 +1,11 @@
 #pragma once
-// Minimising the pseudo-likelihood objective with NLopt: the optimiser, its
-// stopping criteria, a progress callback and a training summary. The
-// objective (pseudo_likelihood.hpp) knows nothing about NLopt and the model
+// Minimising a training objective (training_objective.hpp) with NLopt: the
+// optimiser, its stopping criteria, a progress callback and a training
+// summary. The objective knows nothing about NLopt and the model
 // (crf_model.hpp) knows nothing about either.
 
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -13,7 +14,8 @@
 #include "pgm/crf_dataset.hpp"
 #include "pgm/crf_model.hpp"
 #include "pgm/inference.hpp"
-#include "pgm/pseudo_likelihood.hpp"
+#include "pgm/selection_result.hpp"
+#include "pgm/training_objective.hpp"
 
 namespace pgm {
 
@@ -73,6 +75,7 @@ struct TrainerOptions {
 
 /// What a training run did; stored in model files.
 struct TrainingSummary {
+  std::string objective = "pseudo-likelihood";  // to_string(ObjectiveKind)
   std::string algorithm;       // to_string(Optimizer)
   std::string termination;     // e.g. "ftol_rel reached", "max_evaluations reached"
   bool success = false;        // a stopping criterion was met (NLopt: a success code); not a claim of optimality
@@ -87,6 +90,9 @@ struct TrainingSummary {
   double l2_node = 0.0;
   double l2_edge = 0.0;
   bool class_weights = false;  // whether class weights were used
+  /// How l2_node / l2_edge (and the model variant) were chosen, when they
+  /// were chosen by inner cross-validation (model_selection.hpp).
+  std::optional<SelectionResult> selection;
 
   bool operator==(const TrainingSummary&) const = default;
 };
@@ -98,10 +104,10 @@ struct TrainingSummary {
 /// "subgradient"). NLopt failures that leave no
 /// usable point (invalid arguments, out of memory) throw std::runtime_error;
 /// round-off stops keep the best point and are reported in the summary.
-TrainingSummary minimize(const PseudoLikelihood& objective, std::span<double> w, const TrainerOptions& options);
+TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w, const TrainerOptions& options);
 
 /// The whole training step: learns the model's standardisation from
-/// `graphs` (when `standardize`), binds the pseudo-likelihood, minimises it
+/// `graphs` (when `standardize`), binds the objective, minimises it
 /// from the model's current weights and stores the result in the model.
 /// `graphs` use the model's type indices.
 TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,

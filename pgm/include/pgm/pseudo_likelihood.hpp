@@ -20,33 +20,11 @@
 #include "pgm/crf_dataset.hpp"
 #include "pgm/crf_model.hpp"
 #include "pgm/inference.hpp"
+#include "pgm/training_objective.hpp"
 
 namespace pgm {
 
-struct PseudoLikelihoodOptions {
-  /// L2 strength on node-type (unary) weights, >= 0.
-  double l2_node = 1e-3;
-  /// L2 strength on edge-type (pairwise) weights, >= 0.
-  double l2_edge = 1e-3;
-  /// Empty: every node counts once. Otherwise one vector per node type of
-  /// the model, each with one finite positive weight per class; node i's
-  /// term is multiplied by the weight of its true class.
-  std::vector<std::vector<double>> class_weights;
-  /// Worker threads for an evaluation; 0 = std::thread::hardware_concurrency().
-  /// The result does not depend on it (bit for bit).
-  int num_threads = 0;
-
-  /// Throws OptionsError naming the bad field.
-  void validate() const;
-};
-
-/// Class weights inversely proportional to class frequency in `graphs`
-/// (weight = total nodes of the type / (K * count of the class); 1 for an
-/// absent class), one vector per node type of `model`.
-std::vector<std::vector<double>> inverse_frequency_class_weights(const CrfModel& model,
-                                                                 std::span<const LabelledCrfGraph> graphs);
-
-class PseudoLikelihood {
+class PseudoLikelihood final : public TrainingObjective {
  public:
   /// Binds the objective to a model's structure (types, ties, standardisation
   /// and the current weights' layout) and to `graphs`, whose features are
@@ -57,12 +35,12 @@ class PseudoLikelihood {
   PseudoLikelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                    PseudoLikelihoodOptions options = {});
 
-  int num_parameters() const { return num_parameters_; }
-  int num_graphs() const { return static_cast<int>(graph_node_.size()) - 1; }
+  int num_parameters() const override { return num_parameters_; }
+  int num_graphs() const override { return static_cast<int>(graph_node_.size()) - 1; }
 
   /// J(w); when `gradient` is non-empty (num_parameters() entries) it
   /// receives dJ/dw. `w` has num_parameters() entries.
-  double evaluate(std::span<const double> w, std::span<double> gradient = {}) const;
+  double evaluate(std::span<const double> w, std::span<double> gradient = {}) const override;
 
  private:
   struct NodeRecord {
