@@ -22,6 +22,25 @@ constexpr const char* kFormat = "pgm-crf-model";
 constexpr int kVersion = 1;
 constexpr const char* kTop = "(top level)";
 
+// An L2 strength; "no edges" (infinite l2_edge) is written as null.
+json strength_json(double v) {
+  if (std::isinf(v)) return nullptr;
+  return v;
+}
+
+json selection_json(const SelectionResult& r) {
+  json cands = json::array();
+  for (const SelectionCandidate& c : r.candidates)
+    cands.push_back(json{{"variant", c.variant},
+                         {"l2_node", c.l2_node},
+                         {"l2_edge", strength_json(c.l2_edge)},
+                         {"correct", c.correct},
+                         {"total", c.total},
+                         {"accuracy", c.accuracy()}});
+  return json{{"scheme", r.scheme}, {"folds", r.folds},   {"solver", r.solver}, {"note", r.note},
+              {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
+}
+
 json standardization_json(const Standardization& s) {
   if (s.empty()) return nullptr;
   return json{{"mean", s.mean}, {"scale", s.scale}};
@@ -88,7 +107,8 @@ std::string format_crf_model(const CrfModel& model, const std::optional<Training
   doc["edge_types"] = ets;
   if (training) {
     const TrainingSummary& s = *training;
-    doc["training"] = json{{"algorithm", s.algorithm},
+    doc["training"] = json{{"objective", s.objective},
+                           {"algorithm", s.algorithm},
                            {"termination", s.termination},
                            {"success", s.success},
                            {"iterations", s.iterations},
@@ -100,8 +120,9 @@ std::string format_crf_model(const CrfModel& model, const std::optional<Training
                            {"num_graphs", s.num_graphs},
                            {"num_parameters", s.num_parameters},
                            {"l2_node", s.l2_node},
-                           {"l2_edge", s.l2_edge},
+                           {"l2_edge", strength_json(s.l2_edge)},
                            {"class_weights", s.class_weights}};
+    if (s.selection) doc["training"]["selection"] = selection_json(*s.selection);
   }
   return doc.dump(1) + "\n";
 }
@@ -149,6 +170,39 @@ class Reader {
   }
   double number(const json& obj, const std::string& field, const std::string& key) const {
     return number(member(obj, field, key), join(field, key));
+  }
+  // An L2 strength: a finite number >= 0, or null for "no edges".
+  double strength(const json& obj, const std::string& field, const std::string& key) const {
+    const json& v = member(obj, field, key);
+    if (v.is_null()) return kNoEdges;
+    const double x = number(v, join(field, key));
+    if (x < 0.0) fail(join(field, key), "expected a number >= 0 or null");
+    return x;
+  }
+  SelectionResult selection(const json& j, const std::string& f) const {
+    SelectionResult r;
+    r.scheme = string(j, f, "scheme");
+    r.folds = integer(j, f, "folds");
+    r.solver = string(j, f, "solver");
+    r.note = string(j, f, "note");
+    r.chosen = integer(j, f, "chosen");
+    r.seconds = number(j, f, "seconds");
+    const json& cs = member(j, f, "candidates");
+    if (!cs.is_array()) fail(f + ".candidates", "expected an array");
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      const std::string cf = f + ".candidates[" + std::to_string(k) + "]";
+      SelectionCandidate c;
+      c.variant = string(cs[k], cf, "variant");
+      c.l2_node = strength(cs[k], cf, "l2_node");
+      c.l2_edge = strength(cs[k], cf, "l2_edge");
+      c.correct = integer(cs[k], cf, "correct");
+      c.total = integer(cs[k], cf, "total");
+      if (c.correct < 0 || c.total < c.correct) fail(cf, "expected 0 <= correct <= total");
+      r.candidates.push_back(c);
+    }
+    if (r.chosen < -1 || r.chosen >= static_cast<int>(r.candidates.size()))
+      fail(f + ".chosen", "expected -1 or an index into candidates");
+    return r;
   }
   int integer(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
@@ -382,8 +436,18 @@ class Reader {
       s.num_graphs = integer(j, f, "num_graphs");
       s.num_parameters = integer(j, f, "num_parameters");
       s.l2_node = number(j, f, "l2_node");
-      s.l2_edge = number(j, f, "l2_edge");
+      s.l2_edge = strength(j, f, "l2_edge");
       s.class_weights = boolean(j, f, "class_weights");
+      if (const auto o = j.find("objective"); o != j.end()) {
+        s.objective = string(j, f, "objective");
+        try {
+          (void)parse_objective_kind(s.objective);
+        } catch (const OptionsError& e) {
+          fail(f + ".objective", e.what());
+        }
+      }
+      if (const auto sel = j.find("selection"); sel != j.end() && !sel->is_null())
+        s.selection = selection(*sel, f + ".selection");
       out.training = s;
     }
     return out;

@@ -1,0 +1,305 @@
+#include "pgm/model_selection.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+
+namespace pgm {
+
+void SelectionOptions::validate() const {
+  if (folds < 2) throw OptionsError("SelectionOptions.folds must be >= 2");
+  if (num_threads < 0) throw OptionsError("SelectionOptions.num_threads must be >= 0");
+  if (!(ftol_rel > 0.0 && std::isfinite(ftol_rel))) throw OptionsError("SelectionOptions.ftol_rel must be finite and > 0");
+  if (max_graphs < 0) throw OptionsError("SelectionOptions.max_graphs must be >= 0");
+  if (grid.l2_node.empty()) throw OptionsError("SelectionOptions.grid.l2_node must not be empty");
+  if (grid.l2_edge.empty() && !grid.allow_no_edges)
+    throw OptionsError("SelectionOptions.grid.l2_edge must not be empty");
+  for (double v : grid.l2_node)
+    if (!(v >= 0.0 && std::isfinite(v))) throw OptionsError("SelectionOptions.grid.l2_node values must be finite and >= 0");
+  for (double v : grid.l2_edge)
+    if (!(v >= 0.0 && std::isfinite(v))) throw OptionsError("SelectionOptions.grid.l2_edge values must be finite and >= 0");
+}
+
+std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_folds, std::string* scheme) {
+  std::vector<Fold> folds;
+  if (graphs.size() < 2 || max_folds < 2) return folds;
+  std::unordered_map<std::string, int> index;
+  std::vector<int> group_of(graphs.size());
+  for (std::size_t g = 0; g < graphs.size(); ++g) {
+    auto [it, inserted] = index.try_emplace(graphs[g].group, static_cast<int>(index.size()));
+    group_of[g] = it->second;
+  }
+  const int groups = static_cast<int>(index.size());
+  std::vector<int> fold_of(graphs.size());
+  int k = 0;
+  std::string kind;
+  if (groups >= 2) {
+    k = std::min(groups, max_folds);
+    kind = groups <= max_folds ? "leave-one-group-out" : "groups in " + std::to_string(k) + " folds";
+    for (std::size_t g = 0; g < graphs.size(); ++g) fold_of[g] = group_of[g] % k;
+  } else {
+    k = std::min(static_cast<int>(graphs.size()), max_folds);
+    kind = "graphs in " + std::to_string(k) + " folds";
+    for (std::size_t g = 0; g < graphs.size(); ++g) fold_of[g] = static_cast<int>(g) % k;
+  }
+  folds.resize(static_cast<std::size_t>(k));
+  for (int f = 0; f < k; ++f) folds[static_cast<std::size_t>(f)].test_group = "inner fold " + std::to_string(f + 1);
+  for (std::size_t g = 0; g < graphs.size(); ++g)
+    for (int f = 0; f < k; ++f)
+      (fold_of[g] == f ? folds[static_cast<std::size_t>(f)].test : folds[static_cast<std::size_t>(f)].train)
+          .push_back(static_cast<int>(g));
+  if (scheme != nullptr) *scheme = kind;
+  return folds;
+}
+
+namespace {
+
+std::vector<LabelledCrfGraph> pick(std::span<const LabelledCrfGraph> graphs, const std::vector<int>& idx) {
+  std::vector<LabelledCrfGraph> out;
+  out.reserve(idx.size());
+  for (int i : idx) out.push_back(graphs[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+// Trains `model` (from its current weights) with the given strengths on
+// `train_graphs` (without edges when l2_edge is kNoEdges).
+TrainingSummary fit_in_place(CrfModel& model, std::span<const LabelledCrfGraph> train_graphs,
+                             ObjectiveOptions objective, const TrainerOptions& trainer, double l2_node,
+                             double l2_edge, bool standardize) {
+  objective.l2_node = l2_node;
+  TrainingSummary s;
+  if (l2_edge == kNoEdges) {
+    objective.l2_edge = 0.0;
+    const std::vector<LabelledCrfGraph> local = drop_edges(train_graphs);
+    s = train(model, local, objective, trainer, standardize);
+  } else {
+    objective.l2_edge = l2_edge;
+    s = train(model, train_graphs, objective, trainer, standardize);
+  }
+  s.l2_edge = l2_edge;
+  return s;
+}
+
+CrfModel zero_weights(const CrfModel& prototype) {
+  CrfModel model = prototype;
+  const std::vector<double> zero(static_cast<std::size_t>(model.num_parameters()), 0.0);
+  model.set_parameters(zero);
+  return model;
+}
+
+// The inner folds' data, each fold's training and test graphs copied once.
+struct FoldData {
+  std::vector<LabelledCrfGraph> train;
+  std::vector<LabelledCrfGraph> test;
+  std::vector<LabelledCrfGraph> test_local;  // test graphs without edges
+};
+
+// Runs `job(fold)` for every fold on `threads` threads; rethrows the first
+// error.
+template <class Job>
+void for_each_fold(std::size_t folds, int threads, const Job& job) {
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    for (std::size_t f = next++; f < folds; f = next++) {
+      try {
+        job(f);
+      } catch (...) {
+        const std::lock_guard lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(folds)));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// Scores a path of candidates of one model structure. In each fold the
+// candidates are trained in order of decreasing regularisation, each from
+// the weights of the one before (a warm start; the objectives are convex, so
+// the end point is the same as from zero up to the stopping tolerance), the
+// first from `start` (per fold; empty: zero weights).
+class Scorer {
+ public:
+  Scorer(std::span<const LabelledCrfGraph> graphs, const std::vector<Fold>& folds, const ObjectiveOptions& objective,
+         const TrainerOptions& trainer, const MapSolver& solver, const SelectionOptions& options, int threads,
+         bool standardize)
+      : objective_(objective), trainer_(trainer), solver_(solver), threads_(threads), standardize_(standardize) {
+    objective_.num_threads = 1;  // the folds run in parallel instead
+    trainer_.callback = {};
+    trainer_.ftol_rel = std::max(trainer_.ftol_rel, options.ftol_rel);
+    for (const Fold& f : folds) {
+      std::vector<int> train = f.train;
+      if (options.max_graphs > 0 && static_cast<int>(train.size()) > options.max_graphs) {
+        std::vector<int> kept;
+        const std::size_t n = train.size();
+        const std::size_t m = static_cast<std::size_t>(options.max_graphs);
+        for (std::size_t i = 0; i < m; ++i) kept.push_back(train[i * n / m]);
+        train = std::move(kept);
+      }
+      FoldData d{pick(graphs, train), pick(graphs, f.test), {}};
+      d.test_local = drop_edges(d.test);
+      data_.push_back(std::move(d));
+    }
+  }
+
+  std::size_t folds() const { return data_.size(); }
+
+  // Scores `cands` (in place). Returns, per fold, the trained weights of
+  // each candidate (in `cands` order).
+  std::vector<std::vector<std::vector<double>>> score(const CrfModel& prototype,
+                                                      std::vector<SelectionCandidate>& cands,
+                                                      const std::vector<std::vector<double>>& start) const {
+    const std::size_t n = data_.size();
+    std::vector<std::size_t> order(cands.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      if (cands[a].l2_edge != cands[b].l2_edge) return cands[a].l2_edge > cands[b].l2_edge;
+      return cands[a].l2_node > cands[b].l2_node;
+    });
+    std::vector<std::vector<int>> correct(n, std::vector<int>(cands.size(), 0));
+    std::vector<std::vector<int>> total(n, std::vector<int>(cands.size(), 0));
+    std::vector<std::vector<std::vector<double>>> weights(n, std::vector<std::vector<double>>(cands.size()));
+    for_each_fold(n, threads_, [&](std::size_t f) {
+      const FoldData& d = data_[f];
+      CrfModel model = zero_weights(prototype);
+      if (!start.empty() && !start[f].empty()) model.set_parameters(start[f]);
+      for (std::size_t k : order) {
+        const SelectionCandidate& c = cands[k];
+        fit_in_place(model, d.train, objective_, trainer_, c.l2_node, c.l2_edge, standardize_);
+        weights[f][k].assign(model.parameters().begin(), model.parameters().end());
+        const std::vector<LabelledCrfGraph>& test = c.l2_edge == kNoEdges ? d.test_local : d.test;
+        const std::vector<Assignment> pred = predict(model, test, solver_);
+        for (std::size_t g = 0; g < test.size(); ++g)
+          for (std::size_t i = 0; i < test[g].labels.size(); ++i) {
+            if (test[g].labels[i] < 0) continue;  // unlabelled
+            ++total[f][k];
+            correct[f][k] += pred[g][i] == test[g].labels[i];
+          }
+      }
+    });
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      cands[k].correct = 0;
+      cands[k].total = 0;
+      for (std::size_t f = 0; f < n; ++f) {
+        cands[k].correct += correct[f][k];
+        cands[k].total += total[f][k];
+      }
+    }
+    return weights;
+  }
+
+ private:
+  ObjectiveOptions objective_;
+  TrainerOptions trainer_;
+  const MapSolver& solver_;
+  int threads_;
+  bool standardize_;
+  std::vector<FoldData> data_;
+};
+
+// a better than b: a higher score, or an equal score and stronger
+// regularisation (no edges strongest).
+bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
+  const long lhs = static_cast<long>(a.correct) * b.total;
+  const long rhs = static_cast<long>(b.correct) * a.total;
+  if (lhs != rhs) return lhs > rhs;
+  if (a.l2_edge != b.l2_edge) return a.l2_edge > b.l2_edge;
+  return a.l2_node > b.l2_node;
+}
+
+}  // namespace
+
+SelectionResult select_hyperparameters(std::span<const ModelVariant> variants,
+                                       std::span<const LabelledCrfGraph> graphs, const ObjectiveOptions& objective,
+                                       const TrainerOptions& trainer, const MapSolver& solver,
+                                       const SelectionOptions& options, bool standardize) {
+  options.validate();
+  objective.validate();
+  trainer.validate();
+  if (variants.empty()) throw OptionsError("select_hyperparameters: no model variant given");
+  const auto start = std::chrono::steady_clock::now();
+  SelectionResult r;
+  r.solver = solver.name();
+  const std::vector<Fold> folds = inner_folds(graphs, options.folds, &r.scheme);
+  r.folds = static_cast<int>(folds.size());
+  if (folds.empty()) {
+    r.note = "not selected: inner cross-validation needs at least two training graphs";
+    return r;
+  }
+  const int threads = options.num_threads > 0 ? options.num_threads
+                                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const Scorer scorer(graphs, folds, objective, trainer, solver, options, threads, standardize);
+
+  // Step 1: l2_node on the local model.
+  std::vector<SelectionCandidate> local;
+  for (double l2n : options.grid.l2_node) local.push_back({"", l2n, kNoEdges, 0, 0});
+  const auto local_weights = scorer.score(variants.front().prototype, local, {});
+  int best_local = 0;
+  for (std::size_t k = 1; k < local.size(); ++k)
+    if (better(local[k], local[static_cast<std::size_t>(best_local)])) best_local = static_cast<int>(k);
+  r.candidates = local;
+  const double l2_node = local[static_cast<std::size_t>(best_local)].l2_node;
+  r.chosen = options.grid.allow_no_edges ? best_local : -1;
+
+  // Step 2: l2_edge per variant, with that l2_node, each fold starting from
+  // its local model's node weights.
+  const bool has_edges = std::any_of(graphs.begin(), graphs.end(),
+                                     [](const LabelledCrfGraph& g) { return !g.graph.edges.empty(); });
+  if (has_edges && variants.front().prototype.num_edge_types() > 0 && !options.grid.l2_edge.empty()) {
+    for (const ModelVariant& v : variants) {
+      std::vector<std::vector<double>> start(scorer.folds());
+      const int node_weights = v.prototype.num_node_parameters();
+      for (std::size_t f = 0; f < start.size(); ++f) {
+        const std::vector<double>& w = local_weights[f][static_cast<std::size_t>(best_local)];
+        start[f].assign(static_cast<std::size_t>(v.prototype.num_parameters()), 0.0);
+        std::copy(w.begin(), w.begin() + node_weights, start[f].begin());
+      }
+      std::vector<SelectionCandidate> cands;
+      for (double l2e : options.grid.l2_edge) cands.push_back({v.name, l2_node, l2e, 0, 0});
+      scorer.score(v.prototype, cands, start);
+      for (const SelectionCandidate& c : cands) {
+        r.candidates.push_back(c);
+        const int i = static_cast<int>(r.candidates.size()) - 1;
+        if (r.chosen < 0 || better(c, r.candidates[static_cast<std::size_t>(r.chosen)])) r.chosen = i;
+      }
+    }
+  }
+  if (r.chosen < 0) r.chosen = best_local;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+SelectedModel train_selected(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
+                             const ObjectiveOptions& objective, const TrainerOptions& trainer,
+                             const MapSolver& solver, const SelectionOptions& options, bool standardize) {
+  SelectionResult sel = select_hyperparameters(variants, graphs, objective, trainer, solver, options, standardize);
+  const SelectionCandidate* best = sel.best();
+  const ModelVariant* variant = &variants.front();
+  double l2_node = objective.l2_node;
+  double l2_edge = objective.l2_edge;
+  if (best != nullptr) {
+    for (const ModelVariant& v : variants)
+      if (v.name == best->variant) variant = &v;
+    l2_node = best->l2_node;
+    l2_edge = best->l2_edge;
+  }
+  SelectedModel out{zero_weights(variant->prototype), {}, variant->name};
+  out.training = fit_in_place(out.model, graphs, objective, trainer, l2_node, l2_edge, standardize);
+  out.training.selection = std::move(sel);
+  return out;
+}
+
+}  // namespace pgm

@@ -1,0 +1,260 @@
+#include "pgm/model_selection.hpp"
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "crf_test_util.hpp"
+#include "pgm/crf_model_io.hpp"
+#include "pgm/methods.hpp"
+
+namespace pgm {
+namespace {
+
+using testing::exact_sample;
+using testing::random_graph;
+using testing::small_model;
+
+std::vector<LabelledCrfGraph> graphs_in_groups(int graphs, int groups) {
+  std::vector<LabelledCrfGraph> out(static_cast<std::size_t>(graphs));
+  for (int g = 0; g < graphs; ++g) out[static_cast<std::size_t>(g)].group = "s" + std::to_string(g % groups);
+  return out;
+}
+
+// Every graph is tested exactly once, never trained on in its own fold, and a
+// group is never split.
+void expect_partition(const std::vector<LabelledCrfGraph>& graphs, const std::vector<Fold>& folds) {
+  std::vector<int> tested(graphs.size(), 0);
+  for (const Fold& f : folds) {
+    std::set<std::string> test_groups;
+    for (int i : f.test) {
+      ++tested[static_cast<std::size_t>(i)];
+      test_groups.insert(graphs[static_cast<std::size_t>(i)].group);
+    }
+    EXPECT_EQ(f.train.size() + f.test.size(), graphs.size());
+    for (int i : f.train) EXPECT_EQ(std::count(f.test.begin(), f.test.end(), i), 0);
+    if (graphs.front().group != graphs.back().group) {
+      for (int i : f.train) EXPECT_EQ(test_groups.count(graphs[static_cast<std::size_t>(i)].group), 0u);
+    }
+  }
+  for (int t : tested) EXPECT_EQ(t, 1);
+}
+
+TEST(InnerFolds, LeaveOneGroupOutUpToTheFoldCount) {
+  const auto graphs = graphs_in_groups(12, 4);
+  std::string scheme;
+  const auto folds = inner_folds(graphs, 5, &scheme);
+  EXPECT_EQ(folds.size(), 4u);
+  EXPECT_EQ(scheme, "leave-one-group-out");
+  expect_partition(graphs, folds);
+}
+
+TEST(InnerFolds, ManyGroupsAreDealtIntoKFolds) {
+  const auto graphs = graphs_in_groups(30, 10);
+  std::string scheme;
+  const auto folds = inner_folds(graphs, 3, &scheme);
+  EXPECT_EQ(folds.size(), 3u);
+  EXPECT_EQ(scheme, "groups in 3 folds");
+  expect_partition(graphs, folds);
+}
+
+TEST(InnerFolds, OneGroupIsSplitByGraph) {
+  const auto graphs = graphs_in_groups(7, 1);
+  std::string scheme;
+  const auto folds = inner_folds(graphs, 5, &scheme);
+  EXPECT_EQ(folds.size(), 5u);
+  EXPECT_EQ(scheme, "graphs in 5 folds");
+  expect_partition(graphs, folds);
+  EXPECT_TRUE(inner_folds(graphs_in_groups(1, 1), 5).empty());
+}
+
+// A CRF whose context decides: weak local evidence, strong agreement of
+// neighbours on edges with a large feature.
+CrfModel context_truth() {
+  CrfModel truth = small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull);
+  std::vector<double> w(static_cast<std::size_t>(truth.num_parameters()), 0.0);
+  for (int l = 0; l < 3; ++l) w[static_cast<std::size_t>(l * 2)] = 0.4 * (l - 1);  // feature, per class
+  const auto idx = truth.edge_parameter_index(0);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const std::size_t base = (static_cast<std::size_t>(a) + 3u * static_cast<std::size_t>(b)) * 2u;
+      w[static_cast<std::size_t>(idx[base + 0])] = a == b ? 0.9 : -0.2;
+      w[static_cast<std::size_t>(idx[base + 1])] = a == b ? 1.0 : 0.0;
+    }
+  truth.set_parameters(w);
+  return truth;
+}
+
+std::vector<LabelledCrfGraph> sampled(const CrfModel& truth, int count, std::mt19937& rng) {
+  std::vector<LabelledCrfGraph> out;
+  for (int g = 0; g < count; ++g) {
+    LabelledCrfGraph lg = random_graph(truth, 6, 0.6, false, rng, "scene" + std::to_string(g % 6));
+    lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
+    out.push_back(std::move(lg));
+  }
+  return out;
+}
+
+SelectionOptions small_grid() {
+  SelectionOptions o;
+  o.grid.l2_node = {1e-2, 1.0};
+  o.grid.l2_edge = {1e-2, 1.0, 100.0};
+  o.folds = 3;
+  return o;
+}
+
+TEST(ModelSelection, ScoresAreThoseOfTrainingAndTestingEachInnerFold) {
+  std::mt19937 rng(11);
+  const CrfModel truth = context_truth();
+  const auto graphs = sampled(truth, 36, rng);
+  const CrfModel prototype = small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull);
+  const std::vector<ModelVariant> variants{{"full", prototype}};
+  const auto icm = make_map_solver(Method::kIcm);
+  ObjectiveOptions po;
+  TrainerOptions to;
+  const SelectionResult r = select_hyperparameters(variants, graphs, po, to, *icm, small_grid());
+  ASSERT_EQ(r.candidates.size(), 2u + 3u);
+  EXPECT_EQ(r.folds, 3);
+  EXPECT_EQ(r.scheme, "groups in 3 folds");
+
+  // Recompute one candidate of each step by hand.
+  const auto folds = inner_folds(graphs, 3);
+  for (const std::size_t k : {std::size_t{0}, std::size_t{3}}) {
+    const SelectionCandidate& c = r.candidates[k];
+    int correct = 0;
+    int total = 0;
+    for (const Fold& f : folds) {
+      std::vector<LabelledCrfGraph> train_set;
+      std::vector<LabelledCrfGraph> test_set;
+      for (int i : f.train) train_set.push_back(graphs[static_cast<std::size_t>(i)]);
+      for (int i : f.test) test_set.push_back(graphs[static_cast<std::size_t>(i)]);
+      if (c.l2_edge == kNoEdges) {
+        train_set = drop_edges(train_set);
+        test_set = drop_edges(test_set);
+      }
+      CrfModel m = prototype;
+      ObjectiveOptions o;
+      o.l2_node = c.l2_node;
+      o.l2_edge = c.l2_edge == kNoEdges ? 0.0 : c.l2_edge;
+      train(m, train_set, o, to);
+      const auto pred = predict(m, test_set, *icm);
+      for (std::size_t g = 0; g < test_set.size(); ++g)
+        for (std::size_t i = 0; i < test_set[g].labels.size(); ++i) {
+          ++total;
+          correct += pred[g][i] == test_set[g].labels[i];
+        }
+    }
+    EXPECT_EQ(c.correct, correct) << "candidate " << k;
+    EXPECT_EQ(c.total, total) << "candidate " << k;
+  }
+  // The chosen one has the best score; among equals the strongest.
+  const SelectionCandidate* best = r.best();
+  ASSERT_NE(best, nullptr);
+  for (const SelectionCandidate& c : r.candidates) EXPECT_LE(c.accuracy(), best->accuracy());
+}
+
+TEST(ModelSelection, ContextThatDecidesIsKeptAndTheResultDoesNotDependOnThreads) {
+  std::mt19937 rng(3);
+  const auto graphs = sampled(context_truth(), 48, rng);
+  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const auto icm = make_map_solver(Method::kIcm);
+  SelectionOptions one = small_grid();
+  one.num_threads = 1;
+  SelectionOptions three = small_grid();
+  three.num_threads = 3;
+  const SelectionResult a = select_hyperparameters(variants, graphs, {}, {}, *icm, one);
+  const SelectionResult b = select_hyperparameters(variants, graphs, {}, {}, *icm, three);
+  EXPECT_EQ(a, b);
+  ASSERT_NE(a.best(), nullptr);
+  EXPECT_NE(a.best()->l2_edge, kNoEdges) << "the context of this model decides; the local model must lose";
+  EXPECT_EQ(a.best()->variant, "full");
+}
+
+TEST(ModelSelection, EdgesThatCarryNothingLoseToTheLocalModel) {
+  // Labels from a model without edges; the edges' features are noise.
+  std::mt19937 rng(5);
+  CrfModel truth = small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull);
+  std::vector<double> w(static_cast<std::size_t>(truth.num_parameters()), 0.0);
+  for (int l = 0; l < 3; ++l) {
+    w[static_cast<std::size_t>(l * 2)] = 1.2 * (l - 1);
+    w[static_cast<std::size_t>(l * 2 + 1)] = 0.3 * l;
+  }
+  truth.set_parameters(w);
+  const auto graphs = sampled(truth, 30, rng);
+  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const auto icm = make_map_solver(Method::kIcm);
+  SelectionOptions o = small_grid();
+  o.grid.l2_edge = {1e-3, 1e-2};  // only weak edge regularisation competes with no edges
+  const SelectionResult r = select_hyperparameters(variants, graphs, {}, {}, *icm, o);
+  ASSERT_NE(r.best(), nullptr);
+  EXPECT_EQ(r.best()->l2_edge, kNoEdges);
+}
+
+TEST(ModelSelection, TrainSelectedUsesTheChoiceAndRecordsIt) {
+  std::mt19937 rng(8);
+  const auto graphs = sampled(context_truth(), 24, rng);
+  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)},
+                                           {"potts", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kPotts)}};
+  const auto icm = make_map_solver(Method::kIcm);
+  const SelectedModel m = train_selected(variants, graphs, {}, {}, *icm, small_grid());
+  ASSERT_TRUE(m.training.selection.has_value());
+  const SelectionCandidate* best = m.training.selection->best();
+  ASSERT_NE(best, nullptr);
+  EXPECT_EQ(m.training.l2_node, best->l2_node);
+  EXPECT_EQ(m.training.l2_edge, best->l2_edge);
+  if (best->l2_edge != kNoEdges) {
+    EXPECT_EQ(m.variant, best->variant);
+    EXPECT_EQ(m.model.num_parameters(),
+              (best->variant == "potts" ? variants[1] : variants[0]).prototype.num_parameters());
+  }
+  EXPECT_EQ(m.training.selection->candidates.size(), 2u + 2u * 3u);
+
+  // The model file keeps the selection, "no edges" included.
+  TrainingSummary s = m.training;
+  s.selection->candidates.front().l2_edge = kNoEdges;
+  const CrfModelFile back = parse_crf_model(format_crf_model(m.model, s));
+  ASSERT_TRUE(back.training.has_value());
+  ASSERT_TRUE(back.training->selection.has_value());
+  EXPECT_EQ(*back.training->selection, *s.selection);
+  EXPECT_EQ(back.training->objective, "pseudo-likelihood");
+}
+
+TEST(ModelSelection, OneGraphCannotBeSelectedAndSaysSo) {
+  std::mt19937 rng(9);
+  const auto graphs = sampled(context_truth(), 1, rng);
+  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const auto icm = make_map_solver(Method::kIcm);
+  ObjectiveOptions po;
+  po.l2_node = 0.5;
+  po.l2_edge = 0.25;
+  const SelectedModel m = train_selected(variants, graphs, po, {}, *icm, small_grid());
+  ASSERT_TRUE(m.training.selection.has_value());
+  EXPECT_EQ(m.training.selection->chosen, -1);
+  EXPECT_NE(m.training.selection->note.find("two training graphs"), std::string::npos);
+  EXPECT_EQ(m.training.l2_node, 0.5);
+  EXPECT_EQ(m.training.l2_edge, 0.25);
+}
+
+TEST(ModelSelection, BadOptionsAreRefused) {
+  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const auto icm = make_map_solver(Method::kIcm);
+  std::mt19937 rng(1);
+  const auto graphs = sampled(context_truth(), 4, rng);
+  SelectionOptions o;
+  o.folds = 1;
+  EXPECT_THROW(select_hyperparameters(variants, graphs, {}, {}, *icm, o), OptionsError);
+  o = {};
+  o.grid.l2_node = {};
+  EXPECT_THROW(select_hyperparameters(variants, graphs, {}, {}, *icm, o), OptionsError);
+  o = {};
+  o.grid.l2_edge = {-1.0};
+  EXPECT_THROW(select_hyperparameters(variants, graphs, {}, {}, *icm, o), OptionsError);
+  EXPECT_THROW(select_hyperparameters({}, graphs, {}, {}, *icm, {}), OptionsError);
+}
+
+}  // namespace
+}  // namespace pgm
