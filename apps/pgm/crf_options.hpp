@@ -1,7 +1,8 @@
 #pragma once
 // Flags shared by `pgm train` and `pgm crossval`: how a model is built from a
-// dataset's schema (unary mode, biases, ties) and how it is trained, plus the
-// report printing shared with `pgm evaluate`.
+// dataset's schema (unary mode, biases, ties), how its L2 strengths are
+// chosen (given, or by inner cross-validation: "auto") and how it is
+// trained, plus the report printing shared with `pgm evaluate`.
 
 #include <algorithm>
 #include <chrono>
@@ -25,21 +26,32 @@
 #include "pgm/crf_trainer.hpp"
 #include "pgm/evaluation.hpp"
 #include "pgm/methods.hpp"
+#include "pgm/model_selection.hpp"
 #include "pgm/pseudo_likelihood.hpp"
 
 namespace pgm_app {
 
 struct CrfTrainFlags {
   std::string unary_mode = "confidence_scaled";
-  bool node_bias = false;
-  bool edge_bias = false;
-  std::string default_tie = "full";
+  // Defaults from the study on shelf datasets of seeds 1 and 2
+  // (docs/pgm/training.md, "Parameter sharing"): a class prior, a symmetric
+  // class co-occurrence matrix, and one Potts weight per edge feature.
+  bool node_bias = true;
+  bool edge_bias = true;
+  std::string default_tie = "potts";
+  std::string bias_tie = "symmetric";
   std::vector<std::string> ties;  // NAME=KIND or NAME=transpose:SOURCE
   bool no_standardize = false;
   bool unary_only = false;
   std::optional<double> l2;  // both strengths at once; empty = --l2-node and --l2-edge apply
-  double l2_node = 1e-3;
-  double l2_edge = 1e-3;
+  std::string l2_node = "auto";  // a number, or "auto" (inner cross-validation)
+  std::string l2_edge = "auto";
+  std::vector<std::string> select_ties;  // variants: KIND or KIND/BIASKIND
+  int inner_folds = 5;
+  std::string select_by = "icm";
+  std::vector<double> grid_l2_node;  // empty: the library's grid
+  std::vector<double> grid_l2_edge;
+  std::string objective = "pseudo-likelihood";
   std::string class_weights = "none";
   std::string algorithm = "lbfgs";
   double ftol_rel = 1e-7;
@@ -53,9 +65,16 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
   cmd.add_option("--unary-mode", f.unary_mode,
                  "How confidences enter the unary: linear (Eq. 2), confidence_scaled (Eq. 7), confidence_prior")
       ->capture_default_str();
-  cmd.add_flag("--node-bias", f.node_bias, "Add a bias feature to every node type (a learnt class prior)");
-  cmd.add_flag("--edge-bias", f.edge_bias, "Add a bias feature to every edge type (class co-occurrence)");
-  cmd.add_option("--ties", f.default_tie, "Weight tie of every edge feature: full, symmetric or diagonal")
+  cmd.add_flag("--node-bias,!--no-node-bias", f.node_bias,
+               "Add a bias feature to every node type (a learnt class prior); on by default");
+  cmd.add_flag("--edge-bias,!--no-edge-bias", f.edge_bias,
+               "Add a bias feature to every edge type (the class co-occurrence matrix); on by default");
+  cmd.add_option("--ties", f.default_tie,
+                 "Weight tie of every edge feature: potts, full, symmetric or diagonal (edge types whose ends have "
+                 "different classes get full)")
+      ->capture_default_str();
+  cmd.add_option("--bias-tie", f.bias_tie,
+                 "Weight tie of the edge bias (the class co-occurrence matrix): symmetric, full, diagonal or potts")
       ->capture_default_str();
   cmd.add_option("--tie", f.ties,
                  "Tie of one edge feature, NAME=KIND (full, symmetric, diagonal) or NAME=transpose:OTHER; repeatable");
@@ -63,14 +82,40 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
   cmd.add_flag("--unary-only", f.unary_only, "Drop all edges: local features only");
   cmd.add_option_function<double>(
          "--l2", [&f](const double& v) { f.l2 = v; },
-         "L2 strength for node and edge weights (overrides --l2-node and --l2-edge)")
+         "L2 strength for node and edge weights (overrides --l2-node and --l2-edge; no selection)")
       ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--l2-node", f.l2_node, "L2 strength for node weights")
+  const auto auto_or_strength = CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text == "auto") return {};
+        const auto v = flag_checks::finite_value(text);
+        if (!v || *v < 0.0) return "expected auto or a finite number >= 0, found '" + text + "'";
+        return {};
+      },
+      "auto|NUMBER");
+  cmd.add_option("--l2-node", f.l2_node,
+                 "L2 strength for node weights, or auto (chosen by inner cross-validation)")
       ->capture_default_str()
-      ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--l2-edge", f.l2_edge, "L2 strength for edge weights")
+      ->check(auto_or_strength);
+  cmd.add_option("--l2-edge", f.l2_edge,
+                 "L2 strength for edge weights, or auto (chosen by inner cross-validation, \"no edges\" included)")
       ->capture_default_str()
+      ->check(auto_or_strength);
+  cmd.add_option("--select-ties", f.select_ties,
+                 "Edge tie variants the selection chooses among, KIND or KIND/BIASKIND (e.g. full,potts/symmetric); "
+                 "needs --l2-edge auto")
+      ->delimiter(',');
+  cmd.add_option("--inner-folds", f.inner_folds, "Inner cross-validation folds of the selection, at most")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000));
+  cmd.add_option("--select-by", f.select_by, "MAP method scoring the selection's candidates")->capture_default_str();
+  cmd.add_option("--l2-grid-node", f.grid_l2_node, "Grid of node L2 strengths for the selection (comma-separated)")
+      ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
+  cmd.add_option("--l2-grid-edge", f.grid_l2_edge, "Grid of edge L2 strengths for the selection (comma-separated)")
+      ->delimiter(',')
+      ->check(flag_checks::finite_non_negative());
+  cmd.add_option("--objective", f.objective, "Training objective: pseudo-likelihood, likelihood, bethe, max-margin")
+      ->capture_default_str();
   cmd.add_option("--class-weights", f.class_weights, "none, or inverse (inverse class frequency)")
       ->capture_default_str();
   cmd.add_option("--algorithm", f.algorithm, "NLopt algorithm: lbfgs, tnewton, varmetric, mma, ccsaq")
@@ -84,8 +129,10 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
   cmd.add_flag("--quiet", f.quiet, "No progress output on stderr");
 }
 
-/// The model a dataset's schema gets under the flags (zero weights).
-inline pgm::CrfModel build_model(const pgm::CrfSchema& schema, const CrfTrainFlags& f) {
+/// The model a dataset's schema gets under the flags (zero weights), with
+/// `tie` / `bias_tie` in place of --ties / --bias-tie when given.
+inline pgm::CrfModel build_model(const pgm::CrfSchema& schema, const CrfTrainFlags& f, const std::string& tie = {},
+                                 const std::string& bias_tie = {}) {
   const pgm::UnaryMode mode = pgm::parse_unary_mode(f.unary_mode);
   std::vector<pgm::NodeType> nts = schema.node_types;
   for (pgm::NodeType& nt : nts) {
@@ -94,13 +141,25 @@ inline pgm::CrfModel build_model(const pgm::CrfSchema& schema, const CrfTrainFla
   }
   std::vector<pgm::EdgeType> ets;
   if (!f.unary_only) ets = schema.edge_types;
-  const pgm::TieKind def = pgm::parse_tie_kind(f.default_tie);
+  const pgm::TieKind def = pgm::parse_tie_kind(tie.empty() ? f.default_tie : tie);
   if (def == pgm::TieKind::kTranspose) throw std::invalid_argument("--ties: transpose needs a source feature; use --tie");
+  const std::string bias_name = !bias_tie.empty() ? bias_tie : !tie.empty() ? tie : f.bias_tie;
+  // Ties that need the same classes at both ends fall back to full where
+  // an edge type joins node types of different classes.
+  const auto fitting = [&](pgm::TieKind k, const pgm::EdgeType& et) {
+    if (k == pgm::TieKind::kFull) return k;
+    const auto& c1 = schema.node_types[static_cast<std::size_t>(et.first)].classes;
+    const auto& c2 = schema.node_types[static_cast<std::size_t>(et.second)].classes;
+    return c1.size() == c2.size() ? k : pgm::TieKind::kFull;
+  };
+  const pgm::TieKind bias_kind = bias_name.empty() ? def : pgm::parse_tie_kind(bias_name);
+  if (bias_kind == pgm::TieKind::kTranspose) throw std::invalid_argument("--bias-tie: transpose is not a bias tie");
   std::vector<bool> used(f.ties.size(), false);
   for (pgm::EdgeType& et : ets) {
     et.bias = f.edge_bias;
     const int nf = et.num_effective_features();
-    et.ties.assign(static_cast<std::size_t>(nf), pgm::WeightTie{def, -1});
+    et.ties.assign(static_cast<std::size_t>(nf), pgm::WeightTie{fitting(def, et), -1});
+    if (et.bias) et.ties.back() = pgm::WeightTie{fitting(bias_kind, et), -1};
     for (std::size_t k = 0; k < f.ties.size(); ++k) {
       const std::string& spec = f.ties[k];
       const auto eq = spec.find('=');
@@ -132,11 +191,13 @@ inline pgm::CrfModel build_model(const pgm::CrfSchema& schema, const CrfTrainFla
   return pgm::CrfModel(std::move(nts), std::move(ets));
 }
 
-inline pgm::PseudoLikelihoodOptions objective_options(const CrfTrainFlags& f, const pgm::CrfModel& model,
+inline pgm::ObjectiveOptions objective_options(const CrfTrainFlags& f, const pgm::CrfModel& model,
                                                       std::span<const pgm::LabelledCrfGraph> graphs) {
-  pgm::PseudoLikelihoodOptions o;
-  o.l2_node = f.l2.value_or(f.l2_node);
-  o.l2_edge = f.l2.value_or(f.l2_edge);
+  pgm::ObjectiveOptions o;
+  o.kind = pgm::parse_objective_kind(f.objective);
+  // With "auto" these are only the fallback when selection is impossible.
+  o.l2_node = f.l2.value_or(f.l2_node == "auto" ? 1e-3 : std::stod(f.l2_node));
+  o.l2_edge = f.l2.value_or(f.l2_edge == "auto" ? 1e-3 : std::stod(f.l2_edge));
   o.num_threads = f.threads;
   if (f.class_weights == "inverse") {
     o.class_weights = pgm::inverse_frequency_class_weights(model, graphs);
@@ -171,13 +232,88 @@ inline pgm::TrainerOptions trainer_options(const CrfTrainFlags& f, const std::st
   return o;
 }
 
+/// Whether the flags ask for inner cross-validated strengths.
+inline bool selects(const CrfTrainFlags& f) { return !f.l2 && (f.l2_node == "auto" || f.l2_edge == "auto"); }
+
+inline std::string strength_text(double v) {
+  if (v == pgm::kNoEdges) return "no edges";
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+/// One line per candidate of a selection, then the choice.
+inline void print_selection(std::ostream& out, const std::string& label, const pgm::SelectionResult& r) {
+  if (r.chosen < 0) {
+    out << label << "selection: " << r.note << '\n';
+    return;
+  }
+  out << label << "selection (" << r.scheme << ", " << r.folds << " inner folds, scored by " << r.solver
+      << " accuracy, " << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
+      << std::defaultfloat;
+  for (std::size_t k = 0; k < r.candidates.size(); ++k) {
+    const pgm::SelectionCandidate& c = r.candidates[k];
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s  %s %-18s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)\n",
+                  label.c_str(), static_cast<int>(k) == r.chosen ? "*" : " ",
+                  c.variant.empty() ? "(local)" : c.variant.c_str(), strength_text(c.l2_node).c_str(),
+                  strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
+    out << buf;
+  }
+}
+
+/// Trains a model for `graphs` (the schema's type indices) as the flags say:
+/// with the given strengths, or with strengths (and tie variant) chosen by
+/// inner cross-validation inside `graphs`. `label` prefixes progress output.
+inline pgm::SelectedModel fit_model(const pgm::CrfSchema& schema, const CrfTrainFlags& f,
+                                    std::span<const pgm::LabelledCrfGraph> graphs, const std::string& label) {
+  const pgm::CrfModel base = build_model(schema, f);
+  const pgm::ObjectiveOptions po = objective_options(f, base, graphs);
+  if (!selects(f)) {
+    if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
+    pgm::SelectedModel out{base, {}, f.default_tie};
+    out.training = pgm::train(out.model, graphs, po, trainer_options(f, label), !f.no_standardize);
+    return out;
+  }
+  std::vector<pgm::ModelVariant> variants;
+  if (f.select_ties.empty()) {
+    variants.push_back({f.default_tie + (f.bias_tie.empty() ? "" : "/" + f.bias_tie), base});
+  } else {
+    for (const std::string& v : f.select_ties) {
+      const auto slash = v.find('/');
+      const std::string tie = v.substr(0, slash);
+      const std::string bias = slash == std::string::npos ? std::string() : v.substr(slash + 1);
+      variants.push_back({v, build_model(schema, f, tie, bias)});
+    }
+  }
+  pgm::SelectionOptions so;
+  so.folds = f.inner_folds;
+  so.num_threads = f.threads;
+  if (!f.grid_l2_node.empty()) so.grid.l2_node = f.grid_l2_node;
+  if (!f.grid_l2_edge.empty()) so.grid.l2_edge = f.grid_l2_edge;
+  // A strength given explicitly is a one-point grid.
+  if (f.l2_node != "auto") so.grid.l2_node = {std::stod(f.l2_node)};
+  if (f.l2_edge != "auto") {
+    so.grid.l2_edge = {std::stod(f.l2_edge)};
+    so.grid.allow_no_edges = false;
+    if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
+  }
+  if (f.unary_only) so.grid.l2_edge.clear(), so.grid.allow_no_edges = true;
+  const auto solver = pgm::make_map_solver(pgm::parse_method(f.select_by));
+  // The selection's inner fits report no progress; the final fit does.
+  const pgm::TrainerOptions to = trainer_options(f, label);
+  pgm::SelectedModel out = pgm::train_selected(variants, graphs, po, to, *solver, so, !f.no_standardize);
+  return out;
+}
+
 inline void print_summary(std::ostream& out, const std::string& label, const pgm::TrainingSummary& s) {
-  out << label << "training: " << s.algorithm << ", " << s.termination << ", " << s.iterations << " iterations, "
+  if (s.selection) print_selection(out, label, *s.selection);
+  out << label << "training: " << s.objective << ", " << s.algorithm << ", " << s.termination << ", " << s.iterations << " iterations, "
       << s.evaluations << " evaluations, objective " << std::setprecision(8) << s.initial_objective << " -> "
       << s.final_objective << ", |grad| " << std::setprecision(3) << s.gradient_norm << ", " << std::fixed
       << std::setprecision(2) << s.seconds << " s, " << s.num_parameters << " weights, " << s.num_graphs
-      << " graphs\n"
-      << std::defaultfloat;
+      << " graphs, l2_node " << std::defaultfloat << strength_text(s.l2_node) << ", l2_edge "
+      << strength_text(s.l2_edge) << '\n';
 }
 
 inline void print_report(std::ostream& out, const std::string& node_type, const pgm::ClassificationReport& r) {

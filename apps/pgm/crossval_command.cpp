@@ -24,7 +24,10 @@ void add_crossval_command(CLI::App& app) {
   cmd->add_option("--method,-m", args->method, "MAP inference method")->capture_default_str();
   cmd->add_option("--param", args->params, "Method parameter KEY=VALUE; repeatable");
   add_crf_train_flags(*cmd, args->flags);
-  cmd->callback([args]() {
+  cmd->callback([args, cmd]() {
+    // The selection scores candidates with the method the folds are scored by,
+    // unless told otherwise.
+    if (cmd->count("--select-by") == 0) args->flags.select_by = args->method;
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
     const pgm::CrfModel prototype = build_model(ds.schema, args->flags);
     const std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, prototype);
@@ -36,15 +39,13 @@ void add_crossval_command(CLI::App& app) {
     std::cout << "dataset " << args->dataset << ": " << graphs.size() << " graphs, " << folds.size()
               << " groups; " << prototype.num_parameters() << " weights; method " << args->method << '\n';
     int fold_no = 0;
+    // The selection of each fold sees only that fold's training graphs.
     const auto train_fn = [&](std::span<const pgm::LabelledCrfGraph> train) {
       ++fold_no;
-      pgm::CrfModel model = prototype;
       const std::string label = "[fold " + std::to_string(fold_no) + "/" + std::to_string(folds.size()) + "] ";
-      const pgm::PseudoLikelihoodOptions po = objective_options(args->flags, model, train);
-      const pgm::TrainerOptions to = trainer_options(args->flags, label);
-      const pgm::TrainingSummary s = pgm::train(model, train, po, to, !args->flags.no_standardize);
-      if (!args->flags.quiet) print_summary(std::cerr, label, s);
-      return model;
+      pgm::SelectedModel fitted = fit_model(ds.schema, args->flags, train, label);
+      if (!args->flags.quiet) print_summary(std::cerr, label, fitted.training);
+      return std::move(fitted.model);
     };
     const auto predict_fn = [&](const pgm::CrfModel& model, std::span<const pgm::LabelledCrfGraph> test) {
       return pgm::predict(model, test, *solver);

@@ -1,4 +1,5 @@
-// pgm train DATASET --out MODEL: pseudo-likelihood training of a CRF.
+// pgm train DATASET --out MODEL: training of a CRF, its L2 strengths chosen by
+// inner cross-validation unless given.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -17,24 +18,23 @@ void add_train_command(CLI::App& app) {
     CrfTrainFlags flags;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("train", "Train a CRF on a labelled dataset (pseudo-likelihood, NLopt)");
+  CLI::App* cmd = app.add_subcommand("train", "Train a CRF on a labelled dataset (L2 strengths by inner cross-validation unless given)");
   cmd->add_option("DATASET", args->dataset, "Labelled scene graphs (pgm-crf-dataset file)")->required();
   cmd->add_option("--out,-o", args->out, "Model file to write (JSON)")->required();
   add_crf_train_flags(*cmd, args->flags);
   cmd->callback([args]() {
     pgm::ensure_not_an_input(args->out, {args->dataset});
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
-    pgm::CrfModel model = build_model(ds.schema, args->flags);
-    std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, model);
+    const pgm::CrfModel prototype = build_model(ds.schema, args->flags);
+    std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, prototype);
     if (graphs.empty()) throw std::invalid_argument(args->dataset + ": the dataset has no graphs");
     if (!args->flags.quiet)
-      std::cerr << "training " << model.num_parameters() << " weights (" << model.num_node_parameters() << " node, "
-                << model.num_edge_parameters() << " edge) on " << graphs.size() << " graphs\n";
-    const pgm::PseudoLikelihoodOptions po = objective_options(args->flags, model, graphs);
-    const pgm::TrainerOptions to = trainer_options(args->flags, "");
-    const pgm::TrainingSummary s = pgm::train(model, graphs, po, to, !args->flags.no_standardize);
-    pgm::write_crf_model(args->out, model, s);
-    print_summary(std::cout, "", s);
+      std::cerr << "training " << prototype.num_parameters() << " weights (" << prototype.num_node_parameters()
+                << " node, " << prototype.num_edge_parameters() << " edge) on " << graphs.size() << " graphs"
+                << (selects(args->flags) ? ", L2 strengths chosen by inner cross-validation" : "") << '\n';
+    const pgm::SelectedModel fitted = fit_model(ds.schema, args->flags, graphs, "");
+    pgm::write_crf_model(args->out, fitted.model, fitted.training);
+    print_summary(std::cout, "", fitted.training);
     std::cout << "model written to " << args->out << '\n';
   });
 }
