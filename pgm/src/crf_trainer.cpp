@@ -270,9 +270,10 @@ TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w
 }
 
 TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,
-                      const PseudoLikelihoodOptions& objective_options, const TrainerOptions& options,
+                      const ObjectiveOptions& objective_options, const TrainerOptions& options,
                       bool standardize) {
   options.validate();
+  require_labelled(graphs, "training");
   if (standardize) fit_standardization(model, graphs);
   const std::unique_ptr<TrainingObjective> objective = make_objective(model, graphs, objective_options);
   std::vector<double> w(model.parameters().begin(), model.parameters().end());

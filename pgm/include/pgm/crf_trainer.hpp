@@ -109,9 +109,10 @@ TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w
 /// The whole training step: learns the model's standardisation from
 /// `graphs` (when `standardize`), binds the objective, minimises it
 /// from the model's current weights and stores the result in the model.
-/// `graphs` use the model's type indices.
+/// `graphs` use the model's type indices and must all be labelled
+/// (ModelError naming the first unlabelled node otherwise).
 TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,
-                      const PseudoLikelihoodOptions& objective_options, const TrainerOptions& options,
+                      const ObjectiveOptions& objective_options, const TrainerOptions& options,
                       bool standardize = true);
 
 }  // namespace pgm
