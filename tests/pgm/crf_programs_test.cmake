@@ -58,3 +58,20 @@ expect_contains("${err}" "node_types: missing")
 
 run(FALSE ${PGM} evaluate ${model} ${data} --method no-such-method)
 expect_contains("${err}" "pgm: ")
+
+# Several methods in one cross-validation, with the folds and each fold's
+# chosen strengths as JSON.
+file(REMOVE ${WORK}/crf_programs_cv.json)
+run(TRUE ${PGM} crossval ${data} --methods icm,junction-tree --quiet --json ${WORK}/crf_programs_cv.json)
+expect_contains("${out}" "junction-tree")
+file(READ ${WORK}/crf_programs_cv.json cv_json)
+expect_contains("${cv_json}" "\"folds\"")
+expect_contains("${cv_json}" "\"selection\"")
+expect_contains("${cv_json}" "\"method\": \"junction-tree\"")
+expect_contains("${cv_json}" "\"test_group\": \"kitchen\"")
+
+# Training needs every node labelled.
+file(WRITE ${WORK}/crf_programs_unlabelled.crfd
+     "pgm-crf-dataset 1\nnode_type o classes a b features x\ngraph g\nnode o a 1\ngraph h\nnode o ? 2\n")
+run(FALSE ${PGM} train ${WORK}/crf_programs_unlabelled.crfd --out ${WORK}/never.json --l2 0.1)
+expect_contains("${err}" "has no class ('?')")
