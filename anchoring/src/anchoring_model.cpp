@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -12,11 +13,31 @@
 
 namespace anchoring {
 
-pgm::CrfModel make_crf_model(const std::vector<std::string>& categories, pgm::UnaryMode unary_mode) {
+std::string to_string(CrfSharing s) {
+  switch (s) {
+    case CrfSharing::kPaper: return "paper";
+    case CrfSharing::kCooccurrence: return "cooccurrence";
+  }
+  return "?";
+}
+
+CrfSharing parse_crf_sharing(const std::string& name) {
+  for (CrfSharing s : {CrfSharing::kPaper, CrfSharing::kCooccurrence})
+    if (to_string(s) == name) return s;
+  throw std::invalid_argument("unknown CRF sharing '" + name + "' (expected paper or cooccurrence)");
+}
+
+pgm::CrfModel make_crf_model(const std::vector<std::string>& categories, pgm::UnaryMode unary_mode,
+                             CrfSharing sharing) {
   pgm::CrfSchema schema = scene_schema(categories);
   schema.node_types[0].bias = false;
   schema.node_types[0].unary_mode = unary_mode;
-  schema.edge_types[0].bias = true;
+  pgm::EdgeType& et = schema.edge_types[0];
+  et.bias = true;
+  if (sharing == CrfSharing::kCooccurrence) {
+    et.ties.assign(static_cast<std::size_t>(et.num_effective_features()), pgm::WeightTie{pgm::TieKind::kPotts, -1});
+    et.ties.back() = pgm::WeightTie{pgm::TieKind::kSymmetric, -1};
+  }
   return pgm::CrfModel(schema.node_types, schema.edge_types);
 }
 

@@ -304,10 +304,16 @@ std::vector<pgm::LabelledCrfGraph> crf_training_graphs(const TrainingData& data,
   return graphs;
 }
 
-pgm::PseudoLikelihoodOptions default_crf_objective() {
-  pgm::PseudoLikelihoodOptions o;
+pgm::ObjectiveOptions default_crf_objective() {
+  pgm::ObjectiveOptions o;
   o.l2_node = 1e-3;
   o.l2_edge = 0.3;
+  return o;
+}
+
+pgm::SelectionOptions default_crf_selection() {
+  pgm::SelectionOptions o;
+  o.max_graphs = 500;
   return o;
 }
 
@@ -318,8 +324,20 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   m.categories = data.categories;
   m.context_range = options.data.context_range;
   m.gating_radius = options.data.gating_radius;
-  m.crf = make_crf_model(data.categories, options.unary_mode);
-  m.crf_training = pgm::train(m.crf, data.graphs, options.objective, options.trainer, true);
+  if (options.sharing.empty()) throw std::invalid_argument("training: no CRF sharing given");
+  m.crf = make_crf_model(data.categories, options.unary_mode, options.sharing.front());
+  if (options.selection) {
+    std::vector<pgm::ModelVariant> variants;
+    for (CrfSharing s : options.sharing)
+      variants.push_back({to_string(s), make_crf_model(data.categories, options.unary_mode, s)});
+    const auto solver = pgm::make_map_solver(options.selection_method);
+    pgm::SelectedModel fitted =
+        pgm::train_selected(variants, data.graphs, options.objective, options.trainer, *solver, *options.selection);
+    m.crf = std::move(fitted.model);
+    m.crf_training = std::move(fitted.training);
+  } else {
+    m.crf_training = pgm::train(m.crf, data.graphs, options.objective, options.trainer, true);
+  }
   m.similarity = train_similarity_model(data, options);
   return m;
 }

@@ -48,8 +48,19 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
 struct CrfObjectiveFlags {
   std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);
   std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
+  std::string crf_sharing = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.sharing.front());
+  std::string l2_node = "auto";  // a number, or auto (inner cross-validation)
+  std::string l2_edge = "auto";
+  int inner_folds = pgm::SelectionOptions{}.folds;
+  int selection_max_graphs = anchoring::AnchoringTrainingOptions{}.selection->max_graphs;
 };
-void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective);
+void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags);
+/// Stores the parsed flags in `options` (unary mode, graphs, L2 strengths or
+/// their selection).
+void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::AnchoringTrainingOptions& options);
+/// Prints the L2 strengths the CRF was trained with and, when they were
+/// selected, the selection's candidates and scores.
+void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, double l2_node, double l2_edge);
 
 // anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
 void add_import_kth_command(CLI::App& app);

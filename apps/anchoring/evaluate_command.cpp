@@ -264,7 +264,7 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--inference", flags->inference, "MAP method of the CRF")->capture_default_str();
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
       ->capture_default_str();
-  add_crf_objective_flags(*cmd, flags->objective, o.training.objective);
+  add_crf_objective_flags(*cmd, flags->objective);
   add_removal_flags(*cmd, o.system);
   add_world_model_flags(*cmd, o.system);
   cmd->callback([flags, cmd] {
@@ -274,8 +274,7 @@ void add_evaluate_command(CLI::App& app) {
     opt.system.association.method = anchoring::parse_association_method(flags->association);
     opt.system.inference = pgm::parse_method(flags->inference);
     opt.system.track_category = anchoring::parse_track_category_rule(flags->track_category);
-    opt.training.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
-    opt.training.graphs = anchoring::parse_crf_training_graphs(flags->objective.crf_graphs);
+    apply_crf_objective_flags(flags->objective, opt.training);
     const std::filesystem::path out(flags->out);
     std::filesystem::create_directories(out);
     opt.events_dir = out / "events";
@@ -301,8 +300,13 @@ void add_evaluate_command(CLI::App& app) {
                               {"svm_loss", anchoring::to_string(opt.training.similarity.loss)},
                               {"unary_mode", pgm::to_string(opt.training.unary_mode)},
                               {"crf_graphs", anchoring::to_string(opt.training.graphs)},
-                              {"l2_node", opt.training.objective.l2_node},
-                              {"l2_edge", opt.training.objective.l2_edge},
+                              {"l2_node", flags->objective.l2_node == "auto" ? nlohmann::json("auto")
+                                                                             : nlohmann::json(opt.training.objective.l2_node)},
+                              {"l2_edge", flags->objective.l2_edge == "auto" ? nlohmann::json("auto")
+                                                                             : nlohmann::json(opt.training.objective.l2_edge)},
+                              {"inner_folds", flags->objective.inner_folds},
+                              {"crf_sharing", flags->objective.crf_sharing},
+                              {"selection_max_graphs", flags->objective.selection_max_graphs},
                               {"max_evaluations", opt.training.trainer.max_evaluations},
                               {"association", flags->association},
                               {"threshold", opt.system.association.threshold},

@@ -3,6 +3,10 @@
 #include "commands.hpp"
 #include "flag_checks.hpp"
 
+#include <cstdio>
+#include <optional>
+#include <string>
+
 namespace anchoring_app {
 
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
@@ -42,7 +46,7 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
       ->capture_default_str();
 }
 
-void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::PseudoLikelihoodOptions& objective) {
+void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
   cmd.add_option("--unary-mode", flags.unary_mode,
                  "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
       ->capture_default_str();
@@ -50,12 +54,85 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags, pgm::Pseud
                  "CRF training graphs: pipeline (built by the system itself), perfect (perfect association) or both")
       ->capture_default_str()
       ->check(CLI::IsMember({"pipeline", "perfect", "both"}));
-  cmd.add_option("--l2-node", objective.l2_node, "L2 strength on unary weights")
+  cmd.add_option("--crf-sharing", flags.crf_sharing,
+                 "CRF edge weights: paper (a full matrix per feature), cooccurrence (a Potts weight per feature and "
+                 "a symmetric co-occurrence matrix), or auto (chosen by inner cross-validation)")
       ->capture_default_str()
-      ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--l2-edge", objective.l2_edge, "L2 strength on pairwise weights")
+      ->check(CLI::IsMember({"paper", "cooccurrence", "auto"}));
+  const auto auto_or_strength = CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text == "auto") return {};
+        const auto v = flag_checks::finite_value(text);
+        if (!v || *v < 0.0) return "expected auto or a finite number >= 0, found '" + text + "'";
+        return {};
+      },
+      "auto|NUMBER");
+  cmd.add_option("--l2-node", flags.l2_node,
+                 "L2 strength on unary weights, or auto (inner cross-validation over the training scenes)")
       ->capture_default_str()
-      ->check(flag_checks::finite_non_negative());
+      ->check(auto_or_strength);
+  cmd.add_option("--l2-edge", flags.l2_edge,
+                 "L2 strength on pairwise weights, or auto (inner cross-validation, \"no edges\" included)")
+      ->capture_default_str()
+      ->check(auto_or_strength);
+  cmd.add_option("--inner-folds", flags.inner_folds, "Inner cross-validation folds of the L2 selection, at most")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000));
+  cmd.add_option("--selection-max-graphs", flags.selection_max_graphs,
+                 "Scene graphs an inner fold of the L2 selection trains on, at most, taken evenly (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+}
+
+void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::AnchoringTrainingOptions& options) {
+  options.unary_mode = pgm::parse_unary_mode(flags.unary_mode);
+  options.graphs = anchoring::parse_crf_training_graphs(flags.crf_graphs);
+  if (flags.crf_sharing == "auto") {
+    options.sharing = {anchoring::CrfSharing::kPaper, anchoring::CrfSharing::kCooccurrence};
+  } else {
+    options.sharing = {anchoring::parse_crf_sharing(flags.crf_sharing)};
+  }
+  const bool node_auto = flags.l2_node == "auto";
+  const bool edge_auto = flags.l2_edge == "auto";
+  if (!node_auto) options.objective.l2_node = std::stod(flags.l2_node);
+  if (!edge_auto) options.objective.l2_edge = std::stod(flags.l2_edge);
+  if (!node_auto && !edge_auto) {
+    if (options.sharing.size() > 1) throw std::invalid_argument("--crf-sharing auto needs --l2-edge auto");
+    options.selection.reset();
+    return;
+  }
+  pgm::SelectionOptions so;
+  so.folds = flags.inner_folds;
+  so.max_graphs = flags.selection_max_graphs;
+  so.num_threads = options.objective.num_threads;
+  if (!node_auto) so.grid.l2_node = {options.objective.l2_node};
+  if (!edge_auto) {
+    so.grid.l2_edge = {options.objective.l2_edge};
+    so.grid.allow_no_edges = false;
+  }
+  options.selection = so;
+}
+
+}  // namespace anchoring_app
+
+namespace anchoring_app {
+
+void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, double l2_node, double l2_edge) {
+  const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : std::to_string(v); };
+  if (selection && selection->chosen >= 0) {
+    std::printf("CRF L2 strengths chosen by inner cross-validation (%s, %d folds, %s accuracy, %.1f s):\n",
+                selection->scheme.c_str(), selection->folds, selection->solver.c_str(), selection->seconds);
+    for (std::size_t k = 0; k < selection->candidates.size(); ++k) {
+      const pgm::SelectionCandidate& c = selection->candidates[k];
+      std::printf("  %s %-13s l2_node %-10s l2_edge %-10s accuracy %.4f (%d / %d)\n",
+                  static_cast<int>(k) == selection->chosen ? "*" : " ", c.variant.empty() ? "(local)" : c.variant.c_str(),
+                  text(c.l2_node).c_str(),
+                  text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
+    }
+  } else if (selection) {
+    std::printf("CRF L2 strengths not selected: %s\n", selection->note.c_str());
+  }
+  std::printf("CRF L2 strengths: node %s, edge %s\n", text(l2_node).c_str(), text(l2_edge).c_str());
 }
 
 }  // namespace anchoring_app

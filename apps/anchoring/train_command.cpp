@@ -38,7 +38,7 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--svm-c", o.similarity.c, "SVM cost parameter C")->capture_default_str();
   cmd->add_flag("--balance-classes", o.similarity.balance_classes, "Weight SVM classes by inverse frequency");
-  add_crf_objective_flags(*cmd, flags->objective, o.objective);
+  add_crf_objective_flags(*cmd, flags->objective);
   cmd->add_option("--max-evaluations", o.trainer.max_evaluations, "Objective evaluations of the CRF optimiser")
       ->capture_default_str();
   cmd->add_option("--threads", o.objective.num_threads, "Worker threads for the objective (0 = all cores)")
@@ -46,8 +46,7 @@ void add_train_command(CLI::App& app) {
   cmd->callback([flags] {
     auto& opt = flags->options;
     opt.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
-    opt.unary_mode = pgm::parse_unary_mode(flags->objective.unary_mode);
-    opt.graphs = anchoring::parse_crf_training_graphs(flags->objective.crf_graphs);
+    apply_crf_objective_flags(flags->objective, opt);
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     std::vector<std::filesystem::path> inputs;
@@ -86,6 +85,7 @@ void add_train_command(CLI::App& app) {
     std::printf("CRF: %zu scene graphs, %d weights, objective %.6g -> %.6g (%s, %d evaluations)\n", data.graphs.size(),
                 model.crf.num_parameters(), model.crf_training->initial_objective, model.crf_training->final_objective,
                 model.crf_training->termination.c_str(), model.crf_training->evaluations);
+    print_crf_selection(model.crf_training->selection, model.crf_training->l2_node, model.crf_training->l2_edge);
     std::printf("similarity SVM (%s): %d same / %d different pairs; on the training pairs: accuracy %.4f, "
                 "same-object precision %.4f recall %.4f F1 %.4f\n",
                 features::to_string(model.similarity.feature_set()).c_str(), rep.same_total, rep.different_total,

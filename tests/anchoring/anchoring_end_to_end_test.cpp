@@ -191,6 +191,20 @@ TEST_F(EndToEnd, ContextImprovesOnTheLocalRecogniser) {
   std::printf("%d tracks: CRF %d right, local %d\n", tracks, crf, local);
 }
 
+// The CRF's L2 strengths are chosen by inner cross-validation over the
+// training scenes only, and the model records the choice.
+TEST_F(EndToEnd, CrfStrengthsAreChosenInsideTheTrainingScenes) {
+  ASSERT_TRUE(model_->crf_training.has_value());
+  ASSERT_TRUE(model_->crf_training->selection.has_value());
+  const pgm::SelectionResult& sel = *model_->crf_training->selection;
+  const pgm::SelectionCandidate* best = sel.best();
+  ASSERT_NE(best, nullptr) << sel.note;
+  EXPECT_EQ(sel.folds, std::min(5, small_dataset().scenes - kHeldOut));
+  EXPECT_EQ(model_->crf_training->l2_node, best->l2_node);
+  EXPECT_EQ(model_->crf_training->l2_edge, best->l2_edge);
+  for (const pgm::SelectionCandidate& c : sel.candidates) EXPECT_LE(c.accuracy(), best->accuracy());
+}
+
 TEST_F(EndToEnd, RunsWithoutTrackIds) {
   AnchoringOptions o;
   o.use_track_ids = false;

@@ -46,12 +46,28 @@ struct AnchoringModel {
   double gating_radius = 1.0;
 };
 
+/// How the CRF's edge weights are shared.
+enum class CrfSharing {
+  /// The paper's: a full K x K matrix per Table 3 feature and for the bias
+  /// (6 x K x K weights, the paper's 486).
+  kPaper,
+  /// One Potts weight per Table 3 feature (how the feature changes the odds
+  /// that the two objects share their class) and a symmetric K x K
+  /// co-occurrence matrix on the bias: 5 + K (K + 1) / 2 weights.
+  kCooccurrence,
+};
+/// "paper", "cooccurrence".
+std::string to_string(CrfSharing s);
+/// Throws std::invalid_argument listing the names.
+CrfSharing parse_crf_sharing(const std::string& name);
+
 /// An untrained CRF with the scene schema of anchoring/scene_features.hpp
 /// over `categories`: unary without bias (7 x K weights, as the paper's
-/// count of 63), the Table 3 bias on the edge type (6 x K x K weights, the
-/// paper's 486), full weight matrices, the given unary mode (Eq. 7 by default).
+/// count of 63), the Table 3 bias on the edge type, edge weights shared as
+/// `sharing` says, the given unary mode (Eq. 7 by default).
 pgm::CrfModel make_crf_model(const std::vector<std::string>& categories,
-                             pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled);
+                             pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled,
+                             CrfSharing sharing = CrfSharing::kPaper);
 
 std::string format_anchoring_model(const AnchoringModel& model);
 /// `source` names the text in error messages.

@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string_view>
 #include <string>
 #include <vector>
@@ -26,7 +27,9 @@
 #include "features/similarity_features.hpp"
 #include "pgm/crf_dataset.hpp"
 #include "pgm/crf_trainer.hpp"
-#include "pgm/pseudo_likelihood.hpp"
+#include "pgm/methods.hpp"
+#include "pgm/model_selection.hpp"
+#include "pgm/training_objective.hpp"
 
 namespace anchoring {
 
@@ -82,13 +85,19 @@ CrfTrainingGraphs parse_crf_training_graphs(std::string_view name);
 void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model, const AnchoringOptions& system_options,
                              const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out);
 
-/// The CRF objective the system trains with: pgm's defaults except the L2
-/// strengths, L2 1e-3 on the unary weights and 0.3 on the pairwise weights.
-/// With the pairwise weights barely regularised (1e-3) pseudo-likelihood fits
-/// the co-occurrences of the training scenes, and on held-out scenes the CRF
-/// then does no better than the local recogniser; docs/anchoring/pipeline.md
-/// has the study.
-pgm::PseudoLikelihoodOptions default_crf_objective();
+/// The CRF objective the system trains with when the L2 strengths are given
+/// rather than selected: pgm's defaults except L2 1e-3 on the unary weights
+/// and 0.3 on the pairwise weights (a study on seeds 1 and 2,
+/// docs/anchoring/pipeline.md). By default the strengths are chosen by inner
+/// cross-validation instead (AnchoringTrainingOptions::selection).
+pgm::ObjectiveOptions default_crf_objective();
+
+/// How the system selects its CRF's L2 strengths: pgm's defaults (5 inner
+/// folds by scene, the documented grid) with each inner fold training on at
+/// most 500 scene graphs taken evenly, as consecutive frames are alike (on
+/// the study seed 1, never reported, 500 graphs chose as all 1764 did in a
+/// third of the time; docs/anchoring/pipeline.md).
+pgm::SelectionOptions default_crf_selection();
 
 struct AnchoringTrainingOptions {
   TrainingDataOptions data;
@@ -96,15 +105,27 @@ struct AnchoringTrainingOptions {
   /// Eq. 7, the paper's unary; kConfidencePrior (w_l . f + log c_l) recognises
   /// better on the simulated data (docs/anchoring/pipeline.md).
   pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;
-  pgm::PseudoLikelihoodOptions objective = default_crf_objective();
+  /// Edge weight sharing of the CRF; with more than one, the selection
+  /// (when enabled) chooses among them by inner cross-validation, otherwise
+  /// the first is trained.
+  std::vector<CrfSharing> sharing = {CrfSharing::kPaper};
+  pgm::ObjectiveOptions objective = default_crf_objective();
   pgm::TrainerOptions trainer;
+  /// L2 strengths of the CRF chosen by inner cross-validation over the
+  /// training scenes (pgm/model_selection.hpp), the default; empty: those of
+  /// `objective`. Its grid's l2_node / l2_edge may be one-point grids.
+  std::optional<pgm::SelectionOptions> selection = default_crf_selection();
+  /// The MAP method that scores the selection's candidates (the system's
+  /// default inference method).
+  pgm::Method selection_method = pgm::Method::kIcm;
   /// The perfect-association graphs by default: on the study seed (101,
   /// never reported) they gave 89.1 % against the pipeline's 87.4 %
   /// (docs/anchoring/pipeline.md).
   CrfTrainingGraphs graphs = CrfTrainingGraphs::kPerfect;
 };
 
-/// Trains the CRF (pseudo-likelihood, standardised features) on data.graphs
+/// Trains the CRF (standardised features; the L2 strengths selected inside
+/// data.graphs unless options.selection is empty) on data.graphs
 /// and the similarity SVM on data.similarity. Throws std::invalid_argument
 /// when a part has no usable data.
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options);
