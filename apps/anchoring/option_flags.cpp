@@ -120,8 +120,11 @@ namespace anchoring_app {
 void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, double l2_node, double l2_edge) {
   const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : std::to_string(v); };
   if (selection && selection->chosen >= 0) {
-    std::printf("CRF L2 strengths chosen by inner cross-validation (%s, %d folds, %s accuracy, %.1f s):\n",
-                selection->scheme.c_str(), selection->folds, selection->solver.c_str(), selection->seconds);
+    std::printf("CRF L2 strengths chosen by inner cross-validation (inner folds: %s%s; %s accuracy, %.1f s):\n",
+                selection->scheme.c_str(),
+                selection->scheme == "leave-one-group-out" ? (", " + std::to_string(selection->folds) + " folds").c_str()
+                                                           : "",
+                selection->solver.c_str(), selection->seconds);
     for (std::size_t k = 0; k < selection->candidates.size(); ++k) {
       const pgm::SelectionCandidate& c = selection->candidates[k];
       std::printf("  %s %-13s l2_node %-10s l2_edge %-10s accuracy %.4f (%d / %d)\n",

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -52,6 +53,8 @@ struct CrfTrainFlags {
   std::vector<double> grid_l2_node;  // empty: the library's grid
   std::vector<double> grid_l2_edge;
   std::string objective = "pseudo-likelihood";
+  std::uint64_t max_clique_states = pgm::ObjectiveOptions{}.max_clique_states;
+  std::string loss_augmented_method = pgm::ObjectiveOptions{}.loss_augmented_method;
   std::string class_weights = "none";
   std::string algorithm = "lbfgs";
   double ftol_rel = 1e-7;
@@ -115,6 +118,13 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
   cmd.add_option("--objective", f.objective, "Training objective: pseudo-likelihood, likelihood, bethe, max-margin")
+      ->capture_default_str();
+  cmd.add_option("--max-clique-states", f.max_clique_states,
+                 "likelihood (and max-margin with junction-tree): largest junction-tree clique, in states")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--loss-augmented-method", f.loss_augmented_method,
+                 "max-margin: MAP method of the loss-augmented problem")
       ->capture_default_str();
   cmd.add_option("--class-weights", f.class_weights, "none, or inverse (inverse class frequency)")
       ->capture_default_str();
@@ -195,6 +205,8 @@ inline pgm::ObjectiveOptions objective_options(const CrfTrainFlags& f, const pgm
                                                       std::span<const pgm::LabelledCrfGraph> graphs) {
   pgm::ObjectiveOptions o;
   o.kind = pgm::parse_objective_kind(f.objective);
+  o.max_clique_states = f.max_clique_states;
+  o.loss_augmented_method = f.loss_augmented_method;
   // With "auto" these are only the fallback when selection is impossible.
   o.l2_node = f.l2.value_or(f.l2_node == "auto" ? 1e-3 : std::stod(f.l2_node));
   o.l2_edge = f.l2.value_or(f.l2_edge == "auto" ? 1e-3 : std::stod(f.l2_edge));
@@ -248,7 +260,9 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
     out << label << "selection: " << r.note << '\n';
     return;
   }
-  out << label << "selection (" << r.scheme << ", " << r.folds << " inner folds, scored by " << r.solver
+  out << label << "selection (inner folds: " << r.scheme
+      << (r.scheme == "leave-one-group-out" ? ", " + std::to_string(r.folds) + " folds" : std::string())
+      << "; scored by " << r.solver
       << " accuracy, " << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
       << std::defaultfloat;
   for (std::size_t k = 0; k < r.candidates.size(); ++k) {
