@@ -3,3 +3,4 @@ ca_add_benchmark(NAME anchoring_system_benchmark SOURCES anchoring_system_benchm
 ca_add_benchmark(NAME removed_object_detector_benchmark SOURCES removed_object_detector_benchmark.cpp LIBS anchoring::anchoring)
 ca_add_benchmark(NAME anchoring_scene_features_benchmark SOURCES scene_features_benchmark.cpp LIBS anchoring::anchoring)
 ca_add_benchmark(NAME anchoring_blackboard_query_benchmark SOURCES blackboard_query_benchmark.cpp LIBS anchoring::anchoring)
+ca_add_benchmark(NAME anchoring_crf_training_fold_benchmark SOURCES crf_training_fold_benchmark.cpp LIBS anchoring::anchoring)
