@@ -1,19 +1,21 @@
 #!/usr/bin/env bash
 # Leave-one-desk-out cross-validation on the 42 annotated KTH desk scenes:
 # local features only (no edges) against the CRF with context, each under
-# ICM and loopy BP. Writes the dataset and the four reports to OUT_DIR.
+# exact MAP (junction tree), ICM and loopy BP, with the default learning
+# options (L2 strengths chosen inside each fold's training desks). Writes the
+# dataset, the two reports and their JSON to OUT_DIR.
 #
 #   scripts/kth_crossval.sh [KTH_DIR] [OUT_DIR]
 #
 # Environment: BUILD_DIR (default build/), CONTEXT_RANGE (metres, default 0.6),
-# TRAIN_FLAGS (extra flags for pgm crossval, default "--node-bias --edge-bias").
+# TRAIN_FLAGS (extra flags for pgm crossval, default none).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 KTH_DIR="${1:-$ROOT/../shared/data/kth-desk-scenes}"
 OUT_DIR="${2:-$ROOT/build/kth-crossval}"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 CONTEXT_RANGE="${CONTEXT_RANGE:-0.6}"
-read -r -a TRAIN <<< "${TRAIN_FLAGS:---node-bias --edge-bias}"
+read -r -a TRAIN <<< "${TRAIN_FLAGS:-}"
 
 if [[ ! -d "$KTH_DIR" ]]; then
   echo "kth_crossval: no scene directory at $KTH_DIR" >&2
@@ -28,15 +30,14 @@ mkdir -p "$OUT_DIR"
 DATASET="$OUT_DIR/kth-desk-scenes.dataset"
 "$ANCHORING" import-kth "$KTH_DIR" --out "$DATASET" --context-range "$CONTEXT_RANGE"
 
-for method in icm lbp; do
-  echo "kth_crossval: unary only, $method" >&2
-  "$PGM" crossval "$DATASET" --method "$method" --unary-only --quiet "${TRAIN[@]}" \
-    > "$OUT_DIR/unary-$method.txt"
-  echo "kth_crossval: CRF with context, $method" >&2
-  "$PGM" crossval "$DATASET" --method "$method" --quiet "${TRAIN[@]}" \
-    > "$OUT_DIR/crf-$method.txt"
-done
-for f in unary-icm unary-lbp crf-icm crf-lbp; do
+METHODS=junction-tree,icm,lbp
+echo "kth_crossval: unary only" >&2
+"$PGM" crossval "$DATASET" --methods "$METHODS" --unary-only --quiet --json "$OUT_DIR/unary.json" "${TRAIN[@]}" \
+  > "$OUT_DIR/unary.txt"
+echo "kth_crossval: CRF with context" >&2
+"$PGM" crossval "$DATASET" --methods "$METHODS" --quiet --json "$OUT_DIR/crf.json" "${TRAIN[@]}" \
+  > "$OUT_DIR/crf.txt"
+for f in unary crf; do
   echo "== $f"
   cat "$OUT_DIR/$f.txt"
 done
