@@ -9,6 +9,7 @@ add_library(pgm
   src/brute_force.cpp
   src/junction_tree.cpp
   src/detail/binary_cut.cpp
+  src/detail/label_domains.cpp
   src/graph_cut.cpp
   src/alpha_expansion.cpp
   src/alpha_beta_swap.cpp

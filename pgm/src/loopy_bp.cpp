@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "detail/label_domains.hpp"
+
 namespace pgm {
 
 std::string to_string(BpSchedule s) {
@@ -466,48 +468,29 @@ class PairwiseEngine {
 
   Assignment decode() const {
     const int n = m_.num_variables();
-    Assignment x(static_cast<std::size_t>(n), -1);
-    std::vector<char> queued(static_cast<std::size_t>(n), 0);
-    std::vector<int> queue;
-    queue.reserve(static_cast<std::size_t>(n));
-    std::vector<double> s(static_cast<std::size_t>(kmax_));
-    for (int root = 0; root < n; ++root) {
-      if (queued[static_cast<std::size_t>(root)]) continue;
-      queue.clear();
-      queue.push_back(root);
-      queued[static_cast<std::size_t>(root)] = 1;
-      for (std::size_t h = 0; h < queue.size(); ++h) {
-        const int v = queue[h];
-        const int k = m_.cardinality(v);
-        const auto u = m_.unary(v);
-        for (int a = 0; a < k; ++a) s[static_cast<std::size_t>(a)] = u[static_cast<std::size_t>(a)];
-        auto t = ioff_[static_cast<std::size_t>(v)];
-        for (const auto& inc : m_.incident(v)) {
-          const int xo = x[static_cast<std::size_t>(inc.other)];
-          if (xo >= 0) {
-            for (int a = 0; a < k; ++a) {
-              s[static_cast<std::size_t>(a)] += inc.is_first ? m_.edge_value(inc.edge, a, xo) : m_.edge_value(inc.edge, xo, a);
-            }
-          } else {
-            const double* in = msg_.data() + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
-            for (int a = 0; a < k; ++a) s[static_cast<std::size_t>(a)] += std::log(in[a]);
+    const std::vector<int> order = detail::breadth_first_order(n, [&](int v, auto&& f) {
+      for (const auto& inc : m_.incident(v)) f(inc.other);
+    });
+    const auto score = [&](int v, const Assignment& x, double* s) {
+      const int k = m_.cardinality(v);
+      const auto u = m_.unary(v);
+      for (int a = 0; a < k; ++a) s[a] = u[static_cast<std::size_t>(a)];
+      auto t = ioff_[static_cast<std::size_t>(v)];
+      for (const auto& inc : m_.incident(v)) {
+        const int xo = x[static_cast<std::size_t>(inc.other)];
+        if (xo >= 0) {
+          for (int a = 0; a < k; ++a) {
+            s[a] += inc.is_first ? m_.edge_value(inc.edge, a, xo) : m_.edge_value(inc.edge, xo, a);
           }
-          ++t;
+        } else {
+          const double* in = msg_.data() + moff_[static_cast<std::size_t>(in_[static_cast<std::size_t>(t)])];
+          for (int a = 0; a < k; ++a) s[a] += std::log(in[a]);
         }
-        int best = 0;
-        for (int a = 1; a < k; ++a) {
-          if (s[static_cast<std::size_t>(a)] > s[static_cast<std::size_t>(best)]) best = a;
-        }
-        x[static_cast<std::size_t>(v)] = best;
-        for (const auto& inc : m_.incident(v)) {
-          if (!queued[static_cast<std::size_t>(inc.other)]) {
-            queued[static_cast<std::size_t>(inc.other)] = 1;
-            queue.push_back(inc.other);
-          }
-        }
+        ++t;
       }
-    }
-    return x;
+    };
+    detail::LabelDomains domains(m_);
+    return detail::search_labelling(order, m_.cardinalities(), kmax_, domains, score, detail::search_budget(n)).labels;
   }
 
  private:
@@ -918,39 +901,22 @@ class GeneralEngine {
 
   Assignment decode() {
     const int n = g_.num_variables();
-    Assignment x(static_cast<std::size_t>(n), -1);
-    std::vector<char> queued(static_cast<std::size_t>(n), 0);
-    std::vector<int> queue;
-    std::vector<double> s(static_cast<std::size_t>(kmax_));
-    std::vector<double> cond(static_cast<std::size_t>(kmax_));
-    for (int root = 0; root < n; ++root) {
-      if (queued[static_cast<std::size_t>(root)]) continue;
-      queue.assign(1, root);
-      queued[static_cast<std::size_t>(root)] = 1;
-      for (std::size_t h = 0; h < queue.size(); ++h) {
-        const int v = queue[h];
-        const int k = g_.cardinality(v);
-        std::fill_n(s.data(), k, 0.0);
-        for (const FactorSlot& fs : g_.factors_of(v)) {
-          conditioned(fs.factor, fs.position, x, cond.data());
-          for (int a = 0; a < k; ++a) s[static_cast<std::size_t>(a)] += cond[static_cast<std::size_t>(a)];
-        }
-        int best = 0;
-        for (int a = 1; a < k; ++a) {
-          if (s[static_cast<std::size_t>(a)] > s[static_cast<std::size_t>(best)]) best = a;
-        }
-        x[static_cast<std::size_t>(v)] = best;
-        for (const FactorSlot& fs : g_.factors_of(v)) {
-          for (VarIndex u : g_.factor(fs.factor).scope()) {
-            if (!queued[static_cast<std::size_t>(u)]) {
-              queued[static_cast<std::size_t>(u)] = 1;
-              queue.push_back(u);
-            }
-          }
-        }
+    const std::vector<int> order = detail::breadth_first_order(n, [&](int v, auto&& f) {
+      for (const FactorSlot& fs : g_.factors_of(v)) {
+        for (VarIndex u : g_.factor(fs.factor).scope()) f(u);
       }
-    }
-    return x;
+    });
+    std::vector<double> cond(static_cast<std::size_t>(kmax_));
+    const auto score = [&](int v, const Assignment& x, double* s) {
+      const int k = g_.cardinality(v);
+      std::fill_n(s, k, 0.0);
+      for (const FactorSlot& fs : g_.factors_of(v)) {
+        conditioned(fs.factor, fs.position, x, cond.data());
+        for (int a = 0; a < k; ++a) s[a] += cond[static_cast<std::size_t>(a)];
+      }
+    };
+    detail::LabelDomains domains(g_);
+    return detail::search_labelling(order, g_.cardinalities(), kmax_, domains, score, detail::search_budget(n)).labels;
   }
 
  private:
@@ -1081,6 +1047,9 @@ class GeneralEngine {
 
   // Message of f to position p with the fixed variables of x (label >= 0)
   // clamped, in the engine's semiring (unnormalised).
+  // out[a]: the (max- or sum-) message of f to label a of its scope position
+  // p with the variables fixed in x at their labels and the free ones weighted
+  // by their cavities.
   void conditioned(int f, int p, const Assignment& x, double* out) {
     const Factor& fac = g_.factor(f);
     const int k = fac.cardinalities()[static_cast<std::size_t>(p)];

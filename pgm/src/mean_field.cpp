@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "detail/label_domains.hpp"
+
 namespace pgm {
 
 namespace {
@@ -71,15 +73,21 @@ double factor_expectation(const Factor& f, const std::vector<Eigen::ArrayXd>& q,
 struct Fit {
   RunStats stats;
   std::vector<Eigen::ArrayXd> q;
+  double elbo = 0.0;  // L(q), set by best_fit
 };
 
-Fit fit(const FactorGraph& graph, const MeanField::Options& o) {
+// Coordinate ascent from q0 (empty: the start of o.init). A sweep in which
+// some variable had every label ruled out by its neighbours does not count as
+// converged.
+Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd> q0 = {}) {
   const auto start = std::chrono::steady_clock::now();
   const int n = graph.num_variables();
   Fit fit;
   fit.q.resize(static_cast<std::size_t>(n));
   const auto k_max = static_cast<std::size_t>(std::max(1, graph.max_cardinality()));
   std::vector<double> logit(k_max);
+  const bool given = !q0.empty();
+  if (given) fit.q = std::move(q0);
 
   auto set_softmax = [&](Eigen::ArrayXd& qv, int k) {
     const double top = *std::max_element(logit.begin(), logit.begin() + k);
@@ -93,7 +101,7 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o) {
     return true;
   };
 
-  for (int v = 0; v < n; ++v) {
+  for (int v = 0; v < n && !given; ++v) {
     const int k = graph.cardinality(v);
     auto& qv = fit.q[static_cast<std::size_t>(v)];
     qv = Eigen::ArrayXd::Constant(k, 1.0 / k);
@@ -110,6 +118,7 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o) {
   Eigen::ArrayXd old;
   for (int iter = 1; iter <= o.max_iterations; ++iter) {
     double change = 0.0;
+    bool stuck = false;
     for (int v = 0; v < n; ++v) {
       const int k = graph.cardinality(v);
       auto& qv = fit.q[static_cast<std::size_t>(v)];
@@ -118,20 +127,88 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o) {
         expected_log_potential(graph.factor(slot.factor), slot.position, fit.q, logit);
       }
       old = qv;
-      if (!set_softmax(qv, k)) continue;
+      if (!set_softmax(qv, k)) {
+        stuck = true;
+        continue;
+      }
       if (o.damping > 0.0) qv = (1.0 - o.damping) * qv + o.damping * old;
       change = std::max(change, (qv - old).abs().maxCoeff());
     }
     fit.stats.iterations = iter;
     fit.stats.last_change = change;
     if (change <= o.tolerance) {
-      fit.stats.converged = true;
+      fit.stats.converged = !stuck;
       break;
     }
     if (o.callback && !o.callback({iter, change, std::numeric_limits<double>::quiet_NaN()})) break;
   }
   fit.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return fit;
+}
+
+
+// L(q) (the bound on log Z) and, when `beliefs` is given, the factor beliefs.
+double evidence_lower_bound(const FactorGraph& graph, const std::vector<Eigen::ArrayXd>& q,
+                            std::vector<Eigen::ArrayXd>* beliefs) {
+  double elbo = 0.0;
+  Eigen::ArrayXd scratch;
+  if (beliefs) beliefs->resize(static_cast<std::size_t>(graph.num_factors()));
+  for (int k = 0; k < graph.num_factors(); ++k) {
+    elbo += factor_expectation(graph.factor(k), q, beliefs ? (*beliefs)[static_cast<std::size_t>(k)] : scratch);
+  }
+  for (const auto& qv : q) {
+    for (Eigen::Index a = 0; a < qv.size(); ++a) {
+      if (qv[a] > 0.0) elbo -= qv[a] * std::log(qv[a]);
+    }
+  }
+  return elbo;
+}
+
+// The fit of o.init; when its q puts mass on a zero potential (L = -inf), a
+// second fit from a point mass on a labelling of non-zero probability (found
+// by search with propagation of the zeros, unary log-potentials as the
+// preference), which keeps L finite throughout. When neither is finite the
+// run failed: converged = false and L = -inf.
+Fit best_fit(const FactorGraph& graph, const MeanField::Options& o) {
+  const auto start = std::chrono::steady_clock::now();
+  Fit f = fit(graph, o);
+  f.elbo = evidence_lower_bound(graph, f.q, nullptr);
+  if (f.elbo == kNegInf) {
+    detail::LabelDomains domains(graph);
+    const int n = graph.num_variables();
+    const std::vector<int> order = detail::breadth_first_order(n, [&](int v, auto&& visit) {
+      for (const FactorSlot& fs : graph.factors_of(v)) {
+        for (VarIndex u : graph.factor(fs.factor).scope()) visit(u);
+      }
+    });
+    const auto unary = [&](int v, const Assignment&, double* s) {
+      std::fill_n(s, graph.cardinality(v), 0.0);
+      for (const FactorSlot& fs : graph.factors_of(v)) {
+        const Factor& fac = graph.factor(fs.factor);
+        if (fac.arity() != 1) continue;
+        for (int a = 0; a < graph.cardinality(v); ++a) s[a] += fac.log_table()[a];
+      }
+    };
+    const detail::SearchedLabelling start_labels =
+        detail::search_labelling(order, graph.cardinalities(), graph.max_cardinality(), domains, unary,
+                                 detail::search_budget(n));
+    if (start_labels.consistent) {
+      std::vector<Eigen::ArrayXd> q0(static_cast<std::size_t>(n));
+      for (int v = 0; v < n; ++v) {
+        q0[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(graph.cardinality(v));
+        q0[static_cast<std::size_t>(v)][start_labels.labels[static_cast<std::size_t>(v)]] = 1.0;
+      }
+      Fit g = fit(graph, o, std::move(q0));
+      g.elbo = evidence_lower_bound(graph, g.q, nullptr);
+      if (g.elbo > f.elbo) {
+        g.stats.iterations += f.stats.iterations;
+        f = std::move(g);
+      }
+    }
+  }
+  if (f.elbo == kNegInf) f.stats.converged = false;
+  f.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return f;
 }
 
 }  // namespace
@@ -161,7 +238,7 @@ void MeanField::Options::validate() const {
 MeanField::MeanField(Options options) : options_(std::move(options)) { options_.validate(); }
 
 MapResult MeanField::solve_map(const FactorGraph& graph) const {
-  Fit f = fit(graph, options_);
+  Fit f = best_fit(graph, options_);
   MapResult r;
   static_cast<RunStats&>(r) = f.stats;
   r.assignment.resize(f.q.size());
@@ -176,20 +253,10 @@ MapResult MeanField::solve_map(const FactorGraph& graph) const {
 
 MarginalResult MeanField::solve_marginals(const FactorGraph& graph) const {
   const auto start = std::chrono::steady_clock::now();
-  Fit f = fit(graph, options_);
+  Fit f = best_fit(graph, options_);
   MarginalResult r;
   static_cast<RunStats&>(r) = f.stats;
-  double elbo = 0.0;
-  r.factor_beliefs.resize(static_cast<std::size_t>(graph.num_factors()));
-  for (int k = 0; k < graph.num_factors(); ++k) {
-    elbo += factor_expectation(graph.factor(k), f.q, r.factor_beliefs[static_cast<std::size_t>(k)]);
-  }
-  for (const auto& qv : f.q) {
-    for (Eigen::Index a = 0; a < qv.size(); ++a) {
-      if (qv[a] > 0.0) elbo -= qv[a] * std::log(qv[a]);
-    }
-  }
-  r.log_z = elbo;
+  r.log_z = evidence_lower_bound(graph, f.q, &r.factor_beliefs);
   r.variable_beliefs = std::move(f.q);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

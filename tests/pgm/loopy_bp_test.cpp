@@ -1,9 +1,12 @@
 #include "pgm/loopy_bp.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -283,6 +286,87 @@ TEST(LoopyBp, MaxProductBreaksTiesConsistently) {
     EXPECT_NEAR(r.energy, -static_cast<double>(n - 1), 1e-12);
     EXPECT_TRUE(r.converged);
   }
+}
+
+// Loopy constraint models: every pairwise entry a zero with probability
+// 0.45, and one variable observed. Many labels tie in the max-marginals.
+struct ObservedModel {
+  FactorGraph graph;  // with the evidence clamped
+  int observed;       // the label of the last variable
+};
+
+ObservedModel constrained_model(int seed) {
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(seed));
+  const int kind = seed % 3;
+  const int n = kind == 0 ? 9 : kind == 1 ? 6 : 8;
+  const int k = 3;
+  std::vector<std::pair<int, int>> edges;
+  if (kind == 0) {
+    for (int v = 0; v < 9; ++v) {
+      if (v % 3 < 2) edges.emplace_back(v, v + 1);
+      if (v < 6) edges.emplace_back(v, v + 3);
+    }
+  } else if (kind == 1) {
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j) edges.emplace_back(i, j);
+    }
+  } else {
+    for (int v = 0; v + 1 < n; ++v) edges.emplace_back(v, v + 1);
+    edges.emplace_back(0, n - 1);
+  }
+  FactorGraph g;
+  g.add_variables(n, k);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const auto& [i, j] : edges) {
+    Eigen::MatrixXd t(k, k);
+    for (int a = 0; a < k; ++a) {
+      for (int b = 0; b < k; ++b) t(a, b) = u(rng) < 0.45 ? -std::numeric_limits<double>::infinity() : 0.0;
+    }
+    g.add_pairwise(i, j, t);
+  }
+  const int observed = static_cast<int>(rng() % k);
+  return {g.clamped({{n - 1, observed}}), observed};
+}
+
+TEST(LoopyBp, MapDecodingRespectsEvidenceAndZeros) {
+  int feasible = 0;
+  for (int seed = 1; seed <= 200; ++seed) {
+    const auto [g, observed] = constrained_model(seed);
+    const test::Exact ex = test::enumerate(g);
+    if (!std::isfinite(ex.min_energy)) continue;
+    ++feasible;
+    for (bool fast : {true, false}) {
+      LoopyBp::Options o;
+      o.pairwise_fast_path = fast;
+      const MapResult r = LoopyBp(o).solve_map(g);
+      EXPECT_TRUE(std::isfinite(test::score_of(g, r.assignment)))
+          << "seed " << seed << (fast ? " (fast path)" : " (log domain)")
+          << ": a labelling of probability zero although one of energy " << ex.min_energy << " exists";
+      EXPECT_EQ(r.assignment[static_cast<std::size_t>(g.num_variables() - 1)], observed)
+          << "seed " << seed << ": the evidence is not kept";
+    }
+  }
+  EXPECT_GT(feasible, 50);
+}
+
+TEST(LoopyBp, MapDecodingRespectsZerosOfHigherOrderFactors) {
+  // Triples of a loop whose tables forbid many configurations; the decoding
+  // runs on the log-domain engine.
+  int feasible = 0;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    test::ModelSpec spec;
+    spec.labels = 3;
+    spec.hard_zero_fraction = 0.6;
+    spec.seed = seed;
+    const FactorGraph g = test::higher_order(7, false, spec).clamped({{3, static_cast<int>(seed % 3)}});
+    const test::Exact ex = test::enumerate(g);
+    if (!std::isfinite(ex.min_energy)) continue;
+    ++feasible;
+    const MapResult r = LoopyBp().solve_map(g);
+    EXPECT_TRUE(std::isfinite(test::score_of(g, r.assignment))) << "seed " << seed;
+    EXPECT_EQ(r.assignment[3], static_cast<int>(seed % 3));
+  }
+  EXPECT_GT(feasible, 10);
 }
 
 TEST(LoopyBp, SumProductBeliefsCanBeDecodedToo) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,33 @@
 
 namespace pgm {
 namespace {
+
+// L(q) = E_q[log p~(x)] + H(q) of the factorised q, by enumeration.
+double evidence_lower_bound(const FactorGraph& g, const std::vector<Eigen::ArrayXd>& q) {
+  double l = 0.0;
+  testing::for_each_assignment(g, [&](const Assignment& x) {
+    double p = 1.0;
+    for (int v = 0; v < g.num_variables(); ++v) p *= q[static_cast<std::size_t>(v)][x[static_cast<std::size_t>(v)]];
+    if (p > 0.0) l += p * (testing::independent_log_score(g, x) - std::log(p));
+  });
+  return l;
+}
+
+// The starting q of Init::kUnary or Init::kUniform.
+std::vector<Eigen::ArrayXd> start_of(const FactorGraph& g, MeanField::Init init) {
+  std::vector<Eigen::ArrayXd> q;
+  for (int v = 0; v < g.num_variables(); ++v) {
+    Eigen::ArrayXd logit = Eigen::ArrayXd::Zero(g.cardinality(v));
+    if (init == MeanField::Init::kUnary) {
+      for (const Factor& f : g.factors()) {
+        if (f.arity() == 1 && f.scope()[0] == v) logit += f.log_table();
+      }
+    }
+    const Eigen::ArrayXd e = (logit - logit.maxCoeff()).exp();
+    q.push_back(e / e.sum());
+  }
+  return q;
+}
 
 TEST(MeanField, BoundNeverExceedsTheExactLogZ) {
   std::mt19937 rng(113);
@@ -33,7 +61,10 @@ TEST(MeanField, BoundNeverExceedsTheExactLogZ) {
       const MarginalResult r = MeanField(o).solve_marginals(g);
       ASSERT_TRUE(r.log_z.has_value());
       EXPECT_LE(*r.log_z, exact.log_z + 1e-9) << "trial " << trial;
-      EXPECT_GT(*r.log_z, exact.log_z - 10.0);
+      // Coordinate ascent never lowers L: the bound is at least that of its start.
+      EXPECT_GE(*r.log_z, evidence_lower_bound(g, start_of(g, init)) - 1e-9) << "trial " << trial;
+      // And L is the bound of the q it reports.
+      EXPECT_NEAR(*r.log_z, evidence_lower_bound(g, r.variable_beliefs), 1e-9) << "trial " << trial;
       for (const auto& b : r.variable_beliefs) EXPECT_NEAR(b.sum(), 1.0, 1e-12);
     }
   }
@@ -94,6 +125,52 @@ TEST(MeanField, KeepsMassOffImpossibleLabels) {
   EXPECT_EQ(r.variable_beliefs[3][0], 0.0);
   EXPECT_TRUE(std::isfinite(*r.log_z));
   EXPECT_LE(*r.log_z, exact.log_z + 1e-9);
+}
+
+TEST(MeanField, StartsFromAStateOfNonZeroProbabilityWhenItsStartHasNone) {
+  // x0 = x1 = x2 enforced by zeros: from the uniform start every label of
+  // every variable meets a zero with positive mass, so plain coordinate
+  // ascent cannot move (L = -inf). Exact: log Z = log of the 3 agreeing states.
+  FactorGraph g;
+  g.add_variables(3, 3);
+  const double z = -std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd same = Eigen::MatrixXd::Constant(3, 3, z);
+  same.diagonal().setZero();
+  g.add_pairwise(0, 1, same);
+  g.add_pairwise(1, 2, same);
+  Eigen::ArrayXd u(3);
+  u << 0.2, 0.5, 0.1;
+  g.add_unary(2, u);
+  const auto exact = testing::enumerate(g);
+  for (auto init : {MeanField::Init::kUnary, MeanField::Init::kUniform}) {
+    MeanField::Options o;
+    o.init = init;
+    const MarginalResult r = MeanField(o).solve_marginals(g);
+    ASSERT_TRUE(r.log_z.has_value());
+    EXPECT_TRUE(std::isfinite(*r.log_z)) << "log Z bound " << *r.log_z;
+    EXPECT_LE(*r.log_z, exact.log_z + 1e-9);
+    EXPECT_NEAR(*r.log_z, evidence_lower_bound(g, r.variable_beliefs), 1e-9);
+    // Only point masses have finite L here, so L is the log-score of a state.
+    EXPECT_LE(*r.log_z, -exact.min_energy + 1e-9);
+    EXPECT_TRUE(r.converged);
+    const MapResult m = MeanField(o).solve_map(g);
+    EXPECT_TRUE(std::isfinite(m.energy));
+  }
+}
+
+TEST(MeanField, SaysItFailedWhenNoStateHasNonZeroProbability) {
+  FactorGraph g;
+  g.add_variables(2, 2);
+  Eigen::MatrixXd differ(2, 2);
+  differ << -std::numeric_limits<double>::infinity(), 0.0, 0.0, -std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd same = Eigen::MatrixXd::Zero(2, 2);
+  same(0, 1) = same(1, 0) = -std::numeric_limits<double>::infinity();
+  g.add_pairwise(0, 1, differ);
+  g.add_pairwise(0, 1, same);
+  const MarginalResult r = MeanField().solve_marginals(g);
+  ASSERT_TRUE(r.log_z.has_value());
+  EXPECT_EQ(*r.log_z, -std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(r.converged);
 }
 
 TEST(MeanField, LabelsByTheLargestBelief) {

@@ -14,7 +14,14 @@
 // Hard zeros: an entry with -infinity log-potential whose configuration has
 // positive mass under q makes the expectation -infinity, so q moves all mass
 // away from it; q never puts mass on a label that the current neighbours rule
-// out. If every label of a variable is ruled out its q_v is left unchanged.
+// out. If every label of a variable is ruled out its q_v is left unchanged and
+// that sweep does not count as converged. When the run from Options::init
+// ends with L(q) = -infinity (q still puts mass on a zero potential), mean
+// field starts again from a point mass on a labelling of non-zero probability
+// (found by a search that propagates the zeros, preferring high unary
+// log-potentials); from there every update keeps L(q) finite. Only when no
+// such labelling is found is the result L = -infinity, always with
+// converged = false (a failure, not a bound that has been reached).
 
 #include <string>
 #include <string_view>
