@@ -7,7 +7,7 @@
 namespace pgm {
 
 GraphCutResult AlphaBetaSwap::run(const FactorGraph& graph) const {
-  return detail::run_move_sweeps(graph, options(), [](detail::MoveMaker& maker) {
+  return detail::run_move_sweeps(graph, "alpha-beta-swap", options(), [](detail::MoveMaker& maker) {
     bool improved = false;
     const int k_max = maker.model().max_cardinality();
     for (int alpha = 0; alpha < k_max; ++alpha) {

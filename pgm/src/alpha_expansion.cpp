@@ -7,7 +7,7 @@
 namespace pgm {
 
 GraphCutResult AlphaExpansion::run(const FactorGraph& graph) const {
-  return detail::run_move_sweeps(graph, options(), [](detail::MoveMaker& maker) {
+  return detail::run_move_sweeps(graph, "alpha-expansion", options(), [](detail::MoveMaker& maker) {
     bool improved = false;
     for (int alpha = 0; alpha < maker.model().max_cardinality(); ++alpha) {
       // Every variable that can take alpha and does not have it: 0 keeps its

@@ -30,7 +30,7 @@ GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
 
 GraphCutResult GraphCut::run(const FactorGraph& graph) const {
   const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph);
+  const PairwiseModel model = PairwiseModel::from(graph, "graph-cut");
   const int n = model.num_variables();
   for (int v = 0; v < n; ++v) {
     if (model.cardinality(v) > 2) {
@@ -66,10 +66,13 @@ GraphCutResult GraphCut::run(const FactorGraph& graph) const {
       const double e01 = energy.pair(e, 0, 1);
       const double e10 = energy.pair(e, 1, 0);
       const double e11 = energy.pair(e, 1, 1);
-      if (e00 + e11 > e01 + e10 && options_.non_submodular == NonSubmodular::kReject) {
+      if (options_.non_submodular == NonSubmodular::kReject && detail::submodularity_excess(e00, e01, e10, e11) > 0.0) {
         throw ModelError("graph-cut: the pairwise term of edge " + std::to_string(e) + " (variables " +
                          std::to_string(ed.i) + ", " + std::to_string(ed.j) +
-                         ") is not submodular: E(0,0) + E(1,1) > E(0,1) + E(1,0)");
+                         ") is not submodular: E(0,0) + E(1,1) > E(0,1) + E(1,0) by " +
+                         std::to_string(e00 + e11 - e01 - e10) +
+                         "; graph cut solves only submodular models exactly (non_submodular=truncate gives an "
+                         "upper-bound labelling without optimality)");
       }
       const double raised = cut.add_pairwise(ni, nj, e00, e01, e10, e11);
       if (raised > 0.0) {
@@ -95,7 +98,9 @@ GraphCutResult GraphCut::run(const FactorGraph& graph) const {
   if (result.truncated_terms == 0) result.lower_bound = std::min(value - model.constant(), result.energy);
   result.cuts = 1;
   result.iterations = 1;
-  result.converged = true;
+  // The cut minimises the truncated energy, not the model's: no claim of an
+  // exact (converged) solution then.
+  result.converged = result.truncated_terms == 0;
   result.last_change = 0.0;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

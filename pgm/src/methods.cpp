@@ -43,7 +43,7 @@ constexpr MethodInfo kMethods[] = {
      "schedule=parallel|sequential|residual (sequential), semiring=sum|max (marginals: sum, MAP: max), "
      "damping=D in [0,1) (0), tol=T (1e-9), max_iter=N (1000), fast_path=0|1 (1)"},
     {Method::kTrwS, "trw-s", true, false, "max_iter=N (100), tol=T (1e-6, energy units relative to 1+|E|)"},
-    {Method::kGraphCut, "graph-cut", true, false, "non_submodular=truncate|reject (truncate)"},
+    {Method::kGraphCut, "graph-cut", true, false, "non_submodular=reject|truncate (reject)"},
     {Method::kAlphaExpansion, "alpha-expansion", true, false,
      "max_sweeps=N (100), non_submodular=truncate|reject (truncate)"},
     {Method::kAlphaBetaSwap, "alpha-beta-swap", true, false,

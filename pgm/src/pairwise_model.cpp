@@ -1,9 +1,38 @@
 #include "pgm/pairwise_model.hpp"
 
 #include <algorithm>
+#include <string>
 #include <unordered_map>
 
 namespace pgm {
+
+namespace {
+
+// "factor 17 (variables 3, 4, 5) has arity 3".
+std::string describe_factor(const FactorGraph& graph, int f) {
+  const Factor& fac = graph.factor(f);
+  std::string vars;
+  for (std::size_t q = 0; q < fac.scope().size() && q < 8; ++q) {
+    vars += (q ? ", " : "") + std::to_string(fac.scope()[q]);
+  }
+  if (fac.scope().size() > 8) vars += ", ...";
+  return "factor " + std::to_string(f) + " (variables " + vars + ") has arity " + std::to_string(fac.arity());
+}
+
+}  // namespace
+
+PairwiseModel PairwiseModel::from(const FactorGraph& graph, std::string_view method) {
+  if (!graph.is_pairwise()) {
+    for (int f = 0; f < graph.num_factors(); ++f) {
+      if (graph.factor(f).arity() > 2) {
+        throw ModelError(std::string(method) + " takes only factors of one or two variables; " +
+                         describe_factor(graph, f) +
+                         " (junction-tree, brute-force, lbp, icm, greedy-icm, gibbs and mean-field take any factor graph)");
+      }
+    }
+  }
+  return from(graph);
+}
 
 PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
   PairwiseModel m;
@@ -27,7 +56,8 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
     return (lo << 32) | hi;
   };
 
-  for (const Factor& f : graph.factors()) {
+  for (int fi = 0; fi < graph.num_factors(); ++fi) {
+    const Factor& f = graph.factor(fi);
     const auto& t = f.log_table();
     switch (f.arity()) {
       case 0:
@@ -66,8 +96,7 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
         break;
       }
       default:
-        throw ModelError("the pairwise fast path needs factors of arity at most 2, found one of "
-                         "arity " + std::to_string(f.arity()));
+        throw ModelError("the pairwise view needs factors of one or two variables; " + describe_factor(graph, fi));
     }
   }
 

@@ -121,7 +121,7 @@ TrwS::TrwS(Options options) : options_(std::move(options)) { options_.validate()
 
 MapResult TrwS::solve(const FactorGraph& graph) const {
   const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph);
+  const PairwiseModel model = PairwiseModel::from(graph, "trw-s");
   const detail::PairwiseEnergy energy(model);
   const int n = model.num_variables();
   const auto& edges = model.edges();

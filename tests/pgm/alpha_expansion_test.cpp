@@ -1,6 +1,8 @@
 #include "pgm/alpha_expansion.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <random>
 
@@ -110,6 +112,46 @@ TEST(AlphaExpansion, RejectsNonMetricTermsWhenAskedTo) {
   AlphaExpansion::Options o;
   o.non_submodular = NonSubmodular::kReject;
   EXPECT_THROW(AlphaExpansion(o).run(g), ModelError);
+}
+
+TEST(AlphaExpansion, RejectAcceptsTruncatedLinearMetricsDespiteRounding) {
+  // V(a, b) = w * min(|p_a - p_b|, T) for labels at positions p_a = a * h is a
+  // metric, but V(a, c) + V(c, b) and V(a, b) are rounded differently: the
+  // check must allow for that.
+  std::mt19937 rng(53);
+  std::uniform_real_distribution<double> w(0.1, 2.0);
+  std::uniform_real_distribution<double> step(0.05, 0.5);
+  AlphaExpansion::Options strict;
+  strict.non_submodular = NonSubmodular::kReject;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int k = 4 + trial % 3;
+    const double h = step(rng);
+    const double cap = h * (2.0 + trial % 2) + 0.5 * h * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    FactorGraph g = testing::random_potts(6, k, {}, 1.5, 0.0, rng);
+    double v_min = std::numeric_limits<double>::infinity(), v_max = 0.0;
+    for (const auto& [i, j] : testing::grid_edges(2, 3)) {
+      const double wij = w(rng);
+      Eigen::MatrixXd t(k, k);
+      for (int a = 0; a < k; ++a) {
+        for (int b = 0; b < k; ++b) {
+          const double v = wij * std::min(std::abs(a * h - b * h), cap);
+          t(a, b) = -v;
+          if (a != b) {
+            v_min = std::min(v_min, v);
+            v_max = std::max(v_max, v);
+          }
+        }
+      }
+      g.add_pairwise(i, j, t);
+    }
+    const auto exact = testing::enumerate(g);
+    GraphCutResult r;
+    ASSERT_NO_THROW(r = AlphaExpansion(strict).run(g)) << "trial " << trial;
+    EXPECT_EQ(r.truncated_terms, 0);
+    // Boykov et al. 2001, Theorem 6.1 with c = max V / min V.
+    const auto [eu, ep] = testing::unary_and_pairwise_energy(g, exact.argmin);
+    EXPECT_LE(r.energy, eu + 2.0 * (v_max / v_min) * ep + 1e-9) << "trial " << trial;
+  }
 }
 
 TEST(AlphaExpansion, AvoidsZeroPotentials) {

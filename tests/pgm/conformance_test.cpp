@@ -7,17 +7,23 @@
 //  - ICM and greedy ICM: never worse than the unary-maximum start, and a local
 //    optimum with respect to every single-variable change.
 //  - TRW-S: lower bound never above the optimum, exact MAP on forests;
-//  - graph cut: exact whenever it reports no truncation (a bound is given);
+//  - graph cut: by default it refuses exactly the models with a
+//    non-submodular term (checked here independently) and is exact on every
+//    other binary model; with truncation it is exact when it truncates
+//    nothing and otherwise claims neither convergence nor a bound;
 //  - alpha-expansion and alpha-beta swap: never worse than their start;
 //  - mean field: log Z bound never above the exact log Z;
 //  - Gibbs (long run, models without hard zeros): marginals within five
 //    standard errors, allowing an autocorrelation time of 4.
 // The pairwise-only methods skip higher-order models, graph cut non-binary ones.
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -45,6 +51,7 @@ std::vector<Config> configs() {
   c.push_back({Method::kIcm, {{"order", "random"}, {"restarts", "3"}, {"seed", "7"}}, "icm_random_restarts"});
   c.push_back({Method::kGibbs, {{"samples", "8000"}, {"seed", "3"}}, "gibbs_long"});
   c.push_back({Method::kMeanField, {{"init", "uniform"}}, "mean_field_uniform"});
+  c.push_back({Method::kGraphCut, {{"non_submodular", "truncate"}}, "graph_cut_truncate"});
   return c;
 }
 
@@ -84,6 +91,51 @@ Assignment unary_maximum(const FactorGraph& g) {
 
 double energy_of(const FactorGraph& g, const Assignment& x) { return -test::score_of(g, x); }
 
+// True when every pairwise term of the binary pairwise model g is submodular
+// in energy, E(0,0) + E(1,1) <= E(0,1) + E(1,0), with the terms of one pair
+// of variables summed. A zero potential is an energy larger than any finite
+// difference (graph_cut.hpp): the side with fewer of them is the smaller, and
+// with as many on both sides the finite parts decide.
+bool is_submodular(const FactorGraph& g) {
+  std::map<std::pair<int, int>, Eigen::Matrix2d> terms;
+  for (const Factor& f : g.factors()) {
+    if (f.arity() != 2) continue;
+    const int i = f.scope()[0], j = f.scope()[1];
+    auto& t = terms.try_emplace({std::min(i, j), std::max(i, j)}, Eigen::Matrix2d::Zero()).first->second;
+    for (int a = 0; a < 2; ++a) {
+      for (int b = 0; b < 2; ++b) {
+        const double e = -f.log_table()[a + 2 * b];
+        if (i < j) {
+          t(a, b) += e;
+        } else {
+          t(b, a) += e;
+        }
+      }
+    }
+  }
+  for (const auto& [pair, t] : terms) {
+    int hard_left = 0, hard_right = 0;
+    double left = 0.0, right = 0.0;
+    const auto add = [](double e, int& hard, double& finite) {
+      if (std::isinf(e)) {
+        ++hard;
+      } else {
+        finite += e;
+      }
+    };
+    add(t(0, 0), hard_left, left);
+    add(t(1, 1), hard_left, left);
+    add(t(0, 1), hard_right, right);
+    add(t(1, 0), hard_right, right);
+    if (hard_left != hard_right) {
+      if (hard_left > hard_right) return false;
+      continue;
+    }
+    if (left > right + 1e-9 * (1.0 + std::abs(left) + std::abs(right))) return false;
+  }
+  return true;
+}
+
 class MapConformance : public ::testing::TestWithParam<Config> {};
 class MarginalConformance : public ::testing::TestWithParam<Config> {};
 
@@ -94,6 +146,11 @@ TEST_P(MapConformance, AgreesWithEnumeration) {
     SCOPED_TRACE(model.name);
     if (!accepts(c.method, model.graph)) continue;
     const test::Exact ex = test::enumerate(model.graph);
+    const bool strict_cut = c.method == Method::kGraphCut && c.params.empty();
+    if (strict_cut && !is_submodular(model.graph)) {
+      EXPECT_THROW(solver->solve(model.graph), ModelError) << "a non-submodular model was not refused";
+      continue;
+    }
     const MapResult r = solver->solve(model.graph);
     ASSERT_EQ(r.assignment.size(), static_cast<std::size_t>(model.graph.num_variables()));
     for (int v = 0; v < model.graph.num_variables(); ++v) {
@@ -124,9 +181,19 @@ TEST_P(MapConformance, AgreesWithEnumeration) {
         EXPECT_NEAR(e, ex.min_energy, 1e-9) << "not exact on a forest";
       }
     }
-    if (c.method == Method::kGraphCut && r.lower_bound && feasible) {
-      EXPECT_NEAR(e, ex.min_energy, 1e-9) << "cut without truncation not exact";
-      EXPECT_LE(*r.lower_bound, ex.min_energy + 1e-9);
+    if (c.method == Method::kGraphCut) {
+      if (r.truncated_terms == 0) {
+        if (feasible) {
+          EXPECT_NEAR(e, ex.min_energy, 1e-9) << "cut without truncation not exact";
+        }
+        ASSERT_TRUE(r.lower_bound.has_value());
+        EXPECT_LE(*r.lower_bound, ex.min_energy + 1e-9);
+        EXPECT_TRUE(r.converged);
+      } else {
+        EXPECT_FALSE(strict_cut) << "truncated although truncation was not asked for";
+        EXPECT_FALSE(r.lower_bound.has_value()) << "a bound from a truncated cut";
+        EXPECT_FALSE(r.converged) << "a truncated cut claims convergence";
+      }
     }
     if (c.method == Method::kAlphaExpansion || c.method == Method::kAlphaBetaSwap) {
       EXPECT_LE(e, energy_of(model.graph, unary_maximum(model.graph)) + 1e-9) << "worse than its start";

@@ -41,11 +41,28 @@ void for_each_assignment(const FactorGraph& g, F&& f) {
   }
 }
 
+/// Log-score of `a` computed here from the factor tables (first scope
+/// variable fastest, as documented in factor_graph.hpp), so that the exact
+/// reference does not rest on FactorGraph::log_score, which the solvers use.
+inline double independent_log_score(const FactorGraph& g, const Assignment& a) {
+  double s = 0.0;
+  for (const Factor& f : g.factors()) {
+    std::size_t index = 0;
+    std::size_t stride = 1;
+    for (std::size_t p = 0; p < f.scope().size(); ++p) {
+      index += stride * static_cast<std::size_t>(a[static_cast<std::size_t>(f.scope()[p])]);
+      stride *= static_cast<std::size_t>(f.cardinalities()[p]);
+    }
+    s += f.log_table()[static_cast<Eigen::Index>(index)];
+  }
+  return s;
+}
+
 inline Enumeration enumerate(const FactorGraph& g) {
   Enumeration r;
   double mx = -std::numeric_limits<double>::infinity();
   for_each_assignment(g, [&](const Assignment& a) {
-    const double s = g.log_score(a);
+    const double s = independent_log_score(g, a);
     mx = std::max(mx, s);
     if (-s < r.min_energy) {
       r.min_energy = -s;
@@ -60,7 +77,7 @@ inline Enumeration enumerate(const FactorGraph& g) {
   if (mx == -std::numeric_limits<double>::infinity()) return r;  // Z = 0
   double z = 0.0;
   for_each_assignment(g, [&](const Assignment& a) {
-    const double w = std::exp(g.log_score(a) - mx);
+    const double w = std::exp(independent_log_score(g, a) - mx);
     z += w;
     for (int v = 0; v < g.num_variables(); ++v) {
       r.marginals[static_cast<std::size_t>(v)][a[static_cast<std::size_t>(v)]] += w;
@@ -156,7 +173,13 @@ inline std::pair<double, double> unary_and_pairwise_energy(const FactorGraph& g,
   double eu = 0.0;
   double ep = 0.0;
   for (const Factor& f : g.factors()) {
-    const double e = -f.log_table()[static_cast<Eigen::Index>(f.index_of(a))];
+    std::size_t index = 0;
+    std::size_t stride = 1;
+    for (std::size_t p = 0; p < f.scope().size(); ++p) {
+      index += stride * static_cast<std::size_t>(a[static_cast<std::size_t>(f.scope()[p])]);
+      stride *= static_cast<std::size_t>(f.cardinalities()[p]);
+    }
+    const double e = -f.log_table()[static_cast<Eigen::Index>(index)];
     (f.arity() <= 1 ? eu : ep) += e;
   }
   return {eu, ep};

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -108,15 +109,95 @@ TEST(GraphCut, TruncatesAndReportsNonSubmodularTerms) {
   Eigen::MatrixXd anti(2, 2);
   anti << -1.0, 0.0, 0.0, -1.0;
   g.add_pairwise(0, 1, anti);
-  const GraphCutResult r = GraphCut().run(g);
+  GraphCut::Options truncate;
+  truncate.non_submodular = NonSubmodular::kTruncate;
+  const GraphCutResult r = GraphCut(truncate).run(g);
   EXPECT_EQ(r.truncated_terms, 1);
   EXPECT_DOUBLE_EQ(r.max_truncation, 2.0);
   EXPECT_FALSE(r.lower_bound.has_value());
+  EXPECT_FALSE(r.converged);
   EXPECT_NEAR(r.energy, g.energy(r.assignment), 1e-12);
 
   GraphCut::Options strict;
   strict.non_submodular = NonSubmodular::kReject;
   EXPECT_THROW(GraphCut(strict).run(g), ModelError);
+}
+
+// A strongly frustrated Ising model: random couplings of either sign on a
+// complete graph, so that many terms are not submodular.
+FactorGraph frustrated_ising(int n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> field(-0.5, 0.5);
+  std::uniform_real_distribution<double> coupling(-3.0, 3.0);
+  FactorGraph g;
+  g.add_variables(n, 2);
+  for (int v = 0; v < n; ++v) {
+    Eigen::ArrayXd u(2);
+    u << 0.0, field(rng);
+    g.add_unary(v, u);
+  }
+  for (const auto& [i, j] : testing::complete_edges(n)) {
+    const double w = coupling(rng);
+    Eigen::MatrixXd t(2, 2);
+    t << w, -w, -w, w;
+    g.add_pairwise(i, j, t);
+  }
+  return g;
+}
+
+TEST(GraphCut, RefusesNonSubmodularModelsByDefault) {
+  std::mt19937 rng(41);
+  for (int trial = 0; trial < 10; ++trial) {
+    const FactorGraph g = frustrated_ising(8, rng);
+    try {
+      const GraphCutResult r = GraphCut().run(g);
+      ADD_FAILURE() << "trial " << trial << ": a non-submodular model gave energy " << r.energy << " against the optimum "
+                    << testing::enumerate(g).min_energy;
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("not submodular"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("edge"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(GraphCut, ClaimsNothingWhenItTruncates) {
+  std::mt19937 rng(43);
+  GraphCut::Options truncate;
+  truncate.non_submodular = NonSubmodular::kTruncate;
+  int worse = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const FactorGraph g = frustrated_ising(8, rng);
+    const auto exact = testing::enumerate(g);
+    const GraphCutResult r = GraphCut(truncate).run(g);
+    EXPECT_GT(r.truncated_terms, 0);
+    EXPECT_FALSE(r.converged) << "a truncated cut reported as converged";
+    EXPECT_FALSE(r.lower_bound.has_value()) << "a truncated cut reported a bound";
+    EXPECT_GE(r.energy, exact.min_energy - 1e-9);
+    if (r.energy > exact.min_energy + 1e-9) ++worse;
+  }
+  // Truncation does lose the optimum here, which is why it is not the default.
+  EXPECT_GT(worse, 0);
+}
+
+TEST(GraphCut, AcceptsSubmodularTermsThatRoundingPutsOnTheBoundary) {
+  // Modular terms E(a, b) = w_i a + w_j b written as tables: E(0,0) + E(1,1)
+  // equals E(0,1) + E(1,0) exactly, but the computed sums differ by a
+  // rounding error in about half of the draws.
+  std::mt19937 rng(47);
+  std::uniform_real_distribution<double> w(-3.0, 3.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    FactorGraph g = testing::random_pairwise(6, 2, {}, 1.0, rng);
+    for (const auto& [i, j] : testing::chain_edges(6)) {
+      const double wi = w(rng), wj = w(rng), c = w(rng);
+      Eigen::MatrixXd t(2, 2);
+      t << -c, -(c + wj), -(c + wi), -(c + wi + wj);
+      g.add_pairwise(i, j, t);
+    }
+    const auto exact = testing::enumerate(g);
+    GraphCutResult r;
+    ASSERT_NO_THROW(r = GraphCut().run(g)) << "trial " << trial;
+    EXPECT_EQ(r.truncated_terms, 0);
+    EXPECT_NEAR(r.energy, exact.min_energy, 1e-9);
+  }
 }
 
 TEST(GraphCut, RejectsVariablesWithMoreThanTwoLabels) {

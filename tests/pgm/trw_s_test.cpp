@@ -3,13 +3,33 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "enumerate.hpp"
+#include "pgm/methods.hpp"
 
 namespace pgm {
 namespace {
+
+TEST(PairwiseOnlyMethods, NameThemselvesAndTheFactorOnAHigherOrderModel) {
+  FactorGraph g;
+  g.add_variables(4, 2);
+  g.add_pairwise(0, 3, Eigen::MatrixXd::Zero(2, 2));
+  g.add_factor({1, 2, 3}, Eigen::ArrayXd::Zero(8));
+  for (Method m : {Method::kTrwS, Method::kGraphCut, Method::kAlphaExpansion, Method::kAlphaBetaSwap}) {
+    try {
+      make_map_solver(m)->solve(g);
+      ADD_FAILURE() << to_string(m) << " accepted a factor of arity 3";
+    } catch (const ModelError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(to_string(m) + " ", 0), 0u) << what;
+      EXPECT_NE(what.find("factor 1 (variables 1, 2, 3) has arity 3"), std::string::npos) << what;
+      EXPECT_EQ(what.find("fast path"), std::string::npos) << what;
+    }
+  }
+}
 
 TEST(TrwS, BoundNeverExceedsTheOptimumOnLoopyModels) {
   std::mt19937 rng(61);

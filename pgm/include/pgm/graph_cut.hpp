@@ -6,13 +6,21 @@
 //
 // Submodularity. A pairwise energy term E(x_i, x_j) of two binary variables
 // is submodular when E(0,0) + E(1,1) <= E(0,1) + E(1,0) (energy = minus
-// log-potential). A term that violates it cannot be represented by a cut. With
-// NonSubmodular::kTruncate the term is replaced by a submodular upper bound
-// (Rother et al. 2005, "truncation"): the off-diagonal entries are raised by
-// the excess, split equally (the move makers raise only entries the current
-// labelling does not use). The result then reports how many terms were
-// truncated and by how much; the labelling is exact for the truncated energy
-// only. With NonSubmodular::kReject such a term throws ModelError.
+// log-potential), compared with a relative tolerance of 1e-12 of the four
+// magnitudes so that rounding never makes a true metric or submodular term
+// fail. A term that violates it cannot be represented by a cut.
+//  - NonSubmodular::kReject (GraphCut's default): such a term throws
+//    ModelError naming the edge. An exact method refuses what it cannot solve
+//    exactly.
+//  - NonSubmodular::kTruncate (opt-in for GraphCut, the default of the move
+//    makers, which are approximate anyway): the term is replaced by a
+//    submodular upper bound (Rother et al. 2005, "truncation"): the
+//    off-diagonal entries are raised by the excess, split equally (the move
+//    makers raise only entries the current labelling does not use). The
+//    result then reports how many terms were truncated
+//    (MapResult::truncated_terms) and by how much, and claims nothing more:
+//    no lower bound, GraphCut says converged = false, and the move makers'
+//    approximation guarantees do not hold.
 //
 // Zero potentials (log-potential -infinity) become a finite cost larger than
 // the spread of all finite energies of the model, so the cut never overflows
@@ -42,7 +50,8 @@ struct MoveMakingOptions {
   /// in order (alpha-expansion: every label; alpha-beta swap: every pair of
   /// labels, lexicographically).
   int max_sweeps = 100;
-  /// Treatment of moves whose pairwise terms are not submodular.
+  /// Treatment of moves whose pairwise terms are not submodular (truncation
+  /// is reported in MapResult::truncated_terms).
   NonSubmodular non_submodular = NonSubmodular::kTruncate;
   /// Called after every sweep (change = energy decrease of the sweep);
   /// returning false stops the run.
@@ -53,10 +62,9 @@ struct MoveMakingOptions {
 };
 
 /// MapResult of the cut-based solvers.
+/// MapResult::truncated_terms counts the truncated terms (0: every cut was
+/// exact).
 struct GraphCutResult : MapResult {
-  /// Number of pairwise terms that had to be truncated, summed over all cuts
-  /// solved (0 means every cut was exact).
-  int truncated_terms = 0;
   /// Largest amount (energy units) by which one entry was raised.
   double max_truncation = 0.0;
   /// Number of s-t minimum cuts solved.
@@ -88,8 +96,9 @@ class MoveMakingSolver : public MapSolver {
 class GraphCut : public MapSolver {
  public:
   struct Options {
-    /// Treatment of non-submodular pairwise terms.
-    NonSubmodular non_submodular = NonSubmodular::kTruncate;
+    /// Treatment of non-submodular pairwise terms: refused by default, since
+    /// a truncated cut is no longer exact (see the top of this file).
+    NonSubmodular non_submodular = NonSubmodular::kReject;
 
     /// Nothing to check at present; kept for the common Options contract.
     void validate() const {}
@@ -99,9 +108,12 @@ class GraphCut : public MapSolver {
   explicit GraphCut(Options options);
 
   std::string name() const override { return "graph-cut"; }
-  /// Throws ModelError when a variable has more than two labels or a factor
-  /// more than two variables. Result: iterations = cuts = 1, converged = true;
-  /// lower_bound is set (to the minimum) when no term was truncated.
+  /// Throws ModelError when a variable has more than two labels, a factor
+  /// more than two variables, or (under kReject) a term is not submodular.
+  /// Result: iterations = cuts = 1. Without truncation the labelling is a
+  /// minimiser: converged = true and lower_bound = the minimum. With
+  /// truncation (kTruncate only) converged = false, no lower_bound, and
+  /// truncated_terms > 0.
   MapResult solve(const FactorGraph& graph) const override { return run(graph); }
   /// As solve(), with the truncation report.
   GraphCutResult run(const FactorGraph& graph) const;

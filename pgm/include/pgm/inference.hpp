@@ -38,6 +38,12 @@ struct MapResult : RunStats {
   Assignment assignment;
   double energy = 0.0;                 // -log_score(assignment)
   std::optional<double> lower_bound;   // a proven lower bound on the minimal energy
+  /// Pairwise terms that a cut-based method (graph_cut.hpp) replaced by a
+  /// submodular upper bound, summed over all its cuts; 0 for every other
+  /// method. When it is not 0 the result claims nothing beyond "no worse than
+  /// the start": no lower bound, no approximation factor, and graph cut
+  /// reports converged = false.
+  int truncated_terms = 0;
 };
 
 struct MarginalResult : RunStats {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "pgm/factor_graph.hpp"
@@ -39,8 +40,12 @@ class PairwiseModel {
   /// Flattens `graph`. Unary factors of one variable are summed, and so are
   /// pairwise factors on the same unordered pair (oriented as first added);
   /// constant (arity-0) factors go into constant(). Throws ModelError when a
-  /// factor has arity above two.
+  /// factor has arity above two, naming the factor.
   static PairwiseModel from(const FactorGraph& graph);
+  /// As from(graph), for the pairwise-only algorithm `method`: the error names
+  /// the method, the first factor of arity above two and its variables, and
+  /// the methods that take any factor graph.
+  static PairwiseModel from(const FactorGraph& graph, std::string_view method);
 
   int num_variables() const { return static_cast<int>(cardinality_.size()); }
   int num_edges() const { return static_cast<int>(edges_.size()); }

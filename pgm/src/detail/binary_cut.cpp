@@ -55,7 +55,7 @@ double BinaryCut::add_pairwise(int i, int j, double e00, double e01, double e10,
                                Keep keep) {
   assert(i != j);
   double raised = 0.0;
-  const double excess = e00 + e11 - e01 - e10;
+  const double excess = submodularity_excess(e00, e01, e10, e11);
   if (excess > 0.0) {
     raised = excess;
     if (keep == Keep::k01) {

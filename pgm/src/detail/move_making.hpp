@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -76,7 +77,7 @@ class MoveMaker {
         const double e01 = energy_.pair(e, ci.zero, cj.one);
         const double e10 = energy_.pair(e, ci.one, cj.zero);
         const double e11 = energy_.pair(e, ci.one, cj.one);
-        if (e00 + e11 > e01 + e10 && policy_ == NonSubmodular::kReject) {
+        if (policy_ == NonSubmodular::kReject && submodularity_excess(e00, e01, e10, e11) > 0.0) {
           throw ModelError(describe() + " is not submodular on edge " + std::to_string(e) + " (variables " +
                            std::to_string(ed.i) + ", " + std::to_string(ed.j) + "); the pairwise term is not " +
                            violates);
@@ -130,9 +131,10 @@ class MoveMaker {
 /// whether any was taken. Result: iterations = sweeps, converged = a sweep
 /// took nothing, energy of the true model.
 template <class Sweep>
-GraphCutResult run_move_sweeps(const FactorGraph& graph, const MoveMakingOptions& options, Sweep&& sweep) {
+GraphCutResult run_move_sweeps(const FactorGraph& graph, std::string_view method, const MoveMakingOptions& options,
+                               Sweep&& sweep) {
   const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph);
+  const PairwiseModel model = PairwiseModel::from(graph, method);
   GraphCutResult result;
   MoveMaker maker(model, options.non_submodular, result);
   for (int s = 1; s <= options.max_sweeps; ++s) {
