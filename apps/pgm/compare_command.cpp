@@ -49,16 +49,17 @@ std::string sci(double x) {
 double tv(const Eigen::ArrayXd& p, const Eigen::ArrayXd& q) { return 0.5 * (p - q).abs().sum(); }
 
 struct Row {
-  std::string method, task, energy, gap, log_z, mean_tv, max_tv, iterations, converged, seconds;
+  std::string method, task, energy, gap, bound, bound_gap, truncated, log_z, mean_tv, max_tv, iterations, converged,
+      seconds;
   std::string note;
 };
 
 void print_table(std::ostream& out, const std::vector<Row>& rows) {
-  const std::vector<std::string> head = {"method", "task", "energy", "gap", "log Z", "mean TV",
-                                         "max TV", "iters", "conv", "time [s]"};
+  const std::vector<std::string> head = {"method", "task",    "energy", "gap",   "bound", "bound gap", "trunc",
+                                         "log Z",  "mean TV", "max TV", "iters", "conv",  "time [s]"};
   auto cells = [](const Row& r) {
-    return std::vector<std::string>{r.method,  r.task,   r.energy,     r.gap,       r.log_z,
-                                    r.mean_tv, r.max_tv, r.iterations, r.converged, r.seconds};
+    return std::vector<std::string>{r.method, r.task,    r.energy, r.gap,        r.bound,     r.bound_gap, r.truncated,
+                                    r.log_z,  r.mean_tv, r.max_tv, r.iterations, r.converged, r.seconds};
   };
   std::vector<std::size_t> width(head.size());
   for (std::size_t c = 0; c < head.size(); ++c) width[c] = head[c].size();
@@ -145,11 +146,14 @@ void add_compare_command(CLI::App& app) {
     for (pgm::Method m : methods) {
       const std::string name = pgm::to_string(m);
       if (pgm::supports_map(m)) {
-        Row row{name, "MAP", "", "", "", "", "", "", "", "", ""};
+        Row row{name, "MAP", "", "", "", "", "", "", "", "", "", "", "", ""};
         try {
           const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
           row.energy = fixed(r.energy, 6);
           row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
+          row.bound = r.lower_bound ? fixed(*r.lower_bound, 6) : "-";
+          row.bound_gap = r.lower_bound ? sci(r.energy - *r.lower_bound) : "-";
+          row.truncated = std::to_string(r.truncated_terms);
           row.log_z = row.mean_tv = row.max_tv = "-";
           row.iterations = std::to_string(r.iterations);
           row.converged = r.converged ? "yes" : "no";
@@ -160,7 +164,7 @@ void add_compare_command(CLI::App& app) {
         rows.push_back(row);
       }
       if (pgm::supports_marginals(m)) {
-        Row row{name, "MAR", "-", "-", "", "", "", "", "", "", ""};
+        Row row{name, "MAR", "-", "-", "-", "-", "-", "", "", "", "", "", "", ""};
         try {
           const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
           row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
@@ -191,6 +195,9 @@ void add_compare_command(CLI::App& app) {
       std::cout << "\ngap: MAP energy minus the exact minimum; TV: total-variation distance of "
                    "each variable's marginal to the exact one (mean and max over variables)\n";
     }
+    std::cout << (exact ? "" : "\n")
+              << "bound: the method's proven lower bound on the minimal energy; bound gap: energy minus that bound "
+                 "(0: proven optimal); trunc: non-submodular terms the cuts truncated (then no optimality claim)\n";
   });
 }
 

@@ -1,13 +1,19 @@
 // pgm infer MODEL --task MAR|MAP|PR --method NAME: one inference run, written
-// in the UAI solution format.
+// in the UAI solution format, with a summary on stderr and optionally as JSON.
 #include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
+#include "method_table.hpp"
 #include "pgm/format_error.hpp"
 #include "pgm/methods.hpp"
 #include "pgm/model_file.hpp"
@@ -30,6 +36,51 @@ pgm::MethodParams parse_params(const std::vector<std::string>& items) {
   return params;
 }
 
+// What one run reports, for the summary line and --json.
+struct RunSummary {
+  std::optional<double> energy;       // MAP
+  std::optional<double> lower_bound;  // MAP, when the method proves one
+  std::optional<double> log_z;        // MAR / PR, when the method gives one
+  int iterations = 0;
+  bool converged = false;
+  double seconds = 0.0;
+  int truncated_terms = 0;
+};
+
+std::string number(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+
+// JSON has no infinities: they are written as the strings "inf" and "-inf".
+nlohmann::ordered_json json_number(const std::optional<double>& x) {
+  if (!x) return nullptr;
+  if (std::isinf(*x)) return *x > 0 ? "inf" : "-inf";
+  return *x;
+}
+
+std::string summary_line(const RunSummary& r) {
+  std::string s;
+  if (r.energy) {
+    s += "energy " + number(*r.energy) + ", ";
+    if (r.lower_bound) {
+      s += "lower bound " + number(*r.lower_bound) + " (gap " + number(*r.energy - *r.lower_bound) + "), ";
+    }
+  }
+  if (r.log_z) s += "log Z " + number(*r.log_z) + ", ";
+  s += std::to_string(r.iterations) + " iterations, " + (r.converged ? "converged" : "not converged");
+  if (r.truncated_terms > 0) {
+    s += ", " + std::to_string(r.truncated_terms) +
+         " non-submodular terms truncated (an upper-bound labelling: no optimality claim)";
+  }
+  if (r.log_z && *r.log_z == -std::numeric_limits<double>::infinity()) {
+    s += ", log Z = -inf: no state of non-zero probability found";
+  }
+  return s + ", " + std::to_string(r.seconds) + " s";
+}
+
 }  // namespace
 
 void add_infer_command(CLI::App& app) {
@@ -39,6 +90,7 @@ void add_infer_command(CLI::App& app) {
     std::string method = "junction-tree";
     std::string evidence;
     std::string output;
+    std::string json;
     std::vector<std::string> params;
     int precision = 0;
     bool quiet = false;
@@ -53,6 +105,8 @@ void add_infer_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
   cmd->add_option("--output,-o", args->output, "Solution file to write (default: stdout)");
+  cmd->add_option("--json", args->json,
+                  "Also write the run summary as JSON to this file ('-': stdout, which then needs --output)");
   cmd->add_option("--param,-p", args->params, "Method parameter key=value (repeatable)");
   cmd->add_option("--precision", args->precision,
                   "Significant digits of MAR/PR values (0: exact round-trip form)")
@@ -61,6 +115,10 @@ void add_infer_command(CLI::App& app) {
   cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
   cmd->callback([args]() {
     if (!args->output.empty()) pgm::ensure_not_an_input(args->output, {args->model, args->evidence});
+    if (!args->json.empty() && args->json != "-") pgm::ensure_not_an_input(args->json, {args->model, args->evidence});
+    if (args->json == "-" && args->output.empty()) {
+      throw std::invalid_argument("--json -: the summary cannot share stdout with the solution; give --output");
+    }
     pgm::UaiTask task;
     try {
       task = pgm::parse_uai_task(args->task);
@@ -76,14 +134,17 @@ void add_infer_command(CLI::App& app) {
     }
     pgm::UaiSolution solution;
     solution.task = task;
-    std::string summary;
+    RunSummary summary;
     if (task == pgm::UaiTask::kMap) {
       const auto solver = pgm::make_map_solver(method, params);
       pgm::MapResult r = solver->solve(graph);
       solution.assignment = std::move(r.assignment);
-      summary = "energy " + std::to_string(r.energy) + ", " + std::to_string(r.iterations) +
-                " iterations, " + (r.converged ? "converged" : "not converged") + ", " +
-                std::to_string(r.seconds) + " s";
+      summary.energy = r.energy;
+      summary.lower_bound = r.lower_bound;
+      summary.truncated_terms = r.truncated_terms;
+      summary.iterations = r.iterations;
+      summary.converged = r.converged;
+      summary.seconds = r.seconds;
     } else {
       const auto solver = pgm::make_marginal_solver(method, params);
       pgm::MarginalResult r = solver->solve(graph);
@@ -96,20 +157,42 @@ void add_infer_command(CLI::App& app) {
       } else {
         solution.marginals = std::move(r.variable_beliefs);
       }
-      summary = (r.log_z ? "log Z " + std::to_string(*r.log_z) + ", " : std::string()) +
-                std::to_string(r.iterations) + " iterations, " +
-                (r.converged ? "converged" : "not converged") + ", " + std::to_string(r.seconds) +
-                " s";
+      summary.log_z = r.log_z;
+      summary.iterations = r.iterations;
+      summary.converged = r.converged;
+      summary.seconds = r.seconds;
     }
     if (args->output.empty()) {
       pgm::write_uai_solution(solution, std::cout, args->precision);
     } else {
       pgm::write_uai_solution(solution, std::filesystem::path(args->output), args->precision);
     }
+    if (!args->json.empty()) {
+      nlohmann::ordered_json doc;
+      doc["model"] = args->model;
+      doc["evidence"] = args->evidence.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(args->evidence);
+      doc["variables"] = graph.num_variables();
+      doc["factors"] = graph.num_factors();
+      doc["method"] = pgm::to_string(method);
+      nlohmann::ordered_json p = nlohmann::ordered_json::object();
+      for (const auto& [k, v] : params) p[k] = v;
+      doc["params"] = p;
+      doc["task"] = pgm::to_string(task);
+      doc["energy"] = json_number(summary.energy);
+      doc["lower_bound"] = json_number(summary.lower_bound);
+      doc["gap"] = summary.energy && summary.lower_bound ? json_number(*summary.energy - *summary.lower_bound)
+                                                        : nlohmann::ordered_json(nullptr);
+      doc["log_z"] = json_number(summary.log_z);
+      doc["iterations"] = summary.iterations;
+      doc["converged"] = summary.converged;
+      doc["seconds"] = summary.seconds;
+      doc["truncated_terms"] = summary.truncated_terms;
+      write_json(args->json, doc);
+    }
     if (!args->quiet) {
       std::cerr << "pgm infer: " << pgm::to_string(method) << ' ' << pgm::to_string(task) << " on "
                 << args->model << " (" << graph.num_variables() << " variables, "
-                << graph.num_factors() << " factors): " << summary << '\n';
+                << graph.num_factors() << " factors): " << summary_line(summary) << '\n';
     }
   });
 }

@@ -48,10 +48,15 @@ if(TARGET pgm_app)
   pgm_bad_input_test(infer_on_a_huge_sparse_fg_table_names_it "infer|${bad}/huge.fg|--task|MAR"
                      "^pgm: .*huge\\.fg:4: the table of factor 0 would be too large"
                      -DWRITE_FILE=${bad}/huge.fg "-DCONTENT=1\\n1\\n0\\n2000000000\\n0\\n")
-  add_test(NAME pgm_app_compare_runs_on_the_demo_model
-           COMMAND $<TARGET_FILE:pgm_app> compare ${PROJECT_SOURCE_DIR}/data/models/potts_4x4.uai)
-  set_tests_properties(pgm_app_compare_runs_on_the_demo_model PROPERTIES
-                       PASS_REGULAR_EXPRESSION "junction-tree +MAR +- +- +27\\.5356")
+  add_test(NAME pgm_app_infer_and_compare_report_bounds_truncation_and_json
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DFIXTURES=${pgm_fixtures}
+                   -DDEMO_MODEL=${PROJECT_SOURCE_DIR}/data/models/potts_4x4.uai
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/inference_report
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/inference_report.cmake)
+  add_test(NAME pgm_app_every_infer_and_compare_command_of_the_docs_runs
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DSOURCE=${PROJECT_SOURCE_DIR}
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/docs_commands
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands.cmake)
 endif()
 if(TARGET anchoring_app)
   add_test(NAME anchoring_app_inspect_rejects_a_huge_camera_naming_the_file
