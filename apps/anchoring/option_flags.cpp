@@ -59,14 +59,7 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
                  "a symmetric co-occurrence matrix), or auto (chosen by inner cross-validation)")
       ->capture_default_str()
       ->check(CLI::IsMember({"paper", "cooccurrence", "auto"}));
-  const auto auto_or_strength = CLI::Validator(
-      [](std::string& text) -> std::string {
-        if (text == "auto") return {};
-        const auto v = flag_checks::finite_value(text);
-        if (!v || *v < 0.0) return "expected auto or a finite number >= 0, found '" + text + "'";
-        return {};
-      },
-      "auto|NUMBER");
+  const auto auto_or_strength = flag_checks::auto_or_finite_non_negative();
   cmd.add_option("--l2-node", flags.l2_node,
                  "L2 strength on unary weights, or auto (inner cross-validation over the training scenes)")
       ->capture_default_str()

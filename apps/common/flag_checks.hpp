@@ -46,4 +46,16 @@ inline CLI::Validator finite_non_negative() {
       "FINITE >= 0");
 }
 
+/// "auto", or a finite number >= 0 (an L2 strength that may be selected).
+inline CLI::Validator auto_or_finite_non_negative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text == "auto") return {};
+        const auto v = finite_value(text);
+        if (!v || *v < 0.0) return "expected auto or a finite number >= 0, found '" + text + "'";
+        return {};
+      },
+      "auto|NUMBER");
+}
+
 }  // namespace flag_checks

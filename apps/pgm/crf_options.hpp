@@ -87,14 +87,7 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
          "--l2", [&f](const double& v) { f.l2 = v; },
          "L2 strength for node and edge weights (overrides --l2-node and --l2-edge; no selection)")
       ->check(flag_checks::finite_non_negative());
-  const auto auto_or_strength = CLI::Validator(
-      [](std::string& text) -> std::string {
-        if (text == "auto") return {};
-        const auto v = flag_checks::finite_value(text);
-        if (!v || *v < 0.0) return "expected auto or a finite number >= 0, found '" + text + "'";
-        return {};
-      },
-      "auto|NUMBER");
+  const auto auto_or_strength = flag_checks::auto_or_finite_non_negative();
   cmd.add_option("--l2-node", f.l2_node,
                  "L2 strength for node weights, or auto (chosen by inner cross-validation)")
       ->capture_default_str()
@@ -355,17 +348,6 @@ inline void print_report(std::ostream& out, const std::string& node_type, const 
     }
     out << '\n';
   }
-}
-
-/// `--param key=value` strings to method parameters.
-inline pgm::MethodParams method_params(const std::vector<std::string>& specs) {
-  pgm::MethodParams p;
-  for (const std::string& s : specs) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param '" + s + "': expected KEY=VALUE");
-    p[s.substr(0, eq)] = s.substr(eq + 1);
-  }
-  return p;
 }
 
 }  // namespace pgm_app

@@ -54,33 +54,23 @@ nlohmann::ordered_json selection_json(const pgm::SelectionResult& r) {
 void add_crossval_command(CLI::App& app) {
   struct Args {
     std::string dataset;
-    std::string methods;
-    std::string method;
-    std::vector<std::string> params;
-    std::string json;
+    MethodFlags m;
     CrfTrainFlags flags;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("crossval", "Leave-one-group-out cross-validation of CRF training and inference");
   cmd->add_option("DATASET", args->dataset, "Labelled scene graphs (pgm-crf-dataset file)")->required();
-  CLI::Option* methods =
-      cmd->add_option("--methods", args->methods, "Comma-separated MAP inference methods (default: icm)");
-  cmd->add_option("--method,-m", args->method, "One MAP inference method (the same as --methods NAME)")
-      ->excludes(methods);
-  cmd->add_option("--param", args->params,
-                  "Method parameter KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable");
-  cmd->add_option("--json", args->json,
-                  "Also write the folds, the chosen strengths and the scores as JSON to this file ('-': stdout)");
+  add_method_flags(*cmd, args->m,
+                   "Also write the folds, the chosen strengths and the scores as JSON to this file ('-': stdout)");
   add_crf_train_flags(*cmd, args->flags);
   cmd->callback([args, cmd]() {
-    if (!args->json.empty()) pgm::ensure_not_an_input(args->json, {args->dataset});
-    const std::string list = !args->method.empty() ? args->method : !args->methods.empty() ? args->methods : "icm";
-    const std::vector<pgm::Method> method_list = parse_method_list(list);
-    const std::vector<pgm::NamedMapSolver> solvers = make_map_solvers(method_list, args->params);
+    if (!args->m.json.empty()) pgm::ensure_not_an_input(args->m.json, {args->dataset});
+    const std::vector<pgm::Method> method_list = parse_method_list(args->m.list());
+    const std::vector<pgm::NamedMapSolver> solvers = make_map_solvers(method_list, args->m.params);
     // The selection scores candidates with the first method the folds are
     // scored by, unless told otherwise.
     if (cmd->count("--select-by") == 0) args->flags.select_by = pgm::to_string(method_list.front());
-    const bool to_stdout = args->json == "-";
+    const bool to_stdout = args->m.json == "-";
     std::ostream& text = to_stdout ? std::cerr : std::cout;
 
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
@@ -124,7 +114,7 @@ void add_crossval_command(CLI::App& app) {
                     train.size(), test.size(), scores.front().total, scores.front().accuracy, seconds,
                     strength_text(fitted.training.l2_node).c_str(), strength_text(fitted.training.l2_edge).c_str());
       text << line << std::flush;
-      if (!args->json.empty()) {
+      if (!args->m.json.empty()) {
         nlohmann::ordered_json fj;
         fj["test_group"] = fold.test_group;
         fj["train_graphs"] = train.size();
@@ -144,7 +134,7 @@ void add_crossval_command(CLI::App& app) {
     print_method_table(text, total);
     text << '\n';
     print_method_reports(text, total);
-    if (!args->json.empty()) {
+    if (!args->m.json.empty()) {
       nlohmann::ordered_json doc;
       doc["dataset"] = args->dataset;
       doc["graphs"] = graphs.size();
@@ -154,7 +144,7 @@ void add_crossval_command(CLI::App& app) {
       doc["l2_edge"] = args->flags.l2 ? nlohmann::ordered_json(*args->flags.l2) : nlohmann::ordered_json(args->flags.l2_edge);
       doc["methods"] = method_scores_json(total);
       doc["folds"] = fold_docs;
-      write_json(args->json, doc);
+      write_json(args->m.json, doc);
     }
   });
 }

@@ -16,28 +16,17 @@ void add_evaluate_command(CLI::App& app) {
   struct Args {
     std::string model;
     std::string dataset;
-    std::string methods;
-    std::string method;
-    std::vector<std::string> params;
-    std::string json;
+    MethodFlags m;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Score a trained CRF's MAP labels on a labelled dataset");
   cmd->add_option("MODEL", args->model, "Model file written by pgm train")->required();
   cmd->add_option("DATASET", args->dataset, "Labelled scene graphs (pgm-crf-dataset file)")->required();
-  CLI::Option* methods =
-      cmd->add_option("--methods", args->methods, "Comma-separated MAP inference methods (default: icm)");
-  cmd->add_option("--method,-m", args->method, "One MAP inference method (the same as --methods NAME)")
-      ->excludes(methods);
-  cmd->add_option("--param", args->params,
-                  "Method parameter KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable");
-  cmd->add_option("--json", args->json,
-                  "Also write the scores as JSON to this file ('-': stdout, instead of the table)");
+  add_method_flags(*cmd, args->m, "Also write the scores as JSON to this file ('-': stdout, instead of the table)");
   cmd->callback([args]() {
-    if (!args->json.empty()) pgm::ensure_not_an_input(args->json, {args->model, args->dataset});
-    const std::string list = !args->method.empty() ? args->method : !args->methods.empty() ? args->methods : "icm";
-    const std::vector<pgm::Method> method_list = parse_method_list(list);
-    const std::vector<pgm::NamedMapSolver> solvers = make_map_solvers(method_list, args->params);
+    if (!args->m.json.empty()) pgm::ensure_not_an_input(args->m.json, {args->model, args->dataset});
+    const std::vector<pgm::Method> method_list = parse_method_list(args->m.list());
+    const std::vector<pgm::NamedMapSolver> solvers = make_map_solvers(method_list, args->m.params);
     const pgm::CrfModelFile mf = pgm::read_crf_model(args->model);
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
     std::size_t dropped = 0;
@@ -46,7 +35,7 @@ void add_evaluate_command(CLI::App& app) {
     if (const std::size_t unlabelled = pgm::count_unlabelled(graphs); unlabelled > 0)
       std::cerr << "note: " << unlabelled << " nodes without a class ('?') are predicted but not scored\n";
     const std::vector<pgm::MethodScores> scores = pgm::evaluate_methods(mf.model, graphs, solvers);
-    if (args->json != "-") {
+    if (args->m.json != "-") {
       std::string names;
       for (const auto& s : scores) names += (names.empty() ? "" : ", ") + s.method;
       std::cout << "model " << args->model << ", dataset " << args->dataset << " (" << graphs.size() << " graphs), "
@@ -55,13 +44,13 @@ void add_evaluate_command(CLI::App& app) {
       std::cout << '\n';
       print_method_reports(std::cout, scores);
     }
-    if (!args->json.empty()) {
+    if (!args->m.json.empty()) {
       nlohmann::ordered_json doc;
       doc["model"] = args->model;
       doc["dataset"] = args->dataset;
       doc["graphs"] = graphs.size();
       doc["methods"] = method_scores_json(scores);
-      write_json(args->json, doc);
+      write_json(args->m.json, doc);
     }
   });
 }

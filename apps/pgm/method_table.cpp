@@ -10,6 +10,16 @@
 
 namespace pgm_app {
 
+void add_method_flags(CLI::App& cmd, MethodFlags& flags, const std::string& json_help) {
+  CLI::Option* methods =
+      cmd.add_option("--methods", flags.methods, "Comma-separated MAP inference methods (default: icm)");
+  cmd.add_option("--method,-m", flags.method, "One MAP inference method (the same as --methods NAME)")
+      ->excludes(methods);
+  cmd.add_option("--param", flags.params,
+                 "Method parameter KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable");
+  cmd.add_option("--json", flags.json, json_help);
+}
+
 namespace {
 
 std::string join_names(std::span<const pgm::Method> methods) {

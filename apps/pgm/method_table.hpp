@@ -9,12 +9,27 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "pgm/evaluation.hpp"
 #include "pgm/methods.hpp"
 
 namespace pgm_app {
+
+/// The method flags of `pgm evaluate` and `pgm crossval`: --methods a,b,c
+/// (or --method NAME), --param KEY=VALUE / METHOD:KEY=VALUE, --json FILE.
+struct MethodFlags {
+  std::string methods;
+  std::string method;
+  std::vector<std::string> params;
+  std::string json;
+
+  /// The comma-separated list the flags name (icm when none).
+  std::string list() const { return !method.empty() ? method : !methods.empty() ? methods : "icm"; }
+};
+/// Adds the flags to `cmd`; `json_help` describes what --json writes.
+void add_method_flags(CLI::App& cmd, MethodFlags& flags, const std::string& json_help);
 
 /// Methods of a comma-separated list of registry names ("icm,junction-tree"),
 /// in the order given. Throws pgm::OptionsError for an unknown name (listing

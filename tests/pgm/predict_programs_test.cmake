@@ -3,24 +3,7 @@
 # ('?') nodes, and of their one-line errors on bad input.
 # Variables: PGM (the program), FIXTURES (tests/pgm/fixtures), WORK (a scratch directory).
 
-function(run expect_success)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(expect_success AND NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  if(NOT expect_success AND rc EQUAL 0)
-    message(FATAL_ERROR "should have failed: ${ARGN}\n${out}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-  set(err "${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_contains text fragment)
-  string(FIND "${text}" "${fragment}" pos)
-  if(pos EQUAL -1)
-    message(FATAL_ERROR "expected '${fragment}' in:\n${text}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/program_test_helpers.cmake)
 
 # expect_json(JSON EXPECTED PATH...): the value at PATH is EXPECTED.
 function(expect_json json expected)
