@@ -466,6 +466,12 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     FoldResult fr;
     fr.scene = scene;
     fr.frames = frames;
+    if (model.crf_training) {
+      fr.crf_l2_node = model.crf_training->l2_node;
+      fr.crf_l2_edge = model.crf_training->l2_edge;
+      if (const auto* best = model.crf_training->selection ? model.crf_training->selection->best() : nullptr)
+        fr.crf_variant = best->variant;
+    }
     for (auto& [id, tv] : tracks) {
       ++fr.tracks;
       const bool full_ok = argmax_votes(tv.votes[3]) == tv.truth;
@@ -574,8 +580,11 @@ nlohmann::json to_json(const EvaluationResults& r) {
                   {"total_seconds", t.total_seconds}};
   nlohmann::json folds = nlohmann::json::array();
   for (const auto& f : r.folds) {
+    const auto strength = [](double v) { return v == pgm::kNoEdges ? nlohmann::json("no edges") : nlohmann::json(v); };
     folds.push_back({{"scene", f.scene}, {"frames", f.frames}, {"tracks", f.tracks},
-                     {"crf_a_loc", cell_json(f.full_system)}, {"loc", cell_json(f.local)}});
+                     {"crf_a_loc", cell_json(f.full_system)}, {"loc", cell_json(f.local)},
+                     {"crf_l2_node", strength(f.crf_l2_node)}, {"crf_l2_edge", strength(f.crf_l2_edge)},
+                     {"crf_variant", f.crf_variant}});
   }
   j["folds"] = folds;
   return j;

@@ -136,6 +136,14 @@ TEST(Evaluation, WritesEveryFigureAndItsAccuraciesAgreeWithARecountFromTheEventL
       }
     }
   }
+  // Each fold records the CRF strengths chosen inside its training scenes
+  // (two training scenes: leave-one-group-out with two inner folds).
+  ASSERT_EQ(r["folds"].size(), 3u);
+  for (const auto& f : r["folds"]) {
+    ASSERT_TRUE(f.contains("crf_l2_node") && f.contains("crf_l2_edge")) << f.dump();
+    EXPECT_TRUE(f["crf_l2_node"].is_number()) << f.dump();
+    EXPECT_TRUE(f["crf_l2_edge"].is_number() || f["crf_l2_edge"] == "no edges") << f.dump();
+  }
   for (const auto& m : anchoring::kTable7Methods) {
     ASSERT_TRUE(r["table7_accuracy"].contains(m)) << m;
     for (const char* part : {"small", "others", "total"}) EXPECT_TRUE(r["table7_accuracy"][m].contains(part));

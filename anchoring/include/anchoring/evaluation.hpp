@@ -131,6 +131,12 @@ struct FoldResult {
   int tracks = 0;
   AccuracyCell full_system;  // CRF+A+Loc, total
   AccuracyCell local;        // Loc, total
+  /// The L2 strengths the fold's CRF (with confidences) was trained with,
+  /// chosen inside the fold's training scenes unless fixed by the options
+  /// (l2_edge pgm::kNoEdges: no context).
+  double crf_l2_node = 0.0;
+  double crf_l2_edge = 0.0;
+  std::string crf_variant;  // the chosen sharing when the selection chose it
 };
 
 /// Names of the Table 7 methods, in column order.
