@@ -1,13 +1,18 @@
 #include "pgm/junction_tree.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <iterator>
 #include <limits>
+#include <optional>
 #include <set>
 #include <tuple>
-#include <cassert>
-#include <iterator>
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "pgm/inference_error.hpp"
 
@@ -16,6 +21,48 @@ namespace pgm {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Products of state counts saturate here.
+constexpr std::uint64_t kSaturated = std::uint64_t{1} << 63;
+
+std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
+  if (a != 0 && b > kSaturated / a) return kSaturated;
+  return std::min(a * b, kSaturated);
+}
+
+std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b) { return std::min(a + b, kSaturated); }
+
+// A zeroed table of `size` entries. Large ones ask for transparent huge
+// pages first: faulting in hundreds of megabytes 4 KiB at a time costs more
+// than the passes over them.
+Eigen::ArrayXd zero_table(std::size_t size) {
+  Eigen::ArrayXd t(static_cast<Eigen::Index>(size));
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t bytes = size * sizeof(double);
+  if (bytes >= 2 * kHuge) {
+    const auto begin = reinterpret_cast<std::uintptr_t>(t.data());
+    const std::uintptr_t first = (begin + kHuge - 1) / kHuge * kHuge;
+    const std::uintptr_t last = (begin + bytes) / kHuge * kHuge;
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  }
+  t.setZero();
+  return t;
+}
+
+// x[k] = exp(x[k] - shift), exactly 0 where x[k] = -infinity, in blocks small
+// enough that any temporary stays in cache.
+void exp_in_place(double* x, std::size_t size, double shift) {
+  constexpr std::size_t kBlock = 1024;
+  for (std::size_t b = 0; b < size; b += kBlock) {
+    Eigen::Map<Eigen::ArrayXd> blk(x + b, static_cast<Eigen::Index>(std::min(kBlock, size - b)));
+    blk = (blk > -kInf).select((blk - shift).exp(), 0.0);
+  }
+}
+
+std::string gib(std::uint64_t bytes) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+  return buf;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -52,9 +99,16 @@ std::uint64_t clique_states(const FactorGraph& g, VarIndex v, const std::vector<
 struct Elimination {
   std::vector<VarIndex> order;
   std::vector<std::vector<VarIndex>> clique;  // by variable, sorted
+  std::uint64_t states = 0;                   // of all elimination cliques (saturating)
 };
 
-Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt) {
+// How ties of the heuristic's score are broken.
+enum class Ties {
+  kFewestStates,  // the clique with fewer states, then the lower index
+  kLowestIndex,   // the lower index (libDAI's rule)
+};
+
+Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt, Ties ties) {
   const int n = g.num_variables();
   std::vector<std::vector<VarIndex>> adj(static_cast<std::size_t>(n));
   for (const Factor& f : g.factors()) {
@@ -64,7 +118,8 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt) {
       }
     }
   }
-  const std::uint64_t cap = opt.max_clique_states;
+  const std::uint64_t cap = opt.max_clique_states == 0 ? kSaturated : opt.max_clique_states;
+  const std::uint64_t memory_limit = opt.memory_limit();
   // Scores (primary, secondary); lower is eliminated first.
   auto score = [&](VarIndex v) -> std::pair<double, double> {
     const auto& nb = adj[static_cast<std::size_t>(v)];
@@ -77,10 +132,10 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt) {
             if (!contains(adj[static_cast<std::size_t>(nb[a])], nb[b])) fill += 1.0;
           }
         }
-        return {fill, weight};
+        return {fill, ties == Ties::kFewestStates ? weight : 0.0};
       }
       case EliminationHeuristic::kMinDegree:
-        return {static_cast<double>(nb.size()), weight};
+        return {static_cast<double>(nb.size()), ties == Ties::kFewestStates ? weight : 0.0};
       case EliminationHeuristic::kMinWeight:
       case EliminationHeuristic::kGiven:
         return {weight, 0.0};
@@ -128,7 +183,17 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt) {
     const auto vi = static_cast<std::size_t>(v);
     const std::vector<VarIndex> nb = adj[vi];
     const std::uint64_t states = clique_states(g, v, nb, cap);
-    if (states > cap) {
+    if (saturating_mul(states, sizeof(double)) > memory_limit) {
+      // One clique alone is beyond the memory limit: no need to go on.
+      throw InferenceError("junction tree: eliminating variable " + std::to_string(v) + " (" +
+                           to_string(opt.heuristic) + " order, step " + std::to_string(step + 1) +
+                           ") forms a clique of " + std::to_string(nb.size() + 1) + " variables (width " +
+                           std::to_string(nb.size()) + ") whose table alone needs " +
+                           gib(saturating_mul(states, sizeof(double))) + ", more than the memory limit of " +
+                           gib(memory_limit) + " (max_memory_bytes); the model is too wide for exact inference on "
+                           "this machine");
+    }
+    if (opt.max_clique_states != 0 && states > cap) {
       throw InferenceError("junction tree: eliminating variable " + std::to_string(v) + " (" +
                            to_string(opt.heuristic) + " order, step " + std::to_string(step + 1) +
                            ") forms a clique of " + std::to_string(nb.size() + 1) +
@@ -137,6 +202,7 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt) {
                            "inference with this limit");
     }
     e.order.push_back(v);
+    e.states = saturating_add(e.states, states);
     std::vector<VarIndex>& c = e.clique[vi];
     c = nb;
     insert_sorted(c, v);
@@ -234,22 +300,43 @@ Eigen::ArrayXd exp_shifted(const Eigen::ArrayBase<Derived>& x, double shift) {
   return (x > -kInf).select((x - shift).exp(), 0.0);
 }
 
-// Marginal of `t` onto `sub` in log space (log-sum-exp or max).
+// Marginal of `t` onto `sub` in log space (log-sum-exp or max), in one pass:
+// each separator entry keeps a running maximum and the sum of exp(x - max),
+// rescaled when the maximum grows, so that no entry over- or underflows
+// relative to the largest entry of its own separator state.
 Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub,
                         Reduce reduce) {
   const auto inc = increments(g, t.vars, sub);
   const auto size = static_cast<std::size_t>(t.log.size());
-  Eigen::ArrayXd m = Eigen::ArrayXd::Constant(static_cast<Eigen::Index>(sub_size(g, sub)), -kInf);
+  const auto sub_states = static_cast<Eigen::Index>(sub_size(g, sub));
+  Eigen::ArrayXd m = Eigen::ArrayXd::Constant(sub_states, -kInf);
+  const double* x = t.log.data();
+  if (reduce == Reduce::kMax) {
+    for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
+      double top = m[static_cast<Eigen::Index>(j)];
+      for (std::size_t k = i; k < i + run; ++k) top = std::max(top, x[k]);
+      m[static_cast<Eigen::Index>(j)] = top;
+    });
+    return m;
+  }
+  Eigen::ArrayXd acc = Eigen::ArrayXd::Zero(sub_states);
   for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
     const auto ji = static_cast<Eigen::Index>(j);
-    m[ji] = std::max(m[ji], t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).maxCoeff());
-  });
-  if (reduce == Reduce::kMax) return m;
-  Eigen::ArrayXd acc = Eigen::ArrayXd::Zero(m.size());
-  for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
-    const auto ji = static_cast<Eigen::Index>(j);
-    if (m[ji] > -kInf) {
-      acc[ji] += exp_shifted(t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)), m[ji]).sum();
+    double top = -kInf;
+    for (std::size_t k = i; k < i + run; ++k) top = std::max(top, x[k]);
+    if (top == -kInf) return;
+    double sum = 0.0;
+    if (run >= 8) {
+      const Eigen::Map<const Eigen::ArrayXd> seg(x + i, static_cast<Eigen::Index>(run));
+      sum = (seg > -kInf).select((seg - top).exp(), 0.0).sum();
+    } else {
+      for (std::size_t k = i; k < i + run; ++k) sum += x[k] == -kInf ? 0.0 : std::exp(x[k] - top);
+    }
+    if (top > m[ji]) {
+      acc[ji] = acc[ji] * std::exp(m[ji] - top) + sum;
+      m[ji] = top;
+    } else {
+      acc[ji] += sum * std::exp(top - m[ji]);
     }
   });
   for (Eigen::Index j = 0; j < m.size(); ++j) {
@@ -327,7 +414,7 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
     std::sort(weight[q].begin(), weight[q].end());
     for (const auto& [count, v] : weight[q]) t.vars.push_back(v);
     for (VarIndex v : t.vars) t.cards.push_back(g.cardinality(v));
-    t.log = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(sub_size(g, t.vars)));
+    t.log = zero_table(sub_size(g, t.vars));
   }
   for (FactorIndex f = 0; f < g.num_factors(); ++f) {
     const Factor& fac = g.factor(f);
@@ -390,12 +477,28 @@ EliminationHeuristic parse_elimination_heuristic(std::string_view text) {
 }
 
 void JunctionTreeOptions::validate() const {
-  if (max_clique_states < 1) {
-    throw OptionsError("junction tree: max_clique_states must be at least 1");
-  }
   if (heuristic != EliminationHeuristic::kGiven && !elimination_order.empty()) {
     throw OptionsError("junction tree: elimination_order is set but heuristic is not 'given'");
   }
+}
+
+std::uint64_t physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 0;
+  return saturating_mul(static_cast<std::uint64_t>(pages), static_cast<std::uint64_t>(page));
+}
+
+std::uint64_t JunctionTreeOptions::memory_limit() const {
+  if (max_memory_bytes != 0) return max_memory_bytes;
+  const std::uint64_t physical = physical_memory_bytes();
+  // Unknown physical memory: 4 GiB.
+  if (physical == 0) return std::uint64_t{4} << 30;
+  return static_cast<std::uint64_t>(kDefaultMemoryFraction * static_cast<double>(physical));
+}
+
+std::uint64_t JunctionTreeStructure::table_bytes() const {
+  return saturating_mul(saturating_add(total_clique_states, total_separator_states), sizeof(double));
 }
 
 int JunctionTreeStructure::width() const {
@@ -407,7 +510,28 @@ int JunctionTreeStructure::width() const {
 JunctionTree::JunctionTree(Options options) : options_(std::move(options)) { options_.validate(); }
 
 JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
-  const Elimination e = eliminate(graph, options_);
+  // Min-fill and min-degree tie often; which tie rule gives the smaller tree
+  // depends on the model (Pedigree_11: 6.8e6 clique states with index ties,
+  // 4.2e7 with state ties), so both are tried and the smaller is kept.
+  Elimination e;
+  if (options_.heuristic == EliminationHeuristic::kMinFill || options_.heuristic == EliminationHeuristic::kMinDegree) {
+    std::optional<Elimination> by_states, by_index;
+    std::optional<InferenceError> error;
+    try {
+      by_states = eliminate(graph, options_, Ties::kFewestStates);
+    } catch (const InferenceError& x) {
+      error = x;
+    }
+    try {
+      by_index = eliminate(graph, options_, Ties::kLowestIndex);
+    } catch (const InferenceError& x) {
+      if (!error) error = x;
+    }
+    if (!by_states && !by_index) throw *error;
+    e = std::move(!by_index || (by_states && by_states->states <= by_index->states) ? *by_states : *by_index);
+  } else {
+    e = eliminate(graph, options_, Ties::kFewestStates);
+  }
   const int n = graph.num_variables();
   JunctionTreeStructure s;
   s.elimination_order = e.order;
@@ -457,8 +581,18 @@ JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
     const auto& cb = s.cliques[static_cast<std::size_t>(b)];
     std::set_intersection(ca.begin(), ca.end(), cb.begin(), cb.end(), std::back_inserter(sep));
   }
+  std::vector<std::uint64_t> clique_states_of(m, 1);
+  for (std::size_t q = 0; q < m; ++q) {
+    for (VarIndex v : s.cliques[q]) clique_states_of[q] = saturating_mul(clique_states_of[q], static_cast<std::uint64_t>(graph.cardinality(v)));
+  }
   s.variable_clique.resize(static_cast<std::size_t>(n));
   for (VarIndex v = 0; v < n; ++v) s.variable_clique[static_cast<std::size_t>(v)] = rep[static_cast<std::size_t>(v)];
+  for (std::size_t q = 0; q < m; ++q) {
+    for (VarIndex v : s.cliques[q]) {
+      int& best = s.variable_clique[static_cast<std::size_t>(v)];
+      if (clique_states_of[q] < clique_states_of[static_cast<std::size_t>(best)]) best = static_cast<int>(q);
+    }
+  }
   s.factor_clique.resize(static_cast<std::size_t>(graph.num_factors()));
   for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
     const auto& scope = graph.factor(f).scope();
@@ -468,11 +602,27 @@ JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
     }
     s.factor_clique[static_cast<std::size_t>(f)] = first < 0 ? -1 : rep[static_cast<std::size_t>(first)];
   }
-  for (const auto& c : s.cliques) {
-    std::uint64_t states = 1;
-    for (VarIndex v : c) states *= static_cast<std::uint64_t>(graph.cardinality(v));
-    s.largest_clique_states = std::max(s.largest_clique_states, states);
-    s.total_clique_states += states;
+  std::size_t largest = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    if (clique_states_of[q] > s.largest_clique_states) largest = q;
+    s.largest_clique_states = std::max(s.largest_clique_states, clique_states_of[q]);
+    s.total_clique_states = saturating_add(s.total_clique_states, clique_states_of[q]);
+    std::uint64_t sep = 1;
+    for (VarIndex v : s.separators[q]) sep = saturating_mul(sep, static_cast<std::uint64_t>(graph.cardinality(v)));
+    if (s.parent[q] >= 0) s.total_separator_states = saturating_add(s.total_separator_states, sep);
+  }
+  const std::uint64_t limit = options_.memory_limit();
+  if (s.table_bytes() > limit) {
+    const std::string physical = gib(physical_memory_bytes());
+    throw InferenceError(
+        "junction tree: exact inference needs " + gib(s.table_bytes()) + " for its tables (width " +
+        std::to_string(s.width()) + ", largest clique " + std::to_string(s.cliques[largest].size()) +
+        " variables with " + std::to_string(s.largest_clique_states) + " states, " +
+        std::to_string(s.total_clique_states) + " clique states in all, " + to_string(options_.heuristic) +
+        " order), more than the limit of " + gib(limit) +
+        (options_.max_memory_bytes != 0 ? std::string(" (max_memory_bytes)")
+                                         : " (half of the " + physical + " of physical memory; max_memory_bytes)") +
+        "; the model is too wide for exact inference on this machine");
   }
   return s;
 }
@@ -487,21 +637,18 @@ MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
   for (std::size_t q = 0; q < s.cliques.size(); ++q) {
     if (s.parent[q] < 0) log_z += log_sum_exp(c.tables[q].log);
   }
-  // Roots to leaves: the parent's calibrated marginal on the separator,
-  // divided by what the child sent up (0/0 taken as 0).
-  for (int q : c.preorder) {
-    const auto qi = static_cast<std::size_t>(q);
-    const int p = s.parent[qi];
-    if (p < 0) continue;
-    Eigen::ArrayXd down = marginal(graph, c.tables[static_cast<std::size_t>(p)], s.separators[qi], Reduce::kSum);
-    const Eigen::ArrayXd& up = c.up[qi];
-    for (Eigen::Index j = 0; j < down.size(); ++j) down[j] = up[j] == -kInf ? 0.0 : down[j] - up[j];
-    absorb(graph, c.tables[qi], s.separators[qi], down);
+  // Roots to leaves, parents first. When a clique's turn comes its table is
+  // calibrated (its parent's message is in); it becomes probabilities
+  // relative to its largest entry, in place, gives the beliefs it holds and
+  // sends each child the sum onto their separator divided by what the child
+  // sent up (0/0 taken as 0).
+  const std::size_t m = s.cliques.size();
+  std::vector<std::vector<int>> children(m);
+  for (std::size_t q = 0; q < m; ++q) {
+    if (s.parent[q] >= 0) children[static_cast<std::size_t>(s.parent[q])].push_back(static_cast<int>(q));
   }
-  // One exponentiation per clique entry, one clique at a time; beliefs are
-  // then plain sums.
-  std::vector<std::vector<VarIndex>> vars_of(s.cliques.size());
-  std::vector<std::vector<FactorIndex>> factors_of(s.cliques.size());
+  std::vector<std::vector<VarIndex>> vars_of(m);
+  std::vector<std::vector<FactorIndex>> factors_of(m);
   for (VarIndex v = 0; v < graph.num_variables(); ++v) {
     vars_of[static_cast<std::size_t>(s.variable_clique[static_cast<std::size_t>(v)])].push_back(v);
   }
@@ -513,14 +660,15 @@ MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
       if (q >= 0) factors_of[static_cast<std::size_t>(q)].push_back(f);
     }
   }
-  Eigen::ArrayXd prob;
-  for (std::size_t q = 0; q < s.cliques.size(); ++q) {
-    const Table& t = c.tables[q];
+  for (int q : c.preorder) {
+    const auto qi = static_cast<std::size_t>(q);
+    Table& t = c.tables[qi];
     const double mx = t.log.maxCoeff();
+    Eigen::ArrayXd& prob = t.log;  // from here on probabilities / exp(mx)
     if (mx == -kInf) {
-      prob = Eigen::ArrayXd::Constant(t.log.size(), 1.0 / static_cast<double>(t.log.size()));
+      prob.setConstant(1.0 / static_cast<double>(prob.size()));
     } else {
-      prob = exp_shifted(t.log, mx);
+      exp_in_place(prob.data(), static_cast<std::size_t>(prob.size()), mx);
     }
     auto belief = [&](const std::vector<VarIndex>& sub) {
       Eigen::ArrayXd b = summed(graph, t, prob, sub);
@@ -532,9 +680,22 @@ MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
       }
       return b;
     };
-    for (VarIndex v : vars_of[q]) r.variable_beliefs[static_cast<std::size_t>(v)] = belief({v});
-    for (FactorIndex f : factors_of[q]) {
+    for (VarIndex v : vars_of[qi]) r.variable_beliefs[static_cast<std::size_t>(v)] = belief({v});
+    for (FactorIndex f : factors_of[qi]) {
       r.factor_beliefs[static_cast<std::size_t>(f)] = belief(graph.factor(f).scope());
+    }
+    for (int ch : children[qi]) {
+      const auto ci = static_cast<std::size_t>(ch);
+      Eigen::ArrayXd down = summed(graph, t, prob, s.separators[ci]);
+      const Eigen::ArrayXd& up = c.up[ci];
+      for (Eigen::Index j = 0; j < down.size(); ++j) {
+        if (up[j] == -kInf) {
+          down[j] = 0.0;
+        } else {
+          down[j] = down[j] > 0.0 && mx > -kInf ? std::log(down[j]) + mx - up[j] : -kInf;
+        }
+      }
+      absorb(graph, c.tables[ci], s.separators[ci], down);
     }
   }
   r.log_z = std::isnan(log_z) ? -kInf : log_z;

@@ -34,7 +34,8 @@ constexpr MethodInfo kMethods[] = {
     {Method::kBruteForce, "brute-force", true, true,
      "max_states=N (largest joint state count, default 16777216)"},
     {Method::kJunctionTree, "junction-tree", true, true,
-     "heuristic=min_fill|min_degree|min_weight, max_clique_states=N (default 16777216)"},
+     "heuristic=min_fill|min_degree|min_weight, max_memory_mib=N (0: half of the physical memory), "
+     "max_clique_states=N (0: no limit)"},
     {Method::kIcm, "icm", true, false,
      "order=index|random, start=unary|random, max_sweeps=N (1000), restarts=N (0), seed=N (1)"},
     {Method::kGreedyIcm, "greedy-icm", true, false,
@@ -219,6 +220,10 @@ JunctionTreeOptions junction_tree_options(const MethodParams& p) {
       return h;
     });
     r.integer("max_clique_states", o.max_clique_states);
+    std::uint64_t mib = 0;
+    r.integer("max_memory_mib", mib);
+    if (mib > (std::uint64_t{1} << 43)) throw OptionsError("junction-tree: max_memory_mib is too large");
+    o.max_memory_bytes = mib << 20;
   });
 }
 

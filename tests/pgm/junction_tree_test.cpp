@@ -329,10 +329,70 @@ TEST(JunctionTree, RefusesCliquesAboveTheWidthLimitBeforeAllocating) {
   EXPECT_THROW(JunctionTree().solve_marginals(huge), InferenceError);
 }
 
-TEST(JunctionTree, ValidatesOptions) {
+TEST(JunctionTree, RefusesByMemoryNamingTheWidthTheCliqueAndTheMemoryNeeded) {
+  std::mt19937 rng(3);
+  const FactorGraph g = random_model(rng, std::vector<int>(36, 2), grid(6, 6), 0.0);
   JunctionTree::Options o;
-  o.max_clique_states = 0;
-  EXPECT_THROW(JunctionTree{o}, OptionsError);
+  const JunctionTreeStructure s = JunctionTree(o).structure(g);
+  o.max_memory_bytes = s.table_bytes() - 1;
+  try {
+    JunctionTree(o).solve_marginals(g);
+    ADD_FAILURE() << "no refusal with a limit one byte below the tables";
+  } catch (const InferenceError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("width " + std::to_string(s.width())), std::string::npos) << what;
+    EXPECT_NE(what.find(std::to_string(s.largest_clique_states) + " states"), std::string::npos) << what;
+    EXPECT_NE(what.find("GiB"), std::string::npos) << what;
+    EXPECT_NE(what.find("max_memory_bytes"), std::string::npos) << what;
+  }
+  o.max_memory_bytes = s.table_bytes();
+  EXPECT_NO_THROW(JunctionTree(o).solve_marginals(g));
+  // The default limit is a share of the physical memory; a 40x40 grid is far beyond it.
+  EXPECT_EQ(JunctionTree::Options{}.memory_limit(),
+            static_cast<std::uint64_t>(kDefaultMemoryFraction * static_cast<double>(physical_memory_bytes())));
+  FactorGraph huge = random_model(rng, std::vector<int>(1600, 2), grid(40, 40), 0.0);
+  try {
+    JunctionTree().structure(huge);
+    ADD_FAILURE() << "a 40x40 grid was accepted";
+  } catch (const InferenceError& e) {
+    EXPECT_NE(std::string(e.what()).find("memory"), std::string::npos) << e.what();
+  }
+}
+
+TEST(JunctionTree, SolvesCliquesAboveTwoToThe24StatesByDefault) {
+  // Three variables of 260 labels, pairwise coupled: one clique of 17.6e6
+  // states, above the former fixed default of 2^24. Exact answers by direct
+  // summation.
+  const int k = 260;
+  std::mt19937 rng(4);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  FactorGraph g;
+  g.add_variables(3, k);
+  std::vector<Eigen::MatrixXd> t(3, Eigen::MatrixXd(k, k));
+  for (auto& m : t) m = Eigen::MatrixXd::NullaryExpr(k, k, [&] { return nd(rng); });
+  g.add_pairwise(0, 1, t[0]);
+  g.add_pairwise(1, 2, t[1]);
+  g.add_pairwise(0, 2, t[2]);
+  double top = -std::numeric_limits<double>::infinity();
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b)
+      for (int c = 0; c < k; ++c) top = std::max(top, t[0](a, b) + t[1](b, c) + t[2](a, c));
+  double z = 0.0;
+  Eigen::ArrayXd m0 = Eigen::ArrayXd::Zero(k);
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b)
+      for (int c = 0; c < k; ++c) m0[a] += std::exp(t[0](a, b) + t[1](b, c) + t[2](a, c) - top);
+  z = m0.sum();
+  JunctionTree::Options o;
+  o.factor_beliefs = false;
+  const MarginalResult r = JunctionTree(o).solve_marginals(g);
+  EXPECT_NEAR(*r.log_z, top + std::log(z), 1e-9 * std::abs(top + std::log(z)));
+  EXPECT_LT((r.variable_beliefs[0] - m0 / z).abs().maxCoeff(), 1e-12);
+  const MapResult map = JunctionTree().solve_map(g);
+  EXPECT_NEAR(map.energy, -top, 1e-9);
+}
+
+TEST(JunctionTree, ValidatesOptions) {
   JunctionTree::Options given;
   given.heuristic = EliminationHeuristic::kGiven;
   given.elimination_order = {0, 0};

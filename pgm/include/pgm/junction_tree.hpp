@@ -16,9 +16,21 @@
 //    an exact MAP assignment.
 //
 // Time and memory are linear in the total number of clique states, which
-// grows exponentially with the width of the elimination order;
-// Options::max_clique_states bounds the largest clique table and is checked
-// before any table is allocated.
+// grows exponentially with the width of the elimination order. The limit is
+// set by memory: by default the clique tables (8 bytes per state) and the
+// separator messages may take half of the physical memory
+// (kDefaultMemoryFraction); Options::max_memory_bytes sets another limit and
+// Options::max_clique_states an optional limit on the states of one clique.
+// Both are checked after the elimination and before any table is allocated;
+// a refusal names the width, the largest clique and the memory needed.
+//
+// Passes (sum-product): collect sends each clique's log-sum-exp onto its
+// separator in one pass (a running maximum per separator entry, one
+// exponential per entry); distribute turns each calibrated clique table into
+// probabilities in place (one exponential per entry), takes the beliefs of
+// the variables and factors it holds, and sends each child the sum onto
+// their separator. Each variable's belief comes from the smallest clique that
+// contains it.
 
 #include <cstdint>
 #include <string>
@@ -29,9 +41,12 @@
 
 namespace pgm {
 
+// Min-fill and min-degree are each run twice, ties broken by fewest clique
+// states (then lowest index) and by lowest index alone; the order with fewer
+// clique states in all is kept.
 enum class EliminationHeuristic {
-  kMinFill,    // fewest fill edges added (ties: fewest clique states, lowest index)
-  kMinDegree,  // fewest remaining neighbours (ties: fewest clique states, lowest index)
+  kMinFill,    // fewest fill edges added
+  kMinDegree,  // fewest remaining neighbours
   kMinWeight,  // fewest states in the clique formed (ties: lowest index)
   kGiven,      // JunctionTreeOptions::elimination_order
 };
@@ -46,14 +61,28 @@ struct JunctionTreeOptions {
   /// With kGiven: every variable exactly once, first eliminated first.
   std::vector<VarIndex> elimination_order;
   /// Largest number of states (product of cardinalities) a clique may have;
-  /// a model needing more throws InferenceError before allocating tables.
-  std::uint64_t max_clique_states = std::uint64_t{1} << 24;
+  /// 0 (the default): no limit of its own, only max_memory_bytes. A model
+  /// needing more throws InferenceError before allocating tables.
+  std::uint64_t max_clique_states = 0;
+  /// Largest memory in bytes the tables of one solve may take (see
+  /// JunctionTreeStructure::table_bytes); 0 (the default):
+  /// kDefaultMemoryFraction of the physical memory. A model needing more
+  /// throws InferenceError before allocating tables.
+  std::uint64_t max_memory_bytes = 0;
   /// Whether solve_marginals also fills MarginalResult::factor_beliefs.
   bool factor_beliefs = true;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;
+  /// The memory limit in force: max_memory_bytes, or the default share of
+  /// the physical memory when it is 0.
+  std::uint64_t memory_limit() const;
 };
+
+/// Share of the physical memory the junction tree's tables may take by default.
+inline constexpr double kDefaultMemoryFraction = 0.5;
+/// Bytes of physical memory of this machine (sysconf), 0 when unknown.
+std::uint64_t physical_memory_bytes();
 
 /// The tree built for a graph: cliques, their parents and separators.
 struct JunctionTreeStructure {
@@ -67,14 +96,19 @@ struct JunctionTreeStructure {
   std::vector<std::vector<VarIndex>> separators;
   /// The clique each factor is multiplied into (-1 for constant factors).
   std::vector<int> factor_clique;
-  /// A clique containing each variable.
+  /// The smallest clique containing each variable (its belief comes from it).
   std::vector<int> variable_clique;
-  /// States of the largest clique and of all cliques together.
+  /// States of the largest clique, of all cliques together and of all
+  /// separators together (saturating at 2^63).
   std::uint64_t largest_clique_states = 0;
   std::uint64_t total_clique_states = 0;
+  std::uint64_t total_separator_states = 0;
 
   /// Number of variables of the largest clique minus one (-1 when empty).
   int width() const;
+  /// Memory the tables of a solve take: 8 bytes per clique and separator
+  /// state (saturating).
+  std::uint64_t table_bytes() const;
 };
 
 class JunctionTree : public MapMarginalSolver {
@@ -86,8 +120,9 @@ class JunctionTree : public MapMarginalSolver {
   std::string name() const override { return "junction_tree"; }
 
   /// The elimination order, cliques and tree for `graph`, without any table.
-  /// Throws InferenceError when a clique exceeds max_clique_states, and
-  /// OptionsError when a given order is not a permutation of the variables.
+  /// Throws InferenceError when a clique exceeds max_clique_states or the
+  /// tables would exceed the memory limit, and OptionsError when a given
+  /// order is not a permutation of the variables.
   JunctionTreeStructure structure(const FactorGraph& graph) const;
 
   /// An exact MAP assignment (ties broken arbitrarily but consistently);
