@@ -31,10 +31,10 @@ std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
 
 std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b) { return std::min(a + b, kSaturated); }
 
-// A zeroed table of `size` entries. Large ones ask for transparent huge
-// pages first: faulting in hundreds of megabytes 4 KiB at a time costs more
-// than the passes over them.
-Eigen::ArrayXd zero_table(std::size_t size) {
+// An uninitialised table of `size` entries. Large ones ask for transparent
+// huge pages first: faulting in hundreds of megabytes 4 KiB at a time costs
+// more than the passes over them.
+Eigen::ArrayXd table_of(std::size_t size) {
   Eigen::ArrayXd t(static_cast<Eigen::Index>(size));
   constexpr std::size_t kHuge = std::size_t{2} << 20;
   const std::size_t bytes = size * sizeof(double);
@@ -44,7 +44,6 @@ Eigen::ArrayXd zero_table(std::size_t size) {
     const std::uintptr_t last = (begin + bytes) / kHuge * kHuge;
     if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
   }
-  t.setZero();
   return t;
 }
 
@@ -375,6 +374,47 @@ double log_sum_exp(const Eigen::ArrayXd& a) {
   return m + std::log(exp_shifted(a, m).sum());
 }
 
+// The sum of `factors` (scopes inside t.vars) as t.log, built over growing
+// prefixes of the layout: the table over the first j + 1 variables is K_j
+// copies of the one over the first j, plus the factors whose slowest variable
+// is the j-th. A factor therefore costs one pass over the prefix it needs,
+// not over the whole clique (a clique of 8 variables with 11 labels and 28
+// pairwise factors: about 8 passes instead of 28).
+void build_table(const FactorGraph& g, Table& t, const std::vector<FactorIndex>& factors) {
+  const std::size_t n = t.vars.size();
+  std::vector<std::vector<FactorIndex>> by_last(n);
+  for (FactorIndex f : factors) {
+    std::size_t last = 0;
+    for (VarIndex v : g.factor(f).scope()) {
+      const auto pos = static_cast<std::size_t>(std::find(t.vars.begin(), t.vars.end(), v) - t.vars.begin());
+      last = std::max(last, pos);
+    }
+    by_last[last].push_back(f);
+  }
+  t.log = table_of(sub_size(g, t.vars));
+  double* x = t.log.data();
+  x[0] = 0.0;
+  std::size_t size = 1;
+  std::vector<VarIndex> prefix;
+  std::vector<int> prefix_cards;
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto k = static_cast<std::size_t>(t.cards[j]);
+    for (std::size_t a = 1; a < k; ++a) std::copy_n(x, size, x + a * size);
+    size *= k;
+    prefix.push_back(t.vars[j]);
+    prefix_cards.push_back(t.cards[j]);
+    for (FactorIndex f : by_last[j]) {
+      const Factor& fac = g.factor(f);
+      const auto inc = increments(g, prefix, fac.scope());
+      const double* phi = fac.log_table().data();
+      for_each_run(prefix_cards, inc, size, [&](std::size_t i, std::size_t jj, std::size_t run) {
+        const double add = phi[jj];
+        for (std::size_t e = i; e < i + run; ++e) x[e] += add;
+      });
+    }
+  }
+}
+
 // Clique tables with their factors multiplied in, and the tree order.
 struct Calibration {
   std::vector<Table> tables;
@@ -409,21 +449,21 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
     add_weight(q, s.separators[q], 3);
     add_weight(static_cast<std::size_t>(s.parent[q]), s.separators[q], 3);
   }
+  std::vector<std::vector<FactorIndex>> factors_of(m);
+  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
+    const int q = s.factor_clique[static_cast<std::size_t>(f)];
+    if (q < 0) {
+      c.constant += g.factor(f).log_table()[0];
+    } else {
+      factors_of[static_cast<std::size_t>(q)].push_back(f);
+    }
+  }
   for (std::size_t q = 0; q < m; ++q) {
     Table& t = c.tables[q];
     std::sort(weight[q].begin(), weight[q].end());
     for (const auto& [count, v] : weight[q]) t.vars.push_back(v);
     for (VarIndex v : t.vars) t.cards.push_back(g.cardinality(v));
-    t.log = zero_table(sub_size(g, t.vars));
-  }
-  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
-    const Factor& fac = g.factor(f);
-    const int q = s.factor_clique[static_cast<std::size_t>(f)];
-    if (q < 0) {
-      c.constant += fac.log_table()[0];
-      continue;
-    }
-    absorb(g, c.tables[static_cast<std::size_t>(q)], fac.scope(), fac.log_table());
+    build_table(g, t, factors_of[q]);
   }
   std::vector<std::vector<int>> children(m);
   std::vector<int> stack;
@@ -655,9 +695,28 @@ MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
   r.variable_beliefs.resize(static_cast<std::size_t>(graph.num_variables()));
   if (options_.factor_beliefs) {
     r.factor_beliefs.assign(static_cast<std::size_t>(graph.num_factors()), Eigen::ArrayXd::Ones(1));
+    // Each factor's belief from the smallest clique holding its scope: the
+    // cliques of its first variable are the candidates.
+    std::vector<std::vector<int>> cliques_of(static_cast<std::size_t>(graph.num_variables()));
+    std::vector<std::uint64_t> states(m, 1);
+    for (std::size_t q = 0; q < m; ++q) {
+      for (VarIndex v : s.cliques[q]) {
+        cliques_of[static_cast<std::size_t>(v)].push_back(static_cast<int>(q));
+        states[q] = saturating_mul(states[q], static_cast<std::uint64_t>(graph.cardinality(v)));
+      }
+    }
     for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
-      const int q = s.factor_clique[static_cast<std::size_t>(f)];
-      if (q >= 0) factors_of[static_cast<std::size_t>(q)].push_back(f);
+      int q = s.factor_clique[static_cast<std::size_t>(f)];
+      if (q < 0) continue;
+      const auto& scope = graph.factor(f).scope();
+      for (int cand : cliques_of[static_cast<std::size_t>(scope[0])]) {
+        const auto& clique = s.cliques[static_cast<std::size_t>(cand)];
+        if (states[static_cast<std::size_t>(cand)] < states[static_cast<std::size_t>(q)] &&
+            std::all_of(scope.begin(), scope.end(), [&](VarIndex v) { return contains(clique, v); })) {
+          q = cand;
+        }
+      }
+      factors_of[static_cast<std::size_t>(q)].push_back(f);
     }
   }
   for (int q : c.preorder) {
