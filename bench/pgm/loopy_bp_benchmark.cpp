@@ -6,7 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <vector>
 
 #include "bench_models.hpp"
@@ -14,6 +14,13 @@
 #include "pgm/pairwise_model.hpp"
 
 namespace {
+
+// CPU time of the calling thread.
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 using namespace pgm;
 
@@ -45,8 +52,9 @@ BENCHMARK(BM_LbpSceneGraphSweep)
     ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({1, 1});
 
 // The sweeps alone, without the setup of a solve (exp-tables, message
-// buffers) and its end (beliefs, Bethe log Z): the wall time from the end of
-// the first sweep to the end of the last, through the per-sweep callback.
+// buffers) and its end (beliefs, Bethe log Z): the CPU time of this thread
+// from the end of the first sweep to the end of the last, through the
+// per-sweep callback (CPU time, as every other figure of benchmarks.md).
 void BM_LbpSceneGraphSweepOnly(benchmark::State& state) {
   const PairwiseModel m = PairwiseModel::from(bench::scene_graph_crf(1));
   const int sweeps = 101;
@@ -55,16 +63,16 @@ void BM_LbpSceneGraphSweepOnly(benchmark::State& state) {
   o.semiring = state.range(1) ? BpSemiring::kMaxProduct : BpSemiring::kSumProduct;
   o.tolerance = 0.0;
   o.max_iterations = sweeps;
-  std::chrono::steady_clock::time_point first, last;
+  double first = 0.0, last = 0.0;
   o.callback = [&](const IterationInfo& info) {
-    if (info.iteration == 1) first = std::chrono::steady_clock::now();
-    if (info.iteration == sweeps) last = std::chrono::steady_clock::now();
+    if (info.iteration == 1) first = thread_cpu_seconds();
+    if (info.iteration == sweeps) last = thread_cpu_seconds();
     return true;
   };
   const LoopyBp bp(o);
   for (auto _ : state) {
     benchmark::DoNotOptimize(bp.solve_marginals(m).variable_beliefs.data());
-    state.SetIterationTime(std::chrono::duration<double>(last - first).count());
+    state.SetIterationTime(last - first);
   }
   per_sweep(state, sweeps - 1);
 }
