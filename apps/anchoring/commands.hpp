@@ -49,10 +49,12 @@ struct CrfObjectiveFlags {
   std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);
   std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
   std::string crf_sharing = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.sharing.front());
-  std::string l2_node = "auto";  // a number, or auto (inner cross-validation)
-  std::string l2_edge = "auto";
+  // A number, or auto (inner cross-validation); the defaults are those of
+  // anchoring::default_crf_objective().
+  std::string l2_node = "0.001";
+  std::string l2_edge = "0.3";
   int inner_folds = pgm::SelectionOptions{}.folds;
-  int selection_max_graphs = anchoring::AnchoringTrainingOptions{}.selection->max_graphs;
+  int selection_max_graphs = anchoring::default_crf_selection().max_graphs;
 };
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags);
 /// Stores the parsed flags in `options` (unary mode, graphs, L2 strengths or

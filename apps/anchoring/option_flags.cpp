@@ -61,7 +61,7 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
       ->check(CLI::IsMember({"paper", "cooccurrence", "auto"}));
   const auto auto_or_strength = flag_checks::auto_or_finite_non_negative();
   cmd.add_option("--l2-node", flags.l2_node,
-                 "L2 strength on unary weights, or auto (inner cross-validation over the training scenes)")
+                 "L2 strength on unary weights, or auto (chosen by inner cross-validation over the training scenes)")
       ->capture_default_str()
       ->check(auto_or_strength);
   cmd.add_option("--l2-edge", flags.l2_edge,
@@ -94,7 +94,7 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
     options.selection.reset();
     return;
   }
-  pgm::SelectionOptions so;
+  pgm::SelectionOptions so = anchoring::default_crf_selection();
   so.folds = flags.inner_folds;
   so.max_graphs = flags.selection_max_graphs;
   so.num_threads = options.objective.num_threads;

@@ -191,17 +191,33 @@ TEST_F(EndToEnd, ContextImprovesOnTheLocalRecogniser) {
   std::printf("%d tracks: CRF %d right, local %d\n", tracks, crf, local);
 }
 
-// The CRF's L2 strengths are chosen by inner cross-validation over the
-// training scenes only, and the model records the choice.
-TEST_F(EndToEnd, CrfStrengthsAreChosenInsideTheTrainingScenes) {
+// By default the CRF is trained with the studied fixed strengths; with a
+// selection they are chosen by inner cross-validation over the training
+// scenes only, and the model records the choice.
+TEST_F(EndToEnd, CrfStrengthsAreFixedByDefaultAndChosenInsideTheTrainingScenesWhenAsked) {
   ASSERT_TRUE(model_->crf_training.has_value());
-  ASSERT_TRUE(model_->crf_training->selection.has_value());
-  const pgm::SelectionResult& sel = *model_->crf_training->selection;
+  EXPECT_FALSE(model_->crf_training->selection.has_value());
+  EXPECT_EQ(model_->crf_training->l2_node, default_crf_objective().l2_node);
+  EXPECT_EQ(model_->crf_training->l2_edge, default_crf_objective().l2_edge);
+
+  TrainingData data;
+  for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
+    RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
+    collect_training_data(reader, {.frame_stride = 4}, data);
+  }
+  AnchoringTrainingOptions options;
+  options.objective.num_threads = 1;
+  options.trainer.max_evaluations = 100;
+  options.selection = default_crf_selection();
+  options.selection->num_threads = 1;
+  const AnchoringModel m = train_anchoring_model(data, options);
+  ASSERT_TRUE(m.crf_training && m.crf_training->selection);
+  const pgm::SelectionResult& sel = *m.crf_training->selection;
   const pgm::SelectionCandidate* best = sel.best();
   ASSERT_NE(best, nullptr) << sel.note;
   EXPECT_EQ(sel.folds, std::min(5, small_dataset().scenes - kHeldOut));
-  EXPECT_EQ(model_->crf_training->l2_node, best->l2_node);
-  EXPECT_EQ(model_->crf_training->l2_edge, best->l2_edge);
+  EXPECT_EQ(m.crf_training->l2_node, best->l2_node);
+  EXPECT_EQ(m.crf_training->l2_edge, best->l2_edge);
   for (const pgm::SelectionCandidate& c : sel.candidates) EXPECT_LE(c.accuracy(), best->accuracy());
 }
 

@@ -116,7 +116,7 @@ TEST(Evaluation, WritesEveryFigureAndItsAccuraciesAgreeWithARecountFromTheEventL
                 " --cloud-every 4 > " + (dir / "simulate.log").string() + " 2>&1"),
             0);
   ASSERT_EQ(run(app + " evaluate " + (dir / "sim").string() + " --out " + (dir / "eval").string() +
-                " --max-evaluations 40 --frame-stride 4 --threads 1 > " + (dir / "evaluate.log").string() + " 2>&1"),
+                " --max-evaluations 40 --frame-stride 4 --threads 1 --l2-node auto --l2-edge auto > " + (dir / "evaluate.log").string() + " 2>&1"),
             0)
       << "see " << (dir / "evaluate.log");
 

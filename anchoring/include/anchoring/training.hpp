@@ -85,14 +85,16 @@ CrfTrainingGraphs parse_crf_training_graphs(std::string_view name);
 void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model, const AnchoringOptions& system_options,
                              const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out);
 
-/// The CRF objective the system trains with when the L2 strengths are given
-/// rather than selected: pgm's defaults except L2 1e-3 on the unary weights
-/// and 0.3 on the pairwise weights (a study on seeds 1 and 2,
-/// docs/anchoring/pipeline.md). By default the strengths are chosen by inner
-/// cross-validation instead (AnchoringTrainingOptions::selection).
+/// The CRF objective the system trains with: pgm's defaults except L2 1e-3
+/// on the unary weights and 0.3 on the pairwise weights (a study on seeds 1
+/// and 2, docs/anchoring/pipeline.md). Selecting the strengths by inner
+/// cross-validation instead (AnchoringTrainingOptions::selection) was not
+/// better on the study seeds 1 and 3 (docs/anchoring/pipeline.md), so fixed
+/// strengths are the default.
 pgm::ObjectiveOptions default_crf_objective();
 
-/// How the system selects its CRF's L2 strengths: pgm's defaults (5 inner
+/// How the system selects its CRF's L2 strengths when asked (`--l2-node
+/// auto --l2-edge auto`): pgm's defaults (5 inner
 /// folds by scene, the documented grid) with each inner fold training on at
 /// most 500 scene graphs taken evenly, as consecutive frames are alike (on
 /// the study seed 1, never reported, 500 graphs chose as all 1764 did in a
@@ -111,10 +113,11 @@ struct AnchoringTrainingOptions {
   std::vector<CrfSharing> sharing = {CrfSharing::kPaper};
   pgm::ObjectiveOptions objective = default_crf_objective();
   pgm::TrainerOptions trainer;
-  /// L2 strengths of the CRF chosen by inner cross-validation over the
-  /// training scenes (pgm/model_selection.hpp), the default; empty: those of
-  /// `objective`. Its grid's l2_node / l2_edge may be one-point grids.
-  std::optional<pgm::SelectionOptions> selection = default_crf_selection();
+  /// When set, the L2 strengths of the CRF are chosen by inner
+  /// cross-validation over the training scenes (pgm/model_selection.hpp;
+  /// default_crf_selection() is the system's setting); its grid's l2_node /
+  /// l2_edge may be one-point grids. Empty (the default): those of `objective`.
+  std::optional<pgm::SelectionOptions> selection;
   /// The MAP method that scores the selection's candidates (the system's
   /// default inference method).
   pgm::Method selection_method = pgm::Method::kIcm;
