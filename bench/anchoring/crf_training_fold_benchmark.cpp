@@ -1,9 +1,11 @@
 // Training one leave-one-scene-out fold of the default simulated dataset
 // (`anchoring simulate`, seed 1, without clouds, which training does not
 // read): the CRF with its L2 strengths selected by inner cross-validation,
-// as `anchoring train` and `anchoring evaluate` do by default, and the
+// as `anchoring train --l2-node auto --l2-edge auto` does, and the
 // similarity SVM. The recordings are simulated once into a temporary
 // directory and read once; the benchmark times train_anchoring_model.
+// (The selection is `--l2-node auto --l2-edge auto`; the system's default is
+// fixed strengths.)
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -44,12 +46,12 @@ const FoldData& fold_data() {
   return d;
 }
 
-// Arg: 1 = selection by inner cross-validation (the default), 0 = the fixed
-// strengths of default_crf_objective().
+// Arg: 1 = selection by inner cross-validation (default_crf_selection()),
+// 0 = the fixed strengths of default_crf_objective() (the default).
 void BM_AnchoringTrainingFold(benchmark::State& state) {
   const FoldData& d = fold_data();
   anchoring::AnchoringTrainingOptions options;
-  if (state.range(0) == 0) options.selection.reset();
+  if (state.range(0) == 1) options.selection = anchoring::default_crf_selection();
   anchoring::AnchoringModel model;
   for (auto _ : state) {
     model = anchoring::train_anchoring_model(d.data, options);
