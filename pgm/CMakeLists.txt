@@ -22,7 +22,10 @@ add_library(pgm
   src/training_objective.cpp
   src/detail/graph_objective.cpp
   src/likelihood.cpp
+  src/detail/reweighted_bp.cpp
+  src/detail/reweighted_likelihood.cpp
   src/bethe_likelihood.cpp
+  src/trw_likelihood.cpp
   src/max_margin.cpp
   src/model_selection.cpp
   src/pseudo_likelihood.cpp

@@ -44,7 +44,7 @@ class Likelihood final : public GraphObjective {
       } catch (const InferenceError& err) {
         throw ModelError(name() + ": " + graph_name(g) + " (" + std::to_string(num_nodes(g)) + " nodes, " +
                          std::to_string(num_edges(g)) + " edges): " + err.what() +
-                         ". Use the 'bethe' objective for graphs this wide (or raise "
+                         ". Use the 'trw' or 'bethe' objective for graphs this wide (or raise "
                          "ObjectiveOptions.max_clique_states, currently " +
                          std::to_string(options.max_clique_states) + ")");
       }

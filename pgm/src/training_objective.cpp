@@ -12,7 +12,7 @@ namespace pgm {
 namespace {
 
 constexpr std::array kKinds{ObjectiveKind::kPseudoLikelihood, ObjectiveKind::kLikelihood, ObjectiveKind::kBethe,
-                            ObjectiveKind::kMaxMargin};
+                            ObjectiveKind::kTrw, ObjectiveKind::kMaxMargin};
 
 }  // namespace
 
@@ -21,6 +21,7 @@ std::string to_string(ObjectiveKind k) {
     case ObjectiveKind::kPseudoLikelihood: return "pseudo-likelihood";
     case ObjectiveKind::kLikelihood: return "likelihood";
     case ObjectiveKind::kBethe: return "bethe";
+    case ObjectiveKind::kTrw: return "trw";
     case ObjectiveKind::kMaxMargin: return "max-margin";
   }
   return "?";
@@ -30,7 +31,7 @@ ObjectiveKind parse_objective_kind(std::string_view name) {
   for (ObjectiveKind k : kKinds)
     if (to_string(k) == name) return k;
   throw OptionsError("unknown training objective '" + std::string(name) +
-                     "' (expected pseudo-likelihood, likelihood, bethe or max-margin)");
+                     "' (expected pseudo-likelihood, likelihood, bethe, trw or max-margin)");
 }
 
 std::span<const ObjectiveKind> objective_kinds() { return kKinds; }
@@ -45,6 +46,8 @@ void ObjectiveOptions::validate() const {
   if (!(bp_tolerance > 0.0 && std::isfinite(bp_tolerance)))
     throw OptionsError("ObjectiveOptions.bp_tolerance must be finite and > 0");
   if (!(bp_damping >= 0.0 && bp_damping < 1.0)) throw OptionsError("ObjectiveOptions.bp_damping must be in [0, 1)");
+  if (bp_clamped_variables < 0 || bp_clamped_variables > 16)
+    throw OptionsError("ObjectiveOptions.bp_clamped_variables must be in [0, 16]");
   if (max_clique_states < 1) throw OptionsError("ObjectiveOptions.max_clique_states must be >= 1");
   if (loss_augmented_method.empty())
     throw OptionsError("ObjectiveOptions.loss_augmented_method must name a MAP method (e.g. junction-tree)");
@@ -82,6 +85,7 @@ std::unique_ptr<TrainingObjective> make_objective(const CrfModel& model, std::sp
     case ObjectiveKind::kPseudoLikelihood: return std::make_unique<PseudoLikelihood>(model, graphs, options);
     case ObjectiveKind::kLikelihood: return detail::make_likelihood(model, graphs, options);
     case ObjectiveKind::kBethe: return detail::make_bethe_likelihood(model, graphs, options);
+    case ObjectiveKind::kTrw: return detail::make_trw_likelihood(model, graphs, options);
     case ObjectiveKind::kMaxMargin: return detail::make_max_margin(model, graphs, options);
   }
   throw OptionsError("training objective enum value " + std::to_string(static_cast<int>(options.kind)) +

@@ -32,15 +32,24 @@ enum class ObjectiveKind {
   /// Needs every graph's cliques to fit ObjectiveOptions::max_clique_states.
   kLikelihood,
   /// -log P(y | x) with log Z and the marginals of loopy belief propagation
-  /// (the Bethe approximation); for graphs too wide for the junction tree.
+  /// (the Bethe approximation), by default with one variable of each loopy
+  /// graph clamped (bp_clamped_variables); for graphs too wide for the
+  /// junction tree.
   kBethe,
+  /// -log P(y | x) with log Z replaced by the tree-reweighted upper bound
+  /// (Wainwright, Jaakkola and Willsky 2005) over the uniform distribution of
+  /// each graph's spanning trees, and the marginals by the TRW beliefs, by
+  /// default with one variable of each loopy graph clamped. An upper bound on
+  /// the likelihood loss, convex in the weights; exact on trees and forests;
+  /// no width limit.
+  kTrw,
   /// Structured hinge loss max_y [Delta(y, y*) + s(y) - s(y*)] with the Hamming
   /// loss Delta, the loss-augmented MAP found by the library's own solver.
   /// Not differentiable: the gradient returned is a subgradient.
   kMaxMargin,
 };
 
-/// "pseudo-likelihood", "likelihood", "bethe", "max-margin".
+/// "pseudo-likelihood", "likelihood", "bethe", "trw", "max-margin".
 std::string to_string(ObjectiveKind k);
 /// Throws OptionsError listing the known names.
 ObjectiveKind parse_objective_kind(std::string_view name);
@@ -56,18 +65,41 @@ struct ObjectiveOptions {
   /// Empty: every node counts once. Otherwise one vector per node type of
   /// the model, each with one finite positive weight per class; node i's
   /// term is multiplied by the weight of its true class. kMaxMargin: each
-  /// wrong node counts with that weight in the Hamming loss. kLikelihood and
-  /// kBethe reject class weights (OptionsError): their loss has no node terms.
+  /// wrong node counts with that weight in the Hamming loss. kLikelihood,
+  /// kBethe and kTrw reject class weights (OptionsError): their loss has no
+  /// node terms.
   std::vector<std::vector<double>> class_weights;
   /// Worker threads for an evaluation; 0 = std::thread::hardware_concurrency().
   /// The result does not depend on it (bit for bit).
   int num_threads = 0;
-  /// kBethe: loopy BP sweeps at most and convergence tolerance per evaluation.
+  /// kBethe, kTrw: message-passing sweeps at most per graph and evaluation
+  /// (>= 1), and the convergence tolerance (largest change of a normalised
+  /// message entry in a sweep, > 0).
   int bp_max_iterations = 200;
   double bp_tolerance = 1e-8;
-  /// kBethe: weight of the old message in each BP update, in [0, 1)
-  /// (LoopyBpOptions::damping); 0 is undamped.
+  /// kBethe, kTrw: weight of the old message in each update, in [0, 1): the
+  /// new log message is (1 - d) times the computed one plus d times the old
+  /// one (geometric damping); 0 is undamped.
   double bp_damping = 0.0;
+  /// kBethe, kTrw: start each graph's message passing from its messages at
+  /// the end of the previous evaluation (uniform messages at the first). The
+  /// objective then keeps state between evaluations: its value depends on
+  /// the evaluations before only within bp_tolerance (where BP converges),
+  /// never on the thread count. False: every run starts from uniform
+  /// messages and evaluate() is a function of w alone.
+  bool bp_warm_start = true;
+  /// kBethe, kTrw: variables of each graph's loops clamped (conditioned on),
+  /// in [0, 16]. For every joint label of the clamped variables message
+  /// passing runs on the rest of the graph and the log-partition estimates
+  /// are summed: a tighter estimate (for kTrw still an upper bound, and still
+  /// convex) at the price of prod_c K_c runs per graph. Chosen greedily from
+  /// the structure: the node of largest degree within the 2-core of what is
+  /// left, until the rest is a forest (where the estimate is exact) or the
+  /// budget is spent. 0: no clamping. More than 2^16 joint labels in one
+  /// graph is an OptionsError naming the graph. With bp_warm_start the
+  /// messages of every joint label are kept: prod_c K_c times
+  /// sum_edges (K_i + K_j) doubles per graph.
+  int bp_clamped_variables = 1;
   /// kLikelihood, and kMaxMargin with the junction tree: the largest clique
   /// (in joint states) a training graph's junction tree may have, > 0. Checked
   /// once per graph when the objective is built.
@@ -100,7 +132,9 @@ class TrainingObjective {
   virtual bool smooth() const { return true; }
   /// J(w); when `gradient` is non-empty (num_parameters() entries) it
   /// receives dJ/dw (a subgradient when !smooth()). `w` has
-  /// num_parameters() entries.
+  /// num_parameters() entries. Not to be called concurrently on one object
+  /// (kBethe and kTrw keep each graph's messages between calls); every call
+  /// uses ObjectiveOptions::num_threads workers itself.
   virtual double evaluate(std::span<const double> w, std::span<double> gradient = {}) const = 0;
 };
 

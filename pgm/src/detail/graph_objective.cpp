@@ -7,6 +7,7 @@
 #include <exception>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace pgm::detail {
 
@@ -256,9 +257,27 @@ void GraphObjective::add_expected_minus_truth(int g, const MarginalResult& margi
   const int n = num_nodes(g);
   assert(static_cast<int>(marginals.variable_beliefs.size()) == n);
   assert(static_cast<int>(marginals.factor_beliefs.size()) == n + num_edges(g));
+  std::vector<double> node_beliefs(static_cast<std::size_t>(graph_unary_size_[static_cast<std::size_t>(g)]));
+  std::vector<double> edge_beliefs(static_cast<std::size_t>(graph_pairwise_size_[static_cast<std::size_t>(g)]));
+  for (int i = 0; i < n; ++i) {
+    const Eigen::ArrayXd& p = marginals.variable_beliefs[static_cast<std::size_t>(i)];
+    std::copy_n(p.data(), p.size(), node_beliefs.data() + node(g, i).unary_offset);
+  }
+  for (int k = 0; k < num_edges(g); ++k) {
+    const Eigen::ArrayXd& p = marginals.factor_beliefs[static_cast<std::size_t>(n + k)];
+    std::copy_n(p.data(), p.size(), edge_beliefs.data() + edge(g, k).pairwise_offset);
+  }
+  add_expected_minus_truth(g, node_beliefs, edge_beliefs, gradient);
+}
+
+void GraphObjective::add_expected_minus_truth(int g, std::span<const double> node_beliefs,
+                                              std::span<const double> edge_beliefs, std::span<double> gradient) const {
+  const int n = num_nodes(g);
+  assert(static_cast<std::int64_t>(node_beliefs.size()) == graph_unary_size_[static_cast<std::size_t>(g)]);
+  assert(static_cast<std::int64_t>(edge_beliefs.size()) == graph_pairwise_size_[static_cast<std::size_t>(g)]);
   for (int i = 0; i < n; ++i) {
     const NodeRecord& nr = node(g, i);
-    const Eigen::ArrayXd& p = marginals.variable_beliefs[static_cast<std::size_t>(i)];
+    const double* p = node_beliefs.data() + nr.unary_offset;
     const double* x = features_.data() + nr.feature_offset;
     const bool scaled =
         nr.confidence_offset >= 0 && unary_mode_[static_cast<std::size_t>(nr.type)] == UnaryMode::kConfidenceScaled;
@@ -274,16 +293,17 @@ void GraphObjective::add_expected_minus_truth(int g, const MarginalResult& margi
   }
   for (int k = 0; k < num_edges(g); ++k) {
     const EdgeRecord& er = edge(g, k);
-    const Eigen::ArrayXd& p = marginals.factor_beliefs[static_cast<std::size_t>(n + k)];
+    const double* p = edge_beliefs.data() + er.pairwise_offset;
     const int k1 = node(g, er.first).num_classes;
+    const int cells = k1 * node(g, er.second).num_classes;
     const int truth = node(g, er.first).label + k1 * node(g, er.second).label;
     const double* x = features_.data() + er.feature_offset;
     double* gd = gradient.data() + dense_offset_[static_cast<std::size_t>(er.type)];
     const int nf = er.num_features;
-    for (Eigen::Index c = 0; c < p.size(); ++c) {
+    for (int c = 0; c < cells; ++c) {
       const double r = p[c] - (c == truth ? 1.0 : 0.0);
       if (r == 0.0) continue;
-      double* row = gd + c * nf;
+      double* row = gd + static_cast<std::int64_t>(c) * nf;
       for (int f = 0; f < nf; ++f) row[f] += r * x[f];
     }
   }

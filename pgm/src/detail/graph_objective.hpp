@@ -1,5 +1,5 @@
 #pragma once
-// What the whole-graph training objectives (likelihood, Bethe, max-margin)
+// What the whole-graph training objectives (likelihood, Bethe, TRW, max-margin)
 // share: the training graphs packed once (standardised features, confidence
 // terms, labels, CSR offsets per graph), the log-potentials of one graph at
 // given weights, the features of an assignment or of a set of marginals as a
@@ -29,6 +29,8 @@ std::unique_ptr<TrainingObjective> make_likelihood(const CrfModel& model, std::s
 std::unique_ptr<TrainingObjective> make_bethe_likelihood(const CrfModel& model,
                                                          std::span<const LabelledCrfGraph> graphs,
                                                          const ObjectiveOptions& options);
+std::unique_ptr<TrainingObjective> make_trw_likelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
+                                                       const ObjectiveOptions& options);
 std::unique_ptr<TrainingObjective> make_max_margin(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                                    const ObjectiveOptions& options);
 
@@ -88,6 +90,11 @@ class GraphObjective : public TrainingObjective {
   /// Adds the expected features under `marginals` (variable beliefs and factor
   /// beliefs in factor_graph()'s order) minus the features of the truth.
   void add_expected_minus_truth(int g, const MarginalResult& marginals, std::span<double> gradient) const;
+  /// The same with the beliefs in the layouts of GraphScores: node i's at
+  /// node_beliefs[unary_offset(g, i) ...], edge k's table at
+  /// edge_beliefs[pairwise_offset(g, k) ...].
+  void add_expected_minus_truth(int g, std::span<const double> node_beliefs, std::span<const double> edge_beliefs,
+                                std::span<double> gradient) const;
   /// "training graph 3 (group 'kitchen')".
   std::string graph_name(int g) const;
 
