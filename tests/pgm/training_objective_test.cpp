@@ -14,6 +14,7 @@
 #include "crf_test_util.hpp"
 #include "pgm/crf_graph.hpp"
 #include "pgm/crf_trainer.hpp"
+#include "pgm/loopy_bp.hpp"
 
 namespace pgm {
 namespace {
@@ -170,11 +171,11 @@ TEST_P(LikelihoodObjective, EqualsBruteForceAndItsGradientFiniteDifferences) {
   expect_gradient_matches_finite_differences(*obj, w);
 }
 
-class BetheObjective : public ::testing::TestWithParam<Case> {};
-
-TEST_P(BetheObjective, EqualsTheLikelihoodOnTreesAndItsGradientFiniteDifferences) {
-  const auto [mode, tie, l2] = GetParam();
-  std::mt19937 rng(99 + static_cast<int>(mode) * 7 + static_cast<int>(tie) * 3 + (l2 ? 1 : 0));
+// `kind` (bethe or trw) on trees and forests against the exact likelihood:
+// value and gradient equal, and the gradient matches finite differences.
+void expect_equals_the_likelihood_on_trees(ObjectiveKind kind, const Case& param, unsigned seed) {
+  const auto [mode, tie, l2] = param;
+  std::mt19937 rng(seed + static_cast<int>(mode) * 7 + static_cast<int>(tie) * 3 + (l2 ? 1 : 0));
   const CrfModel model = random_model(mode, tie, rng);
   std::vector<LabelledCrfGraph> data;
   for (int g = 0; g < 10; ++g) data.push_back(random_tree(model, 1 + g % 7, mode != UnaryMode::kLinear, g % 3 == 2, rng));
@@ -185,17 +186,29 @@ TEST_P(BetheObjective, EqualsTheLikelihoodOnTreesAndItsGradientFiniteDifferences
   o.bp_tolerance = 1e-13;
   o.kind = ObjectiveKind::kLikelihood;
   const auto exact = make_objective(model, data, o);
-  o.kind = ObjectiveKind::kBethe;
-  const auto bethe = make_objective(model, data, o);
-  EXPECT_TRUE(bethe->smooth());
+  o.kind = kind;
+  const auto approx = make_objective(model, data, o);
+  EXPECT_TRUE(approx->smooth());
   const std::vector<double> w(model.parameters().begin(), model.parameters().end());
   std::vector<double> ge(w.size());
-  std::vector<double> gb(w.size());
+  std::vector<double> ga(w.size());
   const double ve = exact->evaluate(w, ge);
-  const double vb = bethe->evaluate(w, gb);
-  EXPECT_NEAR(vb, ve, 1e-9 * std::max(1.0, std::abs(ve)));
-  for (std::size_t k = 0; k < w.size(); ++k) EXPECT_NEAR(gb[k], ge[k], 1e-9) << "weight " << k;
-  expect_gradient_matches_finite_differences(*bethe, w);
+  const double va = approx->evaluate(w, ga);
+  EXPECT_NEAR(va, ve, 1e-9 * std::max(1.0, std::abs(ve)));
+  for (std::size_t k = 0; k < w.size(); ++k) EXPECT_NEAR(ga[k], ge[k], 1e-9) << "weight " << k;
+  expect_gradient_matches_finite_differences(*approx, w);
+}
+
+class BetheObjective : public ::testing::TestWithParam<Case> {};
+
+TEST_P(BetheObjective, EqualsTheLikelihoodOnTreesAndItsGradientFiniteDifferences) {
+  expect_equals_the_likelihood_on_trees(ObjectiveKind::kBethe, GetParam(), 99);
+}
+
+class TrwObjective : public ::testing::TestWithParam<Case> {};
+
+TEST_P(TrwObjective, EqualsTheLikelihoodOnTreesAndItsGradientFiniteDifferences) {
+  expect_equals_the_likelihood_on_trees(ObjectiveKind::kTrw, GetParam(), 199);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, LikelihoodObjective,
@@ -204,6 +217,11 @@ INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, LikelihoodObjective,
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, BetheObjective,
+                         ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
+                                                              UnaryMode::kConfidencePrior),
+                                            ::testing::ValuesIn(kTies), ::testing::Bool()),
+                         case_name);
+INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, TrwObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
                                                               UnaryMode::kConfidencePrior),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
@@ -256,6 +274,151 @@ TEST(BetheObjective, IsFiniteAndCloseToTheLikelihoodOnALoopyGraph) {
   for (double x : gb) EXPECT_TRUE(std::isfinite(x));
   EXPECT_NE(vb, ve);
   EXPECT_NEAR(vb, ve, 0.1 * std::abs(ve));
+}
+
+TEST(BetheObjective, IsLoopyBpsBetheEstimateWithoutClamping) {
+  // The objective runs its own message passing; where the library's LoopyBp
+  // converges (weak couplings, undamped) both reach the same fixed point.
+  std::mt19937 rng(31);
+  const CrfModel model = random_model(UnaryMode::kConfidencePrior, TieKind::kFull, rng, 0.4);
+  const std::vector<LabelledCrfGraph> data{random_graph(model, 7, 0.7, true, rng)};
+  ObjectiveOptions o;
+  o.kind = ObjectiveKind::kBethe;
+  o.l2_node = 0.0;
+  o.l2_edge = 0.0;
+  o.bp_clamped_variables = 0;
+  o.bp_tolerance = 1e-12;
+  o.bp_max_iterations = 2000;
+  const std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  LoopyBpOptions lo;
+  lo.semiring = BpSemiring::kSumProduct;
+  lo.tolerance = 1e-12;
+  lo.max_iterations = 2000;
+  const FactorGraph fg = instantiate(model, data[0].graph);
+  const MarginalResult r = LoopyBp(lo).solve_marginals(fg);
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(make_objective(model, data, o)->evaluate(w), r.log_z.value() - fg.log_score(data[0].labels), 1e-8);
+}
+
+// Random loopy graphs of 5 to 7 nodes, one objective per graph (no L2), for
+// the per-graph comparisons below.
+std::vector<LabelledCrfGraph> loopy_graphs(const CrfModel& model, int count, std::mt19937& rng) {
+  std::vector<LabelledCrfGraph> out;
+  for (int g = 0; g < count; ++g) out.push_back(random_graph(model, 5 + g % 3, 0.7, true, rng, "loopy"));
+  return out;
+}
+
+ObjectiveOptions without_l2(ObjectiveKind kind, int clamped) {
+  ObjectiveOptions o;
+  o.kind = kind;
+  o.l2_node = 0.0;
+  o.l2_edge = 0.0;
+  o.num_threads = 1;
+  o.bp_clamped_variables = clamped;
+  o.bp_tolerance = 1e-12;
+  o.bp_max_iterations = 5000;
+  return o;
+}
+
+TEST(TrwObjective, IsAnUpperBoundOnTheLikelihoodLossOfEveryLoopyGraph) {
+  std::mt19937 rng(41);
+  const CrfModel model = random_model(UnaryMode::kConfidenceScaled, TieKind::kFull, rng, 1.5);
+  const std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  double looser = 0.0;
+  for (const LabelledCrfGraph& g : loopy_graphs(model, 12, rng)) {
+    const std::vector<LabelledCrfGraph> one{g};
+    const double exact = make_objective(model, one, without_l2(ObjectiveKind::kLikelihood, 0))->evaluate(w);
+    const double trw0 = make_objective(model, one, without_l2(ObjectiveKind::kTrw, 0))->evaluate(w);
+    const double trw1 = make_objective(model, one, without_l2(ObjectiveKind::kTrw, 1))->evaluate(w);
+    EXPECT_GE(trw0, exact - 1e-9);
+    EXPECT_GE(trw1, exact - 1e-9);
+    looser += trw0 - exact;
+  }
+  EXPECT_GT(looser, 0.1);  // a bound, not the exact value
+}
+
+TEST(TrwObjective, IsConvexAlongRandomSegments) {
+  std::mt19937 rng(43);
+  const CrfModel model = random_model(UnaryMode::kConfidenceScaled, TieKind::kSymmetric, rng, 1.0);
+  const auto data = loopy_graphs(model, 6, rng);
+  for (int clamped : {0, 1}) {
+    const auto obj = make_objective(model, data, without_l2(ObjectiveKind::kTrw, clamped));
+    std::normal_distribution<double> n(0.0, 1.5);
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<double> a(static_cast<std::size_t>(model.num_parameters()));
+      std::vector<double> b(a.size());
+      std::vector<double> mid(a.size());
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        a[k] = n(rng);
+        b[k] = n(rng);
+        mid[k] = 0.5 * (a[k] + b[k]);
+      }
+      EXPECT_LE(obj->evaluate(mid), 0.5 * (obj->evaluate(a) + obj->evaluate(b)) + 1e-9) << "clamped " << clamped;
+    }
+  }
+}
+
+class ReweightedObjectiveOnLoops : public ::testing::TestWithParam<std::tuple<ObjectiveKind, int /*clamped*/>> {};
+
+TEST_P(ReweightedObjectiveOnLoops, GradientMatchesFiniteDifferences) {
+  const auto [kind, clamped] = GetParam();
+  std::mt19937 rng(47 + clamped);
+  const CrfModel model = random_model(UnaryMode::kConfidenceScaled, TieKind::kFull, rng, 0.5);
+  const auto data = loopy_graphs(model, 6, rng);
+  ObjectiveOptions o = without_l2(kind, clamped);
+  o.l2_node = 0.2;
+  const auto obj = make_objective(model, data, o);
+  const std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  expect_gradient_matches_finite_differences(*obj, w, 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(BetheAndTrw, ReweightedObjectiveOnLoops,
+                         ::testing::Combine(::testing::Values(ObjectiveKind::kBethe, ObjectiveKind::kTrw),
+                                            ::testing::Values(0, 1, 2)),
+                         [](const ::testing::TestParamInfo<std::tuple<ObjectiveKind, int>>& info) {
+                           return to_string(std::get<0>(info.param)) + "_clamped" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
+
+TEST(ReweightedObjectiveOnLoops, IsTheLikelihoodWhenClampingLeavesForests) {
+  // Clamping enough variables leaves forests, where BP and TRW are exact.
+  std::mt19937 rng(53);
+  const CrfModel model = random_model(UnaryMode::kConfidencePrior, TieKind::kTranspose, rng, 1.0);
+  const auto data = loopy_graphs(model, 6, rng);
+  const auto exact = make_objective(model, data, without_l2(ObjectiveKind::kLikelihood, 0));
+  const std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  std::vector<double> ge(w.size());
+  const double ve = exact->evaluate(w, ge);
+  for (ObjectiveKind kind : {ObjectiveKind::kBethe, ObjectiveKind::kTrw}) {
+    const auto approx = make_objective(model, data, without_l2(kind, 7));
+    std::vector<double> ga(w.size());
+    EXPECT_NEAR(approx->evaluate(w, ga), ve, 1e-9) << to_string(kind);
+    for (std::size_t k = 0; k < w.size(); ++k) EXPECT_NEAR(ga[k], ge[k], 1e-9) << to_string(kind) << " weight " << k;
+  }
+}
+
+TEST(ReweightedObjectiveOnLoops, WarmStartsReachTheColdStartsFixedPoint) {
+  // TRW's fixed point is unique, so where BP starts changes nothing beyond
+  // the tolerance; without warm starts the objective is a function of w.
+  std::mt19937 rng(59);
+  const CrfModel model = random_model(UnaryMode::kConfidenceScaled, TieKind::kFull, rng, 0.8);
+  const auto data = loopy_graphs(model, 8, rng);
+  const std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  std::vector<double> far = w;
+  for (double& x : far) x = -2.0 * x + 0.3;
+  for (int clamped : {0, 1}) {
+    ObjectiveOptions o = without_l2(ObjectiveKind::kTrw, clamped);
+    o.bp_tolerance = 1e-11;
+    o.bp_warm_start = false;
+    const auto cold = make_objective(model, data, o);
+    o.bp_warm_start = true;
+    const auto warm = make_objective(model, data, o);
+    const double reference = cold->evaluate(w);
+    warm->evaluate(far);  // leaves its messages at the fixed point of other weights
+    EXPECT_NEAR(warm->evaluate(w), reference, 1e-8) << "clamped " << clamped;
+    cold->evaluate(far);
+    EXPECT_EQ(cold->evaluate(w), reference) << "clamped " << clamped;
+  }
 }
 
 class MaxMarginObjective : public ::testing::TestWithParam<Case> {};
@@ -407,18 +570,11 @@ TEST_P(KnownCrfRecovery, LearntModelIsAsAccurateAsTheTrueOne) {
   EXPECT_EQ(r.summary.objective, to_string(kind));
   EXPECT_LT(r.summary.final_objective, r.summary.initial_objective);
   EXPECT_GT(r.true_accuracy, 0.6);
-  // These graphs have loops and strong couplings: loopy BP misses log Z by up
-  // to 2.5 nats on some of them and does not converge on about 4 % within
-  // 200 sweeps, so the Bethe gradient is not that of its value everywhere
-  // (L-BFGS may end on a failed line search, keeping the best point) and the
-  // Bethe fit is biased: measured 1.6 points below the true model here. It is
-  // held to 3 points on these graphs and to 1.5 on forests (below), where it
-  // is exact.
-  const bool bethe = kind == ObjectiveKind::kBethe;
-  if (!bethe) {
-    EXPECT_TRUE(r.summary.success) << r.summary.termination;
-  }
-  EXPECT_NEAR(r.learnt_accuracy, r.true_accuracy, bethe ? 0.03 : 0.015)
+  // These graphs have loops and strong couplings. Bethe and TRW meet the
+  // bound with their default of one clamped variable per graph; without it
+  // their fits are biased (docs/pgm/training.md, "Recovering a known CRF").
+  EXPECT_TRUE(r.summary.success) << r.summary.termination;
+  EXPECT_NEAR(r.learnt_accuracy, r.true_accuracy, 0.015)
       << "true " << r.true_accuracy << " learnt " << r.learnt_accuracy << ", " << r.summary.evaluations
       << " evaluations, " << r.summary.termination;
 }
@@ -430,10 +586,13 @@ INSTANTIATE_TEST_SUITE_P(EveryObjective, KnownCrfRecovery, ::testing::ValuesIn(o
                            return n;
                          });
 
-TEST(KnownCrfRecovery, BetheOnForestsIsAsAccurateAsTheTrueModel) {
-  const Recovery r = recover(ObjectiveKind::kBethe, /*forest=*/true);
-  EXPECT_TRUE(r.summary.success) << r.summary.termination;
-  EXPECT_NEAR(r.learnt_accuracy, r.true_accuracy, 0.015) << "true " << r.true_accuracy << " learnt " << r.learnt_accuracy;
+TEST(KnownCrfRecovery, BetheAndTrwOnForestsAreAsAccurateAsTheTrueModel) {
+  for (ObjectiveKind kind : {ObjectiveKind::kBethe, ObjectiveKind::kTrw}) {
+    const Recovery r = recover(kind, /*forest=*/true);
+    EXPECT_TRUE(r.summary.success) << to_string(kind) << ": " << r.summary.termination;
+    EXPECT_NEAR(r.learnt_accuracy, r.true_accuracy, 0.015)
+        << to_string(kind) << ": true " << r.true_accuracy << " learnt " << r.learnt_accuracy;
+  }
 }
 
 TEST(MakeObjective, BuildsEveryKind) {
@@ -468,12 +627,20 @@ TEST(MakeObjective, ResultIsBitIdenticalForOneAndManyThreads) {
     o1.num_threads = 1;
     ObjectiveOptions o3 = o1;
     o3.num_threads = 3;
-    std::vector<double> g1(w.size());
-    std::vector<double> g3(w.size());
-    const double v1 = make_objective(model, data, o1)->evaluate(w, g1);
-    const double v3 = make_objective(model, data, o3)->evaluate(w, g3);
-    EXPECT_EQ(v1, v3) << to_string(kind);
-    EXPECT_EQ(g1, g3) << to_string(kind);
+    // Twice in sequence: the second evaluation of Bethe and TRW starts from
+    // the messages the first left, on whichever thread evaluates the graph.
+    const auto obj1 = make_objective(model, data, o1);
+    const auto obj3 = make_objective(model, data, o3);
+    std::vector<double> v = w;
+    for (int round = 0; round < 2; ++round) {
+      std::vector<double> g1(w.size());
+      std::vector<double> g3(w.size());
+      const double v1 = obj1->evaluate(v, g1);
+      const double v3 = obj3->evaluate(v, g3);
+      EXPECT_EQ(v1, v3) << to_string(kind);
+      EXPECT_EQ(g1, g3) << to_string(kind);
+      for (std::size_t k = 0; k < v.size(); ++k) v[k] -= 0.1 * g1[k];
+    }
   }
 }
 
@@ -506,6 +673,23 @@ TEST(MakeObjective, RejectsBadOptions) {
   o.kind = ObjectiveKind::kBethe;
   o.bp_damping = 1.0;
   EXPECT_THROW(make_objective(model, data, o), OptionsError);
+  for (int clamped : {-1, 17}) {
+    o = ObjectiveOptions{};
+    o.kind = ObjectiveKind::kTrw;
+    o.bp_clamped_variables = clamped;
+    EXPECT_THROW(make_objective(model, data, o), OptionsError) << clamped;
+  }
+  // 3^11 joint labels of the clamped variables of a complete graph of 13.
+  o = ObjectiveOptions{};
+  o.kind = ObjectiveKind::kBethe;
+  o.bp_clamped_variables = 16;
+  const std::vector<LabelledCrfGraph> dense{random_graph(model, 13, 1.0, false, rng, "dense")};
+  try {
+    make_objective(model, dense, o);
+    FAIL() << "expected OptionsError";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("training graph 0 (group 'dense')"), std::string::npos) << e.what();
+  }
   o = ObjectiveOptions{};
   o.kind = ObjectiveKind::kLikelihood;
   o.max_clique_states = 0;
@@ -515,7 +699,7 @@ TEST(MakeObjective, RejectsBadOptions) {
   o.loss_augmented_method = "simulated-annealing";
   EXPECT_THROW(make_objective(model, data, o), OptionsError);
   // Class weights have no node-wise meaning for the whole-graph likelihoods.
-  for (ObjectiveKind kind : {ObjectiveKind::kLikelihood, ObjectiveKind::kBethe}) {
+  for (ObjectiveKind kind : {ObjectiveKind::kLikelihood, ObjectiveKind::kBethe, ObjectiveKind::kTrw}) {
     o = ObjectiveOptions{};
     o.kind = kind;
     o.class_weights = {{1.0, 2.0, 0.5}};
@@ -551,9 +735,11 @@ TEST(MakeObjective, NamesAGraphTooWideForTheJunctionTree) {
   o.kind = ObjectiveKind::kMaxMargin;
   EXPECT_THROW(make_objective(model, data, o), ModelError);
   // The approximations take it.
-  o.kind = ObjectiveKind::kBethe;
   const std::vector<double> w(model.parameters().begin(), model.parameters().end());
-  EXPECT_TRUE(std::isfinite(make_objective(model, data, o)->evaluate(w)));
+  for (ObjectiveKind kind : {ObjectiveKind::kBethe, ObjectiveKind::kTrw}) {
+    o.kind = kind;
+    EXPECT_TRUE(std::isfinite(make_objective(model, data, o)->evaluate(w))) << to_string(kind);
+  }
   o.kind = ObjectiveKind::kMaxMargin;
   o.loss_augmented_method = "trw-s";
   EXPECT_TRUE(std::isfinite(make_objective(model, data, o)->evaluate(w)));
