@@ -7,6 +7,13 @@
 // microseconds. largest_clique_states is the largest junction-tree clique
 // over the graphs, mean_largest_clique_states the mean over the graphs of
 // each one's largest clique (what the exact objectives pay for).
+//
+// Bethe and TRW run with their default options (one clamped variable per
+// graph) but from uniform messages at every evaluation (bp_warm_start
+// false): repeating the same weights would otherwise find the messages at
+// their fixed point already. The *_WarmStart variants alternate between two
+// weight vectors 1 % apart, like consecutive points of an optimiser's path,
+// and keep the warm start; the *_Unclamped ones clamp nothing.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -35,7 +42,12 @@ pgm_bench::SceneShape scene_shape(int nodes) {
   return shape;
 }
 
-void run(benchmark::State& state, pgm::ObjectiveKind kind) {
+struct Variant {
+  int clamped = 1;
+  bool warm_start = false;
+};
+
+void run(benchmark::State& state, pgm::ObjectiveKind kind, Variant variant = {}) {
   const int nodes = static_cast<int>(state.range(0));
   const pgm_bench::SceneShape shape = scene_shape(nodes);
   const auto data = pgm_bench::make_scenes(shape, kGraphs, 11);
@@ -50,12 +62,18 @@ void run(benchmark::State& state, pgm::ObjectiveKind kind) {
   pgm::ObjectiveOptions o;
   o.kind = kind;
   o.num_threads = 1;
+  o.bp_clamped_variables = variant.clamped;
+  o.bp_warm_start = variant.warm_start;
   const std::unique_ptr<pgm::TrainingObjective> objective = pgm::make_objective(model, data, o);
   const std::vector<double> w(model.parameters().begin(), model.parameters().end());
+  std::vector<double> w2 = w;
+  for (double& x : w2) x *= 1.01;
   std::vector<double> grad(w.size());
+  bool second = false;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(objective->evaluate(w, grad));
+    benchmark::DoNotOptimize(objective->evaluate(second ? w2 : w, grad));
     benchmark::ClobberMemory();
+    second = variant.warm_start && !second;
   }
   std::size_t edges = 0;
   double largest = 0.0;
@@ -78,11 +96,21 @@ void run(benchmark::State& state, pgm::ObjectiveKind kind) {
 void BM_PseudoLikelihood(benchmark::State& state) { run(state, pgm::ObjectiveKind::kPseudoLikelihood); }
 void BM_Likelihood(benchmark::State& state) { run(state, pgm::ObjectiveKind::kLikelihood); }
 void BM_Bethe(benchmark::State& state) { run(state, pgm::ObjectiveKind::kBethe); }
+void BM_Bethe_Unclamped(benchmark::State& state) { run(state, pgm::ObjectiveKind::kBethe, {0, false}); }
+void BM_Bethe_WarmStart(benchmark::State& state) { run(state, pgm::ObjectiveKind::kBethe, {1, true}); }
+void BM_Trw(benchmark::State& state) { run(state, pgm::ObjectiveKind::kTrw); }
+void BM_Trw_Unclamped(benchmark::State& state) { run(state, pgm::ObjectiveKind::kTrw, {0, false}); }
+void BM_Trw_WarmStart(benchmark::State& state) { run(state, pgm::ObjectiveKind::kTrw, {1, true}); }
 void BM_MaxMargin(benchmark::State& state) { run(state, pgm::ObjectiveKind::kMaxMargin); }
 
 BENCHMARK(BM_PseudoLikelihood)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Likelihood)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bethe)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Bethe_Unclamped)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Bethe_WarmStart)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Trw)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Trw_Unclamped)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Trw_WarmStart)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MaxMargin)->DenseRange(10, 20, 5)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
