@@ -110,7 +110,7 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
   cmd.add_option("--l2-grid-edge", f.grid_l2_edge, "Grid of edge L2 strengths for the selection (comma-separated)")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--objective", f.objective, "Training objective: pseudo-likelihood, likelihood, bethe, max-margin")
+  cmd.add_option("--objective", f.objective, "Training objective: pseudo-likelihood, likelihood, bethe, trw, max-margin")
       ->capture_default_str();
   cmd.add_option("--max-clique-states", f.max_clique_states,
                  "likelihood (and max-margin with junction-tree): largest junction-tree clique, in states")
