@@ -47,13 +47,24 @@ Eigen::ArrayXd table_of(std::size_t size) {
   return t;
 }
 
-// x[k] = exp(x[k] - shift), exactly 0 where x[k] = -infinity, in blocks small
-// enough that any temporary stays in cache.
+// Exponentials are taken in blocks of this many entries, small enough to
+// stay in the first-level cache and to need no temporary of table size.
+constexpr std::size_t kExpBlock = 2048;
+
+// x[k] = exp(x[k]) for n <= kExpBlock entries, exactly 0 where x[k] =
+// -infinity (Eigen's vectorised exp clamps its argument and would return
+// about 1e-308 there).
+void exp_block(double* x, std::size_t n) {
+  Eigen::Map<Eigen::ArrayXd> b(x, static_cast<Eigen::Index>(n));
+  b = (b > -kInf).select(b.exp(), 0.0);
+}
+
+// x[k] = exp(x[k] - shift), exactly 0 where x[k] = -infinity.
 void exp_in_place(double* x, std::size_t size, double shift) {
-  constexpr std::size_t kBlock = 1024;
-  for (std::size_t b = 0; b < size; b += kBlock) {
-    Eigen::Map<Eigen::ArrayXd> blk(x + b, static_cast<Eigen::Index>(std::min(kBlock, size - b)));
-    blk = (blk > -kInf).select((blk - shift).exp(), 0.0);
+  for (std::size_t b = 0; b < size; b += kExpBlock) {
+    const std::size_t n = std::min(kExpBlock, size - b);
+    for (std::size_t k = 0; k < n; ++k) x[b + k] -= shift;
+    exp_block(x + b, n);
   }
 }
 
@@ -299,10 +310,12 @@ Eigen::ArrayXd exp_shifted(const Eigen::ArrayBase<Derived>& x, double shift) {
   return (x > -kInf).select((x - shift).exp(), 0.0);
 }
 
-// Marginal of `t` onto `sub` in log space (log-sum-exp or max), in one pass:
-// each separator entry keeps a running maximum and the sum of exp(x - max),
-// rescaled when the maximum grows, so that no entry over- or underflows
-// relative to the largest entry of its own separator state.
+// Marginal of `t` onto `sub` in log space (log-sum-exp or max). Sum: a first
+// pass finds each separator entry's maximum, a second sums exp(x - max) onto
+// it, so nothing over- or underflows relative to the largest entry of its own
+// separator state; the differences are gathered into blocks so that the
+// exponentials are vectorised even when the runs of one separator entry are
+// short.
 Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub,
                         Reduce reduce) {
   const auto inc = increments(g, t.vars, sub);
@@ -310,34 +323,43 @@ Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<
   const auto sub_states = static_cast<Eigen::Index>(sub_size(g, sub));
   Eigen::ArrayXd m = Eigen::ArrayXd::Constant(sub_states, -kInf);
   const double* x = t.log.data();
-  if (reduce == Reduce::kMax) {
-    for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
-      double top = m[static_cast<Eigen::Index>(j)];
-      for (std::size_t k = i; k < i + run; ++k) top = std::max(top, x[k]);
-      m[static_cast<Eigen::Index>(j)] = top;
-    });
-    return m;
-  }
-  Eigen::ArrayXd acc = Eigen::ArrayXd::Zero(sub_states);
   for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
-    const auto ji = static_cast<Eigen::Index>(j);
-    double top = -kInf;
+    double top = m[static_cast<Eigen::Index>(j)];
     for (std::size_t k = i; k < i + run; ++k) top = std::max(top, x[k]);
-    if (top == -kInf) return;
-    double sum = 0.0;
-    if (run >= 8) {
-      const Eigen::Map<const Eigen::ArrayXd> seg(x + i, static_cast<Eigen::Index>(run));
-      sum = (seg > -kInf).select((seg - top).exp(), 0.0).sum();
-    } else {
-      for (std::size_t k = i; k < i + run; ++k) sum += x[k] == -kInf ? 0.0 : std::exp(x[k] - top);
+    m[static_cast<Eigen::Index>(j)] = top;
+  });
+  if (reduce == Reduce::kMax) return m;
+  Eigen::ArrayXd acc = Eigen::ArrayXd::Zero(sub_states);
+  constexpr std::size_t kBlock = kExpBlock;
+  std::vector<double> buf(kBlock);
+  std::vector<std::pair<std::size_t, std::size_t>> runs;  // (separator entry, length) of the buffered runs
+  std::size_t used = 0;
+  const auto flush = [&] {
+    exp_block(buf.data(), used);
+    std::size_t off = 0;
+    for (const auto& [j, len] : runs) {
+      double sum = 0.0;
+      for (std::size_t k = off; k < off + len; ++k) sum += buf[k];
+      acc[static_cast<Eigen::Index>(j)] += sum;
+      off += len;
     }
-    if (top > m[ji]) {
-      acc[ji] = acc[ji] * std::exp(m[ji] - top) + sum;
-      m[ji] = top;
-    } else {
-      acc[ji] += sum * std::exp(top - m[ji]);
+    used = 0;
+    runs.clear();
+  };
+  for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
+    const double top = m[static_cast<Eigen::Index>(j)];
+    if (top == -kInf) return;
+    // Long runs go through the buffer in pieces.
+    for (std::size_t done = 0; done < run;) {
+      if (used == kBlock) flush();
+      const std::size_t n = std::min(run - done, kBlock - used);
+      for (std::size_t k = 0; k < n; ++k) buf[used + k] = x[i + done + k] - top;
+      runs.emplace_back(j, n);
+      used += n;
+      done += n;
     }
   });
+  flush();
   for (Eigen::Index j = 0; j < m.size(); ++j) {
     if (m[j] > -kInf) m[j] += std::log(acc[j]);
   }
@@ -374,22 +396,29 @@ double log_sum_exp(const Eigen::ArrayXd& a) {
   return m + std::log(exp_shifted(a, m).sum());
 }
 
-// The sum of `factors` (scopes inside t.vars) as t.log, built over growing
-// prefixes of the layout: the table over the first j + 1 variables is K_j
-// copies of the one over the first j, plus the factors whose slowest variable
-// is the j-th. A factor therefore costs one pass over the prefix it needs,
-// not over the whole clique (a clique of 8 variables with 11 labels and 28
-// pairwise factors: about 8 passes instead of 28).
-void build_table(const FactorGraph& g, Table& t, const std::vector<FactorIndex>& factors) {
+// One term of a clique table: a table over `scope` (first variable fastest).
+struct Term {
+  const std::vector<VarIndex>* scope;
+  const double* table;
+};
+
+// The sum of `terms` (scopes inside t.vars: the clique's factors and the
+// messages of its children) as t.log, built over growing prefixes of the
+// layout: the table over the first j + 1 variables is K_j copies of the one
+// over the first j, plus the terms whose slowest variable is the j-th. A term
+// therefore costs one pass over the prefix it needs, not over the whole
+// clique (a clique of 8 variables with 11 labels and 28 pairwise factors:
+// about 8 passes instead of 28).
+void build_table(const FactorGraph& g, Table& t, const std::vector<Term>& terms) {
   const std::size_t n = t.vars.size();
-  std::vector<std::vector<FactorIndex>> by_last(n);
-  for (FactorIndex f : factors) {
+  std::vector<std::vector<const Term*>> by_last(n);
+  for (const Term& term : terms) {
     std::size_t last = 0;
-    for (VarIndex v : g.factor(f).scope()) {
+    for (VarIndex v : *term.scope) {
       const auto pos = static_cast<std::size_t>(std::find(t.vars.begin(), t.vars.end(), v) - t.vars.begin());
       last = std::max(last, pos);
     }
-    by_last[last].push_back(f);
+    by_last[last].push_back(&term);
   }
   t.log = table_of(sub_size(g, t.vars));
   double* x = t.log.data();
@@ -403,10 +432,9 @@ void build_table(const FactorGraph& g, Table& t, const std::vector<FactorIndex>&
     size *= k;
     prefix.push_back(t.vars[j]);
     prefix_cards.push_back(t.cards[j]);
-    for (FactorIndex f : by_last[j]) {
-      const Factor& fac = g.factor(f);
-      const auto inc = increments(g, prefix, fac.scope());
-      const double* phi = fac.log_table().data();
+    for (const Term* term : by_last[j]) {
+      const auto inc = increments(g, prefix, *term->scope);
+      const double* phi = term->table;
       for_each_run(prefix_cards, inc, size, [&](std::size_t i, std::size_t jj, std::size_t run) {
         const double add = phi[jj];
         for (std::size_t e = i; e < i + run; ++e) x[e] += add;
@@ -416,9 +444,12 @@ void build_table(const FactorGraph& g, Table& t, const std::vector<FactorIndex>&
 }
 
 // Clique tables with their factors multiplied in, and the tree order.
+// Clique layouts, then (from collect on) tables, and the tree order.
 struct Calibration {
   std::vector<Table> tables;
   std::vector<int> preorder;               // parents before children
+  std::vector<std::vector<int>> children;
+  std::vector<std::vector<FactorIndex>> factors;  // multiplied into each clique
   std::vector<Eigen::ArrayXd> up;          // message from each clique to its parent
   double constant = 0.0;                   // sum of constant factors
 };
@@ -449,13 +480,13 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
     add_weight(q, s.separators[q], 3);
     add_weight(static_cast<std::size_t>(s.parent[q]), s.separators[q], 3);
   }
-  std::vector<std::vector<FactorIndex>> factors_of(m);
+  c.factors.resize(m);
   for (FactorIndex f = 0; f < g.num_factors(); ++f) {
     const int q = s.factor_clique[static_cast<std::size_t>(f)];
     if (q < 0) {
       c.constant += g.factor(f).log_table()[0];
     } else {
-      factors_of[static_cast<std::size_t>(q)].push_back(f);
+      c.factors[static_cast<std::size_t>(q)].push_back(f);
     }
   }
   for (std::size_t q = 0; q < m; ++q) {
@@ -463,9 +494,9 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
     std::sort(weight[q].begin(), weight[q].end());
     for (const auto& [count, v] : weight[q]) t.vars.push_back(v);
     for (VarIndex v : t.vars) t.cards.push_back(g.cardinality(v));
-    build_table(g, t, factors_of[q]);
   }
-  std::vector<std::vector<int>> children(m);
+  std::vector<std::vector<int>>& children = c.children;
+  children.assign(m, {});
   std::vector<int> stack;
   for (std::size_t q = 0; q < m; ++q) {
     if (s.parent[q] < 0) {
@@ -484,14 +515,20 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
   return c;
 }
 
-// Leaves to roots: each clique sends its marginal on the separator up.
+// Leaves to roots: each clique's table is built from its factors and its
+// children's messages, then sends its marginal on the separator up.
 void collect(const FactorGraph& g, const JunctionTreeStructure& s, Calibration& c, Reduce reduce) {
+  std::vector<Term> terms;
   for (auto it = c.preorder.rbegin(); it != c.preorder.rend(); ++it) {
     const auto q = static_cast<std::size_t>(*it);
-    const int p = s.parent[q];
-    if (p < 0) continue;
+    terms.clear();
+    for (FactorIndex f : c.factors[q]) terms.push_back({&g.factor(f).scope(), g.factor(f).log_table().data()});
+    for (int ch : c.children[q]) {
+      terms.push_back({&s.separators[static_cast<std::size_t>(ch)], c.up[static_cast<std::size_t>(ch)].data()});
+    }
+    build_table(g, c.tables[q], terms);
+    if (s.parent[q] < 0) continue;
     c.up[q] = marginal(g, c.tables[q], s.separators[q], reduce);
-    absorb(g, c.tables[static_cast<std::size_t>(p)], s.separators[q], c.up[q]);
   }
 }
 
