@@ -131,4 +131,19 @@ inline Assignment exact_sample(const FactorGraph& fg, std::mt19937& rng) {
   return states.back();
 }
 
+/// Share of the nodes of `data` whose exact MAP label under `model` is the
+/// ground truth.
+inline double map_accuracy(const CrfModel& model, const std::vector<LabelledCrfGraph>& data) {
+  int correct = 0;
+  int total = 0;
+  for (const LabelledCrfGraph& g : data) {
+    const Assignment a = exact_map(instantiate(model, g.graph));
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      correct += a[i] == g.labels[i];
+      ++total;
+    }
+  }
+  return static_cast<double>(correct) / total;
+}
+
 }  // namespace pgm::testing

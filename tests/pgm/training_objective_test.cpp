@@ -21,6 +21,7 @@ namespace {
 
 using testing::enumerate;
 using testing::exact_map;
+using testing::map_accuracy;
 using testing::exact_sample;
 using testing::random_graph;
 using testing::randomize_weights;
@@ -496,19 +497,6 @@ std::vector<LabelledCrfGraph> sample_dataset(const CrfModel& truth, int count, s
     out.push_back(std::move(lg));
   }
   return out;
-}
-
-double map_accuracy(const CrfModel& model, const std::vector<LabelledCrfGraph>& data) {
-  int correct = 0;
-  int total = 0;
-  for (const LabelledCrfGraph& g : data) {
-    const Assignment a = exact_map(instantiate(model, g.graph));
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      correct += a[i] == g.labels[i];
-      ++total;
-    }
-  }
-  return static_cast<double>(correct) / total;
 }
 
 // The known CRF of CrfTrainer.RecoversAModelAsAccurateAsTheTrueOne: unary
