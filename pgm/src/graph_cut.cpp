@@ -30,7 +30,13 @@ GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
 
 GraphCutResult GraphCut::run(const FactorGraph& graph) const {
   const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph, "graph-cut");
+  GraphCutResult result = run(PairwiseModel::from(graph, "graph-cut"));
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+GraphCutResult GraphCut::run(const PairwiseModel& model) const {
+  const auto start = std::chrono::steady_clock::now();
   const int n = model.num_variables();
   for (int v = 0; v < n; ++v) {
     if (model.cardinality(v) > 2) {

@@ -1143,6 +1143,14 @@ MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& 
 
 MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model) const {
   const auto t0 = Clock::now();
+  if (!options_.pairwise_fast_path || !PairwiseEngine::fits(model)) {
+    // to_factor_graph() lays out the unary factors first, then the edges.
+    MarginalResult r = solve_marginals(model.to_factor_graph());
+    r.factor_beliefs.erase(r.factor_beliefs.begin(), r.factor_beliefs.begin() + model.num_variables());
+    r.factor_beliefs.resize(static_cast<std::size_t>(model.num_edges()));
+    r.seconds = seconds_since(t0);
+    return r;
+  }
   const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
   MarginalResult r = pairwise_marginals(model, options_, maxp);
   r.seconds = seconds_since(t0);
@@ -1151,6 +1159,11 @@ MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model) const {
 
 MapResult LoopyBp::solve_map(const PairwiseModel& model) const {
   const auto t0 = Clock::now();
+  if (!options_.pairwise_fast_path || !PairwiseEngine::fits(model)) {
+    MapResult r = solve_map(model.to_factor_graph());
+    r.seconds = seconds_since(t0);
+    return r;
+  }
   const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
   PairwiseEngine en(model, maxp, options_.damping);
   MapResult r;

@@ -1,8 +1,9 @@
 #include "pgm/pairwise_model.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
-#include <unordered_map>
 
 namespace pgm {
 
@@ -36,99 +37,241 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph, std::string_view met
 
 PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
   PairwiseModel m;
-  const int n = graph.num_variables();
-  m.cardinality_ = graph.cardinalities();
-  m.max_cardinality_ = graph.max_cardinality();
-  m.unary_offset_.resize(static_cast<std::size_t>(n) + 1);
-  std::int64_t off = 0;
-  for (int v = 0; v < n; ++v) {
-    m.unary_offset_[static_cast<std::size_t>(v)] = off;
-    off += graph.cardinality(v);
-  }
-  m.unary_offset_[static_cast<std::size_t>(n)] = off;
-  m.unary_.assign(static_cast<std::size_t>(off), 0.0);
-
-  // Key of an unordered pair, for merging parallel pairwise factors.
-  std::unordered_map<std::uint64_t, int> edge_of_pair;
-  auto key = [](VarIndex a, VarIndex b) {
-    const auto lo = static_cast<std::uint64_t>(std::min(a, b));
-    const auto hi = static_cast<std::uint64_t>(std::max(a, b));
-    return (lo << 32) | hi;
-  };
-
+  m.reset(graph.cardinalities());
   for (int fi = 0; fi < graph.num_factors(); ++fi) {
     const Factor& f = graph.factor(fi);
     const auto& t = f.log_table();
     switch (f.arity()) {
       case 0:
-        m.constant_ += t[0];
+        m.add_constant(t[0]);
         break;
       case 1: {
-        const VarIndex v = f.scope()[0];
-        double* u = m.unary_.data() + m.unary_offset_[static_cast<std::size_t>(v)];
-        for (Eigen::Index a = 0; a < t.size(); ++a) u[a] += t[a];
+        const std::span<double> u = m.mutable_unary(f.scope()[0]);
+        for (std::size_t a = 0; a < u.size(); ++a) u[a] += t[static_cast<Eigen::Index>(a)];
         break;
       }
       case 2: {
-        const VarIndex i = f.scope()[0];
-        const VarIndex j = f.scope()[1];
-        const int ki = graph.cardinality(i);
-        const int kj = graph.cardinality(j);
-        auto [it, inserted] = edge_of_pair.try_emplace(key(i, j), static_cast<int>(m.edges_.size()));
-        if (inserted) {
-          m.edges_.push_back({i, j, static_cast<std::int64_t>(m.pairwise_.size())});
-          m.pairwise_.insert(m.pairwise_.end(), t.data(), t.data() + t.size());
-        } else {
-          const Edge& e = m.edges_[static_cast<std::size_t>(it->second)];
-          double* dst = m.pairwise_.data() + e.offset;
-          const bool same = (e.i == i);
-          for (int b = 0; b < kj; ++b) {
-            for (int a = 0; a < ki; ++a) {
-              const double x = t[a + static_cast<Eigen::Index>(ki) * b];
-              if (same) {
-                dst[a + ki * b] += x;
-              } else {
-                dst[b + kj * a] += x;
-              }
-            }
-          }
-        }
+        const std::span<double> p = m.add_edge(f.scope()[0], f.scope()[1]);
+        std::copy_n(t.data(), p.size(), p.begin());
         break;
       }
       default:
         throw ModelError("the pairwise view needs factors of one or two variables; " + describe_factor(graph, fi));
     }
   }
+  m.finalize();
+  return m;
+}
 
-  // CSR incidence lists.
-  std::vector<std::int64_t> degree(static_cast<std::size_t>(n) + 1, 0);
-  for (const Edge& e : m.edges_) {
-    ++degree[static_cast<std::size_t>(e.i) + 1];
-    ++degree[static_cast<std::size_t>(e.j) + 1];
+void PairwiseModel::reset(std::span<const int> cardinalities) {
+  for (std::size_t v = 0; v < cardinalities.size(); ++v) {
+    if (cardinalities[v] < 1) {
+      throw ModelError("pairwise model: variable " + std::to_string(v) + " has cardinality " +
+                       std::to_string(cardinalities[v]) + ", expected at least 1");
+    }
   }
-  for (int v = 0; v < n; ++v) degree[static_cast<std::size_t>(v) + 1] += degree[static_cast<std::size_t>(v)];
-  m.adj_offset_ = degree;
-  m.adj_.resize(static_cast<std::size_t>(degree[static_cast<std::size_t>(n)]));
-  std::vector<std::int64_t> fill(degree.begin(), degree.end() - 1);
+  const std::size_t n = cardinalities.size();
+  cardinality_.assign(cardinalities.begin(), cardinalities.end());
+  max_cardinality_ = 0;
+  unary_offset_.resize(n + 1);
+  std::int64_t off = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    unary_offset_[v] = off;
+    off += cardinality_[v];
+    max_cardinality_ = std::max(max_cardinality_, cardinality_[v]);
+  }
+  unary_offset_[n] = off;
+  unary_.assign(static_cast<std::size_t>(off), 0.0);
+  edges_.clear();
+  pairwise_.clear();
+  oriented_.clear();
+  adj_offset_.assign(n + 1, 0);
+  adj_.clear();
+  constant_ = 0.0;
+}
+
+std::span<double> PairwiseModel::mutable_unary(VarIndex v) {
+  if (v < 0 || v >= num_variables()) {
+    throw ModelError("pairwise model: variable " + std::to_string(v) + " is out of range [0, " +
+                     std::to_string(num_variables()) + ")");
+  }
+  const auto b = static_cast<std::size_t>(unary_offset_[static_cast<std::size_t>(v)]);
+  return {unary_.data() + b, static_cast<std::size_t>(cardinality(v))};
+}
+
+std::span<double> PairwiseModel::add_edge(VarIndex i, VarIndex j) {
+  const int n = num_variables();
+  if (i < 0 || i >= n || j < 0 || j >= n || i == j) {
+    throw ModelError("pairwise model: edge (" + std::to_string(i) + ", " + std::to_string(j) +
+                     ") needs two distinct variables in [0, " + std::to_string(n) + ")");
+  }
+  const auto offset = static_cast<std::int64_t>(pairwise_.size());
+  const auto size = static_cast<std::size_t>(cardinality(i)) * static_cast<std::size_t>(cardinality(j));
+  edges_.push_back({i, j, offset});
+  pairwise_.resize(pairwise_.size() + size, 0.0);
+  return {pairwise_.data() + offset, size};
+}
+
+namespace {
+
+bool valid_log_potential(double x) { return !std::isnan(x) && x != std::numeric_limits<double>::infinity(); }
+
+std::string as_text(double x) {
+  if (std::isnan(x)) return "NaN";
+  return x > 0 ? "+infinity" : std::to_string(x);
+}
+
+}  // namespace
+
+void PairwiseModel::check_values() const {
+  for (int v = 0; v < num_variables(); ++v) {
+    const auto u = unary(v);
+    for (std::size_t a = 0; a < u.size(); ++a) {
+      if (!valid_log_potential(u[a])) {
+        throw ModelError("pairwise model: unary log-potential " + std::to_string(a) + " of variable " +
+                         std::to_string(v) + " is " + as_text(u[a]) + "; expected a number or -infinity");
+      }
+    }
+  }
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    const int ki = cardinality(e.i);
+    const int kj = cardinality(e.j);
+    const double* t = pairwise_.data() + e.offset;
+    for (int b = 0; b < kj; ++b) {
+      for (int a = 0; a < ki; ++a) {
+        const double x = t[a + ki * b];
+        if (!valid_log_potential(x)) {
+          throw ModelError("pairwise model: edge " + std::to_string(k) + " (variables " + std::to_string(e.i) + ", " +
+                           std::to_string(e.j) + ") has log-potential " + as_text(x) + " at labels (" +
+                           std::to_string(a) + ", " + std::to_string(b) + "); expected a number or -infinity");
+        }
+      }
+    }
+  }
+}
+
+void PairwiseModel::build_incidence() {
+  const std::size_t n = cardinality_.size();
+  adj_offset_.assign(n + 1, 0);
+  for (const Edge& e : edges_) {
+    ++adj_offset_[static_cast<std::size_t>(e.i)];
+    ++adj_offset_[static_cast<std::size_t>(e.j)];
+  }
+  // Each variable's end position, then filled backwards from there: the
+  // incidences come out in edge order and adj_offset_[v] ends at v's start.
+  std::int64_t run = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    run += adj_offset_[v];
+    adj_offset_[v] = run;
+  }
+  adj_offset_[n] = run;
+  adj_.resize(static_cast<std::size_t>(run));
+  for (auto k = static_cast<std::int32_t>(edges_.size()); k-- > 0;) {
+    const Edge& e = edges_[static_cast<std::size_t>(k)];
+    const std::int64_t from_i = 2 * e.offset;
+    const std::int64_t from_j = from_i + static_cast<std::int64_t>(cardinality(e.i)) * cardinality(e.j);
+    adj_[static_cast<std::size_t>(--adj_offset_[static_cast<std::size_t>(e.j)])] = {k, e.i, false, from_j};
+    adj_[static_cast<std::size_t>(--adj_offset_[static_cast<std::size_t>(e.i)])] = {k, e.j, true, from_i};
+  }
+}
+
+void PairwiseModel::merge_parallel_edges() {
+  const int n = num_variables();
+  seen_by_.assign(static_cast<std::size_t>(n), -1);
+  seen_edge_.resize(static_cast<std::size_t>(n));
+  bool parallel = false;
+  // Each unordered pair is looked at from its lower endpoint, whose incidences
+  // are in edge order: the first edge seen on a pair is the one kept.
+  for (VarIndex v = 0; v < n; ++v) {
+    for (const Incidence& inc : incident(v)) {
+      if (inc.other < v) continue;
+      const auto o = static_cast<std::size_t>(inc.other);
+      if (seen_by_[o] == v) {
+        if (!parallel) {
+          parallel = true;
+          merged_into_.resize(edges_.size());
+          for (std::size_t k = 0; k < edges_.size(); ++k) merged_into_[k] = static_cast<std::int32_t>(k);
+        }
+        merged_into_[static_cast<std::size_t>(inc.edge)] = seen_edge_[o];
+      } else {
+        seen_by_[o] = v;
+        seen_edge_[o] = inc.edge;
+      }
+    }
+  }
+  if (!parallel) return;
+  // Sums in order of addition, as from() sums parallel factors.
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const auto t = static_cast<std::size_t>(merged_into_[k]);
+    if (t == k) continue;
+    const Edge& src = edges_[k];
+    const Edge& dst = edges_[t];
+    const int ki = cardinality(src.i);
+    const int kj = cardinality(src.j);
+    const double* s = pairwise_.data() + src.offset;
+    double* d = pairwise_.data() + dst.offset;
+    const bool same = (dst.i == src.i);
+    for (int b = 0; b < kj; ++b) {
+      for (int a = 0; a < ki; ++a) {
+        const double x = s[a + ki * b];
+        if (same) {
+          d[a + ki * b] += x;
+        } else {
+          d[b + kj * a] += x;
+        }
+      }
+    }
+  }
+  std::size_t kept = 0;
+  std::int64_t off = 0;
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    if (static_cast<std::size_t>(merged_into_[k]) != k) continue;
+    const Edge e = edges_[k];
+    const std::int64_t size = static_cast<std::int64_t>(cardinality(e.i)) * cardinality(e.j);
+    // off <= e.offset: a forward copy never overwrites what it has still to read.
+    std::copy_n(pairwise_.data() + e.offset, size, pairwise_.data() + off);
+    edges_[kept++] = {e.i, e.j, off};
+    off += size;
+  }
+  edges_.resize(kept);
+  pairwise_.resize(static_cast<std::size_t>(off));
+  build_incidence();
+}
+
+void PairwiseModel::finalize() {
+  check_values();
+  build_incidence();
+  merge_parallel_edges();
   // Oriented tables: edge e's table as stored (from e.i) at 2 * offset, its
   // transpose (from e.j) right after it.
-  m.oriented_.resize(2 * m.pairwise_.size());
-  for (int k = 0; k < static_cast<int>(m.edges_.size()); ++k) {
-    const Edge& e = m.edges_[static_cast<std::size_t>(k)];
-    const int ki = m.cardinality(e.i);
-    const int kj = m.cardinality(e.j);
-    const std::int64_t from_i = 2 * e.offset;
-    const std::int64_t from_j = from_i + static_cast<std::int64_t>(ki) * kj;
-    const double* t = m.pairwise_.data() + e.offset;
-    std::copy_n(t, static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj), m.oriented_.data() + from_i);
-    double* tt = m.oriented_.data() + from_j;
+  oriented_.resize(2 * pairwise_.size());
+  for (const Edge& e : edges_) {
+    const int ki = cardinality(e.i);
+    const int kj = cardinality(e.j);
+    const double* t = pairwise_.data() + e.offset;
+    double* o = oriented_.data() + 2 * e.offset;
+    std::copy_n(t, static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj), o);
+    double* tt = o + static_cast<std::ptrdiff_t>(ki) * kj;
     for (int b = 0; b < kj; ++b) {
       for (int a = 0; a < ki; ++a) tt[b + kj * a] = t[a + ki * b];
     }
-    m.adj_[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.i)]++)] = {k, e.j, true, from_i};
-    m.adj_[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.j)]++)] = {k, e.i, false, from_j};
   }
-  return m;
+}
+
+FactorGraph PairwiseModel::to_factor_graph() const {
+  FactorGraph g;
+  for (int v = 0; v < num_variables(); ++v) g.add_variable(cardinality(v));
+  for (int v = 0; v < num_variables(); ++v) {
+    const auto u = unary(v);
+    g.add_unary(v, Eigen::Map<const Eigen::ArrayXd>(u.data(), static_cast<Eigen::Index>(u.size())));
+  }
+  for (const Edge& e : edges_) {
+    const Eigen::Index size = static_cast<Eigen::Index>(cardinality(e.i)) * cardinality(e.j);
+    g.add_factor({e.i, e.j}, Eigen::Map<const Eigen::ArrayXd>(pairwise_.data() + e.offset, size));
+  }
+  if (constant_ != 0.0) g.add_factor({}, Eigen::ArrayXd::Constant(1, constant_));
+  return g;
 }
 
 double PairwiseModel::log_score(const Assignment& a) const {

@@ -121,7 +121,13 @@ TrwS::TrwS(Options options) : options_(std::move(options)) { options_.validate()
 
 MapResult TrwS::solve(const FactorGraph& graph) const {
   const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph, "trw-s");
+  MapResult result = solve(PairwiseModel::from(graph, "trw-s"));
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+MapResult TrwS::solve(const PairwiseModel& model) const {
+  const auto start = std::chrono::steady_clock::now();
   const detail::PairwiseEnergy energy(model);
   const int n = model.num_variables();
   const auto& edges = model.edges();

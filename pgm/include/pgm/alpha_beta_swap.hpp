@@ -26,6 +26,7 @@ class AlphaBetaSwap : public MoveMakingSolver {
 
   std::string name() const override { return "alpha-beta-swap"; }
   GraphCutResult run(const FactorGraph& graph) const override;
+  GraphCutResult run(const PairwiseModel& model) const override;
 };
 
 }  // namespace pgm

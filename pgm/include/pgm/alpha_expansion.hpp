@@ -28,6 +28,7 @@ class AlphaExpansion : public MoveMakingSolver {
 
   std::string name() const override { return "alpha-expansion"; }
   GraphCutResult run(const FactorGraph& graph) const override;
+  GraphCutResult run(const PairwiseModel& model) const override;
 };
 
 }  // namespace pgm

@@ -34,6 +34,7 @@ class BruteForce : public MapMarginalSolver {
   /// (variable 0 most significant). energy = lower_bound = its energy
   /// (+infinity when every assignment violates a hard constraint; the
   /// assignment is then all zeros). iterations = 1, converged = true.
+  using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
 
   /// Exact variable and factor beliefs and log Z (log-sum-exp over all

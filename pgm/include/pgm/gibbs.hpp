@@ -56,6 +56,7 @@ class Gibbs : public MapMarginalSolver {
   std::string name() const override { return "gibbs"; }
   /// The best sample seen. iterations = sweeps run; converged = all sweeps
   /// ran; no lower bound.
+  using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
   /// Sample estimates of variable and factor marginals; log_z is empty.
   MarginalResult solve_marginals(const FactorGraph& graph) const override;

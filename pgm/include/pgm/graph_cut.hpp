@@ -81,8 +81,11 @@ class MoveMakingSolver : public MapSolver {
   using Options = MoveMakingOptions;
 
   MapResult solve(const FactorGraph& graph) const override { return run(graph); }
+  /// The same without conversion.
+  MapResult solve(const PairwiseModel& model) const override { return run(model); }
   /// As solve(), with the truncation report.
   virtual GraphCutResult run(const FactorGraph& graph) const = 0;
+  virtual GraphCutResult run(const PairwiseModel& model) const = 0;
 
   const Options& options() const { return options_; }
 
@@ -115,8 +118,11 @@ class GraphCut : public MapSolver {
   /// truncation (kTruncate only) converged = false, no lower_bound, and
   /// truncated_terms > 0.
   MapResult solve(const FactorGraph& graph) const override { return run(graph); }
+  /// The same without conversion.
+  MapResult solve(const PairwiseModel& model) const override { return run(model); }
   /// As solve(), with the truncation report.
   GraphCutResult run(const FactorGraph& graph) const;
+  GraphCutResult run(const PairwiseModel& model) const;
 
   const Options& options() const { return options_; }
 

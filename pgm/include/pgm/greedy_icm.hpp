@@ -38,7 +38,8 @@ class GreedyIcm : public MapSolver {
 
   std::string name() const override { return "greedy-icm"; }
   MapResult solve(const FactorGraph& graph) const override;
-  MapResult solve(const PairwiseModel& model) const;
+  /// The pairwise path without conversion.
+  MapResult solve(const PairwiseModel& model) const override;
 
   const Options& options() const { return options_; }
 

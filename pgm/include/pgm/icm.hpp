@@ -67,7 +67,7 @@ class Icm : public MapSolver {
   MapResult solve(const FactorGraph& graph) const override;
   /// The pairwise fast path on an already flattened model (no per-call
   /// flattening: the fastest entry point when one model is solved many times).
-  MapResult solve(const PairwiseModel& model) const;
+  MapResult solve(const PairwiseModel& model) const override;
 
   const Options& options() const { return options_; }
 

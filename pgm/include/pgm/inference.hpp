@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "pgm/factor_graph.hpp"
+#include "pgm/pairwise_model.hpp"
 
 namespace pgm {
 
@@ -62,6 +63,12 @@ class MapSolver {
   virtual ~MapSolver() = default;
   virtual std::string name() const = 0;
   virtual MapResult solve(const FactorGraph& graph) const = 0;
+  /// The same on a model already in pairwise form. The methods with a pairwise
+  /// path (icm, greedy-icm, lbp, trw-s, graph-cut, alpha-expansion,
+  /// alpha-beta-swap) solve it without conversion and return what solve() of
+  /// model.to_factor_graph() returns (the energy may differ in the last bits:
+  /// it is summed in the model's order). This default converts.
+  virtual MapResult solve(const PairwiseModel& model) const { return solve(model.to_factor_graph()); }
 };
 
 class MarginalSolver {

@@ -128,6 +128,7 @@ class JunctionTree : public MapMarginalSolver {
   /// An exact MAP assignment (ties broken arbitrarily but consistently);
   /// energy = lower_bound = its energy, +infinity when every assignment
   /// violates a hard constraint. iterations = 1, converged = true.
+  using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
 
   /// Exact variable and factor beliefs and log Z. When Z = 0 log_z is

@@ -92,9 +92,14 @@ class LoopyBp : public MapMarginalSolver {
   MapResult solve_map(const FactorGraph& graph) const override;
   MarginalResult solve_marginals(const FactorGraph& graph) const override;
 
-  /// The pairwise fast path on an already flattened model. Factor beliefs are
-  /// per edge of the model (edge table order), log Z includes constant().
-  MapResult solve_map(const PairwiseModel& model) const;
+  /// The pairwise fast path on an already flattened model (no conversion).
+  /// Factor beliefs are per edge of the model (edge table order), log Z
+  /// includes constant(). When the fast path is disabled
+  /// (Options::pairwise_fast_path) or the model does not fit it (a table
+  /// spanning more than 700 nats), the model goes to the log-domain path
+  /// through to_factor_graph(); solve_map then returns what solve_map of
+  /// to_factor_graph() returns.
+  MapResult solve_map(const PairwiseModel& model) const override;
   MarginalResult solve_marginals(const PairwiseModel& model) const;
 
   const Options& options() const { return options_; }

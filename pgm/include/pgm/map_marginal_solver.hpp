@@ -17,7 +17,10 @@ namespace detail {
 class MapSide : public MapSolver {
  public:
   MapResult solve(const FactorGraph& graph) const final { return solve_map(graph); }
+  MapResult solve(const PairwiseModel& model) const final { return solve_map(model); }
   virtual MapResult solve_map(const FactorGraph& graph) const = 0;
+  /// Converts by default (see MapSolver::solve).
+  virtual MapResult solve_map(const PairwiseModel& model) const { return solve_map(model.to_factor_graph()); }
 };
 
 class MarginalSide : public MarginalSolver {

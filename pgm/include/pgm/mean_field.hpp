@@ -64,6 +64,7 @@ class MeanField : public MapMarginalSolver {
 
   std::string name() const override { return "mean-field"; }
   /// The argmax labelling of q and its energy; no lower bound on the energy.
+  using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
   /// q as variable and factor beliefs; log_z = the evidence lower bound L(q).
   MarginalResult solve_marginals(const FactorGraph& graph) const override;

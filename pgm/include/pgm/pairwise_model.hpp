@@ -3,6 +3,15 @@
 // whose factors have arity at most two. Most CRFs of this library are
 // pairwise, and the pairwise algorithms (ICM, belief propagation, TRW-S, graph
 // cuts) run on this view rather than on generic tables.
+//
+// A model comes from a FactorGraph (from()) or is built directly, reusing its
+// storage from one model to the next:
+//   m.reset(cardinalities);             // unaries zeroed, no edges
+//   m.mutable_unary(v)[a] = ...;        // for every variable
+//   auto t = m.add_edge(i, j);          // for every edge: fill t[a + K_i * b]
+//   m.finalize();                       // incidence lists; the model is usable
+// Once the vectors have grown to a model's size, building a model of at most
+// that size allocates nothing.
 
 #include <cstdint>
 #include <span>
@@ -47,6 +56,38 @@ class PairwiseModel {
   /// the methods that take any factor graph.
   static PairwiseModel from(const FactorGraph& graph, std::string_view method);
 
+  /// Starts a new model with these cardinalities (each >= 1, ModelError
+  /// otherwise naming the variable): unary tables zeroed, no edges, constant
+  /// 0. Keeps the capacity of every vector. The model is unusable (only the
+  /// builder calls below and the cardinality accessors are valid) until
+  /// finalize().
+  void reset(std::span<const int> cardinalities);
+  /// Unary log-potentials of `v` to fill (cardinality(v) entries, zero after
+  /// reset; add to them to sum several unary terms). Valid until the next
+  /// reset. Throws ModelError when v is out of range.
+  std::span<double> mutable_unary(VarIndex v);
+  /// Appends the edge (i, j) and returns its table to fill, zeroed: entry
+  /// (a of i, b of j) at a + cardinality(i) * b. Valid until the next
+  /// add_edge, finalize or reset. Throws ModelError unless i != j and both are
+  /// in range. Several edges on one unordered pair are summed by finalize()
+  /// into the first of them (in its orientation, in the order added), as from()
+  /// sums parallel factors.
+  std::span<double> add_edge(VarIndex i, VarIndex j);
+  /// Adds `c` to constant().
+  void add_constant(double c) { constant_ += c; }
+  /// Merges parallel edges, checks every log-potential (ModelError naming the
+  /// variable or edge on NaN or +infinity) and builds the incidence lists and
+  /// oriented tables. Afterwards the model equals, bit for bit and in the same
+  /// edge order, what from() gives for a FactorGraph with the same factors:
+  /// unaries of a variable summed, then the edges in their order of addition.
+  void finalize();
+
+  /// The same model as a FactorGraph: one unary factor per variable (in
+  /// variable order), then one pairwise factor per edge (in edge order, scope
+  /// (i, j)), then one constant factor when constant() is not 0. For the
+  /// methods without a pairwise path. from() of it gives this model back.
+  FactorGraph to_factor_graph() const;
+
   int num_variables() const { return static_cast<int>(cardinality_.size()); }
   int num_edges() const { return static_cast<int>(edges_.size()); }
   int cardinality(VarIndex v) const { return cardinality_[static_cast<std::size_t>(v)]; }
@@ -83,6 +124,10 @@ class PairwiseModel {
   double energy(const Assignment& a) const { return -log_score(a); }
 
  private:
+  void check_values() const;
+  void build_incidence();
+  void merge_parallel_edges();
+
   std::vector<int> cardinality_;
   int max_cardinality_ = 0;
   std::vector<std::int64_t> unary_offset_;
@@ -93,6 +138,10 @@ class PairwiseModel {
   std::vector<std::int64_t> adj_offset_;
   std::vector<Incidence> adj_;
   double constant_ = 0.0;
+  // Scratch of finalize(): per variable, the last variable whose incidences
+  // were scanned when this one was seen, and the edge it was seen on.
+  std::vector<std::int32_t> seen_by_, seen_edge_;
+  std::vector<std::int32_t> merged_into_;  // per added edge, the edge it is summed into
 };
 
 }  // namespace pgm

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "pgm/inference.hpp"
+#include "pgm/pairwise_model.hpp"
 
 namespace pgm {
 
@@ -50,6 +51,8 @@ class TrwS : public MapSolver {
   /// The best labelling found and its energy; lower_bound is always set.
   /// Throws ModelError on factors of arity above two.
   MapResult solve(const FactorGraph& graph) const override;
+  /// The same without conversion.
+  MapResult solve(const PairwiseModel& model) const override;
 
   const Options& options() const { return options_; }
 

@@ -126,15 +126,13 @@ class MoveMaker {
   std::vector<int> candidate_;
 };
 
-/// Sweeps from the unary minimum of `graph` until one takes no move, at most
+/// Sweeps from the unary minimum of `model` until one takes no move, at most
 /// options.max_sweeps; `sweep(maker)` makes one sweep's moves and returns
 /// whether any was taken. Result: iterations = sweeps, converged = a sweep
 /// took nothing, energy of the true model.
 template <class Sweep>
-GraphCutResult run_move_sweeps(const FactorGraph& graph, std::string_view method, const MoveMakingOptions& options,
-                               Sweep&& sweep) {
+GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptions& options, Sweep&& sweep) {
   const auto start = std::chrono::steady_clock::now();
-  const PairwiseModel model = PairwiseModel::from(graph, method);
   GraphCutResult result;
   MoveMaker maker(model, options.non_submodular, result);
   for (int s = 1; s <= options.max_sweeps; ++s) {
@@ -150,6 +148,17 @@ GraphCutResult run_move_sweeps(const FactorGraph& graph, std::string_view method
   }
   result.assignment = std::move(maker.labelling());
   result.energy = model.energy(result.assignment);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+/// run_move_sweeps on `graph` flattened for `method` (seconds include the
+/// flattening).
+template <class Sweep>
+GraphCutResult run_move_sweeps(const FactorGraph& graph, std::string_view method, const MoveMakingOptions& options,
+                               Sweep&& sweep) {
+  const auto start = std::chrono::steady_clock::now();
+  GraphCutResult result = run_move_sweeps(PairwiseModel::from(graph, method), options, std::forward<Sweep>(sweep));
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
