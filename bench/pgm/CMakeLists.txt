@@ -8,3 +8,4 @@ ca_add_benchmark(NAME pgm_graph_cut_benchmark SOURCES graph_cut_benchmark.cpp LI
 ca_add_benchmark(NAME pgm_gibbs_benchmark SOURCES gibbs_benchmark.cpp LIBS pgm::pgm)
 ca_add_benchmark(NAME pgm_mean_field_benchmark SOURCES mean_field_benchmark.cpp LIBS pgm::pgm)
 ca_add_benchmark(NAME pgm_junction_tree_benchmark SOURCES junction_tree_benchmark.cpp LIBS pgm::pgm)
+ca_add_benchmark(NAME pgm_pairwise_memory_benchmark SOURCES pairwise_memory_benchmark.cpp LIBS pgm::pgm)

@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <random>
 #include <set>
+#include <span>
 #include <utility>
 #include <vector>
 
 #include "pgm/factor_graph.hpp"
+#include "pgm/pairwise_model.hpp"
 
 namespace pgm::bench {
 
@@ -79,6 +81,34 @@ inline FactorGraph grid(int rows, int cols, int labels, std::uint64_t seed, doub
     }
   }
   return g;
+}
+
+/// grid(rows, cols, labels, seed, pair_scale) built straight into `m` with the
+/// PairwiseModel builder (no FactorGraph): the same random draws in the same
+/// order, so the same model as PairwiseModel::from(grid(...)), bit for bit.
+inline void grid_model(int rows, int cols, int labels, std::uint64_t seed, PairwiseModel& m, double pair_scale = 1.0) {
+  std::mt19937_64 rng(seed);
+  const std::vector<int> cardinalities(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), labels);
+  m.reset(cardinalities);
+  const std::int64_t edges = 2LL * rows * cols - rows - cols;
+  m.reserve(edges, edges * labels * labels);
+  std::normal_distribution<double> unary(0.0, 1.0);
+  for (int v = 0; v < rows * cols; ++v) {
+    for (double& x : m.mutable_unary(v)) x = unary(rng);
+  }
+  const auto fill = [&](std::span<double> t) {
+    // A fresh distribution per table, as add_random_pairwise draws them.
+    std::normal_distribution<double> nd(0.0, pair_scale);
+    for (double& x : t) x = nd(rng);
+  };
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const int v = r * cols + c;
+      if (c + 1 < cols) fill(m.add_edge(v, v + 1));
+      if (r + 1 < rows) fill(m.add_edge(v, v + cols));
+    }
+  }
+  m.finalize();
 }
 
 }  // namespace pgm::bench

@@ -60,11 +60,9 @@ class PairwiseLocal {
   double log_score(const int* x) const {
     double s = m_.constant();
     for (int v = 0; v < m_.num_variables(); ++v) s += m_.unary(v)[static_cast<std::size_t>(x[v])];
-    // The copies oriented from e.i hold the same values in the lines the
-    // scores read, which are then already cached.
-    const double* pw = m_.oriented_pairwise().data();
+    const double* pw = m_.pairwise().data();
     for (const PairwiseModel::Edge& e : m_.edges()) {
-      s += pw[2 * e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
+      s += pw[e.offset + x[e.i] + static_cast<std::int64_t>(m_.cardinality(e.i)) * x[e.j]];
     }
     return s;
   }

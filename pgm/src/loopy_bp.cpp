@@ -320,8 +320,8 @@ class PairwiseEngine {
     for (int v = 0; v < n; ++v) uoff_[static_cast<std::size_t>(v) + 1] = uoff_[static_cast<std::size_t>(v)] + m.cardinality(v);
     phi_.resize(static_cast<std::size_t>(uoff_.back()));
     for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
+    // The model's layout: each exp-table followed by its transpose.
     table_.resize(m.pairwise().size());
-    table_t_.resize(m.pairwise().size());
     table_shift_.resize(static_cast<std::size_t>(ne));
     for (int e = 0; e < ne; ++e) {
       const auto& ed = m.edges()[static_cast<std::size_t>(e)];
@@ -330,7 +330,7 @@ class PairwiseEngine {
       const auto sz = static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj);
       double* t = table_.data() + ed.offset;
       table_shift_[static_cast<std::size_t>(e)] = to_linear(m.pairwise().data() + ed.offset, sz, t);
-      double* tt = table_t_.data() + ed.offset;
+      double* tt = t + sz;
       for (int y = 0; y < kj; ++y) {
         for (int x = 0; x < ki; ++x) tt[y + kj * x] = t[x + ki * y];
       }
@@ -614,12 +614,13 @@ class PairwiseEngine {
     // scaled contiguous columns, independent across r (no reduction chain).
     // i to j uses the transposed table, j to i the table itself.
     const bool to_j = (d & 1) == 0;
-    const double* a = (to_j ? table_t_.data() : table_.data()) + ed.offset;
     const int rows = m_.cardinality(to_j ? ed.j : ed.i);
     if constexpr (K > 0) {
-      if (rows == K) return send_from<Max, K>(a, K, K, c, old, dst);
+      if (rows == K) return send_from<Max, K>(table_.data() + ed.offset + K * K * ((d & 1) ^ 1), K, K, c, old, dst);
     }
-    return send_from<Max, 0>(a, rows, m_.cardinality(to_j ? ed.i : ed.j), c, old, dst);
+    const int cols = m_.cardinality(to_j ? ed.i : ed.j);
+    const double* a = table_.data() + ed.offset + (to_j ? static_cast<std::ptrdiff_t>(rows) * cols : 0);
+    return send_from<Max, 0>(a, rows, cols, c, old, dst);
   }
 
   // send() on the table a (rows x cols); R > 0 fixes rows = cols = R.
@@ -717,7 +718,7 @@ class PairwiseEngine {
   int kmax_ = 1;
   std::vector<std::int64_t> uoff_;
   std::vector<double> phi_;
-  std::vector<double> table_, table_t_;  // exp-tables, and their transposes
+  std::vector<double> table_;  // exp-tables, each followed by its transpose (as PairwiseModel::pairwise())
   std::vector<std::int64_t> moff_;
   std::vector<double> msg_, nxt_, cand_;
   std::vector<std::int64_t> ioff_;

@@ -38,6 +38,13 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph, std::string_view met
 PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
   PairwiseModel m;
   m.reset(graph.cardinalities());
+  std::int64_t edges = 0, entries = 0;
+  for (const Factor& f : graph.factors()) {
+    if (f.arity() != 2) continue;
+    ++edges;
+    entries += static_cast<std::int64_t>(f.size());
+  }
+  m.reserve(edges, entries);
   for (int fi = 0; fi < graph.num_factors(); ++fi) {
     const Factor& f = graph.factor(fi);
     const auto& t = f.log_table();
@@ -83,8 +90,7 @@ void PairwiseModel::reset(std::span<const int> cardinalities) {
   unary_offset_[n] = off;
   unary_.assign(static_cast<std::size_t>(off), 0.0);
   edges_.clear();
-  pairwise_.clear();
-  oriented_.clear();
+  tables_.clear();
   adj_offset_.assign(n + 1, 0);
   adj_.clear();
   constant_ = 0.0;
@@ -105,11 +111,20 @@ std::span<double> PairwiseModel::add_edge(VarIndex i, VarIndex j) {
     throw ModelError("pairwise model: edge (" + std::to_string(i) + ", " + std::to_string(j) +
                      ") needs two distinct variables in [0, " + std::to_string(n) + ")");
   }
-  const auto offset = static_cast<std::int64_t>(pairwise_.size());
+  if (static_cast<std::int64_t>(edges_.size()) >= kMaxEdges) {
+    throw ModelError("pairwise model: more than " + std::to_string(kMaxEdges) + " edges");
+  }
+  const auto offset = static_cast<std::int64_t>(tables_.size());
   const auto size = static_cast<std::size_t>(cardinality(i)) * static_cast<std::size_t>(cardinality(j));
   edges_.push_back({i, j, offset});
-  pairwise_.resize(pairwise_.size() + size, 0.0);
-  return {pairwise_.data() + offset, size};
+  // Room for the transpose, which finalize() writes.
+  tables_.resize(tables_.size() + 2 * size, 0.0);
+  return {tables_.data() + offset, size};
+}
+
+void PairwiseModel::reserve(std::int64_t edges, std::int64_t table_entries) {
+  if (edges > 0) edges_.reserve(static_cast<std::size_t>(edges));
+  if (table_entries > 0) tables_.reserve(2 * static_cast<std::size_t>(table_entries));
 }
 
 namespace {
@@ -137,7 +152,7 @@ void PairwiseModel::check_values() const {
     const Edge& e = edges_[k];
     const int ki = cardinality(e.i);
     const int kj = cardinality(e.j);
-    const double* t = pairwise_.data() + e.offset;
+    const double* t = tables_.data() + e.offset;
     for (int b = 0; b < kj; ++b) {
       for (int a = 0; a < ki; ++a) {
         const double x = t[a + ki * b];
@@ -169,10 +184,10 @@ void PairwiseModel::build_incidence() {
   adj_.resize(static_cast<std::size_t>(run));
   for (auto k = static_cast<std::int32_t>(edges_.size()); k-- > 0;) {
     const Edge& e = edges_[static_cast<std::size_t>(k)];
-    const std::int64_t from_i = 2 * e.offset;
+    const std::int64_t from_i = e.offset;
     const std::int64_t from_j = from_i + static_cast<std::int64_t>(cardinality(e.i)) * cardinality(e.j);
-    adj_[static_cast<std::size_t>(--adj_offset_[static_cast<std::size_t>(e.j)])] = {k, e.i, false, from_j};
-    adj_[static_cast<std::size_t>(--adj_offset_[static_cast<std::size_t>(e.i)])] = {k, e.j, true, from_i};
+    adj_[static_cast<std::size_t>(--adj_offset_[static_cast<std::size_t>(e.j)])] = {k, false, e.i, from_j};
+    adj_[static_cast<std::size_t>(--adj_offset_[static_cast<std::size_t>(e.i)])] = {k, true, e.j, from_i};
   }
 }
 
@@ -209,8 +224,8 @@ void PairwiseModel::merge_parallel_edges() {
     const Edge& dst = edges_[t];
     const int ki = cardinality(src.i);
     const int kj = cardinality(src.j);
-    const double* s = pairwise_.data() + src.offset;
-    double* d = pairwise_.data() + dst.offset;
+    const double* s = tables_.data() + src.offset;
+    double* d = tables_.data() + dst.offset;
     const bool same = (dst.i == src.i);
     for (int b = 0; b < kj; ++b) {
       for (int a = 0; a < ki; ++a) {
@@ -229,13 +244,14 @@ void PairwiseModel::merge_parallel_edges() {
     if (static_cast<std::size_t>(merged_into_[k]) != k) continue;
     const Edge e = edges_[k];
     const std::int64_t size = static_cast<std::int64_t>(cardinality(e.i)) * cardinality(e.j);
-    // off <= e.offset: a forward copy never overwrites what it has still to read.
-    std::copy_n(pairwise_.data() + e.offset, size, pairwise_.data() + off);
+    // off <= e.offset: a forward copy never overwrites what it has still to
+    // read. The transposes are written afterwards.
+    std::copy_n(tables_.data() + e.offset, size, tables_.data() + off);
     edges_[kept++] = {e.i, e.j, off};
-    off += size;
+    off += 2 * size;
   }
   edges_.resize(kept);
-  pairwise_.resize(static_cast<std::size_t>(off));
+  tables_.resize(static_cast<std::size_t>(off));
   build_incidence();
 }
 
@@ -243,16 +259,12 @@ void PairwiseModel::finalize() {
   check_values();
   build_incidence();
   merge_parallel_edges();
-  // Oriented tables: edge e's table as stored (from e.i) at 2 * offset, its
-  // transpose (from e.j) right after it.
-  oriented_.resize(2 * pairwise_.size());
+  // Each table's transpose (oriented from e.j) right after it.
   for (const Edge& e : edges_) {
     const int ki = cardinality(e.i);
     const int kj = cardinality(e.j);
-    const double* t = pairwise_.data() + e.offset;
-    double* o = oriented_.data() + 2 * e.offset;
-    std::copy_n(t, static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj), o);
-    double* tt = o + static_cast<std::ptrdiff_t>(ki) * kj;
+    const double* t = tables_.data() + e.offset;
+    double* tt = tables_.data() + e.offset + static_cast<std::ptrdiff_t>(ki) * kj;
     for (int b = 0; b < kj; ++b) {
       for (int a = 0; a < ki; ++a) tt[b + kj * a] = t[a + ki * b];
     }
@@ -268,7 +280,7 @@ FactorGraph PairwiseModel::to_factor_graph() const {
   }
   for (const Edge& e : edges_) {
     const Eigen::Index size = static_cast<Eigen::Index>(cardinality(e.i)) * cardinality(e.j);
-    g.add_factor({e.i, e.j}, Eigen::Map<const Eigen::ArrayXd>(pairwise_.data() + e.offset, size));
+    g.add_factor({e.i, e.j}, Eigen::Map<const Eigen::ArrayXd>(tables_.data() + e.offset, size));
   }
   if (constant_ != 0.0) g.add_factor({}, Eigen::ArrayXd::Constant(1, constant_));
   return g;

@@ -128,7 +128,8 @@ MapResult TrwS::solve(const FactorGraph& graph) const {
 
 MapResult TrwS::solve(const PairwiseModel& model) const {
   const auto start = std::chrono::steady_clock::now();
-  const detail::PairwiseEnergy energy(model);
+  // Both orientations: every pass reads a table from the sending endpoint.
+  const detail::PairwiseEnergy energy(model, true);
   const int n = model.num_variables();
   const auto& edges = model.edges();
   const ChainCover cover = cover_by_chains(model);
@@ -157,16 +158,12 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
     const double* back = msg.into(inc.edge, inc.is_first);  // t -> s
     for (int a = 0; a < ks; ++a) w[static_cast<std::size_t>(a)] = gamma * belief[static_cast<std::size_t>(a)] - back[a];
     double* out = msg.into(inc.edge, !inc.is_first);  // s -> t
-    const double* p = energy.pair(inc.edge);
-    const int ki = model.cardinality(edges[static_cast<std::size_t>(inc.edge)].i);
+    const double* p = energy.oriented(inc.table);     // (x_s, x_t) at x_s + Ks * x_t
     double lowest = kInf;
     for (int b = 0; b < kt; ++b) {
       double best = kInf;
-      for (int a = 0; a < ks; ++a) {
-        // Table entry (x_i, x_j) at x_i + Ki * x_j; s is i when is_first.
-        const double pv = inc.is_first ? p[a + ki * b] : p[b + ki * a];
-        best = std::min(best, w[static_cast<std::size_t>(a)] + pv);
-      }
+      const double* col = p + static_cast<std::ptrdiff_t>(ks) * b;
+      for (int a = 0; a < ks; ++a) best = std::min(best, w[static_cast<std::size_t>(a)] + col[a]);
       out[b] = best;
       lowest = std::min(lowest, best);
     }
@@ -191,14 +188,12 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
         const bool s_first = (ed.i == s);
         const double* to_s = msg.into(e, s_first);
         const double* to_t = msg.into(e, !s_first);
-        const double* p = energy.pair(e);
-        const int ki = model.cardinality(ed.i);
+        // The table oriented from s: (x_s, x_t) at x_s + Ks * x_t.
+        const double* p = energy.pair(e) + (s_first ? 0 : static_cast<std::ptrdiff_t>(ks) * kt);
         for (int b = 0; b < kt; ++b) {
           double best = kInf;
-          for (int a = 0; a < ks; ++a) {
-            const double pv = s_first ? p[a + ki * b] : p[b + ki * a];
-            best = std::min(best, cost[static_cast<std::size_t>(a)] + pv - to_s[a]);
-          }
+          const double* col = p + static_cast<std::ptrdiff_t>(ks) * b;
+          for (int a = 0; a < ks; ++a) best = std::min(best, cost[static_cast<std::size_t>(a)] + col[a] - to_s[a]);
           next[static_cast<std::size_t>(b)] = best - to_t[b];
         }
         collect(t);
@@ -227,10 +222,8 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
           const double* m = msg.into(inc.edge, inc.is_first);
           for (int a = 0; a < ks; ++a) belief[static_cast<std::size_t>(a)] += m[a];
         } else {
-          const int xt = x[static_cast<std::size_t>(inc.other)];
-          for (int a = 0; a < ks; ++a) {
-            belief[static_cast<std::size_t>(a)] += inc.is_first ? energy.pair(inc.edge, a, xt) : energy.pair(inc.edge, xt, a);
-          }
+          const double* col = energy.oriented(inc.table) + static_cast<std::ptrdiff_t>(ks) * x[static_cast<std::size_t>(inc.other)];
+          for (int a = 0; a < ks; ++a) belief[static_cast<std::size_t>(a)] += col[a];
         }
       }
       x[static_cast<std::size_t>(s)] =

@@ -139,7 +139,7 @@ TEST(PairwiseModel, OrientsEveryEdgeTableFromBothEndpoints) {
   }
   for (int e = 0; e < m.num_edges(); ++e) {
     const PairwiseModel::Edge& ed = m.edges()[static_cast<std::size_t>(e)];
-    EXPECT_EQ(t[static_cast<std::size_t>(2 * ed.offset + 1 + m.cardinality(ed.i) * 2)], m.edge_value(e, 1, 2));
+    EXPECT_EQ(t[static_cast<std::size_t>(ed.offset + 1 + m.cardinality(ed.i) * 2)], m.edge_value(e, 1, 2));
   }
 }
 

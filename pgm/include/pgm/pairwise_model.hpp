@@ -12,6 +12,12 @@
 //   m.finalize();                       // incidence lists; the model is usable
 // Once the vectors have grown to a model's size, building a model of at most
 // that size allocates nothing.
+//
+// Storage, per edge of K_i x K_j labels: its table and the transpose
+// (2 K_i K_j doubles), a 16-byte Edge and two 16-byte Incidence records; per
+// variable: its cardinality, unary table, two offsets and finalize()'s
+// scratch. At K = 2 that is 112 bytes per edge and 44 per variable (134 bytes
+// per edge on a large grid, bench/pgm/pairwise_memory_benchmark.cpp).
 
 #include <cstdint>
 #include <span>
@@ -25,24 +31,31 @@ namespace pgm {
 class PairwiseModel {
  public:
   /// One undirected edge with its table: entry (a, b) for labels a of `i` and
-  /// b of `j` is at `pairwise()[offset + a + cardinality(i) * b]`.
+  /// b of `j` is at `pairwise()[offset + a + cardinality(i) * b]`, and the
+  /// transposed table (oriented from j: entry (b, a) at
+  /// `offset + K_i K_j + b + cardinality(j) * a`) follows it. Offsets are
+  /// even: offset / 2 is where the table would start in an array holding
+  /// every table once, in edge order.
   struct Edge {
     VarIndex i;
     VarIndex j;
     std::int64_t offset;
   };
-  /// An edge as seen from one of its endpoints.
+  /// An edge as seen from one of its endpoints (16 bytes; `edge` and
+  /// `is_first` are bit-fields, read them by value).
   struct Incidence {
-    std::int32_t edge;   // index into edges()
-    VarIndex other;      // the other endpoint
-    bool is_first;       // true when the variable is edge.i
+    std::int32_t edge : 31;  // index into edges()
+    bool is_first : 1;       // true when the variable is edge.i
+    VarIndex other;          // the other endpoint
     /// Offset of the edge's table oriented from this endpoint v: entry (a, b)
     /// for label a of v and b of `other` is at
     /// `oriented_pairwise()[table + a + cardinality(v) * b]`, so the
     /// log-potentials of all labels of v against one label of `other` are
     /// contiguous whichever endpoint v is.
-    std::int64_t table = 0;
+    std::int64_t table;
   };
+  /// Most edges a model can have (Incidence::edge has 31 bits).
+  static constexpr std::int64_t kMaxEdges = (std::int64_t{1} << 30) - 1;
 
   PairwiseModel() = default;
 
@@ -62,6 +75,11 @@ class PairwiseModel {
   /// builder calls below and the cardinality accessors are valid) until
   /// finalize().
   void reset(std::span<const int> cardinalities);
+  /// Optional, after reset(): room for `edges` edges of `table_entries` table
+  /// entries in all (the sum of K_i K_j), so that adding them does not regrow
+  /// the storage on the way (a regrowth holds the old and the new block at
+  /// once). from() reserves what the graph needs.
+  void reserve(std::int64_t edges, std::int64_t table_entries);
   /// Unary log-potentials of `v` to fill (cardinality(v) entries, zero after
   /// reset; add to them to sum several unary terms). Valid until the next
   /// reset. Throws ModelError when v is out of range.
@@ -69,9 +87,9 @@ class PairwiseModel {
   /// Appends the edge (i, j) and returns its table to fill, zeroed: entry
   /// (a of i, b of j) at a + cardinality(i) * b. Valid until the next
   /// add_edge, finalize or reset. Throws ModelError unless i != j and both are
-  /// in range. Several edges on one unordered pair are summed by finalize()
-  /// into the first of them (in its orientation, in the order added), as from()
-  /// sums parallel factors.
+  /// in range, or when the model has kMaxEdges edges already. Several edges on
+  /// one unordered pair are summed by finalize() into the first of them (in
+  /// its orientation, in the order added), as from() sums parallel factors.
   std::span<double> add_edge(VarIndex i, VarIndex j);
   /// Adds `c` to constant().
   void add_constant(double c) { constant_ += c; }
@@ -100,15 +118,16 @@ class PairwiseModel {
     return {unary_.data() + b, static_cast<std::size_t>(cardinality(v))};
   }
   const std::vector<Edge>& edges() const { return edges_; }
-  const std::vector<double>& pairwise() const { return pairwise_; }
-  /// Every edge table twice, oriented from each endpoint (see Incidence::table):
-  /// edge e's table as stored (oriented from e.i) at `2 * e.offset`, its
-  /// transpose (oriented from e.j) right after it.
-  const std::vector<double>& oriented_pairwise() const { return oriented_; }
+  /// Every edge table, each followed by its transpose (see Edge): the table of
+  /// edge e (oriented from e.i) at `e.offset`, the transpose (oriented from
+  /// e.j) right after it. The size is twice the total of the table sizes.
+  const std::vector<double>& pairwise() const { return tables_; }
+  /// The same array as pairwise(), addressed through Incidence::table.
+  const std::vector<double>& oriented_pairwise() const { return tables_; }
   /// Log-potential of edge `e` at labels (a of edge.i, b of edge.j).
   double edge_value(int e, int a, int b) const {
     const Edge& ed = edges_[static_cast<std::size_t>(e)];
-    return pairwise_[static_cast<std::size_t>(ed.offset + a + cardinality(ed.i) * b)];
+    return tables_[static_cast<std::size_t>(ed.offset + a + cardinality(ed.i) * b)];
   }
   /// Edges incident to `v` (CSR, in edge order).
   std::span<const Incidence> incident(VarIndex v) const {
@@ -133,8 +152,7 @@ class PairwiseModel {
   std::vector<std::int64_t> unary_offset_;
   std::vector<double> unary_;
   std::vector<Edge> edges_;
-  std::vector<double> pairwise_;
-  std::vector<double> oriented_;
+  std::vector<double> tables_;
   std::vector<std::int64_t> adj_offset_;
   std::vector<Incidence> adj_;
   double constant_ = 0.0;
@@ -143,5 +161,7 @@ class PairwiseModel {
   std::vector<std::int32_t> seen_by_, seen_edge_;
   std::vector<std::int32_t> merged_into_;  // per added edge, the edge it is summed into
 };
+
+static_assert(sizeof(PairwiseModel::Incidence) == 16);
 
 }  // namespace pgm
