@@ -14,7 +14,9 @@
 //  - alpha-expansion and alpha-beta swap: never worse than their start;
 //  - mean field: log Z bound never above the exact log Z;
 //  - Gibbs (long run, models without hard zeros): marginals within five
-//    standard errors, allowing an autocorrelation time of 4.
+//    standard errors of the chain's exact asymptotic variance, its
+//    autocorrelation included, plus a bound on the burn-in bias
+//    (gibbs_chain.hpp).
 // The pairwise-only methods skip higher-order models, graph cut non-binary ones.
 
 #include <algorithm>
@@ -28,6 +30,8 @@
 
 #include <gtest/gtest.h>
 
+#include "gibbs_chain.hpp"
+#include "pgm/gibbs.hpp"
 #include "pgm/methods.hpp"
 #include "test_models.hpp"
 
@@ -230,11 +234,17 @@ TEST_P(MarginalConformance, AgreesWithEnumeration) {
       }
     }
     if (c.label == "gibbs_long" && model.name.find("_zeros") == std::string::npos) {
-      const double tolerance = 5.0 * std::sqrt(0.25 * 4.0 / 8000.0);
+      // Default burn-in, Rao-Blackwellised, the samples of the config.
+      const Gibbs::Options o;
+      const int samples = std::stoi(c.params.at("samples"));
+      const auto errors = testing::SweepChain(model.graph).marginal_errors(o.rao_blackwell);
       for (int v = 0; v < model.graph.num_variables(); ++v) {
-        EXPECT_LT((r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)]).abs().maxCoeff(),
-                  tolerance)
-            << "variable " << v;
+        const auto vi = static_cast<std::size_t>(v);
+        for (Eigen::Index a = 0; a < ex.marginals[vi].size(); ++a) {
+          const testing::SamplingError& e = errors[vi][static_cast<std::size_t>(a)];
+          EXPECT_LE(std::abs(r.variable_beliefs[vi][a] - ex.marginals[vi][a]), e.tolerance(o.burn_in, samples))
+              << "variable " << v << " label " << a << " tau " << e.tau;
+        }
       }
     }
     for (const auto& b : r.variable_beliefs) {

@@ -49,11 +49,13 @@ struct SamplingError {
     }
     return sum / num_samples;
   }
-  /// Five standard errors plus the bias bound. A normal error exceeds five
+  /// Five standard errors, plus the bias bound, plus the round-off of
+  /// summing N terms of at most 1 (N epsilon). A normal error exceeds five
   /// standard errors with probability 5.7e-7; the seeds of the tests are
   /// fixed, so they are deterministic.
   double tolerance(int burn_in, int num_samples) const {
-    return 5.0 * std::sqrt(variance / num_samples) + bias(burn_in, num_samples);
+    return 5.0 * std::sqrt(variance / num_samples) + bias(burn_in, num_samples) +
+           num_samples * std::numeric_limits<double>::epsilon();
   }
 };
 
@@ -92,25 +94,20 @@ class SweepChain {
   const Eigen::ArrayXd& stationary() const { return pi_; }
   int label(int s, int v) const { return (s / stride_[at(v)]) % k_[at(v)]; }
 
-  /// F <- K_u F, for functions of the state stored one per row of F.
+  /// F <- K_u F, for functions of the state stored one per row of F. K_u F
+  /// is constant on each fibre {x : x_-u fixed}: one weighted sum per fibre.
   void apply_site(int u, Eigen::ArrayXXd& f) const {
     const auto& c = conditional_[at(u)];
     const int k = k_[at(u)];
     const int step = stride_[at(u)];
     const Eigen::Index m = f.rows();
-    Eigen::ArrayXXd out(m, f.cols());
+    Eigen::ArrayXd sum(m);
     for (int s = 0; s < num_states(); ++s) {
-      const int base = s - label(s, u) * step;
-      double* o = out.col(s).data();
-      const double* p = c.col(s).data();
-      const double* f0 = f.col(base).data();
-      for (Eigen::Index r = 0; r < m; ++r) o[r] = p[0] * f0[r];
-      for (int a = 1; a < k; ++a) {
-        const double* fa = f.col(base + a * step).data();
-        for (Eigen::Index r = 0; r < m; ++r) o[r] += p[a] * fa[r];
-      }
+      if (label(s, u) != 0) continue;
+      sum = c(0, s) * f.col(s);
+      for (int a = 1; a < k; ++a) sum += c(a, s) * f.col(s + a * step);
+      for (int a = 0; a < k; ++a) f.col(s + a * step) = sum;
     }
-    f.swap(out);
   }
   /// F <- P F.
   void apply_sweep(Eigen::ArrayXXd& f) const {
