@@ -65,7 +65,9 @@ TEST(TrwS, IsExactOnTrees) {
     const MapResult r = TrwS(o).solve(g);
     EXPECT_NEAR(r.energy, exact.min_energy, 1e-9) << "trial " << trial;
     ASSERT_TRUE(r.lower_bound.has_value());
-    EXPECT_NEAR(*r.lower_bound, exact.min_energy, 1e-6) << "trial " << trial;
+    // On a tree the decomposition's bound is the optimum once the messages
+    // have converged: equal up to the round-off of sums of order 10.
+    EXPECT_NEAR(*r.lower_bound, exact.min_energy, 1e-9) << "trial " << trial;
     EXPECT_TRUE(r.converged);
   }
 }
@@ -76,7 +78,7 @@ TEST(TrwS, IsExactOnAForestWithIsolatedVariables) {
   const auto exact = testing::enumerate(g);
   const MapResult r = TrwS().solve(g);
   EXPECT_NEAR(r.energy, exact.min_energy, 1e-9);
-  EXPECT_NEAR(*r.lower_bound, exact.min_energy, 1e-6);
+  EXPECT_NEAR(*r.lower_bound, exact.min_energy, 1e-9);
 }
 
 TEST(TrwS, CertifiesOptimalityOnAttractiveBinaryModels) {
@@ -90,7 +92,9 @@ TEST(TrwS, CertifiesOptimalityOnAttractiveBinaryModels) {
     o.tolerance = 1e-9;
     const MapResult r = TrwS(o).solve(g);
     EXPECT_NEAR(r.energy, exact.min_energy, 1e-9);
-    EXPECT_NEAR(*r.lower_bound, exact.min_energy, 1e-4);
+    // Weak tree agreement on a binary model attains the LP bound
+    // (Kolmogorov & Wainwright 2005), tight here: round-off only.
+    EXPECT_NEAR(*r.lower_bound, exact.min_energy, 1e-9);
   }
 }
 
