@@ -1,6 +1,8 @@
 #include "pgm/crf_graph.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 
 namespace pgm {
@@ -11,6 +13,38 @@ bool all_finite(const std::vector<double>& v) {
   for (double x : v)
     if (!std::isfinite(x)) return false;
   return true;
+}
+
+// The dense edge weights of every edge type, transposed so that feature f's
+// K1 x K2 weights are contiguous: entry (f, k) at f * K1 * K2 + k.
+std::vector<std::vector<double>> feature_major_weights(const CrfModel& model) {
+  std::vector<std::vector<double>> out(static_cast<std::size_t>(model.num_edge_types()));
+  std::vector<double> dense;
+  for (int e = 0; e < model.num_edge_types(); ++e) {
+    dense.resize(model.edge_parameter_index(e).size());
+    model.expand_edge_weights(e, model.parameters(), dense);
+    const auto nf = static_cast<std::size_t>(model.edge_type(e).num_effective_features());
+    const std::size_t kk = nf == 0 ? 0 : dense.size() / nf;
+    auto& t = out[static_cast<std::size_t>(e)];
+    t.resize(dense.size());
+    for (std::size_t k = 0; k < kk; ++k) {
+      for (std::size_t f = 0; f < nf; ++f) t[f * kk + k] = dense[k * nf + f];
+    }
+  }
+  return out;
+}
+
+// An edge's table: entry k is the sum over f of weight (f, k) times x[f],
+// added in increasing f (one pass per feature over the whole table, which
+// vectorises).
+void edge_table(const std::vector<double>& weights, std::span<const double> x, std::span<double> table) {
+  const std::size_t kk = table.size();
+  std::fill(table.begin(), table.end(), 0.0);
+  for (std::size_t f = 0; f < x.size(); ++f) {
+    const double xf = x[f];
+    const double* w = weights.data() + f * kk;
+    for (std::size_t k = 0; k < kk; ++k) table[k] += w[k] * xf;
+  }
 }
 
 }  // namespace
@@ -72,11 +106,7 @@ FactorGraph instantiate(const CrfModel& model, const CrfGraph& graph) {
     model.unary_scores(node.type, x, node.confidence, std::span<double>(u.data(), static_cast<std::size_t>(u.size())));
     fg.add_unary(static_cast<VarIndex>(i), std::move(u));
   }
-  std::vector<std::vector<double>> dense(static_cast<std::size_t>(model.num_edge_types()));
-  for (int e = 0; e < model.num_edge_types(); ++e) {
-    dense[static_cast<std::size_t>(e)].resize(model.edge_parameter_index(e).size());
-    model.expand_edge_weights(e, model.parameters(), dense[static_cast<std::size_t>(e)]);
-  }
+  const std::vector<std::vector<double>> weights = feature_major_weights(model);
   for (const CrfEdge& edge : graph.edges) {
     const EdgeType& et = model.edge_type(edge.type);
     const int k1 = model.node_type(et.first).num_classes();
@@ -84,21 +114,47 @@ FactorGraph instantiate(const CrfModel& model, const CrfGraph& graph) {
     const int nf = et.num_effective_features();
     x.resize(static_cast<std::size_t>(nf));
     model.edge_features(edge.type, edge.features, x);
-    const std::vector<double>& d = dense[static_cast<std::size_t>(edge.type)];
     Eigen::ArrayXd table(static_cast<Eigen::Index>(k1) * k2);
-    for (Eigen::Index k = 0; k < table.size(); ++k) {
-      double s = 0.0;
-      const double* row = d.data() + k * nf;
-      for (int f = 0; f < nf; ++f) s += row[f] * x[static_cast<std::size_t>(f)];
-      table[k] = s;
-    }
+    edge_table(weights[static_cast<std::size_t>(edge.type)], x,
+               std::span<double>(table.data(), static_cast<std::size_t>(table.size())));
     fg.add_factor({edge.first, edge.second}, std::move(table));
   }
   return fg;
 }
 
 PairwiseModel instantiate_pairwise(const CrfModel& model, const CrfGraph& graph) {
-  return PairwiseModel::from(instantiate(model, graph));
+  PairwiseModel out;
+  PairwiseInstantiator(model).instantiate(graph, out);
+  return out;
+}
+
+PairwiseInstantiator::PairwiseInstantiator(const CrfModel& model) : model_(&model) { refresh(); }
+
+void PairwiseInstantiator::refresh() { weights_ = feature_major_weights(*model_); }
+
+void PairwiseInstantiator::instantiate(const CrfGraph& graph, PairwiseModel& out) {
+  const CrfModel& model = *model_;
+  validate(model, graph);
+  cardinalities_.resize(graph.nodes.size());
+  for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+    cardinalities_[i] = model.node_type(graph.nodes[i].type).num_classes();
+  }
+  out.reset(cardinalities_);
+  for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+    const CrfNode& node = graph.nodes[i];
+    const NodeType& nt = model.node_type(node.type);
+    x_.resize(static_cast<std::size_t>(nt.num_effective_features()));
+    model.node_features(node.type, node.features, x_);
+    model.unary_scores(node.type, x_, node.confidence, out.mutable_unary(static_cast<VarIndex>(i)));
+  }
+  for (const CrfEdge& edge : graph.edges) {
+    const EdgeType& et = model.edge_type(edge.type);
+    const int nf = et.num_effective_features();
+    x_.resize(static_cast<std::size_t>(nf));
+    model.edge_features(edge.type, edge.features, x_);
+    edge_table(weights_[static_cast<std::size_t>(edge.type)], x_, out.add_edge(edge.first, edge.second));
+  }
+  out.finalize();
 }
 
 }  // namespace pgm

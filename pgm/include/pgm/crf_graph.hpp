@@ -53,7 +53,31 @@ void validate(const CrfModel& model, const CrfGraph& graph);
 /// one pairwise factor per edge on (first, second) in edge order. Validates.
 FactorGraph instantiate(const CrfModel& model, const CrfGraph& graph);
 
-/// The same model as the pairwise fast path.
+/// The same model as the pairwise fast path, built directly (no FactorGraph
+/// on the way): the same numbers as PairwiseModel::from(instantiate(...)).
 PairwiseModel instantiate_pairwise(const CrfModel& model, const CrfGraph& graph);
+
+/// Instantiates graph after graph of one model into the pairwise form,
+/// reusing the target's storage: the dense edge weights are expanded once,
+/// and a graph no larger than an earlier one is built without allocating.
+/// For callers that solve a new instance of the same model often (a frame
+/// pipeline). The model must outlive the instantiator and keep its
+/// parameters (call refresh() after changing them).
+class PairwiseInstantiator {
+ public:
+  explicit PairwiseInstantiator(const CrfModel& model);
+  /// Re-reads the model's parameters.
+  void refresh();
+  /// Validates `graph` (ModelError as validate()) and builds it into `out`:
+  /// variable i is node i, the unary of the node's features and confidence,
+  /// then one edge per CrfEdge (first, second) in order.
+  void instantiate(const CrfGraph& graph, PairwiseModel& out);
+
+ private:
+  const CrfModel* model_;
+  std::vector<std::vector<double>> weights_;  // per edge type: each effective feature's K1 * K2 weights
+  std::vector<int> cardinalities_;
+  std::vector<double> x_;
+};
 
 }  // namespace pgm
