@@ -5,6 +5,7 @@ add_library(anchoring
   src/assignment.cpp
   src/data_association.cpp
   src/removed_object_detector.cpp
+  src/planar_grid.cpp
   src/scene_graph.cpp
   src/run_driver.cpp
 )

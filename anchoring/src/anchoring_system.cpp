@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "anchoring/scene_features.hpp"
+#include "pgm/crf_graph.hpp"
 #include "pgm/inference.hpp"
+#include "pgm/pairwise_model.hpp"
 
 namespace anchoring {
 namespace {
@@ -84,6 +86,44 @@ std::string category_name(int c, const std::vector<std::string>& categories) {
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// The scene graph by the test of every pair (the reference of
+// AnchoringOptions::dense_reference): tracked anchors, then breadth-first
+// the untracked ones within range, then every pair of nodes within range.
+SceneGraph all_pairs_scene_graph(const std::vector<Eigen::Vector3d>& positions, const std::vector<char>& tracked,
+                                 double range) {
+  const double r2 = range * range;
+  auto within = [r2](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return (a.head<2>() - b.head<2>()).squaredNorm() <= r2;
+  };
+  const std::size_t n = positions.size();
+  SceneGraph sg;
+  std::vector<char> in_graph(n, 0);
+  for (std::size_t a = 0; a < n; ++a) {
+    if (tracked[a]) {
+      in_graph[a] = 1;
+      sg.anchor_of_node.push_back(static_cast<int>(a));
+    }
+  }
+  for (std::size_t head = 0; head < sg.anchor_of_node.size(); ++head) {
+    const Eigen::Vector3d& p = positions[static_cast<std::size_t>(sg.anchor_of_node[head])];
+    for (std::size_t a = 0; a < n; ++a) {
+      if (!in_graph[a] && within(positions[a], p)) {
+        in_graph[a] = 1;
+        sg.anchor_of_node.push_back(static_cast<int>(a));
+      }
+    }
+  }
+  for (int i = 0; i < sg.num_nodes(); ++i) {
+    for (int j = i + 1; j < sg.num_nodes(); ++j) {
+      if (within(positions[static_cast<std::size_t>(sg.anchor_of_node[static_cast<std::size_t>(i)])],
+                 positions[static_cast<std::size_t>(sg.anchor_of_node[static_cast<std::size_t>(j)])])) {
+        sg.edges.emplace_back(i, j);
+      }
+    }
+  }
+  return sg;
+}
 
 }  // namespace
 
@@ -183,6 +223,7 @@ AnchoringSystem::AnchoringSystem(const AnchoringModel& model, AnchoringOptions o
                                   "over the categories, edge type \"object_object\")");
     }
     solver_ = pgm::make_map_solver(options_.inference, options_.inference_params);
+    instantiator_.emplace(model_.crf);
   }
 }
 
@@ -245,21 +286,36 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     return result.events.back();
   };
 
-  // 1. Track: the detection's track id belongs to a tracked anchor.
+  // 1. Track: the detection's track id belongs to a tracked anchor. The
+  // anchors by track id (tracked) and by last track id (untracked), sorted by
+  // (id, index): the first match in index order, as a scan would find it.
   std::vector<char> matched_anchor(static_cast<std::size_t>(world_.size()), 0);
   std::vector<int> new_detections;
+  by_track_.clear();
+  by_last_track_.clear();
+  if (options_.use_track_ids) {
+    for (int a = 0; a < world_.size(); ++a) {
+      const Anchor& an = world_[a];
+      if (an.tracked() && an.track_id) by_track_.emplace_back(*an.track_id, a);
+      if (!an.tracked() && an.last_track_id) by_last_track_.emplace_back(*an.last_track_id, a);
+    }
+    std::sort(by_track_.begin(), by_track_.end());
+    std::sort(by_last_track_.begin(), by_last_track_.end());
+  }
   for (std::size_t i = 0; i < nd; ++i) {
     const Detection& d = frame.detections[i];
     int hit = -1;
     bool returning = false;
     if (options_.use_track_ids && d.track_id) {
-      for (int a = 0; a < world_.size() && hit < 0; ++a) {
-        if (world_[a].tracked() && world_[a].track_id == d.track_id) hit = a;
-      }
+      const std::pair<TrackId, int> first{*d.track_id, std::numeric_limits<int>::min()};
+      const auto t = std::lower_bound(by_track_.begin(), by_track_.end(), first);
+      if (t != by_track_.end() && t->first == *d.track_id) hit = t->second;
       // A track id seen before, whose anchor was lost: the same track.
-      for (int a = 0; a < world_.size() && hit < 0 && options_.reacquire_returning_track_ids; ++a) {
-        if (!world_[a].tracked() && world_[a].last_track_id == d.track_id && !matched_anchor[static_cast<std::size_t>(a)]) {
-          hit = a;
+      for (auto u = std::lower_bound(by_last_track_.begin(), by_last_track_.end(), first);
+           hit < 0 && options_.reacquire_returning_track_ids && u != by_last_track_.end() && u->first == *d.track_id;
+           ++u) {
+        if (!matched_anchor[static_cast<std::size_t>(u->second)]) {
+          hit = u->second;
           returning = true;
         }
       }
@@ -290,7 +346,9 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
   // Negative evidence needs to know which boxes the camera shows, on frames
   // without a cloud (with one, Algorithm 2 decides).
   const bool negative = options_.negative_evidence.enabled && cloud == nullptr;
-  const std::vector<char> visible = negative ? visible_anchors(frame) : std::vector<char>();
+  // The anchors present before Discover adds new ones; only those can gather
+  // unseen views. Their visibility is computed when needed, below.
+  const int before_discover = world_.size();
   auto lose = [&](Anchor& an, int unseen) {
     Event& e = event(EventKind::kLose, an);
     e.track_id = an.track_id;
@@ -349,23 +407,56 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
       }
     }
     for (int i : new_detections) object_pos.push_back(frame.detections[static_cast<std::size_t>(i)].box.center + drift_);
-    const std::vector<int> gated = gate_anchors(object_pos, untracked_pos, options_.gating_radius);
-    std::vector<int> candidates;
-    for (int g : gated) candidates.push_back(untracked[static_cast<std::size_t>(g)]);
-    Eigen::MatrixXd s(static_cast<Eigen::Index>(new_detections.size()), static_cast<Eigen::Index>(candidates.size()));
-    for (std::size_t r = 0; r < new_detections.size(); ++r) {
+    auto similarity_of = [&](std::size_t r, int anchor) {
       const Detection& d = frame.detections[static_cast<std::size_t>(new_detections[r])];
       const Eigen::Map<const Eigen::VectorXd> c(d.confidences.data(), k);
       features::OrientedBox shifted = d.box;
       shifted.center += drift_;
-      const features::SimilarityObject x{shifted, c};
-      for (std::size_t j = 0; j < candidates.size(); ++j) {
-        const Anchor& an = world_[candidates[j]];
-        s(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j)) =
-            model_.similarity.similarity(x, features::SimilarityObject{an.box, an.confidences});
+      const Anchor& an = world_[anchor];
+      return model_.similarity.similarity(features::SimilarityObject{shifted, c},
+                                          features::SimilarityObject{an.box, an.confidences});
+    };
+    // The pairs within the gating radius (3-D distance) and the candidates,
+    // the anchors with at least one, in the order of `untracked`.
+    std::vector<int> candidates;
+    gated_pairs_.clear();
+    const double r2 = options_.gating_radius * options_.gating_radius;
+    const bool everything = std::isinf(options_.gating_radius);
+    if (!everything && !options_.dense_reference) untracked_grid_.build(untracked_pos, options_.gating_radius);
+    std::vector<int> column_of(untracked.size(), -1);
+    for (std::size_t r = 0; r < object_pos.size(); ++r) {
+      near_.clear();
+      if (everything || options_.dense_reference) {
+        for (std::size_t g = 0; g < untracked.size(); ++g) {
+          if (everything || (object_pos[r] - untracked_pos[g]).squaredNorm() <= r2) near_.push_back(static_cast<int>(g));
+        }
+      } else {
+        // Candidates from a planar grid, then the exact 3-D test.
+        untracked_grid_.for_each_candidate(object_pos[r], [&](int g) {
+          if ((object_pos[r] - untracked_pos[static_cast<std::size_t>(g)]).squaredNorm() <= r2) near_.push_back(g);
+        });
+        std::sort(near_.begin(), near_.end());  // the pairs in (object, anchor) order
+      }
+      for (int g : near_) {
+        column_of[static_cast<std::size_t>(g)] = 0;
+        gated_pairs_.push_back({static_cast<int>(r), g, 0.0});
       }
     }
-    const AssociationResult assoc = associate(s, options_.association);
+    for (std::size_t g = 0; g < untracked.size(); ++g) {
+      if (column_of[g] < 0) continue;
+      column_of[g] = static_cast<int>(candidates.size());
+      candidates.push_back(untracked[g]);
+    }
+    // The similarity SVM on the gated pairs only.
+    for (GatedPair& p : gated_pairs_) {
+      p.similarity = similarity_of(static_cast<std::size_t>(p.object), untracked[static_cast<std::size_t>(p.anchor)]);
+      p.anchor = column_of[static_cast<std::size_t>(p.anchor)];
+    }
+    const int rows = static_cast<int>(new_detections.size());
+    const int cols = static_cast<int>(candidates.size());
+    const AssociationResult assoc = options_.dense_reference
+                                        ? associate_gated_dense(rows, cols, gated_pairs_, options_.association)
+                                        : associate_gated(rows, cols, gated_pairs_, options_.association);
     // Ids of the candidates: indices shift once anchors are added.
     std::vector<AnchorId> candidate_ids;
     for (int c : candidates) candidate_ids.push_back(world_[c].id);
@@ -447,12 +538,16 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     // Indices of `visible` are those before Discover added anchors; the new
     // ones were just observed. A tracked anchor whose id is missing and whose
     // box the camera shows empty is lost; an untracked one is destroyed.
-    const int before = static_cast<int>(visible.size());
     std::vector<AnchorId> destroy;
-    for (int a = 0; a < before; ++a) {
+    bool projected = false;
+    for (int a = 0; a < before_discover; ++a) {
       Anchor& an = world_[a];
       if (matched_anchor[static_cast<std::size_t>(a)]) continue;
-      an.unseen_views = visible[static_cast<std::size_t>(a)] ? an.unseen_views + 1 : 0;
+      if (!projected) {
+        project_detections(frame);
+        projected = true;
+      }
+      an.unseen_views = anchor_visible(frame, an) ? an.unseen_views + 1 : 0;
       if (an.tracked() && an.unseen_views >= options_.negative_evidence.lose_after_views) {
         lose(an, an.unseen_views);
       } else if (!an.tracked() && options_.detect_removed &&
@@ -489,27 +584,32 @@ std::uint64_t AnchoringSystem::pair_key(AnchorId a, AnchorId b) {
   return (hi << 32) ^ lo;
 }
 
-std::vector<char> AnchoringSystem::visible_anchors(const Frame& frame) const {
-  const CameraIntrinsics& k = camera_ ? *camera_ : options_.negative_evidence.assumed_camera;
-  const NegativeEvidenceOptions& o = options_.negative_evidence;
-  std::vector<Projection> detections;
-  detections.reserve(frame.detections.size());
+const CameraIntrinsics& AnchoringSystem::view_camera() const {
+  return camera_ ? *camera_ : options_.negative_evidence.assumed_camera;
+}
+
+void AnchoringSystem::project_detections(const Frame& frame) {
+  const CameraIntrinsics& k = view_camera();
+  detection_rects_.clear();
   for (const Detection& d : frame.detections) {
     bool full = false;
-    if (auto p = project_box(d.box, frame.camera_pose, k, full)) detections.push_back(*p);
-  }
-  std::vector<char> visible(static_cast<std::size_t>(world_.size()), 0);
-  for (int a = 0; a < world_.size(); ++a) {
-    bool full = false;
-    const auto p = project_box(world_[a].box, frame.camera_pose, k, full);
-    if (!p || !full || !(p->area() > 0.0)) continue;
-    double covered = 0.0;
-    for (const Projection& d : detections) {
-      if (d.depth + o.occluder_depth_margin < p->depth) covered += overlap_area(*p, d);
+    if (auto p = project_box(d.box, frame.camera_pose, k, full)) {
+      detection_rects_.push_back({p->u0, p->v0, p->u1, p->v1, p->depth});
     }
-    visible[static_cast<std::size_t>(a)] = covered < o.hidden_fraction * p->area() ? 1 : 0;
   }
-  return visible;
+}
+
+bool AnchoringSystem::anchor_visible(const Frame& frame, const Anchor& anchor) const {
+  const NegativeEvidenceOptions& o = options_.negative_evidence;
+  bool full = false;
+  const auto p = project_box(anchor.box, frame.camera_pose, view_camera(), full);
+  if (!p || !full || !(p->area() > 0.0)) return false;
+  double covered = 0.0;
+  for (const auto& r : detection_rects_) {
+    const Projection d{r[0], r[1], r[2], r[3], r[4]};
+    if (d.depth + o.occluder_depth_margin < p->depth) covered += overlap_area(*p, d);
+  }
+  return covered < o.hidden_fraction * p->area();
 }
 
 void AnchoringSystem::merge_duplicates(const Frame& frame, std::int64_t frame_index, FrameResult& result) {
@@ -530,23 +630,36 @@ void AnchoringSystem::merge_duplicates(const Frame& frame, std::int64_t frame_in
     const int a = world_.find_id(id);
     if (a >= 0) observed.push_back(a);
   }
-  // Nearby pairs seen together now are never one object.
-  for (std::size_t i = 0; i < observed.size(); ++i) {
-    for (std::size_t j = i + 1; j < observed.size(); ++j) {
-      const Anchor& a = world_[observed[i]];
-      const Anchor& b = world_[observed[j]];
-      if (a.id != b.id && close(a, b)) seen_together_.insert(pair_key(a.id, b.id));
-    }
+  // Nearby pairs seen together now are never one object (the pairs within
+  // max_distance from a planar grid; close() decides as before).
+  merge_positions_.clear();
+  for (int a : observed) merge_positions_.push_back(world_[a].position);
+  pairs_within(merge_positions_, o.max_distance, merge_grid_, merge_pairs_);
+  for (const auto& [i, j] : merge_pairs_) {
+    const Anchor& a = world_[observed[static_cast<std::size_t>(i)]];
+    const Anchor& b = world_[observed[static_cast<std::size_t>(j)]];
+    if (a.id != b.id && close(a, b)) seen_together_.insert(pair_key(a.id, b.id));
   }
-  // Each anchor observed now against the anchors not observed now.
+  // Each anchor observed now against the anchors not observed now that are
+  // close to it (candidates from a grid over every anchor, in index order).
   std::vector<char> is_observed(static_cast<std::size_t>(world_.size()), 0);
   for (int a : observed) is_observed[static_cast<std::size_t>(a)] = 1;
+  bool grid_built = false;
   std::vector<std::pair<AnchorId, AnchorId>> merges;  // (kept, merged away)
   for (int b : observed) {
     const Anchor& nb = world_[b];
     int best = -1;
     double best_s = o.max_similarity;
-    for (int a = 0; a < world_.size(); ++a) {
+    if (!grid_built) {
+      merge_positions_.clear();
+      for (const Anchor& an : world_.anchors()) merge_positions_.push_back(an.position);
+      merge_grid_.build(merge_positions_, o.max_distance);
+      grid_built = true;
+    }
+    near_.clear();
+    merge_grid_.for_each_candidate(nb.position + drift_, [&](int a) { near_.push_back(a); });
+    std::sort(near_.begin(), near_.end());
+    for (int a : near_) {
       if (is_observed[static_cast<std::size_t>(a)]) continue;
       const Anchor& na = world_[a];
       if (!close_across(na, nb) || seen_together_.count(pair_key(na.id, nb.id))) continue;
@@ -656,34 +769,42 @@ void AnchoringSystem::joint_recognition(const Frame& frame, FrameResult& result)
     }
     a.category_probability = probability;
   };
-  // Detection index of each tracked anchor (for the per-detection output).
-  auto distribution_out = [&](const Anchor& a, const Eigen::VectorXd& dist) {
+  // The distribution of each tracked anchor goes to the detections
+  // associated with it.
+  auto distributions_out = [&](const std::vector<Eigen::VectorXd>& dist_of_anchor) {
     for (std::size_t i = 0; i < nd; ++i) {
-      if (result.anchor_of_detection[i] == a.id) result.distribution_of_detection[i] = dist;
+      const int a = world_.find_id(result.anchor_of_detection[i]);
+      if (a >= 0 && world_[a].tracked()) result.distribution_of_detection[i] = dist_of_anchor[static_cast<std::size_t>(a)];
     }
   };
 
   if (!options_.joint_recognition) {
+    node_distributions_.resize(static_cast<std::size_t>(world_.size()));
     for (int a = 0; a < world_.size(); ++a) {
       Anchor& an = world_[a];
       if (!an.tracked()) continue;
-      const Eigen::VectorXd dist = normalised(an.confidences);
+      Eigen::VectorXd& dist = node_distributions_[static_cast<std::size_t>(a)];
+      dist = normalised(an.confidences);
       const int label = argmax(dist);
       relabel(an, label, dist[label]);
       update_track_category(an, label, dist);
-      distribution_out(an, dist);
     }
+    distributions_out(node_distributions_);
     return;
   }
 
-  std::vector<Eigen::Vector3d> positions;
-  std::vector<bool> tracked;
-  positions.reserve(static_cast<std::size_t>(world_.size()));
+  positions_.clear();
+  tracked_.clear();
   for (const Anchor& a : world_.anchors()) {
-    positions.push_back(a.position);
-    tracked.push_back(a.tracked());
+    positions_.push_back(a.position);
+    tracked_.push_back(a.tracked() ? 1 : 0);
   }
-  const SceneGraph sg = build_scene_graph(positions, tracked, scene_graph_options_);
+  if (options_.dense_reference) {
+    scene_graph_ = all_pairs_scene_graph(positions_, tracked_, scene_graph_options_.context_range);
+  } else {
+    scene_graph_builder_.build(positions_, tracked_, scene_graph_options_, scene_graph_);
+  }
+  const SceneGraph& sg = scene_graph_;
   result.scene_graph_nodes = sg.num_nodes();
   result.scene_graph_edges = sg.num_edges();
   if (sg.num_nodes() == 0) return;
@@ -694,23 +815,67 @@ void AnchoringSystem::joint_recognition(const Frame& frame, FrameResult& result)
     node_boxes_.push_back(a.box);
     node_confidences_[static_cast<std::size_t>(n)] = a.confidences;
   }
-  SceneFeatureOptions feature_options;
-  feature_options.context_range = scene_graph_options_.context_range;
   const features::Table table = table_.value_or(features::Table{});
-  anchoring::build_scene_graph(table, node_boxes_, node_confidences_, feature_options, crf_graph_);
-  const pgm::FactorGraph fg = pgm::instantiate(model_.crf, crf_graph_);
-  const pgm::MapResult map = solver_->solve(fg);
+  pgm::MapResult map;
+  if (options_.dense_reference) {
+    // The features' own search for the pairs within range, and the CRF
+    // through a FactorGraph.
+    SceneFeatureOptions feature_options;
+    feature_options.context_range = scene_graph_options_.context_range;
+    anchoring::build_scene_graph(table, node_boxes_, node_confidences_, feature_options, crf_graph_);
+    const pgm::FactorGraph fg = pgm::instantiate(model_.crf, crf_graph_);
+    map = solver_->solve(fg);
+    node_distributions_ = conditional_distributions(fg, map.assignment);
+  } else {
+    anchoring::build_scene_graph(table, node_boxes_, node_confidences_, sg.edges, crf_graph_);
+    instantiator_->instantiate(crf_graph_, pairwise_);
+    map = solver_->solve(pairwise_);
+    conditional_distributions(pairwise_, map.assignment, node_distributions_);
+  }
   result.map_energy = map.energy;
   result.map_iterations = map.iterations;
-  const std::vector<Eigen::VectorXd> dist = conditional_distributions(fg, map.assignment);
+  anchor_distributions_.resize(static_cast<std::size_t>(world_.size()));
   for (int n = 0; n < sg.num_nodes(); ++n) {
-    Anchor& a = world_[sg.anchor_of_node[static_cast<std::size_t>(n)]];
+    const int ai = sg.anchor_of_node[static_cast<std::size_t>(n)];
+    Anchor& a = world_[ai];
     const int label = map.assignment[static_cast<std::size_t>(n)];
-    const Eigen::VectorXd& d = dist[static_cast<std::size_t>(n)];
+    const Eigen::VectorXd& d = node_distributions_[static_cast<std::size_t>(n)];
     relabel(a, label, d[label]);
     if (a.tracked()) {
       update_track_category(a, label, d);
-      distribution_out(a, d);
+      anchor_distributions_[static_cast<std::size_t>(ai)] = d;
+    }
+  }
+  // Every tracked anchor is a node, so each gets its distribution.
+  distributions_out(anchor_distributions_);
+}
+
+void conditional_distributions(const pgm::PairwiseModel& model, const pgm::Assignment& assignment,
+                               std::vector<Eigen::VectorXd>& out) {
+  if (assignment.size() != static_cast<std::size_t>(model.num_variables())) {
+    throw std::invalid_argument("conditional distributions: " + std::to_string(assignment.size()) +
+                                " labels for " + std::to_string(model.num_variables()) + " variables");
+  }
+  out.resize(static_cast<std::size_t>(model.num_variables()));
+  const std::vector<double>& oriented = model.oriented_pairwise();
+  for (pgm::VarIndex v = 0; v < model.num_variables(); ++v) {
+    const int k = model.cardinality(v);
+    Eigen::VectorXd& p = out[static_cast<std::size_t>(v)];
+    p.resize(k);
+    // The unary, then the edges in order: the sums of the factor-graph form.
+    const std::span<const double> u = model.unary(v);
+    for (int l = 0; l < k; ++l) p[l] = 0.0 + u[static_cast<std::size_t>(l)];
+    for (const pgm::PairwiseModel::Incidence& inc : model.incident(v)) {
+      const int other = assignment[static_cast<std::size_t>(inc.other)];
+      const std::size_t base = static_cast<std::size_t>(inc.table) + static_cast<std::size_t>(k) * static_cast<std::size_t>(other);
+      for (int l = 0; l < k; ++l) p[l] += oriented[base + static_cast<std::size_t>(l)];
+    }
+    const double m = p.maxCoeff();
+    if (!std::isfinite(m)) {
+      p.setConstant(1.0 / k);
+    } else {
+      p = (p.array() - m).exp().matrix();
+      p /= p.sum();
     }
   }
 }

@@ -1,9 +1,14 @@
 #include "anchoring/data_association.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "anchoring/assignment.hpp"
+#include "anchoring/planar_grid.hpp"
 #include "pgm/inference.hpp"
 
 namespace anchoring {
@@ -75,6 +80,199 @@ AssociationResult associate(const Eigen::MatrixXd& similarity, const Association
   return result;
 }
 
+namespace {
+
+// Validated pairs sorted by (object, anchor); the result with every object
+// unassigned.
+std::vector<GatedPair> checked_pairs(int objects, int anchors, std::span<const GatedPair> pairs,
+                                     const AssociationOptions& options, AssociationResult& result) {
+  options.validate();
+  if (objects < 0 || anchors < 0) throw std::invalid_argument("association: negative object or anchor count");
+  const auto n = static_cast<std::size_t>(objects);
+  result.anchor_of_object.assign(n, -1);
+  result.proposed_anchor_of_object.assign(n, -1);
+  result.similarity_of_object.assign(n, std::numeric_limits<double>::quiet_NaN());
+  std::vector<GatedPair> sorted(pairs.begin(), pairs.end());
+  for (const GatedPair& p : sorted) {
+    if (p.object < 0 || p.object >= objects || p.anchor < 0 || p.anchor >= anchors) {
+      throw std::invalid_argument("association: gated pair (" + std::to_string(p.object) + ", " +
+                                  std::to_string(p.anchor) + ") out of range");
+    }
+    if (!std::isfinite(p.similarity)) {
+      throw AssignmentError("association: similarity(" + std::to_string(p.object) + ", " + std::to_string(p.anchor) +
+                            ") is not finite");
+    }
+  }
+  const auto before = [](const GatedPair& a, const GatedPair& b) {
+    return a.object != b.object ? a.object < b.object : a.anchor < b.anchor;
+  };
+  if (!std::is_sorted(sorted.begin(), sorted.end(), before)) std::sort(sorted.begin(), sorted.end(), before);
+  for (std::size_t k = 1; k < sorted.size(); ++k) {
+    if (sorted[k].object == sorted[k - 1].object && sorted[k].anchor == sorted[k - 1].anchor) {
+      throw std::invalid_argument("association: gated pair (" + std::to_string(sorted[k].object) + ", " +
+                                  std::to_string(sorted[k].anchor) + ") given twice");
+    }
+  }
+  return sorted;
+}
+
+// Each object in turn takes its most similar free gated anchor.
+void nearest_neighbour(std::size_t n, std::size_t m, const std::vector<GatedPair>& sorted,
+                       const AssociationOptions& options, AssociationResult& result) {
+  std::vector<char> taken(m, 0);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    int best = -1;
+    double best_s = 0.0;
+    for (; k < sorted.size() && sorted[k].object == static_cast<int>(i); ++k) {
+      const GatedPair& p = sorted[k];
+      if (taken[static_cast<std::size_t>(p.anchor)]) continue;
+      if (best < 0 || p.similarity < best_s) {
+        best = p.anchor;
+        best_s = p.similarity;
+      }
+    }
+    if (best < 0) continue;
+    result.proposed_anchor_of_object[i] = best;
+    result.similarity_of_object[i] = best_s;
+    // A rejected proposal leaves the anchor free for later objects.
+    if (best_s < options.threshold) {
+      taken[static_cast<std::size_t>(best)] = 1;
+      result.anchor_of_object[i] = best;
+    }
+  }
+}
+
+// One assignment over `rows` x `cols` (global indices) with the pairs of
+// `pairs` that fall in it: cost min(s, threshold), a missing pair the
+// threshold.
+void assign_block(const std::vector<int>& rows, const std::vector<int>& cols, const std::vector<int>& local_row,
+                  const std::vector<int>& local_col, const std::vector<const GatedPair*>& pairs,
+                  const AssociationOptions& options, AssociationResult& result) {
+  const double t = options.threshold;
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(rows.size()),
+                                                   static_cast<Eigen::Index>(cols.size()), t);
+  Eigen::MatrixXd similarity = Eigen::MatrixXd::Constant(cost.rows(), cost.cols(), std::numeric_limits<double>::quiet_NaN());
+  for (const GatedPair* p : pairs) {
+    const Eigen::Index r = local_row[static_cast<std::size_t>(p->object)];
+    const Eigen::Index q = local_col[static_cast<std::size_t>(p->anchor)];
+    cost(r, q) = std::min(p->similarity, t);
+    similarity(r, q) = p->similarity;
+  }
+  const AssignmentResult a = solve_assignment(cost);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int q = a.column_of_row[r];
+    if (q < 0) continue;
+    const double sim = similarity(static_cast<Eigen::Index>(r), q);
+    if (!(sim < t)) continue;  // a missing or rejected pair: Discover
+    const auto i = static_cast<std::size_t>(rows[r]);
+    result.proposed_anchor_of_object[i] = cols[static_cast<std::size_t>(q)];
+    result.similarity_of_object[i] = sim;
+    result.anchor_of_object[i] = cols[static_cast<std::size_t>(q)];
+  }
+}
+
+// The proposal of each object left to Discover: its most similar gated
+// anchor that no accepted pair took (the first on ties). By the optimality of
+// the assignment its similarity is at or above the threshold.
+void propose_the_rest(std::size_t n, std::size_t m, const std::vector<GatedPair>& sorted, AssociationResult& result) {
+  std::vector<char> taken(m, 0);
+  for (int j : result.anchor_of_object) {
+    if (j >= 0) taken[static_cast<std::size_t>(j)] = 1;
+  }
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool open = result.anchor_of_object[i] < 0;
+    for (; k < sorted.size() && sorted[k].object == static_cast<int>(i); ++k) {
+      const GatedPair& p = sorted[k];
+      if (!open || taken[static_cast<std::size_t>(p.anchor)]) continue;
+      if (result.proposed_anchor_of_object[i] < 0 || p.similarity < result.similarity_of_object[i]) {
+        result.proposed_anchor_of_object[i] = p.anchor;
+        result.similarity_of_object[i] = p.similarity;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+AssociationResult associate_gated(int objects, int anchors, std::span<const GatedPair> pairs,
+                                  const AssociationOptions& options) {
+  AssociationResult result;
+  const std::vector<GatedPair> sorted = checked_pairs(objects, anchors, pairs, options, result);
+  const auto n = static_cast<std::size_t>(objects);
+  const auto m = static_cast<std::size_t>(anchors);
+  if (options.method == AssociationMethod::kNearestNeighbour) {
+    nearest_neighbour(n, m, sorted, options, result);
+    return result;
+  }
+  // Components of the bipartite graph: objects are nodes 0..n-1, anchors
+  // n..n+m-1.
+  std::vector<int> parent(n + m);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int v) {
+    while (parent[static_cast<std::size_t>(v)] != v) {
+      parent[static_cast<std::size_t>(v)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(v)])];
+      v = parent[static_cast<std::size_t>(v)];
+    }
+    return v;
+  };
+  // A pair at or above the threshold costs as much as no pair: it joins no
+  // component.
+  for (const GatedPair& p : sorted) {
+    if (!(p.similarity < options.threshold)) continue;
+    const int a = root(p.object);
+    const int b = root(objects + p.anchor);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  std::vector<int> comp(n + m);
+  for (std::size_t v = 0; v < comp.size(); ++v) comp[v] = root(static_cast<int>(v));
+  // Rows, columns and pairs of each component, in increasing order.
+  std::vector<std::vector<int>> rows_of(n + m), cols_of(n + m);
+  std::vector<int> local_row(n), local_col(m);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& rows = rows_of[static_cast<std::size_t>(comp[i])];
+    local_row[i] = static_cast<int>(rows.size());
+    rows.push_back(static_cast<int>(i));
+  }
+  for (std::size_t j = 0; j < m; ++j) {
+    auto& cols = cols_of[static_cast<std::size_t>(comp[n + j])];
+    local_col[j] = static_cast<int>(cols.size());
+    cols.push_back(static_cast<int>(j));
+  }
+  std::vector<std::vector<const GatedPair*>> pairs_of(n + m);
+  for (const GatedPair& p : sorted) {
+    if (p.similarity < options.threshold) pairs_of[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)])].push_back(&p);
+  }
+  for (std::size_t c = 0; c < n + m; ++c) {
+    if (pairs_of[c].empty()) continue;
+    assign_block(rows_of[c], cols_of[c], local_row, local_col, pairs_of[c], options, result);
+  }
+  propose_the_rest(n, m, sorted, result);
+  return result;
+}
+
+AssociationResult associate_gated_dense(int objects, int anchors, std::span<const GatedPair> pairs,
+                                        const AssociationOptions& options) {
+  AssociationResult result;
+  const std::vector<GatedPair> sorted = checked_pairs(objects, anchors, pairs, options, result);
+  const auto n = static_cast<std::size_t>(objects);
+  const auto m = static_cast<std::size_t>(anchors);
+  if (options.method == AssociationMethod::kNearestNeighbour) {
+    nearest_neighbour(n, m, sorted, options, result);
+    return result;
+  }
+  if (n == 0 || m == 0) return result;
+  std::vector<int> rows(n), cols(m);
+  std::iota(rows.begin(), rows.end(), 0);
+  std::iota(cols.begin(), cols.end(), 0);
+  std::vector<const GatedPair*> all;
+  for (const GatedPair& p : sorted) all.push_back(&p);
+  assign_block(rows, cols, rows, cols, all, options, result);
+  propose_the_rest(n, m, sorted, result);
+  return result;
+}
+
 std::vector<int> gate_anchors(const std::vector<Eigen::Vector3d>& object_positions,
                               const std::vector<Eigen::Vector3d>& anchor_positions, double radius) {
   std::vector<int> out;
@@ -114,8 +312,16 @@ std::optional<OffsetEstimate> estimate_common_offset(const std::vector<Eigen::Ve
   };
   std::vector<Pair> pairs;
   const double r2 = options.max_offset * options.max_offset;
+  // Each object against the anchors near it (a planar grid), in anchor order.
+  PlanarGrid anchor_grid;
+  anchor_grid.build(anchors, options.max_offset);
+  std::vector<int> near;
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < m; ++j) {
+    near.clear();
+    anchor_grid.for_each_candidate(objects[i], [&](int j) { near.push_back(j); });
+    std::sort(near.begin(), near.end());
+    for (int jj : near) {
+      const auto j = static_cast<std::size_t>(jj);
       const int ci = object_classes[i];
       const int cj = anchor_classes[j];
       if (ci >= 0 && cj >= 0 && ci != cj) continue;
@@ -125,14 +331,23 @@ std::optional<OffsetEstimate> estimate_common_offset(const std::vector<Eigen::Ve
   }
   const double t2 = options.tolerance * options.tolerance;
   std::vector<int> last_vote(n, -1);
-  // Objects with a pair within the tolerance of `t`.
+  // The pairs' offsets in a grid of the tolerance's size: a vote looks only
+  // at the offsets near it.
+  std::vector<Eigen::Vector3d> offsets;
+  offsets.reserve(pairs.size());
+  for (const Pair& p : pairs) offsets.emplace_back(p.offset.x(), p.offset.y(), 0.0);
+  PlanarGrid offset_grid;
+  offset_grid.build(offsets, options.tolerance);
+  // Objects with a pair within the tolerance of `t` (a count, so the order in
+  // which the pairs are visited does not matter).
   auto support = [&](const Eigen::Vector2d& t, int vote) {
     int count = 0;
-    for (const Pair& p : pairs) {
-      if (last_vote[p.object] == vote || (p.offset - t).squaredNorm() > t2) continue;
+    offset_grid.for_each_candidate(Eigen::Vector3d(t.x(), t.y(), 0.0), [&](int k) {
+      const Pair& p = pairs[static_cast<std::size_t>(k)];
+      if (last_vote[p.object] == vote || (p.offset - t).squaredNorm() > t2) return;
       last_vote[p.object] = vote;
       ++count;
-    }
+    });
     return count;
   };
   int vote = 0;

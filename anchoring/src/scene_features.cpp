@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "anchoring/planar_grid.hpp"
 #include "features/pairwise_features.hpp"
 #include "features/unary_features.hpp"
 
@@ -37,9 +38,8 @@ pgm::CrfSchema scene_schema(std::vector<std::string> classes) {
 }
 
 void build_scene_graph(const features::Table& table, std::span<const features::OrientedBox> boxes,
-                       std::span<const Eigen::VectorXd> confidences, const SceneFeatureOptions& options,
+                       std::span<const Eigen::VectorXd> confidences, std::span<const std::pair<int, int>> edges,
                        pgm::CrfGraph& out) {
-  options.validate();
   if (!confidences.empty() && confidences.size() != boxes.size()) {
     throw std::invalid_argument("build_scene_graph: " + std::to_string(confidences.size()) +
                                 " confidence vectors for " + std::to_string(boxes.size()) + " boxes");
@@ -60,26 +60,38 @@ void build_scene_graph(const features::Table& table, std::span<const features::O
       node.confidence.assign(c.data(), c.data() + c.size());
     }
   }
-  const double r2 = options.context_range * options.context_range;
-  std::size_t e = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Map<const features::UnaryFeatureVector> ui(out.nodes[i].features.data());
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const Eigen::Vector2d d = boxes[i].center.head<2>() - boxes[j].center.head<2>();
-      if (!(d.squaredNorm() <= r2)) continue;
-      if (e == out.edges.size()) out.edges.emplace_back();
-      pgm::CrfEdge& edge = out.edges[e++];
-      edge.first = static_cast<int>(i);
-      edge.second = static_cast<int>(j);
-      edge.type = 0;
-      const Eigen::Map<const features::UnaryFeatureVector> uj(out.nodes[j].features.data());
-      const features::PairwiseFeatureVector f =
-          features::pairwise_features(boxes[i], ui, boxes[j], uj, table);
-      edge.features.resize(kP);
-      std::copy(f.data() + 1, f.data() + 1 + kP, edge.features.begin());
+  out.edges.resize(edges.size());
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const auto [i, j] = edges[e];
+    if (i < 0 || j <= i || static_cast<std::size_t>(j) >= n) {
+      throw std::invalid_argument("build_scene_graph: edge " + std::to_string(e) + " (" + std::to_string(i) + ", " +
+                                  std::to_string(j) + ") is not a pair i < j of the " + std::to_string(n) + " boxes");
     }
+    pgm::CrfEdge& edge = out.edges[e];
+    edge.first = i;
+    edge.second = j;
+    edge.type = 0;
+    const auto bi = static_cast<std::size_t>(i);
+    const auto bj = static_cast<std::size_t>(j);
+    const Eigen::Map<const features::UnaryFeatureVector> ui(out.nodes[bi].features.data());
+    const Eigen::Map<const features::UnaryFeatureVector> uj(out.nodes[bj].features.data());
+    const features::PairwiseFeatureVector f = features::pairwise_features(boxes[bi], ui, boxes[bj], uj, table);
+    edge.features.resize(kP);
+    std::copy(f.data() + 1, f.data() + 1 + kP, edge.features.begin());
   }
-  out.edges.resize(e);
+}
+
+void build_scene_graph(const features::Table& table, std::span<const features::OrientedBox> boxes,
+                       std::span<const Eigen::VectorXd> confidences, const SceneFeatureOptions& options,
+                       pgm::CrfGraph& out) {
+  options.validate();
+  std::vector<Eigen::Vector3d> centres;
+  centres.reserve(boxes.size());
+  for (const auto& b : boxes) centres.push_back(b.center);
+  PlanarGrid grid;
+  std::vector<std::pair<int, int>> edges;
+  pairs_within(centres, options.context_range, grid, edges);
+  build_scene_graph(table, boxes, confidences, edges, out);
 }
 
 pgm::CrfGraph build_scene_graph(const features::Table& table,

@@ -13,52 +13,57 @@ void SceneGraphOptions::validate() const {
   }
 }
 
-SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
-                             const std::vector<bool>& tracked, const SceneGraphOptions& options) {
+void SceneGraphBuilder::build(std::span<const Eigen::Vector3d> positions, std::span<const char> tracked,
+                              const SceneGraphOptions& options, SceneGraph& out) {
   options.validate();
   if (positions.size() != tracked.size()) {
-    throw std::invalid_argument("scene graph: " + std::to_string(positions.size()) +
-                                " positions but " + std::to_string(tracked.size()) + " states");
+    throw std::invalid_argument("scene graph: " + std::to_string(positions.size()) + " positions but " +
+                                std::to_string(tracked.size()) + " states");
   }
-  const double r2 = options.context_range * options.context_range;
-  auto within = [r2](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return (a.head<2>() - b.head<2>()).squaredNorm() <= r2;
-  };
   const std::size_t n = positions.size();
-  SceneGraph sg;
-  std::vector<char> in_graph(n, 0);
+  const double range = options.context_range;
+  out.anchor_of_node.clear();
+  in_graph_.assign(n, 0);
   for (std::size_t a = 0; a < n; ++a) {
     if (tracked[a]) {
-      in_graph[a] = 1;
-      sg.anchor_of_node.push_back(static_cast<int>(a));
+      in_graph_[a] = 1;
+      out.anchor_of_node.push_back(static_cast<int>(a));
     }
   }
   // Breadth-first growth: every node that joins may pull in further
-  // untracked anchors within range of it.
-  for (std::size_t head = 0; head < sg.anchor_of_node.size(); ++head) {
-    const Eigen::Vector3d& p = positions[static_cast<std::size_t>(sg.anchor_of_node[head])];
-    for (std::size_t a = 0; a < n; ++a) {
-      if (in_graph[a]) continue;
-      if (within(positions[a], p)) {
-        in_graph[a] = 1;
-        sg.anchor_of_node.push_back(static_cast<int>(a));
+  // untracked anchors within range of it, in index order.
+  if (out.anchor_of_node.size() < n) {
+    anchors_grid_.build(positions, range);
+    for (std::size_t head = 0; head < out.anchor_of_node.size(); ++head) {
+      anchors_grid_.within(positions[static_cast<std::size_t>(out.anchor_of_node[head])], range, near_);
+      for (int a : near_) {
+        if (in_graph_[static_cast<std::size_t>(a)]) continue;
+        in_graph_[static_cast<std::size_t>(a)] = 1;
+        out.anchor_of_node.push_back(a);
       }
     }
   }
-  const int nodes = sg.num_nodes();
-  sg.graph = SceneGraphStructure(static_cast<std::size_t>(nodes));
-  for (int i = 0; i < nodes; ++i) sg.graph[static_cast<std::size_t>(i)].anchor = sg.anchor_of_node[static_cast<std::size_t>(i)];
-  for (int i = 0; i < nodes; ++i) {
-    const Eigen::Vector3d& pi = positions[static_cast<std::size_t>(sg.anchor_of_node[static_cast<std::size_t>(i)])];
-    for (int j = i + 1; j < nodes; ++j) {
-      const Eigen::Vector3d& pj = positions[static_cast<std::size_t>(sg.anchor_of_node[static_cast<std::size_t>(j)])];
-      if (within(pi, pj)) {
-        sg.edges.emplace_back(i, j);
-        boost::add_edge(static_cast<std::size_t>(i), static_cast<std::size_t>(j), sg.graph);
-      }
-    }
+  node_positions_.resize(out.anchor_of_node.size());
+  for (std::size_t i = 0; i < out.anchor_of_node.size(); ++i) {
+    node_positions_[i] = positions[static_cast<std::size_t>(out.anchor_of_node[i])];
   }
+  pairs_within(node_positions_, range, nodes_grid_, out.edges);
+}
+
+SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
+                             const std::vector<bool>& tracked, const SceneGraphOptions& options) {
+  const std::vector<char> states(tracked.begin(), tracked.end());
+  SceneGraphBuilder builder;
+  SceneGraph sg;
+  builder.build(positions, states, options, sg);
   return sg;
+}
+
+SceneGraphStructure to_boost_graph(const SceneGraph& graph) {
+  SceneGraphStructure g(static_cast<std::size_t>(graph.num_nodes()));
+  for (int i = 0; i < graph.num_nodes(); ++i) g[static_cast<std::size_t>(i)].anchor = graph.anchor_of_node[static_cast<std::size_t>(i)];
+  for (const auto& [u, v] : graph.edges) boost::add_edge(static_cast<std::size_t>(u), static_cast<std::size_t>(v), g);
+  return g;
 }
 
 }  // namespace anchoring

@@ -1,5 +1,6 @@
 #include "anchoring/world_model.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace anchoring {
@@ -16,30 +17,31 @@ std::string WorldModel::make_symbol(int category) {
   const std::string base = known ? categories_[slot] : std::string("object");
   for (;;) {
     std::string symbol = base + std::to_string(++symbol_counters_[slot]);
-    if (find_symbol(symbol) < 0) return symbol;
+    if (!has_symbol(symbol)) return symbol;
   }
 }
 
 int WorldModel::add(Anchor anchor, int category_for_symbol) {
   if (anchor.symbol.empty()) {
     anchor.symbol = make_symbol(category_for_symbol);
-  } else if (find_symbol(anchor.symbol) >= 0) {
+  } else if (has_symbol(anchor.symbol)) {
     throw std::invalid_argument("world model: symbol \"" + anchor.symbol + "\" is already in use");
   }
   anchor.id = next_id_++;
+  symbols_.insert(anchor.symbol);
   anchors_.push_back(std::move(anchor));
   return size() - 1;
 }
 
 void WorldModel::remove(int index) {
+  symbols_.erase(anchors_[static_cast<std::size_t>(index)].symbol);
   anchors_.erase(anchors_.begin() + index);
 }
 
 int WorldModel::find_id(AnchorId id) const {
-  for (int i = 0; i < size(); ++i) {
-    if (anchors_[static_cast<std::size_t>(i)].id == id) return i;
-  }
-  return -1;
+  const auto it = std::lower_bound(anchors_.begin(), anchors_.end(), id,
+                                   [](const Anchor& a, AnchorId v) { return a.id < v; });
+  return it != anchors_.end() && it->id == id ? static_cast<int>(it - anchors_.begin()) : -1;
 }
 
 int WorldModel::find_symbol(std::string_view symbol) const {

@@ -27,3 +27,7 @@ ca_add_test(NAME anchoring_evaluation_test SOURCES evaluation_test.cpp LIBS anch
 target_compile_definitions(anchoring_evaluation_test PRIVATE ANCHORING_APP="$<TARGET_FILE:anchoring_app>")
 add_dependencies(anchoring_evaluation_test anchoring_app)
 ca_add_test(NAME anchoring_pipeline_training_test SOURCES pipeline_training_test.cpp LIBS anchoring::anchoring)
+ca_add_test(NAME anchoring_frame_path_test SOURCES frame_path_test.cpp LIBS anchoring::anchoring)
+if(CA_WITH_PCL)
+  target_compile_definitions(anchoring_frame_path_test PRIVATE CA_HAVE_PCL)
+endif()

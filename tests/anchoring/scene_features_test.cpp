@@ -140,10 +140,10 @@ TEST(SceneFeatures, ConfidencesAreCopiedAndTheirCountChecked) {
   const auto boxes = three_boxes();
   std::vector<Eigen::VectorXd> conf(3, Eigen::Vector2d(0.7, 0.3));
   pgm::CrfGraph g;
-  build_scene_graph(l_table(), boxes, conf, {}, g);
+  build_scene_graph(l_table(), boxes, conf, SceneFeatureOptions{}, g);
   EXPECT_EQ(g.nodes[2].confidence, (std::vector<double>{0.7, 0.3}));
   conf.pop_back();
-  EXPECT_THROW(build_scene_graph(l_table(), boxes, conf, {}, g), std::invalid_argument);
+  EXPECT_THROW(build_scene_graph(l_table(), boxes, conf, SceneFeatureOptions{}, g), std::invalid_argument);
   SceneFeatureOptions bad;
   bad.context_range = -1.0;
   EXPECT_THROW(build_scene_graph(l_table(), boxes, {}, bad, g), std::invalid_argument);

@@ -21,9 +21,10 @@ TEST(SceneGraph, OutOfViewAnchorJoinsThroughAChainOfNearbyAnchors) {
   const SceneGraph g = build_scene_graph(p, tracked, {.context_range = 0.5});
   EXPECT_EQ(g.anchor_of_node, (std::vector<int>{0, 1, 2, 3}));
   EXPECT_EQ(g.edges, (std::vector<std::pair<int, int>>{{0, 1}, {1, 2}, {2, 3}}));
-  EXPECT_EQ(boost::num_vertices(g.graph), 4u);
-  EXPECT_EQ(boost::num_edges(g.graph), 3u);
-  EXPECT_EQ(g.graph[3].anchor, 3);
+  const SceneGraphStructure bg = to_boost_graph(g);
+  EXPECT_EQ(boost::num_vertices(bg), 4u);
+  EXPECT_EQ(boost::num_edges(bg), 3u);
+  EXPECT_EQ(bg[3].anchor, 3);
 }
 
 TEST(SceneGraph, OutOfViewAnchorStaysOutWhenTheChainIsBroken) {

@@ -151,6 +151,14 @@ struct AnchoringOptions {
   /// Use the recogniser's track ids. When false every detection is treated
   /// as untracked input (the paper's "no tracking" mode).
   bool use_track_ids = true;
+  /// Run every frame through the all-pairs reference computations instead
+  /// of the fast path: the full similarity matrix over the gating region and
+  /// its single assignment, the scene graph from the test of every pair, and
+  /// the CRF through pgm::FactorGraph. The decisions are the same (a test
+  /// compares both on the default dataset); the cost per frame grows with
+  /// the square (association, graph) and with allocations per factor. For
+  /// checking the fast path, not for use.
+  bool dense_reference = false;
   /// Throws pgm::OptionsError naming the bad field.
   void validate() const;
 };
@@ -240,9 +248,12 @@ class AnchoringSystem {
  private:
   void joint_recognition(const Frame& frame, FrameResult& result);
   void update_track_category(Anchor& a, int label, const Eigen::VectorXd& distribution) const;
-  /// Per anchor index: whether its box is in full view and not hidden behind
-  /// a closer detection of `frame`.
-  std::vector<char> visible_anchors(const Frame& frame) const;
+  const CameraIntrinsics& view_camera() const;
+  /// The rectangles the frame's detections project to (detection_rects_).
+  void project_detections(const Frame& frame);
+  /// Whether the anchor's box is in full view and not hidden behind a closer
+  /// detection (after project_detections for this frame).
+  bool anchor_visible(const Frame& frame, const Anchor& anchor) const;
   void merge_duplicates(const Frame& frame, std::int64_t frame_index, FrameResult& result);
   static std::uint64_t pair_key(AnchorId a, AnchorId b);
 
@@ -263,7 +274,23 @@ class AnchoringSystem {
   Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();
   std::optional<Eigen::Vector3d> drift_camera_;
   // Scratch storage reused across frames.
+  std::vector<std::pair<TrackId, int>> by_track_, by_last_track_;
+  PlanarGrid untracked_grid_;
+  std::vector<int> near_;
+  std::vector<GatedPair> gated_pairs_;
+  std::vector<std::array<double, 5>> detection_rects_;  // u0, v0, u1, v1, depth
+  PlanarGrid merge_grid_;
+  std::vector<Eigen::Vector3d> merge_positions_;
+  std::vector<std::pair<int, int>> merge_pairs_;
+  std::vector<Eigen::Vector3d> positions_;
+  std::vector<char> tracked_;
+  SceneGraphBuilder scene_graph_builder_;
+  SceneGraph scene_graph_;
   pgm::CrfGraph crf_graph_;
+  std::optional<pgm::PairwiseInstantiator> instantiator_;
+  pgm::PairwiseModel pairwise_;
+  std::vector<Eigen::VectorXd> node_distributions_;
+  std::vector<Eigen::VectorXd> anchor_distributions_;
   std::vector<features::OrientedBox> node_boxes_;
   std::vector<Eigen::VectorXd> node_confidences_;
 };
@@ -274,6 +301,11 @@ class AnchoringSystem {
 nlohmann::json to_json(const Event& e, const std::vector<std::string>& categories);
 /// The world model as JSON: one object per anchor with every Section 4.2 field.
 nlohmann::json to_json(const WorldModel& world);
+
+/// The same on the pairwise form, into `out` (reusing its vectors): the
+/// same numbers as on the FactorGraph the model was flattened from.
+void conditional_distributions(const pgm::PairwiseModel& model, const pgm::Assignment& assignment,
+                               std::vector<Eigen::VectorXd>& out);
 
 /// Conditional distribution of every variable of `graph` given the others at
 /// `assignment` (P(y_i = l | y_-i), exact for any factor graph): the

@@ -5,6 +5,7 @@
 // neighbour baseline of Fig. 6.
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,6 +48,43 @@ struct AssociationResult {
 /// (< 0: same object). Rows are new objects, columns nearby untracked anchors;
 /// either may be empty. Throws AssignmentError on non-finite entries.
 AssociationResult associate(const Eigen::MatrixXd& similarity, const AssociationOptions& options = {});
+
+/// One object-anchor pair inside the gating region, with s(x, a).
+struct GatedPair {
+  int object = 0;
+  int anchor = 0;
+  double similarity = 0.0;
+};
+
+/// Algorithm 1 on the gated pairs alone: `objects` new objects, `anchors`
+/// candidate anchors, and s(x, a) of each pair within the gating region; a
+/// pair that is not listed (outside the gate) is never proposed.
+///
+/// The assignment gives every pair the cost min(s, threshold), and a missing
+/// pair the threshold: the cost of leaving an object to Discover. It thus
+/// chooses the accepted pairs that maximise the summed margin
+/// (threshold - s), the gated global-nearest-neighbour rule of multi-target
+/// tracking. Pairs at or above the threshold cost the same as no pair, so
+/// the problem splits exactly into the connected components of the
+/// bipartite graph of the pairs below the threshold, and the Hungarian
+/// method runs on each component by itself (the cost grows with the
+/// components, not with objects x anchors). An object left to Discover
+/// reports as its proposal its most similar gated anchor that no accepted
+/// pair took (at or above the threshold, by the optimality of the
+/// assignment), or none (-1, NaN).
+///
+/// The nearest-neighbour method takes, for each object in turn, its most
+/// similar free gated anchor. Throws AssignmentError on a non-finite
+/// similarity and std::invalid_argument on an index out of range or a
+/// repeated pair.
+AssociationResult associate_gated(int objects, int anchors, std::span<const GatedPair> pairs,
+                                  const AssociationOptions& options = {});
+
+/// The same problem as one assignment over the whole objects x anchors
+/// matrix, without the split into components: the reference that
+/// associate_gated is tested against (same accepted pairs up to ties).
+AssociationResult associate_gated_dense(int objects, int anchors, std::span<const GatedPair> pairs,
+                                        const AssociationOptions& options = {});
 
 /// The gating region: indices of the candidate anchors (positions in
 /// `anchor_positions`) that lie within `radius` metres of at least one object

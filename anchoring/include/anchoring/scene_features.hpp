@@ -18,6 +18,7 @@
 
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,6 +55,14 @@ pgm::CrfSchema scene_schema(std::vector<std::string> classes);
 /// allocate. Throws std::invalid_argument for a confidence count mismatch.
 void build_scene_graph(const features::Table& table, std::span<const features::OrientedBox> boxes,
                        std::span<const Eigen::VectorXd> confidences, const SceneFeatureOptions& options,
+                       pgm::CrfGraph& out);
+
+/// As above, with the edges given instead of found: `edges` are pairs
+/// (i, j) of box indices, i < j (a SceneGraph's edges), each becoming an edge
+/// (first = i, second = j) in that order. Throws std::invalid_argument for a
+/// confidence count mismatch or a pair out of range or not ordered.
+void build_scene_graph(const features::Table& table, std::span<const features::OrientedBox> boxes,
+                       std::span<const Eigen::VectorXd> confidences, std::span<const std::pair<int, int>> edges,
                        pgm::CrfGraph& out);
 
 /// Convenience: a new graph.

@@ -5,11 +5,14 @@
 // of view but near observed ones); an edge between every pair of nodes within
 // the context range of each other (horizontal centroid distance).
 
+#include <span>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 #include <boost/graph/adjacency_list.hpp>
+
+#include "anchoring/planar_grid.hpp"
 
 namespace anchoring {
 
@@ -26,16 +29,8 @@ struct SceneGraphOptions {
   void validate() const;
 };
 
-/// Node property: the anchor a node stands for (index into the caller's list).
-struct SceneNode {
-  int anchor = -1;
-};
-
-using SceneGraphStructure =
-    boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, SceneNode>;
-
+/// The scene graph: its nodes (anchors) and its context edges.
 struct SceneGraph {
-  SceneGraphStructure graph;
   /// Node index -> anchor index; tracked anchors first (in input order), then
   /// untracked anchors in the order they joined.
   std::vector<int> anchor_of_node;
@@ -46,9 +41,41 @@ struct SceneGraph {
   int num_edges() const { return static_cast<int>(edges.size()); }
 };
 
+/// Builds scene graphs frame after frame, reusing its storage and that of
+/// the graph it fills: a graph of the same size is rebuilt without
+/// allocating. The nodes and edges come from a planar grid, in time linear in
+/// the anchors plus the edges; the result is the same as testing every pair
+/// (tested against that).
+class SceneGraphBuilder {
+ public:
+  /// `tracked[a]` != 0 for a tracked anchor; std::invalid_argument when the
+  /// lengths differ.
+  void build(std::span<const Eigen::Vector3d> positions, std::span<const char> tracked,
+             const SceneGraphOptions& options, SceneGraph& out);
+
+ private:
+  PlanarGrid anchors_grid_;
+  PlanarGrid nodes_grid_;
+  std::vector<char> in_graph_;
+  std::vector<int> near_;
+  std::vector<Eigen::Vector3d> node_positions_;
+};
+
 /// Builds the scene graph over anchors with centroids `positions` and states
 /// `tracked` (same length; std::invalid_argument otherwise).
 SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
                              const std::vector<bool>& tracked, const SceneGraphOptions& options = {});
+
+/// Node property of the Boost.Graph form: the anchor a node stands for.
+struct SceneNode {
+  int anchor = -1;
+};
+using SceneGraphStructure =
+    boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, SceneNode>;
+
+/// The scene graph as a Boost.Graph (node i = node i, its anchor as the node
+/// property), for Boost's graph algorithms; the frame pipeline does not build
+/// it.
+SceneGraphStructure to_boost_graph(const SceneGraph& graph);
 
 }  // namespace anchoring

@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include "anchoring/anchor.hpp"
@@ -32,19 +33,26 @@ class WorldModel {
   bool empty() const { return anchors_.empty(); }
   Anchor& operator[](int i) { return anchors_[static_cast<std::size_t>(i)]; }
   const Anchor& operator[](int i) const { return anchors_[static_cast<std::size_t>(i)]; }
+  /// Mutable access to the anchors' state; an anchor's id and symbol must
+  /// not be changed through it (the model indexes both).
   std::vector<Anchor>& anchors() { return anchors_; }
   const std::vector<Anchor>& anchors() const { return anchors_; }
 
-  /// Index of the anchor with this id or symbol, -1 when none (linear scan;
-  /// for the boundary, not for inner loops).
+  /// Index of the anchor with this id, -1 when none. Anchors are kept in
+  /// increasing id order, so this is a binary search.
   int find_id(AnchorId id) const;
+  /// Index of the anchor with this symbol, -1 when none (linear scan; for the
+  /// boundary, not for inner loops).
   int find_symbol(std::string_view symbol) const;
+  /// Whether an anchor has this symbol (a hash lookup).
+  bool has_symbol(const std::string& symbol) const { return symbols_.count(symbol) != 0; }
 
  private:
   std::string make_symbol(int category);
 
   std::vector<std::string> categories_;
   std::vector<Anchor> anchors_;
+  std::unordered_set<std::string> symbols_;
   std::vector<int> symbol_counters_;  // one per category, plus one for "object"
   AnchorId next_id_ = 0;
 };

@@ -1,0 +1,80 @@
+#pragma once
+// Points of the horizontal plane bucketed in square cells, so that the pairs
+// of points within a distance are found in time linear in the points plus
+// the pairs, not in the number of all pairs. The frame pipeline uses it for
+// the scene graph's context edges, the gating of new objects against
+// untracked anchors, the drift estimate and the duplicate search.
+//
+// A grid is built with a cell side no smaller than the search radius, so
+// every point within the radius of a query lies in the 3 x 3 cells around the
+// query's cell; the caller still tests the exact distance of each candidate.
+// Storage is kept from one build to the next: rebuilding a grid of the same
+// size does not allocate.
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace anchoring {
+
+class PlanarGrid {
+ public:
+  /// Buckets `points` (the x and y of each) in cells of side at least
+  /// `radius` (> 0 or 0; 0 and non-finite radii use one cell side of 1 m,
+  /// still exact since candidates are only a superset). Points with a
+  /// non-finite coordinate are left out of every query.
+  void build(std::span<const Eigen::Vector3d> points, double radius);
+
+  /// Calls `f(index)` for every point of the grid in the 3 x 3 cells around
+  /// `p`, in increasing index order within each cell and cells in a fixed
+  /// order (not globally sorted). A superset of the points within the radius
+  /// given to build().
+  template <class F>
+  void for_each_candidate(const Eigen::Vector3d& p, F&& f) const {
+    if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) return;
+    const std::int64_t cx = cell_of(p.x());
+    const std::int64_t cy = cell_of(p.y());
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      // The three cells of one column are adjacent in the cell order.
+      const auto [lo, hi] = range_of(cx + dx, cy - 1, cy + 1);
+      for (std::size_t k = lo; k < hi; ++k) f(order_[k]);
+    }
+  }
+
+  /// Indices of the grid's points within `radius` (horizontal distance
+  /// <= radius) of `p`, sorted increasingly, into `out` (cleared first).
+  void within(const Eigen::Vector3d& p, double radius, std::vector<int>& out) const;
+
+ private:
+  std::int64_t cell_of(double v) const;
+  static std::uint64_t key(std::int64_t cx, std::int64_t cy);
+  /// Positions in order_ of the points in column cx, rows cy0..cy1.
+  std::pair<std::size_t, std::size_t> range_of(std::int64_t cx, std::int64_t cy0, std::int64_t cy1) const;
+
+  double cell_ = 1.0;
+  std::span<const Eigen::Vector3d> points_;
+  std::vector<int> order_;  // point indices sorted by (cell, index), cells column by column
+  // Dense form, when the occupied cells' bounding box is small (the usual
+  // case): the box's cells column by column, start_[c] the first entry of
+  // cell c in order_ (one past the end at start_[cells]).
+  bool dense_ = false;
+  std::int64_t x0_ = 0, y0_ = 0, nx_ = 0, ny_ = 0;
+  std::vector<std::int64_t> cell_index_;  // per point, its dense cell (-1: left out)
+  std::vector<std::size_t> start_;
+  // Sparse form otherwise: the sorted cell keys, one per entry of order_.
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::pair<std::uint64_t, int>> scratch_;
+};
+
+/// The pairs (i, j), i < j, of `points` whose horizontal distance is
+/// <= `radius`, sorted lexicographically, into `out` (cleared first). The
+/// same pairs as the test of every pair, in the same order. `grid` is scratch
+/// storage reused across calls.
+void pairs_within(std::span<const Eigen::Vector3d> points, double radius, PlanarGrid& grid,
+                  std::vector<std::pair<int, int>>& out);
+
+}  // namespace anchoring

@@ -1,0 +1,131 @@
+#include "anchoring/planar_grid.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace anchoring {
+namespace {
+
+constexpr std::int64_t kCellLimit = std::int64_t{1} << 30;
+constexpr std::int64_t kCellOffset = std::int64_t{1} << 31;
+
+}  // namespace
+
+std::int64_t PlanarGrid::cell_of(double v) const {
+  const double c = std::floor(v / cell_);
+  if (c < static_cast<double>(-kCellLimit)) return -kCellLimit;
+  if (c > static_cast<double>(kCellLimit)) return kCellLimit;
+  return static_cast<std::int64_t>(c);
+}
+
+std::uint64_t PlanarGrid::key(std::int64_t cx, std::int64_t cy) {
+  return (static_cast<std::uint64_t>(cx + kCellOffset) << 32) | static_cast<std::uint64_t>(cy + kCellOffset);
+}
+
+void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius) {
+  // A side slightly above the radius: two points within the radius then
+  // differ by at most one cell in x and in y despite the rounding of v / cell.
+  cell_ = radius > 0.0 && std::isfinite(radius) ? radius * (1.0 + 1e-6) : 1.0;
+  points_ = points;
+  // The occupied cells' bounding box.
+  std::int64_t x0 = std::numeric_limits<std::int64_t>::max(), y0 = x0;
+  std::int64_t x1 = std::numeric_limits<std::int64_t>::min(), y1 = x1;
+  std::size_t finite = 0;
+  for (const Eigen::Vector3d& p : points) {
+    if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) continue;
+    const std::int64_t cx = cell_of(p.x());
+    const std::int64_t cy = cell_of(p.y());
+    x0 = std::min(x0, cx);
+    x1 = std::max(x1, cx);
+    y0 = std::min(y0, cy);
+    y1 = std::max(y1, cy);
+    ++finite;
+  }
+  const std::int64_t limit = 4 * static_cast<std::int64_t>(finite) + 64;
+  dense_ = finite == 0 || ((x1 - x0 + 1) <= limit && (y1 - y0 + 1) <= limit && (x1 - x0 + 1) * (y1 - y0 + 1) <= limit);
+  if (dense_) {
+    // A counting sort of the points by cell: indices stay increasing within
+    // each cell.
+    x0_ = finite == 0 ? 0 : x0;
+    y0_ = finite == 0 ? 0 : y0;
+    nx_ = finite == 0 ? 0 : x1 - x0 + 1;
+    ny_ = finite == 0 ? 0 : y1 - y0 + 1;
+    start_.assign(static_cast<std::size_t>(nx_ * ny_) + 1, 0);
+    cell_index_.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d& p = points[i];
+      if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) {
+        cell_index_[i] = -1;
+        continue;
+      }
+      const std::int64_t c = (cell_of(p.x()) - x0_) * ny_ + (cell_of(p.y()) - y0_);
+      cell_index_[i] = c;
+      ++start_[static_cast<std::size_t>(c) + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    order_.resize(finite);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (cell_index_[i] < 0) continue;
+      order_[start_[static_cast<std::size_t>(cell_index_[i])]++] = static_cast<int>(i);
+    }
+    // Each start_[c] now holds the end of cell c: shift back by one cell.
+    for (std::size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
+    start_[0] = 0;
+    return;
+  }
+  scratch_.clear();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& p = points[i];
+    if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) continue;
+    scratch_.emplace_back(key(cell_of(p.x()), cell_of(p.y())), static_cast<int>(i));
+  }
+  std::sort(scratch_.begin(), scratch_.end());
+  keys_.resize(scratch_.size());
+  order_.resize(scratch_.size());
+  for (std::size_t k = 0; k < scratch_.size(); ++k) {
+    keys_[k] = scratch_[k].first;
+    order_[k] = scratch_[k].second;
+  }
+}
+
+std::pair<std::size_t, std::size_t> PlanarGrid::range_of(std::int64_t cx, std::int64_t cy0, std::int64_t cy1) const {
+  if (dense_) {
+    const std::int64_t x = cx - x0_;
+    if (x < 0 || x >= nx_) return {0, 0};
+    const std::int64_t lo = std::max<std::int64_t>(cy0 - y0_, 0);
+    const std::int64_t hi = std::min<std::int64_t>(cy1 - y0_, ny_ - 1);
+    if (lo > hi) return {0, 0};
+    return {start_[static_cast<std::size_t>(x * ny_ + lo)], start_[static_cast<std::size_t>(x * ny_ + hi + 1)]};
+  }
+  const auto lo = std::lower_bound(keys_.begin(), keys_.end(), key(cx, cy0));
+  const auto hi = std::upper_bound(lo, keys_.end(), key(cx, cy1));
+  return {static_cast<std::size_t>(lo - keys_.begin()), static_cast<std::size_t>(hi - keys_.begin())};
+}
+
+void PlanarGrid::within(const Eigen::Vector3d& p, double radius, std::vector<int>& out) const {
+  out.clear();
+  const double r2 = radius * radius;
+  for_each_candidate(p, [&](int j) {
+    if ((points_[static_cast<std::size_t>(j)].head<2>() - p.head<2>()).squaredNorm() <= r2) out.push_back(j);
+  });
+  std::sort(out.begin(), out.end());
+}
+
+void pairs_within(std::span<const Eigen::Vector3d> points, double radius, PlanarGrid& grid,
+                  std::vector<std::pair<int, int>>& out) {
+  out.clear();
+  grid.build(points, radius);
+  const double r2 = radius * radius;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::size_t first = out.size();
+    const Eigen::Vector3d& p = points[i];
+    grid.for_each_candidate(p, [&](int j) {
+      if (j > static_cast<int>(i) && (points[static_cast<std::size_t>(j)].head<2>() - p.head<2>()).squaredNorm() <= r2) {
+        out.emplace_back(static_cast<int>(i), j);
+      }
+    });
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+  }
+}
+
+}  // namespace anchoring
