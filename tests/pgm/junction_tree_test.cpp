@@ -22,6 +22,14 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::filesystem::path kReference = std::filesystem::path(CA_SHARED_DIR) / "data/pgm-reference";
 
+// Half a unit in the last place of x printed with `digits` significant
+// digits: how far a correctly rounded reference value can be from the exact
+// one (0 for an exact zero).
+double half_unit(double x, int digits) {
+  if (x == 0.0) return 0.0;
+  return 0.5 * std::pow(10.0, std::floor(std::log10(std::abs(x))) - (digits - 1));
+}
+
 // Random tables on the given scopes plus a unary on every variable.
 // `zero_probability` of each entry being a hard zero.
 FactorGraph random_model(std::mt19937& rng, const std::vector<int>& cards,
@@ -416,14 +424,16 @@ TEST(JunctionTreeReference, MatchesTheUaiCompetitionSolutions) {
     JunctionTree::Options o;
     o.factor_beliefs = false;
     const MarginalResult r = JunctionTree(o).solve_marginals(g);
-    // The reference files carry 6 significant digits.
-    EXPECT_NEAR(*r.log_z / std::log(10.0), pr.log10_z, 1e-4 * std::abs(pr.log10_z));
-    double worst = 0.0;
+    // The reference files carry 6 significant digits: exact values are within
+    // half a unit of their last digit (plus our round-off).
+    EXPECT_NEAR(*r.log_z / std::log(10.0), pr.log10_z, half_unit(pr.log10_z, 6) + 1e-12);
     for (VarIndex v = 0; v < g.num_variables(); ++v) {
-      worst = std::max(worst, (r.variable_beliefs[static_cast<std::size_t>(v)] -
-                               mar.marginals[static_cast<std::size_t>(v)]).abs().maxCoeff());
+      const auto vi = static_cast<std::size_t>(v);
+      for (Eigen::Index a = 0; a < mar.marginals[vi].size(); ++a) {
+        EXPECT_NEAR(r.variable_beliefs[vi][a], mar.marginals[vi][a], half_unit(mar.marginals[vi][a], 6) + 1e-12)
+            << "variable " << v << " label " << a;
+      }
     }
-    EXPECT_LT(worst, 2e-6);
   }
 }
 
@@ -448,8 +458,9 @@ TEST(JunctionTreeReference, MatchesTheLibdaiExactMarginals) {
     const auto it = std::find(m.labels.begin(), m.labels.end(), label);
     ASSERT_NE(it, m.labels.end());
     const auto& b = r.variable_beliefs[static_cast<std::size_t>(it - m.labels.begin())];
-    EXPECT_NEAR(b[0], p0, 6e-4) << "x" << label;
-    EXPECT_NEAR(b[1], p1, 6e-4) << "x" << label;
+    // libDAI prints 4 significant digits.
+    EXPECT_NEAR(b[0], p0, half_unit(p0, 4) + 1e-12) << "x" << label;
+    EXPECT_NEAR(b[1], p1, half_unit(p1, 4) + 1e-12) << "x" << label;
     ++checked;
   }
   EXPECT_EQ(checked, 16);
