@@ -25,24 +25,33 @@ std::uint64_t PlanarGrid::key(std::int64_t cx, std::int64_t cy) {
 void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius) {
   // A side slightly above the radius: two points within the radius then
   // differ by at most one cell in x and in y despite the rounding of v / cell.
-  cell_ = radius > 0.0 && std::isfinite(radius) ? radius * (1.0 + 1e-6) : 1.0;
+  const double side = radius > 0.0 && std::isfinite(radius) ? radius * (1.0 + 1e-6) : 1.0;
   points_ = points;
-  // The occupied cells' bounding box.
-  std::int64_t x0 = std::numeric_limits<std::int64_t>::max(), y0 = x0;
-  std::int64_t x1 = std::numeric_limits<std::int64_t>::min(), y1 = x1;
+  // The points' bounding box.
+  double bx0 = std::numeric_limits<double>::infinity(), by0 = bx0;
+  double bx1 = -bx0, by1 = -bx0;
   std::size_t finite = 0;
   for (const Eigen::Vector3d& p : points) {
     if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) continue;
-    const std::int64_t cx = cell_of(p.x());
-    const std::int64_t cy = cell_of(p.y());
-    x0 = std::min(x0, cx);
-    x1 = std::max(x1, cx);
-    y0 = std::min(y0, cy);
-    y1 = std::max(y1, cy);
+    bx0 = std::min(bx0, p.x());
+    bx1 = std::max(bx1, p.x());
+    by0 = std::min(by0, p.y());
+    by1 = std::max(by1, p.y());
     ++finite;
   }
-  const std::int64_t limit = 4 * static_cast<std::int64_t>(finite) + 64;
-  dense_ = finite == 0 || ((x1 - x0 + 1) <= limit && (y1 - y0 + 1) <= limit && (x1 - x0 + 1) * (y1 - y0 + 1) <= limit);
+  // The dense form needs at most a few cells per point. When the radius
+  // would give more, larger cells (at most 8 radii: a query then sees a few
+  // times more candidates) keep it dense; beyond that, the sparse form.
+  const auto limit = static_cast<double>(4 * finite + 64);
+  auto cells = [&](double c) {
+    return (std::floor(bx1 / c) - std::floor(bx0 / c) + 1.0) * (std::floor(by1 / c) - std::floor(by0 / c) + 1.0);
+  };
+  cell_ = side;
+  while (finite > 0 && cells(cell_) > limit && cell_ * 1.5 <= 8.0 * side) cell_ *= 1.5;
+  dense_ = finite == 0 || cells(cell_) <= limit;
+  if (!dense_) cell_ = side;
+  const std::int64_t x0 = finite == 0 ? 0 : cell_of(bx0), x1 = finite == 0 ? 0 : cell_of(bx1);
+  const std::int64_t y0 = finite == 0 ? 0 : cell_of(by0), y1 = finite == 0 ? 0 : cell_of(by1);
   if (dense_) {
     // A counting sort of the points by cell: indices stay increasing within
     // each cell.

@@ -191,7 +191,7 @@ void PairwiseModel::build_incidence() {
   }
 }
 
-void PairwiseModel::merge_parallel_edges() {
+bool PairwiseModel::merge_parallel_edges(bool check_first) {
   const int n = num_variables();
   seen_by_.assign(static_cast<std::size_t>(n), -1);
   seen_edge_.resize(static_cast<std::size_t>(n));
@@ -215,7 +215,8 @@ void PairwiseModel::merge_parallel_edges() {
       }
     }
   }
-  if (!parallel) return;
+  if (!parallel) return false;
+  if (check_first) check_values();
   // Sums in order of addition, as from() sums parallel factors.
   for (std::size_t k = 0; k < edges_.size(); ++k) {
     const auto t = static_cast<std::size_t>(merged_into_[k]);
@@ -253,18 +254,31 @@ void PairwiseModel::merge_parallel_edges() {
   edges_.resize(kept);
   tables_.resize(static_cast<std::size_t>(off));
   build_incidence();
+  return true;
 }
 
 void PairwiseModel::finalize() {
-  check_values();
   build_incidence();
-  merge_parallel_edges();
+  // Parallel edges are summed, after checking the values as given. Without
+  // them (the usual case) each table is checked as its transpose is written,
+  // in one pass over the tables; a bad value has check_values() name it.
+  const bool merged = merge_parallel_edges(/*check_first=*/true);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  bool bad = false;
+  if (!merged) {
+    for (const double x : unary_) bad |= !(x < kInf) & (x != -kInf);
+    if (bad) check_values();
+  }
   // Each table's transpose (oriented from e.j) right after it.
   for (const Edge& e : edges_) {
     const int ki = cardinality(e.i);
     const int kj = cardinality(e.j);
     const double* t = tables_.data() + e.offset;
     double* tt = tables_.data() + e.offset + static_cast<std::ptrdiff_t>(ki) * kj;
+    if (!merged) {
+      for (int k = 0; k < ki * kj; ++k) bad |= !(t[k] < kInf) & (t[k] != -kInf);
+      if (bad) check_values();
+    }
     for (int b = 0; b < kj; ++b) {
       for (int a = 0; a < ki; ++a) tt[b + kj * a] = t[a + ki * b];
     }

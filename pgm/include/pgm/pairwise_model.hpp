@@ -145,7 +145,9 @@ class PairwiseModel {
  private:
   void check_values() const;
   void build_incidence();
-  void merge_parallel_edges();
+  /// Sums parallel edges into the first one on their pair; returns whether
+  /// there were any (after check_values() when check_first).
+  bool merge_parallel_edges(bool check_first);
 
   std::vector<int> cardinality_;
   int max_cardinality_ = 0;
