@@ -9,3 +9,4 @@ ca_add_benchmark(NAME pgm_gibbs_benchmark SOURCES gibbs_benchmark.cpp LIBS pgm::
 ca_add_benchmark(NAME pgm_mean_field_benchmark SOURCES mean_field_benchmark.cpp LIBS pgm::pgm)
 ca_add_benchmark(NAME pgm_junction_tree_benchmark SOURCES junction_tree_benchmark.cpp LIBS pgm::pgm)
 ca_add_benchmark(NAME pgm_pairwise_memory_benchmark SOURCES pairwise_memory_benchmark.cpp LIBS pgm::pgm)
+ca_add_benchmark(NAME pgm_repeated_solve_benchmark SOURCES repeated_solve_benchmark.cpp LIBS pgm::pgm)

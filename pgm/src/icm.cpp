@@ -52,37 +52,65 @@ void IcmOptions::validate() const {
 
 Icm::Icm(Options options) : options_(std::move(options)) { options_.validate(); }
 
+// Everything a solve allocates besides its result, kept by Icm::Workspace.
+struct detail::IcmBuffers {
+  std::unique_ptr<std::mt19937_64> rng;
+  std::vector<double> scores;
+  std::vector<int> order, x;
+  std::vector<char> dirty;
+};
+
+Icm::Workspace::Workspace() : buffers_(std::make_unique<detail::IcmBuffers>()) {}
+Icm::Workspace::~Workspace() = default;
+Icm::Workspace::Workspace(Workspace&&) noexcept = default;
+Icm::Workspace& Icm::Workspace::operator=(Workspace&&) noexcept = default;
+
 namespace {
 
+// With `ws` the buffers are the workspace's, else the solve's own.
 template <class Local>
-MapResult run_icm(const Local& local, const IcmOptions& opt) {
+MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers* ws) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
   // Seeding a Mersenne twister costs more than a sweep of a small graph, and
   // so does clearing the 2.5 kB of an empty std::optional holding one: only
   // when something is random.
-  std::unique_ptr<std::mt19937_64> rng;
+  std::unique_ptr<std::mt19937_64> own_rng;
+  std::unique_ptr<std::mt19937_64>& rng = ws ? ws->rng : own_rng;
   if (opt.order == IcmOrder::kRandom || opt.start == IcmStart::kRandom || opt.restarts > 0) {
-    rng = std::make_unique<std::mt19937_64>(opt.seed);
+    if (rng) {
+      rng->seed(opt.seed);
+    } else {
+      rng = std::make_unique<std::mt19937_64>(opt.seed);
+    }
   }
-  // Scores and dirty flags of small graphs live on the stack: two heap
-  // allocations are a sizeable part of a solve on a scene graph.
+  // Without a workspace, the scores and dirty flags of small graphs live on
+  // the stack: two heap allocations are a sizeable part of a solve on a scene
+  // graph.
   constexpr int kSmall = 64;
   const int kmax = std::max(local.max_cardinality(), 1);
   double small_scores[kSmall];
-  std::vector<double> big_scores(kmax > kSmall ? static_cast<std::size_t>(kmax) : 0);
+  std::vector<double> own_scores;
+  std::vector<double>& big_scores = ws ? ws->scores : own_scores;
+  if (kmax > kSmall) big_scores.resize(static_cast<std::size_t>(kmax));
   double* scores = kmax > kSmall ? big_scores.data() : small_scores;
   // Only a random order needs a permutation (one allocation less per solve).
   const bool random_order = opt.order == IcmOrder::kRandom;
-  std::vector<int> order(random_order ? un : 0);
+  std::vector<int> own_order;
+  std::vector<int>& order = ws ? ws->order : own_order;
+  order.resize(random_order ? un : 0);
   std::iota(order.begin(), order.end(), 0);
 
   MapResult best;
   best.energy = std::numeric_limits<double>::infinity();
-  std::vector<int> x(un);
+  std::vector<int> own_x;
+  std::vector<int>& x = ws ? ws->x : own_x;
+  x.resize(un);
   char small_dirty[kSmall];
-  std::vector<char> big_dirty(n > kSmall ? un : 0);
+  std::vector<char> own_dirty;
+  std::vector<char>& big_dirty = ws ? ws->dirty : own_dirty;
+  if (n > kSmall) big_dirty.resize(un);
   char* dirty = n > kSmall ? big_dirty.data() : small_dirty;
   int total_sweeps = 0;
   bool stopped = false;
@@ -143,8 +171,8 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
     energy = -local.log_score(x.data());  // drop the rounding of the running sum
     if (!have_best || energy < best.energy) {
       have_best = true;
-      // The last run needs x no more.
-      if (run == opt.restarts || stopped) {
+      // The last run needs x no more (unless it is the workspace's).
+      if (!ws && (run == opt.restarts || stopped)) {
         best.assignment = std::move(x);
       } else {
         best.assignment.assign(x.begin(), x.end());
@@ -165,7 +193,12 @@ MapResult run_icm(const Local& local, const IcmOptions& opt) {
 
 MapResult Icm::solve(const PairwiseModel& model) const {
   detail::check_initial(options_.start, options_.initial, model.cardinalities());
-  return run_icm(detail::PairwiseLocal(model), options_);
+  return run_icm(detail::PairwiseLocal(model), options_, nullptr);
+}
+
+MapResult Icm::solve(const PairwiseModel& model, Workspace& workspace) const {
+  detail::check_initial(options_.start, options_.initial, model.cardinalities());
+  return run_icm(detail::PairwiseLocal(model), options_, workspace.buffers_.get());
 }
 
 MapResult Icm::solve(const FactorGraph& graph) const {
@@ -173,12 +206,12 @@ MapResult Icm::solve(const FactorGraph& graph) const {
   if (graph.is_pairwise()) {
     const auto t0 = std::chrono::steady_clock::now();
     const PairwiseModel m = PairwiseModel::from(graph);
-    MapResult r = run_icm(detail::PairwiseLocal(m), options_);
+    MapResult r = run_icm(detail::PairwiseLocal(m), options_, nullptr);
     r.energy = graph.energy(r.assignment);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
-  MapResult r = run_icm(detail::GeneralLocal(graph), options_);
+  MapResult r = run_icm(detail::GeneralLocal(graph), options_, nullptr);
   r.energy = graph.energy(r.assignment);
   return r;
 }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -284,8 +285,23 @@ template <int K>
   return std::max(m0, m1);
 }
 
+}  // namespace
+
 // ---------------------------------------------------------------------------
 // Pairwise fast path.
+
+// Everything the pairwise engine allocates, kept by LoopyBp::Workspace from one
+// solve to the next.
+struct detail::BpBuffers {
+  std::vector<std::int64_t> uoff, moff, ioff;
+  std::vector<double> phi, table, table_shift;
+  std::vector<double> msg, nxt, cand, cav;
+  std::vector<int> in, out;
+  std::vector<double> prefix, suffix, c, tmp, la, lb;
+  ResidualHeap heap;
+};
+
+namespace {
 
 class PairwiseEngine {
  public:
@@ -311,12 +327,35 @@ class PairwiseEngine {
     return true;
   }
 
-  PairwiseEngine(const PairwiseModel& m, bool max_product, double damping)
-      : m_(m), max_(max_product), damping_(damping) {
+  // Sizes every buffer of `b` for `m`, keeping their capacity; `parallel`: the
+  // schedule needs a second message array.
+  PairwiseEngine(const PairwiseModel& m, bool max_product, double damping, bool parallel, detail::BpBuffers& b)
+      : m_(m),
+        max_(max_product),
+        damping_(damping),
+        uoff_(b.uoff),
+        phi_(b.phi),
+        table_(b.table),
+        moff_(b.moff),
+        msg_(b.msg),
+        nxt_(b.nxt),
+        cand_(b.cand),
+        cav_(b.cav),
+        ioff_(b.ioff),
+        in_(b.in),
+        out_(b.out),
+        prefix_(b.prefix),
+        suffix_(b.suffix),
+        c_(b.c),
+        tmp_(b.tmp),
+        table_shift_(b.table_shift),
+        la_(b.la),
+        lb_(b.lb),
+        heap_(b.heap) {
     const int n = m.num_variables();
     const int ne = m.num_edges();
     kmax_ = std::max(1, m.max_cardinality());
-    uoff_.resize(static_cast<std::size_t>(n) + 1, 0);
+    uoff_.assign(static_cast<std::size_t>(n) + 1, 0);
     for (int v = 0; v < n; ++v) uoff_[static_cast<std::size_t>(v) + 1] = uoff_[static_cast<std::size_t>(v)] + m.cardinality(v);
     phi_.resize(static_cast<std::size_t>(uoff_.back()));
     for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
@@ -335,7 +374,7 @@ class PairwiseEngine {
         for (int x = 0; x < ki; ++x) tt[y + kj * x] = t[x + ki * y];
       }
     }
-    moff_.resize(2 * static_cast<std::size_t>(ne) + 1, 0);
+    moff_.assign(2 * static_cast<std::size_t>(ne) + 1, 0);
     for (int e = 0; e < ne; ++e) {
       const auto& ed = m.edges()[static_cast<std::size_t>(e)];
       moff_[2 * static_cast<std::size_t>(e) + 1] = moff_[2 * static_cast<std::size_t>(e)] + m.cardinality(ed.j);
@@ -347,8 +386,12 @@ class PairwiseEngine {
       std::fill(msg_.begin() + moff_[static_cast<std::size_t>(d)], msg_.begin() + moff_[static_cast<std::size_t>(d) + 1],
                 max_ ? 1.0 : 1.0 / k);
     }
-    nxt_ = msg_;
-    ioff_.resize(static_cast<std::size_t>(n) + 1, 0);
+    if (parallel) nxt_ = msg_;
+    ioff_.assign(static_cast<std::size_t>(n) + 1, 0);
+    in_.clear();
+    out_.clear();
+    in_.reserve(2 * static_cast<std::size_t>(ne));
+    out_.reserve(2 * static_cast<std::size_t>(ne));
     int max_degree = 0;
     for (int v = 0; v < n; ++v) {
       for (const auto& inc : m.incident(v)) {
@@ -400,7 +443,8 @@ class PairwiseEngine {
     var.assign(static_cast<std::size_t>(n), Eigen::ArrayXd());
     // The cavity of v towards message d has the size of the reverse message
     // d ^ 1, so one flat buffer laid out like the messages holds them all.
-    std::vector<double> cav(edge ? msg_.size() : 0);
+    std::vector<double>& cav = cav_;
+    cav.resize(edge ? msg_.size() : 0);
     for (int v = 0; v < n; ++v) {
       const int k = m_.cardinality(v);
       const double* full = cavities<0>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
@@ -716,18 +760,27 @@ class PairwiseEngine {
   bool max_;
   double damping_;
   int kmax_ = 1;
-  std::vector<std::int64_t> uoff_;
-  std::vector<double> phi_;
-  std::vector<double> table_;  // exp-tables, each followed by its transpose (as PairwiseModel::pairwise())
-  std::vector<std::int64_t> moff_;
-  std::vector<double> msg_, nxt_, cand_;
-  std::vector<std::int64_t> ioff_;
-  std::vector<int> in_, out_;
-  std::vector<double> prefix_, suffix_, c_, tmp_;
-  std::vector<double> table_shift_;  // per edge: the max log-potential taken out of its exp-table
-  double edge_energy_ = 0.0;         // sum over the edges of the Bethe edge terms (see beliefs)
-  std::vector<double> la_, lb_;      // logs of the two cavities of one edge
-  ResidualHeap heap_;
+  // The buffers, in a detail::BpBuffers.
+  std::vector<std::int64_t>& uoff_;
+  std::vector<double>& phi_;
+  std::vector<double>& table_;  // exp-tables, each followed by its transpose (as PairwiseModel::pairwise())
+  std::vector<std::int64_t>& moff_;
+  std::vector<double>& msg_;
+  std::vector<double>& nxt_;   // parallel schedule only
+  std::vector<double>& cand_;  // residual schedule only
+  std::vector<double>& cav_;   // cavities of beliefs()
+  std::vector<std::int64_t>& ioff_;
+  std::vector<int>& in_;
+  std::vector<int>& out_;
+  std::vector<double>& prefix_;
+  std::vector<double>& suffix_;
+  std::vector<double>& c_;
+  std::vector<double>& tmp_;
+  std::vector<double>& table_shift_;  // per edge: the max log-potential taken out of its exp-table
+  std::vector<double>& la_;           // logs of the two cavities of one edge
+  std::vector<double>& lb_;
+  ResidualHeap& heap_;
+  double edge_energy_ = 0.0;  // sum over the edges of the Bethe edge terms (see beliefs)
 };
 
 // ---------------------------------------------------------------------------
@@ -1131,8 +1184,9 @@ std::vector<EdgeOfFactor> edges_of_factors(const FactorGraph& graph, const Pairw
   return r;
 }
 
-MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& o, bool max_product) {
-  PairwiseEngine en(m, max_product, o.damping);
+MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& o, bool max_product,
+                                  detail::BpBuffers& buffers) {
+  PairwiseEngine en(m, max_product, o.damping, o.schedule == BpSchedule::kParallel, buffers);
   MarginalResult r;
   iterate(en, control(o), r);
   const bool ok = en.beliefs(r.variable_beliefs, &r.factor_beliefs);
@@ -1142,7 +1196,22 @@ MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& 
 
 }  // namespace
 
+LoopyBp::Workspace::Workspace() : buffers_(std::make_unique<detail::BpBuffers>()) {}
+LoopyBp::Workspace::~Workspace() = default;
+LoopyBp::Workspace::Workspace(Workspace&&) noexcept = default;
+LoopyBp::Workspace& LoopyBp::Workspace::operator=(Workspace&&) noexcept = default;
+
 MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model) const {
+  Workspace workspace;
+  return solve_marginals(model, workspace);
+}
+
+MapResult LoopyBp::solve_map(const PairwiseModel& model) const {
+  Workspace workspace;
+  return solve_map(model, workspace);
+}
+
+MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model, Workspace& workspace) const {
   const auto t0 = Clock::now();
   if (!options_.pairwise_fast_path || !PairwiseEngine::fits(model)) {
     // to_factor_graph() lays out the unary factors first, then the edges.
@@ -1153,12 +1222,12 @@ MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model) const {
     return r;
   }
   const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
-  MarginalResult r = pairwise_marginals(model, options_, maxp);
+  MarginalResult r = pairwise_marginals(model, options_, maxp, *workspace.buffers_);
   r.seconds = seconds_since(t0);
   return r;
 }
 
-MapResult LoopyBp::solve_map(const PairwiseModel& model) const {
+MapResult LoopyBp::solve_map(const PairwiseModel& model, Workspace& workspace) const {
   const auto t0 = Clock::now();
   if (!options_.pairwise_fast_path || !PairwiseEngine::fits(model)) {
     MapResult r = solve_map(model.to_factor_graph());
@@ -1166,7 +1235,7 @@ MapResult LoopyBp::solve_map(const PairwiseModel& model) const {
     return r;
   }
   const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
-  PairwiseEngine en(model, maxp, options_.damping);
+  PairwiseEngine en(model, maxp, options_.damping, options_.schedule == BpSchedule::kParallel, *workspace.buffers_);
   MapResult r;
   iterate(en, control(options_), r);
   r.assignment = en.decode();
@@ -1183,7 +1252,8 @@ MarginalResult LoopyBp::solve_marginals(const FactorGraph& graph) const {
   if (options_.pairwise_fast_path && graph.is_pairwise()) {
     const PairwiseModel m = PairwiseModel::from(graph);
     if (PairwiseEngine::fits(m)) {
-      MarginalResult pr = pairwise_marginals(m, options_, maxp);
+      detail::BpBuffers buffers;
+      MarginalResult pr = pairwise_marginals(m, options_, maxp, buffers);
       r = pr;
       // Factor beliefs in the graph's own factors and table order.
       const auto eof = edges_of_factors(graph, m);
@@ -1231,7 +1301,8 @@ MapResult LoopyBp::solve_map(const FactorGraph& graph) const {
   if (options_.pairwise_fast_path && graph.is_pairwise()) {
     const PairwiseModel m = PairwiseModel::from(graph);
     if (PairwiseEngine::fits(m)) {
-      PairwiseEngine en(m, maxp, options_.damping);
+      detail::BpBuffers buffers;
+      PairwiseEngine en(m, maxp, options_.damping, options_.schedule == BpSchedule::kParallel, buffers);
       iterate(en, control(options_), r);
       r.assignment = en.decode();
       done = true;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,7 +23,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Messages of both directions of every edge, flat.
 class Messages {
  public:
-  explicit Messages(const PairwiseModel& m) : offset_(2 * static_cast<std::size_t>(m.num_edges()) + 1, 0) {
+  void assign(const PairwiseModel& m) {
+    offset_.assign(2 * static_cast<std::size_t>(m.num_edges()) + 1, 0);
     for (int e = 0; e < m.num_edges(); ++e) {
       const auto& ed = m.edges()[static_cast<std::size_t>(e)];
       const auto k = 2 * static_cast<std::size_t>(e);
@@ -44,69 +46,111 @@ class Messages {
   std::vector<double> data_;
 };
 
-// One monotonic chain: its variables in increasing order and the edges
-// between consecutive ones.
-struct Chain {
-  std::vector<VarIndex> nodes;
-  std::vector<int> edges;
-};
-
-struct ChainCover {
-  std::vector<Chain> chains;
-  std::vector<int> count;  // chains through each variable (>= 1)
-};
-
-ChainCover cover_by_chains(const PairwiseModel& m) {
-  const int n = m.num_variables();
-  std::vector<std::vector<int>> backward(static_cast<std::size_t>(n));
-  std::vector<std::vector<int>> forward(static_cast<std::size_t>(n));
-  for (int s = 0; s < n; ++s) {
-    for (const auto& inc : m.incident(s)) {
-      (inc.other < s ? backward : forward)[static_cast<std::size_t>(s)].push_back(inc.edge);
-    }
-  }
-  ChainCover cover;
-  cover.count.resize(static_cast<std::size_t>(n));
-  // The k-th backward edge of a variable continues into its k-th forward
-  // edge; unpaired forward edges start chains, unpaired backward ones end them.
-  std::vector<int> position_in_backward(static_cast<std::size_t>(m.num_edges()), -1);
-  for (int s = 0; s < n; ++s) {
-    const auto& b = backward[static_cast<std::size_t>(s)];
-    for (std::size_t k = 0; k < b.size(); ++k) position_in_backward[static_cast<std::size_t>(b[k])] = static_cast<int>(k);
-    cover.count[static_cast<std::size_t>(s)] =
-        std::max<int>({1, static_cast<int>(b.size()), static_cast<int>(forward[static_cast<std::size_t>(s)].size())});
-  }
-  auto other = [&](int e, VarIndex s) {
-    const auto& ed = m.edges()[static_cast<std::size_t>(e)];
-    return ed.i == s ? ed.j : ed.i;
-  };
-  for (int s = 0; s < n; ++s) {
-    const auto& b = backward[static_cast<std::size_t>(s)];
-    const auto& f = forward[static_cast<std::size_t>(s)];
-    if (b.empty() && f.empty()) {
-      cover.chains.push_back({{s}, {}});
-      continue;
-    }
-    for (std::size_t k = b.size(); k < f.size(); ++k) {
-      Chain c;
-      c.nodes.push_back(s);
-      int e = f[k];
-      while (true) {
-        const VarIndex t = other(e, c.nodes.back());
-        c.edges.push_back(e);
-        c.nodes.push_back(t);
-        const auto pos = static_cast<std::size_t>(position_in_backward[static_cast<std::size_t>(e)]);
-        const auto& ft = forward[static_cast<std::size_t>(t)];
-        if (pos >= ft.size()) break;
-        e = ft[pos];
+// Monotonic chains, flat: chain c's variables (in increasing order) at
+// nodes[start[c] .. start[c + 1]), the edges between consecutive ones at
+// edges[start[c] - c ..], one fewer.
+class ChainCover {
+ public:
+  void assign(const PairwiseModel& m) {
+    const int n = m.num_variables();
+    count_.resize(static_cast<std::size_t>(n));
+    backward_count_.resize(static_cast<std::size_t>(n));
+    forward_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
+    forward_.clear();
+    position_in_backward_.assign(static_cast<std::size_t>(m.num_edges()), -1);
+    for (int s = 0; s < n; ++s) {
+      int b = 0;
+      for (const auto& inc : m.incident(s)) {
+        if (inc.other < s) {
+          position_in_backward_[static_cast<std::size_t>(inc.edge)] = b++;
+        } else {
+          forward_.push_back(inc.edge);
+        }
       }
-      cover.chains.push_back(std::move(c));
+      forward_offset_[static_cast<std::size_t>(s) + 1] = static_cast<std::int64_t>(forward_.size());
+      const int f = forward_count(s);
+      backward_count_[static_cast<std::size_t>(s)] = b;
+      count_[static_cast<std::size_t>(s)] = std::max({1, b, f});
     }
+    // The k-th backward edge of a variable continues into its k-th forward
+    // edge; unpaired forward edges start chains, unpaired backward ones end them.
+    auto other = [&](int e, VarIndex s) {
+      const auto& ed = m.edges()[static_cast<std::size_t>(e)];
+      return ed.i == s ? ed.j : ed.i;
+    };
+    start_.clear();
+    nodes_.clear();
+    edges_.clear();
+    for (int s = 0; s < n; ++s) {
+      const int b = backward_count_[static_cast<std::size_t>(s)];
+      const int f = forward_count(s);
+      if (b == 0 && f == 0) {
+        start_.push_back(static_cast<std::int64_t>(nodes_.size()));
+        nodes_.push_back(s);
+        continue;
+      }
+      for (int k = b; k < f; ++k) {
+        start_.push_back(static_cast<std::int64_t>(nodes_.size()));
+        nodes_.push_back(s);
+        int e = forward(s, k);
+        while (true) {
+          const VarIndex t = other(e, nodes_.back());
+          edges_.push_back(e);
+          nodes_.push_back(t);
+          const int pos = position_in_backward_[static_cast<std::size_t>(e)];
+          if (pos >= forward_count(t)) break;
+          e = forward(t, pos);
+        }
+      }
+    }
+    start_.push_back(static_cast<std::int64_t>(nodes_.size()));
   }
-  return cover;
-}
+
+  int num_chains() const { return static_cast<int>(start_.size()) - 1; }
+  /// Number of variables of chain c (>= 1).
+  int length(int c) const {
+    return static_cast<int>(start_[static_cast<std::size_t>(c) + 1] - start_[static_cast<std::size_t>(c)]);
+  }
+  VarIndex node(int c, int k) const { return nodes_[static_cast<std::size_t>(start_[static_cast<std::size_t>(c)] + k)]; }
+  /// The edge between the k-th and (k + 1)-th variable of chain c.
+  int edge(int c, int k) const { return edges_[static_cast<std::size_t>(start_[static_cast<std::size_t>(c)] - c + k)]; }
+  /// Chains through variable s (>= 1).
+  int count(VarIndex s) const { return count_[static_cast<std::size_t>(s)]; }
+
+ private:
+  int forward_count(int s) const {
+    return static_cast<int>(forward_offset_[static_cast<std::size_t>(s) + 1] - forward_offset_[static_cast<std::size_t>(s)]);
+  }
+  int forward(int s, int k) const { return forward_[static_cast<std::size_t>(forward_offset_[static_cast<std::size_t>(s)] + k)]; }
+
+  std::vector<int> count_;
+  std::vector<std::int64_t> start_;
+  std::vector<VarIndex> nodes_;
+  std::vector<int> edges_;
+  // Scratch: each variable's edges to later variables (CSR, incidence order),
+  // its number of edges to earlier ones, and each edge's position among the
+  // earlier-variable edges of its later endpoint.
+  std::vector<std::int64_t> forward_offset_;
+  std::vector<int> forward_;
+  std::vector<int> backward_count_;
+  std::vector<int> position_in_backward_;
+};
 
 }  // namespace
+
+// Everything a solve allocates, kept by TrwS::Workspace.
+struct detail::TrwSBuffers {
+  PairwiseEnergy energy;
+  ChainCover cover;
+  Messages msg;
+  std::vector<double> belief, w, cost, next;
+  std::vector<int> x, best_x;
+};
+
+TrwS::Workspace::Workspace() : buffers_(std::make_unique<detail::TrwSBuffers>()) {}
+TrwS::Workspace::~Workspace() = default;
+TrwS::Workspace::Workspace(Workspace&&) noexcept = default;
+TrwS::Workspace& TrwS::Workspace::operator=(Workspace&&) noexcept = default;
 
 void TrwS::Options::validate() const {
   if (max_iterations < 1) {
@@ -127,18 +171,32 @@ MapResult TrwS::solve(const FactorGraph& graph) const {
 }
 
 MapResult TrwS::solve(const PairwiseModel& model) const {
+  Workspace workspace;
+  return solve(model, workspace);
+}
+
+MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   const auto start = std::chrono::steady_clock::now();
+  detail::TrwSBuffers& buffers = *workspace.buffers_;
   // Both orientations: every pass reads a table from the sending endpoint.
-  const detail::PairwiseEnergy energy(model, true);
+  buffers.energy.assign(model, true);
+  const detail::PairwiseEnergy& energy = buffers.energy;
   const int n = model.num_variables();
   const auto& edges = model.edges();
-  const ChainCover cover = cover_by_chains(model);
-  Messages msg(model);
+  buffers.cover.assign(model);
+  const ChainCover& cover = buffers.cover;
+  Messages& msg = buffers.msg;
+  msg.assign(model);
 
   const auto k_max = static_cast<std::size_t>(std::max(1, model.max_cardinality()));
-  std::vector<double> belief(k_max);  // theta_s + all incoming messages
-  std::vector<double> w(k_max);
-  std::vector<double> cost(k_max), next(k_max);
+  std::vector<double>& belief = buffers.belief;  // theta_s + all incoming messages
+  std::vector<double>& w = buffers.w;
+  std::vector<double>& cost = buffers.cost;
+  std::vector<double>& next = buffers.next;
+  belief.resize(k_max);
+  w.resize(k_max);
+  cost.resize(k_max);
+  next.resize(k_max);
 
   auto collect = [&](VarIndex s) {
     const int ks = model.cardinality(s);
@@ -154,7 +212,7 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
   auto send = [&](VarIndex s, const PairwiseModel::Incidence& inc) {
     const int ks = model.cardinality(s);
     const int kt = model.cardinality(inc.other);
-    const double gamma = 1.0 / cover.count[static_cast<std::size_t>(s)];
+    const double gamma = 1.0 / cover.count(s);
     const double* back = msg.into(inc.edge, inc.is_first);  // t -> s
     for (int a = 0; a < ks; ++a) w[static_cast<std::size_t>(a)] = gamma * belief[static_cast<std::size_t>(a)] - back[a];
     double* out = msg.into(inc.edge, !inc.is_first);  // s -> t
@@ -173,16 +231,14 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
   // Lower bound of the chain decomposition of the current reparameterisation.
   auto lower_bound = [&]() {
     double total = 0.0;
-    for (const Chain& c : cover.chains) {
-      VarIndex s = c.nodes[0];
+    for (int c = 0; c < cover.num_chains(); ++c) {
+      VarIndex s = cover.node(c, 0);
       collect(s);
       int ks = model.cardinality(s);
-      for (int a = 0; a < ks; ++a) {
-        cost[static_cast<std::size_t>(a)] = belief[static_cast<std::size_t>(a)] / cover.count[static_cast<std::size_t>(s)];
-      }
-      for (std::size_t k = 0; k < c.edges.size(); ++k) {
-        const int e = c.edges[k];
-        const VarIndex t = c.nodes[k + 1];
+      for (int a = 0; a < ks; ++a) cost[static_cast<std::size_t>(a)] = belief[static_cast<std::size_t>(a)] / cover.count(s);
+      for (int k = 0; k + 1 < cover.length(c); ++k) {
+        const int e = cover.edge(c, k);
+        const VarIndex t = cover.node(c, k + 1);
         const int kt = model.cardinality(t);
         const auto& ed = edges[static_cast<std::size_t>(e)];
         const bool s_first = (ed.i == s);
@@ -199,7 +255,7 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
         collect(t);
         for (int b = 0; b < kt; ++b) {
           cost[static_cast<std::size_t>(b)] =
-              next[static_cast<std::size_t>(b)] + belief[static_cast<std::size_t>(b)] / cover.count[static_cast<std::size_t>(t)];
+              next[static_cast<std::size_t>(b)] + belief[static_cast<std::size_t>(b)] / cover.count(t);
         }
         s = t;
         ks = kt;
@@ -211,7 +267,8 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
 
   // Sequential labelling: earlier variables by their chosen labels, later
   // ones through their messages.
-  std::vector<int> x(static_cast<std::size_t>(n), 0);
+  std::vector<int>& x = buffers.x;
+  x.assign(static_cast<std::size_t>(n), 0);
   auto label = [&]() {
     for (VarIndex s = 0; s < n; ++s) {
       const int ks = model.cardinality(s);
@@ -235,7 +292,8 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
   double best_bound = -kInf;
   double previous_bound = -kInf;
   double best_energy = kInf;
-  std::vector<int> best_x = energy.unary_argmin();
+  std::vector<int>& best_x = buffers.best_x;
+  energy.unary_argmin(best_x);
   best_energy = energy.finite_energy(best_x);
 
   for (int iter = 1; iter <= options_.max_iterations; ++iter) {
@@ -274,7 +332,7 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
       break;
     }
   }
-  result.assignment = std::move(best_x);
+  result.assignment = best_x;
   result.energy = model.energy(result.assignment);
   // The bound is on the hard-cost energy, which never exceeds the true one;
   // rounding may push it past a proven optimum by a few ulps.

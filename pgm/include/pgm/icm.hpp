@@ -7,6 +7,7 @@
 // every single-variable change) or after max_sweeps.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -55,9 +56,33 @@ struct IcmOptions {
   void validate() const;
 };
 
+namespace detail {
+struct IcmBuffers;
+}  // namespace detail
+
+/// An Icm object is not changed by solving: one object may solve on several
+/// threads at once. The buffers of a solve are its own, or those of the
+/// Workspace it is given.
 class Icm : public MapSolver {
  public:
   using Options = IcmOptions;
+
+  /// The buffers of a pairwise solve (labels, dirty flags, the random order
+  /// and engine), kept from one solve to the next: once they have grown to a
+  /// model's size, a solve given this workspace allocates only its result. A
+  /// solve writes into the workspace: one workspace per thread. Results do not
+  /// depend on what the workspace held before.
+  class Workspace {
+   public:
+    Workspace();
+    ~Workspace();
+    Workspace(Workspace&&) noexcept;
+    Workspace& operator=(Workspace&&) noexcept;
+
+   private:
+    friend class Icm;
+    std::unique_ptr<detail::IcmBuffers> buffers_;
+  };
 
   explicit Icm(Options options = {});
 
@@ -68,6 +93,8 @@ class Icm : public MapSolver {
   /// The pairwise fast path on an already flattened model (no per-call
   /// flattening: the fastest entry point when one model is solved many times).
   MapResult solve(const PairwiseModel& model) const override;
+  /// The same with the buffers of `workspace` (see Workspace); equal results.
+  MapResult solve(const PairwiseModel& model, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 

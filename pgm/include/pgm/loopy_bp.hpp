@@ -32,6 +32,7 @@
 // an exact MAP even when several exist; on loopy graphs it is a consistent
 // assignment, not necessarily optimal.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -41,6 +42,10 @@
 #include "pgm/pairwise_model.hpp"
 
 namespace pgm {
+
+namespace detail {
+struct BpBuffers;
+}  // namespace detail
 
 /// Order of message updates.
 enum class BpSchedule {
@@ -82,9 +87,31 @@ struct LoopyBpOptions {
   void validate() const;
 };
 
+/// A LoopyBp object is not changed by solving: one object may solve on several
+/// threads at once. The buffers of a solve are its own, or those of the
+/// Workspace it is given.
 class LoopyBp : public MapMarginalSolver {
  public:
   using Options = LoopyBpOptions;
+
+  /// The buffers of the pairwise fast path (messages, exp-tables, incidence
+  /// arrays, cavities, the residual heap), kept from one solve to the next.
+  /// Once they have grown to a model's size, a solve given this workspace
+  /// allocates only its result (and, for MAP, the decoding's search state),
+  /// instead of allocating and freeing every buffer per solve. A solve writes
+  /// into the workspace: one workspace per thread. Results do not depend on
+  /// what the workspace held before.
+  class Workspace {
+   public:
+    Workspace();
+    ~Workspace();
+    Workspace(Workspace&&) noexcept;
+    Workspace& operator=(Workspace&&) noexcept;
+
+   private:
+    friend class LoopyBp;
+    std::unique_ptr<detail::BpBuffers> buffers_;
+  };
 
   explicit LoopyBp(Options options = {});
 
@@ -101,6 +128,9 @@ class LoopyBp : public MapMarginalSolver {
   /// to_factor_graph() returns.
   MapResult solve_map(const PairwiseModel& model) const override;
   MarginalResult solve_marginals(const PairwiseModel& model) const;
+  /// The same with the buffers of `workspace` (see Workspace); equal results.
+  MapResult solve_map(const PairwiseModel& model, Workspace& workspace) const;
+  MarginalResult solve_marginals(const PairwiseModel& model, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 

@@ -20,6 +20,7 @@
 // Zero potentials are replaced by a finite cost above the spread of all
 // finite energies (the bound stays valid; see graph_cut.hpp).
 
+#include <memory>
 #include <string>
 
 #include "pgm/inference.hpp"
@@ -27,8 +28,32 @@
 
 namespace pgm {
 
+namespace detail {
+struct TrwSBuffers;
+}  // namespace detail
+
+/// A TrwS object is not changed by solving: one object may solve on several
+/// threads at once. The buffers of a solve are its own, or those of the
+/// Workspace it is given.
 class TrwS : public MapSolver {
  public:
+  /// The buffers of a solve (energy tables, messages, chain cover, labellings),
+  /// kept from one solve to the next: once they have grown to a model's size,
+  /// a solve given this workspace allocates only its result. A solve writes
+  /// into the workspace: one workspace per thread. Results do not depend on
+  /// what the workspace held before.
+  class Workspace {
+   public:
+    Workspace();
+    ~Workspace();
+    Workspace(Workspace&&) noexcept;
+    Workspace& operator=(Workspace&&) noexcept;
+
+   private:
+    friend class TrwS;
+    std::unique_ptr<detail::TrwSBuffers> buffers_;
+  };
+
   struct Options {
     /// Maximum number of iterations (one forward and one backward pass each).
     int max_iterations = 100;
@@ -53,6 +78,8 @@ class TrwS : public MapSolver {
   MapResult solve(const FactorGraph& graph) const override;
   /// The same without conversion.
   MapResult solve(const PairwiseModel& model) const override;
+  /// The same with the buffers of `workspace` (see Workspace); equal results.
+  MapResult solve(const PairwiseModel& model, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 

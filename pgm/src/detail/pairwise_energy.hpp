@@ -22,11 +22,20 @@ namespace pgm::detail {
 
 class PairwiseEnergy {
  public:
+  /// Empty; assign() a model before use.
+  PairwiseEnergy() = default;
   /// both_orientations: keep the transposes too (see oriented()).
-  explicit PairwiseEnergy(const PairwiseModel& model, bool both_orientations = false)
-      : model_(&model), shift_(both_orientations ? 0 : 1) {
+  explicit PairwiseEnergy(const PairwiseModel& model, bool both_orientations = false) {
+    assign(model, both_orientations);
+  }
+
+  /// The energies of `model` (which must outlive their use), reusing the
+  /// capacity of the buffers.
+  void assign(const PairwiseModel& model, bool both_orientations = false) {
+    model_ = &model;
+    shift_ = both_orientations ? 0 : 1;
     const int n = model.num_variables();
-    unary_offset_.resize(static_cast<std::size_t>(n) + 1, 0);
+    unary_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
     for (int v = 0; v < n; ++v) {
       unary_offset_[static_cast<std::size_t>(v) + 1] =
           unary_offset_[static_cast<std::size_t>(v)] + model.cardinality(v);
@@ -94,13 +103,18 @@ class PairwiseEnergy {
   }
   /// The labelling that minimises every unary energy on its own.
   std::vector<int> unary_argmin() const {
-    std::vector<int> x(static_cast<std::size_t>(model_->num_variables()), 0);
+    std::vector<int> x;
+    unary_argmin(x);
+    return x;
+  }
+  /// The same into `x` (resized).
+  void unary_argmin(std::vector<int>& x) const {
+    x.resize(static_cast<std::size_t>(model_->num_variables()));
     for (int v = 0; v < model_->num_variables(); ++v) {
       const double* u = unary(v);
       x[static_cast<std::size_t>(v)] =
           static_cast<int>(std::min_element(u, u + model_->cardinality(v)) - u);
     }
-    return x;
   }
   /// Energy of `x` with hard costs in place of +infinity (constant excluded).
   double finite_energy(const std::vector<int>& x) const {
@@ -118,8 +132,8 @@ class PairwiseEnergy {
     return log_potential == -std::numeric_limits<double>::infinity() ? hard_ : -log_potential;
   }
 
-  const PairwiseModel* model_;
-  int shift_;  // 0: the model's layout with transposes; 1: each table once
+  const PairwiseModel* model_ = nullptr;
+  int shift_ = 1;  // 0: the model's layout with transposes; 1: each table once
   std::vector<std::int64_t> unary_offset_;
   std::vector<double> unary_;
   std::vector<double> pair_;
