@@ -100,13 +100,17 @@ class SweepChain {
     const auto& c = conditional_[at(u)];
     const int k = k_[at(u)];
     const int step = stride_[at(u)];
-    const Eigen::Index m = f.rows();
-    Eigen::ArrayXd sum(m);
+    const auto m = static_cast<std::size_t>(f.rows());
+    std::vector<double> sum(m);
     for (int s = 0; s < num_states(); ++s) {
       if (label(s, u) != 0) continue;
-      sum = c(0, s) * f.col(s);
-      for (int a = 1; a < k; ++a) sum += c(a, s) * f.col(s + a * step);
-      for (int a = 0; a < k; ++a) f.col(s + a * step) = sum;
+      const double* f0 = f.col(s).data();
+      for (std::size_t r = 0; r < m; ++r) sum[r] = c(0, s) * f0[r];
+      for (int a = 1; a < k; ++a) {
+        const double* fa = f.col(s + a * step).data();
+        for (std::size_t r = 0; r < m; ++r) sum[r] += c(a, s) * fa[r];
+      }
+      for (int a = 0; a < k; ++a) std::copy(sum.begin(), sum.end(), f.col(s + a * step).data());
     }
   }
   /// F <- P F.
