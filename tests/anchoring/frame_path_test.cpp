@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -331,6 +332,112 @@ TEST(FramePath, DemoRecordingGivesTheSameEventsAndLabelsAsTheReference) {
     }
 
   }
+}
+
+}  // namespace
+}  // namespace anchoring
+
+namespace anchoring {
+namespace {
+
+// The drift vote by the test of every pair and every offset (the definition
+// in data_association.hpp), against the grid's.
+std::optional<OffsetEstimate> brute_offset(const std::vector<Eigen::Vector3d>& objects, const std::vector<int>& oc,
+                                           const std::vector<Eigen::Vector3d>& anchors, const std::vector<int>& ac,
+                                           const OffsetOptions& o) {
+  struct Pair {
+    std::size_t object;
+    Eigen::Vector2d offset;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    for (std::size_t j = 0; j < anchors.size(); ++j) {
+      if (oc[i] >= 0 && ac[j] >= 0 && oc[i] != ac[j]) continue;
+      const Eigen::Vector2d d = (anchors[j] - objects[i]).head<2>();
+      if (d.squaredNorm() <= o.max_offset * o.max_offset) pairs.push_back({i, d});
+    }
+  }
+  if (objects.size() < static_cast<std::size_t>(o.min_support) || anchors.empty()) return std::nullopt;
+  auto support = [&](const Eigen::Vector2d& t) {
+    std::vector<char> seen(objects.size(), 0);
+    int count = 0;
+    for (const Pair& p : pairs) {
+      if (!seen[p.object] && (p.offset - t).squaredNorm() <= o.tolerance * o.tolerance) {
+        seen[p.object] = 1;
+        ++count;
+      }
+    }
+    return count;
+  };
+  const int without = support(Eigen::Vector2d::Zero());
+  int best = -1;
+  std::size_t best_pair = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const int s = support(pairs[k].offset);
+    if (s > best) {
+      best = s;
+      best_pair = k;
+    }
+  }
+  if (best < o.min_support || best <= without) return std::nullopt;
+  std::vector<double> closest(objects.size(), std::numeric_limits<double>::infinity());
+  std::vector<Eigen::Vector2d> chosen(objects.size(), Eigen::Vector2d::Zero());
+  for (const Pair& p : pairs) {
+    const double d2 = (p.offset - pairs[best_pair].offset).squaredNorm();
+    if (d2 <= o.tolerance * o.tolerance && d2 < closest[p.object]) {
+      closest[p.object] = d2;
+      chosen[p.object] = p.offset;
+    }
+  }
+  OffsetEstimate e;
+  int used = 0;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (std::isfinite(closest[i])) {
+      e.offset += chosen[i];
+      ++used;
+    }
+  }
+  e.offset /= used;
+  e.support = best;
+  e.support_without = without;
+  return e;
+}
+
+TEST(DriftEstimate, EqualsTheVoteOverEveryPair) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> pos(0.0, 2.0), jitter(-0.01, 0.01), shift(-0.2, 0.2);
+  std::uniform_int_distribution<int> cls(-1, 3);
+  const OffsetOptions o;
+  int found = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const int n = 1 + trial % 40;
+    std::vector<Eigen::Vector3d> anchors, objects;
+    std::vector<int> ac, oc;
+    const Eigen::Vector3d t(shift(rng), shift(rng), 0.0);
+    for (int i = 0; i < n; ++i) {
+      anchors.emplace_back(pos(rng), pos(rng), 0.8);
+      ac.push_back(cls(rng));
+      // Most objects are anchors seen shifted by a common offset (some
+      // exactly, so that many pairs share one offset); the rest are new.
+      if (i % 4 != 3) {
+        const Eigen::Vector3d noise = trial % 3 == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(jitter(rng), jitter(rng), 0);
+        objects.push_back(anchors.back() - t + noise);
+        oc.push_back(trial % 2 ? ac.back() : cls(rng));
+      } else {
+        objects.emplace_back(pos(rng), pos(rng), 0.8);
+        oc.push_back(cls(rng));
+      }
+    }
+    const auto fast = estimate_common_offset(objects, oc, anchors, ac, o);
+    const auto brute = brute_offset(objects, oc, anchors, ac, o);
+    ASSERT_EQ(fast.has_value(), brute.has_value()) << "trial " << trial;
+    if (!fast) continue;
+    ++found;
+    EXPECT_EQ(fast->offset, brute->offset) << "trial " << trial;
+    EXPECT_EQ(fast->support, brute->support);
+    EXPECT_EQ(fast->support_without, brute->support_without);
+  }
+  EXPECT_GT(found, 40);
 }
 
 }  // namespace

@@ -45,6 +45,20 @@ class PlanarGrid {
     }
   }
 
+  /// How many points for_each_candidate(p) would visit (an upper bound on
+  /// the points within the radius of p), without visiting them.
+  std::size_t count_candidates(const Eigen::Vector3d& p) const {
+    if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) return 0;
+    const std::int64_t cx = cell_of(p.x());
+    const std::int64_t cy = cell_of(p.y());
+    std::size_t count = 0;
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      const auto [lo, hi] = range_of(cx + dx, cy - 1, cy + 1);
+      count += hi - lo;
+    }
+    return count;
+  }
+
   /// Indices of the grid's points within `radius` (horizontal distance
   /// <= radius) of `p`, sorted increasingly, into `out` (cleared first).
   void within(const Eigen::Vector3d& p, double radius, std::vector<int>& out) const;
