@@ -36,6 +36,7 @@ add_library(pgm
   src/greedy_icm.cpp
   src/loopy_bp.cpp
   src/methods.cpp
+  src/task.cpp
 )
 add_library(pgm::pgm ALIAS pgm)
 target_include_directories(pgm PUBLIC

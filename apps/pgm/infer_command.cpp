@@ -18,6 +18,7 @@
 #include "pgm/methods.hpp"
 #include "pgm/model_file.hpp"
 #include "pgm/output_file.hpp"
+#include "pgm/task.hpp"
 #include "pgm/uai_format.hpp"
 
 namespace pgm_app {
@@ -135,9 +136,9 @@ void add_infer_command(CLI::App& app) {
     pgm::UaiSolution solution;
     solution.task = task;
     RunSummary summary;
-    if (task == pgm::UaiTask::kMap) {
-      const auto solver = pgm::make_map_solver(method, params);
-      pgm::MapResult r = solver->solve(graph);
+    pgm::TaskResult run = pgm::solve_task(graph, task, method, params);
+    if (run.map) {
+      pgm::MapResult& r = *run.map;
       solution.assignment = std::move(r.assignment);
       summary.energy = r.energy;
       summary.lower_bound = r.lower_bound;
@@ -146,13 +147,8 @@ void add_infer_command(CLI::App& app) {
       summary.converged = r.converged;
       summary.seconds = r.seconds;
     } else {
-      const auto solver = pgm::make_marginal_solver(method, params);
-      pgm::MarginalResult r = solver->solve(graph);
+      pgm::MarginalResult& r = *run.marginals;
       if (task == pgm::UaiTask::kPr) {
-        if (!r.log_z) {
-          throw std::invalid_argument(pgm::to_string(method) +
-                                      " gives no estimate of log Z (task PR)");
-        }
         solution.log10_z = *r.log_z / std::log(10.0);
       } else {
         solution.marginals = std::move(r.variable_beliefs);
