@@ -14,6 +14,7 @@ PACKAGES=(
   liblinear-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev chromium
+  python3-dev pybind11-dev python3-numpy python3-pytest
 )
 # Extra packages a caller may ask for (e.g. chromium for the browser test).
 if [[ -n "${EXTRA_PACKAGES:-}" ]]; then
