@@ -197,5 +197,40 @@ TEST(CrfGraph, PairwiseFastPathScoresLikeTheFactorGraph) {
   EXPECT_NEAR(fg.log_score(g.labels), pm.log_score(g.labels), 1e-12);
 }
 
+TEST(CrfGraph, InstantiatorRebuildsTheSameModelAsTheFactorGraphPathInPlace) {
+  std::mt19937 rng(12);
+  CrfModel m = small_model(4, 3, 2, UnaryMode::kConfidenceScaled, TieKind::kFull);
+  randomize_weights(m, rng);
+  PairwiseInstantiator inst(m);
+  PairwiseModel pm;
+  // Graphs of growing and shrinking size into the same target.
+  for (int n : {8, 3, 12, 1, 7}) {
+    const LabelledCrfGraph g = testing::random_graph(m, n, 0.5, true, rng);
+    inst.instantiate(g.graph, pm);
+    const PairwiseModel ref = PairwiseModel::from(instantiate(m, g.graph));
+    ASSERT_EQ(pm.num_variables(), ref.num_variables());
+    ASSERT_EQ(pm.num_edges(), ref.num_edges());
+    for (VarIndex v = 0; v < pm.num_variables(); ++v) {
+      const auto a = pm.unary(v);
+      const auto b = ref.unary(v);
+      ASSERT_EQ(std::vector<double>(a.begin(), a.end()), std::vector<double>(b.begin(), b.end())) << "variable " << v;
+    }
+    for (int e = 0; e < pm.num_edges(); ++e) {
+      EXPECT_EQ(pm.edges()[static_cast<std::size_t>(e)].i, ref.edges()[static_cast<std::size_t>(e)].i);
+      EXPECT_EQ(pm.edges()[static_cast<std::size_t>(e)].j, ref.edges()[static_cast<std::size_t>(e)].j);
+      for (int a = 0; a < pm.cardinality(pm.edges()[static_cast<std::size_t>(e)].i); ++a) {
+        for (int b = 0; b < pm.cardinality(pm.edges()[static_cast<std::size_t>(e)].j); ++b) {
+          EXPECT_EQ(pm.edge_value(e, a, b), ref.edge_value(e, a, b)) << "edge " << e;
+        }
+      }
+    }
+    EXPECT_EQ(pm.log_score(g.labels), ref.log_score(g.labels));
+  }
+  // A bad graph is refused as validate() refuses it.
+  LabelledCrfGraph bad = testing::random_graph(m, 3, 1.0, true, rng);
+  bad.graph.nodes[1].features[0] = std::nan("");
+  EXPECT_THROW(inst.instantiate(bad.graph, pm), ModelError);
+}
+
 }  // namespace
 }  // namespace pgm
