@@ -65,10 +65,15 @@ py::array_t<double> table_to_numpy(const pgm::Factor& f) {
 // (K_0, ..., K_{n-1}) indexed by the scope's labels.
 Eigen::ArrayXd table_from_numpy(const pgm::FactorGraph& graph, const std::vector<pgm::VarIndex>& scope,
                                 const py::array_t<double, py::array::f_style | py::array::forcecast>& table) {
+  for (pgm::VarIndex v : scope) {
+    if (v < 0 || v >= graph.num_variables()) {
+      throw pgm::ModelError("add_factor: variable " + std::to_string(v) + " does not exist (the graph has " +
+                            std::to_string(graph.num_variables()) + ")");
+    }
+  }
   const std::size_t expected = pgm::table_size(graph, scope);
   bool shaped = table.ndim() == static_cast<py::ssize_t>(scope.size());
   for (std::size_t i = 0; shaped && i < scope.size(); ++i) {
-    if (scope[i] < 0 || scope[i] >= graph.num_variables()) throw pgm::ModelError("add_factor: variable " + std::to_string(scope[i]) + " does not exist");
     shaped = table.shape(static_cast<py::ssize_t>(i)) == graph.cardinality(scope[i]);
   }
   const bool flat = table.ndim() == 1 && static_cast<std::size_t>(table.size()) == expected;
