@@ -355,10 +355,11 @@ std::optional<OffsetEstimate> estimate_common_offset(const std::vector<Eigen::Ve
   int best = -1;
   std::size_t best_pair = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    // The pairs near the offset bound its support: when they cannot beat the
-    // best so far, the count is not needed (many pairs share one offset).
+    // The pairs near the offset, and the objects, bound its support: when
+    // they cannot beat the best so far, the count is not needed (many pairs
+    // share one offset).
     const Eigen::Vector3d t(pairs[k].offset.x(), pairs[k].offset.y(), 0.0);
-    if (best >= 0 && static_cast<int>(offset_grid.count_candidates(t)) <= best) continue;
+    if (best >= 0 && static_cast<int>(std::min(offset_grid.count_candidates(t), n)) <= best) continue;
     const int s = support(pairs[k].offset, vote++);
     if (s > best) {
       best = s;
