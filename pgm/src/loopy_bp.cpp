@@ -327,31 +327,34 @@ class PairwiseEngine {
     return true;
   }
 
-  // Sizes every buffer of `b` for `m`, keeping their capacity; `parallel`: the
-  // schedule needs a second message array.
+  // Takes over the buffers of `b` (their capacity) for its lifetime and gives
+  // them back when destroyed; the hot loops then work on members of the
+  // engine itself, as without a workspace. `parallel`: the schedule needs a
+  // second message array.
   PairwiseEngine(const PairwiseModel& m, bool max_product, double damping, bool parallel, detail::BpBuffers& b)
       : m_(m),
         max_(max_product),
         damping_(damping),
-        uoff_(b.uoff),
-        phi_(b.phi),
-        table_(b.table),
-        moff_(b.moff),
-        msg_(b.msg),
-        nxt_(b.nxt),
-        cand_(b.cand),
-        cav_(b.cav),
-        ioff_(b.ioff),
-        in_(b.in),
-        out_(b.out),
-        prefix_(b.prefix),
-        suffix_(b.suffix),
-        c_(b.c),
-        tmp_(b.tmp),
-        table_shift_(b.table_shift),
-        la_(b.la),
-        lb_(b.lb),
-        heap_(b.heap) {
+        buffers_(b),
+        uoff_(std::move(b.uoff)),
+        phi_(std::move(b.phi)),
+        table_(std::move(b.table)),
+        moff_(std::move(b.moff)),
+        msg_(std::move(b.msg)),
+        nxt_(std::move(b.nxt)),
+        cand_(std::move(b.cand)),
+        cav_(std::move(b.cav)),
+        ioff_(std::move(b.ioff)),
+        in_(std::move(b.in)),
+        out_(std::move(b.out)),
+        prefix_(std::move(b.prefix)),
+        suffix_(std::move(b.suffix)),
+        c_(std::move(b.c)),
+        tmp_(std::move(b.tmp)),
+        table_shift_(std::move(b.table_shift)),
+        la_(std::move(b.la)),
+        lb_(std::move(b.lb)),
+        heap_(std::move(b.heap)) {
     const int n = m.num_variables();
     const int ne = m.num_edges();
     kmax_ = std::max(1, m.max_cardinality());
@@ -359,7 +362,9 @@ class PairwiseEngine {
     for (int v = 0; v < n; ++v) uoff_[static_cast<std::size_t>(v) + 1] = uoff_[static_cast<std::size_t>(v)] + m.cardinality(v);
     phi_.resize(static_cast<std::size_t>(uoff_.back()));
     for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
-    // The model's layout: each exp-table followed by its transpose.
+    // The model's layout: each exp-table followed by its transpose. (One
+    // block rather than two of half the size also keeps the C library from
+    // handing the memory back to the system after every solve.)
     table_.resize(m.pairwise().size());
     table_shift_.resize(static_cast<std::size_t>(ne));
     for (int e = 0; e < ne; ++e) {
@@ -407,6 +412,30 @@ class PairwiseEngine {
     c_.resize(static_cast<std::size_t>(kmax_));
     tmp_.resize(static_cast<std::size_t>(kmax_));
   }
+
+  ~PairwiseEngine() {
+    buffers_.uoff = std::move(uoff_);
+    buffers_.phi = std::move(phi_);
+    buffers_.table = std::move(table_);
+    buffers_.moff = std::move(moff_);
+    buffers_.msg = std::move(msg_);
+    buffers_.nxt = std::move(nxt_);
+    buffers_.cand = std::move(cand_);
+    buffers_.cav = std::move(cav_);
+    buffers_.ioff = std::move(ioff_);
+    buffers_.in = std::move(in_);
+    buffers_.out = std::move(out_);
+    buffers_.prefix = std::move(prefix_);
+    buffers_.suffix = std::move(suffix_);
+    buffers_.c = std::move(c_);
+    buffers_.tmp = std::move(tmp_);
+    buffers_.table_shift = std::move(table_shift_);
+    buffers_.la = std::move(la_);
+    buffers_.lb = std::move(lb_);
+    buffers_.heap = std::move(heap_);
+  }
+  PairwiseEngine(const PairwiseEngine&) = delete;
+  PairwiseEngine& operator=(const PairwiseEngine&) = delete;
 
   double sweep_sequential() { return max_ ? sweep<true, false>() : sweep<false, false>(); }
   double sweep_parallel() {
@@ -760,26 +789,21 @@ class PairwiseEngine {
   bool max_;
   double damping_;
   int kmax_ = 1;
-  // The buffers, in a detail::BpBuffers.
-  std::vector<std::int64_t>& uoff_;
-  std::vector<double>& phi_;
-  std::vector<double>& table_;  // exp-tables, each followed by its transpose (as PairwiseModel::pairwise())
-  std::vector<std::int64_t>& moff_;
-  std::vector<double>& msg_;
-  std::vector<double>& nxt_;   // parallel schedule only
-  std::vector<double>& cand_;  // residual schedule only
-  std::vector<double>& cav_;   // cavities of beliefs()
-  std::vector<std::int64_t>& ioff_;
-  std::vector<int>& in_;
-  std::vector<int>& out_;
-  std::vector<double>& prefix_;
-  std::vector<double>& suffix_;
-  std::vector<double>& c_;
-  std::vector<double>& tmp_;
-  std::vector<double>& table_shift_;  // per edge: the max log-potential taken out of its exp-table
-  std::vector<double>& la_;           // logs of the two cavities of one edge
-  std::vector<double>& lb_;
-  ResidualHeap& heap_;
+  detail::BpBuffers& buffers_;  // where the buffers go back to
+  std::vector<std::int64_t> uoff_;
+  std::vector<double> phi_;
+  std::vector<double> table_;  // exp-tables, each followed by its transpose (as PairwiseModel::pairwise())
+  std::vector<std::int64_t> moff_;
+  std::vector<double> msg_;
+  std::vector<double> nxt_;   // parallel schedule only
+  std::vector<double> cand_;  // residual schedule only
+  std::vector<double> cav_;   // cavities of beliefs()
+  std::vector<std::int64_t> ioff_;
+  std::vector<int> in_, out_;
+  std::vector<double> prefix_, suffix_, c_, tmp_;
+  std::vector<double> table_shift_;  // per edge: the max log-potential taken out of its exp-table
+  std::vector<double> la_, lb_;      // logs of the two cavities of one edge
+  ResidualHeap heap_;
   double edge_energy_ = 0.0;  // sum over the edges of the Bethe edge terms (see beliefs)
 };
 
