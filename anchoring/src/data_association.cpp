@@ -196,15 +196,21 @@ void propose_the_rest(std::size_t n, std::size_t m, const std::vector<GatedPair>
 
 }  // namespace
 
-AssociationResult associate_gated(int objects, int anchors, std::span<const GatedPair> pairs,
-                                  const AssociationOptions& options) {
-  AssociationResult result;
-  const std::vector<GatedPair> sorted = checked_pairs(objects, anchors, pairs, options, result);
-  const auto n = static_cast<std::size_t>(objects);
-  const auto m = static_cast<std::size_t>(anchors);
-  if (options.method == AssociationMethod::kNearestNeighbour) {
-    nearest_neighbour(n, m, sorted, options, result);
-    return result;
+namespace {
+
+// The Hungarian assignment of the gated problem: on each component of the
+// pairs below the threshold (`split`), or once over the whole matrix.
+void assign_gated(std::size_t n, std::size_t m, const std::vector<GatedPair>& sorted, const AssociationOptions& options,
+                  bool split, AssociationResult& result) {
+  if (!split) {
+    if (n == 0 || m == 0) return;
+    std::vector<int> rows(n), cols(m);
+    std::iota(rows.begin(), rows.end(), 0);
+    std::iota(cols.begin(), cols.end(), 0);
+    std::vector<const GatedPair*> all;
+    for (const GatedPair& p : sorted) all.push_back(&p);
+    assign_block(rows, cols, rows, cols, all, options, result);
+    return;
   }
   // Components of the bipartite graph: objects are nodes 0..n-1, anchors
   // n..n+m-1.
@@ -219,6 +225,7 @@ AssociationResult associate_gated(int objects, int anchors, std::span<const Gate
   };
   // A pair at or above the threshold costs as much as no pair: it joins no
   // component.
+  const int objects = static_cast<int>(n);
   for (const GatedPair& p : sorted) {
     if (!(p.similarity < options.threshold)) continue;
     const int a = root(p.object);
@@ -248,12 +255,10 @@ AssociationResult associate_gated(int objects, int anchors, std::span<const Gate
     if (pairs_of[c].empty()) continue;
     assign_block(rows_of[c], cols_of[c], local_row, local_col, pairs_of[c], options, result);
   }
-  propose_the_rest(n, m, sorted, result);
-  return result;
 }
 
-AssociationResult associate_gated_dense(int objects, int anchors, std::span<const GatedPair> pairs,
-                                        const AssociationOptions& options) {
+AssociationResult associate_gated_impl(int objects, int anchors, std::span<const GatedPair> pairs,
+                                       const AssociationOptions& options, bool split) {
   AssociationResult result;
   const std::vector<GatedPair> sorted = checked_pairs(objects, anchors, pairs, options, result);
   const auto n = static_cast<std::size_t>(objects);
@@ -262,15 +267,21 @@ AssociationResult associate_gated_dense(int objects, int anchors, std::span<cons
     nearest_neighbour(n, m, sorted, options, result);
     return result;
   }
-  if (n == 0 || m == 0) return result;
-  std::vector<int> rows(n), cols(m);
-  std::iota(rows.begin(), rows.end(), 0);
-  std::iota(cols.begin(), cols.end(), 0);
-  std::vector<const GatedPair*> all;
-  for (const GatedPair& p : sorted) all.push_back(&p);
-  assign_block(rows, cols, rows, cols, all, options, result);
+  assign_gated(n, m, sorted, options, split, result);
   propose_the_rest(n, m, sorted, result);
   return result;
+}
+
+}  // namespace
+
+AssociationResult associate_gated(int objects, int anchors, std::span<const GatedPair> pairs,
+                                  const AssociationOptions& options) {
+  return associate_gated_impl(objects, anchors, pairs, options, /*split=*/true);
+}
+
+AssociationResult associate_gated_dense(int objects, int anchors, std::span<const GatedPair> pairs,
+                                        const AssociationOptions& options) {
+  return associate_gated_impl(objects, anchors, pairs, options, /*split=*/false);
 }
 
 std::vector<int> gate_anchors(const std::vector<Eigen::Vector3d>& object_positions,
