@@ -95,11 +95,12 @@ struct MergeOptions {
 };
 
 struct AnchoringOptions {
-  /// Untracked anchors farther than this (metres, 3-D centroid distance) from
-  /// every new detection are not candidates for Reacquire (the gating region
-  /// of Section 4.2.2). The paper gives no value; localisation errors reach
-  /// 0.3 m in its data, so 1 m keeps every plausible anchor and leaves the
-  /// decision to the SVM while bounding the cost matrix. +infinity: all.
+  /// A new detection and an untracked anchor farther apart than this
+  /// (metres, 3-D centroid distance) are never associated and get no
+  /// similarity (the gating region of Section 4.2.2). The paper gives no
+  /// value; localisation errors reach 0.3 m in its data, so 1 m keeps every
+  /// plausible anchor and leaves the decision to the SVM while bounding the
+  /// pairs. +infinity: all.
   double gating_radius = 1.0;
   /// Algorithm 1's threshold on s(x, a) is 0.3 here, not the SVM's boundary
   /// 0: the signed distance is measured on standardised features, and pairs
@@ -152,12 +153,13 @@ struct AnchoringOptions {
   /// as untracked input (the paper's "no tracking" mode).
   bool use_track_ids = true;
   /// Run every frame through the all-pairs reference computations instead
-  /// of the fast path: the full similarity matrix over the gating region and
-  /// its single assignment, the scene graph from the test of every pair, and
-  /// the CRF through pgm::FactorGraph. The decisions are the same (a test
-  /// compares both on the default dataset); the cost per frame grows with
-  /// the square (association, graph) and with allocations per factor. For
-  /// checking the fast path, not for use.
+  /// of the fast path: the gate tested on every object-anchor pair and one
+  /// assignment over the whole matrix (associate_gated_dense), the scene
+  /// graph and its edges from the test of every pair, and the CRF through
+  /// pgm::FactorGraph. The decisions are the same (a test compares both on
+  /// the demo recording); the cost per frame grows with the square
+  /// (association, graph) and with allocations per factor. For checking the
+  /// fast path, not for use.
   bool dense_reference = false;
   /// Throws pgm::OptionsError naming the bad field.
   void validate() const;
