@@ -40,6 +40,8 @@ class Messages {
   const double* into(int e, bool to_first) const {
     return data_.data() + offset_[2 * static_cast<std::size_t>(e) + (to_first ? 1 : 0)];
   }
+  /// Message number k = 2 e + (into e.i ? 1 : 0).
+  double* at(std::int32_t k) { return data_.data() + offset_[static_cast<std::size_t>(k)]; }
 
  private:
   std::vector<std::size_t> offset_;
@@ -57,6 +59,7 @@ class ChainCover {
     backward_count_.resize(static_cast<std::size_t>(n));
     forward_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
     forward_.clear();
+    forward_.reserve(static_cast<std::size_t>(m.num_edges()));
     position_in_backward_.assign(static_cast<std::size_t>(m.num_edges()), -1);
     for (int s = 0; s < n; ++s) {
       int b = 0;
@@ -81,6 +84,7 @@ class ChainCover {
     start_.clear();
     nodes_.clear();
     edges_.clear();
+    edges_.reserve(static_cast<std::size_t>(m.num_edges()));  // every edge lies on one chain
     for (int s = 0; s < n; ++s) {
       const int b = backward_count_[static_cast<std::size_t>(s)];
       const int f = forward_count(s);
@@ -145,6 +149,11 @@ struct detail::TrwSBuffers {
   Messages msg;
   std::vector<double> belief, w, cost, next;
   std::vector<int> x, best_x;
+  // Per incidence of the model (CSR order), the number of the message into
+  // its variable (Messages::at), and each variable's first incidence: the
+  // passes read these rather than decode Incidence::edge.
+  std::vector<std::int32_t> slot;
+  std::vector<std::int64_t> first;
 };
 
 TrwS::Workspace::Workspace() : buffers_(std::make_unique<detail::TrwSBuffers>()) {}
@@ -178,8 +187,10 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
 MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   const auto start = std::chrono::steady_clock::now();
   detail::TrwSBuffers& buffers = *workspace.buffers_;
-  // Both orientations: every pass reads a table from the sending endpoint.
-  buffers.energy.assign(model, true);
+  // Each table once: a pass reads it from either endpoint. (Keeping the
+  // transposes too, as the model does, doubles what the passes read and made
+  // iterations at K = 5 take 10 to 15 % longer.)
+  buffers.energy.assign(model);
   const detail::PairwiseEnergy& energy = buffers.energy;
   const int n = model.num_variables();
   const auto& edges = model.edges();
@@ -187,6 +198,15 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   const ChainCover& cover = buffers.cover;
   Messages& msg = buffers.msg;
   msg.assign(model);
+  std::vector<std::int32_t>& slot = buffers.slot;
+  std::vector<std::int64_t>& first = buffers.first;
+  slot.clear();
+  first.resize(static_cast<std::size_t>(n) + 1);
+  for (VarIndex s = 0; s < n; ++s) {
+    first[static_cast<std::size_t>(s)] = static_cast<std::int64_t>(slot.size());
+    for (const auto& inc : model.incident(s)) slot.push_back(2 * inc.edge + (inc.is_first ? 1 : 0));
+  }
+  first[static_cast<std::size_t>(n)] = static_cast<std::int64_t>(slot.size());
 
   const auto k_max = static_cast<std::size_t>(std::max(1, model.max_cardinality()));
   std::vector<double>& belief = buffers.belief;  // theta_s + all incoming messages
@@ -202,26 +222,32 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
     const int ks = model.cardinality(s);
     const double* u = energy.unary(s);
     std::copy(u, u + ks, belief.begin());
-    for (const auto& inc : model.incident(s)) {
-      const double* m = msg.into(inc.edge, inc.is_first);
+    for (auto t = first[static_cast<std::size_t>(s)]; t < first[static_cast<std::size_t>(s) + 1]; ++t) {
+      const double* m = msg.at(slot[static_cast<std::size_t>(t)]);
       for (int a = 0; a < ks; ++a) belief[static_cast<std::size_t>(a)] += m[a];
     }
   };
 
   // Sends the message of s to the other endpoint of incidence `inc`.
-  auto send = [&](VarIndex s, const PairwiseModel::Incidence& inc) {
+  // t: the incidence's number (CSR order).
+  auto send = [&](VarIndex s, const PairwiseModel::Incidence& inc, std::int64_t t) {
     const int ks = model.cardinality(s);
     const int kt = model.cardinality(inc.other);
     const double gamma = 1.0 / cover.count(s);
-    const double* back = msg.into(inc.edge, inc.is_first);  // t -> s
+    const std::int32_t k = slot[static_cast<std::size_t>(t)];
+    const double* back = msg.at(k);  // t -> s
     for (int a = 0; a < ks; ++a) w[static_cast<std::size_t>(a)] = gamma * belief[static_cast<std::size_t>(a)] - back[a];
-    double* out = msg.into(inc.edge, !inc.is_first);  // s -> t
-    const double* p = energy.oriented(inc.table);     // (x_s, x_t) at x_s + Ks * x_t
+    double* out = msg.at(k ^ 1);  // s -> t
+    // The edge's table from the incidence alone (no look-up of the edge).
+    const double* p = energy.compact(inc.table - (inc.is_first ? 0 : static_cast<std::int64_t>(ks) * kt));
+    const int ki = inc.is_first ? ks : kt;
     double lowest = kInf;
     for (int b = 0; b < kt; ++b) {
       double best = kInf;
-      const double* col = p + static_cast<std::ptrdiff_t>(ks) * b;
-      for (int a = 0; a < ks; ++a) best = std::min(best, w[static_cast<std::size_t>(a)] + col[a]);
+      for (int a = 0; a < ks; ++a) {
+        const double pv = inc.is_first ? p[a + ki * b] : p[b + ki * a];
+        best = std::min(best, w[static_cast<std::size_t>(a)] + pv);
+      }
       out[b] = best;
       lowest = std::min(lowest, best);
     }
@@ -244,12 +270,15 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
         const bool s_first = (ed.i == s);
         const double* to_s = msg.into(e, s_first);
         const double* to_t = msg.into(e, !s_first);
-        // The table oriented from s: (x_s, x_t) at x_s + Ks * x_t.
-        const double* p = energy.pair(e) + (s_first ? 0 : static_cast<std::ptrdiff_t>(ks) * kt);
+        // Table entry (x_i, x_j) at x_i + Ki * x_j; s is i when s_first.
+        const double* p = energy.pair(e);
+        const int ki = model.cardinality(ed.i);
         for (int b = 0; b < kt; ++b) {
           double best = kInf;
-          const double* col = p + static_cast<std::ptrdiff_t>(ks) * b;
-          for (int a = 0; a < ks; ++a) best = std::min(best, cost[static_cast<std::size_t>(a)] + col[a] - to_s[a]);
+          for (int a = 0; a < ks; ++a) {
+            const double pv = s_first ? p[a + ki * b] : p[b + ki * a];
+            best = std::min(best, cost[static_cast<std::size_t>(a)] + pv - to_s[a]);
+          }
           next[static_cast<std::size_t>(b)] = best - to_t[b];
         }
         collect(t);
@@ -279,8 +308,10 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
           const double* m = msg.into(inc.edge, inc.is_first);
           for (int a = 0; a < ks; ++a) belief[static_cast<std::size_t>(a)] += m[a];
         } else {
-          const double* col = energy.oriented(inc.table) + static_cast<std::ptrdiff_t>(ks) * x[static_cast<std::size_t>(inc.other)];
-          for (int a = 0; a < ks; ++a) belief[static_cast<std::size_t>(a)] += col[a];
+          const int xt = x[static_cast<std::size_t>(inc.other)];
+          for (int a = 0; a < ks; ++a) {
+            belief[static_cast<std::size_t>(a)] += inc.is_first ? energy.pair(inc.edge, a, xt) : energy.pair(inc.edge, xt, a);
+          }
         }
       }
       x[static_cast<std::size_t>(s)] =
@@ -299,14 +330,18 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   for (int iter = 1; iter <= options_.max_iterations; ++iter) {
     for (VarIndex s = 0; s < n; ++s) {
       collect(s);
+      auto t = first[static_cast<std::size_t>(s)];
       for (const auto& inc : model.incident(s)) {
-        if (inc.other > s) send(s, inc);
+        if (inc.other > s) send(s, inc, t);
+        ++t;
       }
     }
     for (VarIndex s = n - 1; s >= 0; --s) {
       collect(s);
+      auto t = first[static_cast<std::size_t>(s)];
       for (const auto& inc : model.incident(s)) {
-        if (inc.other < s) send(s, inc);
+        if (inc.other < s) send(s, inc, t);
+        ++t;
       }
     }
     label();

@@ -4,12 +4,10 @@
 // (+infinity energy) is replaced by a finite `hard` cost that exceeds the
 // spread of all finite energies, so that minimising the finite stand-in first
 // minimises the number of violated hard constraints and then the energy.
-// The tables are kept once (edge e's at offset / 2 of the model's Edge) or,
-// for passes that read a table from either endpoint, in the model's layout
-// with the transposes (PairwiseModel::pairwise()).
+// Every edge table is kept once, edge e's at Edge::offset / 2 (the model's
+// transposes are left out).
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -24,16 +22,12 @@ class PairwiseEnergy {
  public:
   /// Empty; assign() a model before use.
   PairwiseEnergy() = default;
-  /// both_orientations: keep the transposes too (see oriented()).
-  explicit PairwiseEnergy(const PairwiseModel& model, bool both_orientations = false) {
-    assign(model, both_orientations);
-  }
+  explicit PairwiseEnergy(const PairwiseModel& model) { assign(model); }
 
   /// The energies of `model` (which must outlive their use), reusing the
   /// capacity of the buffers.
-  void assign(const PairwiseModel& model, bool both_orientations = false) {
+  void assign(const PairwiseModel& model) {
     model_ = &model;
-    shift_ = both_orientations ? 0 : 1;
     const int n = model.num_variables();
     unary_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
     for (int v = 0; v < n; ++v) {
@@ -41,7 +35,7 @@ class PairwiseEnergy {
           unary_offset_[static_cast<std::size_t>(v)] + model.cardinality(v);
     }
     unary_.resize(static_cast<std::size_t>(unary_offset_.back()));
-    pair_.resize(model.pairwise().size() >> shift_);
+    pair_.resize(model.pairwise().size() / 2);
     // The largest finite energy difference any two labellings can have is at
     // most twice the sum of the largest finite magnitudes of all terms.
     double spread = 0.0;
@@ -69,15 +63,11 @@ class PairwiseEnergy {
       double* dst = unary_.data() + unary_offset_[static_cast<std::size_t>(v)];
       for (std::size_t a = 0; a < u.size(); ++a) dst[a] = to_energy(u[a]);
     }
-    if (shift_ == 0) {
-      for (std::size_t k = 0; k < pair_.size(); ++k) pair_[k] = to_energy(model.pairwise()[k]);
-    } else {
-      for (const auto& ed : model.edges()) {
-        const auto size = static_cast<std::int64_t>(model.cardinality(ed.i)) * model.cardinality(ed.j);
-        const double* src = model.pairwise().data() + ed.offset;
-        double* dst = pair_.data() + (ed.offset >> shift_);
-        for (std::int64_t k = 0; k < size; ++k) dst[k] = to_energy(src[k]);
-      }
+    for (const auto& ed : model.edges()) {
+      const auto size = static_cast<std::int64_t>(model.cardinality(ed.i)) * model.cardinality(ed.j);
+      const double* src = model.pairwise().data() + ed.offset;
+      double* dst = pair_.data() + (ed.offset >> 1);
+      for (std::int64_t k = 0; k < size; ++k) dst[k] = to_energy(src[k]);
     }
   }
 
@@ -88,19 +78,16 @@ class PairwiseEnergy {
   const double* unary(int v) const { return unary_.data() + unary_offset_[static_cast<std::size_t>(v)]; }
   /// Pairwise energy table of edge `e`, entry (a, b) at a + Ki * b.
   const double* pair(int e) const {
-    return pair_.data() + (model_->edges()[static_cast<std::size_t>(e)].offset >> shift_);
+    return pair_.data() + (model_->edges()[static_cast<std::size_t>(e)].offset >> 1);
   }
   double pair(int e, int a, int b) const {
     const auto& ed = model_->edges()[static_cast<std::size_t>(e)];
-    return pair_[static_cast<std::size_t>((ed.offset >> shift_) + a + model_->cardinality(ed.i) * b)];
+    return pair_[static_cast<std::size_t>((ed.offset >> 1) + a + model_->cardinality(ed.i) * b)];
   }
-  /// With both orientations only: the energy table oriented from one endpoint
-  /// v of an edge, at Incidence::table (entry (a of v, b of the other) at
-  /// a + K_v * b).
-  const double* oriented(std::int64_t table) const {
-    assert(shift_ == 0);
-    return pair_.data() + table;
-  }
+  /// Pairwise energy table of the edge whose Edge::offset is `offset` (an
+  /// incidence gives it without a look-up of the edge: Incidence::table, less
+  /// K_i K_j when the incidence is the edge's j side).
+  const double* compact(std::int64_t offset) const { return pair_.data() + (offset >> 1); }
   /// The labelling that minimises every unary energy on its own.
   std::vector<int> unary_argmin() const {
     std::vector<int> x;
@@ -133,7 +120,6 @@ class PairwiseEnergy {
   }
 
   const PairwiseModel* model_ = nullptr;
-  int shift_ = 1;  // 0: the model's layout with transposes; 1: each table once
   std::vector<std::int64_t> unary_offset_;
   std::vector<double> unary_;
   std::vector<double> pair_;
