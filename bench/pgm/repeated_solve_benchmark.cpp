@@ -5,11 +5,16 @@
 // or with one workspace kept across the loop (reuse:1; LoopyBp::Workspace,
 // TrwS::Workspace, Icm::Workspace).
 // Both clocks are reported: Time is the wall clock, CPU the process CPU time
-// (user + system). Counters per solve, over the timed loop: sys_ms (system CPU
-// time, getrusage ru_stime) and page_faults (ru_minflt), the cost of buffers
-// that the C library hands back to the system after a solve and that the next
-// solve has to map and zero again. One untimed solve comes first, so that the
-// workspace has grown to the model (the figures are those of the steady state).
+// (user + system). Counters per solve: sys_ms (system CPU time, getrusage
+// ru_stime) and page_faults (ru_minflt), the cost of buffers that the C
+// library hands back to the system after a solve and that the next solve has
+// to map and zero again.
+// Each case is a loop of 20 solves from the model's construction on, the
+// first solves included. The C library adapts its thresholds to the sizes it
+// sees freed, so what a loop costs depends on the heap's history: run each
+// case in a process of its own (--benchmark_filter with one case), as a
+// program's loop starts; run together, the later cases find a heap that
+// earlier ones have already adapted.
 // Methods: 0 loopy BP (sum-product, sequential, 10 sweeps), 1 loopy BP MAP
 // (max-product, sequential, 10 sweeps, decoding), 2 TRW-S (10 iterations),
 // 3 ICM (from the unary maximum).
@@ -71,7 +76,6 @@ void BM_RepeatedSolveGrid100(benchmark::State& state) {
         break;
     }
   };
-  solve();
   const Usage u0 = usage();
   for (auto _ : state) solve();
   const Usage u1 = usage();
@@ -82,6 +86,7 @@ void BM_RepeatedSolveGrid100(benchmark::State& state) {
 BENCHMARK(BM_RepeatedSolveGrid100)
     ->ArgNames({"method", "reuse"})
     ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Iterations(20)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
