@@ -229,7 +229,10 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   };
 
   // Sends the message of s to the other endpoint of incidence `inc`.
-  // t: the incidence's number (CSR order).
+  // t: the incidence's number (CSR order). The message number's low bit says
+  // whether s is the edge's first endpoint, so the orientation is known
+  // without reading Incidence::is_first, and each orientation has a loop of
+  // its own with a fixed table stride.
   auto send = [&](VarIndex s, const PairwiseModel::Incidence& inc, std::int64_t t) {
     const int ks = model.cardinality(s);
     const int kt = model.cardinality(inc.other);
@@ -238,18 +241,25 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
     const double* back = msg.at(k);  // t -> s
     for (int a = 0; a < ks; ++a) w[static_cast<std::size_t>(a)] = gamma * belief[static_cast<std::size_t>(a)] - back[a];
     double* out = msg.at(k ^ 1);  // s -> t
-    // The edge's table from the incidence alone (no look-up of the edge).
-    const double* p = energy.compact(inc.table - (inc.is_first ? 0 : static_cast<std::int64_t>(ks) * kt));
-    const int ki = inc.is_first ? ks : kt;
     double lowest = kInf;
-    for (int b = 0; b < kt; ++b) {
-      double best = kInf;
-      for (int a = 0; a < ks; ++a) {
-        const double pv = inc.is_first ? p[a + ki * b] : p[b + ki * a];
-        best = std::min(best, w[static_cast<std::size_t>(a)] + pv);
+    if ((k & 1) != 0) {
+      // s is i: entry (a, b) at a + ks * b, a column per label b of t.
+      const double* p = energy.compact(inc.table);
+      for (int b = 0; b < kt; ++b, p += ks) {
+        double best = kInf;
+        for (int a = 0; a < ks; ++a) best = std::min(best, w[static_cast<std::size_t>(a)] + p[a]);
+        out[b] = best;
+        lowest = std::min(lowest, best);
       }
-      out[b] = best;
-      lowest = std::min(lowest, best);
+    } else {
+      // s is j: entry (b, a) at b + kt * a.
+      const double* p = energy.compact(inc.table - static_cast<std::int64_t>(ks) * kt);
+      for (int b = 0; b < kt; ++b) {
+        double best = kInf;
+        for (int a = 0; a < ks; ++a) best = std::min(best, w[static_cast<std::size_t>(a)] + p[b + kt * a]);
+        out[b] = best;
+        lowest = std::min(lowest, best);
+      }
     }
     for (int b = 0; b < kt; ++b) out[b] -= lowest;
   };
