@@ -31,6 +31,7 @@ add_library(pgm
   src/pseudo_likelihood.cpp
   src/crf_trainer.cpp
   src/crf_model_io.cpp
+  src/crf_pipeline.cpp
   src/evaluation.cpp
   src/icm.cpp
   src/greedy_icm.cpp

@@ -1,8 +1,8 @@
 #pragma once
-// Flags shared by `pgm train` and `pgm crossval`: how a model is built from a
-// dataset's schema (unary mode, biases, ties), how its L2 strengths are
-// chosen (given, or by inner cross-validation: "auto") and how it is
-// trained, plus the report printing shared with `pgm evaluate`.
+// Flags shared by `pgm train` and `pgm crossval`, bound to the library's
+// pgm::CrfTrainOptions (pgm/crf_pipeline.hpp: how a model is built from a
+// dataset's schema, how its L2 strengths are chosen and how it is trained),
+// plus the progress and report printing shared with `pgm evaluate`.
 
 #include <algorithm>
 #include <chrono>
@@ -22,49 +22,21 @@
 #include <CLI/CLI.hpp>
 
 #include "flag_checks.hpp"
-#include "pgm/crf_dataset.hpp"
-#include "pgm/crf_model.hpp"
-#include "pgm/crf_trainer.hpp"
+#include "pgm/crf_pipeline.hpp"
 #include "pgm/evaluation.hpp"
-#include "pgm/methods.hpp"
-#include "pgm/model_selection.hpp"
-#include "pgm/pseudo_likelihood.hpp"
+#include "pgm/selection_result.hpp"
 
 namespace pgm_app {
 
+/// The flags of `pgm train` and `pgm crossval`: the library's options (whose
+/// defaults the flags show) and whether progress goes to stderr.
 struct CrfTrainFlags {
-  std::string unary_mode = "confidence_scaled";
-  // Defaults from the study on shelf datasets of seeds 1 and 2
-  // (docs/pgm/training.md, "Parameter sharing"): a class prior, a symmetric
-  // class co-occurrence matrix, and one Potts weight per edge feature.
-  bool node_bias = true;
-  bool edge_bias = true;
-  std::string default_tie = "potts";
-  std::string bias_tie = "symmetric";
-  std::vector<std::string> ties;  // NAME=KIND or NAME=transpose:SOURCE
-  bool no_standardize = false;
-  bool unary_only = false;
-  std::optional<double> l2;  // both strengths at once; empty = --l2-node and --l2-edge apply
-  std::string l2_node = "auto";  // a number, or "auto" (inner cross-validation)
-  std::string l2_edge = "auto";
-  std::vector<std::string> select_ties;  // variants: KIND or KIND/BIASKIND
-  int inner_folds = 5;
-  std::string select_by = "icm";
-  std::vector<double> grid_l2_node;  // empty: the library's grid
-  std::vector<double> grid_l2_edge;
-  std::string objective = "pseudo-likelihood";
-  std::uint64_t max_clique_states = pgm::ObjectiveOptions{}.max_clique_states;
-  std::string loss_augmented_method = pgm::ObjectiveOptions{}.loss_augmented_method;
-  std::string class_weights = "none";
-  std::string algorithm = "lbfgs";
-  double ftol_rel = 1e-7;
-  int max_evaluations = 1000;
-  double max_seconds = 0.0;
-  int threads = 0;
+  pgm::CrfTrainOptions options;
   bool quiet = false;
 };
 
-inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
+inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
+  pgm::CrfTrainOptions& f = flags.options;
   cmd.add_option("--unary-mode", f.unary_mode,
                  "How confidences enter the unary: linear (Eq. 2), confidence_scaled (Eq. 7), confidence_prior")
       ->capture_default_str();
@@ -103,7 +75,7 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
   cmd.add_option("--inner-folds", f.inner_folds, "Inner cross-validation folds of the selection, at most")
       ->capture_default_str()
       ->check(CLI::Range(2, 1000));
-  cmd.add_option("--select-by", f.select_by, "MAP method scoring the selection's candidates")->capture_default_str();
+  cmd.add_option("--select-by", f.select_by, "MAP method scoring the selection's candidates")->default_str("icm");
   cmd.add_option("--l2-grid-node", f.grid_l2_node, "Grid of node L2 strengths for the selection (comma-separated)")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
@@ -129,116 +101,27 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& f) {
   cmd.add_option("--max-seconds", f.max_seconds, "Training time limit per model in seconds (0: none)")
       ->capture_default_str();
   cmd.add_option("--threads", f.threads, "Threads for the objective (0: all cores)")->capture_default_str();
-  cmd.add_flag("--quiet", f.quiet, "No progress output on stderr");
+  cmd.add_flag("--quiet", flags.quiet, "No progress output on stderr");
 }
 
-/// The model a dataset's schema gets under the flags (zero weights), with
-/// `tie` / `bias_tie` in place of --ties / --bias-tie when given.
-inline pgm::CrfModel build_model(const pgm::CrfSchema& schema, const CrfTrainFlags& f, const std::string& tie = {},
-                                 const std::string& bias_tie = {}) {
-  const pgm::UnaryMode mode = pgm::parse_unary_mode(f.unary_mode);
-  std::vector<pgm::NodeType> nts = schema.node_types;
-  for (pgm::NodeType& nt : nts) {
-    nt.bias = f.node_bias;
-    nt.unary_mode = mode;
-  }
-  std::vector<pgm::EdgeType> ets;
-  if (!f.unary_only) ets = schema.edge_types;
-  const pgm::TieKind def = pgm::parse_tie_kind(tie.empty() ? f.default_tie : tie);
-  if (def == pgm::TieKind::kTranspose) throw std::invalid_argument("--ties: transpose needs a source feature; use --tie");
-  const std::string bias_name = !bias_tie.empty() ? bias_tie : !tie.empty() ? tie : f.bias_tie;
-  // Ties that need the same classes at both ends fall back to full where
-  // an edge type joins node types of different classes.
-  const auto fitting = [&](pgm::TieKind k, const pgm::EdgeType& et) {
-    if (k == pgm::TieKind::kFull) return k;
-    const auto& c1 = schema.node_types[static_cast<std::size_t>(et.first)].classes;
-    const auto& c2 = schema.node_types[static_cast<std::size_t>(et.second)].classes;
-    return c1.size() == c2.size() ? k : pgm::TieKind::kFull;
-  };
-  const pgm::TieKind bias_kind = bias_name.empty() ? def : pgm::parse_tie_kind(bias_name);
-  if (bias_kind == pgm::TieKind::kTranspose) throw std::invalid_argument("--bias-tie: transpose is not a bias tie");
-  std::vector<bool> used(f.ties.size(), false);
-  for (pgm::EdgeType& et : ets) {
-    et.bias = f.edge_bias;
-    const int nf = et.num_effective_features();
-    et.ties.assign(static_cast<std::size_t>(nf), pgm::WeightTie{fitting(def, et), -1});
-    if (et.bias) et.ties.back() = pgm::WeightTie{fitting(bias_kind, et), -1};
-    for (std::size_t k = 0; k < f.ties.size(); ++k) {
-      const std::string& spec = f.ties[k];
-      const auto eq = spec.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--tie '" + spec + "': expected NAME=KIND");
-      const std::string name = spec.substr(0, eq);
-      std::string kind = spec.substr(eq + 1);
-      std::string source;
-      if (const auto colon = kind.find(':'); colon != std::string::npos) {
-        source = kind.substr(colon + 1);
-        kind = kind.substr(0, colon);
-      }
-      for (int g = 0; g < nf; ++g) {
-        if (et.feature_name(g) != name) continue;
-        pgm::WeightTie tie{pgm::parse_tie_kind(kind), -1};
-        if (tie.kind == pgm::TieKind::kTranspose) {
-          for (int s = 0; s < nf; ++s)
-            if (et.feature_name(s) == source) tie.source = s;
-          if (tie.source < 0)
-            throw std::invalid_argument("--tie '" + spec + "': edge type '" + et.name + "' has no feature '" + source + "'");
-        }
-        et.ties[static_cast<std::size_t>(g)] = tie;
-        used[k] = true;
-      }
+/// The training progress callback of the flags: none with --quiet, else
+/// lines on stderr prefixed by `label`, throttled to the first evaluations
+/// and then about five lines per second.
+inline pgm::TrainingCallback progress_printer(const CrfTrainFlags& flags, const std::string& label) {
+  if (flags.quiet) return {};
+  auto last = std::make_shared<double>(-1.0);
+  return [label, last](const pgm::TrainingProgress& p) {
+    if (p.evaluation <= 3 || p.seconds - *last >= 0.2) {
+      *last = p.seconds;
+      std::ostringstream line;
+      line << label << "eval " << std::setw(4) << p.evaluation << "  iter " << std::setw(4) << p.iteration
+           << "  objective " << std::setprecision(8) << p.objective << "  |grad| " << std::setprecision(3)
+           << p.gradient_norm << "  " << std::fixed << std::setprecision(2) << p.seconds << " s\n";
+      std::cerr << line.str() << std::flush;
     }
-  }
-  for (std::size_t k = 0; k < f.ties.size(); ++k)
-    if (!used[k] && !f.unary_only)
-      throw std::invalid_argument("--tie '" + f.ties[k] + "': no edge type has that feature");
-  return pgm::CrfModel(std::move(nts), std::move(ets));
+    return true;
+  };
 }
-
-inline pgm::ObjectiveOptions objective_options(const CrfTrainFlags& f, const pgm::CrfModel& model,
-                                                      std::span<const pgm::LabelledCrfGraph> graphs) {
-  pgm::ObjectiveOptions o;
-  o.kind = pgm::parse_objective_kind(f.objective);
-  o.max_clique_states = f.max_clique_states;
-  o.loss_augmented_method = f.loss_augmented_method;
-  // With "auto" these are only the fallback when selection is impossible.
-  o.l2_node = f.l2.value_or(f.l2_node == "auto" ? 1e-3 : std::stod(f.l2_node));
-  o.l2_edge = f.l2.value_or(f.l2_edge == "auto" ? 1e-3 : std::stod(f.l2_edge));
-  o.num_threads = f.threads;
-  if (f.class_weights == "inverse") {
-    o.class_weights = pgm::inverse_frequency_class_weights(model, graphs);
-  } else if (f.class_weights != "none") {
-    throw std::invalid_argument("--class-weights: expected none or inverse, got '" + f.class_weights + "'");
-  }
-  return o;
-}
-
-/// Trainer options; progress lines go to stderr prefixed by `label`.
-inline pgm::TrainerOptions trainer_options(const CrfTrainFlags& f, const std::string& label) {
-  pgm::TrainerOptions o;
-  o.algorithm = pgm::parse_optimizer(f.algorithm);
-  o.ftol_rel = f.ftol_rel;
-  o.max_evaluations = f.max_evaluations;
-  o.max_seconds = f.max_seconds;
-  if (!f.quiet) {
-    // Throttled: the first evaluations, then about five lines per second.
-    auto last = std::make_shared<double>(-1.0);
-    o.callback = [label, last](const pgm::TrainingProgress& p) {
-      if (p.evaluation <= 3 || p.seconds - *last >= 0.2) {
-        *last = p.seconds;
-        std::ostringstream line;
-        line << label << "eval " << std::setw(4) << p.evaluation << "  iter " << std::setw(4) << p.iteration
-             << "  objective " << std::setprecision(8) << p.objective << "  |grad| " << std::setprecision(3)
-             << p.gradient_norm << "  " << std::fixed << std::setprecision(2) << p.seconds << " s\n";
-        std::cerr << line.str() << std::flush;
-      }
-      return true;
-    };
-  }
-  return o;
-}
-
-/// Whether the flags ask for inner cross-validated strengths.
-inline bool selects(const CrfTrainFlags& f) { return !f.l2 && (f.l2_node == "auto" || f.l2_edge == "auto"); }
 
 inline std::string strength_text(double v) {
   if (v == pgm::kNoEdges) return "no edges";
@@ -267,50 +150,6 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
                   strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
     out << buf;
   }
-}
-
-/// Trains a model for `graphs` (the schema's type indices) as the flags say:
-/// with the given strengths, or with strengths (and tie variant) chosen by
-/// inner cross-validation inside `graphs`. `label` prefixes progress output.
-inline pgm::SelectedModel fit_model(const pgm::CrfSchema& schema, const CrfTrainFlags& f,
-                                    std::span<const pgm::LabelledCrfGraph> graphs, const std::string& label) {
-  const pgm::CrfModel base = build_model(schema, f);
-  const pgm::ObjectiveOptions po = objective_options(f, base, graphs);
-  if (!selects(f)) {
-    if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
-    pgm::SelectedModel out{base, {}, f.default_tie};
-    out.training = pgm::train(out.model, graphs, po, trainer_options(f, label), !f.no_standardize);
-    return out;
-  }
-  std::vector<pgm::ModelVariant> variants;
-  if (f.select_ties.empty()) {
-    variants.push_back({f.default_tie + (f.bias_tie.empty() ? "" : "/" + f.bias_tie), base});
-  } else {
-    for (const std::string& v : f.select_ties) {
-      const auto slash = v.find('/');
-      const std::string tie = v.substr(0, slash);
-      const std::string bias = slash == std::string::npos ? std::string() : v.substr(slash + 1);
-      variants.push_back({v, build_model(schema, f, tie, bias)});
-    }
-  }
-  pgm::SelectionOptions so;
-  so.folds = f.inner_folds;
-  so.num_threads = f.threads;
-  if (!f.grid_l2_node.empty()) so.grid.l2_node = f.grid_l2_node;
-  if (!f.grid_l2_edge.empty()) so.grid.l2_edge = f.grid_l2_edge;
-  // A strength given explicitly is a one-point grid.
-  if (f.l2_node != "auto") so.grid.l2_node = {std::stod(f.l2_node)};
-  if (f.l2_edge != "auto") {
-    so.grid.l2_edge = {std::stod(f.l2_edge)};
-    so.grid.allow_no_edges = false;
-    if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
-  }
-  if (f.unary_only) so.grid.l2_edge.clear(), so.grid.allow_no_edges = true;
-  const auto solver = pgm::make_map_solver(pgm::parse_method(f.select_by));
-  // The selection's inner fits report no progress; the final fit does.
-  const pgm::TrainerOptions to = trainer_options(f, label);
-  pgm::SelectedModel out = pgm::train_selected(variants, graphs, po, to, *solver, so, !f.no_standardize);
-  return out;
 }
 
 inline void print_summary(std::ostream& out, const std::string& label, const pgm::TrainingSummary& s) {

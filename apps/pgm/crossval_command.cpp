@@ -2,7 +2,6 @@
 // and MAP inference (the paper's leave-one-scene-out, Section 5.2), over one
 // or several inference methods. The L2 selection of each fold runs inside
 // that fold's training graphs only.
-#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -56,6 +55,7 @@ void add_crossval_command(CLI::App& app) {
     std::string dataset;
     MethodFlags m;
     CrfTrainFlags flags;
+    int folds = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("crossval", "Leave-one-group-out cross-validation of CRF training and inference");
@@ -63,86 +63,77 @@ void add_crossval_command(CLI::App& app) {
   add_method_flags(*cmd, args->m,
                    "Also write the folds, the chosen strengths and the scores as JSON to this file ('-': stdout)");
   add_crf_train_flags(*cmd, args->flags);
-  cmd->callback([args, cmd]() {
+  cmd->add_option("--folds", args->folds,
+                  "Outer folds: 0 leaves one group out; K >= 2 deals the groups into K folds")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  cmd->callback([args]() {
     if (!args->m.json.empty()) pgm::ensure_not_an_input(args->m.json, {args->dataset});
     const std::vector<pgm::Method> method_list = parse_method_list(args->m.list());
     const std::vector<pgm::NamedMapSolver> solvers = make_map_solvers(method_list, args->m.params);
-    // The selection scores candidates with the first method the folds are
-    // scored by, unless told otherwise.
-    if (cmd->count("--select-by") == 0) args->flags.select_by = pgm::to_string(method_list.front());
     const bool to_stdout = args->m.json == "-";
     std::ostream& text = to_stdout ? std::cerr : std::cout;
-
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
-    const pgm::CrfModel prototype = build_model(ds.schema, args->flags);
-    const std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, prototype);
-    pgm::require_labelled(graphs, args->dataset);
-    const auto folds = pgm::leave_one_group_out(graphs);
-    if (folds.size() < 2)
-      throw std::invalid_argument(args->dataset + ": cross-validation needs at least two groups, found " +
-                                  std::to_string(folds.size()));
-    std::string names;
-    for (const auto& s : solvers) names += (names.empty() ? "" : ", ") + s.name;
-    text << "dataset " << args->dataset << ": " << graphs.size() << " graphs, " << folds.size() << " groups; "
-         << prototype.num_parameters() << " weights; " << (solvers.size() == 1 ? "method " : "methods ") << names
-         << '\n';
-    char line[512];
-    std::snprintf(line, sizeof line, "%-28s %7s %7s %7s %9s %9s %10s %10s\n", "fold (test group)", "train", "test",
-                  "nodes", "accuracy", "train_s", "l2_node", "l2_edge");
-    text << line;
 
-    std::vector<pgm::MethodScores> total(solvers.size());
+    char line[512];
+    std::size_t fold_count = 0;
+    const auto label = [&fold_count](int number) {
+      return "[fold " + std::to_string(number) + "/" + std::to_string(fold_count) + "] ";
+    };
     nlohmann::ordered_json fold_docs = nlohmann::ordered_json::array();
-    double train_seconds = 0.0;
-    int fold_no = 0;
-    for (const pgm::Fold& fold : folds) {
-      ++fold_no;
-      std::vector<pgm::LabelledCrfGraph> train;
-      std::vector<pgm::LabelledCrfGraph> test;
-      for (int g : fold.train) train.push_back(graphs[static_cast<std::size_t>(g)]);
-      for (int g : fold.test) test.push_back(graphs[static_cast<std::size_t>(g)]);
-      const std::string label = "[fold " + std::to_string(fold_no) + "/" + std::to_string(folds.size()) + "] ";
-      const auto t0 = std::chrono::steady_clock::now();
-      // The selection of this fold sees only its training graphs.
-      const pgm::SelectedModel fitted = fit_model(ds.schema, args->flags, train, label);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      train_seconds += seconds;
-      if (!args->flags.quiet) print_summary(std::cerr, label, fitted.training);
-      std::vector<pgm::MethodScores> scores = pgm::evaluate_methods(fitted.model, test, solvers);
-      for (std::size_t m = 0; m < scores.size(); ++m) total[m].merge(scores[m]);
-      std::snprintf(line, sizeof line, "%-28s %7zu %7zu %7d %9.4f %9.3f %10s %10s\n", fold.test_group.c_str(),
-                    train.size(), test.size(), scores.front().total, scores.front().accuracy, seconds,
-                    strength_text(fitted.training.l2_node).c_str(), strength_text(fitted.training.l2_edge).c_str());
+    pgm::CrfCrossvalHooks hooks;
+    hooks.on_start = [&](const pgm::CrfCrossvalPlan& plan) {
+      fold_count = plan.folds;
+      std::string names;
+      for (const auto& s : solvers) names += (names.empty() ? "" : ", ") + s.name;
+      text << "dataset " << args->dataset << ": " << plan.graphs << " graphs, " << plan.folds
+           << (args->folds == 0 ? " groups; " : " folds (" + plan.scheme + "); ") << plan.weights << " weights; "
+           << (solvers.size() == 1 ? "method " : "methods ") << names << '\n';
+      std::snprintf(line, sizeof line, "%-28s %7s %7s %7s %9s %9s %10s %10s\n", "fold (test group)", "train", "test",
+                    "nodes", "accuracy", "train_s", "l2_node", "l2_edge");
+      text << line;
+    };
+    hooks.progress = [&](int number, std::size_t) { return progress_printer(args->flags, label(number)); };
+    hooks.on_fold = [&](const pgm::CrfFoldOutcome& f) {
+      if (!args->flags.quiet) print_summary(std::cerr, label(f.number), f.training);
+      std::snprintf(line, sizeof line, "%-28s %7zu %7zu %7d %9.4f %9.3f %10s %10s\n", f.fold.test_group.c_str(),
+                    f.fold.train.size(), f.fold.test.size(), f.scores.front().total, f.scores.front().accuracy,
+                    f.train_seconds, strength_text(f.training.l2_node).c_str(),
+                    strength_text(f.training.l2_edge).c_str());
       text << line << std::flush;
       if (!args->m.json.empty()) {
         nlohmann::ordered_json fj;
-        fj["test_group"] = fold.test_group;
-        fj["train_graphs"] = train.size();
-        fj["test_graphs"] = test.size();
-        fj["train_seconds"] = seconds;
-        fj["l2_node"] = strength_json(fitted.training.l2_node);
-        fj["l2_edge"] = strength_json(fitted.training.l2_edge);
-        fj["variant"] = fitted.variant;
-        if (fitted.training.selection) fj["selection"] = selection_json(*fitted.training.selection);
-        fj["methods"] = method_scores_json(scores);
+        fj["test_group"] = f.fold.test_group;
+        fj["train_graphs"] = f.fold.train.size();
+        fj["test_graphs"] = f.fold.test.size();
+        fj["train_seconds"] = f.train_seconds;
+        fj["l2_node"] = strength_json(f.training.l2_node);
+        fj["l2_edge"] = strength_json(f.training.l2_edge);
+        fj["variant"] = f.variant;
+        if (f.training.selection) fj["selection"] = selection_json(*f.training.selection);
+        fj["methods"] = method_scores_json(f.scores);
         fold_docs.push_back(fj);
       }
-    }
-    for (pgm::MethodScores& s : total) s.finish();
-    std::snprintf(line, sizeof line, "mean training time per fold: %.3f s\n", train_seconds / folds.size());
+    };
+    const pgm::CrfCrossvalResult r =
+        pgm::crossval_crf(ds, args->flags.options, solvers, args->dataset, args->folds, hooks);
+
+    std::snprintf(line, sizeof line, "mean training time per fold: %.3f s\n", r.mean_train_seconds);
     text << line << "total over all folds\n";
-    print_method_table(text, total);
+    print_method_table(text, r.total);
     text << '\n';
-    print_method_reports(text, total);
+    print_method_reports(text, r.total);
     if (!args->m.json.empty()) {
+      const pgm::CrfTrainOptions& o = args->flags.options;
       nlohmann::ordered_json doc;
       doc["dataset"] = args->dataset;
-      doc["graphs"] = graphs.size();
-      doc["groups"] = folds.size();
-      doc["objective"] = args->flags.objective;
-      doc["l2_node"] = args->flags.l2 ? nlohmann::ordered_json(*args->flags.l2) : nlohmann::ordered_json(args->flags.l2_node);
-      doc["l2_edge"] = args->flags.l2 ? nlohmann::ordered_json(*args->flags.l2) : nlohmann::ordered_json(args->flags.l2_edge);
-      doc["methods"] = method_scores_json(total);
+      doc["graphs"] = r.plan.graphs;
+      doc["groups"] = r.plan.folds;
+      if (args->folds != 0) doc["scheme"] = r.plan.scheme;
+      doc["objective"] = o.objective;
+      doc["l2_node"] = o.l2 ? nlohmann::ordered_json(*o.l2) : nlohmann::ordered_json(o.l2_node);
+      doc["l2_edge"] = o.l2 ? nlohmann::ordered_json(*o.l2) : nlohmann::ordered_json(o.l2_edge);
+      doc["methods"] = method_scores_json(r.total);
       doc["folds"] = fold_docs;
       write_json(args->m.json, doc);
     }

@@ -14,23 +14,13 @@
 
 #include "commands.hpp"
 #include "method_table.hpp"
-#include "pgm/crf_graph.hpp"
 #include "pgm/crf_model_io.hpp"
+#include "pgm/crf_pipeline.hpp"
 #include "pgm/output_file.hpp"
 
 namespace pgm_app {
 
 namespace {
-
-struct NodePrediction {
-  int predicted = 0;
-  std::optional<Eigen::ArrayXd> marginals;
-};
-
-struct GraphPrediction {
-  double energy = 0.0;  // of the predicted assignment under the model
-  std::vector<NodePrediction> nodes;
-};
 
 std::string shortest(double x) {
   char buf[64];
@@ -52,7 +42,7 @@ std::string csv_field(const std::string& s) {
 nlohmann::ordered_json to_json(const std::string& model_path, const std::string& dataset_path,
                                const std::string& method, const std::string& marginals_method,
                                const pgm::CrfModel& model, const std::vector<pgm::LabelledCrfGraph>& graphs,
-                               const std::vector<GraphPrediction>& pred) {
+                               const std::vector<pgm::CrfGraphPrediction>& pred) {
   nlohmann::ordered_json doc;
   doc["model"] = model_path;
   doc["dataset"] = dataset_path;
@@ -68,18 +58,18 @@ nlohmann::ordered_json to_json(const std::string& model_path, const std::string&
     nlohmann::ordered_json jnodes = nlohmann::ordered_json::array();
     for (std::size_t i = 0; i < graphs[g].graph.nodes.size(); ++i) {
       const pgm::NodeType& nt = model.node_type(graphs[g].graph.nodes[i].type);
-      const NodePrediction& p = pred[g].nodes[i];
+      const pgm::CrfGraphPrediction& p = pred[g];
       const int truth = graphs[g].labels[i];
       nlohmann::ordered_json jn;
       jn["node"] = i;
       jn["type"] = nt.name;
-      jn["class"] = nt.classes[static_cast<std::size_t>(p.predicted)];
+      jn["class"] = nt.classes[static_cast<std::size_t>(p.labels[i])];
       jn["truth"] = truth == pgm::kUnlabelled ? nlohmann::ordered_json(nullptr)
                                               : nlohmann::ordered_json(nt.classes[static_cast<std::size_t>(truth)]);
-      if (p.marginals) {
+      if (!p.marginals.empty()) {
         nlohmann::ordered_json jm = nlohmann::ordered_json::object();
         for (std::size_t c = 0; c < nt.classes.size(); ++c)
-          jm[nt.classes[c]] = (*p.marginals)(static_cast<Eigen::Index>(c));
+          jm[nt.classes[c]] = p.marginals[i](static_cast<Eigen::Index>(c));
         jn["marginals"] = std::move(jm);
       } else {
         jn["marginals"] = nullptr;
@@ -94,7 +84,7 @@ nlohmann::ordered_json to_json(const std::string& model_path, const std::string&
 }
 
 void write_csv(std::ostream& out, const pgm::CrfModel& model, const std::vector<pgm::LabelledCrfGraph>& graphs,
-               const std::vector<GraphPrediction>& pred, bool with_marginals) {
+               const std::vector<pgm::CrfGraphPrediction>& pred, bool with_marginals) {
   // One marginal column per class of every node type, in model order; a node
   // leaves the columns of the other node types empty.
   const bool qualify = model.num_node_types() > 1;
@@ -112,17 +102,17 @@ void write_csv(std::ostream& out, const pgm::CrfModel& model, const std::vector<
     for (std::size_t i = 0; i < graphs[g].graph.nodes.size(); ++i) {
       const int t = graphs[g].graph.nodes[i].type;
       const pgm::NodeType& nt = model.node_type(t);
-      const NodePrediction& p = pred[g].nodes[i];
+      const pgm::CrfGraphPrediction& p = pred[g];
       const int truth = graphs[g].labels[i];
       out << g << ',' << csv_field(graphs[g].group) << ',' << i << ',' << csv_field(nt.name) << ','
-          << csv_field(nt.classes[static_cast<std::size_t>(p.predicted)]) << ','
+          << csv_field(nt.classes[static_cast<std::size_t>(p.labels[i])]) << ','
           << (truth == pgm::kUnlabelled ? std::string() : csv_field(nt.classes[static_cast<std::size_t>(truth)]));
       if (with_marginals) {
         const std::size_t begin = first_column[static_cast<std::size_t>(t)];
         for (std::size_t k = 0; k < columns; ++k) {
           out << ',';
           if (k >= begin && k < begin + nt.classes.size())
-            out << shortest((*p.marginals)(static_cast<Eigen::Index>(k - begin)));
+            out << shortest(p.marginals[i](static_cast<Eigen::Index>(k - begin)));
         }
       }
       out << '\n';
@@ -159,59 +149,27 @@ void add_predict_command(CLI::App& app) {
   cmd->add_option("--out,-o", args->out, "Output file ('-': stdout)")->capture_default_str();
   cmd->callback([args]() {
     pgm::ensure_not_an_input(args->out, {args->model, args->dataset});
-    const pgm::Method map_method = pgm::parse_method(args->method);
-    std::optional<pgm::Method> marginal_method;
-    if (args->marginals.empty()) {
-      if (pgm::supports_marginals(map_method)) marginal_method = map_method;
-    } else if (args->marginals != "none") {
-      marginal_method = pgm::parse_method(args->marginals);
-    }
-    std::vector<pgm::Method> methods{map_method};
-    if (marginal_method && *marginal_method != map_method) methods.push_back(*marginal_method);
-    const auto map_solver = pgm::make_map_solver(map_method, method_params_for(map_method, methods, args->params));
-    std::unique_ptr<pgm::MarginalSolver> marginal_solver;
-    if (marginal_method)
-      marginal_solver =
-          pgm::make_marginal_solver(*marginal_method, method_params_for(*marginal_method, methods, args->params));
-
+    const pgm::CrfPredictor predictor(pgm::CrfPredictOptions{args->method, args->marginals, args->params});
     const pgm::CrfModelFile mf = pgm::read_crf_model(args->model);
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
     std::size_t dropped = 0;
     const std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, mf.model, &dropped);
     if (dropped > 0) std::cerr << "note: " << dropped << " edges of types the model does not have are ignored\n";
+    const std::vector<pgm::CrfGraphPrediction> pred = predictor.predict(mf.model, graphs, args->dataset);
 
-    std::vector<GraphPrediction> pred(graphs.size());
-    for (std::size_t g = 0; g < graphs.size(); ++g) {
-      try {
-        pgm::validate(mf.model, graphs[g], pgm::UnlabelledNodes::kAccept);
-      } catch (const pgm::ModelError& e) {
-        throw pgm::ModelError(args->dataset + ": graph " + std::to_string(g) + " (group '" + graphs[g].group +
-                              "'): " + e.what());
-      }
-      const pgm::FactorGraph fg = pgm::instantiate(mf.model, graphs[g].graph);
-      const pgm::MapResult map = map_solver->solve(fg);
-      pred[g].energy = fg.energy(map.assignment);
-      pred[g].nodes.resize(graphs[g].graph.nodes.size());
-      for (std::size_t i = 0; i < pred[g].nodes.size(); ++i) pred[g].nodes[i].predicted = map.assignment[i];
-      if (marginal_solver) {
-        const pgm::MarginalResult mar = marginal_solver->solve(fg);
-        for (std::size_t i = 0; i < pred[g].nodes.size(); ++i) pred[g].nodes[i].marginals = mar.variable_beliefs[i];
-      }
-    }
-
-    const std::string marginals_name = marginal_method ? pgm::to_string(*marginal_method) : std::string();
+    const std::string& marginals_name = predictor.marginals_method();
     if (args->format == "json") {
-      write_json(args->out, to_json(args->model, args->dataset, pgm::to_string(map_method), marginals_name, mf.model,
-                                    graphs, pred));
+      write_json(args->out,
+                 to_json(args->model, args->dataset, predictor.method(), marginals_name, mf.model, graphs, pred));
     } else {
       pgm::OutputFile out(args->out);
-      write_csv(out.stream(), mf.model, graphs, pred, marginal_solver != nullptr);
+      write_csv(out.stream(), mf.model, graphs, pred, !marginals_name.empty());
       out.commit();
     }
     std::size_t nodes = 0;
     for (const auto& g : graphs) nodes += g.graph.nodes.size();
     std::cerr << "pgm predict: " << graphs.size() << " graphs, " << nodes << " nodes, method "
-              << pgm::to_string(map_method) << ", marginals " << (marginal_method ? marginals_name : "none")
+              << predictor.method() << ", marginals " << (marginals_name.empty() ? "none" : marginals_name)
               << (args->out == "-" ? std::string() : " -> " + args->out) << '\n';
   });
 }

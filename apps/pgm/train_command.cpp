@@ -2,6 +2,7 @@
 // inner cross-validation unless given.
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "commands.hpp"
@@ -25,14 +26,14 @@ void add_train_command(CLI::App& app) {
   cmd->callback([args]() {
     pgm::ensure_not_an_input(args->out, {args->dataset});
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
-    const pgm::CrfModel prototype = build_model(ds.schema, args->flags);
-    std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds, prototype);
-    if (graphs.empty()) throw std::invalid_argument(args->dataset + ": the dataset has no graphs");
+    const pgm::CrfTrainOptions& options = args->flags.options;
+    const pgm::CrfTrainingSet set = pgm::crf_training_set(ds, options);
+    if (set.graphs.empty()) throw std::invalid_argument(args->dataset + ": the dataset has no graphs");
     if (!args->flags.quiet)
-      std::cerr << "training " << prototype.num_parameters() << " weights (" << prototype.num_node_parameters()
-                << " node, " << prototype.num_edge_parameters() << " edge) on " << graphs.size() << " graphs"
-                << (selects(args->flags) ? ", L2 strengths chosen by inner cross-validation" : "") << '\n';
-    const pgm::SelectedModel fitted = fit_model(ds.schema, args->flags, graphs, "");
+      std::cerr << "training " << set.prototype.num_parameters() << " weights (" << set.prototype.num_node_parameters()
+                << " node, " << set.prototype.num_edge_parameters() << " edge) on " << set.graphs.size() << " graphs"
+                << (pgm::selects_strengths(options) ? ", L2 strengths chosen by inner cross-validation" : "") << '\n';
+    const pgm::SelectedModel fitted = pgm::fit_crf(ds.schema, options, set.graphs, progress_printer(args->flags, ""));
     pgm::write_crf_model(args->out, fitted.model, fitted.training);
     print_summary(std::cout, "", fitted.training);
     std::cout << "model written to " << args->out << '\n';
