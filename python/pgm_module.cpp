@@ -14,6 +14,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include "crf_bindings.hpp"
 #include "pgm/factor_graph.hpp"
 #include "pgm/format_error.hpp"
 #include "pgm/methods.hpp"
@@ -287,4 +288,6 @@ PYBIND11_MODULE(pgm, m) {
         "{variable: label} clamped and the method's options as keyword arguments, as `pgm infer` "
         "--param key=value takes them.");
   m.def("methods", &methods, "Every inference method: name, map, marginals (bools) and its options.");
+
+  add_crf_bindings(m);
 }

@@ -1,0 +1,674 @@
+// The CRF side of the Python module `pgm` (docs/pgm/python.md, "CRFs"):
+// datasets, training, prediction and cross-validation through the pipeline of
+// pgm/crf_pipeline.hpp that `pgm train`, `pgm predict` and `pgm crossval` run.
+#include "crf_bindings.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "pgm/crf_dataset.hpp"
+#include "pgm/crf_graph.hpp"
+#include "pgm/crf_model_io.hpp"
+#include "pgm/crf_pipeline.hpp"
+#include "pgm/format_error.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+// A dataset and the name its errors give it (the file, or "<dataset>").
+struct Dataset {
+  pgm::CrfDataset data;
+  std::string source;
+};
+
+// A model and how it was trained (written with it by save()).
+struct Model {
+  pgm::CrfModel model;
+  std::optional<pgm::TrainingSummary> training;
+  std::string variant;
+};
+
+struct Prediction {
+  std::string method;
+  py::object marginals_method = py::none();
+  py::list labels;
+  py::object marginals = py::none();
+  py::array_t<double> energies;
+  py::list class_names;
+  std::size_t dropped_edges = 0;
+};
+
+struct Scores {
+  std::string method;
+  int graphs = 0;
+  int correct = 0;
+  int total = 0;
+  double accuracy = 0.0;
+  double macro_f1 = 0.0;
+  double mean_energy = 0.0;
+  double seconds_per_graph = 0.0;
+};
+
+struct FoldResult {
+  int number = 0;
+  std::string test_group;
+  std::vector<int> train_graphs;
+  std::vector<int> test_graphs;
+  double train_seconds = 0.0;
+  double l2_node = 0.0;
+  double l2_edge = 0.0;
+  std::string variant;
+  std::vector<Scores> methods;
+  double accuracy = 0.0;
+  int correct = 0;
+  int total = 0;
+};
+
+struct CrossvalResult {
+  std::string scheme;
+  std::size_t graphs = 0;
+  int weights = 0;
+  std::vector<FoldResult> folds;
+  std::vector<Scores> methods;
+  double accuracy = 0.0;
+  int correct = 0;
+  int total = 0;
+  double mean_train_seconds = 0.0;
+};
+
+Scores scores_of(const pgm::MethodScores& s) {
+  return Scores{s.method, s.graphs, s.correct, s.total, s.accuracy, s.macro_f1, s.mean_energy, s.seconds_per_graph};
+}
+
+template <typename T>
+py::array_t<std::int64_t> int_array(const std::vector<T>& v) {
+  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
+}
+
+// Shortest text that reads back as the same double.
+std::string number_text(double x) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, ptr);
+}
+
+// --- options by keyword ------------------------------------------------------
+
+[[noreturn]] void bad_option(const std::string& key, const std::string& expected) {
+  throw pgm::OptionsError("option '" + key + "': expected " + expected);
+}
+
+bool as_bool(const std::string& key, const py::handle& v) {
+  if (!py::isinstance<py::bool_>(v)) bad_option(key, "True or False");
+  return v.cast<bool>();
+}
+
+std::string as_string(const std::string& key, const py::handle& v) {
+  if (!py::isinstance<py::str>(v)) bad_option(key, "a string");
+  return v.cast<std::string>();
+}
+
+double as_double(const std::string& key, const py::handle& v) {
+  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+    bad_option(key, "a number");
+  return v.cast<double>();
+}
+
+long long as_int(const std::string& key, const py::handle& v) {
+  if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v)) bad_option(key, "an integer");
+  return v.cast<long long>();
+}
+
+int as_int32(const std::string& key, const py::handle& v) {
+  const long long x = as_int(key, v);
+  if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max()) bad_option(key, "a smaller integer");
+  return static_cast<int>(x);
+}
+
+// A list of strings, or one string of comma-separated items (as the flag).
+std::vector<std::string> as_strings(const std::string& key, const py::handle& v, bool split_commas) {
+  std::vector<std::string> out;
+  if (py::isinstance<py::str>(v)) {
+    const std::string s = v.cast<std::string>();
+    if (!split_commas) return {s};
+    std::stringstream in(s);
+    std::string item;
+    while (std::getline(in, item, ',')) out.push_back(item);
+    return out;
+  }
+  if (!py::isinstance<py::sequence>(v)) bad_option(key, "a string or a list of strings");
+  for (const py::handle item : v.cast<py::sequence>()) out.push_back(as_string(key, item));
+  return out;
+}
+
+std::vector<double> as_doubles(const std::string& key, const py::handle& v) {
+  if (py::isinstance<py::str>(v)) {
+    std::vector<double> out;
+    for (const std::string& item : as_strings(key, v, true)) {
+      std::size_t used = 0;
+      double x = 0.0;
+      try {
+        x = std::stod(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size()) bad_option(key, "numbers, found '" + item + "'");
+      out.push_back(x);
+    }
+    return out;
+  }
+  if (!py::isinstance<py::sequence>(v)) bad_option(key, "a list of numbers");
+  std::vector<double> out;
+  for (const py::handle item : v.cast<py::sequence>()) out.push_back(as_double(key, item));
+  return out;
+}
+
+// "auto" or a number, as --l2-node takes it.
+std::string as_strength(const std::string& key, const py::handle& v) {
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  return number_text(as_double(key, v));
+}
+
+const char* const kTrainOptionNames =
+    "unary_mode, node_bias, edge_bias, ties, bias_tie, tie, no_standardize, unary_only, l2, l2_node, l2_edge, "
+    "select_ties, inner_folds, select_by, l2_grid_node, l2_grid_edge, objective, max_clique_states, "
+    "loss_augmented_method, class_weights, algorithm, ftol_rel, max_evaluations, max_seconds, threads, quiet";
+
+// Sets the field of `o` named by `key` (the flag's name, dashes as
+// underscores); false when no such option.
+bool set_train_option(pgm::CrfTrainOptions& o, bool& quiet, const std::string& key, const py::handle& v) {
+  if (key == "unary_mode") o.unary_mode = as_string(key, v);
+  else if (key == "node_bias") o.node_bias = as_bool(key, v);
+  else if (key == "edge_bias") o.edge_bias = as_bool(key, v);
+  else if (key == "ties") o.default_tie = as_string(key, v);
+  else if (key == "bias_tie") o.bias_tie = as_string(key, v);
+  else if (key == "tie") o.ties = as_strings(key, v, false);
+  else if (key == "no_standardize") o.no_standardize = as_bool(key, v);
+  else if (key == "unary_only") o.unary_only = as_bool(key, v);
+  else if (key == "l2") o.l2 = v.is_none() ? std::nullopt : std::optional<double>(as_double(key, v));
+  else if (key == "l2_node") o.l2_node = as_strength(key, v);
+  else if (key == "l2_edge") o.l2_edge = as_strength(key, v);
+  else if (key == "select_ties") o.select_ties = as_strings(key, v, true);
+  else if (key == "inner_folds") o.inner_folds = as_int32(key, v);
+  else if (key == "select_by") o.select_by = as_string(key, v);
+  else if (key == "l2_grid_node") o.grid_l2_node = as_doubles(key, v);
+  else if (key == "l2_grid_edge") o.grid_l2_edge = as_doubles(key, v);
+  else if (key == "objective") o.objective = as_string(key, v);
+  else if (key == "max_clique_states") {
+    const long long x = as_int(key, v);
+    if (x <= 0) bad_option(key, "a positive integer");
+    o.max_clique_states = static_cast<std::uint64_t>(x);
+  } else if (key == "loss_augmented_method") o.loss_augmented_method = as_string(key, v);
+  else if (key == "class_weights") o.class_weights = as_string(key, v);
+  else if (key == "algorithm") o.algorithm = as_string(key, v);
+  else if (key == "ftol_rel") o.ftol_rel = as_double(key, v);
+  else if (key == "max_evaluations") o.max_evaluations = as_int32(key, v);
+  else if (key == "max_seconds") o.max_seconds = as_double(key, v);
+  else if (key == "threads") o.threads = as_int32(key, v);
+  else if (key == "quiet") quiet = as_bool(key, v);
+  else return false;
+  return true;
+}
+
+struct TrainSetup {
+  pgm::CrfTrainOptions options;
+  bool quiet = true;  // Python's default: no progress lines on stderr
+};
+
+TrainSetup train_setup(const py::kwargs& kwargs, const char* function) {
+  TrainSetup s;
+  for (const auto& [k, v] : kwargs) {
+    const std::string key = k.cast<std::string>();
+    if (!set_train_option(s.options, s.quiet, key, v))
+      throw pgm::OptionsError(std::string(function) + ": unknown option '" + key + "'; options: " +
+                              kTrainOptionNames);
+  }
+  s.options.validate();
+  return s;
+}
+
+// Progress lines on stderr, like `pgm train` (the first evaluations, then
+// about five lines a second); none when quiet. Runs without the GIL.
+pgm::TrainingCallback progress_lines(bool quiet, const std::string& label) {
+  if (quiet) return {};
+  auto last = std::make_shared<double>(-1.0);
+  return [label, last](const pgm::TrainingProgress& p) {
+    if (p.evaluation <= 3 || p.seconds - *last >= 0.2) {
+      *last = p.seconds;
+      std::ostringstream line;
+      line << label << "eval " << std::setw(4) << p.evaluation << "  iter " << std::setw(4) << p.iteration
+           << "  objective " << std::setprecision(8) << p.objective << "  |grad| " << std::setprecision(3)
+           << p.gradient_norm << "  " << std::fixed << std::setprecision(2) << p.seconds << " s\n";
+      std::cerr << line.str() << std::flush;
+    }
+    return true;
+  };
+}
+
+// Method parameters: every keyword goes to every method run (as --param
+// KEY=VALUE), `param` adds CLI specs (KEY=VALUE or METHOD:KEY=VALUE).
+std::vector<std::string> param_specs(const py::object& param, const py::kwargs& options) {
+  std::vector<std::string> specs;
+  if (!param.is_none()) specs = as_strings("param", param, false);
+  for (const auto& [k, v] : options) {
+    const std::string text = py::isinstance<py::bool_>(v) ? std::string(1, v.cast<bool>() ? '1' : '0')
+                                                          : py::str(v).cast<std::string>();
+    specs.push_back(k.cast<std::string>() + "=" + text);
+  }
+  return specs;
+}
+
+// --- conversions -------------------------------------------------------------
+
+py::list node_types_of(const std::vector<pgm::NodeType>& types, bool model) {
+  py::list out;
+  for (const pgm::NodeType& t : types) {
+    py::dict d;
+    d["name"] = t.name;
+    d["classes"] = t.classes;
+    d["features"] = t.features;
+    if (model) {
+      d["bias"] = t.bias;
+      d["unary_mode"] = pgm::to_string(t.unary_mode);
+    }
+    out.append(d);
+  }
+  return out;
+}
+
+py::list edge_types_of(const std::vector<pgm::EdgeType>& types, const std::vector<pgm::NodeType>& node_types,
+                       bool model) {
+  py::list out;
+  for (const pgm::EdgeType& e : types) {
+    py::dict d;
+    d["name"] = e.name;
+    d["first"] = node_types[static_cast<std::size_t>(e.first)].name;
+    d["second"] = node_types[static_cast<std::size_t>(e.second)].name;
+    d["features"] = e.features;
+    if (model) d["bias"] = e.bias;
+    out.append(d);
+  }
+  return out;
+}
+
+py::object strength_object(double v) {
+  if (v == pgm::kNoEdges) return py::str("no edges");
+  return py::float_(v);
+}
+
+py::dict training_dict(const pgm::TrainingSummary& s) {
+  py::dict d;
+  d["objective"] = s.objective;
+  d["algorithm"] = s.algorithm;
+  d["termination"] = s.termination;
+  d["success"] = s.success;
+  d["iterations"] = s.iterations;
+  d["evaluations"] = s.evaluations;
+  d["initial_objective"] = s.initial_objective;
+  d["final_objective"] = s.final_objective;
+  d["gradient_norm"] = s.gradient_norm;
+  d["seconds"] = s.seconds;
+  d["num_graphs"] = s.num_graphs;
+  d["num_parameters"] = s.num_parameters;
+  d["l2_node"] = strength_object(s.l2_node);
+  d["l2_edge"] = strength_object(s.l2_edge);
+  d["class_weights"] = s.class_weights;
+  if (s.selection) {
+    py::dict sel;
+    sel["scheme"] = s.selection->scheme;
+    sel["folds"] = s.selection->folds;
+    sel["solver"] = s.selection->solver;
+    sel["chosen"] = s.selection->chosen;
+    sel["note"] = s.selection->note;
+    py::list cands;
+    for (const pgm::SelectionCandidate& c : s.selection->candidates) {
+      py::dict cd;
+      cd["variant"] = c.variant;
+      cd["l2_node"] = strength_object(c.l2_node);
+      cd["l2_edge"] = strength_object(c.l2_edge);
+      cd["correct"] = c.correct;
+      cd["total"] = c.total;
+      cd["accuracy"] = c.accuracy();
+      cands.append(cd);
+    }
+    sel["candidates"] = cands;
+    d["selection"] = sel;
+  } else {
+    d["selection"] = py::none();
+  }
+  return d;
+}
+
+Prediction to_prediction(const pgm::CrfModel& model, const pgm::CrfPrediction& p) {
+  Prediction out;
+  out.method = p.method;
+  if (!p.marginals_method.empty()) out.marginals_method = py::str(p.marginals_method);
+  out.dropped_edges = p.dropped_edges;
+  out.energies = py::array_t<double>(static_cast<py::ssize_t>(p.predictions.size()));
+  int width = 0;
+  for (const pgm::NodeType& t : model.node_types()) width = std::max(width, t.num_classes());
+  py::list marginals;
+  for (std::size_t g = 0; g < p.predictions.size(); ++g) {
+    const pgm::CrfGraphPrediction& gp = p.predictions[g];
+    const pgm::CrfGraph& graph = p.graphs[g].graph;
+    out.energies.mutable_at(static_cast<py::ssize_t>(g)) = gp.energy;
+    out.labels.append(int_array(gp.labels));
+    py::list names;
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+      names.append(model.node_type(graph.nodes[i].type).classes[static_cast<std::size_t>(gp.labels[i])]);
+    out.class_names.append(names);
+    if (!gp.marginals.empty()) {
+      // One row per node; a node type with fewer classes than the widest
+      // leaves NaN in the columns past its own.
+      py::array_t<double> m({static_cast<py::ssize_t>(graph.nodes.size()), static_cast<py::ssize_t>(width)});
+      auto r = m.mutable_unchecked<2>();
+      for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+        for (int k = 0; k < width; ++k)
+          r(static_cast<py::ssize_t>(i), k) = k < gp.marginals[i].size()
+                                                  ? gp.marginals[i](k)
+                                                  : std::numeric_limits<double>::quiet_NaN();
+      marginals.append(m);
+    }
+  }
+  if (!p.marginals_method.empty()) out.marginals = marginals;
+  return out;
+}
+
+Prediction predict(const Model& m, const Dataset& ds, const std::string& method, const py::object& marginals,
+                   const py::object& param, const py::kwargs& options) {
+  pgm::CrfPredictOptions o;
+  o.method = method;
+  if (!marginals.is_none()) o.marginals = as_string("marginals", marginals);
+  o.params = param_specs(param, options);
+  pgm::CrfPrediction p;
+  {
+    py::gil_scoped_release release;
+    const pgm::CrfPredictor predictor(o);
+    p = predictor.predict(m.model, ds.data, ds.source);
+  }
+  return to_prediction(m.model, p);
+}
+
+Model train(const Dataset& ds, const py::kwargs& kwargs) {
+  const TrainSetup s = train_setup(kwargs, "train");
+  pgm::SelectedModel fitted;
+  {
+    py::gil_scoped_release release;
+    fitted = pgm::train_crf(ds.data, s.options, ds.source, progress_lines(s.quiet, ""));
+  }
+  return Model{std::move(fitted.model), std::move(fitted.training), std::move(fitted.variant)};
+}
+
+CrossvalResult crossval(const Dataset& ds, int folds, const py::object& methods, const py::object& param,
+                        const py::kwargs& kwargs) {
+  const TrainSetup s = train_setup(kwargs, "crossval");
+  std::string list = "icm";
+  if (!methods.is_none()) {
+    list.clear();
+    for (const std::string& name : as_strings("methods", methods, true)) list += (list.empty() ? "" : ",") + name;
+  }
+  const std::vector<std::string> specs = param_specs(param, py::kwargs());
+  pgm::CrfCrossvalResult r;
+  {
+    py::gil_scoped_release release;
+    const std::vector<pgm::Method> method_list = pgm::parse_crf_method_list(list);
+    const std::vector<pgm::NamedMapSolver> solvers = pgm::make_crf_map_solvers(method_list, specs);
+    pgm::CrfCrossvalHooks hooks;
+    const bool quiet = s.quiet;
+    hooks.progress = [quiet](int number, std::size_t count) {
+      return progress_lines(quiet, "[fold " + std::to_string(number) + "/" + std::to_string(count) + "] ");
+    };
+    r = pgm::crossval_crf(ds.data, s.options, solvers, ds.source, folds, hooks);
+  }
+  CrossvalResult out;
+  out.scheme = r.plan.scheme;
+  out.graphs = r.plan.graphs;
+  out.weights = r.plan.weights;
+  out.mean_train_seconds = r.mean_train_seconds;
+  for (const pgm::MethodScores& m : r.total) out.methods.push_back(scores_of(m));
+  out.accuracy = out.methods.front().accuracy;
+  out.correct = out.methods.front().correct;
+  out.total = out.methods.front().total;
+  for (const pgm::CrfFoldOutcome& f : r.folds) {
+    FoldResult fr;
+    fr.number = f.number;
+    fr.test_group = f.fold.test_group;
+    fr.train_graphs = f.fold.train;
+    fr.test_graphs = f.fold.test;
+    fr.train_seconds = f.train_seconds;
+    fr.l2_node = f.training.l2_node;
+    fr.l2_edge = f.training.l2_edge;
+    fr.variant = f.variant;
+    for (const pgm::MethodScores& m : f.scores) fr.methods.push_back(scores_of(m));
+    fr.accuracy = fr.methods.front().accuracy;
+    fr.correct = fr.methods.front().correct;
+    fr.total = fr.methods.front().total;
+    out.folds.push_back(std::move(fr));
+  }
+  return out;
+}
+
+Model load_model(const std::filesystem::path& path) {
+  pgm::CrfModelFile f = pgm::read_crf_model(path);
+  return Model{std::move(f.model), std::move(f.training), {}};
+}
+
+}  // namespace
+
+void add_crf_bindings(py::module_& m) {
+  py::class_<Dataset>(m, "Dataset",
+                      "Labelled scene graphs of a pgm-crf-dataset file (docs/pgm/training.md, \"Dataset file "
+                      "format\"). Labels are class indices of each node's type, -1 for '?'.")
+      .def_property_readonly("num_graphs", [](const Dataset& d) { return d.data.graphs.size(); })
+      .def("__len__", [](const Dataset& d) { return d.data.graphs.size(); })
+      .def_property_readonly("source", [](const Dataset& d) { return d.source; })
+      .def_property_readonly(
+          "node_counts",
+          [](const Dataset& d) {
+            std::vector<std::size_t> n;
+            for (const auto& g : d.data.graphs) n.push_back(g.graph.nodes.size());
+            return int_array(n);
+          },
+          "Nodes of each graph (numpy int64).")
+      .def_property_readonly(
+          "edge_counts",
+          [](const Dataset& d) {
+            std::vector<std::size_t> n;
+            for (const auto& g : d.data.graphs) n.push_back(g.graph.edges.size());
+            return int_array(n);
+          },
+          "Edges of each graph (numpy int64).")
+      .def_property_readonly(
+          "labels",
+          [](const Dataset& d) {
+            py::list out;
+            for (const auto& g : d.data.graphs) out.append(int_array(g.labels));
+            return out;
+          },
+          "One numpy int64 array per graph: the class index of each node (-1: '?').")
+      .def_property_readonly(
+          "node_types_of",
+          [](const Dataset& d) {
+            py::list out;
+            for (const auto& g : d.data.graphs) {
+              std::vector<int> t;
+              for (const auto& n : g.graph.nodes) t.push_back(n.type);
+              out.append(int_array(t));
+            }
+            return out;
+          },
+          "One numpy int64 array per graph: the node type index of each node.")
+      .def_property_readonly("groups",
+                             [](const Dataset& d) {
+                               std::vector<std::string> out;
+                               for (const auto& g : d.data.graphs) out.push_back(g.group);
+                               return out;
+                             })
+      .def_property_readonly("node_types", [](const Dataset& d) { return node_types_of(d.data.schema.node_types, false); })
+      .def_property_readonly("edge_types",
+                             [](const Dataset& d) {
+                               return edge_types_of(d.data.schema.edge_types, d.data.schema.node_types, false);
+                             })
+      .def(
+          "save", [](const Dataset& d, const std::filesystem::path& path) { pgm::write_crf_dataset(path, d.data); },
+          py::arg("path"), "Writes the dataset file.")
+      .def("__repr__", [](const Dataset& d) {
+        return "<pgm.Dataset " + d.source + ": " + std::to_string(d.data.graphs.size()) + " graphs>";
+      });
+
+  py::class_<Prediction>(m, "Prediction", "What CrfModel.predict returns.")
+      .def_readonly("method", &Prediction::method)
+      .def_readonly("marginals_method", &Prediction::marginals_method, "None without marginals")
+      .def_readonly("labels", &Prediction::labels, "One numpy int64 array per graph: the MAP class index of each node")
+      .def_readonly("marginals", &Prediction::marginals,
+                    "None, or one numpy array per graph of shape (nodes, K): row i is node i's marginal over its "
+                    "type's classes (K the most classes of a node type; NaN past a node type's own)")
+      .def_readonly("energies", &Prediction::energies, "Energy (minus the log-score) of each graph's labels")
+      .def_readonly("class_names", &Prediction::class_names, "One list per graph: the MAP class name of each node")
+      .def_readonly("dropped_edges", &Prediction::dropped_edges, "Edges of types the model does not have, ignored")
+      .def("__repr__", [](const Prediction& p) {
+        return "<pgm.Prediction " + p.method + ", " + std::to_string(p.labels.size()) + " graphs>";
+      });
+
+  py::class_<Model>(m, "CrfModel", "A CRF (docs/pgm/crf.md): from pgm.train or pgm.load_model.")
+      .def_static("load", &load_model, py::arg("path"), "Reads a model file written by save() or `pgm train`.")
+      .def(
+          "save",
+          [](const Model& self, const std::filesystem::path& path) {
+            pgm::write_crf_model(path, self.model, self.training);
+          },
+          py::arg("path"), "Writes the model file (docs/pgm/crf.md, \"Model file format\"), as `pgm train` does.")
+      .def("predict", &predict, py::arg("dataset"), py::arg("method") = "icm", py::arg("marginals") = py::none(),
+           py::arg("param") = py::none(),
+           "MAP classes of every node of every graph by `method` and, with a marginal method (`marginals`; "
+           "by default `method` when it computes marginals, 'none' for none), the marginals. Keyword "
+           "arguments are method options given to every method run (--param KEY=VALUE); `param` takes "
+           "--param specs, KEY=VALUE or METHOD:KEY=VALUE.")
+      .def(
+          "factor_graph",
+          [](const Model& self, const Dataset& ds, std::size_t index) {
+            if (index >= ds.data.graphs.size())
+              throw py::index_error("graph " + std::to_string(index) + " does not exist");
+            std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds.data, self.model);
+            return pgm::instantiate(self.model, graphs[index].graph);
+          },
+          py::arg("dataset"), py::arg("index"),
+          "The factor graph of graph `index` of `dataset` under the model (variable i is node i), for "
+          "pgm.infer.")
+      .def_property_readonly("num_parameters", [](const Model& self) { return self.model.num_parameters(); })
+      .def_property_readonly("num_node_parameters", [](const Model& self) { return self.model.num_node_parameters(); })
+      .def_property_readonly("num_edge_parameters", [](const Model& self) { return self.model.num_edge_parameters(); })
+      .def_property_readonly(
+          "parameters",
+          [](const Model& self) {
+            const auto w = self.model.parameters();
+            py::array_t<double> out(static_cast<py::ssize_t>(w.size()));
+            std::copy(w.begin(), w.end(), out.mutable_data());
+            return out;
+          },
+          "A copy of every free weight (docs/pgm/crf.md, \"Flat weight vector\").")
+      .def_property_readonly("node_types", [](const Model& self) { return node_types_of(self.model.node_types(), true); })
+      .def_property_readonly(
+          "edge_types",
+          [](const Model& self) { return edge_types_of(self.model.edge_types(), self.model.node_types(), true); })
+      .def_property_readonly(
+          "training",
+          [](const Model& self) -> py::object {
+            if (!self.training) return py::none();
+            return training_dict(*self.training);
+          },
+          "The training summary (as in the model file), or None.")
+      .def_readonly("variant", &Model::variant, "The tie variant training chose ('' for a loaded model)")
+      .def("__eq__", [](const Model& a, const Model& b) { return a.model == b.model; })
+      .def("__repr__", [](const Model& self) {
+        return "<pgm.CrfModel with " + std::to_string(self.model.num_parameters()) + " weights>";
+      });
+
+  py::class_<Scores>(m, "MethodScores", "MAP accuracy of one method over a set of graphs.")
+      .def_readonly("method", &Scores::method)
+      .def_readonly("graphs", &Scores::graphs)
+      .def_readonly("correct", &Scores::correct)
+      .def_readonly("total", &Scores::total, "labelled nodes scored")
+      .def_readonly("accuracy", &Scores::accuracy)
+      .def_readonly("macro_f1", &Scores::macro_f1)
+      .def_readonly("mean_energy", &Scores::mean_energy)
+      .def_readonly("seconds_per_graph", &Scores::seconds_per_graph)
+      .def("__repr__", [](const Scores& s) {
+        return "<pgm.MethodScores " + s.method + ": " + std::to_string(s.correct) + " / " + std::to_string(s.total) +
+               ">";
+      });
+
+  py::class_<FoldResult>(m, "FoldResult", "One fold of pgm.crossval; accuracy, correct, total of the first method.")
+      .def_readonly("number", &FoldResult::number)
+      .def_readonly("test_group", &FoldResult::test_group)
+      .def_readonly("train_graphs", &FoldResult::train_graphs, "indices into the dataset")
+      .def_readonly("test_graphs", &FoldResult::test_graphs)
+      .def_readonly("train_seconds", &FoldResult::train_seconds)
+      .def_property_readonly("l2_node", [](const FoldResult& f) { return strength_object(f.l2_node); })
+      .def_property_readonly("l2_edge", [](const FoldResult& f) { return strength_object(f.l2_edge); },
+                             "the chosen edge strength, 'no edges' for the local model")
+      .def_readonly("variant", &FoldResult::variant)
+      .def_readonly("methods", &FoldResult::methods)
+      .def_readonly("accuracy", &FoldResult::accuracy)
+      .def_readonly("correct", &FoldResult::correct)
+      .def_readonly("total", &FoldResult::total);
+
+  py::class_<CrossvalResult>(m, "CrossvalResult",
+                             "What pgm.crossval returns; accuracy, correct, total over all folds of the first "
+                             "method, `methods` per method.")
+      .def_readonly("scheme", &CrossvalResult::scheme)
+      .def_readonly("graphs", &CrossvalResult::graphs)
+      .def_readonly("weights", &CrossvalResult::weights)
+      .def_readonly("folds", &CrossvalResult::folds)
+      .def_readonly("methods", &CrossvalResult::methods)
+      .def_readonly("accuracy", &CrossvalResult::accuracy)
+      .def_readonly("correct", &CrossvalResult::correct)
+      .def_readonly("total", &CrossvalResult::total)
+      .def_readonly("mean_train_seconds", &CrossvalResult::mean_train_seconds)
+      .def("__repr__", [](const CrossvalResult& r) {
+        return "<pgm.CrossvalResult " + std::to_string(r.folds.size()) + " folds, " + std::to_string(r.correct) +
+               " / " + std::to_string(r.total) + ">";
+      });
+
+  m.def(
+      "read_dataset",
+      [](const std::filesystem::path& path) {
+        return Dataset{pgm::read_crf_dataset(path), path.string()};
+      },
+      py::arg("path"), "Reads a pgm-crf-dataset file.");
+  m.def(
+      "parse_dataset",
+      [](const std::string& text, const std::string& source) {
+        return Dataset{pgm::parse_crf_dataset(text, source), source};
+      },
+      py::arg("text"), py::arg("source") = "<dataset>", "Parses dataset text; `source` names it in errors.");
+  m.def("load_model", &load_model, py::arg("path"), "Reads a model file (the same as CrfModel.load).");
+  m.def("train", &train, py::arg("dataset"),
+        "Trains a CRF on `dataset` as `pgm train` does, its options by keyword with the flags' names "
+        "(dashes as underscores; --ties is ties, --tie is tie). Progress lines on stderr unless quiet "
+        "(default True).");
+  m.def("crossval", &crossval, py::arg("dataset"), py::arg("folds") = 0, py::arg("methods") = py::none(),
+        py::arg("param") = py::none(),
+        "Cross-validation as `pgm crossval` does: folds 0 leaves one group out, K deals the groups into K "
+        "folds; `methods` a name, a comma-separated list or a list of names (default icm); `param` "
+        "--param specs; training options by keyword as pgm.train takes them.");
+}
