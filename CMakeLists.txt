@@ -39,8 +39,13 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Liblinear REQUIRED)  # cmake/FindLiblinear.cmake; anchoring::core's similarity SVM
+find_package(Cairo REQUIRED)      # cmake/FindCairo.cmake; anchoring::visual and the evaluation figures
 if(CA_WITH_PCL)
   find_package(PCL 1.10 REQUIRED COMPONENTS common io sample_consensus segmentation surface filters)
+  # The libraries by file (cmake/FindPCLFiles.cmake); PCL's headers come from PCL_INCLUDE_DIRS.
+  set(ca_pcl_components io common segmentation surface sample_consensus search kdtree)
+  find_package(PCLFiles REQUIRED COMPONENTS ${ca_pcl_components})
 endif()
 
 add_subdirectory(pgm)

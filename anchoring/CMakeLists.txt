@@ -1,46 +1,53 @@
-add_library(anchoring
-  src/camera.cpp
-  src/anchor.cpp
-  src/world_model.cpp
-  src/assignment.cpp
-  src/data_association.cpp
-  src/removed_object_detector.cpp
-  src/planar_grid.cpp
-  src/scene_graph.cpp
-  src/run_driver.cpp
-)
+# The anchoring library in parts (docs/architecture.md). Each part is a static
+# library anchoring_<part> with its own folder <part>/include/anchoring/*.hpp
+# and <part>/src/*.cpp; users write #include "anchoring/<header>.hpp" as
+# before. Exported as anchoring::<part>; anchoring::anchoring links them all.
+#
+#   core        the paper's pipeline and the run driver   pgm, features, Eigen
+#   recording   format v1 reader and writer, PCD clouds   core (+ PCL, private)
+#   blackboard  fluents, SQLite store, YAML listings      core (+ SQLite, yaml-cpp)
+#   simulation  the tabletop simulator                    recording
+#   evaluation  training, track scoring, evaluation       recording
+#   visual      replay page and PNGs                      core (+ cairo, private)
+
+# ca_anchoring_part(NAME name SOURCES a.cpp ...): the part's library with its
+# public headers, warnings, export name and install rules.
+function(ca_anchoring_part)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES" ${ARGN})
+  set(target anchoring_${ARG_NAME})
+  add_library(${target} ${ARG_SOURCES})
+  add_library(anchoring::${ARG_NAME} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  ca_set_warnings(${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME})
+  install(TARGETS ${target} EXPORT anchoringTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/anchoring DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.hpp")
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(recording)
+add_subdirectory(blackboard)
+add_subdirectory(simulation)
+add_subdirectory(evaluation)
+add_subdirectory(visual)
+
+# The umbrella: every part, and anchoring/anchoring.hpp including every
+# public header.
+add_library(anchoring INTERFACE)
 add_library(anchoring::anchoring ALIAS anchoring)
-target_include_directories(anchoring PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_compile_features(anchoring PUBLIC cxx_std_20)
-target_link_libraries(anchoring PUBLIC pgm::pgm features::features Eigen3::Eigen)
-target_link_libraries(anchoring PUBLIC Boost::headers)
-ca_set_warnings(anchoring)
-target_sources(anchoring PRIVATE src/recording_reader.cpp src/recording_writer.cpp)
-target_link_libraries(anchoring PRIVATE nlohmann_json::nlohmann_json)
-if(CA_WITH_PCL)
-  target_sources(anchoring PRIVATE src/point_cloud_io.cpp)
-  target_include_directories(anchoring SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  target_compile_definitions(anchoring PRIVATE ${PCL_DEFINITIONS})
-  # By file, not by imported target: the targets' interfaces drag in VTK.
-  target_link_libraries(anchoring PRIVATE $<TARGET_FILE:pcl_io> $<TARGET_FILE:pcl_common>)
-else()
-  target_sources(anchoring PRIVATE src/point_cloud_io_without_pcl.cpp)
-endif()
-target_sources(anchoring PRIVATE src/fluent.cpp src/fluent_listing.cpp src/blackboard_store.cpp src/blackboard.cpp)
-target_link_libraries(anchoring PRIVATE SQLite::SQLite3 yaml-cpp)
-find_library(CA_LIBLINEAR NAMES liblinear.a linear REQUIRED)
-find_library(CA_BLAS NAMES blas REQUIRED)  # liblinear's dot products
-target_sources(anchoring PRIVATE src/similarity.cpp)
-target_link_libraries(anchoring PUBLIC nlohmann_json::nlohmann_json)
-target_link_libraries(anchoring PRIVATE ${CA_LIBLINEAR} ${CA_BLAS})
-target_sources(anchoring PRIVATE src/scene_features.cpp)
-target_sources(anchoring PRIVATE src/recording_statistics.cpp src/simulator_scene.cpp src/simulator_render.cpp
-  src/simulator.cpp)
-target_sources(anchoring PRIVATE src/anchoring_model.cpp)
-target_sources(anchoring PRIVATE src/anchoring_system.cpp src/training.cpp src/track_evaluation.cpp)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CA_CAIRO REQUIRED IMPORTED_TARGET cairo)  # PNG drawing of the replay and the evaluation figures
-target_sources(anchoring PRIVATE src/replay.cpp src/png_file.cpp)
-target_link_libraries(anchoring PUBLIC PkgConfig::CA_CAIRO)
-target_sources(anchoring PRIVATE src/evaluation.cpp)
+target_include_directories(anchoring INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(anchoring INTERFACE
+  anchoring::core anchoring::recording anchoring::blackboard
+  anchoring::simulation anchoring::evaluation anchoring::visual)
+set_target_properties(anchoring PROPERTIES EXPORT_NAME anchoring)
+install(TARGETS anchoring EXPORT anchoringTargets)
+install(FILES include/anchoring/anchoring.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/anchoring)
+add_subdirectory(bag)

@@ -13,3 +13,4 @@ ca_set_warnings(anchoring_app)
 target_include_directories(anchoring_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_sources(anchoring_app PRIVATE blackboard_command.cpp)
 target_sources(anchoring_app PRIVATE evaluate_command.cpp)
+target_link_libraries(anchoring_app PRIVATE Cairo::Cairo)  # evaluate_command.cpp draws its figures with cairo

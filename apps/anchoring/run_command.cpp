@@ -14,6 +14,7 @@
 
 #include "anchoring/anchoring_model.hpp"
 #include "anchoring/anchoring_system.hpp"
+#include "anchoring/blackboard_observer.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/replay.hpp"
 #include "anchoring/run_driver.hpp"

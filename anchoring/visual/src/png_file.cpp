@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <cairo.h>
+
 #include "pgm/output_file.hpp"
 
 namespace anchoring {

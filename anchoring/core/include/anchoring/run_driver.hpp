@@ -2,8 +2,10 @@
 // The one loop that runs the anchoring system over a recording. `anchoring
 // run`, `anchoring train` (training on the scene graphs the pipeline builds)
 // and every fold of `anchoring evaluate` go through it; what each does with
-// the run is an observer: the event log, the blackboard, the replay, the
-// scoring, the collection of training graphs.
+// the run is an observer: the event log, the blackboard
+// (anchoring/blackboard_observer.hpp), the replay, the scoring, the
+// collection of training graphs. The recording comes from a RecordingSource,
+// usually a RecordingReader (anchoring/recording_reader.hpp).
 //
 //   RecordingReader reader(dir);
 //   AnchoringSystem system(model, options, reader.header().camera);
@@ -20,11 +22,9 @@
 
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/recording.hpp"
-#include "anchoring/recording_reader.hpp"
+#include "anchoring/recording_source.hpp"
 
 namespace anchoring {
-
-class Blackboard;
 
 /// Sees every step of a run. Each call comes after the system has handled
 /// the item, so `system.world()` is the state after it.
@@ -54,10 +54,10 @@ struct RunDriverOptions {
   bool load_clouds = true;
 };
 
-/// Reads the recording to its end, feeds every fluent and frame to `system`
+/// Reads the recording (a RecordingReader or any other source) to its end, feeds every fluent and frame to `system`
 /// and tells every observer, in order. Throws RecordingError on a malformed
 /// line (after the observers saw everything before it).
-RunStatistics run_recording(RecordingReader& reader, AnchoringSystem& system, std::span<RunObserver* const> observers,
+RunStatistics run_recording(RecordingSource& reader, AnchoringSystem& system, std::span<RunObserver* const> observers,
                             const RunDriverOptions& options = {});
 
 /// An observer made from functions (progress lines, a replay recorder,
@@ -106,21 +106,6 @@ class EventLogObserver : public RunObserver {
   std::ostream& out_;
   std::vector<std::string> categories_;
   std::vector<long> counts_;
-};
-
-/// Keeps a blackboard in step with the world model (Section 4.4): per frame,
-/// Discover creates the object's fluents, Track / Reacquire / Relabel update
-/// them, Destroy ends them, and Merge ends the merged anchor's fluents and
-/// updates the kept one's. One store transaction per frame.
-class BlackboardObserver : public RunObserver {
- public:
-  /// `blackboard` must outlive the observer.
-  explicit BlackboardObserver(Blackboard& blackboard);
-  void on_frame(std::int64_t frame_index, const Frame& frame, const FrameResult& result,
-                const AnchoringSystem& system) override;
-
- private:
-  Blackboard& blackboard_;
 };
 
 }  // namespace anchoring

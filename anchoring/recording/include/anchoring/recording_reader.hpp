@@ -12,6 +12,7 @@
 #include <string>
 
 #include "anchoring/recording.hpp"
+#include "anchoring/recording_source.hpp"
 #include "features/organized_cloud.hpp"
 
 namespace anchoring {
@@ -52,13 +53,13 @@ struct RecordingReaderOptions {
   bool check_clouds = true;
 };
 
-class RecordingReader {
+class RecordingReader : public RecordingSource {
  public:
   /// Opens `<directory>/recording.jsonl` and reads and validates its header.
   /// Throws RecordingError when the directory, the file or the header is bad.
   explicit RecordingReader(std::filesystem::path directory, RecordingReaderOptions options = {});
 
-  const RecordingHeader& header() const { return header_; }
+  const RecordingHeader& header() const override { return header_; }
   const std::filesystem::path& directory() const { return directory_; }
   /// Path of the JSON-lines file.
   const std::filesystem::path& file() const { return file_; }
@@ -66,7 +67,7 @@ class RecordingReader {
   /// The next item in file order, or empty at the end of the file. Throws
   /// RecordingError (file, line, problem) on the first malformed line; the
   /// reader is unusable afterwards.
-  std::optional<RecordingItem> next();
+  std::optional<RecordingItem> next() override;
 
   /// Line number of the item last returned by next().
   std::int64_t line_number() const { return line_; }
@@ -75,7 +76,7 @@ class RecordingReader {
   /// header's camera). Throws RecordingError (with the line last read, which
   /// is the frame's when called right after next()) when the frame has no
   /// cloud or the cloud is unreadable.
-  features::OrganizedCloud load_cloud(const Frame& frame) const;
+  features::OrganizedCloud load_cloud(const Frame& frame) const override;
 
  private:
   [[noreturn]] void fail(const std::string& problem) const;

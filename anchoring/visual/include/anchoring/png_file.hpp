@@ -1,10 +1,18 @@
 #pragma once
 // Writing a cairo drawing as a PNG file, the same way as the text outputs
 // (pgm/output_file.hpp): through a temporary file and a rename.
+//
+// The header does not include <cairo.h>: cairo's two handle types are
+// declared here as the opaque structs cairo.h declares them, so a user that
+// never draws does not need cairo's headers. A user that draws includes
+// <cairo.h> itself (and links cairo).
 
 #include <filesystem>
 
-#include <cairo.h>
+extern "C" {
+typedef struct _cairo cairo_t;
+typedef struct _cairo_surface cairo_surface_t;
+}
 
 namespace anchoring {
 

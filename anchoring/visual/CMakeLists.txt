@@ -1,0 +1,7 @@
+# The replay page and PNG drawings: the only part that links cairo, privately
+# (anchoring/png_file.hpp declares cairo's handles without <cairo.h>).
+ca_anchoring_part(NAME visual SOURCES
+  src/replay.cpp
+  src/png_file.cpp
+)
+target_link_libraries(anchoring_visual PUBLIC anchoring::core PRIVATE Cairo::Cairo)
