@@ -17,6 +17,7 @@
 #include "anchoring/evaluation.hpp"
 #include "anchoring/png_file.hpp"
 #include "commands.hpp"
+#include "json_output.hpp"
 
 namespace anchoring_app {
 namespace {
@@ -241,11 +242,13 @@ void add_evaluate_command(CLI::App& app) {
     CrfObjectiveFlags objective;
     anchoring::EvaluationOptions options;
     std::string command;
+    std::string json;
+    bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
   cmd->add_option("dataset", flags->dataset, "Dataset directory (one sub-directory per recording)")->required();
-  cmd->add_option("--out", flags->out, "Output directory")->required();
+  cmd->add_option("--out,-o", flags->out, "Output directory")->required();
   cmd->add_option("--feature-set", flags->feature_set, "Similarity features of the system's SVM: a, b, c, d")
       ->capture_default_str();
   cmd->add_option("--max-scenes", o.max_scenes, "Use only the first N scenes (0 = all)")->capture_default_str();
@@ -261,12 +264,17 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--association", flags->association, "hungarian or nearest-neighbour")->capture_default_str();
   cmd->add_option("--threshold", o.system.association.threshold, "Reacquire when s(x, a) < threshold")
       ->capture_default_str();
-  cmd->add_option("--inference", flags->inference, "MAP method of the CRF")->capture_default_str();
+  cmd->add_option("--method,--inference", flags->inference, "MAP method of the CRF (--inference is an older name)")
+      ->capture_default_str();
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
       ->capture_default_str();
   add_crf_objective_flags(*cmd, flags->objective);
   add_removal_flags(*cmd, o.system);
   add_world_model_flags(*cmd, o.system);
+  cmd->add_option("--json", flags->json,
+                  "Also write DIR/results.json's document (format anchoring-evaluation) to this file ('-': stdout, "
+                  "instead of the summary)");
+  cmd->add_flag("--quiet,-q", flags->quiet, "No progress lines on stderr");
   cmd->callback([flags, cmd] {
     auto opt = flags->options;
     opt.training.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
@@ -281,7 +289,7 @@ void add_evaluate_command(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     opt.training.trainer.callback = [&](const pgm::TrainingProgress& p) {
-      if (p.evaluation % 50 == 0) {
+      if (!flags->quiet && p.evaluation % 50 == 0) {
         std::fprintf(stderr, "evaluate:   CRF evaluation %d, objective %.6g, %.1f s\n", p.evaluation, p.objective,
                      elapsed());
       }
@@ -289,7 +297,7 @@ void add_evaluate_command(CLI::App& app) {
     };
     const anchoring::EvaluationResults r =
         anchoring::run_evaluation(flags->dataset, opt, [&](const std::string& m, int, int) {
-          std::fprintf(stderr, "evaluate: %s (%.1f s)\n", m.c_str(), elapsed());
+          if (!flags->quiet) std::fprintf(stderr, "evaluate: %s (%.1f s)\n", m.c_str(), elapsed());
         });
     nlohmann::json options = {{"feature_set", flags->feature_set},
                               {"max_scenes", opt.max_scenes},
@@ -323,12 +331,16 @@ void add_evaluate_command(CLI::App& app) {
     std::string command = "anchoring evaluate " + flags->dataset + " --out " + flags->out;
     for (const auto* opt_ptr : cmd->get_options()) {
       const std::string name = opt_ptr->get_name();
-      if (opt_ptr->count() == 0 || name == "dataset" || name == "--out" || name == "--help") continue;
+      if (opt_ptr->count() == 0 || name == "dataset" || name == "--out" || name == "--help" || name == "--json" ||
+          name == "--quiet")
+        continue;
       command += " " + name + " " + opt_ptr->as<std::string>();
     }
     j["command"] = command;
     pgm::write_output_file(out / "results.json", [&](std::ostream& o) { o << j.dump(1) << "\n"; });
     pgm::write_output_file(out / "report.md", [&](std::ostream& o) { o << report_markdown(r, command, options); });
+    if (!flags->json.empty()) json_output::write(flags->json, json_output::document("anchoring-evaluation", 1, j));
+    if (flags->json == "-") return;
     const auto& a = r.accuracy.at("CRF+A+Loc").total;
     std::printf("scenes: %zu, tracks: %d, CRF+A+Loc %.2f %%, Loc %.2f %%, association %.2f %%, %.1f s\n",
                 r.scenes.size(), a.total, 100 * a.accuracy(), 100 * r.accuracy.at("Loc").total.accuracy(),

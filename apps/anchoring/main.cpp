@@ -1,12 +1,11 @@
 // anchoring: the context-aware anchoring system from the command line.
-#include <exception>
-#include <iostream>
-
+#include "cli_main.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"anchoring: context-aware 3D object anchoring for mobile robots"};
   app.require_subcommand(1);
+  cli_main::add_version_flag(app, "anchoring", CA_VERSION);
   anchoring_app::add_simulate_command(app);
   anchoring_app::add_inspect_command(app);
   anchoring_app::add_train_command(app);
@@ -14,13 +13,5 @@ int main(int argc, char** argv) {
   anchoring_app::add_import_kth_command(app);
   anchoring_app::add_blackboard_command(app);
   anchoring_app::add_evaluate_command(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    std::cerr << "anchoring: " << e.what() << '\n';
-    return 1;
-  }
-  return 0;
+  return cli_main::run(app, argc, argv, "anchoring");
 }

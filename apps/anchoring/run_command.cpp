@@ -5,6 +5,7 @@
 // world model); progress on stderr, a summary on stdout.
 #include <algorithm>
 #include <chrono>
+#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,10 +21,20 @@
 #include "anchoring/run_driver.hpp"
 #include "anchoring/track_evaluation.hpp"
 #include "commands.hpp"
+#include "json_output.hpp"
 #include "pgm/output_file.hpp"
 
 namespace anchoring_app {
 namespace {
+
+// printf to `f`, or nothing when `f` is null.
+[[gnu::format(printf, 2, 3)]] void print_to(std::FILE* f, const char* format, ...) {
+  if (f == nullptr) return;
+  va_list args;
+  va_start(args, format);
+  std::vfprintf(f, format, args);
+  va_end(args);
+}
 
 }  // namespace
 
@@ -40,12 +51,14 @@ void add_run_command(CLI::App& app) {
     bool replay = false;
     int replay_stride = 1;
     BlackboardFlags blackboard;
+    std::string json;
+    bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
   cmd->add_option("recording", flags->recording, "Recording directory")->required();
   cmd->add_option("--model", flags->model, "Model file written by `anchoring train`")->required();
-  cmd->add_option("--out", flags->out, "Output directory (events.jsonl, world.json)")->required();
+  cmd->add_option("--out,-o", flags->out, "Output directory (events.jsonl, world.json)")->required();
   cmd->add_option("--association", flags->association, "hungarian (Algorithm 1) or nearest-neighbour (Fig. 6)")
       ->capture_default_str();
   cmd->add_option("--threshold", o.association.threshold, "Reacquire when s(x, a) < threshold")->capture_default_str();
@@ -54,7 +67,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--context-range", o.context_range, "Scene-graph context range (m); default: the model's");
   add_removal_flags(*cmd, o);
   add_world_model_flags(*cmd, o);
-  cmd->add_option("--inference", flags->inference, "MAP method of the pgm library (icm, greedy_icm, loopy_bp, ...)")
+  cmd->add_option("--method,--inference", flags->inference,
+                  "MAP method of the pgm library (icm, greedy_icm, loopy_bp, ...; --inference is an older name)")
       ->capture_default_str();
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
       ->capture_default_str();
@@ -66,6 +80,10 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--replay", flags->replay, "Also write DIR/replay.html (visual replay) and DIR/last_frame.png");
   cmd->add_option("--replay-stride", flags->replay_stride, "Frames between replay snapshots")->capture_default_str();
   add_blackboard_flags(*cmd, flags->blackboard);
+  cmd->add_option("--json", flags->json,
+                  "Also write the summary as JSON (format anchoring-run) to this file ('-': stdout, instead of the "
+                  "text)");
+  cmd->add_flag("--quiet,-q", flags->quiet, "No progress lines on stderr");
   cmd->callback([flags] {
     auto opt = flags->options;
     opt.association.method = anchoring::parse_association_method(flags->association);
@@ -88,6 +106,7 @@ void add_run_command(CLI::App& app) {
         pgm::ensure_not_an_input(dir / name, inputs);
       }
       if (!flags->blackboard.path.empty()) pgm::ensure_not_an_input(flags->blackboard.path, inputs);
+      if (!flags->json.empty() && flags->json != "-") pgm::ensure_not_an_input(flags->json, inputs);
     }
     std::filesystem::create_directories(flags->out);
     pgm::remove_stale_temporaries(flags->out);
@@ -110,7 +129,7 @@ void add_run_command(CLI::App& app) {
       if (replay) replay->add(index, frame, s.world());
       evaluator.add(frame, r);
       const long frames = static_cast<long>(index + 1);
-      if (flags->progress_every > 0 && frames % flags->progress_every == 0) {
+      if (!flags->quiet && flags->progress_every > 0 && frames % flags->progress_every == 0) {
         std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame.stamp,
                      s.world().size(), elapsed());
       }
@@ -126,32 +145,77 @@ void add_run_command(CLI::App& app) {
       world.stream() << anchoring::to_json(system.world()).dump(1) << '\n';
       world.commit();
     }
-    std::printf("frames: %ld, detections: %ld, clouds: %ld, anchors at the end: %d\n", frames, stats.detections,
+    // The summary goes to stdout unless --json - takes it.
+    std::FILE* text = flags->json == "-" ? nullptr : stdout;
+    print_to(text, "frames: %ld, detections: %ld, clouds: %ld, anchors at the end: %d\n", frames, stats.detections,
                 stats.clouds, system.world().size());
-    std::printf("events:");
-    for (auto k : anchoring::kEventKinds) std::printf(" %s %ld", anchoring::to_string(k).c_str(), log.count(k));
-    std::printf("\n");
+    print_to(text, "events:");
+    for (auto k : anchoring::kEventKinds) print_to(text, " %s %ld", anchoring::to_string(k).c_str(), log.count(k));
+    print_to(text, "\n");
     const anchoring::TrackEvaluationReport rep = evaluator.report();
     if (rep.tracks > 0) {
-      std::printf("per-track category accuracy (%d tracks): system (vote) %.2f %%, system (fused) %.2f %%, local %.2f %%\n",
+      print_to(text, "per-track category accuracy (%d tracks): system (vote) %.2f %%, system (fused) %.2f %%, local %.2f %%\n",
                   rep.tracks, 100 * rep.crf_vote.accuracy(), 100 * rep.crf_fused.accuracy(),
                   100 * rep.local_vote.accuracy());
-      std::printf("  small objects (%d tracks): system %.2f %%, local %.2f %%\n", rep.crf_vote_small.total,
+      print_to(text, "  small objects (%d tracks): system %.2f %%, local %.2f %%\n", rep.crf_vote_small.total,
                   100 * rep.crf_vote_small.accuracy(), 100 * rep.local_vote_small.accuracy());
-      std::printf("association: %d true objects, %.2f anchors per object (max %d), %d anchors shared by objects\n",
+      print_to(text, "association: %d true objects, %.2f anchors per object (max %d), %d anchors shared by objects\n",
                   rep.true_objects, rep.anchors_per_object_mean, rep.anchors_per_object_max,
                   rep.objects_sharing_an_anchor);
     }
-    std::printf("pipeline: %.3f ms per frame (without reading), total %.1f s\n",
+    print_to(text, "pipeline: %.3f ms per frame (without reading), total %.1f s\n",
                 frames > 0 ? 1e3 * stats.pipeline_seconds / frames : 0.0, elapsed());
-    std::printf("written: %s/events.jsonl, %s/world.json\n", flags->out.c_str(), flags->out.c_str());
+    print_to(text, "written: %s/events.jsonl, %s/world.json\n", flags->out.c_str(), flags->out.c_str());
     if (replay) {
       const std::filesystem::path dir(flags->out);
       replay->write_html(dir / "replay.html");
       replay->write_png(dir / "last_frame.png");
-      std::printf("written: %s, %s\n", (dir / "replay.html").c_str(), (dir / "last_frame.png").c_str());
+      print_to(text, "written: %s, %s\n", (dir / "replay.html").c_str(), (dir / "last_frame.png").c_str());
     }
-    if (blackboard) std::printf("written: %s (blackboard)\n", flags->blackboard.path.c_str());
+    if (blackboard) print_to(text, "written: %s (blackboard)\n", flags->blackboard.path.c_str());
+    if (!flags->json.empty()) {
+      nlohmann::ordered_json doc = json_output::document("anchoring-run", 1);
+      doc["recording"] = flags->recording;
+      doc["model"] = flags->model;
+      doc["out"] = flags->out;
+      doc["method"] = pgm::to_string(opt.inference);
+      doc["frames"] = frames;
+      doc["detections"] = stats.detections;
+      doc["clouds"] = stats.clouds;
+      doc["anchors"] = system.world().size();
+      nlohmann::ordered_json counts = nlohmann::ordered_json::object();
+      for (auto k : anchoring::kEventKinds) counts[anchoring::to_string(k)] = log.count(k);
+      doc["events"] = std::move(counts);
+      if (rep.tracks > 0) {
+        doc["tracks"] = {{"tracks", rep.tracks},
+                         {"system_vote_accuracy", rep.crf_vote.accuracy()},
+                         {"system_fused_accuracy", rep.crf_fused.accuracy()},
+                         {"local_accuracy", rep.local_vote.accuracy()},
+                         {"small_tracks", rep.crf_vote_small.total},
+                         {"small_system_accuracy", rep.crf_vote_small.accuracy()},
+                         {"small_local_accuracy", rep.local_vote_small.accuracy()}};
+        doc["association"] = {{"true_objects", rep.true_objects},
+                              {"anchors_per_object_mean", rep.anchors_per_object_mean},
+                              {"anchors_per_object_max", rep.anchors_per_object_max},
+                              {"objects_sharing_an_anchor", rep.objects_sharing_an_anchor}};
+      } else {
+        doc["tracks"] = nullptr;
+        doc["association"] = nullptr;
+      }
+      doc["pipeline_ms_per_frame"] = frames > 0 ? 1e3 * stats.pipeline_seconds / frames : 0.0;
+      doc["seconds"] = elapsed();
+      nlohmann::ordered_json written = nlohmann::ordered_json::array();
+      const std::filesystem::path dir(flags->out);
+      written.push_back((dir / "events.jsonl").string());
+      written.push_back((dir / "world.json").string());
+      if (replay) {
+        written.push_back((dir / "replay.html").string());
+        written.push_back((dir / "last_frame.png").string());
+      }
+      doc["written"] = std::move(written);
+      doc["blackboard"] = blackboard ? nlohmann::ordered_json(flags->blackboard.path) : nlohmann::ordered_json(nullptr);
+      json_output::write(flags->json, doc);
+    }
   });
 }
 

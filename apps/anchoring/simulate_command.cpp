@@ -24,10 +24,12 @@ void add_simulate_command(CLI::App& app) {
     std::vector<double> table_distance;
     std::vector<double> camera_height;
     std::string category_order = "default";
+    bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
-  cmd->add_option("--out", flags->out, "Output directory (receives simulation.json, scene_01/, scene_02/, ...); "
+  cmd->add_flag("--quiet,-q", flags->quiet, "No progress lines on stderr");
+  cmd->add_option("--out,-o", flags->out, "Output directory (receives simulation.json, scene_01/, scene_02/, ...); "
                                        "must be new or empty unless --force")
       ->required();
   cmd->add_flag("--force", flags->force,
@@ -126,6 +128,7 @@ void add_simulate_command(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto summary = anchoring::simulate_dataset(
         opt, flags->out, [&](int done, int total, const anchoring::SimulatedRecording& rec) {
+          if (flags->quiet) return;
           const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           std::fprintf(stderr, "simulate: scene %d/%d (%s: %zu objects, %lld frames, %lld tracks) %.1f s\n", done, total,
                        rec.scene.name.c_str(), rec.scene.objects.size(), static_cast<long long>(rec.summary.frames),

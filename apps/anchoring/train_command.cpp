@@ -23,11 +23,13 @@ void add_train_command(CLI::App& app) {
     std::string feature_set = "a";
     CrfObjectiveFlags objective;
     anchoring::AnchoringTrainingOptions options;
+    bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
   cmd->add_option("recordings", flags->recordings, "Recording directories (with ground truth)")->required();
-  cmd->add_option("--out", flags->out, "Model file to write")->required();
+  cmd->add_option("--out,-o", flags->out, "Model file to write")->required();
+  cmd->add_flag("--quiet,-q", flags->quiet, "No progress lines on stderr");
   cmd->add_option("--feature-set", flags->feature_set, "Similarity features, Section 5.3.1: a, b, c, d or all")
       ->capture_default_str();
   cmd->add_option("--gating-radius", o.data.gating_radius, "Gating radius for the similarity pairs (m)")
@@ -56,12 +58,12 @@ void add_train_command(CLI::App& app) {
     for (std::size_t i = 0; i < flags->recordings.size(); ++i) {
       anchoring::RecordingReader reader(flags->recordings[i], {.check_clouds = false});
       anchoring::collect_training_data(reader, opt.data, data);
-      std::fprintf(stderr, "train: read %zu/%zu %s (%zu pairs, %zu graphs so far) %.1f s\n", i + 1,
+      if (!flags->quiet) std::fprintf(stderr, "train: read %zu/%zu %s (%zu pairs, %zu graphs so far) %.1f s\n", i + 1,
                    flags->recordings.size(), flags->recordings[i].c_str(), data.similarity.size(), data.graphs.size(),
                    elapsed());
     }
     opt.trainer.callback = [&](const pgm::TrainingProgress& p) {
-      if (p.evaluation % 25 == 0) {
+      if (!flags->quiet && p.evaluation % 25 == 0) {
         std::fprintf(stderr, "train: CRF evaluation %d, objective %.6g, |grad| %.3g, %.1f s\n", p.evaluation,
                      p.objective, p.gradient_norm, elapsed());
       }
@@ -75,7 +77,7 @@ void add_train_command(CLI::App& app) {
       system.gating_radius = opt.data.gating_radius;
       const std::vector<std::filesystem::path> recordings(flags->recordings.begin(), flags->recordings.end());
       data.graphs = anchoring::crf_training_graphs(data, svm, recordings, opt, system);
-      std::fprintf(stderr, "train: %zu scene graphs from the pipeline's own runs (%s) %.1f s\n", data.graphs.size(),
+      if (!flags->quiet) std::fprintf(stderr, "train: %zu scene graphs from the pipeline's own runs (%s) %.1f s\n", data.graphs.size(),
                    anchoring::to_string(opt.graphs).c_str(), elapsed());
     }
     const anchoring::AnchoringModel model = anchoring::train_anchoring_model(data, opt);

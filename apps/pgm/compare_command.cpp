@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "cli_main.hpp"
 #include "commands.hpp"
+#include "json_output.hpp"
 #include "pgm/inference_error.hpp"
 #include "pgm/junction_tree.hpp"
 #include "pgm/methods.hpp"
@@ -43,6 +45,26 @@ std::string sci(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.2e", x);
   return buf;
+}
+
+// JSON has no infinities: they are written as the strings "inf" and "-inf".
+nlohmann::ordered_json json_number(const std::optional<double>& x) {
+  if (!x) return nullptr;
+  if (std::isinf(*x)) return *x > 0 ? "inf" : "-inf";
+  return *x;
+}
+
+// A row of the JSON form, every value null until the run fills it in.
+nlohmann::ordered_json json_row(const std::string& method, const std::string& task) {
+  nlohmann::ordered_json j;
+  j["method"] = method;
+  j["task"] = task;
+  j["skipped"] = nullptr;
+  for (const char* key : {"energy", "gap", "lower_bound", "bound_gap", "truncated_terms", "log_z", "mean_tv", "max_tv",
+                          "iterations", "converged", "seconds"}) {
+    j[key] = nullptr;
+  }
+  return j;
 }
 
 // Total-variation distance between two distributions.
@@ -99,6 +121,8 @@ void add_compare_command(CLI::App& app) {
     std::string methods;
     std::string evidence;
     std::uint64_t exact_limit = std::uint64_t{1} << 22;
+    std::string json;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   std::string known;
@@ -111,16 +135,32 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--exact-limit", args->exact_limit,
                   "Largest junction-tree clique (states) for the exact reference")
       ->capture_default_str();
+  cmd->add_option("--json", args->json,
+                  "Also write the comparison as JSON (format pgm-compare) to this file ('-': stdout, instead of the "
+                  "table)");
+  cmd->add_flag("--quiet,-q", args->quiet, "No table on stdout (with --json FILE)");
   cmd->callback([args]() {
+    if (!args->json.empty() && args->json != "-") pgm::ensure_not_an_input(args->json, {args->model, args->evidence});
     const std::vector<pgm::Method> methods = parse_methods(args->methods);
     const pgm::LabelledGraph model = pgm::read_model(args->model);
     pgm::FactorGraph graph = model.graph;
     if (!args->evidence.empty()) {
       graph = graph.clamped(pgm::read_uai_evidence(args->evidence, model.graph));
     }
-    std::cout << "model " << args->model << ": " << graph.num_variables() << " variables (max "
-              << graph.max_cardinality() << " labels), " << graph.num_factors()
-              << " factors (max arity " << graph.max_arity() << ")\n";
+    // The table goes to stdout unless --quiet or --json - takes it.
+    std::ostringstream discard;
+    std::ostream& text = args->quiet || args->json == "-" ? static_cast<std::ostream&>(discard) : std::cout;
+    nlohmann::ordered_json doc = json_output::document("pgm-compare", 1);
+    doc["model"] = args->model;
+    doc["evidence"] = args->evidence.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(args->evidence);
+    doc["variables"] = graph.num_variables();
+    doc["max_cardinality"] = graph.max_cardinality();
+    doc["factors"] = graph.num_factors();
+    doc["max_arity"] = graph.max_arity();
+    doc["exact_limit"] = args->exact_limit;
+    text << "model " << args->model << ": " << graph.num_variables() << " variables (max "
+         << graph.max_cardinality() << " labels), " << graph.num_factors() << " factors (max arity "
+         << graph.max_arity() << ")\n";
 
     std::optional<pgm::MarginalResult> exact;
     std::optional<pgm::MapResult> exact_map;
@@ -133,22 +173,38 @@ void add_compare_command(CLI::App& app) {
         const pgm::JunctionTreeStructure s = jt.structure(graph);
         exact = jt.solve_marginals(graph);
         exact_map = jt.solve_map(graph);
-        std::cout << "exact (junction tree, min_fill): width " << s.width() << ", largest clique "
-                  << s.largest_clique_states << " states, log Z " << fixed(*exact->log_z, 6)
-                  << ", MAP energy " << fixed(exact_map->energy, 6) << "\n\n";
+        text << "exact (junction tree, min_fill): width " << s.width() << ", largest clique "
+             << s.largest_clique_states << " states, log Z " << fixed(*exact->log_z, 6) << ", MAP energy "
+             << fixed(exact_map->energy, 6) << "\n\n";
+        doc["exact"] = {{"width", s.width()},
+                        {"largest_clique_states", s.largest_clique_states},
+                        {"log_z", json_number(exact->log_z)},
+                        {"map_energy", json_number(exact_map->energy)}};
+        doc["exact_note"] = nullptr;
       } catch (const pgm::InferenceError& e) {
-        std::cout << "exact: not feasible within --exact-limit " << args->exact_limit << " ("
-                  << e.what() << ")\n\n";
+        text << "exact: not feasible within --exact-limit " << args->exact_limit << " (" << e.what() << ")\n\n";
+        doc["exact"] = nullptr;
+        doc["exact_note"] = e.what();
       }
     }
 
     std::vector<Row> rows;
+    nlohmann::ordered_json json_rows = nlohmann::ordered_json::array();
     for (pgm::Method m : methods) {
       const std::string name = pgm::to_string(m);
       if (pgm::supports_map(m)) {
         Row row{name, "MAP", "", "", "", "", "", "", "", "", "", "", "", ""};
+        nlohmann::ordered_json j = json_row(name, "MAP");
         try {
           const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
+          j["energy"] = json_number(r.energy);
+          j["gap"] = exact_map ? json_number(r.energy - exact_map->energy) : nullptr;
+          j["lower_bound"] = json_number(r.lower_bound);
+          j["bound_gap"] = r.lower_bound ? json_number(r.energy - *r.lower_bound) : nullptr;
+          j["truncated_terms"] = r.truncated_terms;
+          j["iterations"] = r.iterations;
+          j["converged"] = r.converged;
+          j["seconds"] = r.seconds;
           row.energy = fixed(r.energy, 6);
           row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
           row.bound = r.lower_bound ? fixed(*r.lower_bound, 6) : "-";
@@ -160,13 +216,20 @@ void add_compare_command(CLI::App& app) {
           row.seconds = fixed(r.seconds, 4);
         } catch (const std::exception& e) {
           row.note = std::string("skipped: ") + e.what();
+          j["skipped"] = e.what();
         }
         rows.push_back(row);
+        json_rows.push_back(std::move(j));
       }
       if (pgm::supports_marginals(m)) {
         Row row{name, "MAR", "-", "-", "-", "-", "-", "", "", "", "", "", "", ""};
+        nlohmann::ordered_json j = json_row(name, "MAR");
         try {
           const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
+          j["log_z"] = json_number(r.log_z);
+          j["iterations"] = r.iterations;
+          j["converged"] = r.converged;
+          j["seconds"] = r.seconds;
           row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
           if (exact) {
             double sum = 0.0, worst = 0.0;
@@ -178,6 +241,8 @@ void add_compare_command(CLI::App& app) {
             const double n = std::max<double>(1.0, static_cast<double>(r.variable_beliefs.size()));
             row.mean_tv = sci(sum / n);
             row.max_tv = sci(worst);
+            j["mean_tv"] = sum / n;
+            j["max_tv"] = worst;
           } else {
             row.mean_tv = row.max_tv = "-";
           }
@@ -186,18 +251,24 @@ void add_compare_command(CLI::App& app) {
           row.seconds = fixed(r.seconds, 4);
         } catch (const std::exception& e) {
           row.note = std::string("skipped: ") + e.what();
+          j["skipped"] = e.what();
         }
         rows.push_back(row);
+        json_rows.push_back(std::move(j));
       }
     }
-    print_table(std::cout, rows);
+    print_table(text, rows);
     if (exact) {
-      std::cout << "\ngap: MAP energy minus the exact minimum; TV: total-variation distance of "
+      text << "\ngap: MAP energy minus the exact minimum; TV: total-variation distance of "
                    "each variable's marginal to the exact one (mean and max over variables)\n";
     }
-    std::cout << (exact ? "" : "\n")
-              << "bound: the method's proven lower bound on the minimal energy; bound gap: energy minus that bound "
-                 "(0: proven optimal); trunc: non-submodular terms the cuts truncated (then no optimality claim)\n";
+    text << (exact ? "" : "\n")
+         << "bound: the method's proven lower bound on the minimal energy; bound gap: energy minus that bound "
+            "(0: proven optimal); trunc: non-submodular terms the cuts truncated (then no optimality claim)\n";
+    if (!args->json.empty()) {
+      doc["rows"] = std::move(json_rows);
+      json_output::write(args->json, doc);
+    }
   });
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_main.hpp"
 #include "commands.hpp"
 #include "pgm/crf_dataset.hpp"
 #include "pgm/crf_graph.hpp"
@@ -24,13 +25,15 @@ void add_convert_command(CLI::App& app) {
     std::string model;
     std::string dataset;
     int graph = -1;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "convert",
       "Convert a model between .uai and .fg, or write one CRF scene graph as a model (formats chosen by extension)");
   cmd->add_option("FILES", args->files, "IN OUT (model to read, model to write), or OUT with --model")->expected(0, 2);
-  cmd->add_option("--out,-o", args->out, "Model to write (instead of the last positional argument)");
+  cmd->add_option("--out,-o,--output", args->out, "Model to write (instead of the last positional argument)");
+  cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
   CLI::Option* model = cmd->add_option("--model", args->model, "CRF model file written by pgm train");
   CLI::Option* dataset = cmd->add_option("--dataset", args->dataset, "Scene graphs (pgm-crf-dataset file)");
   CLI::Option* graph = cmd->add_option("--graph", args->graph, "Index of the scene graph in DATASET (from 0)");
@@ -41,13 +44,13 @@ void add_convert_command(CLI::App& app) {
     const bool from_crf = !args->model.empty();
     std::vector<std::string> files = args->files;
     if (args->out.empty()) {
-      if (files.empty()) throw std::invalid_argument("convert: no output model given (OUT or --out)");
+      if (files.empty()) throw cli_main::UsageError("convert: no output model given (OUT or --out)");
       args->out = files.back();
       files.pop_back();
     }
     const std::size_t inputs = from_crf ? 0 : 1;
     if (files.size() != inputs)
-      throw std::invalid_argument(from_crf ? "convert: with --model, give only the output model (OUT or --out)"
+      throw cli_main::UsageError(from_crf ? "convert: with --model, give only the output model (OUT or --out)"
                                            : "convert: expected IN OUT (or IN --out OUT)");
 
     if (!from_crf) {
@@ -56,7 +59,7 @@ void add_convert_command(CLI::App& app) {
       pgm::model_format_of(args->out);  // reject an unknown extension before any work
       const pgm::LabelledGraph m = pgm::read_model(in);
       pgm::write_model(m.graph, m.labels, args->out);
-      std::cerr << "pgm convert: " << in << " -> " << args->out << " (" << m.graph.num_variables() << " variables, "
+      if (!args->quiet) std::cerr << "pgm convert: " << in << " -> " << args->out << " (" << m.graph.num_variables() << " variables, "
                 << m.graph.num_factors() << " factors)\n";
       return;
     }
@@ -78,7 +81,7 @@ void add_convert_command(CLI::App& app) {
     std::vector<std::int64_t> labels(static_cast<std::size_t>(fg.num_variables()));
     std::iota(labels.begin(), labels.end(), std::int64_t{0});
     pgm::write_model(fg, labels, args->out);
-    std::cerr << "pgm convert: graph " << args->graph << " (group " << g.group << ") of " << args->dataset << " under "
+    if (!args->quiet) std::cerr << "pgm convert: graph " << args->graph << " (group " << g.group << ") of " << args->dataset << " under "
               << args->model << " -> " << args->out << " (" << fg.num_variables() << " variables, " << fg.num_factors()
               << " factors)\n";
   });

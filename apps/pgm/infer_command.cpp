@@ -12,8 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_main.hpp"
 #include "commands.hpp"
-#include "method_table.hpp"
+#include "json_output.hpp"
 #include "pgm/format_error.hpp"
 #include "pgm/methods.hpp"
 #include "pgm/model_file.hpp"
@@ -30,7 +31,7 @@ pgm::MethodParams parse_params(const std::vector<std::string>& items) {
   for (const std::string& item : items) {
     const auto eq = item.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw std::invalid_argument("--param '" + item + "': expected key=value");
+      throw cli_main::UsageError("--param '" + item + "': expected key=value");
     }
     params[item.substr(0, eq)] = item.substr(eq + 1);
   }
@@ -102,12 +103,13 @@ void add_infer_command(CLI::App& app) {
   cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
   cmd->add_option("--task,-t", args->task, "MAR (marginals), PR (log10 Z) or MAP")
       ->capture_default_str();
-  cmd->add_option("--method,-m", args->method, "Inference method (see `pgm compare --help`)")
+  cmd->add_option("--method,-m,--inference", args->method,
+                  "Inference method (see `pgm compare --help`; --inference is an older name)")
       ->capture_default_str();
   cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
-  cmd->add_option("--output,-o", args->output, "Solution file to write (default: stdout)");
+  cmd->add_option("--out,--output,-o", args->output, "Solution file to write (default: stdout)");
   cmd->add_option("--json", args->json,
-                  "Also write the run summary as JSON to this file ('-': stdout, which then needs --output)");
+                  "Also write the run summary as JSON (format pgm-infer) to this file ('-': stdout, which then needs --out)");
   cmd->add_option("--param,-p", args->params, "Method parameter key=value (repeatable)");
   cmd->add_option("--precision", args->precision,
                   "Significant digits of MAR/PR values (0: exact round-trip form)")
@@ -118,13 +120,13 @@ void add_infer_command(CLI::App& app) {
     if (!args->output.empty()) pgm::ensure_not_an_input(args->output, {args->model, args->evidence});
     if (!args->json.empty() && args->json != "-") pgm::ensure_not_an_input(args->json, {args->model, args->evidence});
     if (args->json == "-" && args->output.empty()) {
-      throw std::invalid_argument("--json -: the summary cannot share stdout with the solution; give --output");
+      throw cli_main::UsageError("--json -: the summary cannot share stdout with the solution; give --out");
     }
     pgm::UaiTask task;
     try {
       task = pgm::parse_uai_task(args->task);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--task: ") + e.what());
+      throw cli_main::UsageError(std::string("--task: ") + e.what());
     }
     const pgm::Method method = pgm::parse_method(args->method);
     const pgm::MethodParams params = parse_params(args->params);
@@ -164,7 +166,7 @@ void add_infer_command(CLI::App& app) {
       pgm::write_uai_solution(solution, std::filesystem::path(args->output), args->precision);
     }
     if (!args->json.empty()) {
-      nlohmann::ordered_json doc;
+      nlohmann::ordered_json doc = json_output::document("pgm-infer", 1);
       doc["model"] = args->model;
       doc["evidence"] = args->evidence.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(args->evidence);
       doc["variables"] = graph.num_variables();
@@ -183,7 +185,7 @@ void add_infer_command(CLI::App& app) {
       doc["converged"] = summary.converged;
       doc["seconds"] = summary.seconds;
       doc["truncated_terms"] = summary.truncated_terms;
-      write_json(args->json, doc);
+      json_output::write(args->json, doc);
     }
     if (!args->quiet) {
       std::cerr << "pgm infer: " << pgm::to_string(method) << ' ' << pgm::to_string(task) << " on "

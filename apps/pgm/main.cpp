@@ -1,12 +1,11 @@
 // pgm: inference, format conversion, CRF training and prediction from the command line.
-#include <exception>
-#include <iostream>
-
+#include "cli_main.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"pgm: discrete graphical models — inference, conversion, CRF training"};
   app.require_subcommand(1);
+  cli_main::add_version_flag(app, "pgm", CA_VERSION);
   pgm_app::add_infer_command(app);
   pgm_app::add_compare_command(app);
   pgm_app::add_convert_command(app);
@@ -14,13 +13,5 @@ int main(int argc, char** argv) {
   pgm_app::add_evaluate_command(app);
   pgm_app::add_predict_command(app);
   pgm_app::add_crossval_command(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    std::cerr << "pgm: " << e.what() << '\n';
-    return 1;
-  }
-  return 0;
+  return cli_main::run(app, argc, argv, "pgm");
 }

@@ -1,7 +1,7 @@
 # Runs every `$ pgm infer ...` and `$ pgm compare ...` command shown in the
 # inference documentation, from the source directory. A command whose next
 # line starts with "pgm: " is an error example: it must fail with exit status
-# 1 and that message; every other command must succeed. Outputs (-o, --output,
+# 1 (a runtime error) or 2 (a usage error) and that message; every other command must succeed. Outputs (-o, --output,
 # --json FILE) go to the work directory. A command whose model file is not in
 # the tree (made by an earlier step of a how-to) is listed as not run.
 #   -DPGM=<program> -DSOURCE=<source dir> -DDIR=<work dir>
@@ -46,7 +46,7 @@ foreach(doc ${docs})
         set(a ${DIR}/${name})
       endif()
       set(redirect OFF)
-      if(a STREQUAL "-o" OR a STREQUAL "--output" OR a STREQUAL "--json")
+      if(a STREQUAL "-o" OR a STREQUAL "--out" OR a STREQUAL "--output" OR a STREQUAL "--json")
         set(redirect ON)
       endif()
       list(APPEND fixed ${a})
@@ -55,8 +55,8 @@ foreach(doc ${docs})
                     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
     math(EXPR ran "${ran} + 1")
     if(expect_error)
-      if(NOT rc EQUAL 1)
-        message(FATAL_ERROR "${doc}: `${line}` should fail (status 1), got ${rc}\n${out}${err}")
+      if(NOT rc EQUAL 1 AND NOT rc EQUAL 2)
+        message(FATAL_ERROR "${doc}: `${line}` should fail (status 1 or 2), got ${rc}\n${out}${err}")
       endif()
       string(LENGTH "${expect_error}" len)
       if(len GREATER 60)

@@ -78,11 +78,11 @@ expect_match("${iterations}" "^[1-9][0-9]*$")
 expect_match("${seconds}" "^[0-9]")
 expect_match("${logz}" "^$")
 
-# infer --json for marginals: log Z, no energy; '-' needs --output.
+# infer --json for marginals: log Z, no energy; '-' needs --out (a usage error otherwise).
 run(0 infer ${DEMO_MODEL} -t PR -o ${DIR}/jt.PR --json -)
 string(JSON logz GET "${out}" log_z)
 string(JSON energy GET "${out}" energy)
 expect_match("${logz}" "^27\\.5356")
 expect_match("${energy}" "^$")
-run(1 infer ${DEMO_MODEL} -t PR --json -)
+run(2 infer ${DEMO_MODEL} -t PR --json -)
 expect_match("${err}" "--json -: the summary cannot share stdout with the solution")
