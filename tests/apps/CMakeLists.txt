@@ -104,3 +104,15 @@ if(TARGET pgm_app AND TARGET anchoring_app)
                    -DDIR=${CMAKE_CURRENT_BINARY_DIR}/number_flags
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/number_flags.cmake)
 endif()
+if(TARGET pgm_app AND TARGET anchoring_app)
+  set(cli_args -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=$<TARGET_FILE:anchoring_app>
+               -DMODEL=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/small.uai -DDEMO=${PROJECT_SOURCE_DIR}/data/demo)
+  add_test(NAME apps_version_exit_status_and_flag_names
+           COMMAND ${CMAKE_COMMAND} ${cli_args} -DVERSION=${PROJECT_VERSION}
+                   -DLISTING=${PROJECT_SOURCE_DIR}/tests/anchoring/fixtures/blackboard/listing2.yaml
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_conventions
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_conventions.cmake)
+  add_test(NAME apps_every_json_output_has_format_and_version
+           COMMAND ${CMAKE_COMMAND} ${cli_args} -DDIR=${CMAKE_CURRENT_BINARY_DIR}/json_outputs
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/json_outputs.cmake)
+endif()
