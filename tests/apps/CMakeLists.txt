@@ -106,7 +106,8 @@ if(TARGET pgm_app AND TARGET anchoring_app)
 endif()
 if(TARGET pgm_app AND TARGET anchoring_app)
   set(cli_args -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=$<TARGET_FILE:anchoring_app>
-               -DMODEL=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/small.uai -DDEMO=${PROJECT_SOURCE_DIR}/data/demo)
+               -DMODEL=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/small.uai -DDEMO=${PROJECT_SOURCE_DIR}/data/demo
+               -DWITH_PCL=${CA_WITH_PCL})
   add_test(NAME apps_version_exit_status_and_flag_names
            COMMAND ${CMAKE_COMMAND} ${cli_args} -DVERSION=${PROJECT_VERSION}
                    -DLISTING=${PROJECT_SOURCE_DIR}/tests/anchoring/fixtures/blackboard/listing2.yaml

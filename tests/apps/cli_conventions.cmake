@@ -3,9 +3,22 @@
 # usage error and 1 for a runtime error, and the older flag names still
 # accepted next to --out, --method and -q.
 #   -DPGM=<program> -DANCHORING=<program> -DVERSION=<project version>
-#   -DMODEL=<small .uai> -DDEMO=<data/demo> -DLISTING=<listing .yaml> -DDIR=<work dir>
+#   -DMODEL=<small .uai> -DDEMO=<data/demo> -DLISTING=<listing .yaml> -DWITH_PCL=ON|OFF -DDIR=<work dir>
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
+
+# The demo recording, with its clouds when the build reads PCD files
+# (CA_WITH_PCL) and without them otherwise: RECORDING is its directory.
+file(READ ${DEMO}/recording/recording.jsonl demo_text)
+if(NOT WITH_PCL)
+  string(REGEX REPLACE ", *\"cloud\": *\"[^\"]*\"" "" demo_text "${demo_text}")
+endif()
+set(RECORDING ${DIR}/demo_recording)
+file(MAKE_DIRECTORY ${RECORDING})
+file(WRITE ${RECORDING}/recording.jsonl "${demo_text}")
+if(WITH_PCL)
+  file(CREATE_LINK ${DEMO}/recording/clouds ${RECORDING}/clouds SYMBOLIC)
+endif()
 
 # run(program expected_status args...): checks the exit status; sets out, err.
 function(run program expected)
@@ -53,9 +66,9 @@ run(${PGM} 2 infer ${MODEL} --precision 40)
 expect_one_line("${err}" "pgm: --precision")
 run(${PGM} 2 compare ${MODEL} --exact-limit nope)
 expect_one_line("${err}" "pgm: ")
-run(${ANCHORING} 2 inspect ${DEMO}/recording --no-such-flag)
+run(${ANCHORING} 2 inspect ${RECORDING} --no-such-flag)
 expect_one_line("${err}" "anchoring: .*--no-such-flag")
-run(${ANCHORING} 2 run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/run --method no-such-method)
+run(${ANCHORING} 2 run ${RECORDING} --model ${DEMO}/model.json --out ${DIR}/run --method no-such-method)
 expect_one_line("${err}" "anchoring: unknown inference method 'no-such-method'")
 run(${ANCHORING} 2 blackboard ${DIR}/none.db changes --from 2 --to 1)
 expect_one_line("${err}" "anchoring: --to must not be before --from")
@@ -67,7 +80,7 @@ run(${PGM} 1 compare ${DIR}/missing.uai)
 expect_one_line("${err}" "pgm: .*missing\\.uai")
 run(${ANCHORING} 1 inspect ${DIR}/missing_recording)
 expect_one_line("${err}" "anchoring: .*missing_recording")
-run(${ANCHORING} 1 run ${DEMO}/recording --model ${DIR}/missing.json --out ${DIR}/run)
+run(${ANCHORING} 1 run ${RECORDING} --model ${DIR}/missing.json --out ${DIR}/run)
 expect_one_line("${err}" "anchoring: .*missing\\.json")
 
 # --help is a success.
@@ -107,12 +120,12 @@ if(NOT out STREQUAL "")
 endif()
 
 # anchoring run: --method and --inference, -o and --out; -q silences progress.
-run(${ANCHORING} 0 run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/run1 --method icm -q
+run(${ANCHORING} 0 run ${RECORDING} --model ${DEMO}/model.json --out ${DIR}/run1 --method icm -q
     --progress-every 1)
 if(NOT err STREQUAL "")
   message(FATAL_ERROR "run -q: expected nothing on stderr, got: ${err}")
 endif()
-run(${ANCHORING} 0 run ${DEMO}/recording --model ${DEMO}/model.json -o ${DIR}/run2 --inference icm -q
+run(${ANCHORING} 0 run ${RECORDING} --model ${DEMO}/model.json -o ${DIR}/run2 --inference icm -q
     --blackboard ${DIR}/bb.db)
 execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${DIR}/run1/events.jsonl ${DIR}/run2/events.jsonl
                 RESULT_VARIABLE diff)

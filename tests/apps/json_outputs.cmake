@@ -2,10 +2,24 @@
 # keys are "format" (the name docs/json-output.md gives it) and "version" (1),
 # with the keys the documentation lists; '-' writes it to stdout instead of
 # the text report.
-#   -DPGM=<program> -DANCHORING=<program> -DMODEL=<small .uai> -DDEMO=<data/demo> -DDIR=<work dir>
+#   -DPGM=<program> -DANCHORING=<program> -DMODEL=<small .uai> -DDEMO=<data/demo> -DWITH_PCL=ON|OFF
+#   -DDIR=<work dir>
 cmake_policy(SET CMP0054 NEW)
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
+
+# The demo recording, with its clouds when the build reads PCD files
+# (CA_WITH_PCL) and without them otherwise: RECORDING is its directory.
+file(READ ${DEMO}/recording/recording.jsonl demo_text)
+if(NOT WITH_PCL)
+  string(REGEX REPLACE ", *\"cloud\": *\"[^\"]*\"" "" demo_text "${demo_text}")
+endif()
+set(RECORDING ${DIR}/demo_recording)
+file(MAKE_DIRECTORY ${RECORDING})
+file(WRITE ${RECORDING}/recording.jsonl "${demo_text}")
+if(WITH_PCL)
+  file(CREATE_LINK ${DEMO}/recording/clouds ${RECORDING}/clouds SYMBOLIC)
+endif()
 
 function(run program)
   execute_process(COMMAND ${program} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -61,17 +75,17 @@ if(NOT rows EQUAL 3)
 endif()
 
 # anchoring inspect.
-run(${ANCHORING} inspect ${DEMO}/recording --json ${DIR}/inspect.json -q)
+run(${ANCHORING} inspect ${RECORDING} --json ${DIR}/inspect.json -q)
 check_file(${DIR}/inspect.json anchoring-inspect recordings "summary frames" "summary tracks" "summary categories")
-run(${ANCHORING} inspect ${DEMO}/recording --json -)
+run(${ANCHORING} inspect ${RECORDING} --json -)
 check_doc("${out}" anchoring-inspect "recordings 0 path" "summary detections")
 
 # anchoring run (with a blackboard for the queries below).
-run(${ANCHORING} run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/run --blackboard ${DIR}/bb.db
+run(${ANCHORING} run ${RECORDING} --model ${DEMO}/model.json --out ${DIR}/run --blackboard ${DIR}/bb.db
     --json ${DIR}/run.json -q)
 check_file(${DIR}/run.json anchoring-run frames anchors "events track" tracks association pipeline_ms_per_frame
            written)
-run(${ANCHORING} run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/run_stdout --json - -q)
+run(${ANCHORING} run ${RECORDING} --model ${DEMO}/model.json --out ${DIR}/run_stdout --json - -q)
 check_doc("${out}" anchoring-run frames)
 
 # anchoring blackboard objects, history, changes.
@@ -89,10 +103,11 @@ check_file(${DIR}/changes.json anchoring-blackboard-changes from to started ende
 # anchoring evaluate on two scenes made from the demo recording.
 foreach(scene a b)
   file(MAKE_DIRECTORY ${DIR}/ds/${scene})
-  file(READ ${DEMO}/recording/recording.jsonl text)
-  string(REGEX REPLACE "\"scene\": *\"[^\"]*\"" "\"scene\": \"demo_${scene}\"" text "${text}")
+  string(REGEX REPLACE "\"scene\": *\"[^\"]*\"" "\"scene\": \"demo_${scene}\"" text "${demo_text}")
   file(WRITE ${DIR}/ds/${scene}/recording.jsonl "${text}")
-  file(CREATE_LINK ${DEMO}/recording/clouds ${DIR}/ds/${scene}/clouds SYMBOLIC)
+  if(WITH_PCL)
+    file(CREATE_LINK ${DEMO}/recording/clouds ${DIR}/ds/${scene}/clouds SYMBOLIC)
+  endif()
 endforeach()
 run(${ANCHORING} evaluate ${DIR}/ds --out ${DIR}/eval --max-evaluations 5 --json - -q)
 check_doc("${out}" anchoring-evaluation scenes table7_accuracy folds options command)
