@@ -44,15 +44,17 @@ void add_evaluate_command(CLI::App& app);
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
 // Life cycle, negative evidence and merging (`run`, `evaluate`).
 void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
+/// A flag default in its shortest exact form (0.3, not 0.300000).
+std::string number_text(double v);
 // --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.
 struct CrfObjectiveFlags {
   std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);
   std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
   std::string crf_sharing = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.sharing.front());
   // A number, or auto (inner cross-validation); the defaults are those of
-  // anchoring::default_crf_objective().
-  std::string l2_node = "0.001";
-  std::string l2_edge = "0.3";
+  // anchoring::default_crf_objective(), the one place they are set.
+  std::string l2_node = number_text(anchoring::default_crf_objective().l2_node);
+  std::string l2_edge = number_text(anchoring::default_crf_objective().l2_edge);
   int inner_folds = pgm::SelectionOptions{}.folds;
   int selection_max_graphs = anchoring::default_crf_selection().max_graphs;
 };
@@ -66,5 +68,10 @@ void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, d
 
 // anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
 void add_import_kth_command(CLI::App& app);
+
+// anchoring import-bag BAG --out DIR (import_bag_command.cpp) and anchoring export-bag
+// RECORDING --out BAG (export_bag_command.cpp): ROS 1 bags (docs/anchoring/ros-bags.md).
+void add_import_bag_command(CLI::App& app);
+void add_export_bag_command(CLI::App& app);
 
 }  // namespace anchoring_app

@@ -13,5 +13,7 @@ int main(int argc, char** argv) {
   anchoring_app::add_import_kth_command(app);
   anchoring_app::add_blackboard_command(app);
   anchoring_app::add_evaluate_command(app);
+  anchoring_app::add_import_bag_command(app);
+  anchoring_app::add_export_bag_command(app);
   return cli_main::run(app, argc, argv, "anchoring");
 }

@@ -15,6 +15,7 @@
 
 #include "anchoring/anchoring_model.hpp"
 #include "anchoring/anchoring_system.hpp"
+#include "anchoring/bag/marker_observer.hpp"
 #include "anchoring/blackboard_observer.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/replay.hpp"
@@ -51,6 +52,7 @@ void add_run_command(CLI::App& app) {
     bool replay = false;
     int replay_stride = 1;
     BlackboardFlags blackboard;
+    std::string bag;  // --bag: RViz markers of every frame
     std::string json;
     bool quiet = false;
   };
@@ -80,6 +82,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--replay", flags->replay, "Also write DIR/replay.html (visual replay) and DIR/last_frame.png");
   cmd->add_option("--replay-stride", flags->replay_stride, "Frames between replay snapshots")->capture_default_str();
   add_blackboard_flags(*cmd, flags->blackboard);
+  cmd->add_option("--bag", flags->bag,
+                  "Also write the world model of every frame as RViz markers to this ROS 1 bag "
+                  "(docs/anchoring/ros-bags.md)");
   cmd->add_option("--json", flags->json,
                   "Also write the summary as JSON (format anchoring-run) to this file ('-': stdout, instead of the "
                   "text)");
@@ -106,6 +111,7 @@ void add_run_command(CLI::App& app) {
         pgm::ensure_not_an_input(dir / name, inputs);
       }
       if (!flags->blackboard.path.empty()) pgm::ensure_not_an_input(flags->blackboard.path, inputs);
+      if (!flags->bag.empty()) pgm::ensure_not_an_input(flags->bag, inputs);
       if (!flags->json.empty() && flags->json != "-") pgm::ensure_not_an_input(flags->json, inputs);
     }
     std::filesystem::create_directories(flags->out);
@@ -137,7 +143,18 @@ void add_run_command(CLI::App& app) {
     std::vector<anchoring::RunObserver*> observers{&log, &per_frame};
     std::optional<anchoring::BlackboardObserver> board;
     if (blackboard) observers.push_back(&board.emplace(*blackboard));
+    std::optional<anchoring::bag::MarkerBagObserver> markers;
+    if (!flags->bag.empty()) {
+      anchoring::bag::MarkerBagOptions mo;
+      mo.context_range = system.context_range();
+      observers.push_back(&markers.emplace(flags->bag, model.categories, reader.header().camera, mo));
+    }
     const anchoring::RunStatistics stats = anchoring::run_recording(reader, system, observers);
+    if (markers) {
+      markers->close();
+      std::fprintf(stderr, "run: wrote %s (%lld messages of RViz markers and transforms)\n", flags->bag.c_str(),
+                   static_cast<long long>(markers->messages()));
+    }
     const long frames = stats.frames;
     events.commit();
     {
