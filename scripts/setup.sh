@@ -38,6 +38,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  librosbag-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libtf2-msgs-dev
+  python3-rosbag
 )
 if [[ "$WITHOUT_PCL" != "1" ]]; then PACKAGES+=(libpcl-dev); fi
 if [[ "$WITHOUT_CHROMIUM" != "1" ]]; then PACKAGES+=(chromium); fi
