@@ -3,11 +3,18 @@
 #include "commands.hpp"
 #include "flag_checks.hpp"
 
+#include <charconv>
 #include <cstdio>
 #include <optional>
 #include <string>
 
 namespace anchoring_app {
+
+std::string number_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
   cmd.add_option("--min-points", o.removed_object.min_points, "Algorithm 2 point threshold n")->capture_default_str();
