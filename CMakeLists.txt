@@ -90,6 +90,10 @@ if(CA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# Installation: the libraries with their headers and exported targets, the
+# programs, and two packages (docs/architecture.md):
+#   find_package(pgm)        pgm::pgm
+#   find_package(anchoring)  anchoring::anchoring, anchoring::<part>, features::features
 include(CMakePackageConfigHelpers)
 write_basic_package_version_file(
   ${PROJECT_BINARY_DIR}/pgmConfigVersion.cmake
@@ -100,3 +104,23 @@ configure_package_config_file(
 install(FILES ${PROJECT_BINARY_DIR}/pgmConfig.cmake ${PROJECT_BINARY_DIR}/pgmConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pgm)
 install(EXPORT pgmTargets NAMESPACE pgm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pgm)
+
+set(ca_anchoring_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/anchoring)
+string(REPLACE ";" " " ca_pcl_components_spaced "${ca_pcl_components}")
+write_basic_package_version_file(
+  ${PROJECT_BINARY_DIR}/anchoringConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+configure_package_config_file(
+  cmake/anchoringConfig.cmake.in ${PROJECT_BINARY_DIR}/anchoringConfig.cmake
+  INSTALL_DESTINATION ${ca_anchoring_cmake_dir})
+install(FILES ${PROJECT_BINARY_DIR}/anchoringConfig.cmake ${PROJECT_BINARY_DIR}/anchoringConfigVersion.cmake
+              cmake/FindLiblinear.cmake cmake/FindCairo.cmake cmake/FindPCLFiles.cmake
+        DESTINATION ${ca_anchoring_cmake_dir})
+install(EXPORT featuresTargets NAMESPACE features:: DESTINATION ${ca_anchoring_cmake_dir})
+install(EXPORT anchoringTargets NAMESPACE anchoring:: DESTINATION ${ca_anchoring_cmake_dir})
+
+foreach(program pgm_app anchoring_app)
+  if(TARGET ${program})
+    install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
