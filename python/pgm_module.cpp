@@ -1,10 +1,12 @@
 // The Python module `pgm` (docs/pgm/python.md): factor graphs, the .uai / .fg
 // readers and writers, and inference through the method registry of
 // methods.hpp with the same option parsing as `pgm infer`.
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -167,6 +169,22 @@ InferenceResult infer(const pgm::FactorGraph& graph, const std::string& task_nam
   return r;
 }
 
+// The C++ side of the call-overhead benchmark (bench/pgm/python_infer_overhead.py):
+// wall seconds of `repeats` solve_task calls on `graph`, timed in C++.
+double time_solve_task(const pgm::FactorGraph& graph, const std::string& task_name, const std::string& method_name,
+                       int repeats, const py::kwargs& options) {
+  const pgm::UaiTask task = pgm::parse_uai_task(task_name);
+  const pgm::Method method = pgm::parse_method(method_name);
+  const pgm::MethodParams params = method_params(options);
+  py::gil_scoped_release release;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < repeats; ++r) {
+    const pgm::TaskResult run = pgm::solve_task(graph, task, method, params);
+    if (!run.map && !run.marginals) throw std::logic_error("solve_task gave no result");
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 py::list methods() {
   py::list out;
   for (pgm::Method m : pgm::all_methods()) {
@@ -288,6 +306,11 @@ PYBIND11_MODULE(pgm, m) {
         "{variable: label} clamped and the method's options as keyword arguments, as `pgm infer` "
         "--param key=value takes them.");
   m.def("methods", &methods, "Every inference method: name, map, marginals (bools) and its options.");
+
+  m.def("_time_solve_task", &time_solve_task, py::arg("graph"), py::arg("task"), py::arg("method"),
+        py::arg("repeats"),
+        "Benchmark helper: wall seconds of `repeats` runs of the C++ solve behind infer (no evidence), "
+        "timed in C++.");
 
   add_crf_bindings(m);
 }
