@@ -380,3 +380,14 @@ def test_errors_are_exceptions_with_the_message(files, tmp_path):
         pgm.train(unlabelled, l2=0.1)
     # Prediction takes unlabelled nodes.
     assert len(model.predict(unlabelled).labels) == 6
+
+
+def test_the_worked_example_of_the_docs_prints_what_they_show(monkeypatch, capsys, tmp_path):
+    text = (SOURCE_DIR / "docs" / "pgm" / "python.md").read_text()
+    section = text.split("## CRFs", 1)[1].split("### A worked example", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    shown = section.split("it prints\n\n```\n", 1)[1].split("```", 1)[0]
+    code = code.replace("/tmp/tiny-model.json", str(tmp_path / "tiny-model.json"))
+    monkeypatch.chdir(SOURCE_DIR)
+    exec(compile(code, "python.md", "exec"), {})
+    assert capsys.readouterr().out == shown
