@@ -391,3 +391,42 @@ def test_the_worked_example_of_the_docs_prints_what_they_show(monkeypatch, capsy
     monkeypatch.chdir(SOURCE_DIR)
     exec(compile(code, "python.md", "exec"), {})
     assert capsys.readouterr().out == shown
+
+
+def share_of_a_counting_thread(run):
+    """The counting a Python thread does while `run()` runs in this one,
+    against what it does alone: about 1 when `run` releases the GIL, about 0
+    when it holds it."""
+    import threading
+    import time
+    stop = threading.Event()
+    box = [0]
+
+    def count():
+        while not stop.is_set():
+            box[0] += 1
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    try:
+        c0, t0 = box[0], time.perf_counter()
+        time.sleep(0.1)
+        rate = (box[0] - c0) / (time.perf_counter() - t0)
+        c0, t0 = box[0], time.perf_counter()
+        run()
+        done = (box[0] - c0, time.perf_counter() - t0)
+    finally:
+        stop.set()
+        counter.join()
+    return done[0] / (rate * done[1]), done[1]
+
+
+@pytest.mark.parametrize("call", ["train", "crossval"])
+def test_training_and_crossval_release_the_gil(call):
+    text, _ = make_dataset(5, groups=["g%d" % i for i in range(8)], graphs_per_group=60)
+    ds = pgm.parse_dataset(text)
+    share, seconds = share_of_a_counting_thread(lambda: getattr(pgm, call)(ds, threads=1))
+    assert seconds > 0.05, "too short to tell"
+    # Holding the GIL, the counter could run only at the ends of the call
+    # (about one switch interval, 5 ms: a share of a few per cent).
+    assert share > 0.15
