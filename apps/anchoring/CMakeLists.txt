@@ -17,3 +17,4 @@ target_compile_definitions(anchoring_app PRIVATE CA_VERSION="${PROJECT_VERSION}"
 target_link_libraries(anchoring_app PRIVATE Cairo::Cairo)  # evaluate_command.cpp draws its figures with cairo
 target_sources(anchoring_app PRIVATE import_bag_command.cpp export_bag_command.cpp)  # ROS 1 bags
 target_link_libraries(anchoring_app PRIVATE anchoring::bag)
+target_sources(anchoring_app PRIVATE export_crfd_command.cpp)

@@ -68,6 +68,8 @@ void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, d
 
 // anchoring import-kth DIR --out DATASET [--context-range R] (import_kth_command.cpp).
 void add_import_kth_command(CLI::App& app);
+// anchoring export-crfd RECORDINGS... --out DATASET [--model MODEL] (export_crfd_command.cpp).
+void add_export_crfd_command(CLI::App& app);
 
 // anchoring import-bag BAG --out DIR (import_bag_command.cpp) and anchoring export-bag
 // RECORDING --out BAG (export_bag_command.cpp): ROS 1 bags (docs/anchoring/ros-bags.md).

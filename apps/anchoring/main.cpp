@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   anchoring_app::add_train_command(app);
   anchoring_app::add_run_command(app);
   anchoring_app::add_import_kth_command(app);
+  anchoring_app::add_export_crfd_command(app);
   anchoring_app::add_blackboard_command(app);
   anchoring_app::add_evaluate_command(app);
   anchoring_app::add_import_bag_command(app);

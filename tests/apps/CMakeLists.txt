@@ -117,3 +117,10 @@ if(TARGET pgm_app AND TARGET anchoring_app)
            COMMAND ${CMAKE_COMMAND} ${cli_args} -DDIR=${CMAKE_CURRENT_BINARY_DIR}/json_outputs
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/json_outputs.cmake)
 endif()
+if(TARGET pgm_app AND TARGET anchoring_app)
+  add_test(NAME apps_anchoring_export_crfd_then_pgm_crossval
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=$<TARGET_FILE:anchoring_app>
+                   -DDEMO=${PROJECT_SOURCE_DIR}/data/demo -DWITH_PCL=${CA_WITH_PCL}
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/export_crfd
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/export_crfd.cmake)
+endif()
