@@ -1,7 +1,8 @@
 # anchoring export-crfd writes the scene graphs of recordings as a pgm CRF
 # dataset that pgm reads: two scenes made from the demo recording, exported
 # with the perfect association and with the pipeline of the demo model, then
-# `pgm crossval` on each (leave-one-scene-out: two groups).
+# `pgm crossval` on each (leave-one-scene-out: two groups), `pgm train`, and
+# `pgm compare` on one scene graph of the trained model.
 #   -DPGM=<program> -DANCHORING=<program> -DDEMO=<data/demo> -DWITH_PCL=ON|OFF -DDIR=<work dir>
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
@@ -56,6 +57,15 @@ foreach(variant perfect pipeline)
     message(FATAL_ERROR "crossval on ${dataset}: ${n} groups, accuracy ${accuracy}:\n${cv}")
   endif()
   run(${PGM} 0 train ${dataset} --out ${DIR}/${variant}_model.json --l2 0.01 --max-evaluations 20 --quiet)
+  # One scene graph under that model as a model file, and the methods compared on it.
+  run(${PGM} 0 convert --model ${DIR}/${variant}_model.json --dataset ${dataset} --graph 0
+      --out ${DIR}/${variant}_graph0.uai -q)
+  run(${PGM} 0 compare ${DIR}/${variant}_graph0.uai --methods icm,trw-s,lbp --json -)
+  string(JSON rows LENGTH "${out}" rows)
+  string(JSON exact GET "${out}" exact map_energy)
+  if(NOT rows EQUAL 4 OR exact STREQUAL "")
+    message(FATAL_ERROR "compare on graph 0 of ${dataset}: ${rows} rows, exact MAP energy '${exact}':\n${out}")
+  endif()
 endforeach()
 
 # -q, and an output that is one of the inputs is refused before any work.
