@@ -10,12 +10,12 @@ set(ca_fuzz_harnesses
   fg:pgm::pgm
   crf_model:pgm::pgm
   crf_dataset:pgm::pgm
-  recording:anchoring::anchoring
+  recording:anchoring::recording
   kth_xml:features::features
-  fluent_yaml:anchoring::anchoring
-  pcd:anchoring::anchoring)
+  fluent_yaml:anchoring::blackboard
+  pcd:anchoring::recording)
 if(NOT CA_WITH_PCL)
-  list(REMOVE_ITEM ca_fuzz_harnesses pcd:anchoring::anchoring)
+  list(REMOVE_ITEM ca_fuzz_harnesses pcd:anchoring::recording)
 endif()
 
 set(ca_fuzz_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
