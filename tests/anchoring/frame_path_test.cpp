@@ -334,6 +334,68 @@ TEST(FramePath, DemoRecordingGivesTheSameEventsAndLabelsAsTheReference) {
   }
 }
 
+// A crowded room: 150 objects at 14 per square metre (each has some 40
+// anchors within the gating radius, so the frame sorts long candidate
+// lists), tracked, then all under new track ids, then half of them under new
+// ids again while the rest are missing. The fast path against the reference.
+TEST(FramePath, CrowdedRoomGivesTheSameEventsAndLabelsAsTheReference) {
+  const std::filesystem::path demo = std::filesystem::path(CA_SOURCE_DIR) / "data/demo";
+  const AnchoringModel model = read_anchoring_model(demo / "model.json");
+  const int n = 150;
+  const double w = 1.6 * std::sqrt(n / 20.0), h = 0.9 * std::sqrt(n / 20.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(0.05, w - 0.05), uy(0.05, h - 0.05), uc(0.0, 1.0);
+  std::vector<Detection> objects;
+  for (int i = 0; i < n; ++i) {
+    Detection d;
+    d.box.center = {ux(rng), uy(rng), 0.8};
+    d.box.size = {0.08, 0.1, 0.1};
+    d.confidences.resize(model.categories.size());
+    double sum = 0.0;
+    for (double& c : d.confidences) sum += (c = uc(rng));
+    for (double& c : d.confidences) c /= sum;
+    d.track_id = i;
+    objects.push_back(d);
+  }
+  auto frame = [&](double stamp, const std::vector<Detection>& dets) {
+    Frame f;
+    f.stamp = stamp;
+    f.table = features::Table::from_polygon({{0, 0}, {w, 0}, {w, h}, {0, h}}, 0.75);
+    f.detections = dets;
+    return f;
+  };
+  std::vector<std::vector<Detection>> frames{objects};
+  std::vector<Detection> renamed = objects;
+  for (Detection& d : renamed) *d.track_id += n;
+  frames.push_back(renamed);
+  std::vector<Detection> half;
+  for (std::size_t i = 0; i < renamed.size(); i += 2) {
+    half.push_back(renamed[i]);
+    *half.back().track_id += n;
+  }
+  frames.push_back(half);
+  for (bool joint : {true, false}) {
+    std::vector<std::string> text[2];
+    std::vector<std::pair<AnchorId, double>> proposals[2];
+    for (int dense = 0; dense < 2; ++dense) {
+      AnchoringOptions o;
+      o.dense_reference = dense == 1;
+      o.joint_recognition = joint;
+      AnchoringSystem system(model, o);
+      for (std::size_t f = 0; f < frames.size(); ++f) {
+        const FrameResult r = system.process(frame(0.5 * static_cast<double>(f), frames[f]));
+        text[dense].push_back(frame_text(r, system.world().categories(), proposals[dense]));
+      }
+      text[dense].push_back(to_json(system.world()).dump());
+    }
+    ASSERT_EQ(text[0].size(), text[1].size());
+    for (std::size_t f = 0; f < text[0].size(); ++f) {
+      EXPECT_EQ(text[0][f], text[1][f]) << "frame " << f << (joint ? " (CRF)" : " (local)");
+    }
+    EXPECT_EQ(proposals[0].size(), proposals[1].size());
+  }
+}
+
 }  // namespace
 }  // namespace anchoring
 

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -83,6 +84,33 @@ void start_track(Anchor& a, int k) {
 
 std::string category_name(int c, const std::vector<std::string>& categories) {
   return c >= 0 && c < static_cast<int>(categories.size()) ? categories[static_cast<std::size_t>(c)] : std::string();
+}
+
+// Sorts distinct non-negative indices. A frame sorts one short list per new
+// object (its gated anchors); when the list spans few 64-bit words, marking
+// the indices in `bits` and reading the words back in order costs less than
+// a comparison sort. `bits` is all zero before and after.
+void sort_indices(std::vector<int>& v, std::vector<std::uint64_t>& bits) {
+  if (v.size() < 16) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  const auto [lo_it, hi_it] = std::minmax_element(v.begin(), v.end());
+  const auto lo = static_cast<std::size_t>(*lo_it) / 64;
+  const auto hi = static_cast<std::size_t>(*hi_it) / 64;
+  if (hi - lo + 1 > 4 * v.size()) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  if (bits.size() <= hi) bits.resize(hi + 1, 0);
+  for (int g : v) bits[static_cast<std::size_t>(g) / 64] |= std::uint64_t{1} << (static_cast<unsigned>(g) % 64);
+  std::size_t k = 0;
+  for (std::size_t w = lo; w <= hi; ++w) {
+    for (std::uint64_t word = bits[w]; word != 0; word &= word - 1) {
+      v[k++] = static_cast<int>(64 * w + static_cast<std::size_t>(std::countr_zero(word)));
+    }
+    bits[w] = 0;
+  }
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -435,7 +463,7 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         untracked_grid_.for_each_candidate(object_pos[r], [&](int g) {
           if ((object_pos[r] - untracked_pos[static_cast<std::size_t>(g)]).squaredNorm() <= r2) near_.push_back(g);
         });
-        std::sort(near_.begin(), near_.end());  // the pairs in (object, anchor) order
+        sort_indices(near_, near_bits_);  // the pairs in (object, anchor) order
       }
       for (int g : near_) {
         column_of[static_cast<std::size_t>(g)] = 0;

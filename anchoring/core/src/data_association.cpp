@@ -4,8 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "anchoring/assignment.hpp"
 #include "anchoring/planar_grid.hpp"
@@ -84,16 +86,16 @@ namespace {
 
 // Validated pairs sorted by (object, anchor); the result with every object
 // unassigned.
-std::vector<GatedPair> checked_pairs(int objects, int anchors, std::span<const GatedPair> pairs,
-                                     const AssociationOptions& options, AssociationResult& result) {
+std::span<const GatedPair> checked_pairs(int objects, int anchors, std::span<const GatedPair> pairs,
+                                        const AssociationOptions& options, AssociationResult& result,
+                                        std::vector<GatedPair>& copy) {
   options.validate();
   if (objects < 0 || anchors < 0) throw std::invalid_argument("association: negative object or anchor count");
   const auto n = static_cast<std::size_t>(objects);
   result.anchor_of_object.assign(n, -1);
   result.proposed_anchor_of_object.assign(n, -1);
   result.similarity_of_object.assign(n, std::numeric_limits<double>::quiet_NaN());
-  std::vector<GatedPair> sorted(pairs.begin(), pairs.end());
-  for (const GatedPair& p : sorted) {
+  for (const GatedPair& p : pairs) {
     if (p.object < 0 || p.object >= objects || p.anchor < 0 || p.anchor >= anchors) {
       throw std::invalid_argument("association: gated pair (" + std::to_string(p.object) + ", " +
                                   std::to_string(p.anchor) + ") out of range");
@@ -106,7 +108,15 @@ std::vector<GatedPair> checked_pairs(int objects, int anchors, std::span<const G
   const auto before = [](const GatedPair& a, const GatedPair& b) {
     return a.object != b.object ? a.object < b.object : a.anchor < b.anchor;
   };
-  if (!std::is_sorted(sorted.begin(), sorted.end(), before)) std::sort(sorted.begin(), sorted.end(), before);
+  // Sorted pairs, as the frame gives them, are used in place: copying them
+  // would allocate (and, past the C library's mmap threshold, fault in) a
+  // fresh block per frame.
+  std::span<const GatedPair> sorted = pairs;
+  if (!std::is_sorted(pairs.begin(), pairs.end(), before)) {
+    copy.assign(pairs.begin(), pairs.end());
+    std::sort(copy.begin(), copy.end(), before);
+    sorted = copy;
+  }
   for (std::size_t k = 1; k < sorted.size(); ++k) {
     if (sorted[k].object == sorted[k - 1].object && sorted[k].anchor == sorted[k - 1].anchor) {
       throw std::invalid_argument("association: gated pair (" + std::to_string(sorted[k].object) + ", " +
@@ -117,7 +127,7 @@ std::vector<GatedPair> checked_pairs(int objects, int anchors, std::span<const G
 }
 
 // Each object in turn takes its most similar free gated anchor.
-void nearest_neighbour(std::size_t n, std::size_t m, const std::vector<GatedPair>& sorted,
+void nearest_neighbour(std::size_t n, std::size_t m, std::span<const GatedPair> sorted,
                        const AssociationOptions& options, AssociationResult& result) {
   std::vector<char> taken(m, 0);
   std::size_t k = 0;
@@ -146,10 +156,21 @@ void nearest_neighbour(std::size_t n, std::size_t m, const std::vector<GatedPair
 // One assignment over `rows` x `cols` (global indices) with the pairs of
 // `pairs` that fall in it: cost min(s, threshold), a missing pair the
 // threshold.
-void assign_block(const std::vector<int>& rows, const std::vector<int>& cols, const std::vector<int>& local_row,
-                  const std::vector<int>& local_col, const std::vector<const GatedPair*>& pairs,
+void assign_block(std::span<const int> rows, std::span<const int> cols, const std::vector<int>& local_row,
+                  const std::vector<int>& local_col, std::span<const GatedPair* const> pairs,
                   const AssociationOptions& options, AssociationResult& result) {
   const double t = options.threshold;
+  if (rows.size() == 1 && cols.size() == 1) {
+    // One object and one anchor: their pair is accepted when it is below the
+    // threshold, as the 1 x 1 assignment would.
+    if (pairs.size() == 1 && pairs.front()->similarity < t) {
+      const auto i = static_cast<std::size_t>(rows.front());
+      result.proposed_anchor_of_object[i] = cols.front();
+      result.similarity_of_object[i] = pairs.front()->similarity;
+      result.anchor_of_object[i] = cols.front();
+    }
+    return;
+  }
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(rows.size()),
                                                    static_cast<Eigen::Index>(cols.size()), t);
   Eigen::MatrixXd similarity = Eigen::MatrixXd::Constant(cost.rows(), cost.cols(), std::numeric_limits<double>::quiet_NaN());
@@ -175,7 +196,7 @@ void assign_block(const std::vector<int>& rows, const std::vector<int>& cols, co
 // The proposal of each object left to Discover: its most similar gated
 // anchor that no accepted pair took (the first on ties). By the optimality of
 // the assignment its similarity is at or above the threshold.
-void propose_the_rest(std::size_t n, std::size_t m, const std::vector<GatedPair>& sorted, AssociationResult& result) {
+void propose_the_rest(std::size_t n, std::size_t m, std::span<const GatedPair> sorted, AssociationResult& result) {
   std::vector<char> taken(m, 0);
   for (int j : result.anchor_of_object) {
     if (j >= 0) taken[static_cast<std::size_t>(j)] = 1;
@@ -200,7 +221,7 @@ namespace {
 
 // The Hungarian assignment of the gated problem: on each component of the
 // pairs below the threshold (`split`), or once over the whole matrix.
-void assign_gated(std::size_t n, std::size_t m, const std::vector<GatedPair>& sorted, const AssociationOptions& options,
+void assign_gated(std::size_t n, std::size_t m, std::span<const GatedPair> sorted, const AssociationOptions& options,
                   bool split, AssociationResult& result) {
   if (!split) {
     if (n == 0 || m == 0) return;
@@ -232,35 +253,59 @@ void assign_gated(std::size_t n, std::size_t m, const std::vector<GatedPair>& so
     const int b = root(objects + p.anchor);
     if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
   }
-  std::vector<int> comp(n + m);
-  for (std::size_t v = 0; v < comp.size(); ++v) comp[v] = root(static_cast<int>(v));
-  // Rows, columns and pairs of each component, in increasing order.
-  std::vector<std::vector<int>> rows_of(n + m), cols_of(n + m);
+  // Rows, columns and pairs of each component, in increasing order, in flat
+  // arrays (component c's at [start[c], start[c + 1])).
+  const std::size_t nodes = n + m;
+  std::vector<int> comp(nodes);
+  std::vector<std::size_t> node_start(nodes + 1, 0), pair_start(nodes + 1, 0);
+  for (std::size_t v = 0; v < nodes; ++v) {
+    comp[v] = root(static_cast<int>(v));
+    ++node_start[static_cast<std::size_t>(comp[v]) + 1];
+  }
+  for (const GatedPair& p : sorted) {
+    if (p.similarity < options.threshold) ++pair_start[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)]) + 1];
+  }
+  for (std::size_t c = 0; c < nodes; ++c) {
+    node_start[c + 1] += node_start[c];
+    pair_start[c + 1] += pair_start[c];
+  }
+  // Each component's objects, then its anchors (the object nodes come
+  // first), so rows and columns are two consecutive runs.
+  std::vector<int> members(nodes);
+  std::vector<std::size_t> fill(node_start.begin(), node_start.end() - 1);
+  std::vector<std::size_t> rows_end(nodes);
   std::vector<int> local_row(n), local_col(m);
   for (std::size_t i = 0; i < n; ++i) {
-    auto& rows = rows_of[static_cast<std::size_t>(comp[i])];
-    local_row[i] = static_cast<int>(rows.size());
-    rows.push_back(static_cast<int>(i));
+    const auto c = static_cast<std::size_t>(comp[i]);
+    local_row[i] = static_cast<int>(fill[c] - node_start[c]);
+    members[fill[c]++] = static_cast<int>(i);
   }
+  for (std::size_t c = 0; c < nodes; ++c) rows_end[c] = fill[c];
   for (std::size_t j = 0; j < m; ++j) {
-    auto& cols = cols_of[static_cast<std::size_t>(comp[n + j])];
-    local_col[j] = static_cast<int>(cols.size());
-    cols.push_back(static_cast<int>(j));
+    const auto c = static_cast<std::size_t>(comp[n + j]);
+    local_col[j] = static_cast<int>(fill[c] - rows_end[c]);
+    members[fill[c]++] = static_cast<int>(j);
   }
-  std::vector<std::vector<const GatedPair*>> pairs_of(n + m);
+  std::vector<const GatedPair*> pairs(pair_start.back());
+  std::vector<std::size_t> next_pair(pair_start.begin(), pair_start.end() - 1);
   for (const GatedPair& p : sorted) {
-    if (p.similarity < options.threshold) pairs_of[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)])].push_back(&p);
+    if (p.similarity < options.threshold) pairs[next_pair[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)])]++] = &p;
   }
-  for (std::size_t c = 0; c < n + m; ++c) {
-    if (pairs_of[c].empty()) continue;
-    assign_block(rows_of[c], cols_of[c], local_row, local_col, pairs_of[c], options, result);
+  const std::span<const int> all_members(members);
+  const std::span<const GatedPair* const> all_pairs(pairs);
+  for (std::size_t c = 0; c < nodes; ++c) {
+    if (pair_start[c] == pair_start[c + 1]) continue;
+    assign_block(all_members.subspan(node_start[c], rows_end[c] - node_start[c]),
+                 all_members.subspan(rows_end[c], node_start[c + 1] - rows_end[c]), local_row, local_col,
+                 all_pairs.subspan(pair_start[c], pair_start[c + 1] - pair_start[c]), options, result);
   }
 }
 
 AssociationResult associate_gated_impl(int objects, int anchors, std::span<const GatedPair> pairs,
                                        const AssociationOptions& options, bool split) {
   AssociationResult result;
-  const std::vector<GatedPair> sorted = checked_pairs(objects, anchors, pairs, options, result);
+  std::vector<GatedPair> copy;
+  const std::span<const GatedPair> sorted = checked_pairs(objects, anchors, pairs, options, result, copy);
   const auto n = static_cast<std::size_t>(objects);
   const auto m = static_cast<std::size_t>(anchors);
   if (options.method == AssociationMethod::kNearestNeighbour) {

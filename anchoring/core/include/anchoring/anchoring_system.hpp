@@ -279,6 +279,7 @@ class AnchoringSystem {
   std::vector<std::pair<TrackId, int>> by_track_, by_last_track_;
   PlanarGrid untracked_grid_;
   std::vector<int> near_;
+  std::vector<std::uint64_t> near_bits_;  // all zero between uses (sort_indices)
   std::vector<GatedPair> gated_pairs_;
   std::vector<std::array<double, 5>> detection_rects_;  // u0, v0, u1, v1, depth
   PlanarGrid merge_grid_;
