@@ -35,15 +35,28 @@ std::vector<std::vector<double>> feature_major_weights(const CrfModel& model) {
 }
 
 // An edge's table: entry k is the sum over f of weight (f, k) times x[f],
-// added in increasing f (one pass per feature over the whole table, which
-// vectorises).
+// added in increasing f. Blocks of entries are summed over every feature in
+// registers (the blocks vectorise), so the table is written once instead of
+// once per feature; each entry's sum is the same, term by term.
 void edge_table(const std::vector<double>& weights, std::span<const double> x, std::span<double> table) {
+  constexpr std::size_t kBlock = 8;
   const std::size_t kk = table.size();
-  std::fill(table.begin(), table.end(), 0.0);
-  for (std::size_t f = 0; f < x.size(); ++f) {
-    const double xf = x[f];
-    const double* w = weights.data() + f * kk;
-    for (std::size_t k = 0; k < kk; ++k) table[k] += w[k] * xf;
+  const std::size_t nf = x.size();
+  const double* w0 = weights.data();
+  std::size_t k = 0;
+  for (; k + kBlock <= kk; k += kBlock) {
+    double acc[kBlock] = {};
+    for (std::size_t f = 0; f < nf; ++f) {
+      const double xf = x[f];
+      const double* w = w0 + f * kk + k;
+      for (std::size_t j = 0; j < kBlock; ++j) acc[j] += w[j] * xf;
+    }
+    for (std::size_t j = 0; j < kBlock; ++j) table[k + j] = acc[j];
+  }
+  for (; k < kk; ++k) {
+    double acc = 0.0;
+    for (std::size_t f = 0; f < nf; ++f) acc += w0[f * kk + k] * x[f];
+    table[k] = acc;
   }
 }
 
