@@ -1,6 +1,7 @@
 add_subdirectory(pgm)
 add_subdirectory(features)
 add_subdirectory(anchoring)
+add_subdirectory(bag)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
 if(ca_python_module)

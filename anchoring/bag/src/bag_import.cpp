@@ -11,6 +11,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <set>
@@ -552,7 +553,7 @@ features::OrganizedCloud Importer::to_cloud(const ros_io::PointCloud2& c, std::i
   features::OrganizedCloud out(k.width, k.height);
   const bool packed = c.point_step == 12 && off[0] == 0 && off[1] == 4 && off[2] == 8 && c.row_step == 12 * c.width;
   if (packed) {
-    std::memcpy(out.points.data(), c.data.data(), out.points.size() * 12);
+    std::memcpy(static_cast<void*>(out.points.data()), c.data.data(), out.points.size() * 12);
   } else {
     for (std::uint32_t v = 0; v < c.height; ++v) {
       for (std::uint32_t u = 0; u < c.width; ++u) {
@@ -679,9 +680,10 @@ void Importer::pass2(RecordingWriter& writer) {
       const Eigen::Vector3d z_axis = q * Eigen::Vector3d::UnitZ();
       const double tilt = std::acos(std::clamp(z_axis.z(), -1.0, 1.0));
       if (tilt > kMaxTilt) {
+        char degrees[32];
+        std::snprintf(degrees, sizeof degrees, "%.1f", tilt * 180 / M_PI);
         fail(o_.topics.detections, f.index, f.stamp_ns,
-             which + ": the box is tilted by " + std::to_string(tilt * 180 / M_PI) +
-                 " degrees (a box's z axis is the map's z axis)");
+             which + ": the box is tilted by " + degrees + " degrees (a box's z axis is the map's z axis)");
       }
       if (std::abs(q.x()) < 1e-12 && std::abs(q.y()) < 1e-12) {
         d.box.yaw = wrap_angle(2 * std::atan2(q.z(), q.w()));
