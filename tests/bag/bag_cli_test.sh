@@ -40,8 +40,11 @@ status=0
   "/anchoring/table=geometry_msgs/PolygonStamped:$tables" \
   "/anchoring/recording=std_msgs/String:$annotations" || status=$?
 if [[ $status -eq 77 ]]; then echo "python3-rosbag missing: bag reading check skipped"; else [[ $status -eq 0 ]] || fail "export-bag bag"; fi
+# Every anchor destroyed or merged away is deleted from RViz (box and label).
+gone=$(grep -c -E '"kind":"(destroy|merge)"' "$WORK/run1/events.jsonl" || true)
+[[ $gone -gt 0 ]] || fail "the scene has no destroyed or merged anchor to delete"
 status=0
-/usr/bin/python3 "$CHECK" "$WORK/world.bag" \
+/usr/bin/python3 "$CHECK" "$WORK/world.bag" "DELETES=$((2 * gone))" \
   "/tf=tf2_msgs/TFMessage:$frames" \
   "/anchoring/world=visualization_msgs/MarkerArray:$frames" || status=$?
 if [[ $status -ne 77 ]]; then [[ $status -eq 0 ]] || fail "run --bag bag"; fi

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Reads a bag the project wrote with python3-rosbag and checks its topics,
 types and message counts: check_bag.py BAG TOPIC=TYPE:COUNT ...
-(COUNT may be '+' for at least one). Exits 77 when rosbag is missing."""
+(COUNT may be '+' for at least one); DELETES=N: the number of DELETE
+markers on /anchoring/world. Exits 77 when rosbag is missing."""
 import sys
 
 try:
@@ -13,6 +14,11 @@ except ImportError:
 
 def main():
     path, specs = sys.argv[1], sys.argv[2:]
+    deletes = None  # DELETES=N: DELETE markers expected on /anchoring/world
+    for spec in list(specs):
+        if spec.startswith("DELETES="):
+            deletes = int(spec.split("=", 1)[1])
+            specs.remove(spec)
     info = rosbag.Bag(path).get_type_and_topic_info()
     topics = info.topics
     ok = True
@@ -38,7 +44,10 @@ def main():
     import json
     bag = rosbag.Bag(path)
     categories = None
+    deleted = 0
     for topic, msg, _ in bag.read_messages():
+        if topic == "/anchoring/world":
+            deleted += sum(1 for m in msg.markers if m.action == 2)
         if topic == "/anchoring/recording":
             line = json.loads(msg.data)
             if line["type"] == "header":
@@ -51,6 +60,9 @@ def main():
                         print(f"{path}: marker text keys {list(conf)} are not the categories {categories}")
                         ok = False
                         break
+    if deletes is not None and deleted != deletes:
+        print(f"{path}: {deleted} DELETE markers, expected {deletes}")
+        ok = False
     if ok:
         print(f"{path}: {len(topics)} topics as expected")
     return 0 if ok else 1
