@@ -1,11 +1,12 @@
 // anchoring: the context-aware anchoring system from the command line.
+#include "anchoring/version.hpp"
 #include "cli_main.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"anchoring: context-aware 3D object anchoring for mobile robots"};
   app.require_subcommand(1);
-  cli_main::add_version_flag(app, "anchoring", CA_VERSION);
+  cli_main::add_version_flag(app, "anchoring", ANCHORING_VERSION_STRING);
   anchoring_app::add_simulate_command(app);
   anchoring_app::add_inspect_command(app);
   anchoring_app::add_train_command(app);
