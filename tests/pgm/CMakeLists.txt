@@ -16,6 +16,7 @@ ca_add_test(NAME pgm_pseudo_likelihood_test SOURCES pseudo_likelihood_test.cpp L
 ca_add_test(NAME pgm_crf_trainer_test SOURCES crf_trainer_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_training_objective_test SOURCES training_objective_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_model_selection_test SOURCES model_selection_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_crf_pipeline_test SOURCES crf_pipeline_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_crf_io_test SOURCES crf_io_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_evaluation_test SOURCES evaluation_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_uai_format_test SOURCES uai_format_test.cpp LIBS pgm::pgm)
