@@ -16,6 +16,7 @@
 #include "pgm/output_file.hpp"
 #include "anchoring/evaluation.hpp"
 #include "anchoring/png_file.hpp"
+#include "cli_main.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
 
@@ -250,7 +251,8 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("dataset", flags->dataset, "Dataset directory (one sub-directory per recording)")->required();
   cmd->add_option("--out,-o", flags->out, "Output directory")->required();
   cmd->add_option("--feature-set", flags->feature_set, "Similarity features of the system's SVM: a, b, c, d")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(features::parse_similarity_feature_set, "a|b|c|d"));
   cmd->add_option("--max-scenes", o.max_scenes, "Use only the first N scenes (0 = all)")->capture_default_str();
   cmd->add_option("--frame-stride", o.training.data.frame_stride, "Every N-th frame is a CRF training graph")
       ->capture_default_str();

@@ -1,5 +1,6 @@
 // Flags shared by several subcommands: Algorithm 2's parameters (`run`,
 // `evaluate`) and the CRF training objective (`train`, `evaluate`).
+#include "cli_main.hpp"
 #include "commands.hpp"
 #include "flag_checks.hpp"
 
@@ -56,7 +57,8 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
   cmd.add_option("--unary-mode", flags.unary_mode,
                  "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_unary_mode, "MODE"));
   cmd.add_option("--crf-graphs", flags.crf_graphs,
                  "CRF training graphs: pipeline (built by the system itself), perfect (perfect association) or both")
       ->capture_default_str()

@@ -10,6 +10,7 @@
 #include "anchoring/anchoring_model.hpp"
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/training.hpp"
+#include "cli_main.hpp"
 #include "commands.hpp"
 #include "pgm/output_file.hpp"
 
@@ -31,7 +32,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out,-o", flags->out, "Model file to write")->required();
   cmd->add_flag("--quiet,-q", flags->quiet, "No progress lines on stderr");
   cmd->add_option("--feature-set", flags->feature_set, "Similarity features, Section 5.3.1: a, b, c, d or all")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(features::parse_similarity_feature_set, "a|b|c|d|all"));
   cmd->add_option("--gating-radius", o.data.gating_radius, "Gating radius for the similarity pairs (m)")
       ->capture_default_str();
   cmd->add_option("--context-range", o.data.context_range, "Context range of the training scene graphs (m)")

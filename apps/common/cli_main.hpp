@@ -29,6 +29,23 @@ class UsageError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// A CLI11 check that a flag's value is one `parse` accepts (a library parse
+/// function that throws for an unknown name): a refused value is then a
+/// usage error naming the flag, before any work is done.
+template <class Parse>
+CLI::Validator accepted_by(Parse parse, const std::string& description) {
+  return CLI::Validator(
+      [parse](std::string& text) -> std::string {
+        try {
+          (void)parse(text);
+        } catch (const std::exception& e) {
+          return e.what();
+        }
+        return {};
+      },
+      description);
+}
+
 /// `message` on one line: line breaks become "; ".
 inline std::string one_line(std::string message) {
   while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) message.pop_back();
