@@ -130,7 +130,8 @@ void add_compare_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "compare", "Run several inference methods on one model and compare them with exact results");
   cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
-  cmd->add_option("--methods", args->methods, "Comma-separated methods (default: all of " + known + ")");
+  cmd->add_option("--methods,--method,-m", args->methods,
+                  "Comma-separated methods (default: all of " + known + "); --method NAME runs one");
   cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
   cmd->add_option("--exact-limit", args->exact_limit,
                   "Largest junction-tree clique (states) for the exact reference")

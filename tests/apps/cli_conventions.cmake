@@ -122,6 +122,11 @@ foreach(flag --out --output -o)
     message(FATAL_ERROR "convert -q: expected nothing on stderr, got: ${err}")
   endif()
 endforeach()
+# pgm compare: --method NAME is --methods NAME.
+run(${PGM} 0 compare ${MODEL} --method icm)
+if(NOT out MATCHES "\nicm +MAP " OR out MATCHES "\nlbp ")
+  message(FATAL_ERROR "compare --method icm: expected the icm row alone:\n${out}")
+endif()
 # pgm compare -q prints no table.
 run(${PGM} 0 compare ${MODEL} --methods icm -q)
 if(NOT out STREQUAL "")
