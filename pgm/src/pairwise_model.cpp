@@ -1,6 +1,8 @@
 #include "pgm/pairwise_model.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -264,22 +266,44 @@ void PairwiseModel::finalize() {
   // in one pass over the tables; a bad value has check_values() name it.
   const bool merged = merge_parallel_edges(/*check_first=*/true);
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  bool bad = false;
-  if (!merged) {
-    for (const double x : unary_) bad |= !(x < kInf) & (x != -kInf);
-    if (bad) check_values();
-  }
+  // A value that is not finite has all exponent bits set: adding one to the
+  // exponent field then carries into the sign bit. The test is integer
+  // arithmetic that vectorises; only a block holding an infinity or a NaN is
+  // then looked at value by value (-inf is a valid log-potential).
+  const auto special = [](const double* x, std::size_t size) {
+    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+    constexpr std::uint64_t kExponentOne = 0x0010000000000000ULL;
+    std::uint64_t any = 0;
+    for (std::size_t k = 0; k < size; ++k) any |= (std::bit_cast<std::uint64_t>(x[k]) & kExponent) + kExponentOne;
+    return (any >> 63) != 0;
+  };
+  const auto check = [&](const double* x, std::size_t size) {
+    if (!special(x, size)) return;
+    for (std::size_t k = 0; k < size; ++k) {
+      if (!(x[k] < kInf)) check_values();  // NaN or +inf: throws, naming it
+    }
+  };
+  if (!merged) check(unary_.data(), unary_.size());
   // Each table's transpose (oriented from e.j) right after it.
   for (const Edge& e : edges_) {
     const int ki = cardinality(e.i);
     const int kj = cardinality(e.j);
     const double* t = tables_.data() + e.offset;
     double* tt = tables_.data() + e.offset + static_cast<std::ptrdiff_t>(ki) * kj;
-    if (!merged) {
-      for (int k = 0; k < ki * kj; ++k) bad |= !(t[k] < kInf) & (t[k] != -kInf);
-      if (bad) check_values();
+    if (!merged) check(t, static_cast<std::size_t>(ki) * static_cast<std::size_t>(kj));
+    // Two columns of the table at a time become two rows' pairs of entries
+    // of the transpose (pairs the compiler moves as one vector).
+    int b = 0;
+    for (; b + 2 <= kj; b += 2) {
+      const double* c0 = t + static_cast<std::ptrdiff_t>(ki) * b;
+      const double* c1 = c0 + ki;
+      double* r = tt + b;
+      for (int a = 0; a < ki; ++a, r += kj) {
+        r[0] = c0[a];
+        r[1] = c1[a];
+      }
     }
-    for (int b = 0; b < kj; ++b) {
+    for (; b < kj; ++b) {
       for (int a = 0; a < ki; ++a) tt[b + kj * a] = t[a + ki * b];
     }
   }

@@ -223,6 +223,25 @@ TEST(PairwiseModelBuilder, RejectsBadCardinalitiesEdgesAndValues) {
   m.add_edge(0, 2)[3] = -kInf;  // a zero potential is allowed
   EXPECT_NO_THROW(m.finalize());
   EXPECT_EQ(m.log_score({1, 0, 1}), -kInf);
+  // NaNs of either sign in a table, after a table holding -inf; the largest
+  // finite values and subnormals are numbers.
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::signaling_NaN()}) {
+    m.reset(std::vector<int>{2, 3, 2});
+    m.add_edge(0, 2)[0] = -kInf;
+    m.add_edge(1, 2)[5] = bad;
+    EXPECT_THROW(m.finalize(), ModelError);
+  }
+  m.reset(std::vector<int>{2, 3, 2});
+  const auto t = m.add_edge(1, 2);
+  t[0] = std::numeric_limits<double>::max();
+  t[1] = -std::numeric_limits<double>::max();
+  t[2] = std::numeric_limits<double>::denorm_min();
+  t[3] = -0.0;
+  m.mutable_unary(0)[1] = -kInf;
+  EXPECT_NO_THROW(m.finalize());
+  EXPECT_EQ(m.edge_value(0, 0, 0), std::numeric_limits<double>::max());
+  EXPECT_EQ(m.edge_value(0, 1, 0), -std::numeric_limits<double>::max());
 }
 
 TEST(PairwiseModel, ComesBackFromItsFactorGraph) {
