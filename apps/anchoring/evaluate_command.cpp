@@ -12,10 +12,12 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "pgm/output_file.hpp"
 #include "anchoring/evaluation.hpp"
 #include "anchoring/png_file.hpp"
+#include "anchoring/recording_reader.hpp"
 #include "cli_main.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
@@ -285,6 +287,15 @@ void add_evaluate_command(CLI::App& app) {
     opt.system.inference = pgm::parse_method(flags->inference);
     opt.system.track_category = anchoring::parse_track_category_rule(flags->track_category);
     apply_crf_objective_flags(flags->objective, opt.training);
+    if (!flags->json.empty() && flags->json != "-") {
+      // Refused before any work: a --json file that is one of the recordings.
+      std::vector<std::filesystem::path> inputs;
+      std::error_code ec;
+      for (const auto& e : std::filesystem::directory_iterator(flags->dataset, ec)) {
+        inputs.push_back(anchoring::recording_file(e.path()));
+      }
+      pgm::ensure_not_an_input(flags->json, inputs);
+    }
     const std::filesystem::path out(flags->out);
     std::filesystem::create_directories(out);
     opt.events_dir = out / "events";

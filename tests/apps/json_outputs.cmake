@@ -111,3 +111,19 @@ foreach(scene a b)
 endforeach()
 run(${ANCHORING} evaluate ${DIR}/ds --out ${DIR}/eval --max-evaluations 5 --json - -q)
 check_doc("${out}" anchoring-evaluation scenes table7_accuracy folds options command)
+# A --json file that is one of the inputs is refused before any work.
+file(READ ${DIR}/ds/a/recording.jsonl before)
+execute_process(COMMAND ${ANCHORING} evaluate ${DIR}/ds --out ${DIR}/eval2 --json ${DIR}/ds/a/recording.jsonl -q
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+file(READ ${DIR}/ds/a/recording.jsonl after)
+if(NOT rc EQUAL 1 OR NOT before STREQUAL after OR NOT err MATCHES "is also an input")
+  message(FATAL_ERROR "evaluate --json over a recording: status ${rc}, ${err}")
+endif()
+file(COPY ${MODEL} DESTINATION ${DIR}/model_copy)
+get_filename_component(model_name ${MODEL} NAME)
+execute_process(COMMAND ${PGM} infer ${DIR}/model_copy/${model_name} --out ${DIR}/x.MAR
+                        --json ${DIR}/model_copy/${model_name}
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "is also an input")
+  message(FATAL_ERROR "infer --json over the model: status ${rc}, ${err}")
+endif()
