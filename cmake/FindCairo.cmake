@@ -6,7 +6,7 @@ if(PkgConfig_FOUND)
 endif()
 
 include(FindPackageHandleStandardArgs)
-find_package_handle_standard_args(Cairo REQUIRED_VARS PC_Cairo_FOUND VERSION_VAR PC_Cairo_VERSION)
+find_package_handle_standard_args(Cairo REQUIRED_VARS PC_Cairo_LINK_LIBRARIES VERSION_VAR PC_Cairo_VERSION)
 
 if(Cairo_FOUND AND NOT TARGET Cairo::Cairo)
   add_library(Cairo::Cairo INTERFACE IMPORTED)

@@ -11,6 +11,7 @@
 #include "pgm/crf_graph.hpp"
 #include "pgm/crf_model.hpp"
 #include "pgm/crf_model_io.hpp"
+#include "pgm/crf_pipeline.hpp"
 #include "pgm/crf_trainer.hpp"
 #include "pgm/evaluation.hpp"
 #include "pgm/factor_graph.hpp"
