@@ -460,8 +460,8 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         }
       } else {
         // Candidates from a planar grid, then the exact 3-D test.
-        untracked_grid_.for_each_candidate(object_pos[r], [&](int g) {
-          if ((object_pos[r] - untracked_pos[static_cast<std::size_t>(g)]).squaredNorm() <= r2) near_.push_back(g);
+        untracked_grid_.for_each_candidate_point(object_pos[r], [&](int g, const Eigen::Vector3d& q) {
+          if ((object_pos[r] - q).squaredNorm() <= r2) near_.push_back(g);
         });
         sort_indices(near_, near_bits_);  // the pairs in (object, anchor) order
       }

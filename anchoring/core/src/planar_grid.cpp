@@ -80,6 +80,7 @@ void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius) {
     // Each start_[c] now holds the end of cell c: shift back by one cell.
     for (std::size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
     start_[0] = 0;
+    copy_ordered();
     return;
   }
   scratch_.clear();
@@ -95,6 +96,12 @@ void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius) {
     keys_[k] = scratch_[k].first;
     order_[k] = scratch_[k].second;
   }
+  copy_ordered();
+}
+
+void PlanarGrid::copy_ordered() {
+  ordered_.resize(order_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) ordered_[k] = points_[static_cast<std::size_t>(order_[k])];
 }
 
 std::pair<std::size_t, std::size_t> PlanarGrid::range_of(std::int64_t cx, std::int64_t cy0, std::int64_t cy1) const {
@@ -114,8 +121,8 @@ std::pair<std::size_t, std::size_t> PlanarGrid::range_of(std::int64_t cx, std::i
 void PlanarGrid::within(const Eigen::Vector3d& p, double radius, std::vector<int>& out) const {
   out.clear();
   const double r2 = radius * radius;
-  for_each_candidate(p, [&](int j) {
-    if ((points_[static_cast<std::size_t>(j)].head<2>() - p.head<2>()).squaredNorm() <= r2) out.push_back(j);
+  for_each_candidate_point(p, [&](int j, const Eigen::Vector3d& q) {
+    if ((q.head<2>() - p.head<2>()).squaredNorm() <= r2) out.push_back(j);
   });
   std::sort(out.begin(), out.end());
 }
@@ -128,8 +135,8 @@ void pairs_within(std::span<const Eigen::Vector3d> points, double radius, Planar
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::size_t first = out.size();
     const Eigen::Vector3d& p = points[i];
-    grid.for_each_candidate(p, [&](int j) {
-      if (j > static_cast<int>(i) && (points[static_cast<std::size_t>(j)].head<2>() - p.head<2>()).squaredNorm() <= r2) {
+    grid.for_each_candidate_point(p, [&](int j, const Eigen::Vector3d& q) {
+      if (j > static_cast<int>(i) && (q.head<2>() - p.head<2>()).squaredNorm() <= r2) {
         out.emplace_back(static_cast<int>(i), j);
       }
     });

@@ -45,6 +45,20 @@ class PlanarGrid {
     }
   }
 
+  /// As for_each_candidate, calling `f(index, point)` with the point's
+  /// coordinates from a copy kept in the grid's cell order, so that a query
+  /// reads them in sequence instead of from all over the caller's array.
+  template <class F>
+  void for_each_candidate_point(const Eigen::Vector3d& p, F&& f) const {
+    if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) return;
+    const std::int64_t cx = cell_of(p.x());
+    const std::int64_t cy = cell_of(p.y());
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      const auto [lo, hi] = range_of(cx + dx, cy - 1, cy + 1);
+      for (std::size_t k = lo; k < hi; ++k) f(order_[k], ordered_[k]);
+    }
+  }
+
   /// How many points for_each_candidate(p) would visit (an upper bound on
   /// the points within the radius of p), without visiting them.
   std::size_t count_candidates(const Eigen::Vector3d& p) const {
@@ -65,6 +79,7 @@ class PlanarGrid {
 
  private:
   std::int64_t cell_of(double v) const;
+  void copy_ordered();
   static std::uint64_t key(std::int64_t cx, std::int64_t cy);
   /// Positions in order_ of the points in column cx, rows cy0..cy1.
   std::pair<std::size_t, std::size_t> range_of(std::int64_t cx, std::int64_t cy0, std::int64_t cy1) const;
@@ -72,6 +87,7 @@ class PlanarGrid {
   double cell_ = 1.0;
   std::span<const Eigen::Vector3d> points_;
   std::vector<int> order_;  // point indices sorted by (cell, index), cells column by column
+  std::vector<Eigen::Vector3d> ordered_;  // the points in the order of order_
   // Dense form, when the occupied cells' bounding box is small (the usual
   // case): the box's cells column by column, start_[c] the first entry of
   // cell c in order_ (one past the end at start_[cells]).
