@@ -4,6 +4,10 @@
 # libvisualization-msgs-dev, libtf2-msgs-dev; scripts/setup.sh installs them).
 # Without them, or with -DCA_WITH_ROSBAG=OFF, the part builds and its
 # functions report that the support was left out.
+# -DCA_WITH_ROS=ON|OFF is taken as another name of it.
+if(DEFINED CA_WITH_ROS)
+  set(CA_WITH_ROSBAG ${CA_WITH_ROS} CACHE BOOL "Build the ROS 1 bag import and export (when the ROS packages are found)" FORCE)
+endif()
 option(CA_WITH_ROSBAG "Build the ROS 1 bag import and export (when the ROS packages are found)" ON)
 
 set(ca_rosbag_found OFF)

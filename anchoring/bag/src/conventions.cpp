@@ -26,6 +26,16 @@ std::string format_confidences(const std::vector<std::string>& categories, const
 
 namespace {
 
+// "'name'" (built in steps: GCC 12 warns falsely on "'" + name + "'").
+std::string in_quotes(const std::string& name) {
+  std::string q;
+  q.reserve(name.size() + 2);
+  q += '\'';
+  q += name;
+  q += '\'';
+  return q;
+}
+
 double checked_value(double v, const std::string& what) {
   if (!std::isfinite(v)) throw std::invalid_argument("non-finite confidence for " + what);
   if (v < 0) throw std::invalid_argument("negative confidence " + std::to_string(v) + " for " + what);
@@ -61,7 +71,7 @@ ConfidenceText from_json(const ordered_json& j, int depth) {
         return from_json(value, depth + 1);
       }
     }
-    for (const auto& [key, value] : j.items()) add_named(out, key, json_number(value, "'" + key + "'"));
+    for (const auto& [key, value] : j.items()) add_named(out, key, json_number(value, in_quotes(key)));
     return out;
   }
   if (j.is_array()) {
@@ -75,14 +85,14 @@ ConfidenceText from_json(const ordered_json& j, int depth) {
     for (std::size_t i = 0; i < j.size(); ++i) {
       const auto& e = j[i];
       if (e.is_array() && e.size() == 2 && e[0].is_string()) {
-        add_named(out, e[0].get<std::string>(), json_number(e[1], "'" + e[0].get<std::string>() + "'"));
+        add_named(out, e[0].get<std::string>(), json_number(e[1], in_quotes(e[0].get<std::string>())));
       } else if (e.is_object()) {
         const auto* name = find_key(e, {"label", "category", "class", "name"});
         const auto* value = find_key(e, {"score", "confidence", "probability", "p"});
         if (!name || !name->is_string() || !value) {
           throw std::invalid_argument("entry " + std::to_string(i) + " has no label and score: " + e.dump());
         }
-        add_named(out, name->get<std::string>(), json_number(*value, "'" + name->get<std::string>() + "'"));
+        add_named(out, name->get<std::string>(), json_number(*value, in_quotes(name->get<std::string>())));
       } else {
         throw std::invalid_argument("entry " + std::to_string(i) + " is neither a number, a [name, value] pair "
                                     "nor an object with label and score: " + e.dump());
@@ -133,7 +143,7 @@ ConfidenceText parse_confidence_text(std::string_view text) {
     std::string name(t.substr(name_start, i - name_start));
     while (i < t.size() && std::isspace(static_cast<unsigned char>(t[i]))) ++i;
     if (i >= t.size() || (t[i] != ':' && t[i] != '=')) {
-      throw std::invalid_argument("'" + name + "' has no value (expected name: value)");
+      throw std::invalid_argument(in_quotes(name) + " has no value (expected name: value)");
     }
     ++i;
     while (i < t.size() && std::isspace(static_cast<unsigned char>(t[i]))) ++i;
@@ -145,7 +155,7 @@ ConfidenceText parse_confidence_text(std::string_view text) {
     if (value_text.empty() || r.ec != std::errc() || r.ptr != value_text.data() + value_text.size()) {
       throw std::invalid_argument("value of '" + name + "' is not a number: '" + std::string(value_text) + "'");
     }
-    const double checked = checked_value(v, "'" + name + "'");
+    const double checked = checked_value(v, in_quotes(name));
     add_named(out, std::move(name), checked);
     skip();
   }
