@@ -101,7 +101,7 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
   cmd.add_option("--max-seconds", f.max_seconds, "Training time limit per model in seconds (0: none)")
       ->capture_default_str();
   cmd.add_option("--threads", f.threads, "Threads for the objective (0: all cores)")->capture_default_str();
-  cmd.add_flag("--quiet", flags.quiet, "No progress output on stderr");
+  cmd.add_flag("--quiet,-q", flags.quiet, "No progress output on stderr");
 }
 
 /// The training progress callback of the flags: none with --quiet, else

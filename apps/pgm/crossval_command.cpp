@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "json_output.hpp"
 #include "crf_options.hpp"
 #include "method_table.hpp"
 #include "pgm/output_file.hpp"
@@ -125,7 +126,7 @@ void add_crossval_command(CLI::App& app) {
     print_method_reports(text, r.total);
     if (!args->m.json.empty()) {
       const pgm::CrfTrainOptions& o = args->flags.options;
-      nlohmann::ordered_json doc;
+      nlohmann::ordered_json doc = json_output::document("pgm-crossval", 1);
       doc["dataset"] = args->dataset;
       doc["graphs"] = r.plan.graphs;
       doc["groups"] = r.plan.folds;

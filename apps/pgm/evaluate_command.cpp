@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_output.hpp"
 #include "method_table.hpp"
 #include "pgm/crf_model_io.hpp"
 #include "pgm/output_file.hpp"
@@ -45,7 +46,7 @@ void add_evaluate_command(CLI::App& app) {
       print_method_reports(std::cout, scores);
     }
     if (!args->m.json.empty()) {
-      nlohmann::ordered_json doc;
+      nlohmann::ordered_json doc = json_output::document("pgm-evaluate", 1);
       doc["model"] = args->model;
       doc["dataset"] = args->dataset;
       doc["graphs"] = graphs.size();

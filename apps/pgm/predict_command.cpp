@@ -12,7 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_main.hpp"
 #include "commands.hpp"
+#include "json_output.hpp"
 #include "method_table.hpp"
 #include "pgm/crf_model_io.hpp"
 #include "pgm/crf_pipeline.hpp"
@@ -43,7 +45,7 @@ nlohmann::ordered_json to_json(const std::string& model_path, const std::string&
                                const std::string& method, const std::string& marginals_method,
                                const pgm::CrfModel& model, const std::vector<pgm::LabelledCrfGraph>& graphs,
                                const std::vector<pgm::CrfGraphPrediction>& pred) {
-  nlohmann::ordered_json doc;
+  nlohmann::ordered_json doc = json_output::document("pgm-predict", 1);
   doc["model"] = model_path;
   doc["dataset"] = dataset_path;
   doc["method"] = method;
@@ -131,6 +133,8 @@ void add_predict_command(CLI::App& app) {
     std::vector<std::string> params;
     std::string format = "json";
     std::string out = "-";
+    std::string json;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -147,8 +151,18 @@ void add_predict_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"json", "csv"}));
   cmd->add_option("--out,-o", args->out, "Output file ('-': stdout)")->capture_default_str();
+  cmd->add_option("--json", args->json,
+                  "Also write the predictions as JSON (format pgm-predict) to this file, whatever --format says "
+                  "('-': stdout, then --out must name a file)");
+  cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
   cmd->callback([args]() {
     pgm::ensure_not_an_input(args->out, {args->model, args->dataset});
+    if (!args->json.empty()) {
+      if (args->json == "-" && args->out == "-") {
+        throw cli_main::UsageError("--json -: the predictions already go to stdout; give --out FILE");
+      }
+      if (args->json != "-") pgm::ensure_not_an_input(args->json, {args->model, args->dataset});
+    }
     const pgm::CrfPredictor predictor(pgm::CrfPredictOptions{args->method, args->marginals, args->params});
     const pgm::CrfModelFile mf = pgm::read_crf_model(args->model);
     const pgm::CrfDataset ds = pgm::read_crf_dataset(args->dataset);
@@ -158,17 +172,20 @@ void add_predict_command(CLI::App& app) {
     const std::vector<pgm::CrfGraphPrediction> pred = predictor.predict(mf.model, graphs, args->dataset);
 
     const std::string& marginals_name = predictor.marginals_method();
-    if (args->format == "json") {
-      write_json(args->out,
-                 to_json(args->model, args->dataset, predictor.method(), marginals_name, mf.model, graphs, pred));
-    } else {
+    if (args->format == "json" || !args->json.empty()) {
+      const nlohmann::ordered_json doc =
+          to_json(args->model, args->dataset, predictor.method(), marginals_name, mf.model, graphs, pred);
+      if (args->format == "json") json_output::write(args->out, doc);
+      if (!args->json.empty()) json_output::write(args->json, doc);
+    }
+    if (args->format != "json") {
       pgm::OutputFile out(args->out);
       write_csv(out.stream(), mf.model, graphs, pred, !marginals_name.empty());
       out.commit();
     }
     std::size_t nodes = 0;
     for (const auto& g : graphs) nodes += g.graph.nodes.size();
-    std::cerr << "pgm predict: " << graphs.size() << " graphs, " << nodes << " nodes, method "
+    if (!args->quiet) std::cerr << "pgm predict: " << graphs.size() << " graphs, " << nodes << " nodes, method "
               << predictor.method() << ", marginals " << (marginals_name.empty() ? "none" : marginals_name)
               << (args->out == "-" ? std::string() : " -> " + args->out) << '\n';
   });

@@ -114,7 +114,8 @@ if(TARGET pgm_app AND TARGET anchoring_app)
                    -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_conventions
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_conventions.cmake)
   add_test(NAME apps_every_json_output_has_format_and_version
-           COMMAND ${CMAKE_COMMAND} ${cli_args} -DDIR=${CMAKE_CURRENT_BINARY_DIR}/json_outputs
+           COMMAND ${CMAKE_COMMAND} ${cli_args} -DCRFD=${PROJECT_SOURCE_DIR}/tests/pgm/fixtures/crf_tiny.crfd
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/json_outputs
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/json_outputs.cmake)
 endif()
 if(TARGET pgm_app AND TARGET anchoring_app)

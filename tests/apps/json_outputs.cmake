@@ -2,7 +2,8 @@
 # keys are "format" (the name docs/json-output.md gives it) and "version" (1),
 # with the keys the documentation lists; '-' writes it to stdout instead of
 # the text report.
-#   -DPGM=<program> -DANCHORING=<program> -DMODEL=<small .uai> -DDEMO=<data/demo> -DWITH_PCL=ON|OFF
+#   -DPGM=<program> -DANCHORING=<program> -DMODEL=<small .uai> -DCRFD=<CRF dataset> -DDEMO=<data/demo>
+#   -DWITH_PCL=ON|OFF
 #   -DDIR=<work dir>
 cmake_policy(SET CMP0054 NEW)
 file(REMOVE_RECURSE ${DIR})
@@ -73,6 +74,21 @@ string(JSON rows LENGTH "${out}" rows)
 if(NOT rows EQUAL 3)
   message(FATAL_ERROR "compare --methods icm,lbp: expected 3 rows (icm MAP, lbp MAP and MAR), got ${rows}")
 endif()
+
+# pgm train, then evaluate, crossval and predict on the CRF fixture.
+run(${PGM} train ${CRFD} --out ${DIR}/crf.json --l2 0.1 -q)
+run(${PGM} evaluate ${DIR}/crf.json ${CRFD} --methods icm,junction-tree --json ${DIR}/evaluate.json)
+check_file(${DIR}/evaluate.json pgm-evaluate model dataset graphs "methods 1 accuracy")
+run(${PGM} crossval ${CRFD} --l2 0.1 -q --json -)
+check_doc("${out}" pgm-crossval dataset graphs groups methods folds)
+run(${PGM} predict ${DIR}/crf.json ${CRFD} --format csv --out ${DIR}/predict.csv --json ${DIR}/predict.json -q)
+check_file(${DIR}/predict.json pgm-predict model dataset method "graphs 0 nodes 0 class")
+file(STRINGS ${DIR}/predict.csv csv_head LIMIT_COUNT 1)
+if(NOT csv_head MATCHES "^graph,")
+  message(FATAL_ERROR "predict --format csv --json: the CSV is missing: ${csv_head}")
+endif()
+run(${PGM} predict ${DIR}/crf.json ${CRFD} -q)
+check_doc("${out}" pgm-predict graphs)
 
 # anchoring inspect.
 run(${ANCHORING} inspect ${RECORDING} --json ${DIR}/inspect.json -q)
