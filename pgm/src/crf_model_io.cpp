@@ -1,5 +1,6 @@
 #include "pgm/crf_model_io.hpp"
 #include "pgm/output_file.hpp"
+#include "pgm/training_objective.hpp"  // parse_objective_kind
 #include "text_io.hpp"
 
 #include <algorithm>

@@ -11,7 +11,7 @@
 
 #include "anchoring/assignment.hpp"
 #include "anchoring/planar_grid.hpp"
-#include "pgm/inference.hpp"
+#include "pgm/errors.hpp"
 
 namespace anchoring {
 

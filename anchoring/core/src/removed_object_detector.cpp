@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "pgm/inference.hpp"
+#include "pgm/errors.hpp"
 
 namespace anchoring {
 

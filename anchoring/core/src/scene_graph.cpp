@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "pgm/inference.hpp"
+#include "pgm/errors.hpp"
 
 namespace anchoring {
 

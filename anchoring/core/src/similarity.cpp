@@ -6,7 +6,7 @@
 #include <cmath>
 #include <memory>
 
-#include "pgm/inference.hpp"
+#include "pgm/errors.hpp"
 
 namespace anchoring {
 namespace {

@@ -11,7 +11,7 @@
 #include <cairo.h>
 
 #include "anchoring/scene_graph.hpp"
-#include "pgm/inference.hpp"
+#include "pgm/errors.hpp"
 #include "pgm/output_file.hpp"
 
 namespace anchoring {

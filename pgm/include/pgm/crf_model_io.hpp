@@ -10,7 +10,7 @@
 #include <string>
 
 #include "pgm/crf_model.hpp"
-#include "pgm/crf_trainer.hpp"  // TrainingSummary
+#include "pgm/training_summary.hpp"
 #include "pgm/format_error.hpp"
 
 namespace pgm {

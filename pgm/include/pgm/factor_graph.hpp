@@ -22,6 +22,8 @@
 
 #include <Eigen/Core>
 
+#include "pgm/errors.hpp"
+
 namespace pgm {
 
 using VarIndex = std::int32_t;
@@ -32,13 +34,6 @@ using Assignment = std::vector<int>;
 
 /// Observed variables and their labels.
 using Evidence = std::vector<std::pair<VarIndex, int>>;
-
-/// Thrown when a model is built from inconsistent pieces (bad scope, wrong
-/// table size, NaN, label out of range). File readers throw pgm::FormatError.
-class ModelError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 /// Where a factor touches a variable: the factor and the variable's position
 /// in that factor's scope.

@@ -78,10 +78,4 @@ class MarginalSolver {
   virtual MarginalResult solve(const FactorGraph& graph) const = 0;
 };
 
-/// Thrown by Options::validate() with the name of the bad field.
-class OptionsError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
-
 }  // namespace pgm
