@@ -22,7 +22,7 @@ void add_import_bag_command(CLI::App& app) {
   };
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
-  cmd->add_option("bag", flags->bag, "The bag (.bag)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("bag", flags->bag, "The bag (.bag)")->required();
   cmd->add_option("--out,-o", flags->out,
                   "Recording directory to write (new or empty; --force replaces a recording in it)")
       ->required();
