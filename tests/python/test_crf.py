@@ -425,8 +425,18 @@ def share_of_a_counting_thread(run):
 def test_training_and_crossval_release_the_gil(call):
     text, _ = make_dataset(5, groups=["g%d" % i for i in range(8)], graphs_per_group=60)
     ds = pgm.parse_dataset(text)
-    share, seconds = share_of_a_counting_thread(lambda: getattr(pgm, call)(ds, threads=1))
-    assert seconds > 0.05, "too short to tell"
+
+    def repeated():
+        # The calls are repeated for a quarter of a second at least, so that
+        # the share is measured over many switch intervals on a fast machine
+        # as on a slow one.
+        import time
+        start = time.perf_counter()
+        while time.perf_counter() - start < 0.25:
+            getattr(pgm, call)(ds, threads=1)
+
+    share, seconds = share_of_a_counting_thread(repeated)
+    assert seconds >= 0.25
     # Holding the GIL, the counter could run only at the ends of the call
     # (about one switch interval, 5 ms: a share of a few per cent).
     assert share > 0.15
