@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_main.hpp"
 #include "flag_checks.hpp"
 #include "pgm/crf_pipeline.hpp"
 #include "pgm/evaluation.hpp"
@@ -39,7 +40,8 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
   pgm::CrfTrainOptions& f = flags.options;
   cmd.add_option("--unary-mode", f.unary_mode,
                  "How confidences enter the unary: linear (Eq. 2), confidence_scaled (Eq. 7), confidence_prior")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_unary_mode, "linear|confidence_scaled|confidence_prior"));
   cmd.add_flag("--node-bias,!--no-node-bias", f.node_bias,
                "Add a bias feature to every node type (a learnt class prior); on by default");
   cmd.add_flag("--edge-bias,!--no-edge-bias", f.edge_bias,
@@ -47,10 +49,12 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
   cmd.add_option("--ties", f.default_tie,
                  "Weight tie of every edge feature: potts, full, symmetric or diagonal (edge types whose ends have "
                  "different classes get full)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_tie_kind, "potts|full|symmetric|diagonal"));
   cmd.add_option("--bias-tie", f.bias_tie,
                  "Weight tie of the edge bias (the class co-occurrence matrix): symmetric, full, diagonal or potts")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_tie_kind, "symmetric|full|diagonal|potts"));
   cmd.add_option("--tie", f.ties,
                  "Tie of one edge feature, NAME=KIND (full, symmetric, diagonal) or NAME=transpose:OTHER; repeatable");
   cmd.add_flag("--no-standardize", f.no_standardize, "Use raw features (no standardisation learnt from the data)");
