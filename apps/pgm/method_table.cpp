@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <sstream>
 #include <stdexcept>
 
 #include "crf_options.hpp"
+#include "pgm/crf_pipeline.hpp"
 #include "pgm/output_file.hpp"
 
 namespace pgm_app {
@@ -21,12 +21,6 @@ void add_method_flags(CLI::App& cmd, MethodFlags& flags, const std::string& json
 }
 
 namespace {
-
-std::string join_names(std::span<const pgm::Method> methods) {
-  std::string s;
-  for (pgm::Method m : methods) s += (s.empty() ? "" : ", ") + pgm::to_string(m);
-  return s;
-}
 
 // A JSON number, or null when there is nothing to score.
 nlohmann::ordered_json score_or_null(double x, int total) {
@@ -44,63 +38,16 @@ nlohmann::ordered_json per_class_entry(const pgm::ClassificationReport& r, std::
 
 }  // namespace
 
-std::vector<pgm::Method> parse_method_list(const std::string& list) {
-  std::vector<pgm::Method> out;
-  std::stringstream in(list);
-  std::string name;
-  while (std::getline(in, name, ',')) {
-    if (name.empty()) continue;
-    const pgm::Method m = pgm::parse_method(name);
-    if (std::find(out.begin(), out.end(), m) != out.end())
-      throw std::invalid_argument("--methods '" + list + "': " + name + " is listed twice");
-    out.push_back(m);
-  }
-  if (out.empty()) throw std::invalid_argument("--methods '" + list + "': expected a comma-separated list of methods");
-  return out;
-}
+std::vector<pgm::Method> parse_method_list(const std::string& list) { return pgm::parse_crf_method_list(list); }
 
 pgm::MethodParams method_params_for(pgm::Method m, std::span<const pgm::Method> methods,
                                     std::span<const std::string> specs) {
-  pgm::MethodParams p;
-  for (const std::string& s : specs) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param '" + s + "': expected KEY=VALUE");
-    std::string key = s.substr(0, eq);
-    const auto colon = key.find(':');
-    if (colon != std::string::npos) {
-      const std::string method_name = key.substr(0, colon);
-      pgm::Method target{};
-      try {
-        target = pgm::parse_method(method_name);
-      } catch (const pgm::OptionsError& e) {
-        throw std::invalid_argument("--param '" + s + "': " + e.what());
-      }
-      if (std::find(methods.begin(), methods.end(), target) == methods.end())
-        throw std::invalid_argument("--param '" + s + "': " + method_name + " is not one of the methods run (" +
-                                    join_names(methods) + ")");
-      key = key.substr(colon + 1);
-      if (key.empty()) throw std::invalid_argument("--param '" + s + "': expected METHOD:KEY=VALUE");
-      if (target != m) continue;
-    }
-    p[key] = s.substr(eq + 1);
-  }
-  return p;
+  return pgm::crf_method_params(m, methods, specs);
 }
 
 std::vector<pgm::NamedMapSolver> make_map_solvers(std::span<const pgm::Method> methods,
                                                   std::span<const std::string> param_specs) {
-  std::vector<pgm::NamedMapSolver> out;
-  for (pgm::Method m : methods) {
-    const pgm::MethodParams params = method_params_for(m, methods, param_specs);
-    try {
-      out.push_back({pgm::to_string(m), pgm::make_map_solver(m, params)});
-    } catch (const pgm::OptionsError& e) {
-      if (methods.size() < 2) throw;
-      throw pgm::OptionsError(std::string(e.what()) +
-                              " (a --param KEY=VALUE goes to every method; METHOD:KEY=VALUE to one)");
-    }
-  }
-  return out;
+  return pgm::make_crf_map_solvers(methods, param_specs);
 }
 
 void print_method_table(std::ostream& out, std::span<const pgm::MethodScores> scores) {
