@@ -62,6 +62,45 @@ TEST(PlanarGrid, PairsWithinEqualTheTestOfEveryPair) {
   }
 }
 
+// With cells of radius / reach and the (2 reach + 1)^2 cells around a query,
+// the candidates still hold every point within the radius (exactly one
+// radius apart included), and a larger reach reads fewer candidates.
+TEST(PlanarGrid, CandidatesOfFinerCellsHoldEveryPointWithinTheRadius) {
+  std::mt19937 rng(11);
+  PlanarGrid grid;
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 5 + trial * 13 % 200;
+    auto p = random_points(rng, n, trial % 2 == 0 ? 2.0 : 6.0);
+    p.push_back(p.front() + Eigen::Vector3d(0.5, 0.0, 0.0));  // exactly one radius from p[0]
+    const double r = 0.5;
+    std::size_t read[4] = {0, 0, 0, 0};
+    for (int reach : {1, 2, 3}) {
+      grid.build(p, r, reach);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        std::vector<int> near;
+        std::size_t visited = 0;
+        grid.for_each_candidate_point(p[i], [&](int j, const Eigen::Vector3d& q) {
+          EXPECT_EQ(q, p[static_cast<std::size_t>(j)]);
+          ++visited;
+          if ((q.head<2>() - p[i].head<2>()).squaredNorm() <= r * r) near.push_back(j);
+        });
+        EXPECT_EQ(grid.count_candidates(p[i]), visited);
+        read[reach] += visited;
+        std::sort(near.begin(), near.end());
+        std::vector<int> truth;
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          if ((p[j].head<2>() - p[i].head<2>()).squaredNorm() <= r * r) truth.push_back(static_cast<int>(j));
+        }
+        ASSERT_EQ(near, truth) << "trial " << trial << " reach " << reach << " point " << i;
+      }
+    }
+    // Where the points fill the finer cells they are used and read fewer
+    // candidates; where they do not, the grid keeps cells of one radius.
+    EXPECT_LE(read[2], read[1]) << "trial " << trial;
+    if (n > 100 && trial % 2 == 0) EXPECT_LT(read[2], read[1]) << "trial " << trial;
+  }
+}
+
 TEST(PlanarGrid, PointsWithNonFiniteCoordinatesHaveNoPairs) {
   std::vector<Eigen::Vector3d> p{{0, 0, 0}, {std::numeric_limits<double>::quiet_NaN(), 0, 0}, {0.1, 0, 0},
                                  {std::numeric_limits<double>::infinity(), 0, 0}};

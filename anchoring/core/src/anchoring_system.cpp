@@ -450,7 +450,7 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     gated_pairs_.clear();
     const double r2 = options_.gating_radius * options_.gating_radius;
     const bool everything = std::isinf(options_.gating_radius);
-    if (!everything && !options_.dense_reference) untracked_grid_.build(untracked_pos, options_.gating_radius);
+    if (!everything && !options_.dense_reference) untracked_grid_.build(untracked_pos, options_.gating_radius, /*reach=*/2);
     std::vector<int> column_of(untracked.size(), -1);
     for (std::size_t r = 0; r < object_pos.size(); ++r) {
       near_.clear();

@@ -22,10 +22,12 @@ std::uint64_t PlanarGrid::key(std::int64_t cx, std::int64_t cy) {
   return (static_cast<std::uint64_t>(cx + kCellOffset) << 32) | static_cast<std::uint64_t>(cy + kCellOffset);
 }
 
-void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius) {
-  // A side slightly above the radius: two points within the radius then
-  // differ by at most one cell in x and in y despite the rounding of v / cell.
-  const double side = radius > 0.0 && std::isfinite(radius) ? radius * (1.0 + 1e-6) : 1.0;
+void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius, int reach) {
+  reach_ = std::max(1, reach);
+  // A side slightly above radius / reach: two points within the radius then
+  // differ by at most `reach` cells in x and in y despite the rounding of
+  // v / cell.
+  double side = radius > 0.0 && std::isfinite(radius) ? radius / static_cast<double>(reach_) * (1.0 + 1e-6) : 1.0;
   points_ = points;
   // The points' bounding box.
   double bx0 = std::numeric_limits<double>::infinity(), by0 = bx0;
@@ -46,6 +48,12 @@ void PlanarGrid::build(std::span<const Eigen::Vector3d> points, double radius) {
   auto cells = [&](double c) {
     return (std::floor(bx1 / c) - std::floor(bx0 / c) + 1.0) * (std::floor(by1 / c) - std::floor(by0 / c) + 1.0);
   };
+  // Finer cells pay only where the points are dense enough to fill them;
+  // otherwise the grid falls back to cells of one radius.
+  if (reach_ > 1 && finite > 0 && cells(side) > limit) {
+    reach_ = 1;
+    side = radius > 0.0 && std::isfinite(radius) ? radius * (1.0 + 1e-6) : 1.0;
+  }
   cell_ = side;
   while (finite > 0 && cells(cell_) > limit && cell_ * 1.5 <= 8.0 * side) cell_ *= 1.5;
   dense_ = finite == 0 || cells(cell_) <= limit;

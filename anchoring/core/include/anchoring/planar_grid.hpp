@@ -5,9 +5,10 @@
 // the scene graph's context edges, the gating of new objects against
 // untracked anchors, the drift estimate and the duplicate search.
 //
-// A grid is built with a cell side no smaller than the search radius, so
-// every point within the radius of a query lies in the 3 x 3 cells around the
-// query's cell; the caller still tests the exact distance of each candidate.
+// A grid is built with a cell side no smaller than the search radius divided
+// by its reach (1 unless asked), so every point within the radius of a query
+// lies in the (2 reach + 1)^2 cells around the query's cell; the caller still
+// tests the exact distance of each candidate.
 // Storage is kept from one build to the next: rebuilding a grid of the same
 // size does not allocate.
 
@@ -24,12 +25,14 @@ namespace anchoring {
 class PlanarGrid {
  public:
   /// Buckets `points` (the x and y of each) in cells of side at least
-  /// `radius` (> 0 or 0; 0 and non-finite radii use one cell side of 1 m,
-  /// still exact since candidates are only a superset). Points with a
-  /// non-finite coordinate are left out of every query.
-  void build(std::span<const Eigen::Vector3d> points, double radius);
+  /// `radius` / `reach` (> 0 or 0; 0 and non-finite radii use one cell side
+  /// of 1 m, still exact since candidates are only a superset). Points with a
+  /// non-finite coordinate are left out of every query. A query visits the
+  /// (2 reach + 1)^2 cells around its own: with reach 2 the cells are half
+  /// as wide and a query reads 6.25 instead of 9 squared radii of points.
+  void build(std::span<const Eigen::Vector3d> points, double radius, int reach = 1);
 
-  /// Calls `f(index)` for every point of the grid in the 3 x 3 cells around
+  /// Calls `f(index)` for every point of the grid in the cells around
   /// `p`, in increasing index order within each cell and cells in a fixed
   /// order (not globally sorted). A superset of the points within the radius
   /// given to build().
@@ -38,9 +41,9 @@ class PlanarGrid {
     if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) return;
     const std::int64_t cx = cell_of(p.x());
     const std::int64_t cy = cell_of(p.y());
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+    for (std::int64_t dx = -reach_; dx <= reach_; ++dx) {
       // The three cells of one column are adjacent in the cell order.
-      const auto [lo, hi] = range_of(cx + dx, cy - 1, cy + 1);
+      const auto [lo, hi] = range_of(cx + dx, cy - reach_, cy + reach_);
       for (std::size_t k = lo; k < hi; ++k) f(order_[k]);
     }
   }
@@ -53,8 +56,8 @@ class PlanarGrid {
     if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) return;
     const std::int64_t cx = cell_of(p.x());
     const std::int64_t cy = cell_of(p.y());
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      const auto [lo, hi] = range_of(cx + dx, cy - 1, cy + 1);
+    for (std::int64_t dx = -reach_; dx <= reach_; ++dx) {
+      const auto [lo, hi] = range_of(cx + dx, cy - reach_, cy + reach_);
       for (std::size_t k = lo; k < hi; ++k) f(order_[k], ordered_[k]);
     }
   }
@@ -66,8 +69,8 @@ class PlanarGrid {
     const std::int64_t cx = cell_of(p.x());
     const std::int64_t cy = cell_of(p.y());
     std::size_t count = 0;
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      const auto [lo, hi] = range_of(cx + dx, cy - 1, cy + 1);
+    for (std::int64_t dx = -reach_; dx <= reach_; ++dx) {
+      const auto [lo, hi] = range_of(cx + dx, cy - reach_, cy + reach_);
       count += hi - lo;
     }
     return count;
@@ -85,6 +88,7 @@ class PlanarGrid {
   std::pair<std::size_t, std::size_t> range_of(std::int64_t cx, std::int64_t cy0, std::int64_t cy1) const;
 
   double cell_ = 1.0;
+  std::int64_t reach_ = 1;
   std::span<const Eigen::Vector3d> points_;
   std::vector<int> order_;  // point indices sorted by (cell, index), cells column by column
   std::vector<Eigen::Vector3d> ordered_;  // the points in the order of order_
