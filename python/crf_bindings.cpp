@@ -250,18 +250,7 @@ TrainSetup train_setup(const py::kwargs& kwargs, const char* function) {
 // about five lines a second); none when quiet. Runs without the GIL.
 pgm::TrainingCallback progress_lines(bool quiet, const std::string& label) {
   if (quiet) return {};
-  auto last = std::make_shared<double>(-1.0);
-  return [label, last](const pgm::TrainingProgress& p) {
-    if (p.evaluation <= 3 || p.seconds - *last >= 0.2) {
-      *last = p.seconds;
-      std::ostringstream line;
-      line << label << "eval " << std::setw(4) << p.evaluation << "  iter " << std::setw(4) << p.iteration
-           << "  objective " << std::setprecision(8) << p.objective << "  |grad| " << std::setprecision(3)
-           << p.gradient_norm << "  " << std::fixed << std::setprecision(2) << p.seconds << " s\n";
-      std::cerr << line.str() << std::flush;
-    }
-    return true;
-  };
+  return pgm::progress_line_printer(std::cerr, label);
 }
 
 // Method parameters: every keyword goes to every method run (as --param

@@ -113,18 +113,7 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
 /// and then about five lines per second.
 inline pgm::TrainingCallback progress_printer(const CrfTrainFlags& flags, const std::string& label) {
   if (flags.quiet) return {};
-  auto last = std::make_shared<double>(-1.0);
-  return [label, last](const pgm::TrainingProgress& p) {
-    if (p.evaluation <= 3 || p.seconds - *last >= 0.2) {
-      *last = p.seconds;
-      std::ostringstream line;
-      line << label << "eval " << std::setw(4) << p.evaluation << "  iter " << std::setw(4) << p.iteration
-           << "  objective " << std::setprecision(8) << p.objective << "  |grad| " << std::setprecision(3)
-           << p.gradient_norm << "  " << std::fixed << std::setprecision(2) << p.seconds << " s\n";
-      std::cerr << line.str() << std::flush;
-    }
-    return true;
-  };
+  return pgm::progress_line_printer(std::cerr, label);
 }
 
 inline std::string strength_text(double v) {

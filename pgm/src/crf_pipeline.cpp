@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -126,6 +128,21 @@ ObjectiveOptions crf_objective_options(const CrfTrainOptions& f, const CrfModel&
     throw std::invalid_argument("--class-weights: expected none or inverse, got '" + f.class_weights + "'");
   }
   return o;
+}
+
+TrainingCallback progress_line_printer(std::ostream& out, std::string label) {
+  auto last = std::make_shared<double>(-1.0);
+  return [&out, label = std::move(label), last](const TrainingProgress& p) {
+    if (p.evaluation <= 3 || p.seconds - *last >= 0.2) {
+      *last = p.seconds;
+      std::ostringstream line;
+      line << label << "eval " << std::setw(4) << p.evaluation << "  iter " << std::setw(4) << p.iteration
+           << "  objective " << std::setprecision(8) << p.objective << "  |grad| " << std::setprecision(3)
+           << p.gradient_norm << "  " << std::fixed << std::setprecision(2) << p.seconds << " s\n";
+      out << line.str() << std::flush;
+    }
+    return true;
+  };
 }
 
 TrainerOptions crf_trainer_options(const CrfTrainOptions& f, TrainingCallback progress) {

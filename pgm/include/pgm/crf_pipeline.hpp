@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,11 @@ bool selects_strengths(const CrfTrainOptions& options);
 /// fallback when selection is impossible (1e-3).
 ObjectiveOptions crf_objective_options(const CrfTrainOptions& options, const CrfModel& model,
                                        std::span<const LabelledCrfGraph> graphs);
+
+/// A training progress callback that writes one line per evaluation to
+/// `out`, prefixed by `label`: the first three evaluations, then about five
+/// lines a second (what `pgm train` and pgm.train print).
+TrainingCallback progress_line_printer(std::ostream& out, std::string label);
 
 /// The optimiser options, with `progress` as the callback.
 TrainerOptions crf_trainer_options(const CrfTrainOptions& options, TrainingCallback progress = {});
