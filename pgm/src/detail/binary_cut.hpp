@@ -1,13 +1,17 @@
 #pragma once
 // Minimisation of a binary pairwise energy by one s-t minimum cut
-// (Kolmogorov & Zabih 2004 construction) on Boost.Graph's
-// boykov_kolmogorov_max_flow. Label 0 is the source side, label 1 the sink
-// side. Terms that violate submodularity are truncated (Rother et al. 2005):
+// (Kolmogorov & Zabih 2004 construction) with the max-flow algorithm of
+// Boykov & Kolmogorov 2004, step for step as Boost.Graph's
+// boykov_kolmogorov_max_flow runs it (same arc order, same queues, so the same
+// flow and cut), on a CSR graph held by the object: a BinaryCut that is
+// reset() and minimised again allocates nothing once its buffers have grown to
+// the size of the cut. Label 0 is the source side, label 1 the sink side. Terms that violate submodularity are truncated (Rother et al. 2005):
 // an off-diagonal entry is raised until E(0,0) + E(1,1) = E(0,1) + E(1,0).
 // Raising never lowers any entry, so the truncated energy is an upper bound of
 // the true one that agrees with it wherever no term was raised.
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace pgm::detail {
@@ -33,7 +37,16 @@ class BinaryCut {
   /// truncated: the one the current labelling uses, or none.
   enum class Keep { kNone = -1, k00 = 0, k01 = 1, k10 = 2, k11 = 3 };
 
-  explicit BinaryCut(int num_nodes);
+  BinaryCut() = default;
+  explicit BinaryCut(int num_nodes) { reset(num_nodes); }
+
+  /// An empty energy of `num_nodes` binary variables, in the capacity of the
+  /// buffers held.
+  void reset(int num_nodes);
+  /// Grows the buffers to what a cut of up to `num_nodes` nodes and
+  /// `num_pairs` pairwise terms needs, so that such cuts allocate nothing
+  /// whatever their content.
+  void reserve(int num_nodes, int num_pairs);
 
   int num_nodes() const { return static_cast<int>(unary_.size()); }
   /// Adds e0 for x_v = 0 and e1 for x_v = 1 (finite values).
@@ -47,7 +60,7 @@ class BinaryCut {
   void add_constant(double c) { constant_ += c; }
 
   /// Labels (0/1) of a minimiser of the (truncated) energy; returns its value.
-  double minimise(std::vector<int>& labels) const;
+  double minimise(std::vector<int>& labels);
 
  private:
   struct Arc {
@@ -55,9 +68,57 @@ class BinaryCut {
     int j;
     double capacity;  // paid when x_i = 0 and x_j = 1
   };
+  // Search trees of the max-flow: the source tree (Boost's black), the sink
+  // tree (white), no tree (gray).
+  enum Tree : char { kFree, kSourceTree, kSinkTree };
+
+  void build_graph();
+  double max_flow();
+  void augment_direct_paths();
+  int grow();  // the arc joining the two trees, or -1
+  void augment(int e);
+  void adopt();
+  int next_active_node();
+  void add_active_node(int v);
+  void finish_node(int v);
+  bool has_source_connect(int v);
+  bool has_sink_connect(int v);
+  bool is_closer_to_terminal(int p, int q) const {
+    return time_[static_cast<std::size_t>(q)] <= time_[static_cast<std::size_t>(p)] &&
+           dist_[static_cast<std::size_t>(q)] > dist_[static_cast<std::size_t>(p)] + 1;
+  }
+  void set_parent(int v, int e) {
+    parent_[static_cast<std::size_t>(v)] = e;
+    has_parent_[static_cast<std::size_t>(v)] = 1;
+  }
+
   std::vector<double> unary_;  // cost of x_v = 1 minus cost of x_v = 0
   std::vector<Arc> arcs_;
   double constant_ = 0.0;
+
+  // The flow graph: vertices 0..n-1, source n, sink n + 1; the out-arcs of
+  // vertex v at first_[v] .. first_[v + 1] in the order they were added.
+  int source_ = 0;
+  int sink_ = 0;
+  std::vector<int> first_;
+  std::vector<int> tail_, head_, reverse_;
+  std::vector<double> residual_;
+  std::vector<int> sequence_tail_, sequence_head_, position_;  // arcs in the order added
+  std::vector<int> cursor_;
+  std::vector<double> sequence_capacity_;
+  // Max-flow state per vertex.
+  std::vector<Tree> tree_;
+  std::vector<int> parent_;  // arc from the parent (source tree) or to it (sink tree)
+  std::vector<char> has_parent_, in_active_;
+  std::vector<long> dist_, time_;
+  // FIFO rings (a vertex is at most once in each) and the orphan stack.
+  std::vector<int> active_, child_orphans_, orphans_;
+  std::size_t active_head_ = 0, active_size_ = 0;
+  std::size_t child_head_ = 0, child_size_ = 0;
+  double flow_ = 0.0;
+  long clock_ = 1;
+  int last_grow_vertex_ = -1;
+  int last_grow_arc_ = 0;
 };
 
 }  // namespace pgm::detail
