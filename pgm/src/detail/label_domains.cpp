@@ -10,9 +10,9 @@ namespace {
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 }  // namespace
 
-LabelDomains::LabelDomains(const FactorGraph& graph) {
+void LabelDomains::reset(const FactorGraph& graph) {
   init_domains(graph.cardinalities());
-  std::vector<char> allowed;
+  std::vector<char>& allowed = table_;
   for (const Factor& f : graph.factors()) {
     const auto& t = f.log_table();
     if (f.arity() == 0 || !(t == kNegInf).any()) continue;
@@ -24,12 +24,12 @@ LabelDomains::LabelDomains(const FactorGraph& graph) {
     }
     allowed.resize(f.size());
     for (Eigen::Index k = 0; k < t.size(); ++k) allowed[static_cast<std::size_t>(k)] = t[k] != kNegInf;
-    add_constraint(f.scope(), allowed);
+    add_constraint(f.scope().data(), f.arity(), allowed.data(), allowed.size());
   }
   finish();
 }
 
-LabelDomains::LabelDomains(const PairwiseModel& model) {
+void LabelDomains::reset(const PairwiseModel& model) {
   init_domains(model.cardinalities());
   for (int v = 0; v < model.num_variables(); ++v) {
     const auto u = model.unary(v);
@@ -37,14 +37,15 @@ LabelDomains::LabelDomains(const PairwiseModel& model) {
       if (u[a] == kNegInf) remove(v, static_cast<int>(a));
     }
   }
-  std::vector<char> allowed;
+  std::vector<char>& allowed = table_;
   for (const PairwiseModel::Edge& e : model.edges()) {
     const auto size = static_cast<std::size_t>(model.cardinality(e.i)) * static_cast<std::size_t>(model.cardinality(e.j));
     const double* t = model.pairwise().data() + e.offset;
     if (std::none_of(t, t + size, [](double x) { return x == kNegInf; })) continue;
     allowed.resize(size);
     for (std::size_t k = 0; k < size; ++k) allowed[k] = t[k] != kNegInf;
-    add_constraint({e.i, e.j}, allowed);
+    const VarIndex scope[2] = {e.i, e.j};
+    add_constraint(scope, 2, allowed.data(), allowed.size());
   }
   finish();
 }
@@ -56,13 +57,18 @@ void LabelDomains::init_domains(const std::vector<int>& cardinalities) {
   for (std::size_t v = 0; v < n; ++v) offset_[v + 1] = offset_[v] + card_[v];
   domain_.assign(static_cast<std::size_t>(offset_[n]), 1);
   size_ = card_;
+  constraints_.clear();
+  scope_.clear();
+  allowed_.clear();
+  trail_.clear();
+  queue_.clear();
 }
 
-void LabelDomains::add_constraint(const std::vector<VarIndex>& scope, const std::vector<char>& allowed) {
-  constraints_.push_back({static_cast<std::int64_t>(scope_.size()), static_cast<int>(scope.size()),
-                          static_cast<std::int64_t>(allowed_.size()), static_cast<std::int64_t>(allowed.size())});
-  scope_.insert(scope_.end(), scope.begin(), scope.end());
-  allowed_.insert(allowed_.end(), allowed.begin(), allowed.end());
+void LabelDomains::add_constraint(const VarIndex* scope, int arity, const char* allowed, std::size_t size) {
+  constraints_.push_back({static_cast<std::int64_t>(scope_.size()), arity, static_cast<std::int64_t>(allowed_.size()),
+                          static_cast<std::int64_t>(size)});
+  scope_.insert(scope_.end(), scope, scope + arity);
+  allowed_.insert(allowed_.end(), allowed, allowed + size);
 }
 
 void LabelDomains::finish() {
@@ -73,7 +79,8 @@ void LabelDomains::finish() {
   }
   for (std::size_t v = 0; v < n; ++v) adj_offset_[v + 1] += adj_offset_[v];
   adj_.assign(static_cast<std::size_t>(adj_offset_[n]), 0);
-  std::vector<std::int64_t> fill(adj_offset_.begin(), adj_offset_.end() - 1);
+  std::vector<std::int64_t>& fill = fill_;
+  fill.assign(adj_offset_.begin(), adj_offset_.end() - 1);
   int max_arity = 0;
   for (std::size_t c = 0; c < constraints_.size(); ++c) {
     const Constraint& k = constraints_[c];

@@ -21,10 +21,16 @@ namespace pgm::detail {
 
 class LabelDomains {
  public:
+  /// No variables; reset() before use.
+  LabelDomains() = default;
   /// Constraints from every factor of `graph` that has a zero entry.
-  explicit LabelDomains(const FactorGraph& graph);
+  explicit LabelDomains(const FactorGraph& graph) { reset(graph); }
   /// Constraints from the zero entries of the unaries and edges of `model`.
-  explicit LabelDomains(const PairwiseModel& model);
+  explicit LabelDomains(const PairwiseModel& model) { reset(model); }
+
+  /// The same as constructing anew, in the capacity of the buffers held.
+  void reset(const FactorGraph& graph);
+  void reset(const PairwiseModel& model);
 
   bool allowed(VarIndex v, int a) const {
     return domain_[static_cast<std::size_t>(offset_[static_cast<std::size_t>(v)] + a)] != 0;
@@ -50,7 +56,7 @@ class LabelDomains {
   };
 
   void init_domains(const std::vector<int>& cardinalities);
-  void add_constraint(const std::vector<VarIndex>& scope, const std::vector<char>& allowed);
+  void add_constraint(const VarIndex* scope, int arity, const char* allowed, std::size_t size);
   void finish();
   bool remove(VarIndex v, int a);
   // Removes the labels of c's variables without support in c; false when a
@@ -72,15 +78,29 @@ class LabelDomains {
   std::vector<char> queued_;
   std::vector<char> supported_;       // scratch of revise
   std::vector<int> labels_;           // scratch of revise
+  std::vector<char> table_;           // scratch of reset
+  std::vector<std::int64_t> fill_;    // scratch of finish
+};
+
+/// The buffers of breadth_first_order and search_labelling, for a caller that
+/// keeps them from one search to the next.
+struct LabelSearch {
+  std::vector<int> order;
+  std::vector<char> queued;
+  LabelDomains domains;
+  std::vector<int> cand, count, next, labels;
+  std::vector<std::size_t> mark;
+  std::vector<double> bp;
 };
 
 /// Breadth-first order over the variables, each component from its lowest
 /// index; `for_each_neighbour(v, f)` calls f(u) for the neighbours of v.
+/// The order goes to `order`, `queued` is scratch (both resized).
 template <class Neighbours>
-std::vector<int> breadth_first_order(int n, Neighbours&& for_each_neighbour) {
-  std::vector<int> order;
+void breadth_first_order(int n, Neighbours&& for_each_neighbour, std::vector<int>& order, std::vector<char>& queued) {
+  order.clear();
   order.reserve(static_cast<std::size_t>(n));
-  std::vector<char> queued(static_cast<std::size_t>(n), 0);
+  queued.assign(static_cast<std::size_t>(n), 0);
   for (int root = 0; root < n; ++root) {
     if (queued[static_cast<std::size_t>(root)]) continue;
     const std::size_t first = order.size();
@@ -95,6 +115,13 @@ std::vector<int> breadth_first_order(int n, Neighbours&& for_each_neighbour) {
       });
     }
   }
+}
+
+template <class Neighbours>
+std::vector<int> breadth_first_order(int n, Neighbours&& for_each_neighbour) {
+  std::vector<int> order;
+  std::vector<char> queued;
+  breadth_first_order(n, std::forward<Neighbours>(for_each_neighbour), order, queued);
   return order;
 }
 
@@ -119,19 +146,26 @@ struct SearchedLabelling {
 /// do not show never end in a labelling of probability zero when the search
 /// finds one within `budget` label choices. Past the budget, or when no
 /// labelling has non-zero probability, the remaining variables take their
-/// best-scoring label (consistent = false).
+/// best-scoring label (consistent = false). The scratch of the search is in
+/// `s` (its order and domains are not used); only the labels are allocated.
 template <class Score>
 SearchedLabelling search_labelling(const std::vector<int>& order, const std::vector<int>& card, int kmax,
-                                   LabelDomains& domains, Score&& score, std::int64_t budget) {
+                                   LabelDomains& domains, Score&& score, std::int64_t budget, LabelSearch& s) {
   const std::size_t n = order.size();
   const auto km = static_cast<std::size_t>(std::max(1, kmax));
   Assignment x(card.size(), -1);
-  std::vector<int> cand(n * km);          // candidates of depth d at d * km
-  std::vector<int> count(n, 0);           // number of candidates of depth d
-  std::vector<int> next(n, 0);            // next candidate to try at depth d
-  std::vector<std::size_t> mark(n, 0);    // trail of the domains before depth d's choice
-  std::vector<double> bp(km);
-  std::vector<int> labels(km);
+  std::vector<int>& cand = s.cand;                // candidates of depth d at d * km
+  std::vector<int>& count = s.count;              // number of candidates of depth d
+  std::vector<int>& next = s.next;                // next candidate to try at depth d
+  std::vector<std::size_t>& mark = s.mark;        // trail of the domains before depth d's choice
+  std::vector<double>& bp = s.bp;
+  std::vector<int>& labels = s.labels;
+  cand.resize(n * km);
+  count.assign(n, 0);
+  next.assign(n, 0);
+  mark.assign(n, 0);
+  bp.resize(km);
+  labels.resize(km);
   const auto best_of = [&](int v) {
     const int k = card[static_cast<std::size_t>(v)];
     int best = 0;
@@ -161,8 +195,16 @@ SearchedLabelling search_labelling(const std::vector<int>& order, const std::vec
       for (int a = 0; a < k; ++a) {
         if (domains.allowed(v, a)) labels[static_cast<std::size_t>(c++)] = a;
       }
-      std::stable_sort(labels.begin(), labels.begin() + c,
-                       [&](int a, int b) { return bp[static_cast<std::size_t>(a)] > bp[static_cast<std::size_t>(b)]; });
+      // Best score first, ties in label order: a stable insertion sort (the
+      // standard stable sort allocates a buffer on every call).
+      for (int i = 1; i < c; ++i) {
+        const int a = labels[static_cast<std::size_t>(i)];
+        int j = i;
+        for (; j > 0 && bp[static_cast<std::size_t>(a)] > bp[static_cast<std::size_t>(labels[static_cast<std::size_t>(j - 1)])]; --j) {
+          labels[static_cast<std::size_t>(j)] = labels[static_cast<std::size_t>(j - 1)];
+        }
+        labels[static_cast<std::size_t>(j)] = a;
+      }
       std::copy_n(labels.begin(), c, cand.begin() + static_cast<std::ptrdiff_t>(d * km));
       count[d] = c;
       next[d] = 0;
@@ -203,6 +245,14 @@ SearchedLabelling search_labelling(const std::vector<int>& order, const std::vec
     entered = true;
   }
   return {std::move(x), consistent};
+}
+
+/// The same with scratch of its own.
+template <class Score>
+SearchedLabelling search_labelling(const std::vector<int>& order, const std::vector<int>& card, int kmax,
+                                   LabelDomains& domains, Score&& score, std::int64_t budget) {
+  LabelSearch s;
+  return search_labelling(order, card, kmax, domains, std::forward<Score>(score), budget, s);
 }
 
 }  // namespace pgm::detail
