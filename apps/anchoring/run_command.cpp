@@ -132,13 +132,15 @@ void add_run_command(CLI::App& app) {
     anchoring::EventLogObserver log(events.stream(), model.categories);
     anchoring::CallbackObserver per_frame([&](std::int64_t index, const anchoring::Frame& frame,
                                                    const anchoring::FrameResult& r, const anchoring::AnchoringSystem& s) {
-      if (replay) replay->add(index, frame, s.world());
+      if (replay) replay->add(index, frame, r, s.world());
       evaluator.add(frame, r);
       const long frames = static_cast<long>(index + 1);
       if (!flags->quiet && flags->progress_every > 0 && frames % flags->progress_every == 0) {
         std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame.stamp,
                      s.world().size(), elapsed());
       }
+    }, [&](const anchoring::FluentLine&, const std::vector<anchoring::Event>& found, const anchoring::AnchoringSystem&) {
+      if (replay) replay->add_events(found);
     });
     std::vector<anchoring::RunObserver*> observers{&log, &per_frame};
     std::optional<anchoring::BlackboardObserver> board;

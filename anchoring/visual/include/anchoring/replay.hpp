@@ -5,15 +5,25 @@
 // the scene graph and the camera's field of view.
 //
 // Usage: one ReplayRecorder per run; after AnchoringSystem::process() of each
-// frame call add(frame, system.world()); at the end write_html() (one
-// self-contained page: the frames embedded as JSON, drawn on a canvas by
-// plain JavaScript, with a frame slider, a play button and a legend; it needs
-// no server and loads no external resource) and write_png() (the last frame,
+// frame call add(index, frame, result, system.world()), after each fluent
+// add_events(events); at the end write_html() (one self-contained page: the
+// frames embedded as JSON, drawn on a canvas by plain JavaScript; it needs no
+// server and loads no external resource) and write_png() (the last frame,
 // drawn with cairo).
 //
-// The page reads `#frame=N` from its address to show frame N first, writes
-// the ids of the anchors it drew into <div id="drawn" data-frame="N"> and
-// any JavaScript error into <pre id="errors"> (used by the browser test).
+// The page (docs/anchoring/replay.md): anchors coloured by their label
+// against the recording's truth, labels placed without overlap (leader lines;
+// a label with no free place is shown on hover), toggles for context edges,
+// labels and out-of-view anchors, a scale bar and map axes, the frame's
+// events (clickable), keyboard stepping. Its address fragment
+// `#frame=N&edges=0|1&labels=0|1&outofview=0|1&select=ID&keys=K1,K2` sets the
+// first frame, the toggles, the selected anchor and keys pressed after load.
+// For the browser test it writes into hidden elements what it drew: anchor
+// ids (<div id="drawn" data-frame="N">), the number of edges
+// (<div id="drawn-edges">), the placed label rectangles ("id x y w h;..." in
+// <div id="labels">), the ids whose label found no place
+// (<div id="hidden-labels">), the event list (<ol id="events">) and any
+// JavaScript error (<pre id="errors">).
 
 #include <array>
 #include <cstdint>
@@ -21,11 +31,13 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "anchoring/anchoring_system.hpp"
 #include "anchoring/camera.hpp"
 #include "anchoring/recording.hpp"
 #include "anchoring/world_model.hpp"
@@ -55,6 +67,14 @@ struct ReplayAnchor {
   std::string label;           // CRF category name ("" before the first joint recognition)
   double probability = 0.0;    // of `label`
   bool tracked = false;
+  /// The truth (Detection::truth) of the last detection associated with the
+  /// anchor: its object's category, "" when the recording gave none (or the
+  /// anchor has had no detection, e.g. after Find).
+  std::string truth;
+  /// The last associated detection is an artifact by the truth.
+  bool artifact = false;
+  /// The box's centre lies in the camera's field-of-view wedge of the frame.
+  bool in_view = false;
   std::array<Eigen::Vector2d, 4> corners;  // top view of the box, map frame (m)
 };
 
@@ -68,6 +88,9 @@ struct ReplayFrame {
   std::vector<ReplayAnchor> anchors;
   std::vector<std::pair<AnchorId, AnchorId>> edges;  // scene-graph context edges
   int detections = 0;
+  /// Events since the previous recorded frame (this frame's, those of frames
+  /// skipped by the stride and of fluents in between), in log order.
+  std::vector<Event> events;
 };
 
 class ReplayRecorder {
@@ -77,9 +100,16 @@ class ReplayRecorder {
                  ReplayOptions options = {});
 
   /// Records the state after the system processed `frame` (`frame_index` is
-  /// its 0-based count). Frames off the stride are remembered only as the
-  /// candidate last frame.
+  /// its 0-based count) with the frame's events and, where the detections
+  /// carry truth, each associated anchor's truth. Frames off the stride are
+  /// remembered only as the candidate last frame; their events go to the
+  /// next recorded frame. `result` may be shorter than the detections.
+  void add(std::int64_t frame_index, const Frame& frame, const FrameResult& result, const WorldModel& world);
+  /// The same without events or truth.
   void add(std::int64_t frame_index, const Frame& frame, const WorldModel& world);
+  /// Events outside a frame (Find from a fluent): shown with the next
+  /// recorded frame.
+  void add_events(const std::vector<Event>& events);
 
   /// Frames recorded (including a pending last frame).
   std::vector<ReplayFrame> frames() const;
@@ -101,6 +131,13 @@ class ReplayRecorder {
   std::vector<ReplayFrame> frames_;
   std::optional<ReplayFrame> pending_last_;
   std::vector<Eigen::Vector2d> last_table_;
+  std::vector<Event> events_since_recorded_;
+  struct Truth {
+    std::string category;
+    bool artifact = false;
+  };
+  // Filled from each frame's detections (a boundary map, not per message).
+  std::unordered_map<AnchorId, Truth> truth_of_anchor_;
 };
 
 /// Draws one frame into a PNG file of `size` pixels (longer side) with cairo.
