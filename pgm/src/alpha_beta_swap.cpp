@@ -3,6 +3,7 @@
 #include <string>
 
 #include "detail/move_making.hpp"
+#include "detail/workspace.hpp"
 
 namespace pgm {
 
@@ -35,5 +36,9 @@ GraphCutResult AlphaBetaSwap::run(const FactorGraph& graph) const {
 }
 
 GraphCutResult AlphaBetaSwap::run(const PairwiseModel& model) const { return detail::run_move_sweeps(model, options(), sweep); }
+
+GraphCutResult AlphaBetaSwap::run(const PairwiseModel& model, Workspace& workspace) const {
+  return detail::run_move_sweeps(model, options(), sweep, detail::buffers_of(workspace));
+}
 
 }  // namespace pgm

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "detail/move_making.hpp"
+#include "detail/workspace.hpp"
 
 namespace pgm {
 
@@ -30,5 +31,9 @@ GraphCutResult AlphaExpansion::run(const FactorGraph& graph) const {
 }
 
 GraphCutResult AlphaExpansion::run(const PairwiseModel& model) const { return detail::run_move_sweeps(model, options(), sweep); }
+
+GraphCutResult AlphaExpansion::run(const PairwiseModel& model, Workspace& workspace) const {
+  return detail::run_move_sweeps(model, options(), sweep, detail::buffers_of(workspace));
+}
 
 }  // namespace pgm

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "detail/workspace.hpp"
+
 namespace pgm {
 
 namespace {
@@ -24,13 +26,18 @@ double uniform01(std::mt19937_64& rng) {
 
 }  // namespace
 
-struct Gibbs::Run {
+// A run's state and estimates, kept by Gibbs::Workspace.
+struct detail::GibbsBuffers {
   RunStats stats;
+  Assignment x;
   Assignment best;
   double best_energy = std::numeric_limits<double>::infinity();
   std::vector<Eigen::ArrayXd> variable_beliefs;
   std::vector<Eigen::ArrayXd> factor_beliefs;
+  std::vector<double> logit, prob;
 };
+
+template class SolverWorkspace<detail::GibbsBuffers>;
 
 void Gibbs::Options::validate() const {
   if (burn_in < 0) throw OptionsError("gibbs: burn_in must be >= 0, got " + std::to_string(burn_in));
@@ -42,13 +49,14 @@ void Gibbs::Options::validate() const {
 
 Gibbs::Gibbs(Options options) : options_(std::move(options)) { options_.validate(); }
 
-Gibbs::Run Gibbs::sample(const FactorGraph& graph) const {
+void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
   const auto start = std::chrono::steady_clock::now();
   const int n = graph.num_variables();
   std::mt19937_64 rng(options_.seed);
-  Run run;
+  run.stats = RunStats{};
 
-  Assignment x(static_cast<std::size_t>(n));
+  Assignment& x = run.x;
+  x.resize(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) {
     x[static_cast<std::size_t>(v)] = static_cast<int>(uniform01(rng) * graph.cardinality(v));
   }
@@ -62,8 +70,10 @@ Gibbs::Run Gibbs::sample(const FactorGraph& graph) const {
   run.best_energy = graph.energy(x);
 
   const auto k_max = static_cast<std::size_t>(std::max(1, graph.max_cardinality()));
-  std::vector<double> logit(k_max);
-  std::vector<double> prob(k_max);
+  std::vector<double>& logit = run.logit;
+  std::vector<double>& prob = run.prob;
+  logit.resize(k_max);
+  prob.resize(k_max);
   const int total_sweeps = options_.burn_in + options_.num_samples * options_.thinning;
   int collected = 0;
   bool stopped = false;
@@ -132,33 +142,52 @@ Gibbs::Run Gibbs::sample(const FactorGraph& graph) const {
   run.stats.converged = !stopped;
   run.stats.last_change = std::numeric_limits<double>::quiet_NaN();
   // A run stopped before its first sample falls back to uniform beliefs.
+  // In place (a temporary array would be an allocation per variable).
   for (auto& b : run.variable_beliefs) {
     const double s = b.sum();
-    b = s > 0.0 ? Eigen::ArrayXd(b / s) : Eigen::ArrayXd::Constant(b.size(), 1.0 / static_cast<double>(b.size()));
+    if (s > 0.0) {
+      b /= s;
+    } else {
+      b.setConstant(1.0 / static_cast<double>(b.size()));
+    }
   }
   for (auto& b : run.factor_beliefs) {
-    b = collected > 0 ? Eigen::ArrayXd(b / collected)
-                      : Eigen::ArrayXd::Constant(b.size(), 1.0 / static_cast<double>(b.size()));
+    if (collected > 0) {
+      b /= static_cast<double>(collected);
+    } else {
+      b.setConstant(1.0 / static_cast<double>(b.size()));
+    }
   }
   run.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return run;
 }
 
 MapResult Gibbs::solve_map(const FactorGraph& graph) const {
-  Run run = sample(graph);
+  Workspace workspace;
+  return solve_map(graph, workspace);
+}
+
+MarginalResult Gibbs::solve_marginals(const FactorGraph& graph) const {
+  Workspace workspace;
+  return solve_marginals(graph, workspace);
+}
+
+MapResult Gibbs::solve_map(const FactorGraph& graph, Workspace& workspace) const {
+  detail::GibbsBuffers& run = detail::buffers_of(workspace);
+  sample(graph, run);
   MapResult r;
   static_cast<RunStats&>(r) = run.stats;
-  r.assignment = std::move(run.best);
+  r.assignment = run.best;
   r.energy = run.best_energy;
   return r;
 }
 
-MarginalResult Gibbs::solve_marginals(const FactorGraph& graph) const {
-  Run run = sample(graph);
+MarginalResult Gibbs::solve_marginals(const FactorGraph& graph, Workspace& workspace) const {
+  detail::GibbsBuffers& run = detail::buffers_of(workspace);
+  sample(graph, run);
   MarginalResult r;
   static_cast<RunStats&>(r) = run.stats;
-  r.variable_beliefs = std::move(run.variable_beliefs);
-  r.factor_beliefs = std::move(run.factor_beliefs);
+  r.variable_beliefs = run.variable_beliefs;
+  r.factor_beliefs = run.factor_beliefs;
   return r;
 }
 

@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "detail/binary_cut.hpp"
+#include "detail/move_making.hpp"
 #include "detail/pairwise_energy.hpp"
+#include "detail/workspace.hpp"
 #include "pgm/pairwise_model.hpp"
 
 namespace pgm {
@@ -26,6 +28,18 @@ void MoveMakingOptions::validate() const {
   if (max_sweeps < 1) throw OptionsError("max_sweeps must be at least 1, got " + std::to_string(max_sweeps));
 }
 
+// Everything a graph-cut solve allocates besides its result, kept by
+// GraphCut::Workspace.
+struct detail::GraphCutBuffers {
+  PairwiseEnergy energy;
+  std::vector<int> node, labels;
+  BinaryCut cut;
+};
+
+template class SolverWorkspace<detail::GraphCutBuffers>;
+// Both move makers share one workspace type.
+template class SolverWorkspace<detail::MoveMakingBuffers>;
+
 GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
 
 GraphCutResult GraphCut::run(const FactorGraph& graph) const {
@@ -36,7 +50,13 @@ GraphCutResult GraphCut::run(const FactorGraph& graph) const {
 }
 
 GraphCutResult GraphCut::run(const PairwiseModel& model) const {
+  Workspace workspace;
+  return run(model, workspace);
+}
+
+GraphCutResult GraphCut::run(const PairwiseModel& model, Workspace& workspace) const {
   const auto start = std::chrono::steady_clock::now();
+  detail::GraphCutBuffers& b = detail::buffers_of(workspace);
   const int n = model.num_variables();
   for (int v = 0; v < n; ++v) {
     if (model.cardinality(v) > 2) {
@@ -44,15 +64,19 @@ GraphCutResult GraphCut::run(const PairwiseModel& model) const {
                        std::to_string(model.cardinality(v)) + " labels");
     }
   }
-  const detail::PairwiseEnergy energy(model);
+  b.energy.assign(model);
+  const detail::PairwiseEnergy& energy = b.energy;
 
   // Variables with one label are fixed; their edges become unary terms.
-  std::vector<int> node(static_cast<std::size_t>(n), -1);
+  std::vector<int>& node = b.node;
+  node.assign(static_cast<std::size_t>(n), -1);
   int num_nodes = 0;
   for (int v = 0; v < n; ++v) {
     if (model.cardinality(v) == 2) node[static_cast<std::size_t>(v)] = num_nodes++;
   }
-  detail::BinaryCut cut(num_nodes);
+  detail::BinaryCut& cut = b.cut;
+  cut.reserve(num_nodes, model.num_edges());  // the arcs depend on the content
+  cut.reset(num_nodes);
   GraphCutResult result;
   for (int v = 0; v < n; ++v) {
     const int k = node[static_cast<std::size_t>(v)];
@@ -93,7 +117,7 @@ GraphCutResult GraphCut::run(const PairwiseModel& model) const {
       cut.add_constant(energy.pair(e, 0, 0));
     }
   }
-  std::vector<int> labels;
+  std::vector<int>& labels = b.labels;
   const double value = cut.minimise(labels);
   result.assignment.assign(static_cast<std::size_t>(n), 0);
   for (int v = 0; v < n; ++v) {

@@ -5,6 +5,7 @@
 #include <random>
 #include <vector>
 
+#include "detail/workspace.hpp"
 #include "local_moves.hpp"
 
 namespace pgm {
@@ -18,14 +19,23 @@ void GreedyIcmOptions::validate() const {
 
 GreedyIcm::GreedyIcm(Options options) : options_(std::move(options)) { options_.validate(); }
 
+// Everything a solve allocates besides its result, kept by GreedyIcm::Workspace.
+struct detail::GreedyIcmBuffers {
+  std::vector<int> x, target;
+  std::vector<double> scores, gain;
+};
+
+template class SolverWorkspace<detail::GreedyIcmBuffers>;
+
 namespace {
 
 template <class Local>
-MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt) {
+MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt, detail::GreedyIcmBuffers& b) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
-  std::vector<int> x(un);
+  std::vector<int>& x = b.x;
+  x.resize(un);
   if (opt.start == IcmStart::kGiven) {
     std::copy(opt.initial.begin(), opt.initial.end(), x.begin());
   } else if (opt.start == IcmStart::kUnaryMaximum) {
@@ -35,9 +45,12 @@ MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt) {
     detail::random_start(local, rng, x.data());
   }
 
-  std::vector<double> scores(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
-  std::vector<double> gain(un, 0.0);  // best energy decrease of one flip of v (0: none)
-  std::vector<int> target(un, 0);
+  std::vector<double>& scores = b.scores;
+  scores.resize(static_cast<std::size_t>(std::max(local.max_cardinality(), 1)));
+  std::vector<double>& gain = b.gain;  // best energy decrease of one flip of v (0: none)
+  gain.assign(un, 0.0);
+  std::vector<int>& target = b.target;
+  target.assign(un, 0);
   auto refresh = [&](VarIndex v) {
     const int b = local.best_label(v, x.data(), scores.data());
     const double cur = scores[static_cast<std::size_t>(x[static_cast<std::size_t>(v)])];
@@ -88,18 +101,25 @@ MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt) {
 
 MapResult GreedyIcm::solve(const PairwiseModel& model) const {
   detail::check_initial(options_.start, options_.initial, model.cardinalities());
-  return run_greedy(detail::PairwiseLocal(model), options_);
+  detail::GreedyIcmBuffers buffers;
+  return run_greedy(detail::PairwiseLocal(model), options_, buffers);
+}
+
+MapResult GreedyIcm::solve(const PairwiseModel& model, Workspace& workspace) const {
+  detail::check_initial(options_.start, options_.initial, model.cardinalities());
+  return run_greedy(detail::PairwiseLocal(model), options_, detail::buffers_of(workspace));
 }
 
 MapResult GreedyIcm::solve(const FactorGraph& graph) const {
   detail::check_initial(options_.start, options_.initial, graph.cardinalities());
   const auto t0 = std::chrono::steady_clock::now();
   MapResult r;
+  detail::GreedyIcmBuffers buffers;
   if (graph.is_pairwise()) {
     const PairwiseModel m = PairwiseModel::from(graph);
-    r = run_greedy(detail::PairwiseLocal(m), options_);
+    r = run_greedy(detail::PairwiseLocal(m), options_, buffers);
   } else {
-    r = run_greedy(detail::GeneralLocal(graph), options_);
+    r = run_greedy(detail::GeneralLocal(graph), options_, buffers);
   }
   r.energy = graph.energy(r.assignment);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "detail/workspace.hpp"
 #include "local_moves.hpp"
 
 namespace pgm {
@@ -60,10 +61,7 @@ struct detail::IcmBuffers {
   std::vector<char> dirty;
 };
 
-Icm::Workspace::Workspace() : buffers_(std::make_unique<detail::IcmBuffers>()) {}
-Icm::Workspace::~Workspace() = default;
-Icm::Workspace::Workspace(Workspace&&) noexcept = default;
-Icm::Workspace& Icm::Workspace::operator=(Workspace&&) noexcept = default;
+template class SolverWorkspace<detail::IcmBuffers>;
 
 namespace {
 
@@ -198,7 +196,7 @@ MapResult Icm::solve(const PairwiseModel& model) const {
 
 MapResult Icm::solve(const PairwiseModel& model, Workspace& workspace) const {
   detail::check_initial(options_.start, options_.initial, model.cardinalities());
-  return run_icm(detail::PairwiseLocal(model), options_, workspace.buffers_.get());
+  return run_icm(detail::PairwiseLocal(model), options_, &detail::buffers_of(workspace));
 }
 
 MapResult Icm::solve(const FactorGraph& graph) const {

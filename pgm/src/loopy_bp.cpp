@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "detail/label_domains.hpp"
+#include "detail/workspace.hpp"
 
 namespace pgm {
 
@@ -299,6 +300,7 @@ struct detail::BpBuffers {
   std::vector<int> in, out;
   std::vector<double> prefix, suffix, c, tmp, la, lb;
   ResidualHeap heap;
+  detail::LabelSearch search;  // of the MAP decoding
 };
 
 namespace {
@@ -542,11 +544,16 @@ class PairwiseEngine {
     return lz;
   }
 
+  // The search state lives in the buffers (not taken over by the engine:
+  // only the decoding uses it).
   Assignment decode() const {
     const int n = m_.num_variables();
-    const std::vector<int> order = detail::breadth_first_order(n, [&](int v, auto&& f) {
-      for (const auto& inc : m_.incident(v)) f(inc.other);
-    });
+    detail::LabelSearch& search = buffers_.search;
+    detail::breadth_first_order(
+        n, [&](int v, auto&& f) {
+          for (const auto& inc : m_.incident(v)) f(inc.other);
+        },
+        search.order, search.queued);
     const auto score = [&](int v, const Assignment& x, double* s) {
       const int k = m_.cardinality(v);
       const auto u = m_.unary(v);
@@ -565,8 +572,10 @@ class PairwiseEngine {
         ++t;
       }
     };
-    detail::LabelDomains domains(m_);
-    return detail::search_labelling(order, m_.cardinalities(), kmax_, domains, score, detail::search_budget(n)).labels;
+    search.domains.reset(m_);
+    return detail::search_labelling(search.order, m_.cardinalities(), kmax_, search.domains, score,
+                                    detail::search_budget(n), search)
+        .labels;
   }
 
  private:
@@ -1223,10 +1232,7 @@ MarginalResult pairwise_marginals(const PairwiseModel& m, const LoopyBpOptions& 
 
 }  // namespace
 
-LoopyBp::Workspace::Workspace() : buffers_(std::make_unique<detail::BpBuffers>()) {}
-LoopyBp::Workspace::~Workspace() = default;
-LoopyBp::Workspace::Workspace(Workspace&&) noexcept = default;
-LoopyBp::Workspace& LoopyBp::Workspace::operator=(Workspace&&) noexcept = default;
+template class SolverWorkspace<detail::BpBuffers>;
 
 MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model) const {
   Workspace workspace;
@@ -1249,7 +1255,7 @@ MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model, Workspace& w
     return r;
   }
   const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
-  MarginalResult r = pairwise_marginals(model, options_, maxp, *workspace.buffers_);
+  MarginalResult r = pairwise_marginals(model, options_, maxp, detail::buffers_of(workspace));
   r.seconds = seconds_since(t0);
   return r;
 }
@@ -1262,7 +1268,7 @@ MapResult LoopyBp::solve_map(const PairwiseModel& model, Workspace& workspace) c
     return r;
   }
   const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
-  PairwiseEngine en(model, maxp, options_.damping, options_.schedule == BpSchedule::kParallel, *workspace.buffers_);
+  PairwiseEngine en(model, maxp, options_.damping, options_.schedule == BpSchedule::kParallel, detail::buffers_of(workspace));
   MapResult r;
   iterate(en, control(options_), r);
   r.assignment = en.decode();

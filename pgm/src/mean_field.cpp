@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "detail/label_domains.hpp"
+#include "detail/workspace.hpp"
 
 namespace pgm {
 
@@ -17,11 +18,36 @@ namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
+// The labels of entry `index` of f's table (first scope variable fastest).
+void labels_of(const Factor& f, std::size_t index, std::vector<int>& labels) {
+  labels.resize(static_cast<std::size_t>(f.arity()));
+  for (std::size_t p = 0; p < labels.size(); ++p) {
+    const auto k = static_cast<std::size_t>(f.cardinalities()[p]);
+    labels[p] = static_cast<int>(index % k);
+    index /= k;
+  }
+}
+
+}  // namespace
+
+// Everything a solve allocates besides its result, kept by MeanField::Workspace.
+struct detail::MeanFieldBuffers {
+  std::vector<Eigen::ArrayXd> q;
+  std::vector<double> logit, old, acc;
+  std::vector<int> labels;
+};
+
+template class SolverWorkspace<detail::MeanFieldBuffers>;
+
+namespace {
+
+using Buffers = detail::MeanFieldBuffers;
+
 // Adds to `out[a]` the expectation of f's log-potential over the other scope
 // variables under q, with variable at `position` fixed to a. Entries of zero
 // weight are skipped, so 0 * (-inf) never arises.
 void expected_log_potential(const Factor& f, int position, const std::vector<Eigen::ArrayXd>& q,
-                            std::vector<double>& out) {
+                            std::vector<double>& out, Buffers& b) {
   const auto& t = f.log_table();
   const int k = f.cardinalities()[static_cast<std::size_t>(position)];
   if (f.arity() == 1) {
@@ -42,9 +68,11 @@ void expected_log_potential(const Factor& f, int position, const std::vector<Eig
     }
     return;
   }
-  std::vector<double> acc(static_cast<std::size_t>(k), 0.0);
+  std::vector<double>& acc = b.acc;
+  acc.assign(static_cast<std::size_t>(k), 0.0);
+  std::vector<int>& labels = b.labels;
   for (std::size_t idx = 0; idx < f.size(); ++idx) {
-    const std::vector<int> labels = f.labels_of(idx);
+    labels_of(f, idx, labels);
     double w = 1.0;
     for (int p = 0; p < f.arity() && w > 0.0; ++p) {
       if (p != position) w *= q[static_cast<std::size_t>(f.scope()[static_cast<std::size_t>(p)])][labels[static_cast<std::size_t>(p)]];
@@ -54,17 +82,18 @@ void expected_log_potential(const Factor& f, int position, const std::vector<Eig
   for (int a = 0; a < k; ++a) out[static_cast<std::size_t>(a)] += acc[static_cast<std::size_t>(a)];
 }
 
-// E_q[log psi_f] and the belief of f under the factorised q.
-double factor_expectation(const Factor& f, const std::vector<Eigen::ArrayXd>& q, Eigen::ArrayXd& belief) {
-  belief.resize(static_cast<Eigen::Index>(f.size()));
+// E_q[log psi_f] and, when `belief` is given, the belief of f under the
+// factorised q (f.size() entries).
+double factor_expectation(const Factor& f, const std::vector<Eigen::ArrayXd>& q, double* belief, Buffers& b) {
   double s = 0.0;
+  std::vector<int>& labels = b.labels;
   for (std::size_t idx = 0; idx < f.size(); ++idx) {
-    const std::vector<int> labels = f.labels_of(idx);
+    labels_of(f, idx, labels);
     double w = 1.0;
     for (int p = 0; p < f.arity(); ++p) {
       w *= q[static_cast<std::size_t>(f.scope()[static_cast<std::size_t>(p)])][labels[static_cast<std::size_t>(p)]];
     }
-    belief[static_cast<Eigen::Index>(idx)] = w;
+    if (belief) belief[idx] = w;
     if (w > 0.0) s += w * f.log_table()[static_cast<Eigen::Index>(idx)];
   }
   return s;
@@ -72,22 +101,21 @@ double factor_expectation(const Factor& f, const std::vector<Eigen::ArrayXd>& q,
 
 struct Fit {
   RunStats stats;
-  std::vector<Eigen::ArrayXd> q;
   double elbo = 0.0;  // L(q), set by best_fit
 };
 
-// Coordinate ascent from q0 (empty: the start of o.init). A sweep in which
-// some variable had every label ruled out by its neighbours does not count as
-// converged.
-Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd> q0 = {}) {
+// Coordinate ascent on q, from q as given (`given`) or from the start of
+// o.init. A sweep in which some variable had every label ruled out by its
+// neighbours does not count as converged.
+Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd>& q, bool given,
+        Buffers& b) {
   const auto start = std::chrono::steady_clock::now();
   const int n = graph.num_variables();
   Fit fit;
-  fit.q.resize(static_cast<std::size_t>(n));
   const auto k_max = static_cast<std::size_t>(std::max(1, graph.max_cardinality()));
-  std::vector<double> logit(k_max);
-  const bool given = !q0.empty();
-  if (given) fit.q = std::move(q0);
+  std::vector<double>& logit = b.logit;
+  logit.resize(k_max);
+  if (!given) q.resize(static_cast<std::size_t>(n));
 
   auto set_softmax = [&](Eigen::ArrayXd& qv, int k) {
     const double top = *std::max_element(logit.begin(), logit.begin() + k);
@@ -103,29 +131,30 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen
 
   for (int v = 0; v < n && !given; ++v) {
     const int k = graph.cardinality(v);
-    auto& qv = fit.q[static_cast<std::size_t>(v)];
+    auto& qv = q[static_cast<std::size_t>(v)];
     qv = Eigen::ArrayXd::Constant(k, 1.0 / k);
     if (o.init == MeanField::Init::kUnary) {
       std::fill(logit.begin(), logit.begin() + k, 0.0);
       for (const FactorSlot& slot : graph.factors_of(v)) {
         const Factor& f = graph.factor(slot.factor);
-        if (f.arity() == 1) expected_log_potential(f, 0, fit.q, logit);
+        if (f.arity() == 1) expected_log_potential(f, 0, q, logit, b);
       }
       set_softmax(qv, k);
     }
   }
 
-  Eigen::ArrayXd old;
+  b.old.resize(k_max);
   for (int iter = 1; iter <= o.max_iterations; ++iter) {
     double change = 0.0;
     bool stuck = false;
     for (int v = 0; v < n; ++v) {
       const int k = graph.cardinality(v);
-      auto& qv = fit.q[static_cast<std::size_t>(v)];
+      auto& qv = q[static_cast<std::size_t>(v)];
       std::fill(logit.begin(), logit.begin() + k, 0.0);
       for (const FactorSlot& slot : graph.factors_of(v)) {
-        expected_log_potential(graph.factor(slot.factor), slot.position, fit.q, logit);
+        expected_log_potential(graph.factor(slot.factor), slot.position, q, logit, b);
       }
+      Eigen::Map<Eigen::ArrayXd> old(b.old.data(), k);
       old = qv;
       if (!set_softmax(qv, k)) {
         stuck = true;
@@ -149,12 +178,17 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen
 
 // L(q) (the bound on log Z) and, when `beliefs` is given, the factor beliefs.
 double evidence_lower_bound(const FactorGraph& graph, const std::vector<Eigen::ArrayXd>& q,
-                            std::vector<Eigen::ArrayXd>* beliefs) {
+                            std::vector<Eigen::ArrayXd>* beliefs, Buffers& b) {
   double elbo = 0.0;
-  Eigen::ArrayXd scratch;
   if (beliefs) beliefs->resize(static_cast<std::size_t>(graph.num_factors()));
   for (int k = 0; k < graph.num_factors(); ++k) {
-    elbo += factor_expectation(graph.factor(k), q, beliefs ? (*beliefs)[static_cast<std::size_t>(k)] : scratch);
+    double* belief = nullptr;
+    if (beliefs) {
+      auto& out = (*beliefs)[static_cast<std::size_t>(k)];
+      out.resize(static_cast<Eigen::Index>(graph.factor(k).size()));
+      belief = out.data();
+    }
+    elbo += factor_expectation(graph.factor(k), q, belief, b);
   }
   for (const auto& qv : q) {
     for (Eigen::Index a = 0; a < qv.size(); ++a) {
@@ -164,15 +198,15 @@ double evidence_lower_bound(const FactorGraph& graph, const std::vector<Eigen::A
   return elbo;
 }
 
-// The fit of o.init; when its q puts mass on a zero potential (L = -inf), a
-// second fit from a point mass on a labelling of non-zero probability (found
-// by search with propagation of the zeros, unary log-potentials as the
-// preference), which keeps L finite throughout. When neither is finite the
-// run failed: converged = false and L = -inf.
-Fit best_fit(const FactorGraph& graph, const MeanField::Options& o) {
+// The fit of o.init, q in b.q; when its q puts mass on a zero potential
+// (L = -inf), a second fit from a point mass on a labelling of non-zero
+// probability (found by search with propagation of the zeros, unary
+// log-potentials as the preference), which keeps L finite throughout. When
+// neither is finite the run failed: converged = false and L = -inf.
+Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) {
   const auto start = std::chrono::steady_clock::now();
-  Fit f = fit(graph, o);
-  f.elbo = evidence_lower_bound(graph, f.q, nullptr);
+  Fit f = fit(graph, o, b.q, false, b);
+  f.elbo = evidence_lower_bound(graph, b.q, nullptr, b);
   if (f.elbo == kNegInf) {
     detail::LabelDomains domains(graph);
     const int n = graph.num_variables();
@@ -198,11 +232,12 @@ Fit best_fit(const FactorGraph& graph, const MeanField::Options& o) {
         q0[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(graph.cardinality(v));
         q0[static_cast<std::size_t>(v)][start_labels.labels[static_cast<std::size_t>(v)]] = 1.0;
       }
-      Fit g = fit(graph, o, std::move(q0));
-      g.elbo = evidence_lower_bound(graph, g.q, nullptr);
+      Fit g = fit(graph, o, q0, true, b);
+      g.elbo = evidence_lower_bound(graph, q0, nullptr, b);
       if (g.elbo > f.elbo) {
         g.stats.iterations += f.stats.iterations;
-        f = std::move(g);
+        f = g;
+        b.q.swap(q0);
       }
     }
   }
@@ -238,26 +273,38 @@ void MeanField::Options::validate() const {
 MeanField::MeanField(Options options) : options_(std::move(options)) { options_.validate(); }
 
 MapResult MeanField::solve_map(const FactorGraph& graph) const {
-  Fit f = best_fit(graph, options_);
+  Workspace workspace;
+  return solve_map(graph, workspace);
+}
+
+MarginalResult MeanField::solve_marginals(const FactorGraph& graph) const {
+  Workspace workspace;
+  return solve_marginals(graph, workspace);
+}
+
+MapResult MeanField::solve_map(const FactorGraph& graph, Workspace& workspace) const {
+  detail::MeanFieldBuffers& b = detail::buffers_of(workspace);
+  const Fit f = best_fit(graph, options_, b);
   MapResult r;
   static_cast<RunStats&>(r) = f.stats;
-  r.assignment.resize(f.q.size());
-  for (std::size_t v = 0; v < f.q.size(); ++v) {
+  r.assignment.resize(b.q.size());
+  for (std::size_t v = 0; v < b.q.size(); ++v) {
     Eigen::Index best = 0;
-    f.q[v].maxCoeff(&best);
+    b.q[v].maxCoeff(&best);
     r.assignment[v] = static_cast<int>(best);
   }
   r.energy = graph.energy(r.assignment);
   return r;
 }
 
-MarginalResult MeanField::solve_marginals(const FactorGraph& graph) const {
+MarginalResult MeanField::solve_marginals(const FactorGraph& graph, Workspace& workspace) const {
   const auto start = std::chrono::steady_clock::now();
-  Fit f = best_fit(graph, options_);
+  detail::MeanFieldBuffers& b = detail::buffers_of(workspace);
+  const Fit f = best_fit(graph, options_, b);
   MarginalResult r;
   static_cast<RunStats&>(r) = f.stats;
-  r.log_z = evidence_lower_bound(graph, f.q, &r.factor_beliefs);
-  r.variable_beliefs = std::move(f.q);
+  r.log_z = evidence_lower_bound(graph, b.q, &r.factor_beliefs, b);
+  r.variable_beliefs = b.q;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

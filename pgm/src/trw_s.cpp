@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "detail/pairwise_energy.hpp"
+#include "detail/workspace.hpp"
 #include "pgm/pairwise_model.hpp"
 
 namespace pgm {
@@ -156,10 +157,7 @@ struct detail::TrwSBuffers {
   std::vector<std::int64_t> first;
 };
 
-TrwS::Workspace::Workspace() : buffers_(std::make_unique<detail::TrwSBuffers>()) {}
-TrwS::Workspace::~Workspace() = default;
-TrwS::Workspace::Workspace(Workspace&&) noexcept = default;
-TrwS::Workspace& TrwS::Workspace::operator=(Workspace&&) noexcept = default;
+template class SolverWorkspace<detail::TrwSBuffers>;
 
 void TrwS::Options::validate() const {
   if (max_iterations < 1) {
@@ -186,7 +184,7 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
 
 MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   const auto start = std::chrono::steady_clock::now();
-  detail::TrwSBuffers& buffers = *workspace.buffers_;
+  detail::TrwSBuffers& buffers = detail::buffers_of(workspace);
   // Each table once: a pass reads it from either endpoint. (Keeping the
   // transposes too, as the model does, doubles what the passes read and made
   // iterations at K = 5 take 10 to 15 % longer.)

@@ -27,6 +27,7 @@ class AlphaBetaSwap : public MoveMakingSolver {
   std::string name() const override { return "alpha-beta-swap"; }
   GraphCutResult run(const FactorGraph& graph) const override;
   GraphCutResult run(const PairwiseModel& model) const override;
+  GraphCutResult run(const PairwiseModel& model, Workspace& workspace) const override;
 };
 
 }  // namespace pgm

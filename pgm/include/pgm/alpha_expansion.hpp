@@ -29,6 +29,7 @@ class AlphaExpansion : public MoveMakingSolver {
   std::string name() const override { return "alpha-expansion"; }
   GraphCutResult run(const FactorGraph& graph) const override;
   GraphCutResult run(const PairwiseModel& model) const override;
+  GraphCutResult run(const PairwiseModel& model, Workspace& workspace) const override;
 };
 
 }  // namespace pgm

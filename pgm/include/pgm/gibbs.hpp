@@ -25,11 +25,25 @@
 
 #include "pgm/inference.hpp"
 #include "pgm/map_marginal_solver.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
+namespace detail {
+struct GibbsBuffers;
+}  // namespace detail
+
+/// A Gibbs object is not changed by solving: one object may solve on several
+/// threads at once.
 class Gibbs : public MapMarginalSolver {
  public:
+  /// The buffers of a run (the state, the best state, the conditionals and,
+  /// for solve_map, the sample counts), kept from one solve to the next: once
+  /// they have grown to a graph's size, a solve given this workspace
+  /// allocates only its result (see pgm/workspace.hpp). One workspace per
+  /// thread.
+  using Workspace = SolverWorkspace<detail::GibbsBuffers>;
+
   struct Options {
     /// Seed of the pseudo-random generator (64-bit Mersenne twister).
     std::uint64_t seed = 0;
@@ -60,12 +74,14 @@ class Gibbs : public MapMarginalSolver {
   MapResult solve_map(const FactorGraph& graph) const override;
   /// Sample estimates of variable and factor marginals; log_z is empty.
   MarginalResult solve_marginals(const FactorGraph& graph) const override;
+  /// The same with the buffers of `workspace`; equal results.
+  MapResult solve_map(const FactorGraph& graph, Workspace& workspace) const;
+  MarginalResult solve_marginals(const FactorGraph& graph, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 
  private:
-  struct Run;
-  Run sample(const FactorGraph& graph) const;
+  void sample(const FactorGraph& graph, detail::GibbsBuffers& run) const;
 
   Options options_;
 };

@@ -1,8 +1,10 @@
 #pragma once
 // Exact MAP for binary pairwise models with submodular terms by one s-t
-// minimum cut (Kolmogorov & Zabih 2004) on Boost.Graph's
-// boykov_kolmogorov_max_flow. Also the shared vocabulary of the move-making
-// algorithms built on cuts (AlphaExpansion, AlphaBetaSwap).
+// minimum cut (Kolmogorov & Zabih 2004), with the max-flow algorithm of
+// Boykov & Kolmogorov 2004 (run step for step as Boost.Graph's
+// boykov_kolmogorov_max_flow runs it, on a graph the solver keeps). Also the
+// shared vocabulary of the move-making algorithms built on cuts
+// (AlphaExpansion, AlphaBetaSwap).
 //
 // Submodularity. A pairwise energy term E(x_i, x_j) of two binary variables
 // is submodular when E(0,0) + E(1,1) <= E(0,1) + E(1,0) (energy = minus
@@ -31,6 +33,7 @@
 #include <utility>
 
 #include "pgm/inference.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
@@ -43,6 +46,11 @@ enum class NonSubmodular {
 std::string to_string(NonSubmodular t);  // "truncate" | "reject"
 /// Parses a name printed by to_string; throws OptionsError listing the names.
 NonSubmodular parse_non_submodular(std::string_view name);
+
+namespace detail {
+struct GraphCutBuffers;
+struct MoveMakingBuffers;
+}  // namespace detail
 
 /// Options of the move-making solvers (AlphaExpansion, AlphaBetaSwap).
 struct MoveMakingOptions {
@@ -76,16 +84,28 @@ struct GraphCutResult : MapResult {
 /// moves. Result: iterations = sweeps, converged = a sweep changed nothing.
 /// Throws ModelError on factors of arity above two, or on a non-submodular
 /// move under NonSubmodular::kReject.
+/// A solver object is not changed by solving: one object may solve on several
+/// threads at once.
 class MoveMakingSolver : public MapSolver {
  public:
   using Options = MoveMakingOptions;
 
+  /// The buffers of a pairwise solve (energy tables, the labellings, the cut
+  /// and its max-flow graph), kept from one solve to the next and shared by
+  /// both move makers: once they have grown to a model's size, a solve given
+  /// this workspace allocates only its result (see pgm/workspace.hpp). One
+  /// workspace per thread.
+  using Workspace = SolverWorkspace<detail::MoveMakingBuffers>;
+
   MapResult solve(const FactorGraph& graph) const override { return run(graph); }
   /// The same without conversion.
   MapResult solve(const PairwiseModel& model) const override { return run(model); }
+  /// The same with the buffers of `workspace`; equal results.
+  MapResult solve(const PairwiseModel& model, Workspace& workspace) const { return run(model, workspace); }
   /// As solve(), with the truncation report.
   virtual GraphCutResult run(const FactorGraph& graph) const = 0;
   virtual GraphCutResult run(const PairwiseModel& model) const = 0;
+  virtual GraphCutResult run(const PairwiseModel& model, Workspace& workspace) const = 0;
 
   const Options& options() const { return options_; }
 
@@ -96,8 +116,16 @@ class MoveMakingSolver : public MapSolver {
   Options options_;
 };
 
+/// A GraphCut object is not changed by solving: one object may solve on
+/// several threads at once.
 class GraphCut : public MapSolver {
  public:
+  /// The buffers of a solve (energy tables, the cut and its max-flow graph),
+  /// kept from one solve to the next: once they have grown to a model's size,
+  /// a solve given this workspace allocates only its result (see
+  /// pgm/workspace.hpp). One workspace per thread.
+  using Workspace = SolverWorkspace<detail::GraphCutBuffers>;
+
   struct Options {
     /// Treatment of non-submodular pairwise terms: refused by default, since
     /// a truncated cut is no longer exact (see the top of this file).
@@ -120,9 +148,12 @@ class GraphCut : public MapSolver {
   MapResult solve(const FactorGraph& graph) const override { return run(graph); }
   /// The same without conversion.
   MapResult solve(const PairwiseModel& model) const override { return run(model); }
+  /// The same with the buffers of `workspace`; equal results.
+  MapResult solve(const PairwiseModel& model, Workspace& workspace) const { return run(model, workspace); }
   /// As solve(), with the truncation report.
   GraphCutResult run(const FactorGraph& graph) const;
   GraphCutResult run(const PairwiseModel& model) const;
+  GraphCutResult run(const PairwiseModel& model, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 

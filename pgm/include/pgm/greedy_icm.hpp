@@ -11,6 +11,7 @@
 #include "pgm/icm.hpp"
 #include "pgm/inference.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
@@ -30,9 +31,21 @@ struct GreedyIcmOptions {
   void validate() const;
 };
 
+namespace detail {
+struct GreedyIcmBuffers;
+}  // namespace detail
+
+/// A GreedyIcm object is not changed by solving: one object may solve on
+/// several threads at once.
 class GreedyIcm : public MapSolver {
  public:
   using Options = GreedyIcmOptions;
+
+  /// The buffers of a pairwise solve (labels, gains, targets, scores), kept
+  /// from one solve to the next: once they have grown to a model's size, a
+  /// solve given this workspace allocates only its result (see
+  /// pgm/workspace.hpp). One workspace per thread.
+  using Workspace = SolverWorkspace<detail::GreedyIcmBuffers>;
 
   explicit GreedyIcm(Options options = {});
 
@@ -40,6 +53,8 @@ class GreedyIcm : public MapSolver {
   MapResult solve(const FactorGraph& graph) const override;
   /// The pairwise path without conversion.
   MapResult solve(const PairwiseModel& model) const override;
+  /// The same with the buffers of `workspace`; equal results.
+  MapResult solve(const PairwiseModel& model, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 

@@ -7,12 +7,12 @@
 // every single-variable change) or after max_sweeps.
 
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <string_view>
 
 #include "pgm/inference.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
@@ -72,17 +72,7 @@ class Icm : public MapSolver {
   /// model's size, a solve given this workspace allocates only its result. A
   /// solve writes into the workspace: one workspace per thread. Results do not
   /// depend on what the workspace held before.
-  class Workspace {
-   public:
-    Workspace();
-    ~Workspace();
-    Workspace(Workspace&&) noexcept;
-    Workspace& operator=(Workspace&&) noexcept;
-
-   private:
-    friend class Icm;
-    std::unique_ptr<detail::IcmBuffers> buffers_;
-  };
+  using Workspace = SolverWorkspace<detail::IcmBuffers>;
 
   explicit Icm(Options options = {});
 

@@ -32,7 +32,6 @@
 // an exact MAP even when several exist; on loopy graphs it is a consistent
 // assignment, not necessarily optimal.
 
-#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -40,6 +39,7 @@
 #include "pgm/inference.hpp"
 #include "pgm/map_marginal_solver.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
@@ -97,21 +97,11 @@ class LoopyBp : public MapMarginalSolver {
   /// The buffers of the pairwise fast path (messages, exp-tables, incidence
   /// arrays, cavities, the residual heap), kept from one solve to the next.
   /// Once they have grown to a model's size, a solve given this workspace
-  /// allocates only its result (and, for MAP, the decoding's search state),
-  /// instead of allocating and freeing every buffer per solve. A solve writes
+  /// allocates only its result, instead of allocating and freeing every buffer
+  /// per solve (the MAP decoding's search keeps its state here too). A solve writes
   /// into the workspace: one workspace per thread. Results do not depend on
   /// what the workspace held before.
-  class Workspace {
-   public:
-    Workspace();
-    ~Workspace();
-    Workspace(Workspace&&) noexcept;
-    Workspace& operator=(Workspace&&) noexcept;
-
-   private:
-    friend class LoopyBp;
-    std::unique_ptr<detail::BpBuffers> buffers_;
-  };
+  using Workspace = SolverWorkspace<detail::BpBuffers>;
 
   explicit LoopyBp(Options options = {});
 

@@ -28,11 +28,25 @@
 
 #include "pgm/inference.hpp"
 #include "pgm/map_marginal_solver.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
+namespace detail {
+struct MeanFieldBuffers;
+}  // namespace detail
+
+/// A MeanField object is not changed by solving: one object may solve on
+/// several threads at once.
 class MeanField : public MapMarginalSolver {
  public:
+  /// The buffers of a solve on a factor graph (q, the updates, the scratch of
+  /// the expectations), kept from one solve to the next: once they have grown
+  /// to a graph's size, a solve given this workspace allocates only its result
+  /// (see pgm/workspace.hpp), except for the restart of a run that ended on a
+  /// zero potential. One workspace per thread.
+  using Workspace = SolverWorkspace<detail::MeanFieldBuffers>;
+
   /// Starting point of q.
   enum class Init {
     kUnary,    // q_v proportional to exp(sum of v's unary log-potentials)
@@ -68,6 +82,9 @@ class MeanField : public MapMarginalSolver {
   MapResult solve_map(const FactorGraph& graph) const override;
   /// q as variable and factor beliefs; log_z = the evidence lower bound L(q).
   MarginalResult solve_marginals(const FactorGraph& graph) const override;
+  /// The same with the buffers of `workspace`; equal results.
+  MapResult solve_map(const FactorGraph& graph, Workspace& workspace) const;
+  MarginalResult solve_marginals(const FactorGraph& graph, Workspace& workspace) const;
 
   const Options& options() const { return options_; }
 

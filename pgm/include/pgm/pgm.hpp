@@ -40,3 +40,4 @@
 #include "pgm/training_summary.hpp"
 #include "pgm/trw_s.hpp"
 #include "pgm/uai_format.hpp"
+#include "pgm/workspace.hpp"

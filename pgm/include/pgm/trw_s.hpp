@@ -20,11 +20,11 @@
 // Zero potentials are replaced by a finite cost above the spread of all
 // finite energies (the bound stays valid; see graph_cut.hpp).
 
-#include <memory>
 #include <string>
 
 #include "pgm/inference.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
@@ -42,17 +42,7 @@ class TrwS : public MapSolver {
   /// a solve given this workspace allocates only its result. A solve writes
   /// into the workspace: one workspace per thread. Results do not depend on
   /// what the workspace held before.
-  class Workspace {
-   public:
-    Workspace();
-    ~Workspace();
-    Workspace(Workspace&&) noexcept;
-    Workspace& operator=(Workspace&&) noexcept;
-
-   private:
-    friend class TrwS;
-    std::unique_ptr<detail::TrwSBuffers> buffers_;
-  };
+  using Workspace = SolverWorkspace<detail::TrwSBuffers>;
 
   struct Options {
     /// Maximum number of iterations (one forward and one backward pass each).

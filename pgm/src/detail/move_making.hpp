@@ -28,17 +28,40 @@ struct MoveChoice {
   int one = -1;
 };
 
+/// Everything a move-making solve allocates besides its result, kept by
+/// MoveMakingSolver::Workspace.
+struct MoveMakingBuffers {
+  PairwiseEnergy energy;
+  std::vector<int> x, node, labels, candidate;
+  std::vector<MoveChoice> choice;
+  BinaryCut cut;
+};
+
+/// The moves on `model` in the buffers of `b`, which it keeps for its
+/// lifetime.
 class MoveMaker {
  public:
-  MoveMaker(const PairwiseModel& model, NonSubmodular policy, GraphCutResult& result)
+  MoveMaker(const PairwiseModel& model, NonSubmodular policy, GraphCutResult& result, MoveMakingBuffers& b)
       : model_(model),
-        energy_(model),
+        energy_(b.energy),
         policy_(policy),
         result_(result),
-        x_(energy_.unary_argmin()),
-        current_(energy_.finite_energy(x_)),
-        node_(static_cast<std::size_t>(model.num_variables()), -1),
-        choice_(node_.size()) {}
+        x_(b.x),
+        node_(b.node),
+        choice_(b.choice),
+        labels_(b.labels),
+        candidate_(b.candidate),
+        cut_(b.cut) {
+    energy_.assign(model);
+    energy_.unary_argmin(x_);
+    current_ = energy_.finite_energy(x_);
+    node_.assign(static_cast<std::size_t>(model.num_variables()), -1);
+    choice_.assign(node_.size(), MoveChoice{});
+    // Moves differ in size; the largest possible one is reserved at once so
+    // that a workspace serves every model of this size whatever its content.
+    cut_.reserve(model.num_variables(), model.num_edges());
+    labels_.reserve(node_.size());
+  }
 
   const PairwiseModel& model() const { return model_; }
   const std::vector<int>& labelling() const { return x_; }
@@ -61,7 +84,8 @@ class MoveMaker {
       node_[vi] = choice_[vi].zero >= 0 ? num_nodes++ : -1;
     }
     if (num_nodes == 0) return false;
-    BinaryCut cut(num_nodes);
+    BinaryCut& cut = cut_;
+    cut.reset(num_nodes);
     for (int v = 0; v < n; ++v) {
       const auto vi = static_cast<std::size_t>(v);
       if (node_[vi] >= 0) cut.add_unary(node_[vi], energy_.unary(v)[choice_[vi].zero], energy_.unary(v)[choice_[vi].one]);
@@ -115,15 +139,16 @@ class MoveMaker {
 
  private:
   const PairwiseModel& model_;
-  PairwiseEnergy energy_;
+  PairwiseEnergy& energy_;
   NonSubmodular policy_;
   GraphCutResult& result_;
-  std::vector<int> x_;
-  double current_;
-  std::vector<int> node_;
-  std::vector<MoveChoice> choice_;
-  std::vector<int> labels_;
-  std::vector<int> candidate_;
+  std::vector<int>& x_;
+  double current_ = 0.0;
+  std::vector<int>& node_;
+  std::vector<MoveChoice>& choice_;
+  std::vector<int>& labels_;
+  std::vector<int>& candidate_;
+  BinaryCut& cut_;
 };
 
 /// Sweeps from the unary minimum of `model` until one takes no move, at most
@@ -131,10 +156,11 @@ class MoveMaker {
 /// whether any was taken. Result: iterations = sweeps, converged = a sweep
 /// took nothing, energy of the true model.
 template <class Sweep>
-GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptions& options, Sweep&& sweep) {
+GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptions& options, Sweep&& sweep,
+                               MoveMakingBuffers& buffers) {
   const auto start = std::chrono::steady_clock::now();
   GraphCutResult result;
-  MoveMaker maker(model, options.non_submodular, result);
+  MoveMaker maker(model, options.non_submodular, result, buffers);
   for (int s = 1; s <= options.max_sweeps; ++s) {
     const double sweep_start = maker.energy();
     const bool improved = sweep(maker);
@@ -146,10 +172,17 @@ GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptio
     }
     if (options.callback && !options.callback({s, result.last_change, model.energy(maker.labelling())})) break;
   }
-  result.assignment = std::move(maker.labelling());
+  result.assignment.assign(maker.labelling().begin(), maker.labelling().end());
   result.energy = model.energy(result.assignment);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+/// The same with buffers of its own.
+template <class Sweep>
+GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptions& options, Sweep&& sweep) {
+  MoveMakingBuffers buffers;
+  return run_move_sweeps(model, options, std::forward<Sweep>(sweep), buffers);
 }
 
 /// run_move_sweeps on `graph` flattened for `method` (seconds include the
