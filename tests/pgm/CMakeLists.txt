@@ -2,6 +2,7 @@ ca_add_test(NAME pgm_factor_graph_test SOURCES factor_graph_test.cpp LIBS pgm::p
 ca_add_test(NAME pgm_pairwise_model_test SOURCES pairwise_model_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_map_solver_test SOURCES map_solver_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_workspace_test SOURCES workspace_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_workspace_allocation_test SOURCES workspace_allocation_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_graph_cut_test SOURCES graph_cut_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_alpha_expansion_test SOURCES alpha_expansion_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_alpha_beta_swap_test SOURCES alpha_beta_swap_test.cpp LIBS pgm::pgm)

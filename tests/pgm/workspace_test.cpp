@@ -1,6 +1,7 @@
-// Solves with a reused workspace (LoopyBp, TrwS, Icm) give exactly what
-// solves without one give, over a run of models of different sizes, label
-// counts and zero potentials, and with different options on one workspace.
+// Solves with a reused workspace (LoopyBp, TrwS, Icm, GreedyIcm, GraphCut,
+// AlphaExpansion, AlphaBetaSwap, MeanField, Gibbs) give exactly what solves
+// without one give, over a run of models of different sizes, label counts and
+// zero potentials, and with different options on one workspace.
 
 #include <cmath>
 #include <cstdint>
@@ -12,8 +13,15 @@
 
 #include <gtest/gtest.h>
 
+#include "pgm/alpha_beta_swap.hpp"
+#include "pgm/alpha_expansion.hpp"
+#include "pgm/factor_graph.hpp"
+#include "pgm/gibbs.hpp"
+#include "pgm/graph_cut.hpp"
+#include "pgm/greedy_icm.hpp"
 #include "pgm/icm.hpp"
 #include "pgm/loopy_bp.hpp"
+#include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
 #include "pgm/trw_s.hpp"
 
@@ -81,13 +89,23 @@ std::vector<PairwiseModel> model_run() {
   return r;
 }
 
+// Equal, or both NaN (Gibbs reports no change).
+bool same_value(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
 void expect_same(const MapResult& a, const MapResult& b) {
   EXPECT_EQ(a.assignment, b.assignment);
   EXPECT_EQ(a.energy, b.energy);
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_EQ(a.converged, b.converged);
-  EXPECT_EQ(a.last_change, b.last_change);
+  EXPECT_PRED2(same_value, a.last_change, b.last_change);
   EXPECT_EQ(a.lower_bound, b.lower_bound);
+}
+
+void expect_same(const GraphCutResult& a, const GraphCutResult& b) {
+  expect_same(static_cast<const MapResult&>(a), static_cast<const MapResult&>(b));
+  EXPECT_EQ(a.truncated_terms, b.truncated_terms);
+  EXPECT_EQ(a.max_truncation, b.max_truncation);
+  EXPECT_EQ(a.cuts, b.cuts);
 }
 
 void expect_same(const MarginalResult& a, const MarginalResult& b) {
@@ -102,7 +120,7 @@ void expect_same(const MarginalResult& a, const MarginalResult& b) {
   EXPECT_EQ(a.log_z, b.log_z);
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_EQ(a.converged, b.converged);
-  EXPECT_EQ(a.last_change, b.last_change);
+  EXPECT_PRED2(same_value, a.last_change, b.last_change);
 }
 
 std::vector<LoopyBp::Options> bp_options() {
@@ -169,6 +187,182 @@ TEST(IcmWorkspace, GivesTheResultsOfSolvesWithoutOne) {
   // More variables than the stack buffers hold.
   const PairwiseModel big = grid_model(20, 20, 70, 9);
   expect_same(Icm().solve(big, ws), Icm().solve(big));
+}
+
+// Binary models for the graph cut: large, small, zeros, larger, the first again.
+std::vector<PairwiseModel> binary_model_run() {
+  std::vector<PairwiseModel> r;
+  r.push_back(grid_model(8, 9, 2, 11));
+  r.push_back(random_model(5, 6, 2, 0.0, 12));
+  r.push_back(random_model(30, 70, 2, 0.2, 13));
+  r.push_back(grid_model(12, 12, 2, 14));
+  r.push_back(grid_model(8, 9, 2, 11));
+  return r;
+}
+
+// A binary grid whose pairwise terms are all attractive (submodular).
+PairwiseModel attractive_grid(int rows, int cols, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  PairwiseModel m;
+  m.reset(std::vector<int>(static_cast<std::size_t>(rows * cols), 2));
+  for (int v = 0; v < rows * cols; ++v) {
+    for (double& x : m.mutable_unary(v)) x = nd(rng);
+  }
+  for (int v = 0; v + 1 < rows * cols; ++v) {
+    for (int u : {v + 1, v + cols}) {
+      if (u >= rows * cols || (u == v + 1 && (v + 1) % cols == 0)) continue;
+      const auto t = m.add_edge(v, u);
+      const double w = std::abs(nd(rng));
+      t[0] = w;
+      t[3] = w;
+    }
+  }
+  m.finalize();
+  return m;
+}
+
+TEST(GreedyIcmWorkspace, GivesTheResultsOfSolvesWithoutOne) {
+  const auto models = model_run();
+  GreedyIcm::Workspace ws;
+  std::vector<GreedyIcm::Options> options(2);
+  options[1].start = IcmStart::kRandom;
+  options[1].seed = 7;
+  options[1].max_steps = 5;
+  for (const GreedyIcm::Options& o : options) {
+    const GreedyIcm greedy(o);
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      SCOPED_TRACE("model " + std::to_string(k));
+      expect_same(greedy.solve(models[k], ws), greedy.solve(models[k]));
+    }
+  }
+}
+
+TEST(GraphCutWorkspace, GivesTheResultsOfSolvesWithoutOne) {
+  GraphCut::Workspace ws;
+  GraphCut::Options truncate;
+  truncate.non_submodular = NonSubmodular::kTruncate;
+  const GraphCut cut(truncate);
+  const auto models = binary_model_run();
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    SCOPED_TRACE("model " + std::to_string(k));
+    expect_same(cut.run(models[k], ws), cut.run(models[k]));
+    expect_same(cut.solve(models[k], ws), cut.solve(models[k]));
+  }
+  // Exact cuts (a lower bound) after truncated ones, and a refused model
+  // leaves the workspace usable.
+  const GraphCut exact;
+  const PairwiseModel attractive = attractive_grid(9, 7, 15);
+  expect_same(exact.run(attractive, ws), exact.run(attractive));
+  EXPECT_THROW(exact.run(models[2], ws), ModelError);
+  expect_same(exact.run(attractive, ws), exact.run(attractive));
+}
+
+template <class Solver>
+void expect_move_maker_reuse() {
+  const auto models = model_run();
+  typename Solver::Workspace ws;
+  for (int sweeps : {1, 100}) {
+    MoveMakingOptions o;
+    o.max_sweeps = sweeps;
+    const Solver solver(o);
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      SCOPED_TRACE("model " + std::to_string(k) + ", sweeps " + std::to_string(sweeps));
+      expect_same(solver.run(models[k], ws), solver.run(models[k]));
+      expect_same(solver.solve(models[k], ws), solver.solve(models[k]));
+    }
+  }
+}
+
+TEST(AlphaExpansionWorkspace, GivesTheResultsOfSolvesWithoutOne) { expect_move_maker_reuse<AlphaExpansion>(); }
+
+TEST(AlphaBetaSwapWorkspace, GivesTheResultsOfSolvesWithoutOne) { expect_move_maker_reuse<AlphaBetaSwap>(); }
+
+TEST(MoveMakingWorkspace, ServesBothMoveMakers) {
+  const auto models = model_run();
+  MoveMakingSolver::Workspace ws;
+  const AlphaExpansion expansion;
+  const AlphaBetaSwap swap;
+  for (const PairwiseModel& m : models) {
+    expect_same(expansion.run(m, ws), expansion.run(m));
+    expect_same(swap.run(m, ws), swap.run(m));
+  }
+}
+
+// The factor graphs of the model run, and one with a factor of three
+// variables and zeros (mean field's general path and restart).
+std::vector<FactorGraph> graph_run() {
+  std::vector<FactorGraph> r;
+  for (const PairwiseModel& m : model_run()) r.push_back(m.to_factor_graph());
+  FactorGraph g;
+  g.add_variables(4, 3);
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (int v = 0; v < 4; ++v) {
+    Eigen::ArrayXd u(3);
+    for (double& x : u) x = nd(rng);
+    g.add_unary(v, u);
+  }
+  Eigen::ArrayXd t(27);
+  for (int k = 0; k < 27; ++k) t[k] = k % 4 == 0 ? -std::numeric_limits<double>::infinity() : nd(rng);
+  g.add_factor({0, 1, 2}, t);
+  Eigen::MatrixXd p(3, 3);
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) p(a, b) = a == b ? 0.0 : -std::numeric_limits<double>::infinity();
+  }
+  g.add_pairwise(2, 3, p);
+  r.insert(r.begin() + 2, g);
+  return r;
+}
+
+TEST(MeanFieldWorkspace, GivesTheResultsOfSolvesWithoutOne) {
+  const auto graphs = graph_run();
+  MeanField::Workspace ws;
+  std::vector<MeanField::Options> options(2);
+  options[0].max_iterations = 50;
+  options[1].init = MeanField::Init::kUniform;
+  options[1].damping = 0.4;
+  options[1].max_iterations = 7;
+  for (const MeanField::Options& o : options) {
+    const MeanField mf(o);
+    for (std::size_t k = 0; k < graphs.size(); ++k) {
+      SCOPED_TRACE("graph " + std::to_string(k));
+      expect_same(mf.solve_marginals(graphs[k], ws), mf.solve_marginals(graphs[k]));
+      expect_same(mf.solve_map(graphs[k], ws), mf.solve_map(graphs[k]));
+    }
+  }
+}
+
+TEST(GibbsWorkspace, GivesTheResultsOfSolvesWithoutOne) {
+  const auto graphs = graph_run();
+  Gibbs::Workspace ws;
+  std::vector<Gibbs::Options> options(2);
+  options[0].burn_in = 5;
+  options[0].num_samples = 20;
+  options[1].seed = 3;
+  options[1].burn_in = 0;
+  options[1].num_samples = 9;
+  options[1].thinning = 2;
+  options[1].rao_blackwell = false;
+  for (const Gibbs::Options& o : options) {
+    const Gibbs gibbs(o);
+    for (std::size_t k = 0; k < graphs.size(); ++k) {
+      SCOPED_TRACE("graph " + std::to_string(k));
+      expect_same(gibbs.solve_marginals(graphs[k], ws), gibbs.solve_marginals(graphs[k]));
+      expect_same(gibbs.solve_map(graphs[k], ws), gibbs.solve_map(graphs[k]));
+    }
+  }
+}
+
+TEST(SolverWorkspace, IsUsableAfterBeingMovedFrom) {
+  const PairwiseModel m = grid_model(6, 5, 3, 31);
+  Icm::Workspace ws;
+  Icm::Workspace other = std::move(ws);
+  const Icm icm;
+  expect_same(icm.solve(m, ws), icm.solve(m));  // NOLINT(bugprone-use-after-move): documented as usable
+  expect_same(icm.solve(m, other), icm.solve(m));
+  ws = std::move(other);
+  expect_same(icm.solve(m, ws), icm.solve(m));
 }
 
 }  // namespace

@@ -1,0 +1,224 @@
+// A solve given a workspace that has already served a model of the same size
+// allocates nothing but its result: the heap allocations of the solve (counted
+// by this program's malloc, which operator new and Eigen's arrays both go
+// through) equal those of a copy of its result. A program of its own: the
+// counting malloc replaces the C library's for the whole process.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pgm/alpha_beta_swap.hpp"
+#include "pgm/alpha_expansion.hpp"
+#include "pgm/factor_graph.hpp"
+#include "pgm/gibbs.hpp"
+#include "pgm/graph_cut.hpp"
+#include "pgm/greedy_icm.hpp"
+#include "pgm/icm.hpp"
+#include "pgm/loopy_bp.hpp"
+#include "pgm/mean_field.hpp"
+#include "pgm/pairwise_model.hpp"
+#include "pgm/trw_s.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
+
+namespace {
+// Counting is on only while a measured call runs (single-threaded test).
+bool g_counting = false;
+long g_allocations = 0;
+
+void count() {
+  if (g_counting) ++g_allocations;
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  count();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  count();
+  return __libc_realloc(p, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  count();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  count();
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : 12;  // ENOMEM
+}
+}
+
+namespace pgm {
+namespace {
+
+template <class F>
+long allocations_of(F&& f) {
+  g_allocations = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  return g_allocations;
+}
+
+PairwiseModel grid_model(int rows, int cols, int labels, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  PairwiseModel m;
+  m.reset(std::vector<int>(static_cast<std::size_t>(rows * cols), labels));
+  for (int v = 0; v < rows * cols; ++v) {
+    for (double& x : m.mutable_unary(v)) x = nd(rng);
+  }
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const int v = r * cols + c;
+      if (c + 1 < cols) {
+        for (double& x : m.add_edge(v, v + 1)) x = nd(rng);
+      }
+      if (r + 1 < rows) {
+        for (double& x : m.add_edge(v + cols, v)) x = nd(rng);
+      }
+    }
+  }
+  m.finalize();
+  return m;
+}
+
+struct Counts {
+  long solve = 0;   // allocations of the second solve
+  long result = 0;  // allocations of a copy of its result
+};
+
+// Solves `first` (to grow a workspace), then counts the allocations of solving
+// `second` and those of copying its result.
+template <class Solve>
+Counts count_second_solve(const Solve& solve, const auto& first, const auto& second) {
+  (void)solve(first);
+  decltype(solve(second)) result;
+  Counts c;
+  c.solve = allocations_of([&] { result = solve(second); });
+  std::vector<decltype(result)> copies;
+  copies.reserve(1);
+  c.result = allocations_of([&] { copies.push_back(result); });
+  return c;
+}
+
+// `second` has the size of `first` and other content.
+template <class Solve>
+void expect_only_the_result_allocated(const Solve& solve, const auto& first, const auto& second) {
+  const Counts c = count_second_solve(solve, first, second);
+  EXPECT_GT(c.result, 0);
+  EXPECT_EQ(c.solve, c.result);
+}
+
+class WorkspaceAllocation : public ::testing::Test {
+ protected:
+  const PairwiseModel a_ = grid_model(12, 10, 4, 1);
+  const PairwiseModel b_ = grid_model(12, 10, 4, 2);
+  const PairwiseModel binary_a_ = grid_model(12, 10, 2, 3);
+  const PairwiseModel binary_b_ = grid_model(12, 10, 2, 4);
+  const FactorGraph ga_ = a_.to_factor_graph();
+  const FactorGraph gb_ = b_.to_factor_graph();
+};
+
+TEST_F(WorkspaceAllocation, OfLoopyBpIsOnlyTheResult) {
+  for (BpSchedule s : {BpSchedule::kParallel, BpSchedule::kSequential, BpSchedule::kResidual}) {
+    SCOPED_TRACE(to_string(s));
+    LoopyBp::Options o;
+    o.schedule = s;
+    o.max_iterations = 20;
+    const LoopyBp bp(o);
+    LoopyBp::Workspace ws;
+    expect_only_the_result_allocated([&](const PairwiseModel& m) { return bp.solve_marginals(m, ws); }, a_, b_);
+    expect_only_the_result_allocated([&](const PairwiseModel& m) { return bp.solve_map(m, ws); }, a_, b_);
+  }
+}
+
+TEST_F(WorkspaceAllocation, OfTrwSIsOnlyTheResult) {
+  TrwS::Options o;
+  o.max_iterations = 10;
+  const TrwS trws(o);
+  TrwS::Workspace ws;
+  expect_only_the_result_allocated([&](const PairwiseModel& m) { return trws.solve(m, ws); }, a_, b_);
+}
+
+TEST_F(WorkspaceAllocation, OfIcmIsOnlyTheResult) {
+  Icm::Options o;
+  o.order = IcmOrder::kRandom;
+  o.restarts = 2;
+  for (const Icm& icm : {Icm(), Icm(o)}) {
+    Icm::Workspace ws;
+    expect_only_the_result_allocated([&](const PairwiseModel& m) { return icm.solve(m, ws); }, a_, b_);
+  }
+}
+
+TEST_F(WorkspaceAllocation, OfGreedyIcmIsOnlyTheResult) {
+  const GreedyIcm greedy;
+  GreedyIcm::Workspace ws;
+  expect_only_the_result_allocated([&](const PairwiseModel& m) { return greedy.solve(m, ws); }, a_, b_);
+}
+
+TEST_F(WorkspaceAllocation, OfGraphCutIsOnlyTheResult) {
+  GraphCut::Options o;
+  o.non_submodular = NonSubmodular::kTruncate;
+  const GraphCut cut(o);
+  GraphCut::Workspace ws;
+  expect_only_the_result_allocated([&](const PairwiseModel& m) { return cut.run(m, ws); }, binary_a_, binary_b_);
+}
+
+TEST_F(WorkspaceAllocation, OfAlphaExpansionIsOnlyTheResult) {
+  const AlphaExpansion expansion;
+  AlphaExpansion::Workspace ws;
+  expect_only_the_result_allocated([&](const PairwiseModel& m) { return expansion.run(m, ws); }, a_, b_);
+}
+
+TEST_F(WorkspaceAllocation, OfAlphaBetaSwapIsOnlyTheResult) {
+  const AlphaBetaSwap swap;
+  AlphaBetaSwap::Workspace ws;
+  expect_only_the_result_allocated([&](const PairwiseModel& m) { return swap.run(m, ws); }, a_, b_);
+}
+
+TEST_F(WorkspaceAllocation, OfMeanFieldIsOnlyTheResult) {
+  MeanField::Options o;
+  o.max_iterations = 20;
+  const MeanField mf(o);
+  MeanField::Workspace ws;
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return mf.solve_map(g, ws); }, ga_, gb_);
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return mf.solve_marginals(g, ws); }, ga_, gb_);
+}
+
+TEST_F(WorkspaceAllocation, OfGibbsIsOnlyTheResult) {
+  Gibbs::Options o;
+  o.burn_in = 5;
+  o.num_samples = 10;
+  const Gibbs gibbs(o);
+  Gibbs::Workspace ws;
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return gibbs.solve_map(g, ws); }, ga_, gb_);
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return gibbs.solve_marginals(g, ws); }, ga_, gb_);
+}
+
+// The counter sees the buffers of a solve without a workspace.
+TEST_F(WorkspaceAllocation, CountsTheBuffersOfASolveWithoutOne) {
+  const GreedyIcm greedy;
+  const Counts c = count_second_solve([&](const PairwiseModel& m) { return greedy.solve(m); }, a_, b_);
+  EXPECT_GT(c.solve, c.result);
+}
+
+}  // namespace
+}  // namespace pgm
