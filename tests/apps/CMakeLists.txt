@@ -81,7 +81,7 @@ endif()
 if(TARGET anchoring_app)
   add_test(NAME anchoring_app_replay_page_draws_the_anchors_of_a_frame_in_chromium
            COMMAND ${CMAKE_COMMAND} -DANCHORING=$<TARGET_FILE:anchoring_app> -DDEMO=${PROJECT_SOURCE_DIR}/data/demo
-                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/replay -DFRAME=40
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/replay -DFRAME=40 -DVIEW_FRAME=32
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser.cmake)
   set_tests_properties(anchoring_app_replay_page_draws_the_anchors_of_a_frame_in_chromium PROPERTIES
                        SKIP_REGULAR_EXPRESSION "SKIP:")
