@@ -100,6 +100,7 @@ window.onerror = function (message, source, line) {
       <div><i class="swatch" style="background:rgba(170,170,170,0.55);border-color:#777"></i>untracked, no verdict</div>
       <div><i class="swatch" style="background:#fff;border:1.5px dashed #444"></i>dashed outline: untracked</div>
       <div><i class="swatch" style="background:#fff;border:3px solid #000"></i>selected anchor</div>
+      <div><i class="swatch" style="background:rgba(170,170,170,0.33);border-color:rgba(119,119,119,0.6)"></i>faded: out of view</div>
       <div><i class="swatch" style="height:3px;background:rgba(110,110,110,0.6)"></i>context edge (scene graph)</div>
       <div><i class="swatch" style="background:rgba(255,200,0,0.35)"></i>camera field of view</div>
       <div><i class="swatch" style="background:#e8dcc0"></i>table</div>
