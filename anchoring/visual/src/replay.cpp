@@ -754,6 +754,159 @@ bool in_triangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen
   return !(negative && positive);
 }
 
+// The drawing of the PNG: the page's colours, label placement, axes and
+// scale bar (kPageTail), in cairo.
+enum class Verdict { kCorrect, kWrong, kArtifact, kTracked, kUntracked };
+
+Verdict verdict(const ReplayAnchor& a) {
+  if (a.artifact) return Verdict::kArtifact;
+  if (!a.truth.empty() && !a.label.empty()) return a.truth == a.label ? Verdict::kCorrect : Verdict::kWrong;
+  return a.tracked ? Verdict::kTracked : Verdict::kUntracked;
+}
+
+struct Colour {
+  double r, g, b, fill_alpha;
+};
+
+// Indexed by Verdict.
+constexpr Colour kColours[] = {{44 / 255.0, 160 / 255.0, 44 / 255.0, 0.55},
+                               {214 / 255.0, 39 / 255.0, 40 / 255.0, 0.6},
+                               {148 / 255.0, 103 / 255.0, 189 / 255.0, 0.55},
+                               {31 / 255.0, 119 / 255.0, 180 / 255.0, 0.55},
+                               {119 / 255.0, 119 / 255.0, 119 / 255.0, 0.4}};
+
+const Colour& colour(Verdict v) { return kColours[static_cast<int>(v)]; }
+
+std::string label_text(const ReplayAnchor& a) {
+  std::string t = a.symbol + (a.label.empty() ? "" : ": " + a.label);
+  const Verdict v = verdict(a);
+  if (v == Verdict::kWrong) t += " \u2260 " + a.truth;
+  if (v == Verdict::kArtifact) t += " (artifact)";
+  return t;
+}
+
+struct Rect {
+  double x, y, w, h;
+};
+
+bool overlaps(const Rect& a, const Rect& b) {
+  return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
+}
+
+bool overlaps_any(const Rect& r, const std::vector<Rect>& list) {
+  return std::any_of(list.begin(), list.end(), [&](const Rect& q) { return overlaps(r, q); });
+}
+
+struct PlacedLabel {
+  std::size_t anchor;  // index into the frame's anchors
+  Rect rect;
+  bool leader;  // drawn away from the box, with a leader line
+};
+
+// Greedy placement (docs/anchoring/replay.md): anchors by priority (wrong,
+// artifact, the others, untracked last; ties by id) try 8 places on rings
+// around their screen box, nearest ring first; a place must stay inside the
+// image and overlap no placed label and no reserved area, and one covering no
+// box is preferred. Anchors without a free place get no label.
+std::vector<PlacedLabel> place_labels(const std::vector<ReplayAnchor>& anchors, const std::vector<Rect>& boxes,
+                                      const std::vector<double>& widths, const std::vector<Rect>& reserved, int width,
+                                      int height) {
+  constexpr double kLabelH = 15;
+  constexpr double kRings[] = {3, 12, 26, 44, 68, 96};
+  auto priority = [&](std::size_t i) {
+    switch (verdict(anchors[i])) {
+      case Verdict::kWrong: return 0;
+      case Verdict::kArtifact: return 1;
+      case Verdict::kUntracked: return 3;
+      default: return 2;
+    }
+  };
+  std::vector<std::size_t> order(anchors.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
+    if (priority(p) != priority(q)) return priority(p) < priority(q);
+    return anchors[p].id < anchors[q].id;
+  });
+  std::vector<Rect> taken = reserved;
+  std::vector<PlacedLabel> placed;
+  for (const std::size_t i : order) {
+    const Rect& b = boxes[i];
+    const double w = widths[i], h = kLabelH, cx = b.x + b.w / 2, cy = b.y + b.h / 2;
+    bool found = false;
+    for (int pass = 0; pass < 2 && !found; ++pass) {
+      for (std::size_t ring = 0; ring < std::size(kRings) && !found; ++ring) {
+        const double d = kRings[ring];
+        const double x0 = b.x, y0 = b.y, x1 = b.x + b.w, y1 = b.y + b.h;
+        const double places[8][2] = {{x1 + d, y0 - d - h}, {x1 + d, cy - h / 2}, {cx - w / 2, y0 - d - h},
+                                     {x0 - d - w, y0 - d - h}, {x0 - d - w, cy - h / 2}, {x0 - d - w, y1 + d},
+                                     {cx - w / 2, y1 + d}, {x1 + d, y1 + d}};
+        for (const auto& p : places) {
+          const Rect r{std::round(p[0]), std::round(p[1]), w, h};
+          if (r.x < 0 || r.y < 0 || r.x + r.w > width || r.y + r.h > height) continue;
+          if (overlaps_any(r, taken)) continue;
+          if (pass == 0 && overlaps_any(r, boxes)) continue;
+          taken.push_back(r);
+          placed.push_back({i, r, ring > 0});
+          found = true;
+          break;
+        }
+      }
+    }
+  }
+  return placed;
+}
+
+void arrow(cairo_t* cr, double x0, double y0, double x1, double y1) {
+  const double angle = std::atan2(y1 - y0, x1 - x0);
+  cairo_move_to(cr, x0, y0);
+  cairo_line_to(cr, x1, y1);
+  cairo_stroke(cr);
+  cairo_move_to(cr, x1, y1);
+  cairo_line_to(cr, x1 - 8 * std::cos(angle - 0.4), y1 - 8 * std::sin(angle - 0.4));
+  cairo_line_to(cr, x1 - 8 * std::cos(angle + 0.4), y1 - 8 * std::sin(angle + 0.4));
+  cairo_close_path(cr);
+  cairo_fill(cr);
+}
+
+// Map axes (bottom left) and a scale bar in metres (bottom right); returns
+// the areas they take.
+std::vector<Rect> draw_axes_and_scale(cairo_t* cr, int width, int height, double scale) {
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  cairo_set_source_rgb(cr, 0.13, 0.13, 0.13);
+  cairo_set_line_width(cr, 1.5);
+  const Rect axes{6, height - 66.0, 68, 60};
+  const double ax = axes.x + 12, ay = axes.y + axes.h - 12;
+  arrow(cr, ax, ay, ax + 40, ay);
+  arrow(cr, ax, ay, ax, ay - 40);
+  cairo_move_to(cr, ax + 44, ay + 4);
+  cairo_show_text(cr, "x");
+  cairo_move_to(cr, ax - 3, ay - 44);
+  cairo_show_text(cr, "y");
+  double metres = 0.01;
+  for (const double step : {0.01, 0.02, 0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0}) {
+    if (step <= 110 / scale) metres = step;
+  }
+  const double len = metres * scale;
+  const double sx1 = width - 12, sx0 = sx1 - len, sy = height - 14;
+  cairo_rectangle(cr, sx0 - 6, sy - 22, len + 12, 30);
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.8);
+  cairo_fill(cr);
+  cairo_set_source_rgb(cr, 0.13, 0.13, 0.13);
+  cairo_move_to(cr, sx0, sy - 5);
+  cairo_line_to(cr, sx0, sy);
+  cairo_line_to(cr, sx1, sy);
+  cairo_line_to(cr, sx1, sy - 5);
+  cairo_stroke(cr);
+  char text[32];
+  std::snprintf(text, sizeof text, "%g m", metres);
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, text, &e);
+  cairo_move_to(cr, (sx0 + sx1) / 2 - e.x_advance / 2, sy - 9);
+  cairo_show_text(cr, text);
+  return {axes, Rect{std::floor(sx0 - 6), sy - 22, std::ceil(len + 12), 30}};
+}
+
 }  // namespace
 
 void ReplayOptions::validate() const {
@@ -922,8 +1075,10 @@ void ReplayRecorder::write_png(const std::filesystem::path& path) const {
 }
 
 void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, int size) {
+  // The same view, colours and label placement as the page (kPageTail).
   double minx = 1e300, miny = 1e300, maxx = -1e300, maxy = -1e300;
   auto grow = [&](const Eigen::Vector2d& p) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return;
     minx = std::min(minx, p.x());
     maxx = std::max(maxx, p.x());
     miny = std::min(miny, p.y());
@@ -932,13 +1087,14 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
   for (const auto& p : f.table) grow(p);
   for (const auto& a : f.anchors)
     for (const auto& c : a.corners) grow(c);
-  grow(f.camera);
-  const double margin = 0.3;
+  if (minx > maxx) grow(f.camera);
+  if (minx > maxx) minx = -1, miny = -1, maxx = 1, maxy = 1;
+  const double margin = 0.25;
   minx -= margin, miny -= margin, maxx += margin, maxy += margin;
   const double w = maxx - minx, h = maxy - miny;
   const double scale = size / std::max(w, h);
-  const int width = std::max(1, static_cast<int>(std::ceil(w * scale)));
-  const int height = std::max(1, static_cast<int>(std::ceil(h * scale)));
+  const int width = std::max(64, static_cast<int>(std::ceil(w * scale)));
+  const int height = std::max(64, static_cast<int>(std::ceil(h * scale)));
   cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
   cairo_t* cr = cairo_create(surface);
   auto X = [&](const Eigen::Vector2d& p) { return (p.x() - minx) * scale; };
@@ -969,17 +1125,26 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
   cairo_set_source_rgba(cr, 200 / 255.0, 150 / 255.0, 0, 0.8);
   cairo_set_line_width(cr, 1);
   cairo_stroke(cr);
-  cairo_arc(cr, X(f.camera), Y(f.camera), 5, 0, 2 * M_PI);
-  cairo_set_source_rgb(cr, 0.75, 0.5, 0);
-  cairo_fill(cr);
+  {
+    const double cx = X(f.camera), cy = Y(f.camera);
+    const bool outside = !(cx >= 0 && cx <= width && cy >= 0 && cy <= height);
+    cairo_arc(cr, std::clamp(cx, 8.0, width - 8.0), std::clamp(cy, 8.0, height - 8.0), 5, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, 0.75, 0.5, 0);
+    if (outside) {
+      cairo_set_line_width(cr, 2);
+      cairo_stroke(cr);
+    } else {
+      cairo_fill(cr);
+    }
+  }
   std::unordered_map<AnchorId, Eigen::Vector2d> centre;
   for (const auto& a : f.anchors) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (const auto& p : a.corners) c += p / 4.0;
     centre[a.id] = c;
   }
-  cairo_set_source_rgb(cr, 0xd6 / 255.0, 0x27 / 255.0, 0x28 / 255.0);
-  cairo_set_line_width(cr, 1.5);
+  cairo_set_source_rgba(cr, 110 / 255.0, 110 / 255.0, 110 / 255.0, 0.45);
+  cairo_set_line_width(cr, 1);
   for (const auto& [a, b] : f.edges) {
     const auto ia = centre.find(a), ib = centre.find(b);
     if (ia == centre.end() || ib == centre.end()) continue;
@@ -987,29 +1152,85 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
     cairo_line_to(cr, X(ib->second), Y(ib->second));
     cairo_stroke(cr);
   }
+  int counts[3] = {0, 0, 0};  // correct, wrong, artifact
+  std::vector<Rect> boxes;
+  for (const auto& a : f.anchors) {
+    const Verdict v = verdict(a);
+    if (v == Verdict::kCorrect) ++counts[0];
+    if (v == Verdict::kWrong) ++counts[1];
+    if (v == Verdict::kArtifact) ++counts[2];
+    const Colour& c = colour(v);
+    const double alpha = a.in_view ? 1.0 : 0.6;
+    polygon(a.corners);
+    cairo_set_source_rgba(cr, c.r, c.g, c.b, c.fill_alpha * alpha);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
+    cairo_set_line_width(cr, 1.5);
+    const double dash[] = {4.0, 3.0};
+    cairo_set_dash(cr, dash, a.tracked ? 0 : 2, 0);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    Rect r{1e300, 1e300, -1e300, -1e300};
+    for (const auto& p : a.corners) {
+      r.x = std::min(r.x, X(p));
+      r.y = std::min(r.y, Y(p));
+      r.w = std::max(r.w, X(p));
+      r.h = std::max(r.h, Y(p));
+    }
+    r.w -= r.x;
+    r.h -= r.y;
+    boxes.push_back(r);
+  }
+  std::vector<Rect> reserved = draw_axes_and_scale(cr, width, height, scale);
+  reserved.push_back(Rect{0, 0, static_cast<double>(width), 24});  // the caption
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 12);
+  std::vector<std::string> texts;
+  std::vector<double> widths;
   for (const auto& a : f.anchors) {
-    polygon(a.corners);
-    if (a.tracked) cairo_set_source_rgba(cr, 31 / 255.0, 119 / 255.0, 180 / 255.0, 0.55);
-    else cairo_set_source_rgba(cr, 170 / 255.0, 170 / 255.0, 170 / 255.0, 0.55);
-    cairo_fill_preserve(cr);
-    if (a.tracked) cairo_set_source_rgb(cr, 31 / 255.0, 119 / 255.0, 180 / 255.0);
-    else cairo_set_source_rgb(cr, 0.47, 0.47, 0.47);
-    cairo_set_line_width(cr, 1.5);
-    cairo_stroke(cr);
-    const Eigen::Vector2d& c = centre[a.id];
-    cairo_set_source_rgb(cr, 0.07, 0.07, 0.07);
-    cairo_move_to(cr, X(c) + 6, Y(c) - 6);
-    const std::string text = a.symbol + (a.label.empty() ? "" : ": " + a.label);
-    cairo_show_text(cr, text.c_str());
+    texts.push_back(label_text(a));
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, texts.back().c_str(), &e);
+    widths.push_back(std::ceil(e.x_advance) + 6);
   }
-  char caption[160];
+  const std::vector<PlacedLabel> labels = place_labels(f.anchors, boxes, widths, reserved, width, height);
+  for (const PlacedLabel& l : labels) {
+    const Rect& r = l.rect;
+    const Rect& b = boxes[l.anchor];
+    if (l.leader) {
+      const double px = std::clamp(r.x + r.w / 2, b.x, b.x + b.w), py = std::clamp(r.y + r.h / 2, b.y, b.y + b.h);
+      cairo_move_to(cr, px, py);
+      cairo_line_to(cr, std::clamp(px, r.x, r.x + r.w), std::clamp(py, r.y, r.y + r.h));
+      cairo_set_source_rgba(cr, 40 / 255.0, 40 / 255.0, 40 / 255.0, 0.7);
+      cairo_set_line_width(cr, 1);
+      cairo_stroke(cr);
+    }
+    cairo_rectangle(cr, r.x, r.y, r.w, r.h);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
+    cairo_fill(cr);
+    const Colour& c = colour(verdict(f.anchors[l.anchor]));
+    cairo_rectangle(cr, r.x + 0.5, r.y + 0.5, r.w - 1, r.h - 1);
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.07, 0.07, 0.07);
+    cairo_move_to(cr, r.x + 3, r.y + 11.5);
+    cairo_show_text(cr, texts[l.anchor].c_str());
+  }
+  const bool has_truth = std::any_of(f.anchors.begin(), f.anchors.end(),
+                                     [](const ReplayAnchor& a) { return !a.truth.empty() || a.artifact; });
+  char caption[256];
   std::snprintf(caption, sizeof caption, "frame %lld, t = %.1f s, %zu anchors, %zu context edges",
                 static_cast<long long>(f.frame), f.stamp, f.anchors.size(), f.edges.size());
+  std::string text = caption;
+  if (has_truth) {
+    std::snprintf(caption, sizeof caption, "; labels %d correct, %d wrong, %d artifacts", counts[0], counts[1],
+                  counts[2]);
+    text += caption;
+  }
+  if (labels.size() < f.anchors.size()) text += "; " + std::to_string(f.anchors.size() - labels.size()) + " labels without room";
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_move_to(cr, 8, 18);
-  cairo_show_text(cr, caption);
+  cairo_show_text(cr, text.c_str());
   write_png_atomically(surface, cr, path);
 }
 

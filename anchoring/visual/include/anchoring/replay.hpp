@@ -140,7 +140,8 @@ class ReplayRecorder {
   std::unordered_map<AnchorId, Truth> truth_of_anchor_;
 };
 
-/// Draws one frame into a PNG file of `size` pixels (longer side) with cairo.
+/// Draws one frame into a PNG file of `size` pixels (longer side) with cairo:
+/// the page's view, colours, label placement, axes and scale bar.
 void write_replay_png(const ReplayFrame& frame, const std::filesystem::path& path, int size = 900);
 
 }  // namespace anchoring
