@@ -4,7 +4,8 @@
 # exist at that frame according to the event log (Discover/Find up to the
 # frame, minus Destroy); places labels inside the canvas that never overlap,
 # each drawn anchor having a placed label or being listed as hidden; lists
-# the frame's events; that the toggles change what is drawn (edges=0: no
+# the frame's events; that a selected anchor's details are shown and its
+# label placed first; that the toggles change what is drawn (edges=0: no
 # edge, labels=0: no label, outofview=0: only the anchors in view); that
 # keys step the frames (right, left, Home, End); that the replay data carries
 # the recording's truth; and that a screenshot is a non-empty PNG.
@@ -266,6 +267,17 @@ string(REGEX MATCHALL "<li data-anchor=\"-?[0-9]+\" data-kind=\"[a-z]+\"" items 
 list(LENGTH items listed)
 if(NOT listed EQUAL frame_events)
   message(FATAL_ERROR "frame ${FRAME}: the event panel lists ${listed} events, the event log has ${frame_events}")
+endif()
+
+# A selected anchor: its details shown, its label placed first.
+list(GET drawn_ids -1 selected)
+open_page("frame=${FRAME}&select=${selected}" dom)
+if(NOT dom MATCHES "<div id=\"details\">[^<]*\\(anchor #${selected}\\)")
+  message(FATAL_ERROR "select=${selected}: the details of the anchor are not shown")
+endif()
+element("${dom}" labels labels_selected)
+if(NOT labels_selected MATCHES "^${selected} ")
+  message(FATAL_ERROR "select=${selected}: the selected anchor's label is not placed first (${labels_selected})")
 endif()
 
 # 2. Toggles.
