@@ -8,7 +8,8 @@
 # label placed first; that the toggles change what is drawn (edges=0: no
 # edge, labels=0: no label, outofview=0: only the anchors in view); that
 # keys step the frames (right, left, Home, End); that the replay data carries
-# the recording's truth; and that a screenshot is a non-empty PNG.
+# the recording's truth and, with --replay-stride 7, every event of the log;
+# and that a screenshot is a non-empty PNG.
 # Inputs: -DANCHORING=<program> -DDEMO=<data/demo> -DDIR=<work dir> -DFRAME=<n>
 # -DVIEW_FRAME=<n, a frame with anchors in and out of view> [-DCHROMIUM=<browser>]
 file(REMOVE_RECURSE ${DIR})
@@ -130,6 +131,31 @@ list(LENGTH view_all n_view_all)
 if(n_in_view EQUAL 0 OR n_in_view EQUAL n_view_all)
   message(FATAL_ERROR "frame ${VIEW_FRAME}: ${n_in_view} of ${n_view_all} anchors in view; choose a frame with some "
                       "anchors in view and some out of view for VIEW_FRAME")
+endif()
+
+# With --replay-stride 7 every event of the log is listed with some recorded
+# frame (the skipped frames' with the next one, the last frame's too).
+execute_process(COMMAND ${ANCHORING} run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/stride --replay
+                        --replay-stride 7 --progress-every 0
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "anchoring run --replay --replay-stride 7 failed (${rc}): ${out} ${err}")
+endif()
+file(READ ${DIR}/stride/replay.html stride_page)
+string(REGEX MATCH "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>" found "${stride_page}")
+set(stride_json "${CMAKE_MATCH_1}")
+string(JSON stride_frames LENGTH "${stride_json}" frames)
+math(EXPR last_stride "${stride_frames} - 1")
+set(stride_events 0)
+foreach(i RANGE ${last_stride})
+  string(JSON n LENGTH "${stride_json}" frames ${i} events)
+  math(EXPR stride_events "${stride_events} + ${n}")
+endforeach()
+string(JSON stride_last GET "${stride_json}" frames ${last_stride} frame)
+list(LENGTH lines logged_events)
+if(NOT stride_events EQUAL logged_events OR NOT stride_last EQUAL last_frame)
+  message(FATAL_ERROR "--replay-stride 7: ${stride_events} events in ${stride_frames} frames up to frame ${stride_last}, "
+                      "the event log has ${logged_events} up to frame ${last_frame}")
 endif()
 
 if(NOT CHROMIUM)
@@ -337,4 +363,5 @@ endif()
 
 message("frame ${FRAME}: the page drew the ${expected_count} anchors of the event log (${drawn_ids}), ${edges} edges, "
         "${placed} labels without overlap (${hidden_count} hidden), ${listed} events; frame ${VIEW_FRAME}: "
-        "${n_in_view} of ${n_view_all} anchors in view; toggles, keys and a screenshot (${shot_size} bytes) checked")
+        "${n_in_view} of ${n_view_all} anchors in view; all ${logged_events} events in the ${stride_frames} frames of "
+        "stride 7; toggles, keys and a screenshot (${shot_size} bytes) checked")
