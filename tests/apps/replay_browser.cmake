@@ -165,8 +165,11 @@ if(NOT CHROMIUM)
   message("SKIP: no chromium found; the replay page was written but not opened in a browser")
   return()
 endif()
+# A fresh profile per start: a browser that still holds the previous one
+# while it exits would make the next start fail (profile in use).
+string(RANDOM LENGTH 8 profile_tag)
 set(chromium_flags --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update
-                   --disable-sync --no-first-run --user-data-dir=${DIR}/profile --virtual-time-budget=3000)
+                   --disable-sync --no-first-run --virtual-time-budget=3000)
 set(dump_count 0)
 
 # Opens the page at #FRAGMENT and sets `out` to its DOM after the scripts ran;
@@ -174,8 +177,10 @@ set(dump_count 0)
 function(open_page fragment out)
   math(EXPR n "${dump_count} + 1")
   set(dump_count ${n} PARENT_SCOPE)
-  execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --dump-dom "file://${DIR}/out/replay.html#${fragment}"
+  execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --user-data-dir=${DIR}/profile-${profile_tag}-${n}
+                          --dump-dom "file://${DIR}/out/replay.html#${fragment}"
                   RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 120)
+  file(REMOVE_RECURSE ${DIR}/profile-${profile_tag}-${n})
   if(NOT rc EQUAL 0 OR dom STREQUAL "")
     if(n EQUAL 1)
       message("SKIP: chromium could not be started (${rc}): ${err}")
@@ -349,9 +354,11 @@ endforeach()
 
 # 4. A screenshot.
 file(REMOVE ${DIR}/screenshot.png)
-execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --hide-scrollbars --window-size=1320,900
+execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --user-data-dir=${DIR}/profile-${profile_tag}-shot
+                        --hide-scrollbars --window-size=1320,900
                         --screenshot=${DIR}/screenshot.png "file://${DIR}/out/replay.html#frame=${FRAME}"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+file(REMOVE_RECURSE ${DIR}/profile-${profile_tag}-shot)
 if(NOT rc EQUAL 0 OR NOT EXISTS ${DIR}/screenshot.png)
   message(FATAL_ERROR "chromium --screenshot failed (${rc}): ${err}")
 endif()
