@@ -1,8 +1,9 @@
 #pragma once
 // The visual replay of an anchoring run (the paper's Figs. 1 and 5): per
-// frame, a top view of the table polygon, every anchor's oriented box
-// coloured as tracked or untracked with its CRF label, the context edges of
-// the scene graph and the camera's field of view.
+// frame, a top view of the table polygon, every anchor's oriented box with
+// its CRF label (coloured as correct, wrong or artifact where the recording
+// has truth, as tracked or untracked otherwise), the context edges of the
+// scene graph and the camera's field of view.
 //
 // Usage: one ReplayRecorder per run; after AnchoringSystem::process() of each
 // frame call add(index, frame, result, system.world()), after each fluent
