@@ -1,9 +1,10 @@
 // Solving one model again and again in a plain loop, as a program that
 // re-solves its model every frame does: the 100 x 100 grid with K = 5 labels
-// of bench_models.hpp, flattened once, then one solve per benchmark
-// iteration, each with buffers of its own (reuse:0, what solve(model) does)
-// or with one workspace kept across the loop (reuse:1; LoopyBp::Workspace,
-// TrwS::Workspace, Icm::Workspace).
+// of bench_models.hpp (K = 2 for the graph cut), flattened once (and, for the
+// methods that solve factor graphs, kept as a FactorGraph), then one solve
+// per benchmark iteration, each with buffers of its own (reuse:0, what
+// solve(model) does) or with one workspace kept across the loop (reuse:1; the
+// solver's Workspace).
 // Both clocks are reported: Time is the wall clock, CPU the process CPU time
 // (user + system). Counters per solve: sys_ms (system CPU time, getrusage
 // ru_stime) and page_faults (ru_minflt), the cost of buffers that the C
@@ -17,14 +18,25 @@
 // earlier ones have already adapted.
 // Methods: 0 loopy BP (sum-product, sequential, 10 sweeps), 1 loopy BP MAP
 // (max-product, sequential, 10 sweeps, decoding), 2 TRW-S (10 iterations),
-// 3 ICM (from the unary maximum).
+// 3 ICM (from the unary maximum), 4 greedy ICM, 5 graph cut (K = 2,
+// truncating), 6 alpha-expansion and 7 alpha-beta swap (2 sweeps each),
+// 8 mean field (10 sweeps, marginals), 9 Gibbs (10 sweeps, marginals).
+// BM_RepeatedSolveScene: the same methods (graph cut on K = 2) on a
+// scene-graph-sized model, 20 variables, K = 9, 60 random edges
+// (bench::scene_graph_crf), 2000 solves per case.
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include "bench_models.hpp"
+#include "pgm/alpha_beta_swap.hpp"
+#include "pgm/alpha_expansion.hpp"
+#include "pgm/gibbs.hpp"
+#include "pgm/graph_cut.hpp"
+#include "pgm/greedy_icm.hpp"
 #include "pgm/icm.hpp"
 #include "pgm/loopy_bp.hpp"
+#include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
 #include "pgm/trw_s.hpp"
 
@@ -43,24 +55,70 @@ Usage usage() {
   return {static_cast<double>(u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_stime.tv_usec), u.ru_minflt};
 }
 
-void BM_RepeatedSolveGrid100(benchmark::State& state) {
-  const int method = static_cast<int>(state.range(0));
-  const bool reuse = state.range(1) != 0;
-  const PairwiseModel m = PairwiseModel::from(bench::grid(100, 100, 5, 3));
-  LoopyBp::Options bo;
-  bo.schedule = BpSchedule::kSequential;
-  bo.tolerance = 0.0;
-  bo.max_iterations = 10;
-  const LoopyBp bp(bo);
-  TrwS::Options to;
-  to.tolerance = 0.0;
-  to.max_iterations = 10;
-  const TrwS trws(to);
+LoopyBp::Options bp_options() {
+  LoopyBp::Options o;
+  o.schedule = BpSchedule::kSequential;
+  o.tolerance = 0.0;
+  o.max_iterations = 10;
+  return o;
+}
+
+TrwS::Options trws_options() {
+  TrwS::Options o;
+  o.tolerance = 0.0;
+  o.max_iterations = 10;
+  return o;
+}
+
+GraphCut::Options cut_options() {
+  GraphCut::Options o;
+  o.non_submodular = NonSubmodular::kTruncate;
+  return o;
+}
+
+MoveMakingOptions move_options() {
+  MoveMakingOptions o;
+  o.max_sweeps = 2;
+  return o;
+}
+
+MeanField::Options mean_field_options() {
+  MeanField::Options o;
+  o.tolerance = 0.0;
+  o.max_iterations = 10;
+  return o;
+}
+
+Gibbs::Options gibbs_options() {
+  Gibbs::Options o;
+  o.burn_in = 0;
+  o.num_samples = 10;
+  return o;
+}
+
+// The solvers of the methods above with one workspace each.
+struct Solvers {
+  const LoopyBp bp{bp_options()};
+  const TrwS trws{trws_options()};
   const Icm icm;
+  const GreedyIcm greedy;
+  const GraphCut cut{cut_options()};
+  const AlphaExpansion expansion{move_options()};
+  const AlphaBetaSwap swap{move_options()};
+  const MeanField mean_field{mean_field_options()};
+  const Gibbs gibbs{gibbs_options()};
   LoopyBp::Workspace bp_ws;
   TrwS::Workspace trws_ws;
   Icm::Workspace icm_ws;
-  const auto solve = [&] {
+  GreedyIcm::Workspace greedy_ws;
+  GraphCut::Workspace cut_ws;
+  MoveMakingSolver::Workspace move_ws;
+  MeanField::Workspace mean_field_ws;
+  Gibbs::Workspace gibbs_ws;
+
+  // `m` and `g` are the model as PairwiseModel and FactorGraph, `binary` the
+  // model of the graph cut.
+  void solve(int method, bool reuse, const PairwiseModel& m, const FactorGraph& g, const PairwiseModel& binary) {
     switch (method) {
       case 0:
         benchmark::DoNotOptimize(reuse ? bp.solve_marginals(m, bp_ws).log_z : bp.solve_marginals(m).log_z);
@@ -71,22 +129,67 @@ void BM_RepeatedSolveGrid100(benchmark::State& state) {
       case 2:
         benchmark::DoNotOptimize(reuse ? trws.solve(m, trws_ws).energy : trws.solve(m).energy);
         break;
-      default:
+      case 3:
         benchmark::DoNotOptimize(reuse ? icm.solve(m, icm_ws).energy : icm.solve(m).energy);
         break;
+      case 4:
+        benchmark::DoNotOptimize(reuse ? greedy.solve(m, greedy_ws).energy : greedy.solve(m).energy);
+        break;
+      case 5:
+        benchmark::DoNotOptimize(reuse ? cut.solve(binary, cut_ws).energy : cut.solve(binary).energy);
+        break;
+      case 6:
+        benchmark::DoNotOptimize(reuse ? expansion.solve(m, move_ws).energy : expansion.solve(m).energy);
+        break;
+      case 7:
+        benchmark::DoNotOptimize(reuse ? swap.solve(m, move_ws).energy : swap.solve(m).energy);
+        break;
+      case 8:
+        benchmark::DoNotOptimize(reuse ? mean_field.solve_marginals(g, mean_field_ws).log_z
+                                       : mean_field.solve_marginals(g).log_z);
+        break;
+      default:
+        benchmark::DoNotOptimize(reuse ? gibbs.solve_marginals(g, gibbs_ws).iterations
+                                       : gibbs.solve_marginals(g).iterations);
+        break;
     }
-  };
+  }
+};
+
+void run_loop(benchmark::State& state, const PairwiseModel& m, const FactorGraph& g, const PairwiseModel& binary) {
+  const int method = static_cast<int>(state.range(0));
+  const bool reuse = state.range(1) != 0;
+  Solvers solvers;
   const Usage u0 = usage();
-  for (auto _ : state) solve();
+  for (auto _ : state) solvers.solve(method, reuse, m, g, binary);
   const Usage u1 = usage();
   const auto n = static_cast<double>(state.iterations());
   state.counters["sys_ms"] = 1e3 * (u1.sys_seconds - u0.sys_seconds) / n;
   state.counters["page_faults"] = static_cast<double>(u1.minor_faults - u0.minor_faults) / n;
 }
+
+void BM_RepeatedSolveGrid100(benchmark::State& state) {
+  const FactorGraph g = bench::grid(100, 100, 5, 3);
+  const PairwiseModel m = PairwiseModel::from(g);
+  const PairwiseModel binary = PairwiseModel::from(bench::grid(100, 100, 2, 3));
+  run_loop(state, m, g, binary);
+}
 BENCHMARK(BM_RepeatedSolveGrid100)
     ->ArgNames({"method", "reuse"})
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 1}})
     ->Iterations(20)
     ->Unit(benchmark::kMillisecond);
+
+void BM_RepeatedSolveScene(benchmark::State& state) {
+  const FactorGraph g = bench::scene_graph_crf(5);
+  const PairwiseModel m = PairwiseModel::from(g);
+  const PairwiseModel binary = PairwiseModel::from(bench::random_graph(20, 60, 2, 5));
+  run_loop(state, m, g, binary);
+}
+BENCHMARK(BM_RepeatedSolveScene)
+    ->ArgNames({"method", "reuse"})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 1}})
+    ->Iterations(2000)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
