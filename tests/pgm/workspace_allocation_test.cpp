@@ -2,7 +2,9 @@
 // allocates nothing but its result: the heap allocations of the solve (counted
 // by this program's malloc, which operator new and Eigen's arrays both go
 // through) equal those of a copy of its result. A program of its own: the
-// counting malloc replaces the C library's for the whole process.
+// counting malloc replaces the C library's for the whole process (GNU C
+// library only, and not under AddressSanitizer, which has a malloc of its own;
+// elsewhere the tests are skipped).
 
 #include <cmath>
 #include <cstddef>
@@ -24,22 +26,32 @@
 #include "pgm/pairwise_model.hpp"
 #include "pgm/trw_s.hpp"
 
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-}
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PGM_TEST_ASAN 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(PGM_TEST_ASAN)
+#define PGM_TEST_COUNTS_MALLOC 1
+#endif
 
 namespace {
 // Counting is on only while a measured call runs (single-threaded test).
 bool g_counting = false;
 long g_allocations = 0;
 
-void count() {
+[[maybe_unused]] void count() {
   if (g_counting) ++g_allocations;
 }
 }  // namespace
+
+#ifdef PGM_TEST_COUNTS_MALLOC
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
 
 extern "C" {
 void* malloc(std::size_t size) {
@@ -64,6 +76,7 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   return *out ? 0 : 12;  // ENOMEM
 }
 }
+#endif
 
 namespace pgm {
 namespace {
@@ -129,6 +142,12 @@ void expect_only_the_result_allocated(const Solve& solve, const auto& first, con
 
 class WorkspaceAllocation : public ::testing::Test {
  protected:
+  void SetUp() override {
+#ifndef PGM_TEST_COUNTS_MALLOC
+    GTEST_SKIP() << "allocations are counted only with the GNU C library's malloc";
+#endif
+  }
+
   const PairwiseModel a_ = grid_model(12, 10, 4, 1);
   const PairwiseModel b_ = grid_model(12, 10, 4, 2);
   const PairwiseModel binary_a_ = grid_model(12, 10, 2, 3);
