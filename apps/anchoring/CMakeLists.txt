@@ -13,7 +13,6 @@ ca_set_warnings(anchoring_app)
 target_include_directories(anchoring_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_sources(anchoring_app PRIVATE blackboard_command.cpp)
 target_sources(anchoring_app PRIVATE evaluate_command.cpp)
-target_link_libraries(anchoring_app PRIVATE Cairo::Cairo)  # evaluate_command.cpp draws its figures with cairo
 target_sources(anchoring_app PRIVATE import_bag_command.cpp export_bag_command.cpp)  # ROS 1 bags
 target_link_libraries(anchoring_app PRIVATE anchoring::bag)
 target_sources(anchoring_app PRIVATE export_crfd_command.cpp)

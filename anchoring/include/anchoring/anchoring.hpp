@@ -39,9 +39,11 @@
 
 // evaluation (anchoring::evaluation)
 #include "anchoring/evaluation.hpp"
+#include "anchoring/evaluation_report.hpp"
 #include "anchoring/track_evaluation.hpp"
 #include "anchoring/training.hpp"
 
 // visual (anchoring::visual)
+#include "anchoring/evaluation_figures.hpp"
 #include "anchoring/png_file.hpp"
 #include "anchoring/replay.hpp"
