@@ -35,6 +35,8 @@ add_library(pgm
   src/evaluation.cpp
   src/icm.cpp
   src/greedy_icm.cpp
+  src/detail/lbp_pairwise_engine.cpp
+  src/detail/lbp_general_engine.cpp
   src/loopy_bp.cpp
   src/methods.cpp
   src/task.cpp
