@@ -22,4 +22,15 @@ struct OrientedBox {
   bool contains(const Eigen::Vector3d& p) const;
 };
 
+/// Volume (m^3) of the intersection of two boxes: the area of the overlap of
+/// their footprints (two rectangles in the x-y plane, each rotated by its own
+/// yaw; computed exactly by clipping one convex polygon against the other)
+/// times the overlap of their z intervals. Boxes that only touch, or have a
+/// side of length 0, intersect in 0. Symmetric in its arguments.
+double intersection_volume(const OrientedBox& a, const OrientedBox& b);
+
+/// Intersection over union of two boxes' volumes, in [0, 1]: 1 for two equal
+/// boxes of positive volume, 0 for disjoint ones and when both volumes are 0.
+double intersection_over_union(const OrientedBox& a, const OrientedBox& b);
+
 }  // namespace features
