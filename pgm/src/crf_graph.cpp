@@ -114,7 +114,7 @@ FactorGraph instantiate(const CrfModel& model, const CrfGraph& graph) {
     const CrfNode& node = graph.nodes[i];
     const NodeType& nt = model.node_type(node.type);
     x.resize(static_cast<std::size_t>(nt.num_effective_features()));
-    model.node_features(node.type, node.features, x);
+    model.node_features(node.type, node.features, node.confidence, x);
     Eigen::ArrayXd u(nt.num_classes());
     model.unary_scores(node.type, x, node.confidence, std::span<double>(u.data(), static_cast<std::size_t>(u.size())));
     fg.add_unary(static_cast<VarIndex>(i), std::move(u));
@@ -157,7 +157,7 @@ void PairwiseInstantiator::instantiate(const CrfGraph& graph, PairwiseModel& out
     const CrfNode& node = graph.nodes[i];
     const NodeType& nt = model.node_type(node.type);
     x_.resize(static_cast<std::size_t>(nt.num_effective_features()));
-    model.node_features(node.type, node.features, x_);
+    model.node_features(node.type, node.features, node.confidence, x_);
     model.unary_scores(node.type, x_, node.confidence, out.mutable_unary(static_cast<VarIndex>(i)));
   }
   for (const CrfEdge& edge : graph.edges) {

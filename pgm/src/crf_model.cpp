@@ -11,6 +11,14 @@ std::string EdgeType::feature_name(int f) const {
   return "bias";
 }
 
+std::string NodeType::feature_name(int f) const {
+  const int nf = static_cast<int>(features.size());
+  if (f < nf) return features[static_cast<std::size_t>(f)];
+  if (bias && f == nf) return "bias";
+  const int l = f - nf - (bias ? 1 : 0);
+  return "log_confidence:" + (l >= 0 && l < num_classes() ? classes[static_cast<std::size_t>(l)] : std::string("?"));
+}
+
 WeightTie EdgeType::tie(int f) const {
   if (ties.empty()) return {};
   return ties[static_cast<std::size_t>(f)];
@@ -200,13 +208,22 @@ void CrfModel::set_edge_standardization(int e, Standardization s) {
   edge_std_[static_cast<std::size_t>(e)] = std::move(s);
 }
 
-void CrfModel::node_features(int t, std::span<const double> raw, std::span<double> out) const {
+void CrfModel::node_features(int t, std::span<const double> raw, std::span<const double> confidence,
+                             std::span<double> out) const {
   const NodeType& nt = node_type(t);
   const Standardization& s = node_standardization(t);
   const std::size_t nf = nt.features.size();
   assert(raw.size() == nf && out.size() == static_cast<std::size_t>(nt.num_effective_features()));
   for (std::size_t f = 0; f < nf; ++f) out[f] = s.apply(f, raw[f]);
   if (nt.bias) out[nf] = 1.0;
+  if (nt.unary_mode == UnaryMode::kConfidenceFeatures) {
+    const std::size_t first = nf + (nt.bias ? 1 : 0);
+    const std::size_t k = static_cast<std::size_t>(nt.num_classes());
+    assert(confidence.empty() || confidence.size() == k);
+    for (std::size_t l = 0; l < k; ++l) {
+      out[first + l] = confidence.empty() ? 0.0 : std::log(std::max(confidence[l], nt.confidence_floor));
+    }
+  }
 }
 
 void CrfModel::edge_features(int e, std::span<const double> raw, std::span<double> out) const {
@@ -271,15 +288,17 @@ std::string to_string(UnaryMode m) {
     case UnaryMode::kLinear: return "linear";
     case UnaryMode::kConfidenceScaled: return "confidence_scaled";
     case UnaryMode::kConfidencePrior: return "confidence_prior";
+    case UnaryMode::kConfidenceFeatures: return "confidence_features";
   }
   return "?";
 }
 
 UnaryMode parse_unary_mode(const std::string& name) {
-  for (UnaryMode m : {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior})
+  for (UnaryMode m : {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior,
+                      UnaryMode::kConfidenceFeatures})
     if (to_string(m) == name) return m;
   throw ModelError("unknown unary mode '" + name +
-                   "' (expected linear, confidence_scaled or confidence_prior)");
+                   "' (expected linear, confidence_scaled, confidence_prior or confidence_features)");
 }
 
 std::string to_string(TieKind k) {

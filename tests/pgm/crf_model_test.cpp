@@ -119,6 +119,38 @@ TEST(CrfModel, InstantiateComputesTheScoresOfEqs2_3And7) {
   }
 }
 
+// confidence_features: the log-confidences are effective features after the
+// bias, with weights of their own, U(l) = w_l . [f, 1, log c].
+TEST(CrfModel, ConfidenceFeaturesAreLearntColumnsAfterTheBias) {
+  NodeType nt{"o", {"a", "b"}, {"f"}, true, UnaryMode::kConfidenceFeatures, 1e-3};
+  CrfModel m({nt}, {});
+  ASSERT_EQ(nt.num_effective_features(), 4);
+  EXPECT_EQ(nt.feature_name(1), "bias");
+  EXPECT_EQ(nt.feature_name(2), "log_confidence:a");
+  EXPECT_EQ(nt.feature_name(3), "log_confidence:b");
+  ASSERT_EQ(m.num_parameters(), 8);
+  // w_a = (2, 1, 0.5, -1), w_b = (-1, 0.5, 0, 2).
+  m.set_parameters(std::vector<double>{2, 1, 0.5, -1, -1, 0.5, 0, 2});
+  CrfGraph g;
+  g.nodes = {{0, {3.0}, {0.25, 0.75}}, {0, {-1.0}, {}}, {0, {0.0}, {0.0, 1.0}}};
+  const FactorGraph fg = instantiate(m, g);
+  const double la = std::log(0.25), lb = std::log(0.75);
+  EXPECT_NEAR(fg.factor(0).log_table()[0], 2 * 3 + 1 + 0.5 * la - lb, 1e-12);
+  EXPECT_NEAR(fg.factor(0).log_table()[1], -1 * 3 + 0.5 + 2 * lb, 1e-12);
+  // No confidences: log 1 = 0 in every confidence column.
+  EXPECT_NEAR(fg.factor(1).log_table()[0], -2 + 1, 1e-12);
+  EXPECT_NEAR(fg.factor(1).log_table()[1], 1 + 0.5, 1e-12);
+  // A zero confidence counts as the floor.
+  EXPECT_NEAR(fg.factor(2).log_table()[0], 1 + 0.5 * std::log(1e-3), 1e-12);
+  EXPECT_NEAR(fg.factor(2).log_table()[1], 0.5, 1e-12);
+  // The pairwise form gives the same unaries.
+  const PairwiseModel pm = instantiate_pairwise(m, g);
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < 2; ++l)
+      EXPECT_DOUBLE_EQ(pm.unary(static_cast<VarIndex>(i))[static_cast<std::size_t>(l)], fg.factor(i).log_table()[l]);
+  EXPECT_EQ(parse_unary_mode("confidence_features"), UnaryMode::kConfidenceFeatures);
+}
+
 TEST(CrfModel, ZeroConfidenceUnderThePriorUsesTheFloor) {
   NodeType nt{"o", {"a", "b"}, {}, true, UnaryMode::kConfidencePrior, 1e-4};
   CrfModel m({nt}, {});

@@ -104,7 +104,7 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(
     EveryUnaryModeAndTie, PseudoLikelihoodGradient,
-    ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior),
+    ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
                        ::testing::Values(TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal,
                                          TieKind::kPotts),
                        ::testing::Bool(), ::testing::Bool()),

@@ -214,17 +214,17 @@ TEST_P(TrwObjective, EqualsTheLikelihoodOnTreesAndItsGradientFiniteDifferences) 
 
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, LikelihoodObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior),
+                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, BetheObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior),
+                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, TrwObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior),
+                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 
@@ -461,7 +461,7 @@ std::string mm_case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, MaxMarginObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior),
+                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          mm_case_name);
 

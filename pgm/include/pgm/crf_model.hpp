@@ -28,6 +28,9 @@ enum class UnaryMode {
   kLinear,            // w_l . f(x_i)                 (Eq. 2; confidences ignored)
   kConfidenceScaled,  // c_i(l) * (w_l . f(x_i))      (Eq. 7)
   kConfidencePrior,   // w_l . f(x_i) + log c_i(l)    (confidence as a fixed prior)
+  kConfidenceFeatures,  // w_l . [f(x_i), log c_i]     (the K log-confidences join the features:
+                        //  a K x K block of learnt weights says how far each class's score
+                        //  follows each output of the recogniser)
 };
 
 /// How the K1 x K2 weight matrix theta_f of one edge feature f is
@@ -60,14 +63,21 @@ struct NodeType {
   /// standardised.
   bool bias = false;
   UnaryMode unary_mode = UnaryMode::kLinear;
-  /// kConfidencePrior only: confidences below this value count as this value,
-  /// so a zero confidence gives a large finite penalty log(floor), never -inf
-  /// or NaN. In (0, 1].
+  /// kConfidencePrior and kConfidenceFeatures: confidences below this value
+  /// count as this value, so a zero confidence gives a large finite penalty
+  /// log(floor), never -inf or NaN. In (0, 1].
   double confidence_floor = 1e-6;
 
   int num_classes() const { return static_cast<int>(classes.size()); }
-  /// Features the weights act on: the given ones plus the bias if enabled.
-  int num_effective_features() const { return static_cast<int>(features.size()) + (bias ? 1 : 0); }
+  /// Features the weights act on: the given ones, the bias if enabled, and
+  /// with kConfidenceFeatures the K log-confidences (0, log 1, for a node
+  /// without confidences).
+  int num_effective_features() const {
+    return static_cast<int>(features.size()) + (bias ? 1 : 0) +
+           (unary_mode == UnaryMode::kConfidenceFeatures ? num_classes() : 0);
+  }
+  /// Name of effective feature f ("bias", "log_confidence:<class>").
+  std::string feature_name(int f) const;
 };
 
 /// One kind of edge: the node types at its two ends (in order: the first
@@ -172,7 +182,13 @@ class CrfModel {
 
   /// Effective (standardised, bias appended) features of a node of type t
   /// from its raw feature columns; `out` has num_effective_features() entries.
-  void node_features(int t, std::span<const double> raw, std::span<double> out) const;
+  /// With kConfidenceFeatures the node's confidence vector (empty: none, all
+  /// ones; otherwise K entries) gives the last K, log max(c, floor).
+  void node_features(int t, std::span<const double> raw, std::span<const double> confidence,
+                     std::span<double> out) const;
+  void node_features(int t, std::span<const double> raw, std::span<double> out) const {
+    node_features(t, raw, {}, out);
+  }
   void edge_features(int e, std::span<const double> raw, std::span<double> out) const;
 
   /// Unary log-potentials of a node of type t (K entries), from its effective

@@ -74,10 +74,11 @@ GraphObjective::GraphObjective(const CrfModel& model, std::span<const LabelledCr
                             : options_.class_weights[static_cast<std::size_t>(cn.type)][static_cast<std::size_t>(nr.label)];
       nr.feature_offset = static_cast<std::int64_t>(features_.size());
       features_.resize(features_.size() + static_cast<std::size_t>(nr.num_features));
-      model.node_features(cn.type, cn.features,
+      model.node_features(cn.type, cn.features, cn.confidence,
                           std::span<double>(features_.data() + nr.feature_offset, static_cast<std::size_t>(nr.num_features)));
       nr.confidence_offset = -1;
-      if (!cn.confidence.empty() && nt.unary_mode != UnaryMode::kLinear) {
+      if (!cn.confidence.empty() && (nt.unary_mode == UnaryMode::kConfidenceScaled ||
+                                     nt.unary_mode == UnaryMode::kConfidencePrior)) {
         nr.confidence_offset = static_cast<std::int64_t>(confidence_.size());
         for (double c : cn.confidence)
           confidence_.push_back(nt.unary_mode == UnaryMode::kConfidenceScaled ? c
