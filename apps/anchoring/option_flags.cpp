@@ -46,12 +46,24 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
                  "Negative evidence: views of an empty box before an untracked anchor is destroyed")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--hidden-fraction", o.negative_evidence.hidden_fraction,
+                 "Negative evidence: a box this much covered by closer detections is hidden, not seen empty")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--view-tolerance", o.view_tolerance,
+                 "Untracked anchors are looked for (negative evidence, Algorithm 2) in their box widened by this (m)")
+      ->capture_default_str()
+      ->check(flag_checks::finite_non_negative());
   cmd.add_flag("--no-merge{false}", o.merge.enabled, "Never merge duplicate anchors");
   cmd.add_option("--merge-distance", o.merge.max_distance, "Merging: largest horizontal centroid distance (m)")
       ->capture_default_str()
       ->check(flag_checks::finite_non_negative());
   cmd.add_option("--merge-similarity", o.merge.max_similarity, "Merging: s(x, a) must be below this (negative = same)")
       ->capture_default_str();
+  cmd.add_option("--merge-min-overlap", o.merge.min_overlap,
+                 "Merging: intersection over union of the two boxes at least this (0 = not tested)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {

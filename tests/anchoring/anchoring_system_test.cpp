@@ -545,9 +545,77 @@ TEST(NegativeEvidence, NoEvidenceOutOfViewBehindACloserDetectionOrWithACloud) {
   }
 }
 
+TEST(NegativeEvidence, AWidenedBoxMustBeWhollyInView) {
+  // The camera sees 0.9 m either side at 1.5 m ahead; a 0.1 m box 0.75 m to
+  // the side lies in view, the same box widened by 0.2 m on each side does
+  // not: the object might be just outside the image.
+  const AnchoringModel model = hand_built_model();
+  const CameraIntrinsics k = small_camera();
+  for (const double tolerance : {0.0, 0.2}) {
+    AnchoringOptions o;
+    o.negative_evidence.lose_after_views = 1;
+    o.negative_evidence.destroy_after_views = 3;
+    o.view_tolerance = tolerance;
+    AnchoringSystem sys(model, o, k);
+    Frame f = frame(1.0, {detection(1, {1.5, -0.75, 0.0}, kMugConf)});
+    f.camera_pose = looking_along_x();
+    sys.process(f);
+    f.detections.clear();
+    for (double t : {2.0, 3.0, 4.0}) {
+      f.stamp = t;
+      sys.process(f);
+    }
+    if (tolerance == 0.0) {
+      EXPECT_EQ(sys.world().size(), 0) << "in view and empty three times: destroyed";
+    } else {
+      ASSERT_EQ(sys.world().size(), 1);
+      EXPECT_EQ(sys.world()[0].unseen_views, 0);
+      EXPECT_TRUE(sys.world()[0].tracked()) << "never seen empty, so lost only after lose_after_missed_frames";
+    }
+  }
+}
+
+TEST(RemovedObjects, AnObjectJustBesideItsBoxIsFoundInTheWidenedBox) {
+  // The object lies 0.1 m beside the box its anchor remembers (the error of
+  // localisation between two stops): its points fill y in [-0.18, -0.08]
+  // at the box's depth. Algorithm 2 on the box itself sees it empty; on the
+  // box widened by 0.15 m it finds the points.
+  const AnchoringModel model = hand_built_model();
+  const CameraIntrinsics k = small_camera();
+  features::OrganizedCloud beside(k.width, k.height);
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const double depth = 1.5;
+      const double x = (u - k.cx) / k.fx * depth;  // camera x = -map y
+      const double y = (v - k.cy) / k.fy * depth;  // camera y = -map z
+      if (-x >= -0.18 && -x <= -0.08 && std::abs(y) <= 0.04) {
+        beside.at(u, v) = Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), static_cast<float>(depth));
+      }
+    }
+  }
+  for (const double tolerance : {0.0, 0.15}) {
+    AnchoringOptions o = lose_at_once();
+    o.removed_object.min_points = 3;
+    o.view_tolerance = tolerance;
+    AnchoringSystem sys(model, o, k);
+    Frame f = frame(1.0, {detection(1, {1.5, 0.0, 0.0}, kMugConf)});
+    f.camera_pose = looking_along_x();
+    sys.process(f);
+    f.detections.clear();
+    int destroyed = 0;
+    for (double t : {2.0, 3.0, 4.0}) {
+      f.stamp = t;
+      destroyed += count(sys.process(f, &beside), EventKind::kDestroy);
+    }
+    EXPECT_EQ(destroyed, tolerance == 0.0 ? 1 : 0) << "tolerance " << tolerance;
+  }
+}
+
 TEST(Merging, ADuplicateOfAnObjectIsMergedIntoTheOlderAnchor) {
   const AnchoringModel model = hand_built_model();
   AnchoringOptions o;
+  o.merge.max_distance = 0.05;
+  o.merge.min_overlap = 0.5;  // the two 0.1 m boxes 2 cm apart overlap by 0.67
   o.lose_after_missed_frames = 1;
   o.reacquire_returning_track_ids = false;
   o.association.threshold = -10.0;  // association never reacquires: a duplicate is made
@@ -575,6 +643,8 @@ TEST(Merging, ADuplicateOfAnObjectIsMergedIntoTheOlderAnchor) {
 TEST(Merging, AnchorsSeenTogetherFarApartOrDissimilarAreNotMerged) {
   const AnchoringModel model = hand_built_model();
   AnchoringOptions o;
+  o.merge.max_distance = 0.05;
+  o.merge.min_overlap = 0.0;
   o.association.threshold = -10.0;
   // Seen together in one frame: two objects, never one.
   {
@@ -606,6 +676,23 @@ TEST(Merging, AnchorsSeenTogetherFarApartOrDissimilarAreNotMerged) {
     EXPECT_EQ(count(sys.process(frame(3.0, {detection(2, {1.0, 0.0, 0.8}, {0.0, 0.1, 0.9})})), EventKind::kMerge), 0);
     EXPECT_EQ(sys.world().size(), 2);
   }
+  // Two knives side by side, 3 cm apart: close enough and "same" by the
+  // similarity, but their boxes do not overlap. Merged when the overlap is
+  // not asked for, kept apart when it is.
+  for (const double min_overlap : {0.0, 0.3}) {
+    AnchoringOptions side = o;
+    side.lose_after_missed_frames = 1;
+    side.merge.min_overlap = min_overlap;
+    AnchoringSystem sys(model, side);
+    Detection a = detection(1, {1.0, 0.0, 0.8}, kMugConf);
+    a.box.size = Eigen::Vector3d(0.2, 0.02, 0.015);
+    Detection b = a;
+    b.track_id = 2;
+    b.box.center.y() = 0.03;
+    sys.process(frame(1.0, {a}));
+    sys.process(frame(2.0, {}));
+    EXPECT_EQ(count(sys.process(frame(3.0, {b})), EventKind::kMerge), min_overlap == 0.0 ? 1 : 0);
+  }
   // Switched off.
   {
     AnchoringOptions off = o;
@@ -630,6 +717,12 @@ TEST(AnchoringOptions, RejectsBadLifeCycleNegativeEvidenceAndMergeOptions) {
   EXPECT_THROW(o.validate(), pgm::OptionsError);
   o = {};
   o.merge.max_distance = -1.0;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
+  o = {};
+  o.merge.min_overlap = 1.5;
+  EXPECT_THROW(o.validate(), pgm::OptionsError);
+  o = {};
+  o.view_tolerance = -0.1;
   EXPECT_THROW(o.validate(), pgm::OptionsError);
   EXPECT_NO_THROW(AnchoringOptions{}.validate());
 }

@@ -187,6 +187,7 @@ void MergeOptions::validate() const {
     throw pgm::OptionsError("MergeOptions.max_distance must be finite and >= 0 (metres)");
   }
   if (std::isnan(max_similarity)) throw pgm::OptionsError("MergeOptions.max_similarity must be a number");
+  if (!(min_overlap >= 0.0 && min_overlap <= 1.0)) throw pgm::OptionsError("MergeOptions.min_overlap must be in [0, 1]");
 }
 
 void AnchoringOptions::validate() const {
@@ -199,6 +200,9 @@ void AnchoringOptions::validate() const {
   if (removal_confirmations < 1) {
     throw pgm::OptionsError("AnchoringOptions.removal_confirmations must be >= 1, got " +
                             std::to_string(removal_confirmations));
+  }
+  if (!(view_tolerance >= 0.0) || !std::isfinite(view_tolerance)) {
+    throw pgm::OptionsError("AnchoringOptions.view_tolerance must be finite and >= 0 (metres)");
   }
   if (lose_after_missed_frames < 1) {
     throw pgm::OptionsError("AnchoringOptions.lose_after_missed_frames must be >= 1, got " +
@@ -301,6 +305,10 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
   }
   if (frame.table) table_ = frame.table;
   const std::int64_t frame_index = frame_count_++;
+  if (!stop_camera_ || (frame.camera_pose.position - *stop_camera_).norm() > options_.drift_reset_distance) {
+    stop_camera_ = frame.camera_pose.position;
+    stop_start_ = frame.stamp;
+  }
   FrameResult result;
   result.anchor_of_detection.assign(nd, -1);
   auto event = [&](EventKind kind, const Anchor& a) -> Event& {
@@ -548,7 +556,7 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         continue;
       }
       ++result.removal_checks;
-      const RemovalResult r = removed_detector_.check(world_[a].box, frame.camera_pose, *camera_, *cloud,
+      const RemovalResult r = removed_detector_.check(view_box(frame, world_[a]), frame.camera_pose, *camera_, *cloud,
                                                       table_ ? std::optional<double>(table_->height) : std::nullopt);
       // A check that cannot see the whole box neither confirms nor clears.
       if (r.outcome == RemovalCheck::kPresentOrOccluded) world_[a].removal_evidence = 0;
@@ -627,10 +635,33 @@ void AnchoringSystem::project_detections(const Frame& frame) {
   }
 }
 
+features::OrientedBox AnchoringSystem::view_box(const Frame& frame, const Anchor& anchor) const {
+  features::OrientedBox box = anchor.box;
+  // The drift estimate holds for this stop: a box measured at an earlier
+  // stop is moved into this stop's frame (the detections of this stop plus
+  // drift_ are in the anchors' frame, so an anchor minus drift_ is in this
+  // stop's).
+  const bool drift_of_this_stop =
+      drift_camera_ && (frame.camera_pose.position - *drift_camera_).norm() <= options_.drift_reset_distance;
+  if (drift_of_this_stop && anchor.last_seen < stop_start_) box.center -= drift_;
+  box.size.x() += 2.0 * options_.view_tolerance;
+  box.size.y() += 2.0 * options_.view_tolerance;
+  return box;
+}
+
 bool AnchoringSystem::anchor_visible(const Frame& frame, const Anchor& anchor) const {
   const NegativeEvidenceOptions& o = options_.negative_evidence;
   bool full = false;
-  const auto p = project_box(anchor.box, frame.camera_pose, view_camera(), full);
+  // The widened box must be in view; whether it is hidden is asked of the
+  // box itself, where the object is expected.
+  const features::OrientedBox wide = view_box(frame, anchor);
+  if (options_.view_tolerance > 0.0) {
+    const auto pw = project_box(wide, frame.camera_pose, view_camera(), full);
+    if (!pw || !full) return false;
+  }
+  features::OrientedBox expected = wide;
+  expected.size = anchor.box.size;
+  const auto p = project_box(expected, frame.camera_pose, view_camera(), full);
   if (!p || !full || !(p->area() > 0.0)) return false;
   double covered = 0.0;
   for (const auto& r : detection_rects_) {
@@ -693,6 +724,7 @@ void AnchoringSystem::merge_duplicates(const Frame& frame, std::int64_t frame_in
       if (!close_across(na, nb) || seen_together_.count(pair_key(na.id, nb.id))) continue;
       features::OrientedBox shifted = nb.box;
       shifted.center += drift_;
+      if (o.min_overlap > 0.0 && features::intersection_over_union(shifted, na.box) < o.min_overlap) continue;
       const double s = model_.similarity.similarity(features::SimilarityObject{shifted, nb.confidences},
                                                     features::SimilarityObject{na.box, na.confidences});
       if (s < best_s) {

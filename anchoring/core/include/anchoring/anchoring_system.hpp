@@ -83,14 +83,26 @@ struct NegativeEvidenceOptions {
 /// object become one. A pair is merged when (1) the horizontal distance of
 /// their centroids is at most `max_distance` metres, (2) the similarity
 /// s(x, a) of the newer one's observation against the older anchor is below
-/// `max_similarity` (negative = "same object", Section 4.2.1), and (3) they
-/// were never both associated with detections of one frame. The older anchor
+/// `max_similarity` (negative = "same object", Section 4.2.1), (3) they
+/// were never both associated with detections of one frame, and (4) their
+/// boxes overlap by `min_overlap` (intersection over union). The older anchor
 /// (smaller id) keeps its symbol and takes the newer one's observation and
 /// track; the event log has a Merge, the blackboard ends the merged symbol.
 struct MergeOptions {
   bool enabled = true;
-  double max_distance = 0.05;
+  /// 0.15 m and an overlap of 0.3: on the study seeds 101 and 3 (never
+  /// reported) 5 cm without the overlap test merged 13 pairs, 12 of them two
+  /// different objects (a knife on a dish, cutlery side by side); these
+  /// merged 2, 1 of them wrong, and left the anchors per object as they were
+  /// (docs/anchoring/pipeline.md).
+  double max_distance = 0.15;
   double max_similarity = 0.0;
+  /// (4) The intersection over union of the two boxes (the observed one
+  /// moved by the stop's drift estimate) is at least this. Two different
+  /// objects side by side (cutlery along a plate) or one on the other (a
+  /// knife on a dish) overlap little; two anchors of one object overlap
+  /// much. 0 leaves the test out.
+  double min_overlap = 0.3;
   void validate() const;
 };
 
@@ -121,6 +133,17 @@ struct AnchoringOptions {
   /// object the recogniser missed for a moment, or one the robot has just
   /// come back to, time to be reacquired (docs/anchoring/pipeline.md).
   int removal_confirmations = 2;
+  /// Where an untracked anchor is looked for (Algorithm 2 on frames with a
+  /// cloud, negative evidence without one). Its box was measured at an
+  /// earlier stop, whose localisation error differs from this one's, so the
+  /// object may lie anywhere within that difference of its box. The box is
+  /// moved by the stop's drift estimate when the anchor was last seen before
+  /// this stop began, and widened by this much (metres) on each horizontal
+  /// side. The whole widened box must be in view for the view to count, and
+  /// Algorithm 2 counts the points of the widened box (a neighbour within the
+  /// tolerance keeps the anchor). 0 widens nothing: Algorithm 2 and the view
+  /// test on the (moved) box itself.
+  double view_tolerance = 0.0;
   /// Life cycle (Section 4.2, Fig. 4): a tracked anchor whose track id is
   /// missing from a frame stays tracked, and Track resumes when the id comes
   /// back, until the id has been missing for this many consecutive frames;
@@ -275,6 +298,12 @@ class AnchoringSystem {
   // estimated at.
   Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();
   std::optional<Eigen::Vector3d> drift_camera_;
+  // The current stop: where the camera was when it began (a move farther
+  // than drift_reset_distance begins the next) and the stamp it began at.
+  std::optional<Eigen::Vector3d> stop_camera_;
+  double stop_start_ = 0.0;
+  // The box an untracked anchor is looked for in this frame (view_tolerance).
+  features::OrientedBox view_box(const Frame& frame, const Anchor& anchor) const;
   // Scratch storage reused across frames.
   std::vector<std::pair<TrackId, int>> by_track_, by_last_track_;
   PlanarGrid untracked_grid_;
