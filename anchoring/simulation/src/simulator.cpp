@@ -80,21 +80,37 @@ TrackLook make_look(const SimulatorOptions& opt, int truth, bool artifact, Rando
     look.logits[j] = rng.normal(0.0, 0.35);
     if (j != a) look.logits[j] += 3.0 * rows[a][j] / max_w * rng.uniform(0.6, 1.0);
   }
-  // The true category's rank among the wrong ones: it takes the score of the
-  // best of them with probability truth_rank_bias, otherwise that of one drawn
-  // uniformly (both draws are made for every real track).
+  // The true category's score when the track looks like another one: with
+  // probability truth_rank_bias just above the best of the other wrong
+  // categories (the second choice), otherwise drawn afresh as the score of a
+  // wrong category chosen uniformly (itself included). The other scores are
+  // left as they are: exchanging the truth's score with another category's
+  // would leave the truth's confusion-driven score on a category the apparent
+  // one is not confused with, a trace of the truth that a model of the whole
+  // confidence vector could learn. All draws are made for every real track,
+  // from a stream of their own.
   {
     const bool favoured = rank_rng.bernoulli(opt.truth_rank_bias);
     const int slot = rank_rng.integer(0, kCategories - 2);
+    const double noise = rank_rng.normal(0.0, 0.35);
+    const double boost = rank_rng.uniform(0.6, 1.0);
+    const double above = 0.3 + std::abs(rank_rng.normal(0.0, 0.2));
     if (look.apparent != truth) {
-      std::vector<std::size_t> wrong;
-      for (std::size_t j = 0; j < kCategories; ++j) {
-        if (j != a) wrong.push_back(j);
+      const auto t = static_cast<std::size_t>(truth);
+      if (favoured) {
+        double best = -1e9;
+        for (std::size_t j = 0; j < kCategories; ++j) {
+          if (j != a && j != t) best = std::max(best, look.logits[j]);
+        }
+        look.logits[t] = best + above;
+      } else {
+        std::vector<std::size_t> wrong;
+        for (std::size_t j = 0; j < kCategories; ++j) {
+          if (j != a) wrong.push_back(j);
+        }
+        const std::size_t like = wrong[static_cast<std::size_t>(slot)];
+        look.logits[t] = noise + 3.0 * rows[a][like] / max_w * boost;
       }
-      std::stable_sort(wrong.begin(), wrong.end(),
-                       [&](std::size_t x, std::size_t y) { return look.logits[x] > look.logits[y]; });
-      const std::size_t with = wrong[favoured ? 0 : static_cast<std::size_t>(slot)];
-      std::swap(look.logits[static_cast<std::size_t>(truth)], look.logits[with]);
     }
   }
   double second = -1e9;

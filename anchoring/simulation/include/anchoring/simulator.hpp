@@ -138,11 +138,13 @@ struct SimulatorOptions {
   double other_accuracy = 0.91;   // the same for the six other categories
   double artifact_rate = 0.05;    // fraction of tracks that are not real objects
   /// In [0, 1]: how much a wrongly recognised track favours its true category
-  /// as the second choice. For such a track the true category takes the
-  /// highest score of the K - 1 wrong categories with probability
-  /// truth_rank_bias, and otherwise the score of one of the K - 1 drawn
-  /// uniformly; 0 (neutral) makes its rank among them uniform, 1 makes it
-  /// always the second choice of the track.
+  /// as the second choice. For such a track the true category's score lies
+  /// just above the best of the other wrong categories with probability
+  /// truth_rank_bias, and is otherwise drawn afresh as the score of one of
+  /// the K - 1 wrong categories chosen uniformly; the other scores are left
+  /// alone, so they carry no trace of the truth. 0 (neutral) makes its rank
+  /// among the wrong categories about uniform, 1 makes it always the second
+  /// choice of the track.
   double truth_rank_bias = 0.0;
   CategoryOrder category_order = CategoryOrder::kPaper;
 
