@@ -104,9 +104,15 @@ pgm::SelectionOptions default_crf_selection();
 struct AnchoringTrainingOptions {
   TrainingDataOptions data;
   SimilarityTrainingOptions similarity;  // its feature_set is taken from `data`
-  /// Eq. 7, the paper's unary; kConfidencePrior (w_l . f + log c_l) recognises
-  /// better on the simulated data (docs/anchoring/pipeline.md).
-  pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceScaled;
+  /// How the local recogniser's confidences enter the CRF. The default,
+  /// kConfidenceFeatures, gives each class learnt weights on the K
+  /// log-confidences (w_l . [f, log c]), so the CRF learns how far to trust
+  /// the recogniser per class and which of its mistakes are systematic. On
+  /// the study seeds 101 and 3 (never reported) it gave CRF+A+Loc 94.8,
+  /// 95.2 and 93.9 % against 90.4, 86.9 and 87.7 % for the paper's Eq. 7
+  /// (kConfidenceScaled, `--unary-mode confidence_scaled`), with the small
+  /// objects at 93 to 95 % instead of 77 to 85 % (docs/anchoring/pipeline.md).
+  pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceFeatures;
   /// Edge weight sharing of the CRF; with more than one, the selection
   /// (when enabled) chooses among them by inner cross-validation, otherwise
   /// the first is trained.
