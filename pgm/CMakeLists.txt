@@ -48,7 +48,6 @@ target_include_directories(pgm PUBLIC
 target_compile_features(pgm PUBLIC cxx_std_20)
 target_link_libraries(pgm PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt Threads::Threads)
 ca_set_warnings(pgm)
-target_link_libraries(pgm PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 target_link_libraries(pgm PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(pgm PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME pgm)
 
