@@ -56,7 +56,7 @@ class EndToEnd : public ::testing::Test {
       RecordingReader reader(training.back());
       collect_training_data(reader, {}, data);
     }
-    // The system's defaults: Eq. 7, default_crf_objective(), and the CRF's
+    // The system's defaults: the log-confidence unary, default_crf_objective(), and the CRF's
     // training graphs as the defaults say.
     AnchoringTrainingOptions options;
     options.objective.num_threads = 1;

@@ -307,7 +307,7 @@ std::vector<pgm::LabelledCrfGraph> crf_training_graphs(const TrainingData& data,
 pgm::ObjectiveOptions default_crf_objective() {
   pgm::ObjectiveOptions o;
   o.l2_node = 1e-3;
-  o.l2_edge = 0.3;
+  o.l2_edge = 1.0;
   return o;
 }
 

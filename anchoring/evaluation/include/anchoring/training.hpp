@@ -86,8 +86,10 @@ void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& mode
                              const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out);
 
 /// The CRF objective the system trains with: pgm's defaults except L2 1e-3
-/// on the unary weights and 0.3 on the pairwise weights (a study on seeds 1
-/// and 2, docs/anchoring/pipeline.md). Selecting the strengths by inner
+/// on the unary weights and 1 on the pairwise weights. 0.3 came from a study
+/// of Eq. 7 on seeds 1 and 2; with the log-confidence unary, 1 was better
+/// than 0.1 and 0.3 on each of the study datasets of seeds 101 and 3 (never
+/// reported; docs/anchoring/pipeline.md). Selecting the strengths by inner
 /// cross-validation instead (AnchoringTrainingOptions::selection) was not
 /// better on the study seeds 1 and 3 (docs/anchoring/pipeline.md), so fixed
 /// strengths are the default.
