@@ -21,6 +21,7 @@
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/run_driver.hpp"
 #include "anchoring/scene_graph.hpp"
+#include "anchoring/scene_graph_boost.hpp"
 
 namespace anchoring {
 namespace {

@@ -1,4 +1,5 @@
 #include "anchoring/scene_graph.hpp"
+#include "anchoring/scene_graph_boost.hpp"
 
 #include <algorithm>
 #include <random>

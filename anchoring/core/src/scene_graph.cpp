@@ -59,11 +59,4 @@ SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
   return sg;
 }
 
-SceneGraphStructure to_boost_graph(const SceneGraph& graph) {
-  SceneGraphStructure g(static_cast<std::size_t>(graph.num_nodes()));
-  for (int i = 0; i < graph.num_nodes(); ++i) g[static_cast<std::size_t>(i)].anchor = graph.anchor_of_node[static_cast<std::size_t>(i)];
-  for (const auto& [u, v] : graph.edges) boost::add_edge(static_cast<std::size_t>(u), static_cast<std::size_t>(v), g);
-  return g;
-}
-
 }  // namespace anchoring

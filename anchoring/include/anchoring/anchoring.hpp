@@ -18,6 +18,7 @@
 #include "anchoring/run_driver.hpp"
 #include "anchoring/scene_features.hpp"
 #include "anchoring/scene_graph.hpp"
+#include "anchoring/scene_graph_boost.hpp"
 #include "anchoring/similarity.hpp"
 #include "anchoring/world_model.hpp"
 

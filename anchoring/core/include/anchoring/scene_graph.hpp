@@ -10,7 +10,6 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <boost/graph/adjacency_list.hpp>
 
 #include "anchoring/planar_grid.hpp"
 
@@ -66,16 +65,7 @@ class SceneGraphBuilder {
 SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
                              const std::vector<bool>& tracked, const SceneGraphOptions& options = {});
 
-/// Node property of the Boost.Graph form: the anchor a node stands for.
-struct SceneNode {
-  int anchor = -1;
-};
-using SceneGraphStructure =
-    boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, SceneNode>;
-
-/// The scene graph as a Boost.Graph (node i = node i, its anchor as the node
-/// property), for Boost's graph algorithms; the frame pipeline does not build
-/// it.
-SceneGraphStructure to_boost_graph(const SceneGraph& graph);
+// The Boost.Graph form of a scene graph is in anchoring/scene_graph_boost.hpp,
+// so that this header does not bring Boost.Graph to every user of the core.
 
 }  // namespace anchoring
