@@ -1,6 +1,7 @@
 #include "anchoring/anchoring_system.hpp"
 
 #include <cmath>
+#include <initializer_list>
 
 #include <gtest/gtest.h>
 
@@ -471,6 +472,19 @@ TEST(AnchoringLifeCycle, ANewTrackIdMayClaimAnAnchorWhoseIdIsMissing) {
   EXPECT_EQ(sys.world()[0].track_id, 8);
 }
 
+// One detection of an object at `at` seen by a camera looking along x, then
+// frames without detections at `stamps`.
+void see_then_watch_empty(AnchoringSystem& sys, const Eigen::Vector3d& at, std::initializer_list<double> stamps) {
+  Frame f = frame(1.0, {detection(1, at, kMugConf)});
+  f.camera_pose = looking_along_x();
+  sys.process(f);
+  f.detections.clear();
+  for (double t : stamps) {
+    f.stamp = t;
+    sys.process(f);
+  }
+}
+
 TEST(NegativeEvidence, AnAnchorSeenEmptyWithoutACloudIsLostThenDestroyed) {
   const AnchoringModel model = hand_built_model();
   const CameraIntrinsics k = small_camera();
@@ -500,14 +514,7 @@ TEST(NegativeEvidence, NoEvidenceOutOfViewBehindACloserDetectionOrWithACloud) {
   // Out of view: behind the camera.
   {
     AnchoringSystem sys(model, o, k);
-    Frame f = frame(1.0, {detection(1, {-1.5, 0.0, 0.0}, kMugConf)});
-    f.camera_pose = looking_along_x();
-    sys.process(f);
-    f.detections.clear();
-    for (double t : {2.0, 3.0, 4.0}) {
-      f.stamp = t;
-      sys.process(f);
-    }
+    see_then_watch_empty(sys, {-1.5, 0.0, 0.0}, {2.0, 3.0, 4.0});
     EXPECT_EQ(sys.world().size(), 1);
     EXPECT_EQ(sys.world()[0].unseen_views, 0);
   }
@@ -557,14 +564,7 @@ TEST(NegativeEvidence, AWidenedBoxMustBeWhollyInView) {
     o.negative_evidence.destroy_after_views = 3;
     o.view_tolerance = tolerance;
     AnchoringSystem sys(model, o, k);
-    Frame f = frame(1.0, {detection(1, {1.5, -0.75, 0.0}, kMugConf)});
-    f.camera_pose = looking_along_x();
-    sys.process(f);
-    f.detections.clear();
-    for (double t : {2.0, 3.0, 4.0}) {
-      f.stamp = t;
-      sys.process(f);
-    }
+    see_then_watch_empty(sys, {1.5, -0.75, 0.0}, {2.0, 3.0, 4.0});
     if (tolerance == 0.0) {
       EXPECT_EQ(sys.world().size(), 0) << "in view and empty three times: destroyed";
     } else {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pgm/factor_graph.hpp"
+#include "pgm/pairwise_model.hpp"
 
 namespace pgm::test {
 
@@ -138,6 +139,31 @@ inline FactorGraph grid(int rows, int cols, const ModelSpec& s) {
     }
   }
   return ModelBuilder(s).graph_with(rows * cols, e);
+}
+
+/// A rows x cols grid in pairwise form (4-neighbour edges, right and down),
+/// every unary and table entry N(0, 1) from `seed`.
+inline PairwiseModel pairwise_grid(int rows, int cols, int labels, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  PairwiseModel m;
+  m.reset(std::vector<int>(static_cast<std::size_t>(rows * cols), labels));
+  for (int v = 0; v < rows * cols; ++v) {
+    for (double& x : m.mutable_unary(v)) x = nd(rng);
+  }
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const int v = r * cols + c;
+      if (c + 1 < cols) {
+        for (double& x : m.add_edge(v, v + 1)) x = nd(rng);
+      }
+      if (r + 1 < rows) {
+        for (double& x : m.add_edge(v + cols, v)) x = nd(rng);
+      }
+    }
+  }
+  m.finalize();
+  return m;
 }
 
 inline FactorGraph complete(int n, const ModelSpec& s) {

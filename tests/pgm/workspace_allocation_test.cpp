@@ -25,6 +25,7 @@
 #include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
 #include "pgm/trw_s.hpp"
+#include "test_models.hpp"
 
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
@@ -90,29 +91,6 @@ long allocations_of(F&& f) {
   return g_allocations;
 }
 
-PairwiseModel grid_model(int rows, int cols, int labels, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> nd(0.0, 1.0);
-  PairwiseModel m;
-  m.reset(std::vector<int>(static_cast<std::size_t>(rows * cols), labels));
-  for (int v = 0; v < rows * cols; ++v) {
-    for (double& x : m.mutable_unary(v)) x = nd(rng);
-  }
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const int v = r * cols + c;
-      if (c + 1 < cols) {
-        for (double& x : m.add_edge(v, v + 1)) x = nd(rng);
-      }
-      if (r + 1 < rows) {
-        for (double& x : m.add_edge(v + cols, v)) x = nd(rng);
-      }
-    }
-  }
-  m.finalize();
-  return m;
-}
-
 struct Counts {
   long solve = 0;   // allocations of the second solve
   long result = 0;  // allocations of a copy of its result
@@ -148,10 +126,10 @@ class WorkspaceAllocation : public ::testing::Test {
 #endif
   }
 
-  const PairwiseModel a_ = grid_model(12, 10, 4, 1);
-  const PairwiseModel b_ = grid_model(12, 10, 4, 2);
-  const PairwiseModel binary_a_ = grid_model(12, 10, 2, 3);
-  const PairwiseModel binary_b_ = grid_model(12, 10, 2, 4);
+  const PairwiseModel a_ = test::pairwise_grid(12, 10, 4, 1);
+  const PairwiseModel b_ = test::pairwise_grid(12, 10, 4, 2);
+  const PairwiseModel binary_a_ = test::pairwise_grid(12, 10, 2, 3);
+  const PairwiseModel binary_b_ = test::pairwise_grid(12, 10, 2, 4);
   const FactorGraph ga_ = a_.to_factor_graph();
   const FactorGraph gb_ = b_.to_factor_graph();
 };

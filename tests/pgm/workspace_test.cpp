@@ -24,6 +24,7 @@
 #include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
 #include "pgm/trw_s.hpp"
+#include "test_models.hpp"
 
 namespace pgm {
 namespace {
@@ -55,37 +56,14 @@ PairwiseModel random_model(int n, int edges, int max_labels, double zero_share, 
   return m;
 }
 
-PairwiseModel grid_model(int rows, int cols, int labels, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> nd(0.0, 1.0);
-  PairwiseModel m;
-  m.reset(std::vector<int>(static_cast<std::size_t>(rows * cols), labels));
-  for (int v = 0; v < rows * cols; ++v) {
-    for (double& x : m.mutable_unary(v)) x = nd(rng);
-  }
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const int v = r * cols + c;
-      if (c + 1 < cols) {
-        for (double& x : m.add_edge(v, v + 1)) x = nd(rng);
-      }
-      if (r + 1 < rows) {
-        for (double& x : m.add_edge(v + cols, v)) x = nd(rng);
-      }
-    }
-  }
-  m.finalize();
-  return m;
-}
-
 // Large, small, zeros, larger again, the first again.
 std::vector<PairwiseModel> model_run() {
   std::vector<PairwiseModel> r;
-  r.push_back(grid_model(8, 9, 3, 1));
+  r.push_back(test::pairwise_grid(8, 9, 3, 1));
   r.push_back(random_model(5, 6, 4, 0.0, 2));
   r.push_back(random_model(30, 70, 4, 0.2, 3));
-  r.push_back(grid_model(12, 12, 2, 4));
-  r.push_back(grid_model(8, 9, 3, 1));
+  r.push_back(test::pairwise_grid(12, 12, 2, 4));
+  r.push_back(test::pairwise_grid(8, 9, 3, 1));
   return r;
 }
 
@@ -185,18 +163,18 @@ TEST(IcmWorkspace, GivesTheResultsOfSolvesWithoutOne) {
     }
   }
   // More variables than the stack buffers hold.
-  const PairwiseModel big = grid_model(20, 20, 70, 9);
+  const PairwiseModel big = test::pairwise_grid(20, 20, 70, 9);
   expect_same(Icm().solve(big, ws), Icm().solve(big));
 }
 
 // Binary models for the graph cut: large, small, zeros, larger, the first again.
 std::vector<PairwiseModel> binary_model_run() {
   std::vector<PairwiseModel> r;
-  r.push_back(grid_model(8, 9, 2, 11));
+  r.push_back(test::pairwise_grid(8, 9, 2, 11));
   r.push_back(random_model(5, 6, 2, 0.0, 12));
   r.push_back(random_model(30, 70, 2, 0.2, 13));
-  r.push_back(grid_model(12, 12, 2, 14));
-  r.push_back(grid_model(8, 9, 2, 11));
+  r.push_back(test::pairwise_grid(12, 12, 2, 14));
+  r.push_back(test::pairwise_grid(8, 9, 2, 11));
   return r;
 }
 
@@ -355,7 +333,7 @@ TEST(GibbsWorkspace, GivesTheResultsOfSolvesWithoutOne) {
 }
 
 TEST(SolverWorkspace, IsUsableAfterBeingMovedFrom) {
-  const PairwiseModel m = grid_model(6, 5, 3, 31);
+  const PairwiseModel m = test::pairwise_grid(6, 5, 3, 31);
   Icm::Workspace ws;
   Icm::Workspace other = std::move(ws);
   const Icm icm;
