@@ -423,7 +423,7 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     }
     // Localisation drift of this stop: estimated from a burst of new objects,
     // kept for the stop's later frames, forgotten when the camera moves on.
-    if (drift_camera_ && (frame.camera_pose.position - *drift_camera_).norm() > options_.drift_reset_distance) {
+    if (drift_camera_ && !drift_holds(frame)) {
       drift_.setZero();
       drift_camera_.reset();
     }
@@ -635,15 +635,17 @@ void AnchoringSystem::project_detections(const Frame& frame) {
   }
 }
 
+bool AnchoringSystem::drift_holds(const Frame& frame) const {
+  return drift_camera_ && (frame.camera_pose.position - *drift_camera_).norm() <= options_.drift_reset_distance;
+}
+
 features::OrientedBox AnchoringSystem::view_box(const Frame& frame, const Anchor& anchor) const {
   features::OrientedBox box = anchor.box;
   // The drift estimate holds for this stop: a box measured at an earlier
   // stop is moved into this stop's frame (the detections of this stop plus
   // drift_ are in the anchors' frame, so an anchor minus drift_ is in this
   // stop's).
-  const bool drift_of_this_stop =
-      drift_camera_ && (frame.camera_pose.position - *drift_camera_).norm() <= options_.drift_reset_distance;
-  if (drift_of_this_stop && anchor.last_seen < stop_start_) box.center -= drift_;
+  if (drift_holds(frame) && anchor.last_seen < stop_start_) box.center -= drift_;
   box.size.x() += 2.0 * options_.view_tolerance;
   box.size.y() += 2.0 * options_.view_tolerance;
   return box;

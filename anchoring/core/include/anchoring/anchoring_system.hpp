@@ -302,6 +302,9 @@ class AnchoringSystem {
   // than drift_reset_distance begins the next) and the stamp it began at.
   std::optional<Eigen::Vector3d> stop_camera_;
   double stop_start_ = 0.0;
+  // Whether the drift estimate belongs to this frame's stop (the camera is
+  // within drift_reset_distance of where it was estimated).
+  bool drift_holds(const Frame& frame) const;
   // The box an untracked anchor is looked for in this frame (view_tolerance).
   features::OrientedBox view_box(const Frame& frame, const Anchor& anchor) const;
   // Scratch storage reused across frames.
