@@ -27,3 +27,12 @@ set_tests_properties(install_consumer_builds_and_runs PROPERTIES TIMEOUT 300)
 add_test(NAME umbrella_headers_include_every_public_header
          COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_umbrella_headers.cmake)
+
+# The C++ sources keep the layout of .clang-format (scripts/format.sh applies it).
+find_program(CA_CLANG_FORMAT NAMES clang-format clang-format-14)
+find_program(CA_GIT NAMES git)
+if(CA_CLANG_FORMAT AND CA_GIT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME sources_follow_the_clang_format_layout
+           COMMAND ${CMAKE_COMMAND} -E env CLANG_FORMAT=${CA_CLANG_FORMAT}
+                   bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+endif()
