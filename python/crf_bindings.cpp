@@ -196,36 +196,62 @@ const char* const kTrainOptionNames =
 // Sets the field of `o` named by `key` (the flag's name, dashes as
 // underscores); false when no such option.
 bool set_train_option(pgm::CrfTrainOptions& o, bool& quiet, const std::string& key, const py::handle& v) {
-  if (key == "unary_mode") o.unary_mode = as_string(key, v);
-  else if (key == "node_bias") o.node_bias = as_bool(key, v);
-  else if (key == "edge_bias") o.edge_bias = as_bool(key, v);
-  else if (key == "ties") o.default_tie = as_string(key, v);
-  else if (key == "bias_tie") o.bias_tie = as_string(key, v);
-  else if (key == "tie") o.ties = as_strings(key, v, false);
-  else if (key == "no_standardize") o.no_standardize = as_bool(key, v);
-  else if (key == "unary_only") o.unary_only = as_bool(key, v);
-  else if (key == "l2") o.l2 = v.is_none() ? std::nullopt : std::optional<double>(as_double(key, v));
-  else if (key == "l2_node") o.l2_node = as_strength(key, v);
-  else if (key == "l2_edge") o.l2_edge = as_strength(key, v);
-  else if (key == "select_ties") o.select_ties = as_strings(key, v, true);
-  else if (key == "inner_folds") o.inner_folds = as_int32(key, v);
-  else if (key == "select_by") o.select_by = as_string(key, v);
-  else if (key == "l2_grid_node") o.grid_l2_node = as_doubles(key, v);
-  else if (key == "l2_grid_edge") o.grid_l2_edge = as_doubles(key, v);
-  else if (key == "objective") o.objective = as_string(key, v);
+  if (key == "unary_mode")
+    o.unary_mode = as_string(key, v);
+  else if (key == "node_bias")
+    o.node_bias = as_bool(key, v);
+  else if (key == "edge_bias")
+    o.edge_bias = as_bool(key, v);
+  else if (key == "ties")
+    o.default_tie = as_string(key, v);
+  else if (key == "bias_tie")
+    o.bias_tie = as_string(key, v);
+  else if (key == "tie")
+    o.ties = as_strings(key, v, false);
+  else if (key == "no_standardize")
+    o.no_standardize = as_bool(key, v);
+  else if (key == "unary_only")
+    o.unary_only = as_bool(key, v);
+  else if (key == "l2")
+    o.l2 = v.is_none() ? std::nullopt : std::optional<double>(as_double(key, v));
+  else if (key == "l2_node")
+    o.l2_node = as_strength(key, v);
+  else if (key == "l2_edge")
+    o.l2_edge = as_strength(key, v);
+  else if (key == "select_ties")
+    o.select_ties = as_strings(key, v, true);
+  else if (key == "inner_folds")
+    o.inner_folds = as_int32(key, v);
+  else if (key == "select_by")
+    o.select_by = as_string(key, v);
+  else if (key == "l2_grid_node")
+    o.grid_l2_node = as_doubles(key, v);
+  else if (key == "l2_grid_edge")
+    o.grid_l2_edge = as_doubles(key, v);
+  else if (key == "objective")
+    o.objective = as_string(key, v);
   else if (key == "max_clique_states") {
     const long long x = as_int(key, v);
     if (x <= 0) bad_option(key, "a positive integer");
     o.max_clique_states = static_cast<std::uint64_t>(x);
-  } else if (key == "loss_augmented_method") o.loss_augmented_method = as_string(key, v);
-  else if (key == "class_weights") o.class_weights = as_string(key, v);
-  else if (key == "algorithm") o.algorithm = as_string(key, v);
-  else if (key == "ftol_rel") o.ftol_rel = as_double(key, v);
-  else if (key == "max_evaluations") o.max_evaluations = as_int32(key, v);
-  else if (key == "max_seconds") o.max_seconds = as_double(key, v);
-  else if (key == "threads") o.threads = as_int32(key, v);
-  else if (key == "quiet") quiet = as_bool(key, v);
-  else return false;
+  } else if (key == "loss_augmented_method")
+    o.loss_augmented_method = as_string(key, v);
+  else if (key == "class_weights")
+    o.class_weights = as_string(key, v);
+  else if (key == "algorithm")
+    o.algorithm = as_string(key, v);
+  else if (key == "ftol_rel")
+    o.ftol_rel = as_double(key, v);
+  else if (key == "max_evaluations")
+    o.max_evaluations = as_int32(key, v);
+  else if (key == "max_seconds")
+    o.max_seconds = as_double(key, v);
+  else if (key == "threads")
+    o.threads = as_int32(key, v);
+  else if (key == "quiet")
+    quiet = as_bool(key, v);
+  else
+    return false;
   return true;
 }
 
@@ -239,8 +265,7 @@ TrainSetup train_setup(const py::kwargs& kwargs, const char* function) {
   for (const auto& [k, v] : kwargs) {
     const std::string key = k.cast<std::string>();
     if (!set_train_option(s.options, s.quiet, key, v))
-      throw pgm::OptionsError(std::string(function) + ": unknown option '" + key + "'; options: " +
-                              kTrainOptionNames);
+      throw pgm::OptionsError(std::string(function) + ": unknown option '" + key + "'; options: " + kTrainOptionNames);
   }
   s.options.validate();
   return s;
@@ -259,8 +284,8 @@ std::vector<std::string> param_specs(const py::object& param, const py::kwargs& 
   std::vector<std::string> specs;
   if (!param.is_none()) specs = as_strings("param", param, false);
   for (const auto& [k, v] : options) {
-    const std::string text = py::isinstance<py::bool_>(v) ? std::string(1, v.cast<bool>() ? '1' : '0')
-                                                          : py::str(v).cast<std::string>();
+    const std::string text =
+        py::isinstance<py::bool_>(v) ? std::string(1, v.cast<bool>() ? '1' : '0') : py::str(v).cast<std::string>();
     specs.push_back(k.cast<std::string>() + "=" + text);
   }
   return specs;
@@ -372,9 +397,8 @@ Prediction to_prediction(const pgm::CrfModel& model, const pgm::CrfPrediction& p
       auto r = m.mutable_unchecked<2>();
       for (std::size_t i = 0; i < graph.nodes.size(); ++i)
         for (int k = 0; k < width; ++k)
-          r(static_cast<py::ssize_t>(i), k) = k < gp.marginals[i].size()
-                                                  ? gp.marginals[i](k)
-                                                  : std::numeric_limits<double>::quiet_NaN();
+          r(static_cast<py::ssize_t>(i), k) =
+              k < gp.marginals[i].size() ? gp.marginals[i](k) : std::numeric_limits<double>::quiet_NaN();
       marginals.append(m);
     }
   }
@@ -512,11 +536,11 @@ void add_crf_bindings(py::module_& m) {
                                for (const auto& g : d.data.graphs) out.push_back(g.group);
                                return out;
                              })
-      .def_property_readonly("node_types", [](const Dataset& d) { return node_types_of(d.data.schema.node_types, false); })
-      .def_property_readonly("edge_types",
-                             [](const Dataset& d) {
-                               return edge_types_of(d.data.schema.edge_types, d.data.schema.node_types, false);
-                             })
+      .def_property_readonly("node_types",
+                             [](const Dataset& d) { return node_types_of(d.data.schema.node_types, false); })
+      .def_property_readonly(
+          "edge_types",
+          [](const Dataset& d) { return edge_types_of(d.data.schema.edge_types, d.data.schema.node_types, false); })
       .def(
           "save", [](const Dataset& d, const std::filesystem::path& path) { pgm::write_crf_dataset(path, d.data); },
           py::arg("path"), "Writes the dataset file.")
@@ -575,7 +599,8 @@ void add_crf_bindings(py::module_& m) {
             return out;
           },
           "A copy of every free weight (docs/pgm/crf.md, \"Flat weight vector\").")
-      .def_property_readonly("node_types", [](const Model& self) { return node_types_of(self.model.node_types(), true); })
+      .def_property_readonly("node_types",
+                             [](const Model& self) { return node_types_of(self.model.node_types(), true); })
       .def_property_readonly(
           "edge_types",
           [](const Model& self) { return edge_types_of(self.model.edge_types(), self.model.node_types(), true); })
@@ -613,8 +638,9 @@ void add_crf_bindings(py::module_& m) {
       .def_readonly("test_graphs", &FoldResult::test_graphs)
       .def_readonly("train_seconds", &FoldResult::train_seconds)
       .def_property_readonly("l2_node", [](const FoldResult& f) { return strength_object(f.l2_node); })
-      .def_property_readonly("l2_edge", [](const FoldResult& f) { return strength_object(f.l2_edge); },
-                             "the chosen edge strength, 'no edges' for the local model")
+      .def_property_readonly(
+          "l2_edge", [](const FoldResult& f) { return strength_object(f.l2_edge); },
+          "the chosen edge strength, 'no edges' for the local model")
       .def_readonly("variant", &FoldResult::variant)
       .def_readonly("methods", &FoldResult::methods)
       .def_readonly("accuracy", &FoldResult::accuracy)

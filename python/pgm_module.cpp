@@ -201,8 +201,9 @@ py::list methods() {
 }  // namespace
 
 PYBIND11_MODULE(pgm, m) {
-  m.doc() = "Discrete graphical models: factor graphs, .uai / .fg files, MAP and marginal inference "
-            "(docs/pgm/python.md).";
+  m.doc() =
+      "Discrete graphical models: factor graphs, .uai / .fg files, MAP and marginal inference "
+      "(docs/pgm/python.md).";
 
   py::register_exception<pgm::FormatError>(m, "FormatError", PyExc_ValueError);
   py::register_exception<pgm::OptionsError>(m, "OptionsError", PyExc_ValueError);
@@ -231,7 +232,8 @@ PYBIND11_MODULE(pgm, m) {
       .def(
           "cardinality",
           [](const pgm::FactorGraph& g, pgm::VarIndex v) {
-            if (v < 0 || v >= g.num_variables()) throw py::index_error("variable " + std::to_string(v) + " does not exist");
+            if (v < 0 || v >= g.num_variables())
+              throw py::index_error("variable " + std::to_string(v) + " does not exist");
             return g.cardinality(v);
           },
           py::arg("v"))
@@ -271,8 +273,8 @@ PYBIND11_MODULE(pgm, m) {
       .def_readonly("seconds", &InferenceResult::seconds)
       .def_readonly("truncated_terms", &InferenceResult::truncated_terms)
       .def("__repr__", [](const InferenceResult& r) {
-        return "<pgm.InferenceResult " + r.method + " " + r.task + ", " + std::to_string(r.iterations) +
-               " iterations" + (r.converged ? ", converged>" : ", not converged>");
+        return "<pgm.InferenceResult " + r.method + " " + r.task + ", " + std::to_string(r.iterations) + " iterations" +
+               (r.converged ? ", converged>" : ", not converged>");
       });
 
   m.def(
@@ -307,8 +309,7 @@ PYBIND11_MODULE(pgm, m) {
         "--param key=value takes them.");
   m.def("methods", &methods, "Every inference method: name, map, marginals (bools) and its options.");
 
-  m.def("_time_solve_task", &time_solve_task, py::arg("graph"), py::arg("task"), py::arg("method"),
-        py::arg("repeats"),
+  m.def("_time_solve_task", &time_solve_task, py::arg("graph"), py::arg("task"), py::arg("method"), py::arg("repeats"),
         "Benchmark helper: wall seconds of `repeats` runs of the C++ solve behind infer (no evidence), "
         "timed in C++.");
 

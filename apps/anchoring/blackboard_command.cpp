@@ -59,18 +59,17 @@ void print_state_header(std::ostream& out) {
 }
 
 void print_state(std::ostream& out, const anchoring::ObjectState& s) {
-  out << s.symbol << '\t' << s.category << '\t' << fixed(s.pose.position.x()) << '\t'
-      << fixed(s.pose.position.y()) << '\t' << fixed(s.pose.position.z()) << '\t' << fixed(s.pose.roll)
-      << '\t' << fixed(s.pose.pitch) << '\t' << fixed(s.pose.yaw) << '\t'
-      << fixed(s.box_pose.position.x()) << '\t' << fixed(s.box_pose.position.y()) << '\t'
-      << fixed(s.box_pose.position.z()) << '\t' << fixed(s.box_size.x()) << '\t'
-      << fixed(s.box_size.y()) << '\t' << fixed(s.box_size.z()) << '\n';
+  out << s.symbol << '\t' << s.category << '\t' << fixed(s.pose.position.x()) << '\t' << fixed(s.pose.position.y())
+      << '\t' << fixed(s.pose.position.z()) << '\t' << fixed(s.pose.roll) << '\t' << fixed(s.pose.pitch) << '\t'
+      << fixed(s.pose.yaw) << '\t' << fixed(s.box_pose.position.x()) << '\t' << fixed(s.box_pose.position.y()) << '\t'
+      << fixed(s.box_pose.position.z()) << '\t' << fixed(s.box_size.x()) << '\t' << fixed(s.box_size.y()) << '\t'
+      << fixed(s.box_size.z()) << '\n';
 }
 
 void print_fluents(std::ostream& out, const char* what, const std::vector<anchoring::Fluent>& fs) {
   for (const auto& f : fs) {
-    out << what << '\t' << f.class_name << '\t' << f.instance << '\t' << time_text(f.start_time)
-        << '\t' << (f.finish_time ? time_text(*f.finish_time) : std::string("open")) << '\n';
+    out << what << '\t' << f.class_name << '\t' << f.instance << '\t' << time_text(f.start_time) << '\t'
+        << (f.finish_time ? time_text(*f.finish_time) : std::string("open")) << '\n';
   }
 }
 
@@ -101,8 +100,9 @@ nlohmann::ordered_json fluents_json(const std::vector<anchoring::Fluent>& fs) {
 // --json FILE|- on a query: '-' replaces the table on stdout.
 void add_json_flag(CLI::App& cmd, std::string& json, const std::string& format) {
   cmd.add_option("--json", json,
-                 "Also write the result as JSON (format " + format + ") to this file ('-': stdout, instead of the "
-                 "table)");
+                 "Also write the result as JSON (format " + format +
+                     ") to this file ('-': stdout, instead of the "
+                     "table)");
 }
 
 void check_json_output(const BlackboardArgs& args) {
@@ -113,14 +113,12 @@ void check_json_output(const BlackboardArgs& args) {
 
 void add_blackboard_command(CLI::App& app) {
   auto args = std::make_shared<BlackboardArgs>();
-  CLI::App* bb = app.add_subcommand(
-      "blackboard", "Query, export and import a blackboard store of object fluents");
+  CLI::App* bb = app.add_subcommand("blackboard", "Query, export and import a blackboard store of object fluents");
   bb->add_option("FILE", args->store, "Blackboard store (SQLite file)")->required();
   bb->require_subcommand(1);
 
   CLI::App* objects = bb->add_subcommand("objects", "Objects valid at a time (default: now)");
-  CLI::Option* at =
-      objects->add_option("--at", args->at, "Time in seconds")->check(flag_checks::finite());
+  CLI::Option* at = objects->add_option("--at", args->at, "Time in seconds")->check(flag_checks::finite());
   add_json_flag(*objects, args->json, "anchoring-blackboard-objects");
   objects->callback([args, at] {
     check_json_output(*args);
@@ -155,8 +153,7 @@ void add_blackboard_command(CLI::App& app) {
       std::cout << "start\tfinish\t";
       print_state_header(std::cout);
       for (const auto& p : points) {
-        std::cout << time_text(p.start) << '\t' << (p.finish ? time_text(*p.finish) : std::string("open"))
-                  << '\t';
+        std::cout << time_text(p.start) << '\t' << (p.finish ? time_text(*p.finish) : std::string("open")) << '\t';
         print_state(std::cout, p.state);
       }
     }
@@ -167,9 +164,10 @@ void add_blackboard_command(CLI::App& app) {
       nlohmann::ordered_json points_json = nlohmann::ordered_json::array();
       for (const auto& p : points) {
         nlohmann::ordered_json j = state_json(p.state);
-        points_json.push_back({{"start", p.start},
-                               {"finish", p.finish ? nlohmann::ordered_json(*p.finish) : nlohmann::ordered_json(nullptr)},
-                               {"state", std::move(j)}});
+        points_json.push_back(
+            {{"start", p.start},
+             {"finish", p.finish ? nlohmann::ordered_json(*p.finish) : nlohmann::ordered_json(nullptr)},
+             {"state", std::move(j)}});
       }
       doc["points"] = std::move(points_json);
       json_output::write(args->json, doc);
@@ -243,8 +241,8 @@ void add_blackboard_command(CLI::App& app) {
     if (!problems.empty()) {
       throw std::runtime_error(args->store + ": " + std::to_string(problems.size()) + " problems");
     }
-    std::cout << "ok: " << board.store().frames().size() << " transactions, "
-              << board.store().fluent_count() << " fluents\n";
+    std::cout << "ok: " << board.store().frames().size() << " transactions, " << board.store().fluent_count()
+              << " fluents\n";
   });
 }
 
@@ -256,8 +254,7 @@ void add_blackboard_flags(CLI::App& run, BlackboardFlags& flags) {
   run.add_option("--blackboard-angle-threshold", flags.options.angle_threshold,
                  "Orientation change (rad) that writes new pose fluents")
       ->capture_default_str();
-  run.add_option("--blackboard-timeout", flags.options.timeout,
-                 "Seconds after which any pose change is written")
+  run.add_option("--blackboard-timeout", flags.options.timeout, "Seconds after which any pose change is written")
       ->capture_default_str();
 }
 

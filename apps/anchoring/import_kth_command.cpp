@@ -27,8 +27,7 @@ void add_import_kth_command(CLI::App& app) {
   cmd->add_option("DIR", flags->dir, "Directory of scenario .xml files")->required();
   cmd->add_option("--out,-o", flags->out, "Dataset file to write")->required();
   cmd->add_flag("--quiet,-q", flags->quiet, "No summary on stderr");
-  cmd->add_option("--context-range", flags->context_range,
-                  "Largest horizontal centroid distance of an edge, metres")
+  cmd->add_option("--context-range", flags->context_range, "Largest horizontal centroid distance of an edge, metres")
       ->capture_default_str();
   cmd->callback([flags] {
     anchoring::SceneFeatureOptions options;
@@ -47,9 +46,9 @@ void add_import_kth_command(CLI::App& app) {
       nodes += g.graph.nodes.size();
       edges += g.graph.edges.size();
     }
-    if (!flags->quiet) std::cerr << "import-kth: " << ds.graphs.size() << " scenes, " << nodes << " objects, " << edges
-              << " edges, " << ds.schema.node_types[0].classes.size() << " classes -> " << flags->out
-              << '\n';
+    if (!flags->quiet)
+      std::cerr << "import-kth: " << ds.graphs.size() << " scenes, " << nodes << " objects, " << edges << " edges, "
+                << ds.schema.node_types[0].classes.size() << " classes -> " << flags->out << '\n';
   });
 }
 

@@ -66,7 +66,8 @@ void add_inspect_command(CLI::App& app) {
   auto flags = std::make_shared<Flags>();
   cmd->add_option("RECORDING", flags->paths, "Recording directories, or a directory of recordings")->required();
   cmd->add_flag("--load-clouds", flags->load_clouds, "Also read every cloud completely");
-  cmd->add_flag("--no-cloud-check", flags->no_cloud_check, "Do not check that referenced clouds exist and fit the camera");
+  cmd->add_flag("--no-cloud-check", flags->no_cloud_check,
+                "Do not check that referenced clouds exist and fit the camera");
   cmd->add_option("--json", flags->json,
                   "Also write the statistics as JSON (format anchoring-inspect) to this file ('-': stdout, instead "
                   "of the text)");

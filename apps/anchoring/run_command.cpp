@@ -100,7 +100,8 @@ void add_run_command(CLI::App& app) {
     const anchoring::AnchoringModel model = anchoring::read_anchoring_model(flags->model);
     anchoring::RecordingReader reader(flags->recording);
     if (reader.header().categories != model.categories) {
-      throw std::runtime_error(reader.file().string() + ":1: categories differ from those of the model " + flags->model);
+      throw std::runtime_error(reader.file().string() + ":1: categories differ from those of the model " +
+                               flags->model);
     }
     anchoring::AnchoringSystem system(model, opt, reader.header().camera);
     {
@@ -130,18 +131,21 @@ void add_run_command(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     anchoring::EventLogObserver log(events.stream(), model.categories);
-    anchoring::CallbackObserver per_frame([&](std::int64_t index, const anchoring::Frame& frame,
-                                                   const anchoring::FrameResult& r, const anchoring::AnchoringSystem& s) {
-      if (replay) replay->add(index, frame, r, s.world());
-      evaluator.add(frame, r);
-      const long frames = static_cast<long>(index + 1);
-      if (!flags->quiet && flags->progress_every > 0 && frames % flags->progress_every == 0) {
-        std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame.stamp,
-                     s.world().size(), elapsed());
-      }
-    }, [&](const anchoring::FluentLine&, const std::vector<anchoring::Event>& found, const anchoring::AnchoringSystem&) {
-      if (replay) replay->add_events(found);
-    });
+    anchoring::CallbackObserver per_frame(
+        [&](std::int64_t index, const anchoring::Frame& frame, const anchoring::FrameResult& r,
+            const anchoring::AnchoringSystem& s) {
+          if (replay) replay->add(index, frame, r, s.world());
+          evaluator.add(frame, r);
+          const long frames = static_cast<long>(index + 1);
+          if (!flags->quiet && flags->progress_every > 0 && frames % flags->progress_every == 0) {
+            std::fprintf(stderr, "run: frame %ld (stamp %.1f s), %d anchors, %.1f s\n", frames, frame.stamp,
+                         s.world().size(), elapsed());
+          }
+        },
+        [&](const anchoring::FluentLine&, const std::vector<anchoring::Event>& found,
+            const anchoring::AnchoringSystem&) {
+          if (replay) replay->add_events(found);
+        });
     std::vector<anchoring::RunObserver*> observers{&log, &per_frame};
     std::optional<anchoring::BlackboardObserver> board;
     if (blackboard) observers.push_back(&board.emplace(*blackboard));
@@ -167,23 +171,24 @@ void add_run_command(CLI::App& app) {
     // The summary goes to stdout unless --json - takes it.
     std::FILE* text = flags->json == "-" ? nullptr : stdout;
     print_to(text, "frames: %ld, detections: %ld, clouds: %ld, anchors at the end: %d\n", frames, stats.detections,
-                stats.clouds, system.world().size());
+             stats.clouds, system.world().size());
     print_to(text, "events:");
     for (auto k : anchoring::kEventKinds) print_to(text, " %s %ld", anchoring::to_string(k).c_str(), log.count(k));
     print_to(text, "\n");
     const anchoring::TrackEvaluationReport rep = evaluator.report();
     if (rep.tracks > 0) {
-      print_to(text, "per-track category accuracy (%d tracks): system (vote) %.2f %%, system (fused) %.2f %%, local %.2f %%\n",
-                  rep.tracks, 100 * rep.crf_vote.accuracy(), 100 * rep.crf_fused.accuracy(),
-                  100 * rep.local_vote.accuracy());
+      print_to(
+          text,
+          "per-track category accuracy (%d tracks): system (vote) %.2f %%, system (fused) %.2f %%, local %.2f %%\n",
+          rep.tracks, 100 * rep.crf_vote.accuracy(), 100 * rep.crf_fused.accuracy(), 100 * rep.local_vote.accuracy());
       print_to(text, "  small objects (%d tracks): system %.2f %%, local %.2f %%\n", rep.crf_vote_small.total,
-                  100 * rep.crf_vote_small.accuracy(), 100 * rep.local_vote_small.accuracy());
+               100 * rep.crf_vote_small.accuracy(), 100 * rep.local_vote_small.accuracy());
       print_to(text, "association: %d true objects, %.2f anchors per object (max %d), %d anchors shared by objects\n",
-                  rep.true_objects, rep.anchors_per_object_mean, rep.anchors_per_object_max,
-                  rep.objects_sharing_an_anchor);
+               rep.true_objects, rep.anchors_per_object_mean, rep.anchors_per_object_max,
+               rep.objects_sharing_an_anchor);
     }
     print_to(text, "pipeline: %.3f ms per frame (without reading), total %.1f s\n",
-                frames > 0 ? 1e3 * stats.pipeline_seconds / frames : 0.0, elapsed());
+             frames > 0 ? 1e3 * stats.pipeline_seconds / frames : 0.0, elapsed());
     print_to(text, "written: %s/events.jsonl, %s/world.json\n", flags->out.c_str(), flags->out.c_str());
     if (replay) {
       const std::filesystem::path dir(flags->out);

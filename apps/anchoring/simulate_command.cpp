@@ -29,22 +29,27 @@ void add_simulate_command(CLI::App& app) {
   auto flags = std::make_shared<Flags>();
   auto& o = flags->options;
   cmd->add_flag("--quiet,-q", flags->quiet, "No progress lines on stderr");
-  cmd->add_option("--out,-o", flags->out, "Output directory (receives simulation.json, scene_01/, scene_02/, ...); "
-                                       "must be new or empty unless --force")
+  cmd->add_option("--out,-o", flags->out,
+                  "Output directory (receives simulation.json, scene_01/, scene_02/, ...); "
+                  "must be new or empty unless --force")
       ->required();
-  cmd->add_flag("--force", flags->force,
-                "Replace a previous simulator output in --out (only what the simulator wrote; anything else is refused)");
+  cmd->add_flag(
+      "--force", flags->force,
+      "Replace a previous simulator output in --out (only what the simulator wrote; anything else is refused)");
   cmd->add_option("--scenes", o.scenes, "Number of scenes")->capture_default_str();
   cmd->add_option("--seed", o.seed, "Random seed (same seed, same dataset)")->capture_default_str();
-  cmd->add_option("--width", flags->width, "Camera width in pixels (640 x 480 intrinsics scaled)")->capture_default_str();
+  cmd->add_option("--width", flags->width, "Camera width in pixels (640 x 480 intrinsics scaled)")
+      ->capture_default_str();
   cmd->add_option("--height", flags->height, "Camera height in pixels")->capture_default_str();
-  cmd->add_option("--cloud-every", o.cloud_every, "Write a cloud on every N-th frame (0 = never)")->capture_default_str();
+  cmd->add_option("--cloud-every", o.cloud_every, "Write a cloud on every N-th frame (0 = never)")
+      ->capture_default_str();
   cmd->add_flag("--no-clouds", flags->no_clouds, "Write no clouds");
   cmd->add_option("--frame-period", o.frame_period, "Seconds between frames")->capture_default_str();
   cmd->add_option("--dwell-time", o.dwell_time, "Seconds at each observation stop")->capture_default_str();
   cmd->add_option("--min-stops", o.min_stops, "Fewest observation stops per scene")->capture_default_str();
   cmd->add_option("--max-stops", o.max_stops, "Most observation stops per scene")->capture_default_str();
-  cmd->add_option("--min-place-settings", o.min_place_settings, "Fewest place settings per table")->capture_default_str();
+  cmd->add_option("--min-place-settings", o.min_place_settings, "Fewest place settings per table")
+      ->capture_default_str();
   cmd->add_option("--max-place-settings", o.max_place_settings, "Most place settings per table")->capture_default_str();
   cmd->add_option("--small-accuracy", o.small_accuracy, "Local top-1 accuracy per track on fork, knife, spoon")
       ->capture_default_str();
@@ -90,7 +95,8 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--position-noise", o.position_noise, "Detection centre noise, std dev (m)")->capture_default_str();
   cmd->add_option("--depth-noise", o.depth_noise, "Scale of the depth noise model (0 = none)")->capture_default_str();
   cmd->add_option("--dropout", o.dropout, "Probability that a measured pixel is NaN")->capture_default_str();
-  cmd->add_option("--miss-probability", o.miss_probability, "Probability that a tracked object is not reported in a frame")
+  cmd->add_option("--miss-probability", o.miss_probability,
+                  "Probability that a tracked object is not reported in a frame")
       ->capture_default_str();
   cmd->add_option("--removals", o.removals, "Objects removed per scene while the robot looks elsewhere")
       ->capture_default_str();
@@ -127,12 +133,13 @@ void add_simulate_command(CLI::App& app) {
     opt.validate();
     const auto t0 = std::chrono::steady_clock::now();
     const auto summary = anchoring::simulate_dataset(
-        opt, flags->out, [&](int done, int total, const anchoring::SimulatedRecording& rec) {
+        opt, flags->out,
+        [&](int done, int total, const anchoring::SimulatedRecording& rec) {
           if (flags->quiet) return;
           const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          std::fprintf(stderr, "simulate: scene %d/%d (%s: %zu objects, %lld frames, %lld tracks) %.1f s\n", done, total,
-                       rec.scene.name.c_str(), rec.scene.objects.size(), static_cast<long long>(rec.summary.frames),
-                       static_cast<long long>(rec.summary.tracks), s);
+          std::fprintf(stderr, "simulate: scene %d/%d (%s: %zu objects, %lld frames, %lld tracks) %.1f s\n", done,
+                       total, rec.scene.name.c_str(), rec.scene.objects.size(),
+                       static_cast<long long>(rec.summary.frames), static_cast<long long>(rec.summary.tracks), s);
         },
         flags->force ? anchoring::ExistingOutput::kReplacePrevious : anchoring::ExistingOutput::kRefuse);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

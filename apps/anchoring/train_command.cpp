@@ -60,9 +60,10 @@ void add_train_command(CLI::App& app) {
     for (std::size_t i = 0; i < flags->recordings.size(); ++i) {
       anchoring::RecordingReader reader(flags->recordings[i], {.check_clouds = false});
       anchoring::collect_training_data(reader, opt.data, data);
-      if (!flags->quiet) std::fprintf(stderr, "train: read %zu/%zu %s (%zu pairs, %zu graphs so far) %.1f s\n", i + 1,
-                   flags->recordings.size(), flags->recordings[i].c_str(), data.similarity.size(), data.graphs.size(),
-                   elapsed());
+      if (!flags->quiet)
+        std::fprintf(stderr, "train: read %zu/%zu %s (%zu pairs, %zu graphs so far) %.1f s\n", i + 1,
+                     flags->recordings.size(), flags->recordings[i].c_str(), data.similarity.size(), data.graphs.size(),
+                     elapsed());
     }
     opt.trainer.callback = [&](const pgm::TrainingProgress& p) {
       if (!flags->quiet && p.evaluation % 25 == 0) {
@@ -79,8 +80,9 @@ void add_train_command(CLI::App& app) {
       system.gating_radius = opt.data.gating_radius;
       const std::vector<std::filesystem::path> recordings(flags->recordings.begin(), flags->recordings.end());
       data.graphs = anchoring::crf_training_graphs(data, svm, recordings, opt, system);
-      if (!flags->quiet) std::fprintf(stderr, "train: %zu scene graphs from the pipeline's own runs (%s) %.1f s\n", data.graphs.size(),
-                   anchoring::to_string(opt.graphs).c_str(), elapsed());
+      if (!flags->quiet)
+        std::fprintf(stderr, "train: %zu scene graphs from the pipeline's own runs (%s) %.1f s\n", data.graphs.size(),
+                     anchoring::to_string(opt.graphs).c_str(), elapsed());
     }
     const anchoring::AnchoringModel model = anchoring::train_anchoring_model(data, opt);
     anchoring::write_anchoring_model(flags->out, model);
@@ -90,10 +92,11 @@ void add_train_command(CLI::App& app) {
                 model.crf.num_parameters(), model.crf_training->initial_objective, model.crf_training->final_objective,
                 model.crf_training->termination.c_str(), model.crf_training->evaluations);
     print_crf_selection(model.crf_training->selection, model.crf_training->l2_node, model.crf_training->l2_edge);
-    std::printf("similarity SVM (%s): %d same / %d different pairs; on the training pairs: accuracy %.4f, "
-                "same-object precision %.4f recall %.4f F1 %.4f\n",
-                features::to_string(model.similarity.feature_set()).c_str(), rep.same_total, rep.different_total,
-                rep.accuracy(), rep.precision_same(), rep.recall_same(), rep.f1_same());
+    std::printf(
+        "similarity SVM (%s): %d same / %d different pairs; on the training pairs: accuracy %.4f, "
+        "same-object precision %.4f recall %.4f F1 %.4f\n",
+        features::to_string(model.similarity.feature_set()).c_str(), rep.same_total, rep.different_total,
+        rep.accuracy(), rep.precision_same(), rep.recall_same(), rep.f1_same());
     std::printf("written: %s in %.1f s\n", flags->out.c_str(), elapsed());
   });
 }

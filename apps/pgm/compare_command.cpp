@@ -127,14 +127,13 @@ void add_compare_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   std::string known;
   for (pgm::Method m : pgm::all_methods()) known += (known.empty() ? "" : ", ") + pgm::to_string(m);
-  CLI::App* cmd = app.add_subcommand(
-      "compare", "Run several inference methods on one model and compare them with exact results");
+  CLI::App* cmd =
+      app.add_subcommand("compare", "Run several inference methods on one model and compare them with exact results");
   cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
   cmd->add_option("--methods,--method,-m", args->methods,
                   "Comma-separated methods (default: all of " + known + "); --method NAME runs one");
   cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
-  cmd->add_option("--exact-limit", args->exact_limit,
-                  "Largest junction-tree clique (states) for the exact reference")
+  cmd->add_option("--exact-limit", args->exact_limit, "Largest junction-tree clique (states) for the exact reference")
       ->capture_default_str();
   cmd->add_option("--json", args->json,
                   "Also write the comparison as JSON (format pgm-compare) to this file ('-': stdout, instead of the "
@@ -159,9 +158,8 @@ void add_compare_command(CLI::App& app) {
     doc["factors"] = graph.num_factors();
     doc["max_arity"] = graph.max_arity();
     doc["exact_limit"] = args->exact_limit;
-    text << "model " << args->model << ": " << graph.num_variables() << " variables (max "
-         << graph.max_cardinality() << " labels), " << graph.num_factors() << " factors (max arity "
-         << graph.max_arity() << ")\n";
+    text << "model " << args->model << ": " << graph.num_variables() << " variables (max " << graph.max_cardinality()
+         << " labels), " << graph.num_factors() << " factors (max arity " << graph.max_arity() << ")\n";
 
     std::optional<pgm::MarginalResult> exact;
     std::optional<pgm::MapResult> exact_map;
@@ -174,9 +172,9 @@ void add_compare_command(CLI::App& app) {
         const pgm::JunctionTreeStructure s = jt.structure(graph);
         exact = jt.solve_marginals(graph);
         exact_map = jt.solve_map(graph);
-        text << "exact (junction tree, min_fill): width " << s.width() << ", largest clique "
-             << s.largest_clique_states << " states, log Z " << fixed(*exact->log_z, 6) << ", MAP energy "
-             << fixed(exact_map->energy, 6) << "\n\n";
+        text << "exact (junction tree, min_fill): width " << s.width() << ", largest clique " << s.largest_clique_states
+             << " states, log Z " << fixed(*exact->log_z, 6) << ", MAP energy " << fixed(exact_map->energy, 6)
+             << "\n\n";
         doc["exact"] = {{"width", s.width()},
                         {"largest_clique_states", s.largest_clique_states},
                         {"log_z", json_number(exact->log_z)},
@@ -261,7 +259,7 @@ void add_compare_command(CLI::App& app) {
     print_table(text, rows);
     if (exact) {
       text << "\ngap: MAP energy minus the exact minimum; TV: total-variation distance of "
-                   "each variable's marginal to the exact one (mean and max over variables)\n";
+              "each variable's marginal to the exact one (mean and max over variables)\n";
     }
     text << (exact ? "" : "\n")
          << "bound: the method's proven lower bound on the minimal energy; bound gap: energy minus that bound "

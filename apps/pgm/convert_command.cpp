@@ -51,7 +51,7 @@ void add_convert_command(CLI::App& app) {
     const std::size_t inputs = from_crf ? 0 : 1;
     if (files.size() != inputs)
       throw cli_main::UsageError(from_crf ? "convert: with --model, give only the output model (OUT or --out)"
-                                           : "convert: expected IN OUT (or IN --out OUT)");
+                                          : "convert: expected IN OUT (or IN --out OUT)");
 
     if (!from_crf) {
       const std::string& in = files.front();
@@ -59,8 +59,9 @@ void add_convert_command(CLI::App& app) {
       pgm::model_format_of(args->out);  // reject an unknown extension before any work
       const pgm::LabelledGraph m = pgm::read_model(in);
       pgm::write_model(m.graph, m.labels, args->out);
-      if (!args->quiet) std::cerr << "pgm convert: " << in << " -> " << args->out << " (" << m.graph.num_variables() << " variables, "
-                << m.graph.num_factors() << " factors)\n";
+      if (!args->quiet)
+        std::cerr << "pgm convert: " << in << " -> " << args->out << " (" << m.graph.num_variables() << " variables, "
+                  << m.graph.num_factors() << " factors)\n";
       return;
     }
 
@@ -81,9 +82,10 @@ void add_convert_command(CLI::App& app) {
     std::vector<std::int64_t> labels(static_cast<std::size_t>(fg.num_variables()));
     std::iota(labels.begin(), labels.end(), std::int64_t{0});
     pgm::write_model(fg, labels, args->out);
-    if (!args->quiet) std::cerr << "pgm convert: graph " << args->graph << " (group " << g.group << ") of " << args->dataset << " under "
-              << args->model << " -> " << args->out << " (" << fg.num_variables() << " variables, " << fg.num_factors()
-              << " factors)\n";
+    if (!args->quiet)
+      std::cerr << "pgm convert: graph " << args->graph << " (group " << g.group << ") of " << args->dataset
+                << " under " << args->model << " -> " << args->out << " (" << fg.num_variables() << " variables, "
+                << fg.num_factors() << " factors)\n";
   });
 }
 

@@ -64,8 +64,7 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
          "L2 strength for node and edge weights (overrides --l2-node and --l2-edge; no selection)")
       ->check(flag_checks::finite_non_negative());
   const auto auto_or_strength = flag_checks::auto_or_finite_non_negative();
-  cmd.add_option("--l2-node", f.l2_node,
-                 "L2 strength for node weights, or auto (chosen by inner cross-validation)")
+  cmd.add_option("--l2-node", f.l2_node, "L2 strength for node weights, or auto (chosen by inner cross-validation)")
       ->capture_default_str()
       ->check(auto_or_strength);
   cmd.add_option("--l2-edge", f.l2_edge,
@@ -86,7 +85,8 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
   cmd.add_option("--l2-grid-edge", f.grid_l2_edge, "Grid of edge L2 strengths for the selection (comma-separated)")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--objective", f.objective, "Training objective: pseudo-likelihood, likelihood, bethe, trw, max-margin")
+  cmd.add_option("--objective", f.objective,
+                 "Training objective: pseudo-likelihood, likelihood, bethe, trw, max-margin")
       ->capture_default_str();
   cmd.add_option("--max-clique-states", f.max_clique_states,
                  "likelihood (and max-margin with junction-tree): largest junction-tree clique, in states")
@@ -131,25 +131,23 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
   }
   out << label << "selection (inner folds: " << r.scheme
       << (r.scheme == "leave-one-group-out" ? ", " + std::to_string(r.folds) + " folds" : std::string())
-      << "; scored by " << r.solver
-      << " accuracy, " << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
+      << "; scored by " << r.solver << " accuracy, " << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
       << std::defaultfloat;
   for (std::size_t k = 0; k < r.candidates.size(); ++k) {
     const pgm::SelectionCandidate& c = r.candidates[k];
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s  %s %-18s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)\n",
-                  label.c_str(), static_cast<int>(k) == r.chosen ? "*" : " ",
-                  c.variant.empty() ? "(local)" : c.variant.c_str(), strength_text(c.l2_node).c_str(),
-                  strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
+    std::snprintf(buf, sizeof buf, "%s  %s %-18s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)\n", label.c_str(),
+                  static_cast<int>(k) == r.chosen ? "*" : " ", c.variant.empty() ? "(local)" : c.variant.c_str(),
+                  strength_text(c.l2_node).c_str(), strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
     out << buf;
   }
 }
 
 inline void print_summary(std::ostream& out, const std::string& label, const pgm::TrainingSummary& s) {
   if (s.selection) print_selection(out, label, *s.selection);
-  out << label << "training: " << s.objective << ", " << s.algorithm << ", " << s.termination << ", " << s.iterations << " iterations, "
-      << s.evaluations << " evaluations, objective " << std::setprecision(8) << s.initial_objective << " -> "
-      << s.final_objective << ", |grad| " << std::setprecision(3) << s.gradient_norm << ", " << std::fixed
+  out << label << "training: " << s.objective << ", " << s.algorithm << ", " << s.termination << ", " << s.iterations
+      << " iterations, " << s.evaluations << " evaluations, objective " << std::setprecision(8) << s.initial_objective
+      << " -> " << s.final_objective << ", |grad| " << std::setprecision(3) << s.gradient_norm << ", " << std::fixed
       << std::setprecision(2) << s.seconds << " s, " << s.num_parameters << " weights, " << s.num_graphs
       << " graphs, l2_node " << std::defaultfloat << strength_text(s.l2_node) << ", l2_edge "
       << strength_text(s.l2_edge) << '\n';

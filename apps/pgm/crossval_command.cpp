@@ -64,8 +64,7 @@ void add_crossval_command(CLI::App& app) {
   add_method_flags(*cmd, args->m,
                    "Also write the folds, the chosen strengths and the scores as JSON to this file ('-': stdout)");
   add_crf_train_flags(*cmd, args->flags);
-  cmd->add_option("--folds", args->folds,
-                  "Outer folds: 0 leaves one group out; K >= 2 deals the groups into K folds")
+  cmd->add_option("--folds", args->folds, "Outer folds: 0 leaves one group out; K >= 2 deals the groups into K folds")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
   cmd->callback([args]() {

@@ -98,21 +98,20 @@ void add_infer_command(CLI::App& app) {
     bool quiet = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "infer", "Run one inference method on a .uai or .fg model and write a UAI solution file");
+  CLI::App* cmd =
+      app.add_subcommand("infer", "Run one inference method on a .uai or .fg model and write a UAI solution file");
   cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
-  cmd->add_option("--task,-t", args->task, "MAR (marginals), PR (log10 Z) or MAP")
-      ->capture_default_str();
+  cmd->add_option("--task,-t", args->task, "MAR (marginals), PR (log10 Z) or MAP")->capture_default_str();
   cmd->add_option("--method,-m,--inference", args->method,
                   "Inference method (see `pgm compare --help`; --inference is an older name)")
       ->capture_default_str();
   cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
   cmd->add_option("--out,--output,-o", args->output, "Solution file to write (default: stdout)");
-  cmd->add_option("--json", args->json,
-                  "Also write the run summary as JSON (format pgm-infer) to this file ('-': stdout, which then needs --out)");
+  cmd->add_option(
+      "--json", args->json,
+      "Also write the run summary as JSON (format pgm-infer) to this file ('-': stdout, which then needs --out)");
   cmd->add_option("--param,-p", args->params, "Method parameter key=value (repeatable)");
-  cmd->add_option("--precision", args->precision,
-                  "Significant digits of MAR/PR values (0: exact round-trip form)")
+  cmd->add_option("--precision", args->precision, "Significant digits of MAR/PR values (0: exact round-trip form)")
       ->capture_default_str()
       ->check(CLI::Range(0, 17));
   cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
@@ -168,7 +167,8 @@ void add_infer_command(CLI::App& app) {
     if (!args->json.empty()) {
       nlohmann::ordered_json doc = json_output::document("pgm-infer", 1);
       doc["model"] = args->model;
-      doc["evidence"] = args->evidence.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(args->evidence);
+      doc["evidence"] =
+          args->evidence.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(args->evidence);
       doc["variables"] = graph.num_variables();
       doc["factors"] = graph.num_factors();
       doc["method"] = pgm::to_string(method);
@@ -179,7 +179,7 @@ void add_infer_command(CLI::App& app) {
       doc["energy"] = json_number(summary.energy);
       doc["lower_bound"] = json_number(summary.lower_bound);
       doc["gap"] = summary.energy && summary.lower_bound ? json_number(*summary.energy - *summary.lower_bound)
-                                                        : nlohmann::ordered_json(nullptr);
+                                                         : nlohmann::ordered_json(nullptr);
       doc["log_z"] = json_number(summary.log_z);
       doc["iterations"] = summary.iterations;
       doc["converged"] = summary.converged;
@@ -188,9 +188,9 @@ void add_infer_command(CLI::App& app) {
       json_output::write(args->json, doc);
     }
     if (!args->quiet) {
-      std::cerr << "pgm infer: " << pgm::to_string(method) << ' ' << pgm::to_string(task) << " on "
-                << args->model << " (" << graph.num_variables() << " variables, "
-                << graph.num_factors() << " factors): " << summary_line(summary) << '\n';
+      std::cerr << "pgm infer: " << pgm::to_string(method) << ' ' << pgm::to_string(task) << " on " << args->model
+                << " (" << graph.num_variables() << " variables, " << graph.num_factors()
+                << " factors): " << summary_line(summary) << '\n';
     }
   });
 }

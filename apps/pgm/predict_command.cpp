@@ -185,9 +185,10 @@ void add_predict_command(CLI::App& app) {
     }
     std::size_t nodes = 0;
     for (const auto& g : graphs) nodes += g.graph.nodes.size();
-    if (!args->quiet) std::cerr << "pgm predict: " << graphs.size() << " graphs, " << nodes << " nodes, method "
-              << predictor.method() << ", marginals " << (marginals_name.empty() ? "none" : marginals_name)
-              << (args->out == "-" ? std::string() : " -> " + args->out) << '\n';
+    if (!args->quiet)
+      std::cerr << "pgm predict: " << graphs.size() << " graphs, " << nodes << " nodes, method " << predictor.method()
+                << ", marginals " << (marginals_name.empty() ? "none" : marginals_name)
+                << (args->out == "-" ? std::string() : " -> " + args->out) << '\n';
   });
 }
 

@@ -19,7 +19,8 @@ void add_train_command(CLI::App& app) {
     CrfTrainFlags flags;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("train", "Train a CRF on a labelled dataset (L2 strengths by inner cross-validation unless given)");
+  CLI::App* cmd = app.add_subcommand(
+      "train", "Train a CRF on a labelled dataset (L2 strengths by inner cross-validation unless given)");
   cmd->add_option("DATASET", args->dataset, "Labelled scene graphs (pgm-crf-dataset file)")->required();
   cmd->add_option("--out,-o", args->out, "Model file to write (JSON)")->required();
   add_crf_train_flags(*cmd, args->flags);

@@ -20,8 +20,8 @@ namespace {
 using namespace anchoring;
 
 AnchoringModel random_model(unsigned seed) {
-  const std::vector<std::string> cats{"sugar_pot", "milk_pot", "coffee_jug", "mug", "dish",
-                                      "fork", "knife", "spoon", "table_sign"};
+  const std::vector<std::string> cats{"sugar_pot", "milk_pot", "coffee_jug", "mug",       "dish",
+                                      "fork",      "knife",    "spoon",      "table_sign"};
   AnchoringModel m;
   m.categories = cats;
   m.crf = make_crf_model(cats);

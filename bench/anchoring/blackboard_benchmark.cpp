@@ -57,8 +57,8 @@ void run_sync(benchmark::State& state, bool full_sync) {
       benchmark::DoNotOptimize(bb.synchronize(c));
     }
     state.SetItemsProcessed(state.iterations() * anchors);
-    state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                    benchmark::Counter::kIsRate);
+    state.counters["frames/s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   }
   fs::remove_all(dir);
 }

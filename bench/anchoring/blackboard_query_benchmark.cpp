@@ -28,9 +28,7 @@ constexpr int kMovingPerFrame = 3;
 constexpr int kReplaceEvery = 100;
 constexpr double kPeriod = 0.1;  // s
 
-fs::path store_directory() {
-  return fs::temp_directory_path() / ("bb_query_bench_" + std::to_string(::getpid()));
-}
+fs::path store_directory() { return fs::temp_directory_path() / ("bb_query_bench_" + std::to_string(::getpid())); }
 
 double stamp_of(long frame) { return 1.0 + kPeriod * static_cast<double>(frame); }
 

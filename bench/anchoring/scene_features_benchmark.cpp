@@ -11,8 +11,8 @@ namespace {
 
 void BM_BuildSceneGraph(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const features::Table table = features::Table::from_polygon(
-      {{0, 0}, {2.0, 0}, {2.0, 0.8}, {0.8, 0.8}, {0.8, 1.6}, {0, 1.6}}, 0.72);
+  const features::Table table =
+      features::Table::from_polygon({{0, 0}, {2.0, 0}, {2.0, 0.8}, {0.8, 0.8}, {0.8, 1.6}, {0, 1.6}}, 0.72);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> x(0.05, 1.95);
   std::uniform_real_distribution<double> y(0.05, 0.75);

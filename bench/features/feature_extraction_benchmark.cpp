@@ -21,8 +21,7 @@ struct Scene {
 Scene make_scene(int n, unsigned seed) {
   Scene s;
   // An L-shaped desk, 2 m x 1.6 m.
-  s.table = features::Table::from_polygon(
-      {{0, 0}, {2.0, 0}, {2.0, 0.8}, {0.8, 0.8}, {0.8, 1.6}, {0, 1.6}}, 0.72);
+  s.table = features::Table::from_polygon({{0, 0}, {2.0, 0}, {2.0, 0.8}, {0.8, 0.8}, {0.8, 1.6}, {0, 1.6}}, 0.72);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(0.05, 1.95);
   std::uniform_real_distribution<double> y(0.05, 0.75);
@@ -78,7 +77,8 @@ void BM_SimilarityFeaturesSetD(benchmark::State& state) {
   const Scene s = make_scene(2, 3);
   const Eigen::VectorXd c1 = Eigen::VectorXd::Constant(9, 1.0 / 9.0);
   const Eigen::VectorXd c2 = Eigen::VectorXd::LinSpaced(9, 0.0, 0.2);
-  std::vector<double> out(static_cast<std::size_t>(features::similarity_feature_count(features::SimilarityFeatureSet::kD, 9)));
+  std::vector<double> out(
+      static_cast<std::size_t>(features::similarity_feature_count(features::SimilarityFeatureSet::kD, 9)));
   for (auto _ : state) {
     features::similarity_features(features::SimilarityFeatureSet::kD, {s.boxes[0], c1}, {s.boxes[1], c2}, out);
     benchmark::DoNotOptimize(out.data());

@@ -19,8 +19,8 @@ namespace pgm_bench {
 struct SceneShape {
   int classes = 9;
   int node_features = 8;
-  int edge_features = 6;     // raw columns
-  bool edge_bias = false;    // add the model's bias on top
+  int edge_features = 6;   // raw columns
+  bool edge_bias = false;  // add the model's bias on top
   int nodes = 20;
   double context_range = 0.35;  // m; about 6 neighbours per node on average for 20 nodes
   int groups = 15;

@@ -21,9 +21,8 @@ Gibbs fixed_sweeps(int sweeps) {
 }
 
 void per_sweep(benchmark::State& state, int sweeps) {
-  state.counters["per_sweep"] = benchmark::Counter(static_cast<double>(sweeps),
-                                                   benchmark::Counter::kIsIterationInvariantRate |
-                                                       benchmark::Counter::kInvert);
+  state.counters["per_sweep"] = benchmark::Counter(
+      static_cast<double>(sweeps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_GibbsSceneGraph(benchmark::State& state) {
@@ -52,6 +51,10 @@ void BM_GibbsGridScaling(benchmark::State& state) {
   state.SetComplexityN(side * side);
   state.SetItemsProcessed(state.iterations() * side * side * 5);
 }
-BENCHMARK(BM_GibbsGridScaling)->RangeMultiplier(2)->Range(16, 128)->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GibbsGridScaling)
+    ->RangeMultiplier(2)
+    ->Range(16, 128)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

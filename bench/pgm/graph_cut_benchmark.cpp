@@ -85,7 +85,11 @@ void BM_AlphaExpansion(benchmark::State& state) {
 }
 BENCHMARK(BM_AlphaExpansion)
     ->ArgNames({"model", "K"})
-    ->Args({0, 9})->Args({1, 2})->Args({1, 5})->Args({2, 2})->Args({2, 5})
+    ->Args({0, 9})
+    ->Args({1, 2})
+    ->Args({1, 5})
+    ->Args({2, 2})
+    ->Args({2, 5})
     ->Unit(benchmark::kMillisecond);
 
 void BM_AlphaBetaSwap(benchmark::State& state) {
@@ -100,7 +104,11 @@ void BM_AlphaBetaSwap(benchmark::State& state) {
 }
 BENCHMARK(BM_AlphaBetaSwap)
     ->ArgNames({"model", "K"})
-    ->Args({0, 9})->Args({1, 2})->Args({1, 5})->Args({2, 2})->Args({2, 5})
+    ->Args({0, 9})
+    ->Args({1, 2})
+    ->Args({1, 5})
+    ->Args({2, 2})
+    ->Args({2, 5})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

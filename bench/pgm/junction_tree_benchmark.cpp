@@ -20,8 +20,8 @@ void set_clique_counters(benchmark::State& state, const pgm::FactorGraph& g) {
   const pgm::JunctionTreeStructure s = pgm::JunctionTree().structure(g);
   state.counters["width"] = s.width();
   state.counters["clique_states"] = static_cast<double>(s.total_clique_states);
-  state.counters["states_per_s"] = benchmark::Counter(
-      static_cast<double>(s.total_clique_states), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["states_per_s"] =
+      benchmark::Counter(static_cast<double>(s.total_clique_states), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // L x L binary grid: min-fill width grows with L.

@@ -34,8 +34,8 @@ LoopyBp fixed_sweeps(int sweeps, BpSchedule s, BpSemiring semiring = BpSemiring:
 }
 
 void per_sweep(benchmark::State& state, int sweeps) {
-  state.counters["per_sweep"] =
-      benchmark::Counter(static_cast<double>(sweeps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_sweep"] = benchmark::Counter(
+      static_cast<double>(sweeps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 // args: schedule, semiring (0 sum, 1 max)
@@ -47,9 +47,7 @@ void BM_LbpSceneGraphSweep(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(bp.solve_marginals(m).variable_beliefs.data());
   per_sweep(state, sweeps);
 }
-BENCHMARK(BM_LbpSceneGraphSweep)
-    ->ArgNames({"schedule", "max"})
-    ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({1, 1});
+BENCHMARK(BM_LbpSceneGraphSweep)->ArgNames({"schedule", "max"})->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({1, 1});
 
 // The sweeps alone, without the setup of a solve (exp-tables, message
 // buffers) and its end (beliefs, Bethe log Z): the CPU time of this thread
@@ -78,7 +76,9 @@ void BM_LbpSceneGraphSweepOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_LbpSceneGraphSweepOnly)
     ->ArgNames({"schedule", "max"})
-    ->Args({0, 0})->Args({1, 0})->Args({1, 1})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
     ->UseManualTime();
 
 // A complete solve (to tolerance 1e-9) per scene graph, as the anchoring system runs it.
@@ -111,7 +111,12 @@ void BM_LbpGrid100(benchmark::State& state) {
 }
 BENCHMARK(BM_LbpGrid100)
     ->ArgNames({"K", "schedule"})
-    ->Args({2, 0})->Args({2, 1})->Args({2, 2})->Args({5, 0})->Args({5, 1})->Args({5, 2})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Args({2, 2})
+    ->Args({5, 0})
+    ->Args({5, 1})
+    ->Args({5, 2})
     ->Unit(benchmark::kMillisecond);
 
 // The log-domain general path on the same grid (fast path off), K = 2 and 5.
@@ -140,7 +145,11 @@ void BM_LbpSweepVariables(benchmark::State& state) {
   per_sweep(state, sweeps);
   state.SetComplexityN(static_cast<benchmark::IterationCount>(side) * side);
 }
-BENCHMARK(BM_LbpSweepVariables)->RangeMultiplier(2)->Range(8, 256)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LbpSweepVariables)
+    ->RangeMultiplier(2)
+    ->Range(8, 256)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMicrosecond);
 
 // 200 variables, growing edge count, 5 labels.
 void BM_LbpSweepEdges(benchmark::State& state) {
@@ -152,7 +161,11 @@ void BM_LbpSweepEdges(benchmark::State& state) {
   per_sweep(state, sweeps);
   state.SetComplexityN(e);
 }
-BENCHMARK(BM_LbpSweepEdges)->RangeMultiplier(2)->Range(256, 8192)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LbpSweepEdges)
+    ->RangeMultiplier(2)
+    ->Range(256, 8192)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMicrosecond);
 
 // 20 variables, 60 edges, growing label count: O(K^2) per message.
 void BM_LbpSweepLabels(benchmark::State& state) {
@@ -164,6 +177,10 @@ void BM_LbpSweepLabels(benchmark::State& state) {
   per_sweep(state, sweeps);
   state.SetComplexityN(k);
 }
-BENCHMARK(BM_LbpSweepLabels)->RangeMultiplier(2)->Range(2, 64)->Complexity(benchmark::oNSquared)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LbpSweepLabels)
+    ->RangeMultiplier(2)
+    ->Range(2, 64)
+    ->Complexity(benchmark::oNSquared)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

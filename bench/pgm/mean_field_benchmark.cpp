@@ -23,9 +23,8 @@ MeanField fixed_sweeps(int sweeps) {
 }
 
 void per_sweep(benchmark::State& state, int sweeps) {
-  state.counters["per_sweep"] = benchmark::Counter(static_cast<double>(sweeps),
-                                                   benchmark::Counter::kIsIterationInvariantRate |
-                                                       benchmark::Counter::kInvert);
+  state.counters["per_sweep"] = benchmark::Counter(
+      static_cast<double>(sweeps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_MeanFieldSceneGraphSweep(benchmark::State& state) {
@@ -70,6 +69,10 @@ void BM_MeanFieldGridScaling(benchmark::State& state) {
   state.SetComplexityN(side * side);
   state.SetItemsProcessed(state.iterations() * side * side * 5);
 }
-BENCHMARK(BM_MeanFieldGridScaling)->RangeMultiplier(2)->Range(16, 128)->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeanFieldGridScaling)
+    ->RangeMultiplier(2)
+    ->Range(16, 128)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

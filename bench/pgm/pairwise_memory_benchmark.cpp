@@ -34,13 +34,12 @@ std::atomic<long long> g_peak{0};
 
 void* counted_alloc(std::size_t size, std::size_t align) {
   void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (size + align - 1) / align * align)
-                                               : std::malloc(size ? size : 1);
+                                              : std::malloc(size ? size : 1);
   if (!p) throw std::bad_alloc();
   const long long now = g_held.fetch_add(static_cast<long long>(malloc_usable_size(p)), std::memory_order_relaxed) +
                         static_cast<long long>(malloc_usable_size(p));
   long long peak = g_peak.load(std::memory_order_relaxed);
-  while (now > peak && !g_peak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {
-  }
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {}
   return p;
 }
 
@@ -212,7 +211,10 @@ void BM_GridMemorySolve(benchmark::State& state) {
 }
 BENCHMARK(BM_GridMemorySolve)
     ->ArgNames({"side", "method"})
-    ->Args({1000, 0})->Args({1000, 1})->Args({1000, 2})->Args({1000, 3})
+    ->Args({1000, 0})
+    ->Args({1000, 1})
+    ->Args({1000, 2})
+    ->Args({1000, 3})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -44,9 +44,22 @@ void BM_PseudoLikelihood_2Threads(benchmark::State& state) { run(state, 0.35, 2)
 // Every pair related (190 edges per graph): the worst case for a scene graph of 20 nodes.
 void BM_PseudoLikelihood_Complete_1Thread(benchmark::State& state) { run(state, 10.0, 1); }
 
-BENCHMARK(BM_PseudoLikelihood_1Thread)->RangeMultiplier(4)->Range(16, 4096)->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PseudoLikelihood_1Thread)
+    ->RangeMultiplier(4)
+    ->Range(16, 4096)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
 // Wall time: the CPU time of the main thread alone would hide the worker's share.
-BENCHMARK(BM_PseudoLikelihood_2Threads)->RangeMultiplier(4)->Range(16, 4096)->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_PseudoLikelihood_Complete_1Thread)->RangeMultiplier(4)->Range(16, 4096)->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PseudoLikelihood_2Threads)
+    ->RangeMultiplier(4)
+    ->Range(16, 4096)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_PseudoLikelihood_Complete_1Thread)
+    ->RangeMultiplier(4)
+    ->Range(16, 4096)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

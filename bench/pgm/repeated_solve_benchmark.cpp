@@ -120,30 +120,14 @@ struct Solvers {
   // model of the graph cut.
   void solve(int method, bool reuse, const PairwiseModel& m, const FactorGraph& g, const PairwiseModel& binary) {
     switch (method) {
-      case 0:
-        benchmark::DoNotOptimize(reuse ? bp.solve_marginals(m, bp_ws).log_z : bp.solve_marginals(m).log_z);
-        break;
-      case 1:
-        benchmark::DoNotOptimize(reuse ? bp.solve_map(m, bp_ws).energy : bp.solve_map(m).energy);
-        break;
-      case 2:
-        benchmark::DoNotOptimize(reuse ? trws.solve(m, trws_ws).energy : trws.solve(m).energy);
-        break;
-      case 3:
-        benchmark::DoNotOptimize(reuse ? icm.solve(m, icm_ws).energy : icm.solve(m).energy);
-        break;
-      case 4:
-        benchmark::DoNotOptimize(reuse ? greedy.solve(m, greedy_ws).energy : greedy.solve(m).energy);
-        break;
-      case 5:
-        benchmark::DoNotOptimize(reuse ? cut.solve(binary, cut_ws).energy : cut.solve(binary).energy);
-        break;
-      case 6:
-        benchmark::DoNotOptimize(reuse ? expansion.solve(m, move_ws).energy : expansion.solve(m).energy);
-        break;
-      case 7:
-        benchmark::DoNotOptimize(reuse ? swap.solve(m, move_ws).energy : swap.solve(m).energy);
-        break;
+      case 0: benchmark::DoNotOptimize(reuse ? bp.solve_marginals(m, bp_ws).log_z : bp.solve_marginals(m).log_z); break;
+      case 1: benchmark::DoNotOptimize(reuse ? bp.solve_map(m, bp_ws).energy : bp.solve_map(m).energy); break;
+      case 2: benchmark::DoNotOptimize(reuse ? trws.solve(m, trws_ws).energy : trws.solve(m).energy); break;
+      case 3: benchmark::DoNotOptimize(reuse ? icm.solve(m, icm_ws).energy : icm.solve(m).energy); break;
+      case 4: benchmark::DoNotOptimize(reuse ? greedy.solve(m, greedy_ws).energy : greedy.solve(m).energy); break;
+      case 5: benchmark::DoNotOptimize(reuse ? cut.solve(binary, cut_ws).energy : cut.solve(binary).energy); break;
+      case 6: benchmark::DoNotOptimize(reuse ? expansion.solve(m, move_ws).energy : expansion.solve(m).energy); break;
+      case 7: benchmark::DoNotOptimize(reuse ? swap.solve(m, move_ws).energy : swap.solve(m).energy); break;
       case 8:
         benchmark::DoNotOptimize(reuse ? mean_field.solve_marginals(g, mean_field_ws).log_z
                                        : mean_field.solve_marginals(g).log_z);

@@ -80,8 +80,8 @@ void run(benchmark::State& state, pgm::ObjectiveKind kind, Variant variant = {})
   double mean_largest = 0.0;
   for (const auto& g : data) {
     edges += g.graph.edges.size();
-    const auto states = static_cast<double>(
-        pgm::JunctionTree().structure(pgm::instantiate(model, g.graph)).largest_clique_states);
+    const auto states =
+        static_cast<double>(pgm::JunctionTree().structure(pgm::instantiate(model, g.graph)).largest_clique_states);
     largest = std::max(largest, states);
     mean_largest += states / kGraphs;
   }

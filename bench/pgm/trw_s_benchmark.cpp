@@ -19,9 +19,9 @@ void report(benchmark::State& state, const MapResult& r, int iterations_per_solv
   state.counters["energy"] = r.energy;
   state.counters["bound"] = r.lower_bound.value_or(0.0);
   state.counters["gap"] = r.energy - r.lower_bound.value_or(0.0);
-  state.counters["per_iter"] = benchmark::Counter(static_cast<double>(iterations_per_solve),
-                                                  benchmark::Counter::kIsIterationInvariantRate |
-                                                      benchmark::Counter::kInvert);
+  state.counters["per_iter"] =
+      benchmark::Counter(static_cast<double>(iterations_per_solve),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 // A complete solve per scene graph (default options: up to 100 iterations,
@@ -72,6 +72,10 @@ void BM_TrwSGridScaling(benchmark::State& state) {
   state.SetComplexityN(side * side);
   state.SetItemsProcessed(state.iterations() * side * side * 5);
 }
-BENCHMARK(BM_TrwSGridScaling)->RangeMultiplier(2)->Range(16, 128)->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrwSGridScaling)
+    ->RangeMultiplier(2)
+    ->Range(16, 128)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -41,9 +41,7 @@ class FieldReader {
     return *c;
   }
 
-  std::string text(const pt::ptree& node, const std::string& path) const {
-    return trim(child(node, path).data());
-  }
+  std::string text(const pt::ptree& node, const std::string& path) const { return trim(child(node, path).data()); }
 
   double number(const pt::ptree& node, const std::string& path) const {
     const std::string s = text(node, path);
@@ -92,17 +90,15 @@ std::string kth_desk_of(std::string_view file_name) {
   // The date dd-mm-yy, preceded by '-'.
   for (std::size_t i = 1; i + 8 <= stem.size(); ++i) {
     const std::string_view s(stem.data() + i, 8);
-    if (stem[i - 1] == '-' && is_digit(s[0]) && is_digit(s[1]) && s[2] == '-' && is_digit(s[3]) &&
-        is_digit(s[4]) && s[5] == '-' && is_digit(s[6]) && is_digit(s[7]) &&
-        (i + 8 == stem.size() || !is_digit(stem[i + 8]))) {
+    if (stem[i - 1] == '-' && is_digit(s[0]) && is_digit(s[1]) && s[2] == '-' && is_digit(s[3]) && is_digit(s[4]) &&
+        s[5] == '-' && is_digit(s[6]) && is_digit(s[7]) && (i + 8 == stem.size() || !is_digit(stem[i + 8]))) {
       return stem.substr(0, i - 1);
     }
   }
   return stem;
 }
 
-OrientedBox kth_box_from_corner(double x, double y, double z, double yaw, double length,
-                                double width, double height) {
+OrientedBox kth_box_from_corner(double x, double y, double z, double yaw, double length, double width, double height) {
   OrientedBox b;
   const double c = std::cos(yaw);
   const double s = std::sin(yaw);
@@ -176,11 +172,11 @@ KthScene parse_kth_scene(std::istream& in, const std::string& source) {
   scene.length = top.coordinate(scenario, "dimensions.length");
   scene.width = top.coordinate(scenario, "dimensions.width");
   if (!(scene.length > 0.0) || !(scene.width > 0.0)) {
-    top.fail("table <dimensions> must be positive, found length " + std::to_string(scene.length) +
-             " and width " + std::to_string(scene.width));
+    top.fail("table <dimensions> must be positive, found length " + std::to_string(scene.length) + " and width " +
+             std::to_string(scene.width));
   }
-  scene.table = Table::from_polygon(
-      {{0.0, 0.0}, {scene.length, 0.0}, {scene.length, scene.width}, {0.0, scene.width}}, 0.0);
+  scene.table =
+      Table::from_polygon({{0.0, 0.0}, {scene.length, 0.0}, {scene.length, scene.width}, {0.0, scene.width}}, 0.0);
 
   const pt::ptree& all = top.child(scenario, "allObjects");
   std::optional<long> declared;
@@ -220,7 +216,8 @@ KthScene parse_kth_scene(std::istream& in, const std::string& source) {
 
 KthScene read_kth_scene(const std::filesystem::path& file) {
   std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) throw KthFormatError(file.string() + ": is a directory, expected a file");
+  if (std::filesystem::is_directory(file, ec))
+    throw KthFormatError(file.string() + ": is a directory, expected a file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw KthFormatError(file.string() + ": cannot open the file");
   KthScene s = parse_kth_scene(in, file.string());

@@ -33,8 +33,7 @@ bool OrientedBox::contains(const Eigen::Vector3d& p) const {
   const double s = std::sin(yaw);
   const double lx = c * d.x() + s * d.y();
   const double ly = -s * d.x() + c * d.y();
-  return std::abs(lx) <= 0.5 * size.x() && std::abs(ly) <= 0.5 * size.y() &&
-         std::abs(d.z()) <= 0.5 * size.z();
+  return std::abs(lx) <= 0.5 * size.x() && std::abs(ly) <= 0.5 * size.y() && std::abs(d.z()) <= 0.5 * size.z();
 }
 
 namespace {
@@ -58,7 +57,8 @@ Polygon8 footprint(const OrientedBox& b) {
   for (int k = 0; k < 4; ++k) {
     const double lx = kSx[k] * hx;
     const double ly = kSy[k] * hy;
-    p.v[static_cast<std::size_t>(p.n++)] = Eigen::Vector2d(b.center.x() + c * lx - s * ly, b.center.y() + s * lx + c * ly);
+    p.v[static_cast<std::size_t>(p.n++)] =
+        Eigen::Vector2d(b.center.x() + c * lx - s * ly, b.center.y() + s * lx + c * ly);
   }
   return p;
 }

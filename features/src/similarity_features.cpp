@@ -15,20 +15,17 @@ namespace {
 double finite_or_zero(double v) { return std::isfinite(v) ? v : 0.0; }
 
 bool has_norm(SimilarityFeatureSet s) {
-  return s == SimilarityFeatureSet::kA || s == SimilarityFeatureSet::kC ||
-         s == SimilarityFeatureSet::kAll;
+  return s == SimilarityFeatureSet::kA || s == SimilarityFeatureSet::kC || s == SimilarityFeatureSet::kAll;
 }
 bool has_vector(SimilarityFeatureSet s) {
-  return s == SimilarityFeatureSet::kB || s == SimilarityFeatureSet::kD ||
-         s == SimilarityFeatureSet::kAll;
+  return s == SimilarityFeatureSet::kB || s == SimilarityFeatureSet::kD || s == SimilarityFeatureSet::kAll;
 }
 bool has_additional(SimilarityFeatureSet s) {
-  return s == SimilarityFeatureSet::kC || s == SimilarityFeatureSet::kD ||
-         s == SimilarityFeatureSet::kAll;
+  return s == SimilarityFeatureSet::kC || s == SimilarityFeatureSet::kD || s == SimilarityFeatureSet::kAll;
 }
 
-constexpr std::string_view kAdditionalNames[5] = {"diff_h_area", "diff_h_elong", "diff_v_area",
-                                                  "diff_v_elong", "volume_ratio"};
+constexpr std::string_view kAdditionalNames[5] = {"diff_h_area", "diff_h_elong", "diff_v_area", "diff_v_elong",
+                                                  "volume_ratio"};
 
 }  // namespace
 
@@ -76,13 +73,12 @@ std::vector<std::string> similarity_feature_names(SimilarityFeatureSet set,
   return names;
 }
 
-void similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1,
-                         const SimilarityObject& x2, std::span<double> out) {
+void similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1, const SimilarityObject& x2,
+                         std::span<double> out) {
   const Eigen::Index k = x1.confidence.size();
   if (x2.confidence.size() != k) {
-    throw std::invalid_argument("similarity_features: confidence vectors differ in length (" +
-                                std::to_string(k) + " vs " +
-                                std::to_string(x2.confidence.size()) + ")");
+    throw std::invalid_argument("similarity_features: confidence vectors differ in length (" + std::to_string(k) +
+                                " vs " + std::to_string(x2.confidence.size()) + ")");
   }
   const auto expected = static_cast<std::size_t>(similarity_feature_count(set, static_cast<int>(k)));
   if (out.size() != expected) {
@@ -108,13 +104,11 @@ void similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1,
     out[i++] = sq(u1[kElongH] - u2[kElongH]);
     out[i++] = sq(u1[kAreaV] - u2[kAreaV]);
     out[i++] = sq(u1[kElongV] - u2[kElongV]);
-    out[i++] =
-        finite_or_zero(std::max(u1[kVolume], kMinVolume) / std::max(u2[kVolume], kMinVolume));
+    out[i++] = finite_or_zero(std::max(u1[kVolume], kMinVolume) / std::max(u2[kVolume], kMinVolume));
   }
 }
 
-Eigen::VectorXd similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1,
-                                    const SimilarityObject& x2) {
+Eigen::VectorXd similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1, const SimilarityObject& x2) {
   if (x1.confidence.size() != x2.confidence.size()) {
     similarity_features(set, x1, x2, std::span<double>{});  // throws the size error
   }

@@ -71,8 +71,7 @@ namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 // The polygon with the largest area among the hull's polygons; empty if none.
-std::vector<Eigen::Vector2d> largest_polygon(const Cloud& hull_points,
-                                             const std::vector<pcl::Vertices>& polygons) {
+std::vector<Eigen::Vector2d> largest_polygon(const Cloud& hull_points, const std::vector<pcl::Vertices>& polygons) {
   std::vector<Eigen::Vector2d> best;
   double best_area = 0.0;
   std::vector<Eigen::Vector2d> poly;
@@ -120,8 +119,8 @@ TableExtractionResult extract_table(const OrganizedCloud& cloud, const Eigen::Is
   if (cloud.width < 0 || cloud.height < 0 ||
       cloud.points.size() != static_cast<std::size_t>(cloud.width) * static_cast<std::size_t>(cloud.height)) {
     throw std::invalid_argument("extract_table: cloud has " + std::to_string(cloud.points.size()) +
-                                " points, expected width * height = " + std::to_string(cloud.width) +
-                                " * " + std::to_string(cloud.height));
+                                " points, expected width * height = " + std::to_string(cloud.width) + " * " +
+                                std::to_string(cloud.height));
   }
   TableExtractionResult result;
   Cloud::Ptr map_points(new Cloud);
@@ -132,8 +131,8 @@ TableExtractionResult extract_table(const OrganizedCloud& cloud, const Eigen::Is
       if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) continue;
       const Eigen::Vector3d m = camera_to_map * p.cast<double>();
       if (m.z() < options.min_height || m.z() > options.max_height) continue;
-      map_points->push_back(pcl::PointXYZ(static_cast<float>(m.x()), static_cast<float>(m.y()),
-                                          static_cast<float>(m.z())));
+      map_points->push_back(
+          pcl::PointXYZ(static_cast<float>(m.x()), static_cast<float>(m.y()), static_cast<float>(m.z())));
     }
   }
   result.valid_points = map_points->size();
@@ -153,8 +152,7 @@ TableExtractionResult extract_table(const OrganizedCloud& cloud, const Eigen::Is
   seg.segment(inliers, coefficients);
   if (inliers.indices.size() < options.min_inliers || coefficients.values.size() != 4) return result;
 
-  Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                        coefficients.values[3]);
+  Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2], coefficients.values[3]);
   const double nn = plane.head<3>().norm();
   if (!(nn > 0.0) || !plane.allFinite()) return result;
   plane /= nn;

@@ -18,7 +18,7 @@ bool sweep(detail::MoveMaker& maker) {
       // alpha, 1 means beta.
       const auto choose = [&](int v, int xv) {
         return (xv == alpha || xv == beta) && maker.model().cardinality(v) > beta ? detail::MoveChoice{alpha, beta}
-                                                                                    : detail::MoveChoice{};
+                                                                                  : detail::MoveChoice{};
       };
       const auto describe = [&] {
         return "alpha-beta-swap: the swap of labels " + std::to_string(alpha) + " and " + std::to_string(beta);
@@ -35,7 +35,9 @@ GraphCutResult AlphaBetaSwap::run(const FactorGraph& graph) const {
   return detail::run_move_sweeps(graph, "alpha-beta-swap", options(), sweep);
 }
 
-GraphCutResult AlphaBetaSwap::run(const PairwiseModel& model) const { return detail::run_move_sweeps(model, options(), sweep); }
+GraphCutResult AlphaBetaSwap::run(const PairwiseModel& model) const {
+  return detail::run_move_sweeps(model, options(), sweep);
+}
 
 GraphCutResult AlphaBetaSwap::run(const PairwiseModel& model, Workspace& workspace) const {
   return detail::run_move_sweeps(model, options(), sweep, detail::buffers_of(workspace));

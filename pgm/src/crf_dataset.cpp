@@ -30,8 +30,8 @@ void validate(const CrfModel& model, const LabelledCrfGraph& g, UnlabelledNodes 
     }
     const int k = model.node_type(g.graph.nodes[i].type).num_classes();
     if (g.labels[i] < 0 || g.labels[i] >= k)
-      throw ModelError("node " + std::to_string(i) + ": label " + std::to_string(g.labels[i]) +
-                       " out of range [0, " + std::to_string(k) + ")");
+      throw ModelError("node " + std::to_string(i) + ": label " + std::to_string(g.labels[i]) + " out of range [0, " +
+                       std::to_string(k) + ")");
   }
 }
 
@@ -86,7 +86,8 @@ class Parser {
     const char* e = tok.data() + tok.size();
     if (!tok.empty() && *b == '+') ++b;
     const auto [ptr, ec] = std::from_chars(b, e, x);
-    if (ec != std::errc() || ptr != e) fail(std::string("expected a number for ") + what + ", found '" + std::string(tok) + "'");
+    if (ec != std::errc() || ptr != e)
+      fail(std::string("expected a number for ") + what + ", found '" + std::string(tok) + "'");
     if (!std::isfinite(x)) fail(std::string(what) + " is not finite: '" + std::string(tok) + "'");
     return x;
   }
@@ -114,7 +115,8 @@ class Parser {
       const auto tok = tokenize(line);
       if (tok.empty()) continue;
       if (!have_magic) {
-        if (tok[0] != kMagic) fail("expected the header '" + std::string(kMagic) + " " + std::to_string(kVersion) + "'");
+        if (tok[0] != kMagic)
+          fail("expected the header '" + std::string(kMagic) + " " + std::to_string(kVersion) + "'");
         if (tok.size() != 2 || integer(tok[1], "the format version") != kVersion)
           fail("unsupported dataset format version (this reader knows version " + std::to_string(kVersion) + ")");
         have_magic = true;
@@ -143,7 +145,8 @@ class Parser {
         fail("unknown record '" + std::string(kw) + "' (expected node_type, edge_type, graph, node or edge)");
       }
     }
-    if (!have_magic) fail("empty file: expected the header '" + std::string(kMagic) + " " + std::to_string(kVersion) + "'");
+    if (!have_magic)
+      fail("empty file: expected the header '" + std::string(kMagic) + " " + std::to_string(kVersion) + "'");
     return ds;
   }
 
@@ -176,13 +179,15 @@ class Parser {
     for (++k; k < tok.size(); ++k) nt.features.emplace_back(tok[k]);
     for (std::size_t a = 0; a < nt.classes.size(); ++a)
       for (std::size_t b = a + 1; b < nt.classes.size(); ++b)
-        if (nt.classes[a] == nt.classes[b]) fail("node type '" + nt.name + "': class '" + nt.classes[a] + "' listed twice");
+        if (nt.classes[a] == nt.classes[b])
+          fail("node type '" + nt.name + "': class '" + nt.classes[a] + "' listed twice");
     s.node_types.push_back(std::move(nt));
   }
 
   void edge_type(const std::vector<std::string_view>& tok, CrfSchema& s) const {
     // edge_type NAME FIRST SECOND features G...
-    if (tok.size() < 5 || tok[4] != "features") fail("expected 'edge_type NAME FIRST_NODE_TYPE SECOND_NODE_TYPE features G1 ...'");
+    if (tok.size() < 5 || tok[4] != "features")
+      fail("expected 'edge_type NAME FIRST_NODE_TYPE SECOND_NODE_TYPE features G1 ...'");
     EdgeType et;
     et.name = std::string(tok[1]);
     if (find(s.edge_types, et.name) >= 0) fail("edge type '" + et.name + "' declared twice");
@@ -234,7 +239,8 @@ class Parser {
     e.second = integer(tok[2], "the second endpoint");
     const int n = static_cast<int>(g.graph.nodes.size());
     if (e.first < 0 || e.first >= n || e.second < 0 || e.second >= n)
-      fail("edge endpoint out of range: the graph has " + std::to_string(n) + " nodes so far (nodes come before their edges)");
+      fail("edge endpoint out of range: the graph has " + std::to_string(n) +
+           " nodes so far (nodes come before their edges)");
     if (e.first == e.second) fail("edge from node " + std::to_string(e.first) + " to itself");
     e.type = find(s.edge_types, tok[3]);
     if (e.type < 0) fail("unknown edge type '" + std::string(tok[3]) + "'");
@@ -261,7 +267,8 @@ void put_number(std::string& out, double x) {
 
 void check_name(const std::string& name, const std::string& what) {
   if (name.empty() || name.find_first_of(" \t\r\n#") != std::string::npos)
-    throw FormatError("<dataset>", 0, "cannot write " + what + " '" + name + "': names must be non-empty without whitespace or '#'");
+    throw FormatError("<dataset>", 0,
+                      "cannot write " + what + " '" + name + "': names must be non-empty without whitespace or '#'");
 }
 
 }  // namespace
@@ -312,7 +319,8 @@ std::string format_crf_dataset(const CrfDataset& ds) {
     out += "graph " + g.group + "\n";
     for (std::size_t i = 0; i < g.graph.nodes.size(); ++i) {
       const CrfNode& n = g.graph.nodes[i];
-      if (n.type < 0 || n.type >= nnt) throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad type");
+      if (n.type < 0 || n.type >= nnt)
+        throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": bad type");
       const NodeType& nt = ds.schema.node_types[static_cast<std::size_t>(n.type)];
       if (i >= g.labels.size())
         throw FormatError("<dataset>", 0, "cannot write node " + std::to_string(i) + ": no label");

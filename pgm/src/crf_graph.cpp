@@ -72,17 +72,15 @@ void validate(const CrfModel& model, const CrfGraph& graph) {
                        std::to_string(model.num_node_types()) + ")");
     const NodeType& nt = model.node_type(node.type);
     if (node.features.size() != nt.features.size())
-      throw ModelError(where + ": " + std::to_string(node.features.size()) + " features, node type '" +
-                       nt.name + "' expects " + std::to_string(nt.features.size()));
+      throw ModelError(where + ": " + std::to_string(node.features.size()) + " features, node type '" + nt.name +
+                       "' expects " + std::to_string(nt.features.size()));
     if (!all_finite(node.features)) throw ModelError(where + ": a feature is not finite");
     if (!node.confidence.empty()) {
       if (static_cast<int>(node.confidence.size()) != nt.num_classes())
-        throw ModelError(where + ": " + std::to_string(node.confidence.size()) +
-                         " confidences, node type '" + nt.name + "' has " +
-                         std::to_string(nt.num_classes()) + " classes");
+        throw ModelError(where + ": " + std::to_string(node.confidence.size()) + " confidences, node type '" + nt.name +
+                         "' has " + std::to_string(nt.num_classes()) + " classes");
       for (double c : node.confidence)
-        if (!std::isfinite(c) || c < 0.0)
-          throw ModelError(where + ": confidences must be finite and non-negative");
+        if (!std::isfinite(c) || c < 0.0) throw ModelError(where + ": confidences must be finite and non-negative");
     }
   }
   for (std::size_t k = 0; k < graph.edges.size(); ++k) {

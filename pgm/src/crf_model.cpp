@@ -31,32 +31,30 @@ CrfModel::CrfModel(std::vector<NodeType> node_types, std::vector<EdgeType> edge_
     const std::string where = "node type " + std::to_string(t) + " '" + nt.name + "'";
     if (nt.classes.empty()) throw ModelError(where + ": needs at least one class");
     if (!(nt.confidence_floor > 0.0 && nt.confidence_floor <= 1.0))
-      throw ModelError(where + ": confidence_floor must be in (0, 1], got " +
-                       std::to_string(nt.confidence_floor));
+      throw ModelError(where + ": confidence_floor must be in (0, 1], got " + std::to_string(nt.confidence_floor));
   }
   const int nnt = num_node_types();
   for (std::size_t e = 0; e < edge_types_.size(); ++e) {
     const EdgeType& et = edge_types_[e];
     const std::string where = "edge type " + std::to_string(e) + " '" + et.name + "'";
     if (et.first < 0 || et.first >= nnt || et.second < 0 || et.second >= nnt)
-      throw ModelError(where + ": endpoint node type out of range (there are " +
-                       std::to_string(nnt) + " node types)");
+      throw ModelError(where + ": endpoint node type out of range (there are " + std::to_string(nnt) + " node types)");
     const int nf = et.num_effective_features();
     if (!et.ties.empty() && static_cast<int>(et.ties.size()) != nf)
-      throw ModelError(where + ": " + std::to_string(et.ties.size()) + " ties given for " +
-                       std::to_string(nf) + " effective features");
+      throw ModelError(where + ": " + std::to_string(et.ties.size()) + " ties given for " + std::to_string(nf) +
+                       " effective features");
     const int k1 = node_types_[static_cast<std::size_t>(et.first)].num_classes();
     const int k2 = node_types_[static_cast<std::size_t>(et.second)].num_classes();
     for (int f = 0; f < nf; ++f) {
       const WeightTie tie = et.tie(f);
       const std::string fw = where + ", feature '" + et.feature_name(f) + "'";
       if (tie.kind != TieKind::kFull && k1 != k2)
-        throw ModelError(fw + ": a " + to_string(tie.kind) +
-                         " tie needs the same number of classes at both ends (" +
+        throw ModelError(fw + ": a " + to_string(tie.kind) + " tie needs the same number of classes at both ends (" +
                          std::to_string(k1) + " vs " + std::to_string(k2) + ")");
       if (tie.kind == TieKind::kTranspose) {
         if (tie.source < 0 || tie.source >= nf || tie.source == f)
-          throw ModelError(fw + ": transpose tie needs another feature of the same edge type as "
+          throw ModelError(fw +
+                           ": transpose tie needs another feature of the same edge type as "
                            "its source");
         if (et.tie(tie.source).kind == TieKind::kTranspose)
           throw ModelError(fw + ": the source of a transpose tie must not itself be a transpose");
@@ -103,8 +101,7 @@ void CrfModel::build_layout() {
           for (int a = 0; a < k1; ++a) at(a, a, f) = off;
           ++off;
           break;
-        case TieKind::kTranspose:
-          break;
+        case TieKind::kTranspose: break;
       }
     }
     for (int f = 0; f < nf; ++f) {
@@ -168,8 +165,7 @@ Eigen::MatrixXd CrfModel::pairwise_weights(int e, int f) const {
 void CrfModel::expand_edge_weights(int e, std::span<const double> w, std::span<double> dense) const {
   const auto idx = edge_parameter_index(e);
   assert(dense.size() == idx.size());
-  for (std::size_t k = 0; k < idx.size(); ++k)
-    dense[k] = idx[k] < 0 ? 0.0 : w[static_cast<std::size_t>(idx[k])];
+  for (std::size_t k = 0; k < idx.size(); ++k) dense[k] = idx[k] < 0 ? 0.0 : w[static_cast<std::size_t>(idx[k])];
 }
 
 void CrfModel::fold_edge_gradient(int e, std::span<const double> dense, std::span<double> grad) const {
@@ -184,9 +180,8 @@ namespace {
 void check_standardization(const Standardization& s, std::size_t nf, const std::string& where) {
   if (s.empty() && s.scale.empty()) return;
   if (s.mean.size() != nf || s.scale.size() != nf)
-    throw ModelError(where + ": standardisation needs " + std::to_string(nf) +
-                     " means and scales, got " + std::to_string(s.mean.size()) + " and " +
-                     std::to_string(s.scale.size()));
+    throw ModelError(where + ": standardisation needs " + std::to_string(nf) + " means and scales, got " +
+                     std::to_string(s.mean.size()) + " and " + std::to_string(s.scale.size()));
   for (std::size_t f = 0; f < nf; ++f) {
     if (!std::isfinite(s.mean[f]))
       throw ModelError(where + ": standardisation mean of feature " + std::to_string(f) + " is not finite");
@@ -246,8 +241,10 @@ void CrfModel::unary_scores(int t, std::span<const double> x, std::span<const do
     for (int f = 0; f < nf; ++f) s += w[l * nf + f] * x[static_cast<std::size_t>(f)];
     if (!confidence.empty()) {
       const double c = confidence[static_cast<std::size_t>(l)];
-      if (nt.unary_mode == UnaryMode::kConfidenceScaled) s *= c;
-      else if (nt.unary_mode == UnaryMode::kConfidencePrior) s += std::log(std::max(c, nt.confidence_floor));
+      if (nt.unary_mode == UnaryMode::kConfidenceScaled)
+        s *= c;
+      else if (nt.unary_mode == UnaryMode::kConfidencePrior)
+        s += std::log(std::max(c, nt.confidence_floor));
     }
     out[static_cast<std::size_t>(l)] = s;
   }
@@ -261,8 +258,7 @@ bool same_types(const NodeType& a, const NodeType& b) {
 }
 
 bool same_types(const EdgeType& a, const EdgeType& b) {
-  if (!(a.name == b.name && a.first == b.first && a.second == b.second && a.features == b.features &&
-        a.bias == b.bias))
+  if (!(a.name == b.name && a.first == b.first && a.second == b.second && a.features == b.features && a.bias == b.bias))
     return false;
   for (int f = 0; f < a.num_effective_features(); ++f) {
     const WeightTie ta = a.tie(f);
@@ -294,8 +290,8 @@ std::string to_string(UnaryMode m) {
 }
 
 UnaryMode parse_unary_mode(const std::string& name) {
-  for (UnaryMode m : {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior,
-                      UnaryMode::kConfidenceFeatures})
+  for (UnaryMode m :
+       {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures})
     if (to_string(m) == name) return m;
   throw ModelError("unknown unary mode '" + name +
                    "' (expected linear, confidence_scaled, confidence_prior or confidence_features)");

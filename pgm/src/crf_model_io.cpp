@@ -38,7 +38,7 @@ json selection_json(const SelectionResult& r) {
                          {"correct", c.correct},
                          {"total", c.total},
                          {"accuracy", c.accuracy()}});
-  return json{{"scheme", r.scheme}, {"folds", r.folds},   {"solver", r.solver}, {"note", r.note},
+  return json{{"scheme", r.scheme}, {"folds", r.folds},     {"solver", r.solver}, {"note", r.note},
               {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
 }
 
@@ -212,8 +212,8 @@ class Reader {
     constexpr auto kMin = std::numeric_limits<int>::min();
     if (v.is_number_unsigned() ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)
                                : v.get<std::int64_t>() < kMin || v.get<std::int64_t>() > kMax) {
-      fail(join(field, key), "integer " + v.dump() + " is outside [" + std::to_string(kMin) + ", " +
-                                 std::to_string(kMax) + "]");
+      fail(join(field, key),
+           "integer " + v.dump() + " is outside [" + std::to_string(kMin) + ", " + std::to_string(kMax) + "]");
     }
     return v.get<int>();
   }
@@ -267,12 +267,13 @@ class Reader {
     auto add = [&](std::size_t a, std::size_t b, std::size_t c, const std::string& field) {
       std::size_t n = a;
       for (std::size_t x : {b, c}) {
-        if (x != 0 && n > limit / x) n = limit + 1;
-        else n *= x;
+        if (x != 0 && n > limit / x)
+          n = limit + 1;
+        else
+          n *= x;
       }
       if (n > limit - std::min(total, limit)) {
-        fail(field, "declares more weights than the " + std::to_string(text_size) +
-                        " bytes of the file can hold");
+        fail(field, "declares more weights than the " + std::to_string(text_size) + " bytes of the file can hold");
       }
       total += n;
     };
@@ -295,12 +296,11 @@ class Reader {
       throw FormatError(source_, 0, std::string("not valid JSON: ") + e.what());
     }
     if (!doc.is_object()) fail(kTop, "expected a JSON object");
-    if (string(doc, kTop, "format") != kFormat)
-      fail("format", std::string("expected \"") + kFormat + "\"");
+    if (string(doc, kTop, "format") != kFormat) fail("format", std::string("expected \"") + kFormat + "\"");
     const int version = integer(doc, kTop, "version");
     if (version != kVersion)
-      fail("version", "unsupported version " + std::to_string(version) + " (this reader knows " +
-                          std::to_string(kVersion) + ")");
+      fail("version",
+           "unsupported version " + std::to_string(version) + " (this reader knows " + std::to_string(kVersion) + ")");
     const json& jnts = member(doc, kTop, "node_types");
     const json& jets = member(doc, kTop, "edge_types");
     if (!jnts.is_array()) fail("node_types", "expected an array");
@@ -376,8 +376,8 @@ class Reader {
       const std::string f = "node_types[" + std::to_string(t) + "]";
       const NodeType& nt = m.node_type(t);
       const int nf = nt.num_effective_features();
-      const Eigen::MatrixXd wm = matrix(member(jnts[static_cast<std::size_t>(t)], f, "weights"), f + ".weights",
-                                        nt.num_classes(), nf);
+      const Eigen::MatrixXd wm =
+          matrix(member(jnts[static_cast<std::size_t>(t)], f, "weights"), f + ".weights", nt.num_classes(), nf);
       for (int l = 0; l < nt.num_classes(); ++l)
         for (int k = 0; k < nf; ++k) w[static_cast<std::size_t>(m.node_offset(t) + l * nf + k)] = wm(l, k);
       try {

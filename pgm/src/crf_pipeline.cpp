@@ -260,7 +260,8 @@ std::vector<NamedMapSolver> make_crf_map_solvers(std::span<const Method> methods
       out.push_back({to_string(m), make_map_solver(m, params)});
     } catch (const OptionsError& e) {
       if (methods.size() < 2) throw;
-      throw OptionsError(std::string(e.what()) + " (a --param KEY=VALUE goes to every method; METHOD:KEY=VALUE to one)");
+      throw OptionsError(std::string(e.what()) +
+                         " (a --param KEY=VALUE goes to every method; METHOD:KEY=VALUE to one)");
     }
   }
   return out;

@@ -24,8 +24,8 @@ std::string to_string(Optimizer o) {
 }
 
 Optimizer parse_optimizer(std::string_view name) {
-  for (Optimizer o : {Optimizer::kLbfgs, Optimizer::kTnewton, Optimizer::kVarmetric, Optimizer::kMma,
-                      Optimizer::kCcsaq})
+  for (Optimizer o :
+       {Optimizer::kLbfgs, Optimizer::kTnewton, Optimizer::kVarmetric, Optimizer::kMma, Optimizer::kCcsaq})
     if (to_string(o) == name) return o;
   throw OptionsError("unknown optimiser '" + std::string(name) +
                      "' (expected lbfgs, tnewton, varmetric, mma or ccsaq)");
@@ -35,7 +35,8 @@ void TrainerOptions::validate() const {
   if (!(ftol_rel >= 0.0 && std::isfinite(ftol_rel))) throw OptionsError("TrainerOptions.ftol_rel must be >= 0");
   if (!(xtol_rel >= 0.0 && std::isfinite(xtol_rel))) throw OptionsError("TrainerOptions.xtol_rel must be >= 0");
   if (max_evaluations < 0) throw OptionsError("TrainerOptions.max_evaluations must be >= 0");
-  if (!(max_seconds >= 0.0 && std::isfinite(max_seconds))) throw OptionsError("TrainerOptions.max_seconds must be >= 0");
+  if (!(max_seconds >= 0.0 && std::isfinite(max_seconds)))
+    throw OptionsError("TrainerOptions.max_seconds must be >= 0");
   if (memory < 0) throw OptionsError("TrainerOptions.memory must be >= 0");
   if (!(subgradient_step > 0.0 && std::isfinite(subgradient_step)))
     throw OptionsError("TrainerOptions.subgradient_step must be finite and > 0");
@@ -140,8 +141,9 @@ std::string termination_of(nlopt_result r, bool by_callback) {
 TrainingSummary minimize_subgradient(const TrainingObjective& objective, std::span<double> w,
                                      const TrainerOptions& options, TrainingSummary s) {
   if (options.max_evaluations == 0 && options.max_seconds == 0.0 && options.xtol_rel == 0.0 && !options.callback)
-    throw OptionsError("TrainerOptions: the subgradient method (non-smooth objective) needs max_evaluations, "
-                       "max_seconds, xtol_rel or a callback to stop");
+    throw OptionsError(
+        "TrainerOptions: the subgradient method (non-smooth objective) needs max_evaluations, "
+        "max_seconds, xtol_rel or a callback to stop");
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const std::size_t n = w.size();
@@ -270,8 +272,7 @@ TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w
 }
 
 TrainingSummary train(CrfModel& model, std::span<const LabelledCrfGraph> graphs,
-                      const ObjectiveOptions& objective_options, const TrainerOptions& options,
-                      bool standardize) {
+                      const ObjectiveOptions& objective_options, const TrainerOptions& options, bool standardize) {
   options.validate();
   require_labelled(graphs, "training");
   if (standardize) fit_standardization(model, graphs);

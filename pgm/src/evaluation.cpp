@@ -7,8 +7,7 @@
 
 namespace pgm {
 
-ClassificationReport::ClassificationReport(std::vector<std::string> class_names)
-    : classes(std::move(class_names)) {
+ClassificationReport::ClassificationReport(std::vector<std::string> class_names) : classes(std::move(class_names)) {
   const auto k = static_cast<Eigen::Index>(classes.size());
   confusion = Eigen::MatrixXi::Zero(k, k);
   support.assign(classes.size(), 0);
@@ -64,7 +63,8 @@ std::vector<ClassificationReport> score_predictions(const CrfModel& model, std::
   for (std::size_t g = 0; g < graphs.size(); ++g) {
     const LabelledCrfGraph& lg = graphs[g];
     if (predictions[g].size() != lg.graph.nodes.size() || lg.labels.size() != lg.graph.nodes.size())
-      throw ModelError("score_predictions: graph " + std::to_string(g) + " has a prediction or labels of the wrong size");
+      throw ModelError("score_predictions: graph " + std::to_string(g) +
+                       " has a prediction or labels of the wrong size");
     for (std::size_t i = 0; i < lg.graph.nodes.size(); ++i)
       if (lg.labels[i] != kUnlabelled)
         reports[static_cast<std::size_t>(lg.graph.nodes[i].type)].add(lg.labels[i], predictions[g][i]);

@@ -17,19 +17,15 @@ void check_log_table(const Eigen::ArrayXd& t) {
       throw ModelError("factor table entry " + std::to_string(k) + " is NaN");
     }
     if (x == std::numeric_limits<double>::infinity()) {
-      throw ModelError("factor table entry " + std::to_string(k) +
-                       " is +infinity (potentials must be finite or zero)");
+      throw ModelError("factor table entry " + std::to_string(k) + " is +infinity (potentials must be finite or zero)");
     }
   }
 }
 
 }  // namespace
 
-Factor::Factor(std::vector<VarIndex> scope, std::vector<int> cardinalities,
-               Eigen::ArrayXd log_table)
-    : scope_(std::move(scope)),
-      cardinalities_(std::move(cardinalities)),
-      log_table_(std::move(log_table)) {
+Factor::Factor(std::vector<VarIndex> scope, std::vector<int> cardinalities, Eigen::ArrayXd log_table)
+    : scope_(std::move(scope)), cardinalities_(std::move(cardinalities)), log_table_(std::move(log_table)) {
   if (scope_.size() != cardinalities_.size()) {
     throw ModelError("factor scope and cardinalities differ in length");
   }
@@ -42,8 +38,8 @@ Factor::Factor(std::vector<VarIndex> scope, std::vector<int> cardinalities,
     if (stride > kMaxTableSize) throw ModelError("factor table too large");
   }
   if (static_cast<std::size_t>(log_table_.size()) != stride) {
-    throw ModelError("factor table has " + std::to_string(log_table_.size()) +
-                     " entries, its scope needs " + std::to_string(stride));
+    throw ModelError("factor table has " + std::to_string(log_table_.size()) + " entries, its scope needs " +
+                     std::to_string(stride));
   }
   check_log_table(log_table_);
 }
@@ -76,8 +72,7 @@ std::vector<int> Factor::labels_of(std::size_t index) const {
 
 VarIndex FactorGraph::add_variable(int cardinality) {
   if (cardinality < 1) {
-    throw ModelError("variable cardinality must be at least 1, got " +
-                     std::to_string(cardinality));
+    throw ModelError("variable cardinality must be at least 1, got " + std::to_string(cardinality));
   }
   cardinalities_.push_back(cardinality);
   adjacency_.emplace_back();
@@ -124,9 +119,8 @@ FactorIndex FactorGraph::add_pairwise(VarIndex i, VarIndex j, const Eigen::Matri
     throw ModelError("pairwise factor refers to a variable outside the graph");
   }
   if (log_table.rows() != cardinality(i) || log_table.cols() != cardinality(j)) {
-    throw ModelError("pairwise table is " + std::to_string(log_table.rows()) + "x" +
-                     std::to_string(log_table.cols()) + ", expected " +
-                     std::to_string(cardinality(i)) + "x" + std::to_string(cardinality(j)));
+    throw ModelError("pairwise table is " + std::to_string(log_table.rows()) + "x" + std::to_string(log_table.cols()) +
+                     ", expected " + std::to_string(cardinality(i)) + "x" + std::to_string(cardinality(j)));
   }
   // Eigen matrices are column-major: the first variable already changes fastest.
   Eigen::ArrayXd flat = Eigen::Map<const Eigen::ArrayXd>(log_table.data(), log_table.size());
@@ -146,8 +140,8 @@ void FactorGraph::check_assignment(const Assignment& a) const {
   }
   for (std::size_t v = 0; v < a.size(); ++v) {
     if (a[v] < 0 || a[v] >= cardinalities_[v]) {
-      throw ModelError("label " + std::to_string(a[v]) + " of variable " + std::to_string(v) +
-                       " is outside [0, " + std::to_string(cardinalities_[v]) + ")");
+      throw ModelError("label " + std::to_string(a[v]) + " of variable " + std::to_string(v) + " is outside [0, " +
+                       std::to_string(cardinalities_[v]) + ")");
     }
   }
 }
@@ -167,12 +161,10 @@ FactorGraph FactorGraph::clamped(const Evidence& evidence) const {
                        std::to_string(num_variables()));
     }
     if (label < 0 || label >= cardinality(v)) {
-      throw ModelError("evidence label " + std::to_string(label) + " of variable " +
-                       std::to_string(v) + " is outside [0, " + std::to_string(cardinality(v)) +
-                       ")");
+      throw ModelError("evidence label " + std::to_string(label) + " of variable " + std::to_string(v) +
+                       " is outside [0, " + std::to_string(cardinality(v)) + ")");
     }
-    Eigen::ArrayXd indicator =
-        Eigen::ArrayXd::Constant(cardinality(v), -std::numeric_limits<double>::infinity());
+    Eigen::ArrayXd indicator = Eigen::ArrayXd::Constant(cardinality(v), -std::numeric_limits<double>::infinity());
     indicator[label] = 0.0;
     g.add_unary(v, std::move(indicator));
   }

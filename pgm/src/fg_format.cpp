@@ -50,8 +50,7 @@ LabelledGraph parse_fg_tokens(detail::TokenReader& r, const std::string& name) {
     RawFactor& rf = raw[static_cast<std::size_t>(f)];
     const auto k = r.next_int("the number of variables of " + fname, 0, kMaxCount);
     for (std::int64_t p = 0; p < k; ++p) {
-      const auto label =
-          r.next_int("a variable label of " + fname, 0, std::numeric_limits<std::int64_t>::max());
+      const auto label = r.next_int("a variable label of " + fname, 0, std::numeric_limits<std::int64_t>::max());
       if (std::find(rf.labels.begin(), rf.labels.end(), label) != rf.labels.end()) {
         r.fail(fname + " lists variable " + std::to_string(label) + " twice");
       }
@@ -60,13 +59,12 @@ LabelledGraph parse_fg_tokens(detail::TokenReader& r, const std::string& name) {
     std::size_t size = 1;
     for (std::int64_t p = 0; p < k; ++p) {
       const std::int64_t label = rf.labels[static_cast<std::size_t>(p)];
-      const auto card = static_cast<int>(r.next_int(
-          "the cardinality of variable " + std::to_string(label), 1, kMaxCount));
+      const auto card =
+          static_cast<int>(r.next_int("the cardinality of variable " + std::to_string(label), 1, kMaxCount));
       const auto [it, inserted] = seen.try_emplace(label, LabelInfo{card, r.line()});
       if (!inserted && it->second.cardinality != card) {
-        r.fail("variable " + std::to_string(label) + " has cardinality " + std::to_string(card) +
-               " here but " + std::to_string(it->second.cardinality) + " at line " +
-               std::to_string(it->second.line));
+        r.fail("variable " + std::to_string(label) + " has cardinality " + std::to_string(card) + " here but " +
+               std::to_string(it->second.cardinality) + " at line " + std::to_string(it->second.line));
       }
       size *= static_cast<std::size_t>(card);
       if (size > kMaxModelEntries - model_entries) {
@@ -75,8 +73,7 @@ LabelledGraph parse_fg_tokens(detail::TokenReader& r, const std::string& name) {
       }
     }
     model_entries += size;
-    const auto nnz = r.next_int("the number of non-zero entries of " + fname, 0,
-                                static_cast<std::int64_t>(size));
+    const auto nnz = r.next_int("the number of non-zero entries of " + fname, 0, static_cast<std::int64_t>(size));
     rf.log_table = Eigen::ArrayXd::Constant(static_cast<Eigen::Index>(size), kNegInf);
     std::vector<char> listed(size, 0);
     const std::string index_what = "a table index of " + fname;
@@ -140,14 +137,13 @@ void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, st
   const auto n = static_cast<std::size_t>(graph.num_variables());
   if (!labels.empty()) {
     if (labels.size() != n) {
-      throw FormatError(name, 0, std::to_string(labels.size()) + " variable labels for " +
-                                     std::to_string(n) + " variables");
+      throw FormatError(name, 0,
+                        std::to_string(labels.size()) + " variable labels for " + std::to_string(n) + " variables");
     }
     std::unordered_set<std::int64_t> distinct;
     for (std::int64_t l : labels) {
       if (l < 0 || !distinct.insert(l).second) {
-        throw FormatError(name, 0, "variable label " + std::to_string(l) +
-                                       " is negative or used twice");
+        throw FormatError(name, 0, "variable label " + std::to_string(l) + " is negative or used twice");
       }
     }
   }
@@ -159,8 +155,8 @@ void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, st
   for (VarIndex v = 0; v < graph.num_variables(); ++v) {
     if (graph.factors_of(v).empty()) isolated.push_back(v);
   }
-  out << "# libDAI factor graph: " << n << " variables, "
-      << graph.num_factors() + static_cast<int>(isolated.size()) << " factors\n";
+  out << "# libDAI factor graph: " << n << " variables, " << graph.num_factors() + static_cast<int>(isolated.size())
+      << " factors\n";
   out << graph.num_factors() + static_cast<int>(isolated.size()) << '\n';
   for (int fi = 0; fi < graph.num_factors(); ++fi) {
     const Factor& f = graph.factor(fi);
@@ -174,9 +170,9 @@ void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, st
     for (Eigen::Index k = 0; k < t.size(); ++k) {
       if (t[k] == kNegInf) continue;
       if (t[k] > max_log) {
-        throw FormatError(name, 0, "factor " + std::to_string(fi) + " has log-potential " +
-                                       detail::format_double(t[k]) +
-                                       ", whose potential is too large for a double");
+        throw FormatError(name, 0,
+                          "factor " + std::to_string(fi) + " has log-potential " + detail::format_double(t[k]) +
+                              ", whose potential is too large for a double");
       }
       out << k << ' ' << detail::format_double(std::exp(t[k])) << '\n';
     }
@@ -188,10 +184,8 @@ void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, st
   }
 }
 
-void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels,
-              const std::filesystem::path& path) {
-  write_output_file(path,
-                           [&](std::ostream& out) { write_fg(graph, labels, out, path.string()); });
+void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, const std::filesystem::path& path) {
+  write_output_file(path, [&](std::ostream& out) { write_fg(graph, labels, out, path.string()); });
 }
 
 }  // namespace pgm

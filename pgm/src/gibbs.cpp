@@ -20,9 +20,7 @@ constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
 // Uniform in [0, 1) from 53 random bits (portable, unlike the standard
 // distributions).
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 }  // namespace
 
@@ -61,10 +59,12 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
     x[static_cast<std::size_t>(v)] = static_cast<int>(uniform01(rng) * graph.cardinality(v));
   }
   run.variable_beliefs.resize(static_cast<std::size_t>(n));
-  for (int v = 0; v < n; ++v) run.variable_beliefs[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(graph.cardinality(v));
+  for (int v = 0; v < n; ++v)
+    run.variable_beliefs[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(graph.cardinality(v));
   run.factor_beliefs.resize(static_cast<std::size_t>(graph.num_factors()));
   for (int f = 0; f < graph.num_factors(); ++f) {
-    run.factor_beliefs[static_cast<std::size_t>(f)] = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(graph.factor(f).size()));
+    run.factor_beliefs[static_cast<std::size_t>(f)] =
+        Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(graph.factor(f).size()));
   }
   run.best = x;
   run.best_energy = graph.energy(x);
@@ -90,7 +90,8 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
         const std::size_t base = f.index_of(x) - stride * static_cast<std::size_t>(x[vi]);
         const auto& t = f.log_table();
         for (int a = 0; a < k; ++a) {
-          logit[static_cast<std::size_t>(a)] += t[static_cast<Eigen::Index>(base + stride * static_cast<std::size_t>(a))];
+          logit[static_cast<std::size_t>(a)] +=
+              t[static_cast<Eigen::Index>(base + stride * static_cast<std::size_t>(a))];
         }
       }
       double top = kNegInf;
@@ -121,7 +122,8 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
     if (keep) {
       ++collected;
       if (!options_.rao_blackwell) {
-        for (int v = 0; v < n; ++v) run.variable_beliefs[static_cast<std::size_t>(v)][x[static_cast<std::size_t>(v)]] += 1.0;
+        for (int v = 0; v < n; ++v)
+          run.variable_beliefs[static_cast<std::size_t>(v)][x[static_cast<std::size_t>(v)]] += 1.0;
       }
       for (int f = 0; f < graph.num_factors(); ++f) {
         run.factor_beliefs[static_cast<std::size_t>(f)][static_cast<Eigen::Index>(graph.factor(f).index_of(x))] += 1.0;
@@ -133,8 +135,7 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
       run.best = x;
     }
     run.stats.iterations = sweep;
-    if (options_.callback &&
-        !options_.callback({sweep, std::numeric_limits<double>::quiet_NaN(), e})) {
+    if (options_.callback && !options_.callback({sweep, std::numeric_limits<double>::quiet_NaN(), e})) {
       stopped = true;
       break;
     }

@@ -14,9 +14,7 @@
 
 namespace pgm {
 
-std::string to_string(NonSubmodular t) {
-  return t == NonSubmodular::kReject ? "reject" : "truncate";
-}
+std::string to_string(NonSubmodular t) { return t == NonSubmodular::kReject ? "reject" : "truncate"; }
 
 NonSubmodular parse_non_submodular(std::string_view name) {
   if (name == "truncate") return NonSubmodular::kTruncate;

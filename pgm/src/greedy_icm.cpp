@@ -96,7 +96,6 @@ MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt, detail::Gr
   return r;
 }
 
-
 }  // namespace
 
 MapResult GreedyIcm::solve(const PairwiseModel& model) const {

@@ -154,9 +154,9 @@ MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers*
       }
       ++sweeps;
       ++total_sweeps;
-      const double e = !changed ? energy
+      const double e = !changed                                ? energy
                        : (infinite_gain || std::isinf(energy)) ? -local.log_score(x.data())
-                                                                : energy - gain;
+                                                               : energy - gain;
       last_change = detail::energy_decrease(energy, e);
       energy = e;
       if (changed == 0) converged = true;
@@ -185,7 +185,6 @@ MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers*
   best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return best;
 }
-
 
 }  // namespace
 

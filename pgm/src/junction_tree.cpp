@@ -93,8 +93,7 @@ void erase_sorted(std::vector<VarIndex>& sorted, VarIndex v) {
 }
 
 // States of {v} and its neighbours, saturating at `cap` + 1.
-std::uint64_t clique_states(const FactorGraph& g, VarIndex v, const std::vector<VarIndex>& nbrs,
-                            std::uint64_t cap) {
+std::uint64_t clique_states(const FactorGraph& g, VarIndex v, const std::vector<VarIndex>& nbrs, std::uint64_t cap) {
   std::uint64_t s = static_cast<std::uint64_t>(g.cardinality(v));
   for (VarIndex u : nbrs) {
     const auto k = static_cast<std::uint64_t>(g.cardinality(u));
@@ -147,8 +146,7 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt, Ties
       case EliminationHeuristic::kMinDegree:
         return {static_cast<double>(nb.size()), ties == Ties::kFewestStates ? weight : 0.0};
       case EliminationHeuristic::kMinWeight:
-      case EliminationHeuristic::kGiven:
-        return {weight, 0.0};
+      case EliminationHeuristic::kGiven: return {weight, 0.0};
     }
     return {0.0, 0.0};
   };
@@ -162,15 +160,14 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt, Ties
   const bool given = opt.heuristic == EliminationHeuristic::kGiven;
   if (given) {
     if (opt.elimination_order.size() != static_cast<std::size_t>(n)) {
-      throw OptionsError("junction tree: elimination_order has " +
-                         std::to_string(opt.elimination_order.size()) + " entries, the graph has " +
-                         std::to_string(n) + " variables");
+      throw OptionsError("junction tree: elimination_order has " + std::to_string(opt.elimination_order.size()) +
+                         " entries, the graph has " + std::to_string(n) + " variables");
     }
     std::vector<char> seen(static_cast<std::size_t>(n), 0);
     for (VarIndex v : opt.elimination_order) {
       if (v < 0 || v >= n || seen[static_cast<std::size_t>(v)]) {
-        throw OptionsError("junction tree: elimination_order is not a permutation of the " +
-                           std::to_string(n) + " variables (entry " + std::to_string(v) + ")");
+        throw OptionsError("junction tree: elimination_order is not a permutation of the " + std::to_string(n) +
+                           " variables (entry " + std::to_string(v) + ")");
       }
       seen[static_cast<std::size_t>(v)] = 1;
     }
@@ -195,19 +192,19 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt, Ties
     const std::uint64_t states = clique_states(g, v, nb, cap);
     if (saturating_mul(states, sizeof(double)) > memory_limit) {
       // One clique alone is beyond the memory limit: no need to go on.
-      throw InferenceError("junction tree: eliminating variable " + std::to_string(v) + " (" +
-                           to_string(opt.heuristic) + " order, step " + std::to_string(step + 1) +
-                           ") forms a clique of " + std::to_string(nb.size() + 1) + " variables (width " +
-                           std::to_string(nb.size()) + ") whose table alone needs " +
-                           gib(saturating_mul(states, sizeof(double))) + ", more than the memory limit of " +
-                           gib(memory_limit) + " (max_memory_bytes); the model is too wide for exact inference on "
-                           "this machine");
+      throw InferenceError(
+          "junction tree: eliminating variable " + std::to_string(v) + " (" + to_string(opt.heuristic) +
+          " order, step " + std::to_string(step + 1) + ") forms a clique of " + std::to_string(nb.size() + 1) +
+          " variables (width " + std::to_string(nb.size()) + ") whose table alone needs " +
+          gib(saturating_mul(states, sizeof(double))) + ", more than the memory limit of " + gib(memory_limit) +
+          " (max_memory_bytes); the model is too wide for exact inference on "
+          "this machine");
     }
     if (opt.max_clique_states != 0 && states > cap) {
       throw InferenceError("junction tree: eliminating variable " + std::to_string(v) + " (" +
                            to_string(opt.heuristic) + " order, step " + std::to_string(step + 1) +
-                           ") forms a clique of " + std::to_string(nb.size() + 1) +
-                           " variables with more than " + std::to_string(cap) +
+                           ") forms a clique of " + std::to_string(nb.size() + 1) + " variables with more than " +
+                           std::to_string(cap) +
                            " states (max_clique_states); the model is too wide for exact "
                            "inference with this limit");
     }
@@ -253,8 +250,7 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt, Ties
 // of consecutive indices i .. i + run - 1 sharing one j (the leading
 // positions that do not enter the subset): fn(i, j, run).
 template <typename Fn>
-void for_each_run(const std::vector<int>& cards, const std::vector<std::size_t>& inc,
-                  std::size_t size, Fn&& fn) {
+void for_each_run(const std::vector<int>& cards, const std::vector<std::size_t>& inc, std::size_t size, Fn&& fn) {
   const std::size_t k = cards.size();
   std::size_t first = 0;
   std::size_t run = 1;
@@ -316,8 +312,7 @@ Eigen::ArrayXd exp_shifted(const Eigen::ArrayBase<Derived>& x, double shift) {
 // separator state; the differences are gathered into blocks so that the
 // exponentials are vectorised even when the runs of one separator entry are
 // short.
-Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub,
-                        Reduce reduce) {
+Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub, Reduce reduce) {
   const auto inc = increments(g, t.vars, sub);
   const auto size = static_cast<std::size_t>(t.log.size());
   const auto sub_states = static_cast<Eigen::Index>(sub_size(g, sub));
@@ -367,27 +362,22 @@ Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<
 }
 
 // Sum of a probability table `p` (laid out like `t`) onto `sub`.
-Eigen::ArrayXd summed(const FactorGraph& g, const Table& t, const Eigen::ArrayXd& p,
-                      const std::vector<VarIndex>& sub) {
+Eigen::ArrayXd summed(const FactorGraph& g, const Table& t, const Eigen::ArrayXd& p, const std::vector<VarIndex>& sub) {
   const auto inc = increments(g, t.vars, sub);
   Eigen::ArrayXd m = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(sub_size(g, sub)));
-  for_each_run(t.cards, inc, static_cast<std::size_t>(p.size()),
-               [&](std::size_t i, std::size_t j, std::size_t run) {
-                 m[static_cast<Eigen::Index>(j)] +=
-                     p.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).sum();
-               });
+  for_each_run(t.cards, inc, static_cast<std::size_t>(p.size()), [&](std::size_t i, std::size_t j, std::size_t run) {
+    m[static_cast<Eigen::Index>(j)] += p.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).sum();
+  });
   return m;
 }
 
 // t(x) += s(x restricted to sub).
-void absorb(const FactorGraph& g, Table& t, const std::vector<VarIndex>& sub,
-            const Eigen::ArrayXd& s) {
+void absorb(const FactorGraph& g, Table& t, const std::vector<VarIndex>& sub, const Eigen::ArrayXd& s) {
   const auto inc = increments(g, t.vars, sub);
-  for_each_run(t.cards, inc, static_cast<std::size_t>(t.log.size()),
-               [&](std::size_t i, std::size_t j, std::size_t run) {
-                 t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) +=
-                     s[static_cast<Eigen::Index>(j)];
-               });
+  for_each_run(
+      t.cards, inc, static_cast<std::size_t>(t.log.size()), [&](std::size_t i, std::size_t j, std::size_t run) {
+        t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) += s[static_cast<Eigen::Index>(j)];
+      });
 }
 
 double log_sum_exp(const Eigen::ArrayXd& a) {
@@ -447,11 +437,11 @@ void build_table(const FactorGraph& g, Table& t, const std::vector<Term>& terms)
 // Clique layouts, then (from collect on) tables, and the tree order.
 struct Calibration {
   std::vector<Table> tables;
-  std::vector<int> preorder;               // parents before children
+  std::vector<int> preorder;  // parents before children
   std::vector<std::vector<int>> children;
   std::vector<std::vector<FactorIndex>> factors;  // multiplied into each clique
-  std::vector<Eigen::ArrayXd> up;          // message from each clique to its parent
-  double constant = 0.0;                   // sum of constant factors
+  std::vector<Eigen::ArrayXd> up;                 // message from each clique to its parent
+  double constant = 0.0;                          // sum of constant factors
 };
 
 Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
@@ -545,8 +535,8 @@ std::string to_string(EliminationHeuristic h) {
 }
 
 EliminationHeuristic parse_elimination_heuristic(std::string_view text) {
-  for (auto h : {EliminationHeuristic::kMinFill, EliminationHeuristic::kMinDegree,
-                 EliminationHeuristic::kMinWeight, EliminationHeuristic::kGiven}) {
+  for (auto h : {EliminationHeuristic::kMinFill, EliminationHeuristic::kMinDegree, EliminationHeuristic::kMinWeight,
+                 EliminationHeuristic::kGiven}) {
     if (text == to_string(h)) return h;
   }
   throw OptionsError("unknown elimination heuristic '" + std::string(text) +
@@ -660,7 +650,8 @@ JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
   }
   std::vector<std::uint64_t> clique_states_of(m, 1);
   for (std::size_t q = 0; q < m; ++q) {
-    for (VarIndex v : s.cliques[q]) clique_states_of[q] = saturating_mul(clique_states_of[q], static_cast<std::uint64_t>(graph.cardinality(v)));
+    for (VarIndex v : s.cliques[q])
+      clique_states_of[q] = saturating_mul(clique_states_of[q], static_cast<std::uint64_t>(graph.cardinality(v)));
   }
   s.variable_clique.resize(static_cast<std::size_t>(n));
   for (VarIndex v = 0; v < n; ++v) s.variable_clique[static_cast<std::size_t>(v)] = rep[static_cast<std::size_t>(v)];
@@ -691,15 +682,15 @@ JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
   const std::uint64_t limit = options_.memory_limit();
   if (s.table_bytes() > limit) {
     const std::string physical = gib(physical_memory_bytes());
-    throw InferenceError(
-        "junction tree: exact inference needs " + gib(s.table_bytes()) + " for its tables (width " +
-        std::to_string(s.width()) + ", largest clique " + std::to_string(s.cliques[largest].size()) +
-        " variables with " + std::to_string(s.largest_clique_states) + " states, " +
-        std::to_string(s.total_clique_states) + " clique states in all, " + to_string(options_.heuristic) +
-        " order), more than the limit of " + gib(limit) +
-        (options_.max_memory_bytes != 0 ? std::string(" (max_memory_bytes)")
-                                         : " (half of the " + physical + " of physical memory; max_memory_bytes)") +
-        "; the model is too wide for exact inference on this machine");
+    throw InferenceError("junction tree: exact inference needs " + gib(s.table_bytes()) + " for its tables (width " +
+                         std::to_string(s.width()) + ", largest clique " + std::to_string(s.cliques[largest].size()) +
+                         " variables with " + std::to_string(s.largest_clique_states) + " states, " +
+                         std::to_string(s.total_clique_states) + " clique states in all, " +
+                         to_string(options_.heuristic) + " order), more than the limit of " + gib(limit) +
+                         (options_.max_memory_bytes != 0
+                              ? std::string(" (max_memory_bytes)")
+                              : " (half of the " + physical + " of physical memory; max_memory_bytes)") +
+                         "; the model is too wide for exact inference on this machine");
   }
   return s;
 }

@@ -119,7 +119,8 @@ class GeneralLocal {
   explicit GeneralLocal(const FactorGraph& g) : g_(g) {
     const int n = g.num_variables();
     unary_offset_.resize(static_cast<std::size_t>(n) + 1, 0);
-    for (int v = 0; v < n; ++v) unary_offset_[static_cast<std::size_t>(v) + 1] = unary_offset_[static_cast<std::size_t>(v)] + g.cardinality(v);
+    for (int v = 0; v < n; ++v)
+      unary_offset_[static_cast<std::size_t>(v) + 1] = unary_offset_[static_cast<std::size_t>(v)] + g.cardinality(v);
     unary_.assign(static_cast<std::size_t>(unary_offset_.back()), 0.0);
     for (const Factor& f : g.factors()) {
       if (f.arity() != 1) continue;
@@ -140,7 +141,8 @@ class GeneralLocal {
       auto& l = nb[static_cast<std::size_t>(v)];
       std::sort(l.begin(), l.end());
       l.erase(std::unique(l.begin(), l.end()), l.end());
-      nb_offset_[static_cast<std::size_t>(v) + 1] = nb_offset_[static_cast<std::size_t>(v)] + static_cast<std::int64_t>(l.size());
+      nb_offset_[static_cast<std::size_t>(v) + 1] =
+          nb_offset_[static_cast<std::size_t>(v)] + static_cast<std::int64_t>(l.size());
       nb_.insert(nb_.end(), l.begin(), l.end());
     }
   }
@@ -181,7 +183,8 @@ class GeneralLocal {
     double s = 0.0;
     for (const Factor& f : g_.factors()) {
       std::size_t idx = 0;
-      for (int p = 0; p < f.arity(); ++p) idx += f.stride(p) * static_cast<std::size_t>(x[f.scope()[static_cast<std::size_t>(p)]]);
+      for (int p = 0; p < f.arity(); ++p)
+        idx += f.stride(p) * static_cast<std::size_t>(x[f.scope()[static_cast<std::size_t>(p)]]);
       s += f.log_table()[static_cast<Eigen::Index>(idx)];
     }
     return s;
@@ -200,13 +203,13 @@ class GeneralLocal {
 inline void check_initial(IcmStart start, const Assignment& initial, const std::vector<int>& card) {
   if (start != IcmStart::kGiven) return;
   if (initial.size() != card.size()) {
-    throw ModelError("initial assignment has " + std::to_string(initial.size()) +
-                     " labels, the graph has " + std::to_string(card.size()) + " variables");
+    throw ModelError("initial assignment has " + std::to_string(initial.size()) + " labels, the graph has " +
+                     std::to_string(card.size()) + " variables");
   }
   for (std::size_t v = 0; v < card.size(); ++v) {
     if (initial[v] < 0 || initial[v] >= card[v]) {
-      throw ModelError("initial assignment: label " + std::to_string(initial[v]) + " of variable " +
-                       std::to_string(v) + " is outside [0, " + std::to_string(card[v]) + ")");
+      throw ModelError("initial assignment: label " + std::to_string(initial[v]) + " of variable " + std::to_string(v) +
+                       " is outside [0, " + std::to_string(card[v]) + ")");
     }
   }
 }
@@ -228,8 +231,6 @@ void random_start(const Local& local, std::mt19937_64& rng, int* x) {
 }
 
 /// Energy decrease from `before` to `after` without inf - inf.
-inline double energy_decrease(double before, double after) {
-  return before == after ? 0.0 : before - after;
-}
+inline double energy_decrease(double before, double after) { return before == after ? 0.0 : before - after; }
 
 }  // namespace pgm::detail

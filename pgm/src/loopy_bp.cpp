@@ -30,9 +30,7 @@ BpSchedule parse_bp_schedule(std::string_view s) {
   throw OptionsError("schedule: expected 'parallel', 'sequential' or 'residual', got '" + std::string(s) + "'");
 }
 
-std::string to_string(BpSemiring s) {
-  return s == BpSemiring::kSumProduct ? "sum" : "max";
-}
+std::string to_string(BpSemiring s) { return s == BpSemiring::kSumProduct ? "sum" : "max"; }
 
 BpSemiring parse_bp_semiring(std::string_view s) {
   if (s == "sum") return BpSemiring::kSumProduct;
@@ -61,9 +59,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Which merged edge (and orientation) each pairwise factor of `graph` became.
 struct EdgeOfFactor {
@@ -76,7 +72,8 @@ std::vector<EdgeOfFactor> edges_of_factors(const FactorGraph& graph, const Pairw
   auto key = [](VarIndex a, VarIndex b) {
     return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint64_t>(std::max(a, b));
   };
-  for (int e = 0; e < m.num_edges(); ++e) of_pair.emplace(key(m.edges()[static_cast<std::size_t>(e)].i, m.edges()[static_cast<std::size_t>(e)].j), e);
+  for (int e = 0; e < m.num_edges(); ++e)
+    of_pair.emplace(key(m.edges()[static_cast<std::size_t>(e)].i, m.edges()[static_cast<std::size_t>(e)].j), e);
   std::vector<EdgeOfFactor> r(static_cast<std::size_t>(graph.num_factors()));
   for (int f = 0; f < graph.num_factors(); ++f) {
     const Factor& fac = graph.factor(f);

@@ -89,7 +89,7 @@ class MaxMargin final : public GraphObjective {
   }
 
   Method method_;
-  std::unique_ptr<MapSolver> solver_;         // every method but the junction tree
+  std::unique_ptr<MapSolver> solver_;          // every method but the junction tree
   std::vector<std::vector<VarIndex>> orders_;  // junction tree: elimination order per graph
 };
 

@@ -62,7 +62,9 @@ void expected_log_potential(const Factor& f, int position, const std::vector<Eig
     for (int a = 0; a < k; ++a) {
       double s = 0.0;
       for (Eigen::Index b = 0; b < qo.size(); ++b) {
-        if (qo[b] > 0.0) s += qo[b] * t[static_cast<Eigen::Index>(sv * static_cast<std::size_t>(a) + so * static_cast<std::size_t>(b))];
+        if (qo[b] > 0.0)
+          s +=
+              qo[b] * t[static_cast<Eigen::Index>(sv * static_cast<std::size_t>(a) + so * static_cast<std::size_t>(b))];
       }
       out[static_cast<std::size_t>(a)] += s;
     }
@@ -75,9 +77,12 @@ void expected_log_potential(const Factor& f, int position, const std::vector<Eig
     labels_of(f, idx, labels);
     double w = 1.0;
     for (int p = 0; p < f.arity() && w > 0.0; ++p) {
-      if (p != position) w *= q[static_cast<std::size_t>(f.scope()[static_cast<std::size_t>(p)])][labels[static_cast<std::size_t>(p)]];
+      if (p != position)
+        w *= q[static_cast<std::size_t>(f.scope()[static_cast<std::size_t>(p)])][labels[static_cast<std::size_t>(p)]];
     }
-    if (w > 0.0) acc[static_cast<std::size_t>(labels[static_cast<std::size_t>(position)])] += w * t[static_cast<Eigen::Index>(idx)];
+    if (w > 0.0)
+      acc[static_cast<std::size_t>(labels[static_cast<std::size_t>(position)])] +=
+          w * t[static_cast<Eigen::Index>(idx)];
   }
   for (int a = 0; a < k; ++a) out[static_cast<std::size_t>(a)] += acc[static_cast<std::size_t>(a)];
 }
@@ -107,8 +112,7 @@ struct Fit {
 // Coordinate ascent on q, from q as given (`given`) or from the start of
 // o.init. A sweep in which some variable had every label ruled out by its
 // neighbours does not count as converged.
-Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd>& q, bool given,
-        Buffers& b) {
+Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd>& q, bool given, Buffers& b) {
   const auto start = std::chrono::steady_clock::now();
   const int n = graph.num_variables();
   Fit fit;
@@ -175,7 +179,6 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen
   return fit;
 }
 
-
 // L(q) (the bound on log Z) and, when `beliefs` is given, the factor beliefs.
 double evidence_lower_bound(const FactorGraph& graph, const std::vector<Eigen::ArrayXd>& q,
                             std::vector<Eigen::ArrayXd>* beliefs, Buffers& b) {
@@ -223,9 +226,8 @@ Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) 
         for (int a = 0; a < graph.cardinality(v); ++a) s[a] += fac.log_table()[a];
       }
     };
-    const detail::SearchedLabelling start_labels =
-        detail::search_labelling(order, graph.cardinalities(), graph.max_cardinality(), domains, unary,
-                                 detail::search_budget(n));
+    const detail::SearchedLabelling start_labels = detail::search_labelling(
+        order, graph.cardinalities(), graph.max_cardinality(), domains, unary, detail::search_budget(n));
     if (start_labels.consistent) {
       std::vector<Eigen::ArrayXd> q0(static_cast<std::size_t>(n));
       for (int v = 0; v < n; ++v) {
@@ -248,9 +250,7 @@ Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) 
 
 }  // namespace
 
-std::string to_string(MeanField::Init init) {
-  return init == MeanField::Init::kUniform ? "uniform" : "unary";
-}
+std::string to_string(MeanField::Init init) { return init == MeanField::Init::kUniform ? "uniform" : "unary"; }
 
 MeanField::Init parse_mean_field_init(std::string_view name) {
   if (name == "unary") return MeanField::Init::kUnary;

@@ -31,15 +31,13 @@ struct MethodInfo {
 };
 
 constexpr MethodInfo kMethods[] = {
-    {Method::kBruteForce, "brute-force", true, true,
-     "max_states=N (largest joint state count, default 16777216)"},
+    {Method::kBruteForce, "brute-force", true, true, "max_states=N (largest joint state count, default 16777216)"},
     {Method::kJunctionTree, "junction-tree", true, true,
      "heuristic=min_fill|min_degree|min_weight, max_memory_mib=N (0: half of the physical memory), "
      "max_clique_states=N (0: no limit)"},
     {Method::kIcm, "icm", true, false,
      "order=index|random, start=unary|random, max_sweeps=N (1000), restarts=N (0), seed=N (1)"},
-    {Method::kGreedyIcm, "greedy-icm", true, false,
-     "start=unary|random, max_steps=N (1000000), seed=N (1)"},
+    {Method::kGreedyIcm, "greedy-icm", true, false, "start=unary|random, max_steps=N (1000000), seed=N (1)"},
     {Method::kLoopyBp, "lbp", true, true,
      "schedule=parallel|sequential|residual (sequential), semiring=sum|max (marginals: sum, MAP: max), "
      "damping=D in [0,1) (0), tol=T (1e-9), max_iter=N (1000), fast_path=0|1 (1)"},
@@ -167,7 +165,8 @@ Options read_options(Method m, const MethodParams& params, Read&& read) {
 }
 
 IcmStart parse_cli_start(std::string_view s) {
-  if (s == "given") throw OptionsError("start: 'given' needs an assignment and is not available here; use 'unary' or 'random'");
+  if (s == "given")
+    throw OptionsError("start: 'given' needs an assignment and is not available here; use 'unary' or 'random'");
   return parse_icm_start(s);
 }
 
@@ -205,9 +204,8 @@ LoopyBpOptions lbp_options(const MethodParams& p) {
 }
 
 BruteForceOptions brute_force_options(const MethodParams& p) {
-  return read_options<BruteForceOptions>(Method::kBruteForce, p, [](ParamReader& r, BruteForceOptions& o) {
-    r.integer("max_states", o.max_states);
-  });
+  return read_options<BruteForceOptions>(
+      Method::kBruteForce, p, [](ParamReader& r, BruteForceOptions& o) { r.integer("max_states", o.max_states); });
 }
 
 JunctionTreeOptions junction_tree_options(const MethodParams& p) {
@@ -299,10 +297,8 @@ std::unique_ptr<MapSolver> make_map_solver(Method m, const MethodParams& params)
     case Method::kLoopyBp: return std::make_unique<LoopyBp>(lbp_options(params));
     case Method::kTrwS: return std::make_unique<TrwS>(trw_s_options(params));
     case Method::kGraphCut: return std::make_unique<GraphCut>(graph_cut_options(params));
-    case Method::kAlphaExpansion:
-      return std::make_unique<AlphaExpansion>(move_options(m, params));
-    case Method::kAlphaBetaSwap:
-      return std::make_unique<AlphaBetaSwap>(move_options(m, params));
+    case Method::kAlphaExpansion: return std::make_unique<AlphaExpansion>(move_options(m, params));
+    case Method::kAlphaBetaSwap: return std::make_unique<AlphaBetaSwap>(move_options(m, params));
     case Method::kGibbs: return std::make_unique<Gibbs>(gibbs_options(params));
     case Method::kMeanField: return std::make_unique<MeanField>(mean_field_options(params));
   }
@@ -321,8 +317,7 @@ std::unique_ptr<MarginalSolver> make_marginal_solver(Method m, const MethodParam
     case Method::kTrwS:
     case Method::kGraphCut:
     case Method::kAlphaExpansion:
-    case Method::kAlphaBetaSwap:
-      break;
+    case Method::kAlphaBetaSwap: break;
   }
   throw OptionsError(to_string(m) + " does not compute marginals (use one of: brute-force, junction-tree, lbp)");
 }

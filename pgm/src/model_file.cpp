@@ -13,8 +13,7 @@ ModelFormat model_format_of(const std::filesystem::path& path) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".uai") return ModelFormat::kUai;
   if (ext == ".fg") return ModelFormat::kFg;
-  throw FormatError(path.string(), 0,
-                    "unknown model format '" + ext + "' (expected the extension .uai or .fg)");
+  throw FormatError(path.string(), 0, "unknown model format '" + ext + "' (expected the extension .uai or .fg)");
 }
 
 LabelledGraph read_model(const std::filesystem::path& path) {
@@ -26,8 +25,7 @@ LabelledGraph read_model(const std::filesystem::path& path) {
   return out;
 }
 
-void write_model(const FactorGraph& graph, std::span<const std::int64_t> labels,
-                 const std::filesystem::path& path) {
+void write_model(const FactorGraph& graph, std::span<const std::int64_t> labels, const std::filesystem::path& path) {
   if (model_format_of(path) == ModelFormat::kFg) {
     write_fg(graph, labels, path);
   } else {

@@ -16,15 +16,18 @@ namespace pgm {
 void SelectionOptions::validate() const {
   if (folds < 2) throw OptionsError("SelectionOptions.folds must be >= 2");
   if (num_threads < 0) throw OptionsError("SelectionOptions.num_threads must be >= 0");
-  if (!(ftol_rel > 0.0 && std::isfinite(ftol_rel))) throw OptionsError("SelectionOptions.ftol_rel must be finite and > 0");
+  if (!(ftol_rel > 0.0 && std::isfinite(ftol_rel)))
+    throw OptionsError("SelectionOptions.ftol_rel must be finite and > 0");
   if (max_graphs < 0) throw OptionsError("SelectionOptions.max_graphs must be >= 0");
   if (grid.l2_node.empty()) throw OptionsError("SelectionOptions.grid.l2_node must not be empty");
   if (grid.l2_edge.empty() && !grid.allow_no_edges)
     throw OptionsError("SelectionOptions.grid.l2_edge must not be empty");
   for (double v : grid.l2_node)
-    if (!(v >= 0.0 && std::isfinite(v))) throw OptionsError("SelectionOptions.grid.l2_node values must be finite and >= 0");
+    if (!(v >= 0.0 && std::isfinite(v)))
+      throw OptionsError("SelectionOptions.grid.l2_node values must be finite and >= 0");
   for (double v : grid.l2_edge)
-    if (!(v >= 0.0 && std::isfinite(v))) throw OptionsError("SelectionOptions.grid.l2_edge values must be finite and >= 0");
+    if (!(v >= 0.0 && std::isfinite(v)))
+      throw OptionsError("SelectionOptions.grid.l2_edge values must be finite and >= 0");
 }
 
 std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_folds, std::string* scheme) {
@@ -71,8 +74,8 @@ std::vector<LabelledCrfGraph> pick(std::span<const LabelledCrfGraph> graphs, con
 // Trains `model` (from its current weights) with the given strengths on
 // `train_graphs` (without edges when l2_edge is kNoEdges).
 TrainingSummary fit_in_place(CrfModel& model, std::span<const LabelledCrfGraph> train_graphs,
-                             ObjectiveOptions objective, const TrainerOptions& trainer, double l2_node,
-                             double l2_edge, bool standardize) {
+                             ObjectiveOptions objective, const TrainerOptions& trainer, double l2_node, double l2_edge,
+                             bool standardize) {
   objective.l2_node = l2_node;
   TrainingSummary s;
   if (l2_edge == kNoEdges) {
@@ -159,8 +162,7 @@ class Scorer {
 
   // Scores `cands` (in place). Returns, per fold, the trained weights of
   // each candidate (in `cands` order).
-  std::vector<std::vector<std::vector<double>>> score(const CrfModel& prototype,
-                                                      std::vector<SelectionCandidate>& cands,
+  std::vector<std::vector<std::vector<double>>> score(const CrfModel& prototype, std::vector<SelectionCandidate>& cands,
                                                       const std::vector<std::vector<double>>& start) const {
     const std::size_t n = data_.size();
     std::vector<std::size_t> order(cands.size());
@@ -222,10 +224,9 @@ bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
 
 }  // namespace
 
-SelectionResult select_hyperparameters(std::span<const ModelVariant> variants,
-                                       std::span<const LabelledCrfGraph> graphs, const ObjectiveOptions& objective,
-                                       const TrainerOptions& trainer, const MapSolver& solver,
-                                       const SelectionOptions& options, bool standardize) {
+SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
+                                       const ObjectiveOptions& objective, const TrainerOptions& trainer,
+                                       const MapSolver& solver, const SelectionOptions& options, bool standardize) {
   options.validate();
   objective.validate();
   trainer.validate();
@@ -256,8 +257,8 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants,
 
   // Step 2: l2_edge per variant, with that l2_node, each fold starting from
   // its local model's node weights.
-  const bool has_edges = std::any_of(graphs.begin(), graphs.end(),
-                                     [](const LabelledCrfGraph& g) { return !g.graph.edges.empty(); });
+  const bool has_edges =
+      std::any_of(graphs.begin(), graphs.end(), [](const LabelledCrfGraph& g) { return !g.graph.edges.empty(); });
   if (has_edges && variants.front().prototype.num_edge_types() > 0 && !options.grid.l2_edge.empty()) {
     for (const ModelVariant& v : variants) {
       std::vector<std::vector<double>> start(scorer.folds());
@@ -283,8 +284,8 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants,
 }
 
 SelectedModel train_selected(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
-                             const ObjectiveOptions& objective, const TrainerOptions& trainer,
-                             const MapSolver& solver, const SelectionOptions& options, bool standardize) {
+                             const ObjectiveOptions& objective, const TrainerOptions& trainer, const MapSolver& solver,
+                             const SelectionOptions& options, bool standardize) {
   SelectionResult sel = select_hyperparameters(variants, graphs, objective, trainer, solver, options, standardize);
   const SelectionCandidate* best = sel.best();
   const ModelVariant* variant = &variants.front();

@@ -28,9 +28,9 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph, std::string_view met
   if (!graph.is_pairwise()) {
     for (int f = 0; f < graph.num_factors(); ++f) {
       if (graph.factor(f).arity() > 2) {
-        throw ModelError(std::string(method) + " takes only factors of one or two variables; " +
-                         describe_factor(graph, f) +
-                         " (junction-tree, brute-force, lbp, icm, greedy-icm, gibbs and mean-field take any factor graph)");
+        throw ModelError(
+            std::string(method) + " takes only factors of one or two variables; " + describe_factor(graph, f) +
+            " (junction-tree, brute-force, lbp, icm, greedy-icm, gibbs and mean-field take any factor graph)");
       }
     }
   }
@@ -51,9 +51,7 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
     const Factor& f = graph.factor(fi);
     const auto& t = f.log_table();
     switch (f.arity()) {
-      case 0:
-        m.add_constant(t[0]);
-        break;
+      case 0: m.add_constant(t[0]); break;
       case 1: {
         const std::span<double> u = m.mutable_unary(f.scope()[0]);
         for (std::size_t a = 0; a < u.size(); ++a) u[a] += t[static_cast<Eigen::Index>(a)];

@@ -70,12 +70,12 @@ PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const Labell
     for (std::size_t k = 0; k < lg.graph.edges.size(); ++k) {
       const CrfEdge& ce = lg.graph.edges[k];
       const int eidx = static_cast<int>(edges_.size());
-      EdgeRecord er{ce.type, base + ce.first, base + ce.second,
-                    model.edge_type(ce.type).num_effective_features(),
+      EdgeRecord er{ce.type, base + ce.first, base + ce.second, model.edge_type(ce.type).num_effective_features(),
                     static_cast<std::int64_t>(features_.size())};
       features_.resize(features_.size() + static_cast<std::size_t>(er.num_features));
-      model.edge_features(ce.type, ce.features,
-                          std::span<double>(features_.data() + er.feature_offset, static_cast<std::size_t>(er.num_features)));
+      model.edge_features(
+          ce.type, ce.features,
+          std::span<double>(features_.data() + er.feature_offset, static_cast<std::size_t>(er.num_features)));
       edges_.push_back(er);
       local_incidence[static_cast<std::size_t>(ce.first)].push_back({eidx, true});
       local_incidence[static_cast<std::size_t>(ce.second)].push_back({eidx, false});
@@ -88,21 +88,22 @@ PseudoLikelihood::PseudoLikelihood(const CrfModel& model, std::span<const Labell
       nr.label = lg.labels[static_cast<std::size_t>(i)];
       nr.num_classes = nt.num_classes();
       nr.num_features = nt.num_effective_features();
-      nr.class_weight = options_.class_weights.empty()
-                            ? 1.0
-                            : options_.class_weights[static_cast<std::size_t>(cn.type)][static_cast<std::size_t>(nr.label)];
+      nr.class_weight =
+          options_.class_weights.empty()
+              ? 1.0
+              : options_.class_weights[static_cast<std::size_t>(cn.type)][static_cast<std::size_t>(nr.label)];
       nr.feature_offset = static_cast<std::int64_t>(features_.size());
       features_.resize(features_.size() + static_cast<std::size_t>(nr.num_features));
-      model.node_features(cn.type, cn.features, cn.confidence,
-                          std::span<double>(features_.data() + nr.feature_offset, static_cast<std::size_t>(nr.num_features)));
+      model.node_features(
+          cn.type, cn.features, cn.confidence,
+          std::span<double>(features_.data() + nr.feature_offset, static_cast<std::size_t>(nr.num_features)));
       nr.confidence_offset = -1;
-      if (!cn.confidence.empty() && (nt.unary_mode == UnaryMode::kConfidenceScaled ||
-                                     nt.unary_mode == UnaryMode::kConfidencePrior)) {
+      if (!cn.confidence.empty() &&
+          (nt.unary_mode == UnaryMode::kConfidenceScaled || nt.unary_mode == UnaryMode::kConfidencePrior)) {
         nr.confidence_offset = static_cast<std::int64_t>(confidence_.size());
         for (double c : cn.confidence)
-          confidence_.push_back(nt.unary_mode == UnaryMode::kConfidenceScaled
-                                    ? c
-                                    : std::log(std::max(c, nt.confidence_floor)));
+          confidence_.push_back(
+              nt.unary_mode == UnaryMode::kConfidenceScaled ? c : std::log(std::max(c, nt.confidence_floor)));
       }
       nr.incidence_begin = static_cast<std::int64_t>(incidence_.size());
       for (const Incidence& inc : local_incidence[static_cast<std::size_t>(i)]) incidence_.push_back(inc);
@@ -207,8 +208,8 @@ void PseudoLikelihood::evaluate_block(int block, std::span<const double> w,
       double* gt = out.data() + node_offset_[static_cast<std::size_t>(nr.type)];
       const double* r = resid + static_cast<std::size_t>(i - n0) * kmax;
       const int nf = nr.num_features;
-      const bool scaled = nr.confidence_offset >= 0 &&
-                          unary_mode_[static_cast<std::size_t>(nr.type)] == UnaryMode::kConfidenceScaled;
+      const bool scaled =
+          nr.confidence_offset >= 0 && unary_mode_[static_cast<std::size_t>(nr.type)] == UnaryMode::kConfidenceScaled;
       const double* c = scaled ? confidence_.data() + nr.confidence_offset : nullptr;
       for (int l = 0; l < nr.num_classes; ++l) {
         const double coef = scaled ? r[l] * c[l] : r[l];
@@ -301,7 +302,8 @@ double PseudoLikelihood::evaluate(std::span<const double> w, std::span<double> g
     for (std::size_t k = 0; k + 1 < bsize; ++k) total[k] += src[k];
   }
   std::fill(gradient.begin(), gradient.end(), 0.0);
-  for (int k = 0; k < num_node_parameters_; ++k) gradient[static_cast<std::size_t>(k)] = total[static_cast<std::size_t>(k)];
+  for (int k = 0; k < num_node_parameters_; ++k)
+    gradient[static_cast<std::size_t>(k)] = total[static_cast<std::size_t>(k)];
   for (std::size_t e = 0; e < edge_index_.size(); ++e) {
     const std::vector<int>& idx = edge_index_[e];
     const double* d = total.data() + dense_offset_[e];

@@ -10,14 +10,11 @@
 #include <sstream>
 #include <system_error>
 
-
 namespace pgm::detail {
 
 namespace {
 
-bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
-}
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
 
 }  // namespace
 
@@ -51,8 +48,7 @@ std::string quoted(std::string_view token) {
   return "'" + s + "'";
 }
 
-TokenReader::TokenReader(std::istream& in, std::string file, char comment)
-    : file_(std::move(file)), comment_(comment) {
+TokenReader::TokenReader(std::istream& in, std::string file, char comment) : file_(std::move(file)), comment_(comment) {
   // A stream on a directory throws from its buffer (libstdc++'s
   // "basic_filebuf::underflow"); report it as a read error of the file.
   try {
@@ -77,8 +73,7 @@ std::string read_text_file(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw FormatError(path.string(), 0, std::string("cannot open for reading: ") +
-                                            std::strerror(errno));
+    throw FormatError(path.string(), 0, std::string("cannot open for reading: ") + std::strerror(errno));
   }
   std::string text;
   try {
@@ -93,8 +88,7 @@ std::string read_text_file(const std::filesystem::path& path) {
 }
 
 void throw_out_of_memory(const std::string& file) {
-  throw FormatError(file, 0,
-                    "out of memory while reading (the sizes the file declares do not fit in memory)");
+  throw FormatError(file, 0, "out of memory while reading (the sizes the file declares do not fit in memory)");
 }
 
 void TokenReader::skip_space() {
@@ -163,8 +157,8 @@ std::int64_t TokenReader::next_int(std::string_view what, std::int64_t min, std:
     fail("expected " + std::string(what) + " (an integer), found " + quoted(t));
   }
   if (value < min || value > max) {
-    fail(std::string(what) + " " + std::string(t) + " is outside [" + std::to_string(min) + ", " +
-         std::to_string(max) + "]");
+    fail(std::string(what) + " " + std::string(t) + " is outside [" + std::to_string(min) + ", " + std::to_string(max) +
+         "]");
   }
   return value;
 }
@@ -181,9 +175,7 @@ double TokenReader::next_double(std::string_view what) {
   return value;
 }
 
-void TokenReader::fail(const std::string& problem) const {
-  throw FormatError(file_, token_line_, problem);
-}
+void TokenReader::fail(const std::string& problem) const { throw FormatError(file_, token_line_, problem); }
 
 std::size_t TokenReader::remaining_tokens() const {
   std::size_t count = 0;

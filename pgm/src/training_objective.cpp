@@ -67,7 +67,8 @@ std::vector<std::vector<double>> inverse_frequency_class_weights(const CrfModel&
       const int t = g.graph.nodes[i].type;
       if (t < 0 || t >= model.num_node_types()) continue;
       const int y = g.labels[i];
-      if (y >= 0 && y < model.node_type(t).num_classes()) count[static_cast<std::size_t>(t)][static_cast<std::size_t>(y)] += 1.0;
+      if (y >= 0 && y < model.node_type(t).num_classes())
+        count[static_cast<std::size_t>(t)][static_cast<std::size_t>(y)] += 1.0;
     }
   for (auto& c : count) {
     double total = 0.0;

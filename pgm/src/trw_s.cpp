@@ -116,7 +116,9 @@ class ChainCover {
   int length(int c) const {
     return static_cast<int>(start_[static_cast<std::size_t>(c) + 1] - start_[static_cast<std::size_t>(c)]);
   }
-  VarIndex node(int c, int k) const { return nodes_[static_cast<std::size_t>(start_[static_cast<std::size_t>(c)] + k)]; }
+  VarIndex node(int c, int k) const {
+    return nodes_[static_cast<std::size_t>(start_[static_cast<std::size_t>(c)] + k)];
+  }
   /// The edge between the k-th and (k + 1)-th variable of chain c.
   int edge(int c, int k) const { return edges_[static_cast<std::size_t>(start_[static_cast<std::size_t>(c)] - c + k)]; }
   /// Chains through variable s (>= 1).
@@ -124,9 +126,12 @@ class ChainCover {
 
  private:
   int forward_count(int s) const {
-    return static_cast<int>(forward_offset_[static_cast<std::size_t>(s) + 1] - forward_offset_[static_cast<std::size_t>(s)]);
+    return static_cast<int>(forward_offset_[static_cast<std::size_t>(s) + 1] -
+                            forward_offset_[static_cast<std::size_t>(s)]);
   }
-  int forward(int s, int k) const { return forward_[static_cast<std::size_t>(forward_offset_[static_cast<std::size_t>(s)] + k)]; }
+  int forward(int s, int k) const {
+    return forward_[static_cast<std::size_t>(forward_offset_[static_cast<std::size_t>(s)] + k)];
+  }
 
   std::vector<int> count_;
   std::vector<std::int64_t> start_;
@@ -269,7 +274,8 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
       VarIndex s = cover.node(c, 0);
       collect(s);
       int ks = model.cardinality(s);
-      for (int a = 0; a < ks; ++a) cost[static_cast<std::size_t>(a)] = belief[static_cast<std::size_t>(a)] / cover.count(s);
+      for (int a = 0; a < ks; ++a)
+        cost[static_cast<std::size_t>(a)] = belief[static_cast<std::size_t>(a)] / cover.count(s);
       for (int k = 0; k + 1 < cover.length(c); ++k) {
         const int e = cover.edge(c, k);
         const VarIndex t = cover.node(c, k + 1);
@@ -318,7 +324,8 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
         } else {
           const int xt = x[static_cast<std::size_t>(inc.other)];
           for (int a = 0; a < ks; ++a) {
-            belief[static_cast<std::size_t>(a)] += inc.is_first ? energy.pair(inc.edge, a, xt) : energy.pair(inc.edge, xt, a);
+            belief[static_cast<std::size_t>(a)] +=
+                inc.is_first ? energy.pair(inc.edge, a, xt) : energy.pair(inc.edge, xt, a);
           }
         }
       }
@@ -365,13 +372,11 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
     result.iterations = iter;
     result.last_change = rise;
     const double scale = 1.0 + std::abs(best_energy);
-    if (best_energy - best_bound <= options_.tolerance * scale ||
-        std::abs(rise) < options_.tolerance * scale) {
+    if (best_energy - best_bound <= options_.tolerance * scale || std::abs(rise) < options_.tolerance * scale) {
       result.converged = true;
       break;
     }
-    if (options_.callback &&
-        !options_.callback({iter, rise, model.energy(best_x)})) {
+    if (options_.callback && !options_.callback({iter, rise, model.energy(best_x)})) {
       break;
     }
   }

@@ -121,11 +121,11 @@ UaiModel parse_uai_tokens(detail::TokenReader& r, const std::string& name) {
       }
     }
     const std::string fname = "factor " + std::to_string(f);
-    const auto count = r.next_int("the number of table entries of " + fname, 0,
-                                  std::numeric_limits<std::int64_t>::max());
+    const auto count =
+        r.next_int("the number of table entries of " + fname, 0, std::numeric_limits<std::int64_t>::max());
     if (static_cast<std::size_t>(count) != expected) {
-      r.fail("expected " + std::to_string(expected) + " table entries for " + fname +
-             ", found " + std::to_string(count));
+      r.fail("expected " + std::to_string(expected) + " table entries for " + fname + ", found " +
+             std::to_string(count));
     }
     std::vector<double> values;
     const std::string entry = "a table entry of " + fname;
@@ -169,8 +169,7 @@ UaiModel read_uai(const std::filesystem::path& path) {
   });
 }
 
-void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& name,
-               UaiModelType type) {
+void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& name, UaiModelType type) {
   out << (type == UaiModelType::kBayes ? "BAYES" : "MARKOV") << '\n';
   out << graph.num_variables() << '\n';
   for (int v = 0; v < graph.num_variables(); ++v) {
@@ -191,8 +190,7 @@ void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& n
       const double lp = f.log_table()[static_cast<Eigen::Index>(map[u])];
       if (lp > kMaxLogPotential) {
         throw FormatError(name, 0,
-                          "factor " + std::to_string(fi) + " has log-potential " +
-                              detail::format_double(lp) +
+                          "factor " + std::to_string(fi) + " has log-potential " + detail::format_double(lp) +
                               ", whose potential is too large for a double");
       }
       out << (u % row == 0 ? "" : " ") << detail::format_double(std::exp(lp));
@@ -224,20 +222,20 @@ Evidence parse_evidence_tokens(detail::TokenReader& r, const std::string& name, 
         count = second;  // the older form: a sample count of 1, then one sample
         i = 2;
       } else if (first > 1 && 1 + static_cast<std::uint64_t>(first) * per_sample == t.size()) {
-        tokens.fail(0, "evidence files with " + std::to_string(first) +
-                       " samples are not supported (one sample expected)");
+        tokens.fail(
+            0, "evidence files with " + std::to_string(first) + " samples are not supported (one sample expected)");
       }
     }
     if (i == 1) {
-      tokens.fail(0, "expected " + std::to_string(2 * first) + " tokens after the count " +
-                     std::to_string(first) + ", found " + std::to_string(t.size() - 1));
+      tokens.fail(0, "expected " + std::to_string(2 * first) + " tokens after the count " + std::to_string(first) +
+                         ", found " + std::to_string(t.size() - 1));
     }
   }
   std::vector<char> seen(static_cast<std::size_t>(graph.num_variables()), 0);
   for (std::int64_t k = 0; k < count; ++k, i += 2) {
     const auto v = tokens.get_int(i, "an observed variable", 0, graph.num_variables() - 1);
     const auto x = tokens.get_int(i + 1, "the observed label of variable " + std::to_string(v), 0,
-                           graph.cardinality(static_cast<VarIndex>(v)) - 1);
+                                  graph.cardinality(static_cast<VarIndex>(v)) - 1);
     if (seen[static_cast<std::size_t>(v)]) {
       tokens.fail(i, "variable " + std::to_string(v) + " is observed twice");
     }
@@ -359,12 +357,10 @@ UaiSolution parse_solution_tokens(detail::TokenReader& r, const std::string& nam
       for (std::int64_t v = 0; v < n; ++v) {
         const std::string var = "variable " + std::to_string(v);
         const std::int64_t card = graph ? graph->cardinality(static_cast<VarIndex>(v)) : 0;
-        const auto k = tokens.get_int(i++, "the cardinality of " + var, graph ? card : 1,
-                               graph ? card : kMaxCount);
+        const auto k = tokens.get_int(i++, "the cardinality of " + var, graph ? card : 1, graph ? card : kMaxCount);
         if (static_cast<std::size_t>(k) > t.size() - std::min(i, t.size())) {
-          tokens.fail(i - 1, "the cardinality of " + var + " is " + std::to_string(k) +
-                                 " but only " + std::to_string(t.size() - std::min(i, t.size())) +
-                                 " tokens follow");
+          tokens.fail(i - 1, "the cardinality of " + var + " is " + std::to_string(k) + " but only " +
+                                 std::to_string(t.size() - std::min(i, t.size())) + " tokens follow");
         }
         Eigen::ArrayXd p(static_cast<Eigen::Index>(k));
         for (std::int64_t a = 0; a < k; ++a) {
@@ -425,10 +421,8 @@ void write_uai_solution(const UaiSolution& solution, std::ostream& out, int prec
   }
 }
 
-void write_uai_solution(const UaiSolution& solution, const std::filesystem::path& path,
-                        int precision) {
-  write_output_file(path,
-                           [&](std::ostream& out) { write_uai_solution(solution, out, precision); });
+void write_uai_solution(const UaiSolution& solution, const std::filesystem::path& path, int precision) {
+  write_output_file(path, [&](std::ostream& out) { write_uai_solution(solution, out, precision); });
 }
 
 }  // namespace pgm

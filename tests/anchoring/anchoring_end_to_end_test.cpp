@@ -250,7 +250,8 @@ TEST(EndToEndUnderOtherConditions, TrainsAndRunsOnRotatedRoundTablesWithPermuted
   o.table_min_distance = o.table_max_distance = 15.0;
   o.whole_table_view = true;
   o.category_order = CategoryOrder::kPermuted;
-  const auto dir = std::filesystem::path(::testing::TempDir()) / ("anchoring_end_to_end_other_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::path(::testing::TempDir()) / ("anchoring_end_to_end_other_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   simulate_dataset(o, dir);
 

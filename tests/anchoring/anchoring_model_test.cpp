@@ -24,7 +24,8 @@ AnchoringModel example_model() {
   std::vector<double> p(static_cast<std::size_t>(m.crf.num_parameters()));
   for (auto& v : p) v = w(rng);
   m.crf.set_parameters(p);
-  m.similarity = SimilarityModel(features::SimilarityFeatureSet::kA, 3, {0.1, 0.2}, {0.5, 0.7}, {0.6, 0.8}, -0.123456789);
+  m.similarity =
+      SimilarityModel(features::SimilarityFeatureSet::kA, 3, {0.1, 0.2}, {0.5, 0.7}, {0.6, 0.8}, -0.123456789);
   m.context_range = 0.55;
   m.gating_radius = 0.8;
   return m;

@@ -352,8 +352,8 @@ TEST(AnchoringSystem, TrackCategoryRulesDifferOnSkewedEvidence) {
   AnchoringOptions fused;
   fused.track_category = TrackCategoryRule::kFusedProbability;
   AnchoringSystem vote_sys(model), fused_sys(model, fused);
-  std::vector<std::vector<double>> confs{{0.5, 0.45, 0.05}, {0.5, 0.45, 0.05}, {0.5, 0.45, 0.05},
-                                         {0.5, 0.45, 0.05}, {0.001, 0.998, 0.001}};
+  std::vector<std::vector<double>> confs{
+      {0.5, 0.45, 0.05}, {0.5, 0.45, 0.05}, {0.5, 0.45, 0.05}, {0.5, 0.45, 0.05}, {0.001, 0.998, 0.001}};
   for (std::size_t t = 0; t < confs.size(); ++t) {
     vote_sys.process(frame(static_cast<double>(t), {detection(1, {1.0, 0.0, 0.8}, confs[t])}));
     fused_sys.process(frame(static_cast<double>(t), {detection(1, {1.0, 0.0, 0.8}, confs[t])}));
@@ -381,7 +381,8 @@ TEST(AnchoringSystem, ConditionalDistributionsMatchEnumeration) {
       s[static_cast<std::size_t>(l)] = std::exp(g.log_score(x));
       z += s[static_cast<std::size_t>(l)];
     }
-    for (int l = 0; l < 2; ++l) EXPECT_NEAR(d[static_cast<std::size_t>(v)][l], s[static_cast<std::size_t>(l)] / z, 1e-12);
+    for (int l = 0; l < 2; ++l)
+      EXPECT_NEAR(d[static_cast<std::size_t>(v)][l], s[static_cast<std::size_t>(l)] / z, 1e-12);
   }
 }
 

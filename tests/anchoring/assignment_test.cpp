@@ -81,9 +81,7 @@ TEST(Assignment, HandlesTiesAndIntegerCosts) {
 
 TEST(Assignment, PicksTheKnownOptimumOfAClassicExample) {
   Eigen::MatrixXd c(3, 3);
-  c << 4, 1, 3,
-       2, 0, 5,
-       3, 2, 2;
+  c << 4, 1, 3, 2, 0, 5, 3, 2, 2;
   const AssignmentResult r = solve_assignment(c);
   EXPECT_EQ(r.column_of_row, (std::vector<int>{1, 0, 2}));
   EXPECT_DOUBLE_EQ(r.cost, 5.0);

@@ -68,8 +68,7 @@ FrameChanges frame(double t) {
   return c;
 }
 
-const Fluent* fluent_named(const std::vector<Fluent>& fs, const std::string& instance,
-                           bool open_only = false) {
+const Fluent* fluent_named(const std::vector<Fluent>& fs, const std::string& instance, bool open_only = false) {
   const Fluent* found = nullptr;
   for (const auto& f : fs) {
     if (f.instance == instance && (!open_only || f.is_open())) found = &f;
@@ -175,8 +174,7 @@ TEST(Blackboard, UpdatesOnlyPastThePositionOrAngleThreshold) {
   EXPECT_EQ(bb.synchronize(wrap).updates_written, 0);
 
   const auto fs = bb.fluents_of("mug1");
-  EXPECT_EQ(fs[0].references("hasPose"),
-            (std::vector<std::string>{"poseMug1_0", "poseMug1_1", "poseMug1_2"}));
+  EXPECT_EQ(fs[0].references("hasPose"), (std::vector<std::string>{"poseMug1_0", "poseMug1_1", "poseMug1_2"}));
 }
 
 TEST(Blackboard, WritesASmallChangeOnceTheTimeoutPassed) {
@@ -429,8 +427,7 @@ TEST(FluentListing, RejectsMalformedListingsNamingTheLine) {
   EXPECT_EQ(listing_error(head + "FinishTime: 0\nColour: red\n"),
             "in.yaml:5: unknown key 'Colour' (expected Class_Instance, StartTime, FinishTime, Properties)");
   EXPECT_EQ(listing_error(head), "in.yaml:1: fluent p without FinishTime");
-  EXPECT_EQ(listing_error("---\n!Fluent\nStartTime: 0\nFinishTime: 0\n"),
-            "in.yaml:2: fluent without Class_Instance");
+  EXPECT_EQ(listing_error("---\n!Fluent\nStartTime: 0\nFinishTime: 0\n"), "in.yaml:2: fluent without Class_Instance");
   EXPECT_EQ(listing_error(head + "FinishTime: 0\n---\n!Fluent\nClass_Instance: [Pose\n"),
             "in.yaml:7: invalid YAML: end of sequence flow not found");
   EXPECT_EQ(listing_error("!Fluent\nClass_Instance: Pose\nStartTime: 0\nFinishTime: 0\n"),
@@ -668,8 +665,7 @@ std::set<std::string> index_names(const std::string& path) {
   std::set<std::string> names;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) return names;
   sqlite3_stmt* s = nullptr;
-  sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'index' AND sql IS NOT NULL", -1, &s,
-                     nullptr);
+  sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'index' AND sql IS NOT NULL", -1, &s, nullptr);
   while (sqlite3_step(s) == SQLITE_ROW) names.insert(reinterpret_cast<const char*>(sqlite3_column_text(s, 0)));
   sqlite3_finalize(s);
   sqlite3_close(db);
@@ -690,11 +686,12 @@ TEST(BlackboardStore, UpgradesAVersion1StoreWhenOpenedForWritingAndKeepsItsData)
   }
   // A version 1 store holding the scenario's rows.
   exec_sql(old, kVersion1Schema);
-  exec_sql(old, "ATTACH '" + source + "' AS src;"
-                "INSERT INTO frame SELECT * FROM src.frame;"
-                "INSERT INTO fluent SELECT * FROM src.fluent;"
-                "INSERT INTO property SELECT * FROM src.property;"
-                "INSERT INTO counter SELECT * FROM src.counter;");
+  exec_sql(old, "ATTACH '" + source +
+                    "' AS src;"
+                    "INSERT INTO frame SELECT * FROM src.frame;"
+                    "INSERT INTO fluent SELECT * FROM src.fluent;"
+                    "INSERT INTO property SELECT * FROM src.property;"
+                    "INSERT INTO counter SELECT * FROM src.counter;");
   const std::set<std::string> added = {"fluent_frame", "fluent_end_frame", "property_frame"};
   auto has_added_indexes = [&] {
     const auto names = index_names(old);
@@ -824,8 +821,8 @@ class Writer {
         buffer_.erase(0, nl + 1);
         return k;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) throw std::runtime_error("writer made no progress for 30 s");
       pollfd p{fd_, POLLIN, 0};
       if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;

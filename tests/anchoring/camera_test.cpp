@@ -15,9 +15,9 @@ TEST(Camera, ProjectsThePrincipalPointAndRejectsPointsBehind) {
   EXPECT_DOUBLE_EQ(project(k, {0.5, 0.0, 2.0})->x(), k.cx + 131.25);
   EXPECT_FALSE(project(k, {0.0, 0.0, -1.0}));
   EXPECT_TRUE(in_frustum(k, {0.0, 0.0, 2.0}));
-  EXPECT_FALSE(in_frustum(k, {0.0, 0.0, 0.1}));   // closer than min_depth
-  EXPECT_FALSE(in_frustum(k, {0.0, 0.0, 5.0}));   // beyond max_depth
-  EXPECT_FALSE(in_frustum(k, {3.0, 0.0, 2.0}));   // right of the image
+  EXPECT_FALSE(in_frustum(k, {0.0, 0.0, 0.1}));  // closer than min_depth
+  EXPECT_FALSE(in_frustum(k, {0.0, 0.0, 5.0}));  // beyond max_depth
+  EXPECT_FALSE(in_frustum(k, {3.0, 0.0, 2.0}));  // right of the image
 }
 
 TEST(Camera, PoseMapsCameraPointsToTheMapAndBack) {

@@ -83,8 +83,7 @@ TEST(DataAssociation, NoAnchorsMeansEveryObjectIsDiscovered) {
 // assignment that the Hungarian method finds.
 TEST(DataAssociation, NearestNeighbourIsGreedyWhereHungarianIsOptimal) {
   Eigen::MatrixXd s(2, 2);
-  s << -0.6, -0.5,
-       -0.9, 0.5;
+  s << -0.6, -0.5, -0.9, 0.5;
   const AssociationResult gnn = associate(s);
   EXPECT_EQ(gnn.anchor_of_object, (std::vector<int>{1, 0}));
   AssociationOptions nn;
@@ -106,8 +105,7 @@ TEST(DataAssociation, GatingKeepsAnchorsNearAnyObject) {
   const std::vector<Eigen::Vector3d> objects{{0, 0, 0}, {2, 0, 0}};
   const std::vector<Eigen::Vector3d> anchors{{0.3, 0, 0}, {1.0, 0, 0}, {2, 0.4, 0}};
   EXPECT_EQ(gate_anchors(objects, anchors, 0.5), (std::vector<int>{0, 2}));
-  EXPECT_EQ(gate_anchors(objects, anchors, std::numeric_limits<double>::infinity()),
-            (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(gate_anchors(objects, anchors, std::numeric_limits<double>::infinity()), (std::vector<int>{0, 1, 2}));
 }
 
 TEST(DataAssociation, MethodNamesRoundTrip) {

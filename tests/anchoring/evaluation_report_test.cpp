@@ -143,8 +143,9 @@ TEST(EvaluationReport, Table6IsTheAssociationReport) {
 
 TEST(EvaluationReport, Table7GivesEachMethodsAccuracyWithItsCounts) {
   const std::string md = anchoring::evaluation_report_markdown(small_results(), kCommand, kOptions);
-  EXPECT_TRUE(contains(md, "| small objects (fork, knife, spoon) | 50.00 % (1/2) | 0.00 % (0/0) | 0.00 % (0/0) | "
-                           "66.67 % (2/3) |\n"))
+  EXPECT_TRUE(contains(md,
+                       "| small objects (fork, knife, spoon) | 50.00 % (1/2) | 0.00 % (0/0) | 0.00 % (0/0) | "
+                       "66.67 % (2/3) |\n"))
       << md;
   EXPECT_TRUE(contains(md, "| others | 50.00 % (3/6) | 0.00 % (0/0) | 0.00 % (0/0) | 80.00 % (4/5) |\n")) << md;
   EXPECT_TRUE(contains(md, "| total | 50.00 % (4/8) | 0.00 % (0/0) | 0.00 % (0/0) | 75.00 % (6/8) |\n")) << md;
@@ -159,9 +160,10 @@ TEST(EvaluationReport, LinksBothFigures) {
 TEST(EvaluationReport, RemovalLineDerivesPresentPrecisionAndRecall) {
   // Present: 4 - 2 - 1 = 1; precision (2 + 1) / 4; recall 2 / 3.
   const std::string md = anchoring::evaluation_report_markdown(small_results(), kCommand, kOptions);
-  EXPECT_TRUE(contains(md, "Destroy events: 4, of removed objects: 2, of artifacts: 1, of objects still present: 1 "
-                           "(1 of them anchored again later; precision 0.75); removed objects with an anchor: 3, "
-                           "detected: 2 (recall 0.67).\n"))
+  EXPECT_TRUE(contains(md,
+                       "Destroy events: 4, of removed objects: 2, of artifacts: 1, of objects still present: 1 "
+                       "(1 of them anchored again later; precision 0.75); removed objects with an anchor: 3, "
+                       "detected: 2 (recall 0.67).\n"))
       << md;
 }
 
@@ -225,8 +227,8 @@ TEST_F(EvaluationReportFiles, SimilarityPngIs640By480AndDrawsATrainedBoundary) {
   const auto r = small_results();
   anchoring::write_similarity_png(r.similarity_samples, r.similarity_all, dir_ / "no_boundary.png");
   EXPECT_EQ(png_size(dir_ / "no_boundary.png"), (std::array<std::uint32_t, 2>{640, 480}));
-  const anchoring::SimilarityModel boundary(features::SimilarityFeatureSet::kA, 2, {0.2, 0.5}, {0.1, 0.3},
-                                            {0.6, 0.8}, 0.0);
+  const anchoring::SimilarityModel boundary(features::SimilarityFeatureSet::kA, 2, {0.2, 0.5}, {0.1, 0.3}, {0.6, 0.8},
+                                            0.0);
   anchoring::write_similarity_png(r.similarity_samples, boundary, dir_ / "boundary.png");
   EXPECT_EQ(png_size(dir_ / "boundary.png"), (std::array<std::uint32_t, 2>{640, 480}));
   EXPECT_NE(read_file(dir_ / "boundary.png"), read_file(dir_ / "no_boundary.png"));

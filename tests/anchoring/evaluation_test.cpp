@@ -113,19 +113,21 @@ TEST(Evaluation, WritesEveryFigureAndItsAccuraciesAgreeWithARecountFromTheEventL
   const std::string app = ANCHORING_APP;
   ASSERT_EQ(run(app + " simulate --out " + (dir / "sim").string() +
                 " --scenes 3 --seed 11 --min-stops 2 --max-stops 2 --dwell-time 8 --width 48 --height 36"
-                " --cloud-every 4 > " + (dir / "simulate.log").string() + " 2>&1"),
+                " --cloud-every 4 > " +
+                (dir / "simulate.log").string() + " 2>&1"),
             0);
   ASSERT_EQ(run(app + " evaluate " + (dir / "sim").string() + " --out " + (dir / "eval").string() +
-                " --max-evaluations 40 --frame-stride 4 --threads 1 --l2-node auto --l2-edge auto > " + (dir / "evaluate.log").string() + " 2>&1"),
+                " --max-evaluations 40 --frame-stride 4 --threads 1 --l2-node auto --l2-edge auto > " +
+                (dir / "evaluate.log").string() + " 2>&1"),
             0)
       << "see " << (dir / "evaluate.log");
 
   std::ifstream in(dir / "eval" / "results.json");
   ASSERT_TRUE(in);
   const nlohmann::json r = nlohmann::json::parse(in);
-  for (const char* key : {"categories", "scenes", "table4_similarity", "table5_decisions", "table6_association",
-                          "table7_accuracy", "fig12_confusion", "fig11_similarity", "removed_objects", "timings",
-                          "folds", "options", "command"}) {
+  for (const char* key :
+       {"categories", "scenes", "table4_similarity", "table5_decisions", "table6_association", "table7_accuracy",
+        "fig12_confusion", "fig11_similarity", "removed_objects", "timings", "folds", "options", "command"}) {
     EXPECT_TRUE(r.contains(key)) << key;
   }
   for (const char* set : {"a", "b", "c", "d"}) {

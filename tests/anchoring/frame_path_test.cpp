@@ -42,7 +42,8 @@ std::vector<std::pair<int, int>> brute_pairs(const std::vector<Eigen::Vector3d>&
   std::vector<std::pair<int, int>> out;
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::size_t j = i + 1; j < p.size(); ++j) {
-      if ((p[i].head<2>() - p[j].head<2>()).squaredNorm() <= r * r) out.emplace_back(static_cast<int>(i), static_cast<int>(j));
+      if ((p[i].head<2>() - p[j].head<2>()).squaredNorm() <= r * r)
+        out.emplace_back(static_cast<int>(i), static_cast<int>(j));
     }
   }
   return out;
@@ -103,7 +104,9 @@ TEST(PlanarGrid, CandidatesOfFinerCellsHoldEveryPointWithinTheRadius) {
 }
 
 TEST(PlanarGrid, PointsWithNonFiniteCoordinatesHaveNoPairs) {
-  std::vector<Eigen::Vector3d> p{{0, 0, 0}, {std::numeric_limits<double>::quiet_NaN(), 0, 0}, {0.1, 0, 0},
+  std::vector<Eigen::Vector3d> p{{0, 0, 0},
+                                 {std::numeric_limits<double>::quiet_NaN(), 0, 0},
+                                 {0.1, 0, 0},
                                  {std::numeric_limits<double>::infinity(), 0, 0}};
   PlanarGrid grid;
   std::vector<std::pair<int, int>> pairs;
@@ -183,7 +186,8 @@ TEST(SceneGraphBuilder, BoostFormHasTheSameEdges) {
 // Brute force over every assignment of objects to distinct gated anchors (or
 // none): the least summed (s - threshold) over the accepted pairs.
 double best_margin(int n, int m, const std::vector<GatedPair>& pairs, double t) {
-  std::vector<std::vector<double>> s(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(m), NAN));
+  std::vector<std::vector<double>> s(static_cast<std::size_t>(n),
+                                     std::vector<double>(static_cast<std::size_t>(m), NAN));
   for (const auto& p : pairs) s[static_cast<std::size_t>(p.object)][static_cast<std::size_t>(p.anchor)] = p.similarity;
   double best = 0.0;
   std::vector<char> used(static_cast<std::size_t>(m), 0);
@@ -370,7 +374,6 @@ TEST(FramePath, DemoRecordingGivesTheSameEventsAndLabelsAsTheReference) {
       EXPECT_FALSE(fast.proposals[k].second < t) << "discover " << k << " had an acceptable proposal";
       EXPECT_FALSE(reference.proposals[k].second < t) << "discover " << k << " had an acceptable proposal";
     }
-
   }
 }
 
@@ -522,7 +525,8 @@ TEST(DriftEstimate, EqualsTheVoteOverEveryPair) {
       // Most objects are anchors seen shifted by a common offset (some
       // exactly, so that many pairs share one offset); the rest are new.
       if (i % 4 != 3) {
-        const Eigen::Vector3d noise = trial % 3 == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(jitter(rng), jitter(rng), 0);
+        const Eigen::Vector3d noise =
+            trial % 3 == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(jitter(rng), jitter(rng), 0);
         objects.push_back(anchors.back() - t + noise);
         oc.push_back(trial % 2 ? ac.back() : cls(rng));
       } else {

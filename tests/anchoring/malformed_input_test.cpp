@@ -178,7 +178,8 @@ TEST(PointCloudIo, RejectsHeaderLinesOfOnlyWhiteSpaceAndControlCharacters) {
   for (const std::string blank : {"   ", "\t", "\r", "\f"}) {
     std::string header = pcd_header("4", "3", "12", "ascii");
     header.insert(header.find("FIELDS"), blank + "\n");
-    expect_pcd_error(write_pcd("blank", header, "0 0 0\n"), camera_of(4, 3), "header line 3: a line of only white space");
+    expect_pcd_error(write_pcd("blank", header, "0 0 0\n"), camera_of(4, 3),
+                     "header line 3: a line of only white space");
   }
   std::string control = pcd_header("4", "3", "12", "ascii");
   control.replace(control.find("FIELDS x y z"), 12, "FIELDS x\vy z");

@@ -98,8 +98,8 @@ TEST(PipelineTrainingGraphs, AGhostAnchorIsLabelledWithTheMajorityObjectOfItsDet
 
 TEST(PipelineTrainingGraphs, TheChoiceOfGraphsIsHonoured) {
   const std::vector<double> mug{0.8, 0.1, 0.1};
-  const fs::path dir = write_recording("choice", {frame(1.0, {det(1, 1.0, mug, "m", "mug")}),
-                                                  frame(2.0, {det(1, 1.0, mug, "m", "mug")})});
+  const fs::path dir = write_recording(
+      "choice", {frame(1.0, {det(1, 1.0, mug, "m", "mug")}), frame(2.0, {det(1, 1.0, mug, "m", "mug")})});
   TrainingData data;
   data.categories = kCategories;
   pgm::LabelledCrfGraph perfect;
@@ -147,12 +147,12 @@ TEST(RunDriver, ObserversSeeEveryLineInOrderAndTheEventLogCountsByKind) {
   std::ostringstream log_text;
   EventLogObserver log(log_text, kCategories);
   std::vector<std::string> seen;
-  CallbackObserver order(
-      [&](std::int64_t i, const Frame&, const FrameResult&, const AnchoringSystem&) {
-        seen.push_back("frame" + std::to_string(i));
-      },
-      [&](const FluentLine& f, const std::vector<Event>&, const AnchoringSystem&) { seen.push_back("fluent " + f.name); },
-      [&](const TruthLine&, const AnchoringSystem&) { seen.push_back("truth"); });
+  CallbackObserver order([&](std::int64_t i, const Frame&, const FrameResult&,
+                             const AnchoringSystem&) { seen.push_back("frame" + std::to_string(i)); },
+                         [&](const FluentLine& f, const std::vector<Event>&, const AnchoringSystem&) {
+                           seen.push_back("fluent " + f.name);
+                         },
+                         [&](const TruthLine&, const AnchoringSystem&) { seen.push_back("truth"); });
   RunObserver* observers[] = {&log, &order};
   const RunStatistics s = run_recording(reader, system, observers);
   EXPECT_EQ(seen, (std::vector<std::string>{"fluent dish9", "frame0", "truth", "frame1"}));

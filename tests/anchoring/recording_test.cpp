@@ -18,7 +18,7 @@ using namespace anchoring;
 
 namespace {
 
-const std::vector<std::string> kCats{"sugar_pot", "milk_pot", "coffee_jug", "mug", "dish",
+const std::vector<std::string> kCats{"sugar_pot", "milk_pot", "coffee_jug", "mug",       "dish",
                                      "fork",      "knife",    "spoon",      "table_sign"};
 
 fs::path fresh_dir(const std::string& name) {
@@ -45,8 +45,8 @@ const std::string kHeader =
 const std::string kPose = R"("camera_pose": {"position": [0, 0, 1], "orientation": [0, 0, 0, 1]})";
 
 std::string frame(double stamp, const std::string& detections, const std::string& extra = "") {
-  return R"({"type": "frame", "stamp": )" + std::to_string(stamp) + ", " + kPose + extra +
-         R"(, "detections": [)" + detections + "]}";
+  return R"({"type": "frame", "stamp": )" + std::to_string(stamp) + ", " + kPose + extra + R"(, "detections": [)" +
+         detections + "]}";
 }
 const std::string kDet =
     R"({"track_id": 1, "box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})";
@@ -62,8 +62,7 @@ fs::path write_recording(const std::string& name, const std::vector<std::string>
 RecordingError read_error(const fs::path& dir) {
   try {
     RecordingReader reader(dir);
-    while (reader.next()) {
-    }
+    while (reader.next()) {}
   } catch (const RecordingError& e) {
     return e;
   }
@@ -239,9 +238,11 @@ TEST(RecordingWriter, RejectsWhatWouldBeUnreadable) {
 
 TEST(RecordingReader, IgnoresUnknownFieldsAndBlankLines) {
   const auto dir = write_recording(
-      "unknown", {kHeader, "", frame(0.0, R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0, "roll": 2}, )"
-                                          R"("confidences": [0.2, 0.5, 0.3], "color": "red"})",
-                                     R"(, "odometry": [1, 2])")});
+      "unknown", {kHeader, "",
+                  frame(0.0,
+                        R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0, "roll": 2}, )"
+                        R"("confidences": [0.2, 0.5, 0.3], "color": "red"})",
+                        R"(, "odometry": [1, 2])")});
   RecordingReader r(dir);
   auto item = r.next();
   ASSERT_TRUE(item);
@@ -260,8 +261,8 @@ TEST(RecordingReader, RejectsMissingFields) {
   expect_error("missing_pose", {kHeader, R"({"type": "frame", "stamp": 1.0, "detections": []})"}, 2,
                "'camera_pose': missing");
   expect_error("missing_size",
-               {kHeader, frame(0.0, R"({"box": {"center": [1, 2, 0.8], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")}, 2,
-               "'detections[0].box.size': missing");
+               {kHeader, frame(0.0, R"({"box": {"center": [1, 2, 0.8], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
+               2, "'detections[0].box.size': missing");
   expect_error("missing_stamp", {kHeader, R"({"type": "truth", "removed": []})"}, 2, "'stamp': missing");
   expect_error("missing_type", {kHeader, R"({"stamp": 1.0})"}, 2, "'type': missing");
   expect_error("truth_without_category",
@@ -271,34 +272,56 @@ TEST(RecordingReader, RejectsMissingFields) {
 }
 
 TEST(RecordingReader, RejectsConfidenceVectorsOfTheWrongLength) {
-  expect_error("conf_len",
-               {kHeader, frame(0.0, kDet),
-                frame(1.0, R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5]})")},
-               3, "expected 3 values");
-  expect_error("conf_negative",
-               {kHeader, frame(0.0, R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, -0.5, 1]})")},
-               2, "negative confidence");
+  expect_error(
+      "conf_len",
+      {kHeader, frame(0.0, kDet),
+       frame(1.0, R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5]})")},
+      3, "expected 3 values");
+  expect_error(
+      "conf_negative",
+      {kHeader,
+       frame(0.0,
+             R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, -0.5, 1]})")},
+      2, "negative confidence");
 }
 
 TEST(RecordingReader, RejectsNegativeSizes) {
-  expect_error("neg_size",
-               {kHeader, frame(0.0, R"({"box": {"center": [1, 2, 0.8], "size": [0.1, -0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
-               2, "'detections[0].box.size[1]': negative size");
-  expect_error("neg_size_fluent",
-               {kHeader, R"({"type": "fluent", "stamp": 0, "name": "m", "category": "a", "box": {"center": [0, 0, 0], "size": [-1, 1, 1], "yaw": 0}})"},
-               2, "negative size");
+  expect_error(
+      "neg_size",
+      {kHeader,
+       frame(
+           0.0,
+           R"({"box": {"center": [1, 2, 0.8], "size": [0.1, -0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
+      2, "'detections[0].box.size[1]': negative size");
+  expect_error(
+      "neg_size_fluent",
+      {kHeader,
+       R"({"type": "fluent", "stamp": 0, "name": "m", "category": "a", "box": {"center": [0, 0, 0], "size": [-1, 1, 1], "yaw": 0}})"},
+      2, "negative size");
 }
 
 TEST(RecordingReader, RejectsNanAndInfinity) {
-  expect_error("nan",
-               {kHeader, frame(0.0, R"({"box": {"center": [NaN, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
-               2, "non-finite number");
-  expect_error("inf",
-               {kHeader, frame(0.0, R"({"box": {"center": [1e999, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
-               2, "not a finite number");
-  expect_error("null_number",
-               {kHeader, frame(0.0, R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": null}, "confidences": [0.2, 0.5, 0.3]})")},
-               2, "expected a number, found null");
+  expect_error(
+      "nan",
+      {kHeader,
+       frame(
+           0.0,
+           R"({"box": {"center": [NaN, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
+      2, "non-finite number");
+  expect_error(
+      "inf",
+      {kHeader,
+       frame(
+           0.0,
+           R"({"box": {"center": [1e999, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": 0}, "confidences": [0.2, 0.5, 0.3]})")},
+      2, "not a finite number");
+  expect_error(
+      "null_number",
+      {kHeader,
+       frame(
+           0.0,
+           R"({"box": {"center": [1, 2, 0.8], "size": [0.1, 0.1, 0.1], "yaw": null}, "confidences": [0.2, 0.5, 0.3]})")},
+      2, "expected a number, found null");
 }
 
 TEST(RecordingReader, RejectsStampsThatDoNotIncrease) {
@@ -325,34 +348,47 @@ TEST(RecordingReader, RejectsCloudsWhoseSizeDoesNotMatchTheCamera) {
   EXPECT_EQ(e.line(), 2);
   EXPECT_NE(e.problem().find("is 5x3 but the camera is 4x3"), std::string::npos) << e.problem();
   EXPECT_THROW(read_point_cloud(dir / "clouds" / "big.pcd", tiny_camera()), PointCloudError);
-  EXPECT_THROW(write_point_cloud(dir / "clouds" / "x.pcd", features::OrganizedCloud(5, 3), tiny_camera()), PointCloudError);
+  EXPECT_THROW(write_point_cloud(dir / "clouds" / "x.pcd", features::OrganizedCloud(5, 3), tiny_camera()),
+               PointCloudError);
 }
 
 TEST(RecordingReader, RejectsBadHeaders) {
   expect_error("no_header", {frame(0.0, "")}, 1, "expected a header line first");
-  expect_error("version", {R"({"type": "header", "format": "anchoring-recording", "version": 2, "scene": "s", "categories": ["a"]})"}, 1,
-               "unsupported version 2");
-  expect_error("format", {R"({"type": "header", "format": "other", "version": 1, "scene": "s", "categories": ["a"]})"}, 1,
-               "'format'");
-  expect_error("no_categories", {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": []})"},
+  expect_error(
+      "version",
+      {R"({"type": "header", "format": "anchoring-recording", "version": 2, "scene": "s", "categories": ["a"]})"}, 1,
+      "unsupported version 2");
+  expect_error("format", {R"({"type": "header", "format": "other", "version": 1, "scene": "s", "categories": ["a"]})"},
+               1, "'format'");
+  expect_error("no_categories",
+               {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": []})"},
                1, "at least one category");
-  expect_error("dup_categories", {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": ["a", "a"]})"},
-               1, "duplicate category");
-  expect_error("bad_camera",
-               {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": ["a"], "camera": {"width": 4}})"},
-               1, "'camera.height': missing");
+  expect_error(
+      "dup_categories",
+      {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": ["a", "a"]})"},
+      1, "duplicate category");
+  expect_error(
+      "bad_camera",
+      {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": ["a"], "camera": {"width": 4}})"},
+      1, "'camera.height': missing");
   expect_error("empty", {}, 0, "empty file");
   expect_error("second_header", {kHeader, kHeader}, 2, "second header");
   expect_error("unknown_type", {kHeader, R"({"type": "odometry", "stamp": 0})"}, 2, "unknown line type");
-  expect_error("cloud_without_camera",
-               {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": ["a", "b", "c"]})",
-                frame(0.0, "", R"(, "cloud": "c.pcd")")},
-               2, "no camera");
-  expect_error("unknown_category",
-               {kHeader, R"({"type": "fluent", "stamp": 0, "name": "m", "category": "mug", "box": {"center": [0, 0, 0], "size": [1, 1, 1], "yaw": 0}})"},
-               2, "unknown category 'mug'");
-  expect_error("bad_quaternion", {kHeader, R"({"type": "frame", "stamp": 1.0, "camera_pose": {"position": [0, 0, 1], "orientation": [0, 0, 0, 2]}, "detections": []})"},
-               2, "unit quaternion");
+  expect_error(
+      "cloud_without_camera",
+      {R"({"type": "header", "format": "anchoring-recording", "version": 1, "scene": "s", "categories": ["a", "b", "c"]})",
+       frame(0.0, "", R"(, "cloud": "c.pcd")")},
+      2, "no camera");
+  expect_error(
+      "unknown_category",
+      {kHeader,
+       R"({"type": "fluent", "stamp": 0, "name": "m", "category": "mug", "box": {"center": [0, 0, 0], "size": [1, 1, 1], "yaw": 0}})"},
+      2, "unknown category 'mug'");
+  expect_error(
+      "bad_quaternion",
+      {kHeader,
+       R"({"type": "frame", "stamp": 1.0, "camera_pose": {"position": [0, 0, 1], "orientation": [0, 0, 0, 2]}, "detections": []})"},
+      2, "unit quaternion");
 }
 
 TEST(RecordingReader, ReportsAMissingDirectory) {

@@ -12,8 +12,8 @@
 namespace anchoring {
 namespace {
 
-using features::OrientedBox;
 using features::OrganizedCloud;
+using features::OrientedBox;
 
 // A camera 1.2 m above the floor at the map origin, looking along +x and
 // 20 degrees down, over a table whose top is at z = 0.75.
@@ -60,8 +60,7 @@ struct Scene {
         for (const auto& b : boxes) {
           const double c = std::cos(b.yaw), s = std::sin(b.yaw);
           const Eigen::Vector3d ol(c * (o.x() - b.center.x()) + s * (o.y() - b.center.y()),
-                                   -s * (o.x() - b.center.x()) + c * (o.y() - b.center.y()),
-                                   o.z() - b.center.z());
+                                   -s * (o.x() - b.center.x()) + c * (o.y() - b.center.y()), o.z() - b.center.z());
           const Eigen::Vector3d dl(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
           double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
           for (int a = 0; a < 3; ++a) {
@@ -207,8 +206,9 @@ TEST(RemovedObjectDetector, ThinObjectFarAwayInALowResolutionCloudIsPresent) {
   EXPECT_LT(present.points_inside, 20);
   EXPECT_LT(present.threshold, 20);
   EXPECT_GE(present.threshold, 1);
-  EXPECT_EQ(RemovedObjectDetector({.min_points = 20, .min_fraction = 1e9}).check(knife, scene.pose, scene.k, there).outcome,
-            RemovalCheck::kRemoved);
+  EXPECT_EQ(
+      RemovedObjectDetector({.min_points = 20, .min_fraction = 1e9}).check(knife, scene.pose, scene.k, there).outcome,
+      RemovalCheck::kRemoved);
   scene.boxes.clear();
   EXPECT_EQ(RemovedObjectDetector().check(knife, scene.pose, scene.k, scene.render()).outcome, RemovalCheck::kRemoved);
 }
@@ -239,9 +239,9 @@ TEST(RemovedObjectDetector, RejectsANonPositiveFraction) {
 
 TEST(RemovedObjectDetector, RejectsACloudOfTheWrongSize) {
   Scene scene;
-  EXPECT_THROW(RemovedObjectDetector().check(box_on_table(1.5, 0, 0.1, 0.1, 0.1), scene.pose, scene.k,
-                                             OrganizedCloud(10, 10)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      RemovedObjectDetector().check(box_on_table(1.5, 0, 0.1, 0.1, 0.1), scene.pose, scene.k, OrganizedCloud(10, 10)),
+      std::invalid_argument);
 }
 
 TEST(ConvexHull, BoxAndApexGiveNinePlanes) {

@@ -39,9 +39,8 @@ TEST(SceneFeatures, SchemaNamesTheTable2AndTable3Features) {
   ASSERT_EQ(s.edge_types.size(), 1u);
   EXPECT_EQ(s.node_types[0].features.size(), 7u);
   EXPECT_EQ(s.node_types[0].features[5], "table_border_distance");
-  EXPECT_EQ(s.edge_types[0].features,
-            (std::vector<std::string>{"volume_ratio", "hdist_centroids", "table_border_diff",
-                                      "table_center_diff", "table_angle_diff"}));
+  EXPECT_EQ(s.edge_types[0].features, (std::vector<std::string>{"volume_ratio", "hdist_centroids", "table_border_diff",
+                                                                "table_center_diff", "table_angle_diff"}));
   EXPECT_NO_THROW(pgm::CrfModel(s.node_types, s.edge_types));
 }
 
@@ -150,8 +149,7 @@ TEST(SceneFeatures, ConfidencesAreCopiedAndTheirCountChecked) {
 }
 
 TEST(SceneFeatures, KthFixtureBecomesALabelledDatasetGroupedByDesk) {
-  const auto scenes =
-      features::read_kth_directory(std::filesystem::path(CA_SOURCE_DIR) / "data/fixtures/kth");
+  const auto scenes = features::read_kth_directory(std::filesystem::path(CA_SOURCE_DIR) / "data/fixtures/kth");
   SceneFeatureOptions opt;
   opt.context_range = 0.5;
   const pgm::CrfDataset ds = kth_dataset(scenes, opt);

@@ -84,7 +84,8 @@ TEST(SceneGraph, NodesAreTheComponentsReachableFromTrackedAnchors) {
     }
     for (int i : expected)
       for (int j : expected)
-        if (i < j && (p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).head<2>().norm() <= range) ++expected_edges;
+        if (i < j && (p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).head<2>().norm() <= range)
+          ++expected_edges;
     const SceneGraph g = build_scene_graph(p, tracked, {.context_range = range});
     EXPECT_EQ(sorted(g.anchor_of_node), expected);
     EXPECT_EQ(g.num_edges(), expected_edges);

@@ -165,7 +165,8 @@ TEST(Simulator, ObjectsDoNotMoveWhileReportedPositionsVaryWithinTheErrorBound) {
   std::map<std::string, features::OrientedBox> truth;
   for (const auto& obj : info.scene.objects) truth[obj.id] = obj.box;
   // Per detection: translation error + yaw error about the camera + noise.
-  const double bound = o.localization_error + o.localization_yaw_error * (o.camera.max_depth + 0.5) + 5 * o.position_noise;
+  const double bound =
+      o.localization_error + o.localization_yaw_error * (o.camera.max_depth + 0.5) + 5 * o.position_noise;
   double largest = 0.0;
   for (const auto& item : c.items) {
     const auto* f = std::get_if<Frame>(&item);
@@ -297,7 +298,8 @@ TEST(Simulator, WrittenCloudsAgreeWithTheSceneWithinDepthNoise) {
       const Eigen::Vector3d p = f.camera_pose.to_map(pc.cast<double>());
       double d = std::abs(p.z());  // floor
       // Noise moves points along their rays, so table-edge points may fall just outside the polygon.
-      if (inside_polygon(info.scene.table.polygon, p.head<2>()) || distance_to_edges(info.scene.table.polygon, p.head<2>()) < 0.05) {
+      if (inside_polygon(info.scene.table.polygon, p.head<2>()) ||
+          distance_to_edges(info.scene.table.polygon, p.head<2>()) < 0.05) {
         d = std::min(d, std::abs(p.z() - info.scene.table.height));
       }
       for (const auto& obj : info.scene.objects) d = std::min(d, distance_to_box_surface(obj.box, p));
@@ -349,7 +351,8 @@ TEST(Simulator, EventsRemoveObjectsUnseenAndAnnounceFluents) {
       EXPECT_FALSE(frames_started);
       ++fluents;
       bool known = false;
-      for (const auto& obj : info.scene.objects) known |= obj.id == fl->name && paper_categories()[static_cast<std::size_t>(obj.category)] == fl->category;
+      for (const auto& obj : info.scene.objects)
+        known |= obj.id == fl->name && paper_categories()[static_cast<std::size_t>(obj.category)] == fl->category;
       EXPECT_TRUE(known) << fl->name;
     } else if (const auto* t = std::get_if<TruthLine>(&item)) {
       removed.insert(t->removed.begin(), t->removed.end());
@@ -436,11 +439,11 @@ int second_index(const std::vector<double>& c) {
 }
 
 struct SecondChoice {
-  int tracks = 0;            // tracks whose apparent category is wrong
-  double best_wrong = 0.0;   // mean over them of the fraction of detections where the truth
-                             // scores highest of the categories other than the apparent one
-  double second = 0.0;       // the same for: the truth is second, among detections whose top-1 is wrong
-  double persistent = 0.0;   // mean over them of the fraction of detections whose top-1 is the apparent category
+  int tracks = 0;           // tracks whose apparent category is wrong
+  double best_wrong = 0.0;  // mean over them of the fraction of detections where the truth
+                            // scores highest of the categories other than the apparent one
+  double second = 0.0;      // the same for: the truth is second, among detections whose top-1 is wrong
+  double persistent = 0.0;  // mean over them of the fraction of detections whose top-1 is the apparent category
 };
 
 SecondChoice second_choice_of_truth(const SimulatorOptions& o, int scenes) {
@@ -700,7 +703,8 @@ TEST(Simulator, WholeTableViewSeesEveryObjectAtEveryStop) {
           }
           for (const auto& obj : info.scene.objects) {
             bool all = true;
-            for (const auto& corner : obj.box.corners()) all &= in_frustum(opt.camera, f->camera_pose.to_camera(corner));
+            for (const auto& corner : obj.box.corners())
+              all &= in_frustum(opt.camera, f->camera_pose.to_camera(corner));
             ++frame_pairs;
             inside += all;
           }
@@ -772,8 +776,8 @@ TEST(Simulator, PermutedCategoryOrderIsConsistentEverywhere) {
     ASSERT_EQ(pa[i]->detections.size(), pe[i]->detections.size());
     for (std::size_t j = 0; j < pa[i]->detections.size(); ++j) {
       for (std::size_t k = 0; k < cats.size(); ++k) {
-        const auto p = static_cast<std::size_t>(std::find(paper_categories().begin(), paper_categories().end(), cats[k]) -
-                                                paper_categories().begin());
+        const auto p = static_cast<std::size_t>(
+            std::find(paper_categories().begin(), paper_categories().end(), cats[k]) - paper_categories().begin());
         EXPECT_EQ(pe[i]->detections[j].confidences[k], pa[i]->detections[j].confidences[p]);
       }
     }

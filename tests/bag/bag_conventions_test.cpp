@@ -71,7 +71,8 @@ RigidTransform translation(double x, double y, double z) {
 TEST(TransformBuffer, InterpolatesAndComposesChains) {
   TransformBuffer tf;
   EXPECT_EQ(tf.add("map", "base", 1'000'000'000, translation(0, 0, 0), false), "");
-  RigidTransform turned{Eigen::Vector3d(2, 0, 0), Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()))};
+  RigidTransform turned{Eigen::Vector3d(2, 0, 0),
+                        Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()))};
   EXPECT_EQ(tf.add("map", "base", 3'000'000'000, turned, false), "");
   EXPECT_EQ(tf.add("base", "camera", 0, translation(0, 0, 1), true), "");
   const auto t = tf.lookup("map", "camera", 2'000'000'000, 0);

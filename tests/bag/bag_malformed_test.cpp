@@ -23,9 +23,9 @@ class ForeignBag : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!built_with_rosbag()) GTEST_SKIP() << without_rosbag_message();
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("anchoring_bag_malformed_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        std::filesystem::path(::testing::TempDir()) / ("anchoring_bag_malformed_" + std::to_string(::getpid()) + "_" +
+                                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -166,8 +166,7 @@ TEST_F(ForeignBag, BadDetectionsAreNamed) {
     w.write("/anchoring/detections", kSecond, MarkerArray{{cube(kSecond, 4, "[0.2, 0.8]")}});
   });
   e = import_error();
-  EXPECT_NE(e.find("the confidences are a list, so the category names must be given (--categories)"),
-            std::string::npos)
+  EXPECT_NE(e.find("the confidences are a list, so the category names must be given (--categories)"), std::string::npos)
       << e;
   ImportOptions o;
   o.categories = {"mug", "fork"};
@@ -208,7 +207,8 @@ TEST_F(ForeignBag, WrongTypeAndBadCloudsAreNamed) {
     c.height = 3;
     c.point_step = 12;
     c.row_step = 48;
-    c.fields = {{"x", 0, PointField::kFloat32, 1}, {"y", 4, PointField::kFloat32, 1}, {"z", 8, PointField::kFloat32, 1}};
+    c.fields = {
+        {"x", 0, PointField::kFloat32, 1}, {"y", 4, PointField::kFloat32, 1}, {"z", 8, PointField::kFloat32, 1}};
     c.data.assign(12 * 12, 0);
     w.write("/camera/depth/points", kSecond, c);
   });
@@ -233,13 +233,15 @@ TEST_F(ForeignBag, WrongTypeAndBadCloudsAreNamed) {
     c.height = 3;
     c.point_step = 12;
     c.row_step = 48;
-    c.fields = {{"x", 0, PointField::kFloat32, 1}, {"y", 4, PointField::kFloat32, 1}, {"z", 8, PointField::kFloat32, 1}};
+    c.fields = {
+        {"x", 0, PointField::kFloat32, 1}, {"y", 4, PointField::kFloat32, 1}, {"z", 8, PointField::kFloat32, 1}};
     c.data.assign(12 * 12, 0);
     w.write("/camera/depth/points", kSecond, c);
   });
   e = import_error();
-  EXPECT_NE(e.find("topic /camera/depth/points message 0 (stamp 1.000000000 s): the cloud is 4x3 but the camera is 5x3"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find("topic /camera/depth/points message 0 (stamp 1.000000000 s): the cloud is 4x3 but the camera is 5x3"),
+      std::string::npos)
       << e;
 }
 

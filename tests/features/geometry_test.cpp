@@ -56,10 +56,10 @@ TEST(OrientedBox, IntersectionOfASquareAndItsRotationByHand) {
 
 TEST(OrientedBox, TouchingDisjointAndEmptyBoxesIntersectInNothing) {
   const OrientedBox a = box({0, 0, 0}, {1, 1, 1}, 0.0);
-  EXPECT_EQ(intersection_volume(a, box({1, 0, 0}, {1, 1, 1}, 0.0)), 0.0);     // faces touch
-  EXPECT_EQ(intersection_volume(a, box({0, 0, 1}, {1, 1, 1}, 0.3)), 0.0);     // one on the other
-  EXPECT_EQ(intersection_volume(a, box({5, 5, 0}, {1, 1, 1}, 0.3)), 0.0);     // far apart
-  EXPECT_EQ(intersection_volume(a, box({0, 0, 0}, {1, 0, 1}, 0.3)), 0.0);     // flat
+  EXPECT_EQ(intersection_volume(a, box({1, 0, 0}, {1, 1, 1}, 0.0)), 0.0);  // faces touch
+  EXPECT_EQ(intersection_volume(a, box({0, 0, 1}, {1, 1, 1}, 0.3)), 0.0);  // one on the other
+  EXPECT_EQ(intersection_volume(a, box({5, 5, 0}, {1, 1, 1}, 0.3)), 0.0);  // far apart
+  EXPECT_EQ(intersection_volume(a, box({0, 0, 0}, {1, 0, 1}, 0.3)), 0.0);  // flat
   EXPECT_EQ(intersection_over_union(box({0, 0, 0}, {0, 0, 0}, 0.0), box({0, 0, 0}, {0, 0, 0}, 0.0)), 0.0);
 }
 
@@ -71,7 +71,8 @@ TEST(OrientedBox, IntersectionMatchesCountingPointsOfAGrid) {
   std::uniform_real_distribution<double> side(0.2, 1.5);
   for (int trial = 0; trial < 30; ++trial) {
     const OrientedBox a = box({0, 0, 0}, {side(rng), side(rng), side(rng)}, u(rng) * 3.2);
-    const OrientedBox b = box({0.6 * u(rng), 0.6 * u(rng), 0.4 * u(rng)}, {side(rng), side(rng), side(rng)}, u(rng) * 3.2);
+    const OrientedBox b =
+        box({0.6 * u(rng), 0.6 * u(rng), 0.4 * u(rng)}, {side(rng), side(rng), side(rng)}, u(rng) * 3.2);
     const int n = 100;
     int inside = 0;
     const double c = std::cos(a.yaw), s = std::sin(a.yaw);

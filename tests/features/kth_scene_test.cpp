@@ -128,8 +128,7 @@ TEST(KthScene, MissingAndBadFieldsAreNamed) {
   EXPECT_NE(m.find("pose.x"), std::string::npos) << m;
   EXPECT_NE(m.find("0.1m"), std::string::npos) << m;
 
-  const std::string bad_count =
-      std::string(xml).replace(xml.find("<numberOfObjects>1"), 18, "<numberOfObjects>1.5");
+  const std::string bad_count = std::string(xml).replace(xml.find("<numberOfObjects>1"), 18, "<numberOfObjects>1.5");
   m = message_of(bad_count);
   EXPECT_NE(m.find("numberOfObjects"), std::string::npos) << m;
 
@@ -138,8 +137,7 @@ TEST(KthScene, MissingAndBadFieldsAreNamed) {
   m = message_of("<other/>");
   EXPECT_NE(m.find("scenario"), std::string::npos) << m;
 
-  const std::string negative =
-      std::string(xml).replace(xml.find("<length>1.0</length>"), 20, "<length>-1</length>");
+  const std::string negative = std::string(xml).replace(xml.find("<length>1.0</length>"), 20, "<length>-1</length>");
   m = message_of(negative);
   EXPECT_NE(m.find("positive"), std::string::npos) << m;
 }
@@ -150,8 +148,7 @@ TEST(KthScene, RejectsCoordinatesWhoseSquaresOverflowNamingTheFile) {
   std::string m = message_of(far);
   EXPECT_NE(m.find("bad.xml: object 1 (Pen3): field <pose.x> is '1e308'"), std::string::npos) << m;
 
-  const std::string wide =
-      std::string(xml).replace(xml.find("<length>1.0</length>"), 20, "<length>1e200</length>");
+  const std::string wide = std::string(xml).replace(xml.find("<length>1.0</length>"), 20, "<length>1e200</length>");
   m = message_of(wide);
   EXPECT_NE(m.find("bad.xml: field <dimensions.length> is '1e200'"), std::string::npos) << m;
 
@@ -186,8 +183,7 @@ TEST(KthScene, RealScenesFitTheCornerReadingOfThePose) {
       ++objects;
       auto inside = [&](const OrientedBox& b) {
         for (const auto& c : b.corners()) {
-          if (c.x() < -1e-9 || c.y() < -1e-9 || c.x() > s.length + 1e-9 || c.y() > s.width + 1e-9)
-            return false;
+          if (c.x() < -1e-9 || c.y() < -1e-9 || c.x() > s.length + 1e-9 || c.y() > s.width + 1e-9) return false;
         }
         return true;
       };

@@ -12,9 +12,7 @@
 namespace features {
 namespace {
 
-Table l_table() {
-  return Table::from_polygon({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 0.7);
-}
+Table l_table() { return Table::from_polygon({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 0.7); }
 
 OrientedBox box(double x, double y, double z, double dx, double dy, double dz, double yaw) {
   OrientedBox b;
@@ -25,8 +23,7 @@ OrientedBox box(double x, double y, double z, double dx, double dy, double dz, d
 }
 
 void expect_all_finite(const PairwiseFeatureVector& f) {
-  for (int i = 0; i < kPairwiseFeatureCount; ++i)
-    EXPECT_TRUE(std::isfinite(f[i])) << kPairwiseFeatureNames[i];
+  for (int i = 0; i < kPairwiseFeatureCount; ++i) EXPECT_TRUE(std::isfinite(f[i])) << kPairwiseFeatureNames[i];
 }
 
 TEST(PairwiseFeatures, NamesFollowTable3) {

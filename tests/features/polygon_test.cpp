@@ -132,8 +132,8 @@ TEST(Polygon, AgreesWithBruteForceDistanceOnRandomPoints) {
       const Eigen::Vector2d c = l[(e + 1) % l.size()];
       for (int s = 0; s <= 2000; ++s) best = std::min(best, (p - (a + (c - a) * (s / 2000.0))).norm());
     }
-    const bool inside = (p.x() > 0 && p.x() < 2 && p.y() > 0 && p.y() < 1) ||
-                        (p.x() > 0 && p.x() < 1 && p.y() > 0 && p.y() < 2);
+    const bool inside =
+        (p.x() > 0 && p.x() < 2 && p.y() > 0 && p.y() < 1) || (p.x() > 0 && p.x() < 1 && p.y() > 0 && p.y() < 2);
     const double sd = signed_border_distance(l, p);
     EXPECT_NEAR(std::abs(sd), best, 1e-3);
     if (best > 1e-3) {

@@ -21,8 +21,8 @@ struct SyntheticScene {
   std::vector<Eigen::Vector2d> table;
   double table_height = 0.75;
   std::vector<FlatBox> objects;
-  double noise = 0.003;        // metres, along the viewing ray
-  double dropout = 0.05;       // fraction of pixels without a measurement
+  double noise = 0.003;   // metres, along the viewing ray
+  double dropout = 0.05;  // fraction of pixels without a measurement
 };
 
 // A camera 2.5 m above the floor looking straight down at (0.6, 0.5):
@@ -69,9 +69,7 @@ OrganizedCloud render(const SyntheticScene& s, unsigned seed) {
   return cloud;
 }
 
-std::vector<Eigen::Vector2d> l_table() {
-  return {{0, 0}, {1.2, 0}, {1.2, 0.5}, {0.6, 0.5}, {0.6, 1.0}, {0, 1.0}};
-}
+std::vector<Eigen::Vector2d> l_table() { return {{0, 0}, {1.2, 0}, {1.2, 0.5}, {0.6, 0.5}, {0.6, 1.0}, {0, 1.0}}; }
 
 TEST(TableExtraction, RecoversAConcaveTableWithObjectsOnIt) {
   SyntheticScene s;

@@ -13,9 +13,7 @@ namespace features {
 namespace {
 
 // L-shaped (concave) table: (0..2)x(0..1) plus (0..1)x(1..2); centroid (5/6, 5/6).
-Table l_table() {
-  return Table::from_polygon({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 0.7);
-}
+Table l_table() { return Table::from_polygon({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 0.7); }
 
 OrientedBox box(double x, double y, double z, double dx, double dy, double dz, double yaw) {
   OrientedBox b;

@@ -7,7 +7,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const pgm::CrfDataset ds = pgm::parse_crf_dataset(fuzz::text(data, size), "fuzz.crfd");
     pgm::format_crf_dataset(ds);
-  } catch (const pgm::FormatError&) {
-  }
+  } catch (const pgm::FormatError&) {}
   return 0;
 }

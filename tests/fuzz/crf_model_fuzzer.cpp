@@ -7,7 +7,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const pgm::CrfModelFile file = pgm::parse_crf_model(fuzz::text(data, size), "fuzz.json");
     pgm::format_crf_model(file.model, file.training);
-  } catch (const pgm::FormatError&) {
-  }
+  } catch (const pgm::FormatError&) {}
   return 0;
 }

@@ -11,7 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const pgm::LabelledGraph model = pgm::parse_fg(in, "fuzz.fg");
     std::ostringstream out;
     pgm::write_fg(model.graph, model.labels, out, "fuzz.fg");
-  } catch (const pgm::FormatError&) {
-  }
+  } catch (const pgm::FormatError&) {}
   return 0;
 }

@@ -7,7 +7,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const auto fluents = anchoring::parse_listing(fuzz::text(data, size), "fuzz.yaml");
     anchoring::to_listing(fluents);
-  } catch (const anchoring::ListingError&) {
-  }
+  } catch (const anchoring::ListingError&) {}
   return 0;
 }

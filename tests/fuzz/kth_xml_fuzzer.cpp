@@ -8,7 +8,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::istringstream in(fuzz::text(data, size));
   try {
     features::parse_kth_scene(in, "fuzz-21-06-13-morning.xml");
-  } catch (const features::KthFormatError&) {
-  }
+  } catch (const features::KthFormatError&) {}
   return 0;
 }

@@ -13,7 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     camera.width = s.width;
     camera.height = s.height;
     anchoring::read_point_cloud(path, camera);
-  } catch (const anchoring::PointCloudError&) {
-  }
+  } catch (const anchoring::PointCloudError&) {}
   return 0;
 }

@@ -10,9 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::write_file(dir / "recording.jsonl", data, size);
   try {
     anchoring::RecordingReader reader(dir);
-    while (reader.next()) {
-    }
-  } catch (const anchoring::RecordingError&) {
-  }
+    while (reader.next()) {}
+  } catch (const anchoring::RecordingError&) {}
   return 0;
 }

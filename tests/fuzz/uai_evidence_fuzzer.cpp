@@ -13,7 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::istringstream in(fuzz::text(data, size));
   try {
     pgm::parse_uai_evidence(in, "fuzz.evid", graph);
-  } catch (const pgm::FormatError&) {
-  }
+  } catch (const pgm::FormatError&) {}
   return 0;
 }

@@ -11,7 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const pgm::UaiModel model = pgm::parse_uai(in, "fuzz.uai");
     std::ostringstream out;
     pgm::write_uai(model.graph, out, "fuzz.uai", model.type);
-  } catch (const pgm::FormatError&) {
-  }
+  } catch (const pgm::FormatError&) {}
   return 0;
 }

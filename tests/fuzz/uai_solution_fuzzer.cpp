@@ -18,8 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const pgm::UaiSolution s = pgm::parse_uai_solution(in, "fuzz.MAR", g);
       std::ostringstream out;
       pgm::write_uai_solution(s, out);
-    } catch (const pgm::FormatError&) {
-    }
+    } catch (const pgm::FormatError&) {}
   }
   return 0;
 }

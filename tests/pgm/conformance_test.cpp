@@ -69,8 +69,8 @@ std::vector<test::NamedModel> all_models() {
 bool exact_everywhere(Method m) { return m == Method::kBruteForce || m == Method::kJunctionTree; }
 
 bool accepts(Method m, const FactorGraph& g) {
-  const bool pairwise_only = m == Method::kTrwS || m == Method::kGraphCut || m == Method::kAlphaExpansion ||
-                             m == Method::kAlphaBetaSwap;
+  const bool pairwise_only =
+      m == Method::kTrwS || m == Method::kGraphCut || m == Method::kAlphaExpansion || m == Method::kAlphaBetaSwap;
   if (pairwise_only && !g.is_pairwise()) return false;
   if (m == Method::kGraphCut && g.max_cardinality() > 2) return false;
   return true;
@@ -266,7 +266,10 @@ TEST_P(MarginalConformance, AgreesWithEnumeration) {
     EXPECT_TRUE(r.converged);
     EXPECT_NEAR(*r.log_z, ex.log_z, 1e-9);
     for (int v = 0; v < model.graph.num_variables(); ++v) {
-      EXPECT_LT((r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)]).abs().maxCoeff(), 1e-9)
+      EXPECT_LT((r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)])
+                    .abs()
+                    .maxCoeff(),
+                1e-9)
           << "variable " << v;
     }
     ASSERT_EQ(r.factor_beliefs.size(), ex.factor_marginals.size());

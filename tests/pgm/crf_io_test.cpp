@@ -23,8 +23,10 @@ CrfModel every_feature_model() {
   NodeType a{"object", {"mug", "plate", "spoon"}, {"volume", "area_h"}, true, UnaryMode::kConfidenceScaled, 1e-6};
   NodeType b{"furniture", {"table", "shelf", "chair"}, {"height"}, false, UnaryMode::kConfidencePrior, 0.01};
   NodeType c{"marker", {"on", "off"}, {}, true, UnaryMode::kLinear, 1e-6};
-  EdgeType oo{"near", 0, 0, {"dist", "angle", "ratio"}, true,
-              {{TieKind::kSymmetric, -1}, {TieKind::kTranspose, 3}, {TieKind::kDiagonal, -1}, {TieKind::kFull, -1}}};
+  EdgeType oo{
+      "near", 0,
+      0,      {"dist", "angle", "ratio"},
+      true,   {{TieKind::kSymmetric, -1}, {TieKind::kTranspose, 3}, {TieKind::kDiagonal, -1}, {TieKind::kFull, -1}}};
   EdgeType ob{"on_top", 0, 1, {"dz"}, false, {}};
   EdgeType cb{"marks", 2, 1, {}, true, {}};
   CrfModel m({a, b, c}, {oo, ob, cb});
@@ -116,9 +118,7 @@ TEST(CrfModelFile, MalformedFilesNameTheProblem) {
   expect_format_error(replace(text, "0.5", "0.25"), "breaks the symmetric tie");
 }
 
-TEST(CrfModelFile, MissingFileIsAnError) {
-  EXPECT_THROW(read_crf_model("/nonexistent/dir/model.json"), FormatError);
-}
+TEST(CrfModelFile, MissingFileIsAnError) { EXPECT_THROW(read_crf_model("/nonexistent/dir/model.json"), FormatError); }
 
 CrfDataset small_dataset() {
   CrfDataset ds;

@@ -27,8 +27,8 @@ NodeType paper_node_type() {
 EdgeType paper_edge_type() {
   EdgeType et;
   et.name = "near";
-  et.features = {"bias", "volume_ratio", "hdist_centroids", "table_border_diff", "table_center_diff",
-                 "table_angle_diff"};
+  et.features = {
+      "bias", "volume_ratio", "hdist_centroids", "table_border_diff", "table_center_diff", "table_angle_diff"};
   return et;
 }
 
@@ -102,8 +102,8 @@ TEST(CrfModel, InstantiateComputesTheScoresOfEqs2_3And7) {
     const FactorGraph fg = instantiate(m, g);
     ASSERT_EQ(fg.num_variables(), 2);
     ASSERT_EQ(fg.num_factors(), 3);
-    const double ua = 2 * 3 + 1;      // 7
-    const double ub = -1 * 3 + 0.5;   // -2.5
+    const double ua = 2 * 3 + 1;     // 7
+    const double ub = -1 * 3 + 0.5;  // -2.5
     Eigen::Vector2d u0(ua, ub);
     if (mode == UnaryMode::kConfidenceScaled) u0 = Eigen::Vector2d(0.25 * ua, 0.75 * ub);
     if (mode == UnaryMode::kConfidencePrior) u0 = Eigen::Vector2d(ua + std::log(0.25), ub + std::log(0.75));

@@ -48,7 +48,7 @@ inline void randomize_weights(CrfModel& model, std::mt19937& rng, double scale =
 /// probability `p` (random direction), raw features ~ N(1, 2), confidences
 /// (when `with_confidence`) a random distribution, with some exact zeros.
 inline LabelledCrfGraph random_graph(const CrfModel& model, int n, double p, bool with_confidence, std::mt19937& rng,
-                                  const std::string& group = "g") {
+                                     const std::string& group = "g") {
   std::normal_distribution<double> feat(1.0, 2.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const NodeType& nt = model.node_type(0);

@@ -17,8 +17,8 @@ namespace pgm {
 namespace {
 
 using testing::exact_map;
-using testing::map_accuracy;
 using testing::exact_sample;
+using testing::map_accuracy;
 using testing::random_graph;
 using testing::small_model;
 
@@ -89,7 +89,7 @@ TEST(CrfTrainer, RecoversAModelAsAccurateAsTheTrueOne) {
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) {
       const std::size_t base = (static_cast<std::size_t>(a) + 3u * static_cast<std::size_t>(b)) * 2u;
-      w[static_cast<std::size_t>(idx[base + 0])] = a == b ? 0.8 : -0.3;          // g0
+      w[static_cast<std::size_t>(idx[base + 0])] = a == b ? 0.8 : -0.3;                  // g0
       w[static_cast<std::size_t>(idx[base + 1])] = a == b ? 0.6 : (a < b ? 0.2 : -0.4);  // bias, asymmetric
     }
   truth.set_parameters(w);
@@ -166,7 +166,8 @@ TEST(CrfTrainer, RecoversAModelAsAccurateAsTheTrueOne) {
   const double j_star = value_of(j, w_star);
   EXPECT_LT(gradient_of(j, w_star).norm(), 1e-10);
   const Eigen::MatrixXd h = hessian_of(j, w_star);
-  const Eigen::VectorXd h0_eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(hessian_of(j0, w_star)).eigenvalues();
+  const Eigen::VectorXd h0_eigenvalues =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(hessian_of(j0, w_star)).eigenvalues();
   EXPECT_LT(std::abs(h0_eigenvalues[0]), 1e-8);
   EXPECT_LT(std::abs(h0_eigenvalues[1]), 1e-8);
   ASSERT_GT(h0_eigenvalues[2], 1e-3);
@@ -266,7 +267,8 @@ TEST(CrfTrainer, MaxEvaluationsAndAlgorithmsAreHonoured) {
   CrfModel truth = small_model(2, 1, 1, UnaryMode::kLinear, TieKind::kFull);
   testing::randomize_weights(truth, rng);
   const auto data = sample_dataset(truth, 30, rng);
-  for (Optimizer o : {Optimizer::kLbfgs, Optimizer::kTnewton, Optimizer::kVarmetric, Optimizer::kMma, Optimizer::kCcsaq}) {
+  for (Optimizer o :
+       {Optimizer::kLbfgs, Optimizer::kTnewton, Optimizer::kVarmetric, Optimizer::kMma, Optimizer::kCcsaq}) {
     CrfModel m = small_model(2, 1, 1, UnaryMode::kLinear, TieKind::kFull);
     TrainerOptions to;
     to.algorithm = o;

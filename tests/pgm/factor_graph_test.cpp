@@ -29,8 +29,7 @@ TEST(FactorGraph, PairwiseMatrixRowsAreTheFirstVariable) {
   FactorGraph g;
   g.add_variables(2, 2);
   Eigen::MatrixXd m(2, 2);
-  m << 1, 2,
-       3, 4;
+  m << 1, 2, 3, 4;
   g.add_pairwise(0, 1, m);
   EXPECT_DOUBLE_EQ(g.log_score({1, 0}), 3.0);
   EXPECT_DOUBLE_EQ(g.log_score({0, 1}), 2.0);
@@ -57,8 +56,7 @@ TEST(FactorGraph, ZeroPotentialsGiveInfiniteEnergyWithoutNaN) {
   FactorGraph g;
   g.add_variables(2, 2);
   Eigen::MatrixXd m(2, 2);
-  m << 0, -kInf,
-       -kInf, 0;
+  m << 0, -kInf, -kInf, 0;
   g.add_pairwise(0, 1, m);
   EXPECT_EQ(g.energy({0, 1}), kInf);
   EXPECT_DOUBLE_EQ(g.energy({1, 1}), 0.0);
@@ -81,12 +79,9 @@ TEST(PairwiseModel, MergesParallelFactorsAndMatchesTheGraphScore) {
   g.add_variable(3);
   g.add_variable(1);
   Eigen::MatrixXd a(2, 3);
-  a << 0.1, 0.2, 0.3,
-       0.4, 0.5, 0.6;
+  a << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
   Eigen::MatrixXd b(3, 2);  // the same pair, reversed orientation
-  b << 1, 2,
-       3, 4,
-       5, 6;
+  b << 1, 2, 3, 4, 5, 6;
   g.add_pairwise(0, 1, a);
   g.add_pairwise(1, 0, b);
   g.add_unary(0, Eigen::ArrayXd::LinSpaced(2, -1, 1));
@@ -115,13 +110,9 @@ TEST(PairwiseModel, OrientsEveryEdgeTableFromBothEndpoints) {
   g.add_variable(3);
   g.add_variable(4);
   Eigen::MatrixXd a(2, 3);
-  a << 1, 2, 3,
-       4, 5, 6;
+  a << 1, 2, 3, 4, 5, 6;
   Eigen::MatrixXd b(4, 3);  // oriented (2, 1)
-  b << 10, 11, 12,
-       13, 14, 15,
-       16, 17, 18,
-       19, 20, 21;
+  b << 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21;
   g.add_pairwise(0, 1, a);
   g.add_pairwise(2, 1, b);
   const PairwiseModel m = PairwiseModel::from(g);

@@ -31,8 +31,7 @@ void expect_error(const std::string& text, std::size_t line, const std::string& 
     EXPECT_EQ(e.file(), "model.fg");
     EXPECT_EQ(e.line(), line) << e.what();
     EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind("model.fg:" + std::to_string(line) + ": ", 0), 0u)
-        << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("model.fg:" + std::to_string(line) + ": ", 0), 0u) << e.what();
   }
 }
 

@@ -150,8 +150,8 @@ TEST(GraphCut, RefusesNonSubmodularModelsByDefault) {
     const FactorGraph g = frustrated_ising(8, rng);
     try {
       const GraphCutResult r = GraphCut().run(g);
-      ADD_FAILURE() << "trial " << trial << ": a non-submodular model gave energy " << r.energy << " against the optimum "
-                    << testing::enumerate(g).min_energy;
+      ADD_FAILURE() << "trial " << trial << ": a non-submodular model gave energy " << r.energy
+                    << " against the optimum " << testing::enumerate(g).min_energy;
     } catch (const ModelError& e) {
       EXPECT_NE(std::string(e.what()).find("not submodular"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("edge"), std::string::npos) << e.what();

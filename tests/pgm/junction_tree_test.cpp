@@ -94,8 +94,7 @@ std::vector<std::vector<VarIndex>> higher_order(std::mt19937& rng, int n, int m)
   return s;
 }
 
-void expect_matches_brute_force(const FactorGraph& g, const JunctionTree::Options& options,
-                                const std::string& what) {
+void expect_matches_brute_force(const FactorGraph& g, const JunctionTree::Options& options, const std::string& what) {
   SCOPED_TRACE(what + " / " + to_string(options.heuristic));
   const MarginalResult exact = BruteForce().solve_marginals(g);
   const MarginalResult jt = JunctionTree(options).solve_marginals(g);
@@ -112,8 +111,7 @@ void expect_matches_brute_force(const FactorGraph& g, const JunctionTree::Option
     }
     ASSERT_EQ(jt.factor_beliefs.size(), exact.factor_beliefs.size());
     for (std::size_t f = 0; f < exact.factor_beliefs.size(); ++f) {
-      EXPECT_LT((exact.factor_beliefs[f] - jt.factor_beliefs[f]).abs().maxCoeff(), 1e-9)
-          << "factor " << f;
+      EXPECT_LT((exact.factor_beliefs[f] - jt.factor_beliefs[f]).abs().maxCoeff(), 1e-9) << "factor " << f;
     }
   }
   for (const auto& b : jt.variable_beliefs) {
@@ -156,21 +154,18 @@ void run_family(const std::string& name, int trials, std::uint32_t seed,
 }
 
 TEST(JunctionTree, IsExactOnChains) {
-  run_family("chain", 5, 1, [](std::mt19937& rng) {
-    return random_model(rng, random_cards(rng, 7, 1, 4), chain(7), 0.0);
-  });
+  run_family("chain", 5, 1,
+             [](std::mt19937& rng) { return random_model(rng, random_cards(rng, 7, 1, 4), chain(7), 0.0); });
 }
 
 TEST(JunctionTree, IsExactOnLoops) {
-  run_family("loop", 5, 2, [](std::mt19937& rng) {
-    return random_model(rng, random_cards(rng, 8, 2, 3), loop(8), 0.0);
-  });
+  run_family("loop", 5, 2,
+             [](std::mt19937& rng) { return random_model(rng, random_cards(rng, 8, 2, 3), loop(8), 0.0); });
 }
 
 TEST(JunctionTree, IsExactOn3x3Grids) {
-  run_family("grid", 5, 3, [](std::mt19937& rng) {
-    return random_model(rng, random_cards(rng, 9, 2, 3), grid(3, 3), 0.0);
-  });
+  run_family("grid", 5, 3,
+             [](std::mt19937& rng) { return random_model(rng, random_cards(rng, 9, 2, 3), grid(3, 3), 0.0); });
 }
 
 TEST(JunctionTree, IsExactWithHigherOrderFactors) {
@@ -180,9 +175,8 @@ TEST(JunctionTree, IsExactWithHigherOrderFactors) {
 }
 
 TEST(JunctionTree, IsExactWithHardZeros) {
-  run_family("zeros", 8, 5, [](std::mt19937& rng) {
-    return random_model(rng, random_cards(rng, 9, 2, 3), grid(3, 3), 0.3);
-  });
+  run_family("zeros", 8, 5,
+             [](std::mt19937& rng) { return random_model(rng, random_cards(rng, 9, 2, 3), grid(3, 3), 0.3); });
 }
 
 TEST(JunctionTree, IsExactWithEvidence) {
@@ -257,8 +251,7 @@ void expect_valid_tree(const FactorGraph& g, const JunctionTreeStructure& s) {
   for (std::size_t a = 0; a < m; ++a) {
     for (std::size_t b = 0; b < m; ++b) {
       if (a == b) continue;
-      EXPECT_FALSE(std::includes(s.cliques[b].begin(), s.cliques[b].end(), s.cliques[a].begin(),
-                                 s.cliques[a].end()))
+      EXPECT_FALSE(std::includes(s.cliques[b].begin(), s.cliques[b].end(), s.cliques[a].begin(), s.cliques[a].end()))
           << "clique " << a << " inside clique " << b;
     }
   }
@@ -275,8 +268,8 @@ int max_spanning_weight(const JunctionTreeStructure& s) {
   for (std::size_t a = 0; a < s.cliques.size(); ++a) {
     for (std::size_t b = a + 1; b < s.cliques.size(); ++b) {
       std::vector<VarIndex> sep;
-      std::set_intersection(s.cliques[a].begin(), s.cliques[a].end(), s.cliques[b].begin(),
-                            s.cliques[b].end(), std::back_inserter(sep));
+      std::set_intersection(s.cliques[a].begin(), s.cliques[a].end(), s.cliques[b].begin(), s.cliques[b].end(),
+                            std::back_inserter(sep));
       if (!sep.empty()) edges.push_back({static_cast<int>(sep.size()), a, b});
     }
   }
@@ -445,8 +438,7 @@ TEST(JunctionTreeReference, MatchesTheLibdaiExactMarginals) {
   std::ifstream out(kReference / "testfast.out");
   std::string line;
   std::getline(out, line);
-  while (std::getline(out, line) && line.rfind("EXACT", 0) != 0) {
-  }
+  while (std::getline(out, line) && line.rfind("EXACT", 0) != 0) {}
   int checked = 0;
   while (std::getline(out, line) && line.rfind("# ({x", 0) == 0) {
     // "# ({x3}, (3.049e-01, 6.951e-01))"

@@ -213,8 +213,8 @@ TEST(LoopyBp, RegistryRejectsUnknownAndBadParameters) {
   EXPECT_THROW(make_marginal_solver(Method::kIcm), OptionsError);
   EXPECT_THROW(parse_method("belief-propagation"), OptionsError);
   EXPECT_EQ(parse_method("lbp"), Method::kLoopyBp);
-  EXPECT_NO_THROW(make_map_solver(Method::kLoopyBp, {{"schedule", "residual"}, {"damping", "0.3"}, {"tol", "1e-9"},
-                                                     {"max_iter", "500"}}));
+  EXPECT_NO_THROW(make_map_solver(
+      Method::kLoopyBp, {{"schedule", "residual"}, {"damping", "0.3"}, {"tol", "1e-9"}, {"max_iter", "500"}}));
   EXPECT_NO_THROW(make_map_solver(Method::kIcm, {{"seed", "1"}, {"restarts", "4"}, {"order", "random"}}));
 }
 
@@ -405,7 +405,9 @@ TEST(LoopyBp, MatchesLibDaiOnTestfast) {
       double max_err = 0.0;
       double sum_err = 0.0;
       for (int v = 0; v < g.num_variables(); ++v) {
-        const double tv = 0.5 * (r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)]).abs().sum();
+        const double tv =
+            0.5 *
+            (r.variable_beliefs[static_cast<std::size_t>(v)] - ex.marginals[static_cast<std::size_t>(v)]).abs().sum();
         max_err = std::max(max_err, tv);
         sum_err += tv;
       }

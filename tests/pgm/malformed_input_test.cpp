@@ -18,9 +18,7 @@
 namespace pgm {
 namespace {
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 // `read` throws a FormatError for `file` whose message contains `part`.
 template <class Read>
@@ -137,12 +135,10 @@ TEST(CrfModelFile, ANumberTooLargeForADoubleIsAFormatError) {
 }
 
 TEST(CrfModelFile, RejectsIntegersOutsideTheIntRange) {
-  expect_error(
-      [] { parse_crf_model(R"({"format": "pgm-crf-model", "version": 4294967297})", "model.json"); },
-      "model.json", "version: integer 4294967297 is outside");
-  expect_error(
-      [] { parse_crf_model(R"({"format": "pgm-crf-model", "version": -4294967295})", "model.json"); },
-      "model.json", "is outside");
+  expect_error([] { parse_crf_model(R"({"format": "pgm-crf-model", "version": 4294967297})", "model.json"); },
+               "model.json", "version: integer 4294967297 is outside");
+  expect_error([] { parse_crf_model(R"({"format": "pgm-crf-model", "version": -4294967295})", "model.json"); },
+               "model.json", "is outside");
 }
 
 TEST(CrfModelFile, RejectsMoreWeightsThanTheFileCanHold) {
@@ -158,7 +154,8 @@ TEST(CrfModelFile, RejectsMoreWeightsThanTheFileCanHold) {
   const std::string text =
       R"({"format": "pgm-crf-model", "version": 1, "node_types": [{"name": "n", "classes": [)" + classes +
       R"(], "features": [], "bias": true, "unary_mode": "linear", "confidence_floor": 0.5}], "edge_types": [{"name": "e",
-      "first": "n", "second": "n", "features": [)" + features + R"(], "bias": false, "weights": [)" + weights + "]}]}";
+      "first": "n", "second": "n", "features": [)" +
+      features + R"(], "bias": false, "weights": [)" + weights + "]}]}";
   expect_error([&] { parse_crf_model(text, "model.json"); }, "model.json", "declares more weights");
 }
 

@@ -59,7 +59,8 @@ std::vector<std::pair<std::string, FactorGraph>> models() {
   m.emplace_back("grid 3x3, binary", random_pairwise(9, grid_edges(3, 3), 2, false, 2));
   m.emplace_back("grid 3x4, binary attractive", random_pairwise(12, grid_edges(3, 4), 2, true, 3));
   m.emplace_back("chain, up to 4 labels", random_pairwise(6, {{0, 1}, {2, 1}, {2, 3}, {3, 4}, {5, 4}}, 4, false, 4));
-  m.emplace_back("loops, attractive", random_pairwise(7, {{0, 1}, {1, 2}, {2, 0}, {3, 4}, {4, 5}, {5, 6}, {6, 3}, {2, 3}}, 3, true, 5));
+  m.emplace_back("loops, attractive",
+                 random_pairwise(7, {{0, 1}, {1, 2}, {2, 0}, {3, 4}, {4, 5}, {5, 6}, {6, 3}, {2, 3}}, 3, true, 5));
   return m;
 }
 

@@ -44,12 +44,9 @@ std::vector<Eigen::ArrayXd> start_of(const FactorGraph& g, MeanField::Init init)
 // factor of arity 3 and a constant factor, in turn.
 FactorGraph random_model(int trial, std::mt19937& rng) {
   switch (trial % 4) {
-    case 0:
-      return testing::random_pairwise(9, 3, testing::grid_edges(3, 3), 2.0, rng);
-    case 1:
-      return testing::random_pairwise(6, 3, testing::complete_edges(6), 2.0, rng);
-    case 2:
-      return testing::random_pairwise(8, 2, testing::chain_edges(8), 3.0, rng);
+    case 0: return testing::random_pairwise(9, 3, testing::grid_edges(3, 3), 2.0, rng);
+    case 1: return testing::random_pairwise(6, 3, testing::complete_edges(6), 2.0, rng);
+    case 2: return testing::random_pairwise(8, 2, testing::chain_edges(8), 3.0, rng);
     default: {
       FactorGraph g = testing::random_pairwise(6, 2, testing::star_edges(6), 1.0, rng);
       Eigen::ArrayXd t(8);

@@ -20,7 +20,8 @@ using testing::small_model;
 
 std::vector<LabelledCrfGraph> random_dataset(const CrfModel& model, int count, bool confidence, std::mt19937& rng) {
   std::vector<LabelledCrfGraph> out;
-  for (int g = 0; g < count; ++g) out.push_back(random_graph(model, 2 + g % 5, 0.5, confidence, rng, "s" + std::to_string(g % 3)));
+  for (int g = 0; g < count; ++g)
+    out.push_back(random_graph(model, 2 + g % 5, 0.5, confidence, rng, "s" + std::to_string(g % 3)));
   return out;
 }
 
@@ -102,20 +103,21 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   return to_string(mode) + "_" + to_string(tie) + (l2 ? "_l2" : "_nol2") + (cw ? "_classweights" : "");
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    EveryUnaryModeAndTie, PseudoLikelihoodGradient,
-    ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
-                       ::testing::Values(TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal,
-                                         TieKind::kPotts),
-                       ::testing::Bool(), ::testing::Bool()),
-    case_name);
+INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, PseudoLikelihoodGradient,
+                         ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
+                                                              UnaryMode::kConfidencePrior,
+                                                              UnaryMode::kConfidenceFeatures),
+                                            ::testing::Values(TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose,
+                                                              TieKind::kDiagonal, TieKind::kPotts),
+                                            ::testing::Bool(), ::testing::Bool()),
+                         case_name);
 
 TEST(PseudoLikelihood, GradientIsRightWithTwoNodeTypesOfDifferentClassCounts) {
   NodeType a{"table_item", {"mug", "plate"}, {"size"}, true, UnaryMode::kConfidenceScaled, 1e-6};
   NodeType b{"tool", {"pen", "knife", "spoon"}, {"size", "length"}, false, UnaryMode::kLinear, 1e-6};
   EdgeType ab{"ab", 0, 1, {"dist"}, true, {}};
-  EdgeType bb{"bb", 1, 1, {"dist", "angle"}, false,
-              {WeightTie{TieKind::kSymmetric, -1}, WeightTie{TieKind::kFull, -1}}};
+  EdgeType bb{
+      "bb", 1, 1, {"dist", "angle"}, false, {WeightTie{TieKind::kSymmetric, -1}, WeightTie{TieKind::kFull, -1}}};
   CrfModel model({a, b}, {ab, bb});
   std::mt19937 rng(5);
   randomize_weights(model, rng);

@@ -271,7 +271,8 @@ inline Exact enumerate(const FactorGraph& g) {
   e.log_z = mx + std::log(z);
   e.marginals.resize(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) e.marginals[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(g.cardinality(v));
-  for (const Factor& f : g.factors()) e.factor_marginals.push_back(Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(f.size())));
+  for (const Factor& f : g.factors())
+    e.factor_marginals.push_back(Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(f.size())));
   for (const auto& [a, s] : all) {
     const double p = std::exp(s - e.log_z);
     for (int v = 0; v < n; ++v) e.marginals[static_cast<std::size_t>(v)][a[static_cast<std::size_t>(v)]] += p;

@@ -21,8 +21,8 @@ namespace {
 
 using testing::enumerate;
 using testing::exact_map;
-using testing::map_accuracy;
 using testing::exact_sample;
+using testing::map_accuracy;
 using testing::random_graph;
 using testing::randomize_weights;
 using testing::small_model;
@@ -84,7 +84,8 @@ double brute_force_likelihood(const CrfModel& model, const std::vector<LabelledC
 double hamming(const LabelledCrfGraph& g, const Assignment& a, const ObjectiveOptions& o) {
   double d = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (a[i] != g.labels[i]) d += o.class_weights.empty() ? 1.0 : o.class_weights[0][static_cast<std::size_t>(g.labels[i])];
+    if (a[i] != g.labels[i])
+      d += o.class_weights.empty() ? 1.0 : o.class_weights[0][static_cast<std::size_t>(g.labels[i])];
   return d;
 }
 
@@ -179,7 +180,8 @@ void expect_equals_the_likelihood_on_trees(ObjectiveKind kind, const Case& param
   std::mt19937 rng(seed + static_cast<int>(mode) * 7 + static_cast<int>(tie) * 3 + (l2 ? 1 : 0));
   const CrfModel model = random_model(mode, tie, rng);
   std::vector<LabelledCrfGraph> data;
-  for (int g = 0; g < 10; ++g) data.push_back(random_tree(model, 1 + g % 7, mode != UnaryMode::kLinear, g % 3 == 2, rng));
+  for (int g = 0; g < 10; ++g)
+    data.push_back(random_tree(model, 1 + g % 7, mode != UnaryMode::kLinear, g % 3 == 2, rng));
   ObjectiveOptions o;
   o.l2_node = l2 ? 0.3 : 0.0;
   o.l2_edge = l2 ? 0.7 : 0.0;
@@ -214,17 +216,20 @@ TEST_P(TrwObjective, EqualsTheLikelihoodOnTreesAndItsGradientFiniteDifferences) 
 
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, LikelihoodObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
+                                                              UnaryMode::kConfidencePrior,
+                                                              UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, BetheObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
+                                                              UnaryMode::kConfidencePrior,
+                                                              UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, TrwObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
+                                                              UnaryMode::kConfidencePrior,
+                                                              UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          case_name);
 
@@ -232,7 +237,8 @@ TEST(LikelihoodObjective, GradientIsRightWithTwoNodeTypesOfDifferentClassCounts)
   NodeType a{"table_item", {"mug", "plate"}, {"size"}, true, UnaryMode::kConfidenceScaled, 1e-6};
   NodeType b{"tool", {"pen", "knife", "spoon"}, {"size", "length"}, false, UnaryMode::kLinear, 1e-6};
   EdgeType ab{"ab", 0, 1, {"dist"}, true, {}};
-  EdgeType bb{"bb", 1, 1, {"dist", "angle"}, false, {WeightTie{TieKind::kSymmetric, -1}, WeightTie{TieKind::kFull, -1}}};
+  EdgeType bb{
+      "bb", 1, 1, {"dist", "angle"}, false, {WeightTie{TieKind::kSymmetric, -1}, WeightTie{TieKind::kFull, -1}}};
   CrfModel model({a, b}, {ab, bb});
   std::mt19937 rng(5);
   randomize_weights(model, rng);
@@ -461,7 +467,8 @@ std::string mm_case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(EveryUnaryModeAndTie, MaxMarginObjective,
                          ::testing::Combine(::testing::Values(UnaryMode::kLinear, UnaryMode::kConfidenceScaled,
-                                                              UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures),
+                                                              UnaryMode::kConfidencePrior,
+                                                              UnaryMode::kConfidenceFeatures),
                                             ::testing::ValuesIn(kTies), ::testing::Bool()),
                          mm_case_name);
 

@@ -30,8 +30,7 @@ void expect_model_error(const std::string& text, std::size_t line, const std::st
     EXPECT_EQ(e.file(), "model.uai");
     EXPECT_EQ(e.line(), line) << e.what();
     EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind("model.uai:" + std::to_string(line) + ": ", 0), 0u)
-        << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("model.uai:" + std::to_string(line) + ": ", 0), 0u) << e.what();
   }
 }
 
@@ -146,9 +145,7 @@ TEST(UaiFormat, RejectsMalformedModelsNamingTheLine) {
   expect_model_error("", 1, "unexpected end of file");
 }
 
-TEST(UaiFormat, ReportsAMissingFile) {
-  EXPECT_THROW(read_uai("/nonexistent/model.uai"), FormatError);
-}
+TEST(UaiFormat, ReportsAMissingFile) { EXPECT_THROW(read_uai("/nonexistent/model.uai"), FormatError); }
 
 Evidence parse_evidence(const std::string& text, const FactorGraph& g) {
   std::istringstream in(text);

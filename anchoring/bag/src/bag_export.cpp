@@ -14,8 +14,8 @@
 
 namespace anchoring::bag {
 
-using nlohmann::json;
 using detail::to_msg;
+using nlohmann::json;
 
 BagCompression parse_bag_compression(const std::string& name) {
   if (name == "none") return BagCompression::kNone;
@@ -104,13 +104,16 @@ ExportSummary export_bag(const std::filesystem::path& recording, const std::file
     ++summary.messages;
   };
   {
-    json h{{"type", "header"}, {"format", "anchoring-recording"}, {"version", kRecordingFormatVersion},
-           {"scene", header.scene}, {"categories", header.categories}};
+    json h{{"type", "header"},
+           {"format", "anchoring-recording"},
+           {"version", kRecordingFormatVersion},
+           {"scene", header.scene},
+           {"categories", header.categories}};
     if (header.camera) {
       const auto& k = *header.camera;
-      h["camera"] = {{"width", k.width}, {"height", k.height}, {"fx", k.fx},   {"fy", k.fy},
-                     {"cx", k.cx},       {"cy", k.cy},         {"min_depth", k.min_depth},
-                     {"max_depth", k.max_depth}};
+      h["camera"] = {
+          {"width", k.width},         {"height", k.height},      {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+          {"min_depth", k.min_depth}, {"max_depth", k.max_depth}};
     }
     if (options.time_offset != 0.0) h["time_offset"] = options.time_offset;
     annotate(h, ros_io::BagWriter::min_time_ns());
@@ -161,8 +164,8 @@ ExportSummary export_bag(const std::filesystem::path& recording, const std::file
         ros_io::PolygonStamped poly;
         poly.header = map_header;
         for (const auto& v : frame->table->polygon) {
-          poly.points.push_back({static_cast<float>(v.x()), static_cast<float>(v.y()),
-                                 static_cast<float>(frame->table->height)});
+          poly.points.push_back(
+              {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(frame->table->height)});
         }
         bag.write(topics.table, t, poly);
         ++summary.messages;
@@ -230,9 +233,9 @@ ExportSummary export_bag(const std::filesystem::path& recording, const std::file
                ros_stamp(fluent->stamp));
     } else {
       const auto& truth = std::get<TruthLine>(*item);
-      annotate(json{{"type", "truth"}, {"stamp", truth.stamp}, {"removed", truth.removed},
-                    {"frames_before", frames_before}},
-               ros_stamp(truth.stamp));
+      annotate(
+          json{{"type", "truth"}, {"stamp", truth.stamp}, {"removed", truth.removed}, {"frames_before", frames_before}},
+          ros_stamp(truth.stamp));
     }
     if (options.progress && elapsed() - last_progress >= 1.0) {
       last_progress = elapsed();

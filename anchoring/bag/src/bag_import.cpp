@@ -27,9 +27,9 @@
 
 namespace anchoring::bag {
 
-using nlohmann::json;
 using detail::from_msg;
 using detail::where;
+using nlohmann::json;
 
 namespace {
 
@@ -47,9 +47,9 @@ double from_float(float f) {
 
 struct PendingFrame {
   std::int64_t stamp_ns = 0;
-  std::int64_t index = 0;  // on the detections topic
+  std::int64_t index = 0;                                      // on the detections topic
   std::vector<std::pair<std::int64_t, ros_io::Marker>> cubes;  // marker index in the array, marker
-  std::vector<std::vector<double>> confidences;                 // filled once the categories are known
+  std::vector<std::vector<double>> confidences;                // filled once the categories are known
   std::vector<ConfidenceText> texts;
   std::optional<features::Table> table;
   std::optional<json> truth;
@@ -92,9 +92,7 @@ class Importer {
     throw BagError(bag_path_.string() + ": " + where(topic, index, stamp_ns) + ": " + problem);
   }
   [[noreturn]] void fail(const std::string& problem) const { throw BagError(bag_path_.string() + ": " + problem); }
-  double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
   void tick() {
     ++done_;
     if (o_.progress && elapsed() - last_progress_ >= 1.0) {
@@ -112,8 +110,8 @@ class Importer {
   void on_recording(const ros_io::MessageView& m, std::int64_t index);
   void settle_header();
   void build_frames();
-  RigidTransform map_from(const std::string& frame, std::int64_t stamp_ns, const std::string& topic,
-                          std::int64_t index, const char* what) const;
+  RigidTransform map_from(const std::string& frame, std::int64_t stamp_ns, const std::string& topic, std::int64_t index,
+                          const char* what) const;
   features::OrganizedCloud to_cloud(const ros_io::PointCloud2& c, std::int64_t index) const;
   void prepare_output();
   void finish_output(const std::filesystem::path& staging);
@@ -155,11 +153,13 @@ std::string Importer::topic_list() const {
 
 void Importer::check_topics() {
   for (auto& t : reader_.topics()) topics_[t.topic] = t;
-  const std::pair<const std::string*, const char*> expected[] = {
-      {&o_.topics.clouds, ros_io::kPointCloud2Type}, {&o_.topics.camera_info, ros_io::kCameraInfoType},
-      {&o_.topics.detections, ros_io::kMarkerArrayType}, {&o_.topics.table, ros_io::kPolygonType},
-      {&o_.topics.tf, ros_io::kTfType},           {&o_.topics.tf_static, ros_io::kTfType},
-      {&o_.topics.recording, ros_io::kStringType}};
+  const std::pair<const std::string*, const char*> expected[] = {{&o_.topics.clouds, ros_io::kPointCloud2Type},
+                                                                 {&o_.topics.camera_info, ros_io::kCameraInfoType},
+                                                                 {&o_.topics.detections, ros_io::kMarkerArrayType},
+                                                                 {&o_.topics.table, ros_io::kPolygonType},
+                                                                 {&o_.topics.tf, ros_io::kTfType},
+                                                                 {&o_.topics.tf_static, ros_io::kTfType},
+                                                                 {&o_.topics.recording, ros_io::kStringType}};
   for (const auto& [topic, type] : expected) {
     const auto it = topics_.find(*topic);
     if (it != topics_.end() && it->second.datatype != type) {
@@ -169,8 +169,10 @@ void Importer::check_topics() {
   }
   const auto det = topics_.find(o_.topics.detections);
   if (det == topics_.end() || det->second.messages == 0) {
-    fail("no messages on topic " + o_.topics.detections + " (visualization_msgs/MarkerArray, one per frame; "
-         "--detections-topic names another); topics in the bag: " + topic_list());
+    fail("no messages on topic " + o_.topics.detections +
+         " (visualization_msgs/MarkerArray, one per frame; "
+         "--detections-topic names another); topics in the bag: " +
+         topic_list());
   }
   const bool has_tf = topics_.count(o_.topics.tf) || topics_.count(o_.topics.tf_static);
   if (!has_tf) {
@@ -262,8 +264,9 @@ void Importer::on_recording(const ros_io::MessageView& m, std::int64_t index) {
     j = json::parse(s.data);
     const std::string type = j.at("type").get<std::string>();
     if (type == "header") {
-      if (header_json_) fail(m.topic(), index, m.time_ns(), "a second header (message " +
-                                                                std::to_string(header_index_) + " is the first)");
+      if (header_json_)
+        fail(m.topic(), index, m.time_ns(),
+             "a second header (message " + std::to_string(header_index_) + " is the first)");
       if (j.value("format", "") != "anchoring-recording" || j.value("version", 0) != kRecordingFormatVersion) {
         fail(m.topic(), index, m.time_ns(), "header of another format or version: " + s.data.substr(0, 200));
       }
@@ -305,8 +308,8 @@ void Importer::on_recording(const ros_io::MessageView& m, std::int64_t index) {
 
 void Importer::pass1() {
   std::map<std::string, std::int64_t> counts;
-  const std::vector<std::string> topics{o_.topics.tf,    o_.topics.tf_static,  o_.topics.camera_info,
-                                        o_.topics.detections, o_.topics.table, o_.topics.recording};
+  const std::vector<std::string> topics{o_.topics.tf,         o_.topics.tf_static, o_.topics.camera_info,
+                                        o_.topics.detections, o_.topics.table,     o_.topics.recording};
   reader_.read(topics, [&](const ros_io::MessageView& m) {
     const std::int64_t index = counts[m.topic()]++;
     try {
@@ -414,9 +417,9 @@ void Importer::settle_header() {
                       std::isfinite(k.fx) && std::isfinite(k.fy) && std::isfinite(k.cx) && std::isfinite(k.cy);
     if (!sane) {
       fail(o_.topics.camera_info, camera_info_index_, ci.header.stamp_ns,
-           "unusable intrinsics (width " + std::to_string(ci.width) + ", height " + std::to_string(ci.height) +
-               ", K " + std::to_string(ci.K[0]) + " 0 " + std::to_string(ci.K[2]) + " / 0 " +
-               std::to_string(ci.K[4]) + " " + std::to_string(ci.K[5]) + ")");
+           "unusable intrinsics (width " + std::to_string(ci.width) + ", height " + std::to_string(ci.height) + ", K " +
+               std::to_string(ci.K[0]) + " 0 " + std::to_string(ci.K[2]) + " / 0 " + std::to_string(ci.K[4]) + " " +
+               std::to_string(ci.K[5]) + ")");
     }
     header_.camera = k;
   } else if (from_header) {
@@ -470,8 +473,8 @@ void Importer::build_frames() {
         f.confidences.push_back(confidence_vector(f.texts[i], header_.categories));
       } catch (const std::invalid_argument& e) {
         fail(topic, f.index, f.stamp_ns,
-             "marker " + std::to_string(f.cubes[i].first) + ": " + e.what() + " (categories: " +
-                 json(header_.categories).dump() + ")");
+             "marker " + std::to_string(f.cubes[i].first) + ": " + e.what() +
+                 " (categories: " + json(header_.categories).dump() + ")");
       }
     }
   }
@@ -512,8 +515,8 @@ void Importer::build_frames() {
     }
     if (j.at("truth").size() != it->cubes.size()) {
       fail(o_.topics.recording, index, ns,
-           "detection truth lists " + std::to_string(j.at("truth").size()) + " detections, but " + topic +
-               " message " + std::to_string(it->index) + " has " + std::to_string(it->cubes.size()) + " boxes");
+           "detection truth lists " + std::to_string(j.at("truth").size()) + " detections, but " + topic + " message " +
+               std::to_string(it->index) + " has " + std::to_string(it->cubes.size()) + " boxes");
     }
     it->truth = std::move(j);
     it->truth_index = index;
@@ -541,14 +544,15 @@ features::OrganizedCloud Importer::to_cloud(const ros_io::PointCloud2& c, std::i
     if (f->datatype != ros_io::PointField::kFloat32) {
       fail(topic, index, stamp, std::string("field '") + names[a] + "' is not FLOAT32");
     }
-    if (f->offset + 4 > c.point_step) fail(topic, index, stamp, std::string("field '") + names[a] + "' outside the point");
+    if (f->offset + 4 > c.point_step)
+      fail(topic, index, stamp, std::string("field '") + names[a] + "' outside the point");
     off[a] = f->offset;
   }
   if (static_cast<std::uint64_t>(c.row_step) < static_cast<std::uint64_t>(c.width) * c.point_step ||
       c.data.size() < static_cast<std::uint64_t>(c.row_step) * c.height) {
     fail(topic, index, stamp,
-         "the cloud's data is too short (" + std::to_string(c.data.size()) + " bytes for " +
-             std::to_string(c.height) + " rows of " + std::to_string(c.row_step) + ")");
+         "the cloud's data is too short (" + std::to_string(c.data.size()) + " bytes for " + std::to_string(c.height) +
+             " rows of " + std::to_string(c.row_step) + ")");
   }
   features::OrganizedCloud out(k.width, k.height);
   const bool packed = c.point_step == 12 && off[0] == 0 && off[1] == 4 && off[2] == 8 && c.row_step == 12 * c.width;
@@ -557,8 +561,8 @@ features::OrganizedCloud Importer::to_cloud(const ros_io::PointCloud2& c, std::i
   } else {
     for (std::uint32_t v = 0; v < c.height; ++v) {
       for (std::uint32_t u = 0; u < c.width; ++u) {
-        const std::uint8_t* p = c.data.data() + static_cast<std::size_t>(v) * c.row_step +
-                                static_cast<std::size_t>(u) * c.point_step;
+        const std::uint8_t* p =
+            c.data.data() + static_cast<std::size_t>(v) * c.row_step + static_cast<std::size_t>(u) * c.point_step;
         Eigen::Vector3f& q = out.at(static_cast<int>(u), static_cast<int>(v));
         for (int a = 0; a < 3; ++a) std::memcpy(&q[a], p + off[a], 4);
       }
@@ -600,7 +604,8 @@ void Importer::finish_output(const std::filesystem::path& staging) {
     std::filesystem::remove(out_ / "recording.jsonl", ec);
     std::filesystem::remove_all(out_ / "clouds", ec);
     std::filesystem::rename(staging / "recording.jsonl", out_ / "recording.jsonl", ec);
-    if (!ec && std::filesystem::exists(staging / "clouds")) std::filesystem::rename(staging / "clouds", out_ / "clouds", ec);
+    if (!ec && std::filesystem::exists(staging / "clouds"))
+      std::filesystem::rename(staging / "clouds", out_ / "clouds", ec);
     if (ec) fail("cannot move the recording into " + out_.string() + ": " + ec.message());
     std::filesystem::remove_all(staging, ec);
     return;
@@ -642,7 +647,10 @@ void Importer::pass2(RecordingWriter& writer) {
       } catch (const RecordingWriteError& e) {
         fail(o_.topics.recording, line.index, line.time_ns, e.what());
       }
-      if (std::holds_alternative<FluentLine>(line.item)) ++summary_.fluents; else ++summary_.truth_lines;
+      if (std::holds_alternative<FluentLine>(line.item))
+        ++summary_.fluents;
+      else
+        ++summary_.truth_lines;
       ++next_line;
     }
   };
@@ -658,13 +666,13 @@ void Importer::pass2(RecordingWriter& writer) {
     std::set<std::int64_t> track_ids;
     for (std::size_t i = 0; i < f.cubes.size(); ++i) {
       const auto& [marker_index, k] = f.cubes[i];
-      const std::string which = "marker " + std::to_string(marker_index) + " (ns '" + k.ns + "', id " +
-                                std::to_string(k.id) + ")";
+      const std::string which =
+          "marker " + std::to_string(marker_index) + " (ns '" + k.ns + "', id " + std::to_string(k.id) + ")";
       Detection d;
       if (k.ns != o_.untracked_namespace) {
         if (!track_ids.insert(k.id).second) {
-          fail(o_.topics.detections, f.index, f.stamp_ns, which + ": track id " + std::to_string(k.id) +
-                                                              " appears twice in the frame");
+          fail(o_.topics.detections, f.index, f.stamp_ns,
+               which + ": track id " + std::to_string(k.id) + " appears twice in the frame");
         }
         d.track_id = k.id;
       }
@@ -695,7 +703,8 @@ void Importer::pass2(RecordingWriter& writer) {
       d.box.center = in_map ? p : Eigen::Vector3d(t.rotation * p + t.translation);
       d.box.size = from_msg(k.scale);
       if (!d.box.center.allFinite() || !d.box.size.allFinite() || (d.box.size.array() < 0).any()) {
-        fail(o_.topics.detections, f.index, f.stamp_ns, which + ": non-finite position or negative or non-finite scale");
+        fail(o_.topics.detections, f.index, f.stamp_ns,
+             which + ": non-finite position or negative or non-finite scale");
       }
       d.confidences = f.confidences[i];
       if (f.truth) {
@@ -792,8 +801,7 @@ ImportSummary Importer::run() {
   // Whatever the bag held, the result must read back as a valid recording.
   try {
     RecordingReader check(staging);
-    while (check.next()) {
-    }
+    while (check.next()) {}
   } catch (const RecordingError& e) {
     fail(std::string("the imported recording is not valid: ") + e.what());
   }

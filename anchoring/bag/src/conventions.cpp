@@ -67,7 +67,8 @@ ConfidenceText from_json(const ordered_json& j, int depth) {
   if (j.is_object()) {
     if (j.size() == 1 && depth == 0) {
       const auto& [key, value] = *j.items().begin();
-      if ((key == "confidences" || key == "scores" || key == "probabilities") && (value.is_object() || value.is_array())) {
+      if ((key == "confidences" || key == "scores" || key == "probabilities") &&
+          (value.is_object() || value.is_array())) {
         return from_json(value, depth + 1);
       }
     }
@@ -94,8 +95,10 @@ ConfidenceText from_json(const ordered_json& j, int depth) {
         }
         add_named(out, name->get<std::string>(), json_number(*value, in_quotes(name->get<std::string>())));
       } else {
-        throw std::invalid_argument("entry " + std::to_string(i) + " is neither a number, a [name, value] pair "
-                                    "nor an object with label and score: " + e.dump());
+        throw std::invalid_argument("entry " + std::to_string(i) +
+                                    " is neither a number, a [name, value] pair "
+                                    "nor an object with label and score: " +
+                                    e.dump());
       }
     }
     return out;

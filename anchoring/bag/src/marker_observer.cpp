@@ -58,8 +58,7 @@ void MarkerBagObserver::close() {
   impl_->closed = true;
 }
 
-void MarkerBagObserver::on_frame(std::int64_t, const Frame& frame, const FrameResult&,
-                                 const AnchoringSystem& system) {
+void MarkerBagObserver::on_frame(std::int64_t, const Frame& frame, const FrameResult&, const AnchoringSystem& system) {
   Impl& m = *impl_;
   const MarkerBagOptions& o = m.options;
   const double t = frame.stamp + o.time_offset;
@@ -127,8 +126,10 @@ void MarkerBagObserver::on_frame(std::int64_t, const Frame& frame, const FrameRe
     edges.scale = ros_io::Vector3{0.008, 0, 0};
     edges.color = ros_io::Color{0.84f, 0.15f, 0.16f, 0.9f};
     for (const auto& [u, v] : graph.edges) {
-      edges.points.push_back(to_msg(positions[static_cast<std::size_t>(graph.anchor_of_node[static_cast<std::size_t>(u)])]));
-      edges.points.push_back(to_msg(positions[static_cast<std::size_t>(graph.anchor_of_node[static_cast<std::size_t>(v)])]));
+      edges.points.push_back(
+          to_msg(positions[static_cast<std::size_t>(graph.anchor_of_node[static_cast<std::size_t>(u)])]));
+      edges.points.push_back(
+          to_msg(positions[static_cast<std::size_t>(graph.anchor_of_node[static_cast<std::size_t>(v)])]));
     }
     add(edges);  // an empty LINE_LIST clears the last frame's edges
   }
@@ -161,7 +162,8 @@ void MarkerBagObserver::on_frame(std::int64_t, const Frame& frame, const FrameRe
     table.type = ros_io::Marker::kLineStrip;
     table.scale = ros_io::Vector3{0.01, 0, 0};
     table.color = ros_io::Color{0.9f, 0.8f, 0.5f, 1.0f};
-    for (const auto& v : frame.table->polygon) table.points.push_back(ros_io::Vector3{v.x(), v.y(), frame.table->height});
+    for (const auto& v : frame.table->polygon)
+      table.points.push_back(ros_io::Vector3{v.x(), v.y(), frame.table->height});
     if (!frame.table->polygon.empty()) table.points.push_back(table.points.front());
     add(table);
   }

@@ -263,8 +263,7 @@ BagWriter::BagWriter(const std::string& path, Compression compression) : impl_(s
 BagWriter::~BagWriter() {
   try {
     if (impl_) impl_->bag.close();
-  } catch (...) {
-  }
+  } catch (...) {}
 }
 std::int64_t BagWriter::min_time_ns() { return from_ros_time(ros::TIME_MIN); }
 void BagWriter::write(const std::string& topic, std::int64_t t, const TfMessage& m) {

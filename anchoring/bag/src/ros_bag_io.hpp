@@ -48,9 +48,20 @@ struct TfMessage {
 
 /// visualization_msgs/Marker (types and actions as in the message).
 struct Marker {
-  enum Type : std::int32_t { kArrow = 0, kCube = 1, kSphere = 2, kCylinder = 3, kLineStrip = 4, kLineList = 5,
-                             kCubeList = 6, kSphereList = 7, kPoints = 8, kTextViewFacing = 9, kMeshResource = 10,
-                             kTriangleList = 11 };
+  enum Type : std::int32_t {
+    kArrow = 0,
+    kCube = 1,
+    kSphere = 2,
+    kCylinder = 3,
+    kLineStrip = 4,
+    kLineList = 5,
+    kCubeList = 6,
+    kSphereList = 7,
+    kPoints = 8,
+    kTextViewFacing = 9,
+    kMeshResource = 10,
+    kTriangleList = 11
+  };
   enum Action : std::int32_t { kAdd = 0, kDelete = 2, kDeleteAll = 3 };
   Header header;
   std::string ns;
@@ -88,8 +99,16 @@ struct CameraInfo {
 };
 
 struct PointField {
-  enum Type : std::uint8_t { kInt8 = 1, kUint8 = 2, kInt16 = 3, kUint16 = 4, kInt32 = 5, kUint32 = 6,
-                             kFloat32 = 7, kFloat64 = 8 };
+  enum Type : std::uint8_t {
+    kInt8 = 1,
+    kUint8 = 2,
+    kInt16 = 3,
+    kUint16 = 4,
+    kInt32 = 5,
+    kUint32 = 6,
+    kFloat32 = 7,
+    kFloat64 = 8
+  };
   std::string name;
   std::uint32_t offset = 0;
   std::uint8_t datatype = kFloat32;

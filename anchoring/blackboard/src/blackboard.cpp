@@ -23,8 +23,8 @@ double angle_difference(double a, double b) {
 }
 
 double max_angle_difference(const Pose& a, const Pose& b) {
-  return std::max({angle_difference(a.roll, b.roll), angle_difference(a.pitch, b.pitch),
-                   angle_difference(a.yaw, b.yaw)});
+  return std::max(
+      {angle_difference(a.roll, b.roll), angle_difference(a.pitch, b.pitch), angle_difference(a.yaw, b.yaw)});
 }
 
 // The revision n when `instance` is the pose / box / box-pose name of
@@ -62,8 +62,7 @@ std::string time_text(double t) {
 }  // namespace
 }  // namespace detail
 
-std::optional<ObjectState> reconstruct_object(const std::string& symbol,
-                                              const std::vector<Fluent>& fluents, double t) {
+std::optional<ObjectState> reconstruct_object(const std::string& symbol, const std::vector<Fluent>& fluents, double t) {
   std::unordered_multimap<std::string, const Fluent*> by_instance;
   by_instance.reserve(fluents.size());
   for (const auto& f : fluents) by_instance.emplace(f.instance, &f);
@@ -103,8 +102,8 @@ namespace {
 void validate(const Blackboard::Options& o) {
   auto nonneg = [](double v, const char* name) {
     if (!std::isfinite(v) || v < 0.0) {
-      throw std::invalid_argument(std::string("Blackboard::Options::") + name +
-                                  " must be a finite number >= 0, got " + std::to_string(v));
+      throw std::invalid_argument(std::string("Blackboard::Options::") + name + " must be a finite number >= 0, got " +
+                                  std::to_string(v));
     }
   };
   nonneg(o.position_threshold, "position_threshold");
@@ -136,8 +135,8 @@ std::vector<ObjectState> objects_from(std::vector<StoredFluent>&& stored, double
   // A symbol whose main fluent was restarted (new category) appears once.
   std::vector<ObjectState> unique;
   for (auto& s : out) {
-    const bool seen = std::any_of(unique.begin(), unique.end(),
-                                  [&](const ObjectState& u) { return u.symbol == s.symbol; });
+    const bool seen =
+        std::any_of(unique.begin(), unique.end(), [&](const ObjectState& u) { return u.symbol == s.symbol; });
     if (!seen) unique.push_back(std::move(s));
   }
   return unique;
@@ -204,8 +203,7 @@ std::string Blackboard::allocate_symbol(const std::string& category) {
   const std::string prefix = detail::symbol_prefix(category);
   for (;;) {
     const std::string symbol = prefix + std::to_string(store_.next_counter(prefix));
-    if (!index_.count(symbol) && !revisions_.count(symbol) &&
-        store_.fluents_with_instance(symbol).empty()) {
+    if (!index_.count(symbol) && !revisions_.count(symbol) && store_.fluents_with_instance(symbol).empty()) {
       return symbol;
     }
   }
@@ -213,11 +211,11 @@ std::string Blackboard::allocate_symbol(const std::string& category) {
 
 bool Blackboard::needs_update(const Record& r, const ObjectState& s, double stamp) const {
   const ObjectState& w = r.written;
-  const double dp = std::max({(s.pose.position - w.pose.position).norm(),
-                              (s.box_pose.position - w.box_pose.position).norm(),
-                              (s.box_size - w.box_size).cwiseAbs().maxCoeff()});
-  const double da = std::max(detail::max_angle_difference(s.pose, w.pose),
-                             detail::max_angle_difference(s.box_pose, w.box_pose));
+  const double dp =
+      std::max({(s.pose.position - w.pose.position).norm(), (s.box_pose.position - w.box_pose.position).norm(),
+                (s.box_size - w.box_size).cwiseAbs().maxCoeff()});
+  const double da =
+      std::max(detail::max_angle_difference(s.pose, w.pose), detail::max_angle_difference(s.box_pose, w.box_pose));
   if (dp > options_.position_threshold || da > options_.angle_threshold) return true;
   const bool changed = !(s.pose == w.pose) || !(s.box_pose == w.box_pose) || s.box_size != w.box_size;
   return changed && options_.timeout > 0.0 && stamp - r.written_at >= options_.timeout;
@@ -225,8 +223,7 @@ bool Blackboard::needs_update(const Record& r, const ObjectState& s, double stam
 
 SyncResult Blackboard::synchronize(const FrameChanges& c) {
   if (!std::isfinite(c.stamp) || c.stamp <= 0.0) {
-    throw BlackboardError(store_.path() + ": frame stamp must be a finite time > 0, got " +
-                          detail::time_text(c.stamp));
+    throw BlackboardError(store_.path() + ": frame stamp must be a finite time > 0, got " + detail::time_text(c.stamp));
   }
   SyncResult result;
   result.frame = store_.begin_write(c.stamp, options_.writer);
@@ -234,8 +231,7 @@ SyncResult Blackboard::synchronize(const FrameChanges& c) {
     refresh_if_changed();
     if (const auto last = store_.last_frame(); last && last->stamp && c.stamp < *last->stamp) {
       throw BlackboardError(store_.path() + ": frame stamp " + detail::time_text(c.stamp) +
-                            " is before the last frame on the store (" +
-                            detail::time_text(*last->stamp) + ")");
+                            " is before the last frame on the store (" + detail::time_text(*last->stamp) + ")");
     }
     const double t = c.stamp;
 
@@ -360,9 +356,7 @@ std::vector<ObjectState> Blackboard::find() {
   return out;
 }
 
-std::vector<ObjectState> Blackboard::objects_at(double t) const {
-  return objects_from(store_.fluents_valid_at(t), t);
-}
+std::vector<ObjectState> Blackboard::objects_at(double t) const { return objects_from(store_.fluents_valid_at(t), t); }
 
 std::vector<ObjectState> Blackboard::current_objects() const {
   return objects_from(store_.open_fluents(), detail::kNow);
@@ -403,8 +397,7 @@ FluentChanges Blackboard::changes(double from, double to) const {
   for (auto& sf : store_.fluents_changed(from, to)) {
     const bool started = in(sf.fluent.start_time);
     const bool ended = sf.fluent.finish_time && in(*sf.fluent.finish_time);
-    const bool extended =
-        !started && std::any_of(sf.property_added.begin(), sf.property_added.end(), in);
+    const bool extended = !started && std::any_of(sf.property_added.begin(), sf.property_added.end(), in);
     if (started) out.started.push_back(sf.fluent);
     if (ended) out.ended.push_back(sf.fluent);
     if (extended) out.extended.push_back(sf.fluent);
@@ -441,14 +434,13 @@ std::int64_t Blackboard::add_fluents(const std::vector<Fluent>& fluents) {
       object[i] = f.instance;
     }
   }
-  auto resolve = [&](const Fluent& owner, const std::string& property, FluentKind k,
-                     const std::string& obj) {
+  auto resolve = [&](const Fluent& owner, const std::string& property, FluentKind k, const std::string& obj) {
     for (const auto& ref : owner.references(property)) {
       auto [b, e] = in_batch.equal_range(ref);
       if (b == e) {
         if (store_.fluents_with_instance(ref).empty()) {
-          throw BlackboardError("fluent '" + owner.instance + "': " + property +
-                                " refers to unknown fluent '" + ref + "'");
+          throw BlackboardError("fluent '" + owner.instance + "': " + property + " refers to unknown fluent '" + ref +
+                                "'");
         }
         continue;
       }

@@ -127,16 +127,14 @@ class Statement {
     throw StoreError(path_ + ": " + sqlite3_errmsg(db_));
   }
   void run() {
-    while (step()) {
-    }
+    while (step()) {}
   }
   bool is_null(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
   std::int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
   double real(int col) const { return sqlite3_column_double(stmt_, col); }
   std::string text(int col) const {
     const auto* p = sqlite3_column_text(stmt_, col);
-    return p ? std::string(reinterpret_cast<const char*>(p),
-                           static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
+    return p ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
              : std::string();
   }
 
@@ -201,11 +199,10 @@ struct BlackboardStore::Impl {
     }
   }
 
-  std::vector<StoredFluent> load(const std::string& where,
-                                 const std::function<void(Statement&)>& binder) {
-    Statement& s = sql(std::string("SELECT ") + detail::kFluentColumns +
-                       " FROM fluent f LEFT JOIN property p ON p.fluent = f.id WHERE " + where +
-                       " ORDER BY f.id, p.ordinal");
+  std::vector<StoredFluent> load(const std::string& where, const std::function<void(Statement&)>& binder) {
+    Statement& s =
+        sql(std::string("SELECT ") + detail::kFluentColumns +
+            " FROM fluent f LEFT JOIN property p ON p.fluent = f.id WHERE " + where + " ORDER BY f.id, p.ordinal");
     binder(s);
     std::vector<StoredFluent> out;
     while (s.step()) {
@@ -308,9 +305,7 @@ struct BlackboardStore::Impl {
       if (empty) {
         exec(detail::kSchema);
         sql("INSERT INTO meta(key, value) VALUES ('format', ?)").bind(std::string(kFormat)).run();
-        sql("INSERT INTO meta(key, value) VALUES ('version', ?)")
-            .bind(std::to_string(kVersion))
-            .run();
+        sql("INSERT INTO meta(key, value) VALUES ('version', ?)").bind(std::to_string(kVersion)).run();
       }
       exec("COMMIT");
     } catch (...) {
@@ -328,8 +323,7 @@ struct BlackboardStore::Impl {
       if (s.text(0) == "version") version = s.text(1);
     }
     if (format != kFormat) {
-      throw StoreError(path + ": not a blackboard store (meta format is '" + format +
-                       "', expected '" + kFormat + "')");
+      throw StoreError(path + ": not a blackboard store (meta format is '" + format + "', expected '" + kFormat + "')");
     }
     for (int v = 1; v <= kVersion; ++v) {
       if (version == std::to_string(v)) return v;
@@ -339,8 +333,7 @@ struct BlackboardStore::Impl {
   }
 };
 
-BlackboardStore::BlackboardStore(const std::string& path, const Options& options)
-    : impl_(std::make_unique<Impl>()) {
+BlackboardStore::BlackboardStore(const std::string& path, const Options& options) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->options = options;
   impl_->open();
@@ -377,8 +370,10 @@ std::int64_t BlackboardStore::begin_write(std::optional<double> stamp, const std
 void BlackboardStore::commit() {
   assert(impl_->in_write);
   try {
-    impl_->sql("INSERT INTO frame(id, stamp, writer, started, ended, properties) "
-               "VALUES (?, ?, ?, ?, ?, ?)")
+    impl_
+        ->sql(
+            "INSERT INTO frame(id, stamp, writer, started, ended, properties) "
+            "VALUES (?, ?, ?, ?, ?, ?)")
         .bind(impl_->frame)
         .bind(impl_->frame_stamp)
         .bind(impl_->frame_writer)
@@ -400,8 +395,7 @@ void BlackboardStore::rollback() {
   impl_->in_write = false;
 }
 
-std::int64_t BlackboardStore::insert_fluent(const Fluent& f, FluentKind kind,
-                                            const std::string& object, int revision) {
+std::int64_t BlackboardStore::insert_fluent(const Fluent& f, FluentKind kind, const std::string& object, int revision) {
   assert(impl_->in_write);
   Statement& s = impl_->sql(
       "INSERT INTO fluent(class, instance, kind, object, revision, start_time, finish_time, frame, "
@@ -442,8 +436,7 @@ void BlackboardStore::end_fluent(std::int64_t id, double finish_time) {
   if (sqlite3_changes(impl_->db) == 1) ++impl_->ended;
 }
 
-void BlackboardStore::append_property(std::int64_t id, int ordinal, const FluentProperty& p,
-                                      double time) {
+void BlackboardStore::append_property(std::int64_t id, int ordinal, const FluentProperty& p, double time) {
   assert(impl_->in_write);
   Statement& s = impl_->sql(
       "INSERT INTO property(fluent, ordinal, name, type, num, txt, added_time, frame) "
@@ -485,15 +478,11 @@ std::vector<StoredFluent> BlackboardStore::fluents_valid_at(double t) const {
 }
 
 std::vector<StoredFluent> BlackboardStore::fluents_of_object(const std::string& symbol) const {
-  return impl_->read([&] {
-    return impl_->load("f.object = ?", [&symbol](Statement& s) { s.bind(symbol); });
-  });
+  return impl_->read([&] { return impl_->load("f.object = ?", [&symbol](Statement& s) { s.bind(symbol); }); });
 }
 
 std::vector<StoredFluent> BlackboardStore::fluents_with_instance(const std::string& instance) const {
-  return impl_->read([&] {
-    return impl_->load("f.instance = ?", [&instance](Statement& s) { s.bind(instance); });
-  });
+  return impl_->read([&] { return impl_->load("f.instance = ?", [&instance](Statement& s) { s.bind(instance); }); });
 }
 
 std::vector<StoredFluent> BlackboardStore::fluents_changed(double t1, double t2) const {
@@ -617,10 +606,10 @@ std::vector<std::string> BlackboardStore::check() const {
         const std::int64_t e = rows_of(ended, ei, fr.id);
         const std::int64_t p = rows_of(properties, pi, fr.id);
         if (fr.started != s || fr.ended != e || fr.properties != p) {
-          problems.push_back("frame " + std::to_string(fr.id) + ": recorded " + std::to_string(fr.started) +
-                             "/" + std::to_string(fr.ended) + "/" + std::to_string(fr.properties) +
-                             " started/ended/properties, found " + std::to_string(s) + "/" +
-                             std::to_string(e) + "/" + std::to_string(p));
+          problems.push_back("frame " + std::to_string(fr.id) + ": recorded " + std::to_string(fr.started) + "/" +
+                             std::to_string(fr.ended) + "/" + std::to_string(fr.properties) +
+                             " started/ended/properties, found " + std::to_string(s) + "/" + std::to_string(e) + "/" +
+                             std::to_string(p));
         }
       }
       Statement& orphans = impl_->sql(
@@ -645,8 +634,7 @@ std::vector<std::string> BlackboardStore::check() const {
         for (const auto& q : f.properties) {
           if ((q.name == "hasPose" || q.name == "hasBBox") && !q.is_number() &&
               by_instance.find(q.text()) == by_instance.end()) {
-            problems.push_back("fluent " + f.instance + ": " + q.name + " refers to unknown '" +
-                               q.text() + "'");
+            problems.push_back("fluent " + f.instance + ": " + q.name + " refers to unknown '" + q.text() + "'");
           }
         }
       }
@@ -663,9 +651,8 @@ std::vector<std::string> BlackboardStore::check() const {
         if (n[k] > 1) problems.push_back("object " + object + ": several open fluents of one kind");
       }
       if (n[0] == 1 && (n[1] != n[2] || n[2] != n[3])) {
-        problems.push_back("object " + object + ": half-written (open pose/box/box pose " +
-                           std::to_string(n[1]) + "/" + std::to_string(n[2]) + "/" +
-                           std::to_string(n[3]) + ")");
+        problems.push_back("object " + object + ": half-written (open pose/box/box pose " + std::to_string(n[1]) + "/" +
+                           std::to_string(n[2]) + "/" + std::to_string(n[3]) + ")");
       }
     }
     return problems;

@@ -6,8 +6,8 @@
 namespace anchoring {
 
 bool is_numeric_type(const std::string& type) {
-  static constexpr std::array<const char*, 6> kNumeric = {
-      "xsd:float", "xsd:double", "xsd:decimal", "xsd:int", "xsd:integer", "xsd:long"};
+  static constexpr std::array<const char*, 6> kNumeric = {"xsd:float", "xsd:double",  "xsd:decimal",
+                                                          "xsd:int",   "xsd:integer", "xsd:long"};
   for (const char* t : kNumeric) {
     if (type == t) return true;
   }
@@ -29,8 +29,7 @@ std::vector<std::string> Fluent::references(const std::string& name) const {
   return out;
 }
 
-ObjectState ObjectState::from_box(std::string symbol, std::string category,
-                                  const features::OrientedBox& box) {
+ObjectState ObjectState::from_box(std::string symbol, std::string category, const features::OrientedBox& box) {
   ObjectState s;
   s.symbol = std::move(symbol);
   s.category = std::move(category);
@@ -74,9 +73,7 @@ Fluent make_pose_fluent(const std::string& instance, const Pose& pose, double t)
   f.class_name = "Pose";
   f.instance = instance;
   f.start_time = t;
-  auto add = [&f](const char* name, double v) {
-    f.properties.push_back({name, "xsd:float", v});
-  };
+  auto add = [&f](const char* name, double v) { f.properties.push_back({name, "xsd:float", v}); };
   add("hasX", pose.position.x());
   add("hasY", pose.position.y());
   add("hasZ", pose.position.z());
@@ -86,8 +83,8 @@ Fluent make_pose_fluent(const std::string& instance, const Pose& pose, double t)
   return f;
 }
 
-Fluent make_box_fluent(const std::string& instance, const std::string& box_pose_instance,
-                       const Eigen::Vector3d& size, double t) {
+Fluent make_box_fluent(const std::string& instance, const std::string& box_pose_instance, const Eigen::Vector3d& size,
+                       double t) {
   Fluent f;
   f.class_name = "BBox";
   f.instance = instance;

@@ -29,13 +29,13 @@ std::string format_number(double v) {
 bool plain_safe(const std::string& s) {
   if (s.empty()) return false;
   for (char c : s) {
-    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '.' ||
-                    c == '-' || c == '+' || c == '/';
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '.' || c == '-' ||
+                    c == '+' || c == '/';
     if (!ok) return false;
   }
   if (s[0] == '-' && s.size() > 1 && s[1] == '-') return false;
-  for (const char* reserved : {"null", "Null", "NULL", "true", "True", "TRUE", "false", "False",
-                               "FALSE", "yes", "Yes", "no", "No", "on", "On", "off", "Off"}) {
+  for (const char* reserved : {"null", "Null", "NULL", "true", "True", "TRUE", "false", "False", "FALSE", "yes", "Yes",
+                               "no", "No", "on", "On", "off", "Off"}) {
     if (s == reserved) return false;
   }
   return true;
@@ -199,8 +199,8 @@ class Parser {
     if (!has_start) fail(doc, "fluent " + f.instance + " without StartTime");
     if (!has_finish) fail(doc, "fluent " + f.instance + " without FinishTime");
     if (f.finish_time && *f.finish_time < f.start_time) {
-      fail(doc, "fluent " + f.instance + " finishes (" + format_number(*f.finish_time) +
-                    ") before it starts (" + format_number(f.start_time) + ")");
+      fail(doc, "fluent " + f.instance + " finishes (" + format_number(*f.finish_time) + ") before it starts (" +
+                    format_number(f.start_time) + ")");
     }
     return f;
   }

@@ -35,7 +35,8 @@ void observe(Anchor& a, const Detection& d, double stamp) {
   a.box = d.box;
   a.position = d.box.center;
   a.yaw = d.box.yaw;
-  a.confidences = Eigen::Map<const Eigen::VectorXd>(d.confidences.data(), static_cast<Eigen::Index>(d.confidences.size()));
+  a.confidences =
+      Eigen::Map<const Eigen::VectorXd>(d.confidences.data(), static_cast<Eigen::Index>(d.confidences.size()));
   a.last_seen = stamp;
   a.last_updated = stamp;
   a.removal_evidence = 0;
@@ -187,7 +188,8 @@ void MergeOptions::validate() const {
     throw pgm::OptionsError("MergeOptions.max_distance must be finite and >= 0 (metres)");
   }
   if (std::isnan(max_similarity)) throw pgm::OptionsError("MergeOptions.max_similarity must be a number");
-  if (!(min_overlap >= 0.0 && min_overlap <= 1.0)) throw pgm::OptionsError("MergeOptions.min_overlap must be in [0, 1]");
+  if (!(min_overlap >= 0.0 && min_overlap <= 1.0))
+    throw pgm::OptionsError("MergeOptions.min_overlap must be in [0, 1]");
 }
 
 void AnchoringOptions::validate() const {
@@ -211,7 +213,8 @@ void AnchoringOptions::validate() const {
   negative_evidence.validate();
   merge.validate();
   drift.validate();
-  if (!(drift_reset_distance > 0.0)) throw pgm::OptionsError("AnchoringOptions.drift_reset_distance must be > 0 (metres)");
+  if (!(drift_reset_distance > 0.0))
+    throw pgm::OptionsError("AnchoringOptions.drift_reset_distance must be > 0 (metres)");
   if (!pgm::supports_map(inference)) {
     throw pgm::OptionsError("AnchoringOptions.inference: method " + pgm::to_string(inference) +
                             " does not compute a MAP assignment");
@@ -240,9 +243,11 @@ AnchoringSystem::AnchoringSystem(const AnchoringModel& model, AnchoringOptions o
       removed_detector_(options_.removed_object),
       world_(model.categories) {
   options_.validate();
-  scene_graph_options_.context_range = std::isnan(options_.context_range) ? model.context_range : options_.context_range;
+  scene_graph_options_.context_range =
+      std::isnan(options_.context_range) ? model.context_range : options_.context_range;
   scene_graph_options_.validate();
-  if (!model_.similarity.trained()) throw std::invalid_argument("anchoring system: the model has no trained similarity SVM");
+  if (!model_.similarity.trained())
+    throw std::invalid_argument("anchoring system: the model has no trained similarity SVM");
   if (model_.similarity.num_categories() != world_.num_categories()) {
     throw std::invalid_argument("anchoring system: the similarity SVM was trained for " +
                                 std::to_string(model_.similarity.num_categories()) + " categories, the model has " +
@@ -251,8 +256,9 @@ AnchoringSystem::AnchoringSystem(const AnchoringModel& model, AnchoringOptions o
   if (options_.joint_recognition) {
     if (model_.crf.num_node_types() < 1 || model_.crf.node_type(0).num_classes() != world_.num_categories() ||
         model_.crf.find_edge_type(kObjectEdgeType) != 0) {
-      throw std::invalid_argument("anchoring system: the model's CRF does not have the scene schema (node type \"object\" "
-                                  "over the categories, edge type \"object_object\")");
+      throw std::invalid_argument(
+          "anchoring system: the model's CRF does not have the scene schema (node type \"object\" "
+          "over the categories, edge type \"object_object\")");
     }
     solver_ = pgm::make_map_solver(options_.inference, options_.inference_params);
     instantiator_.emplace(model_.crf);
@@ -433,8 +439,8 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
       for (int i : new_detections) {
         const Detection& d = frame.detections[static_cast<std::size_t>(i)];
         raw.push_back(d.box.center);
-        object_classes.push_back(static_cast<int>(std::max_element(d.confidences.begin(), d.confidences.end()) -
-                                                  d.confidences.begin()));
+        object_classes.push_back(
+            static_cast<int>(std::max_element(d.confidences.begin(), d.confidences.end()) - d.confidences.begin()));
       }
       for (int a : untracked) anchor_classes.push_back(argmax(world_[a].confidences));
       if (const auto est = estimate_common_offset(raw, object_classes, untracked_pos, anchor_classes, options_.drift)) {
@@ -442,7 +448,8 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         drift_camera_ = frame.camera_pose.position;
       }
     }
-    for (int i : new_detections) object_pos.push_back(frame.detections[static_cast<std::size_t>(i)].box.center + drift_);
+    for (int i : new_detections)
+      object_pos.push_back(frame.detections[static_cast<std::size_t>(i)].box.center + drift_);
     auto similarity_of = [&](std::size_t r, int anchor) {
       const Detection& d = frame.detections[static_cast<std::size_t>(new_detections[r])];
       const Eigen::Map<const Eigen::VectorXd> c(d.confidences.data(), k);
@@ -458,13 +465,15 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     gated_pairs_.clear();
     const double r2 = options_.gating_radius * options_.gating_radius;
     const bool everything = std::isinf(options_.gating_radius);
-    if (!everything && !options_.dense_reference) untracked_grid_.build(untracked_pos, options_.gating_radius, /*reach=*/2);
+    if (!everything && !options_.dense_reference)
+      untracked_grid_.build(untracked_pos, options_.gating_radius, /*reach=*/2);
     std::vector<int> column_of(untracked.size(), -1);
     for (std::size_t r = 0; r < object_pos.size(); ++r) {
       near_.clear();
       if (everything || options_.dense_reference) {
         for (std::size_t g = 0; g < untracked.size(); ++g) {
-          if (everything || (object_pos[r] - untracked_pos[g]).squaredNorm() <= r2) near_.push_back(static_cast<int>(g));
+          if (everything || (object_pos[r] - untracked_pos[g]).squaredNorm() <= r2)
+            near_.push_back(static_cast<int>(g));
         }
       } else {
         // Candidates from a planar grid, then the exact 3-D test.
@@ -836,7 +845,8 @@ void AnchoringSystem::joint_recognition(const Frame& frame, FrameResult& result)
   auto distributions_out = [&](const std::vector<Eigen::VectorXd>& dist_of_anchor) {
     for (std::size_t i = 0; i < nd; ++i) {
       const int a = world_.find_id(result.anchor_of_detection[i]);
-      if (a >= 0 && world_[a].tracked()) result.distribution_of_detection[i] = dist_of_anchor[static_cast<std::size_t>(a)];
+      if (a >= 0 && world_[a].tracked())
+        result.distribution_of_detection[i] = dist_of_anchor[static_cast<std::size_t>(a)];
     }
   };
 
@@ -915,8 +925,8 @@ void AnchoringSystem::joint_recognition(const Frame& frame, FrameResult& result)
 void conditional_distributions(const pgm::PairwiseModel& model, const pgm::Assignment& assignment,
                                std::vector<Eigen::VectorXd>& out) {
   if (assignment.size() != static_cast<std::size_t>(model.num_variables())) {
-    throw std::invalid_argument("conditional distributions: " + std::to_string(assignment.size()) +
-                                " labels for " + std::to_string(model.num_variables()) + " variables");
+    throw std::invalid_argument("conditional distributions: " + std::to_string(assignment.size()) + " labels for " +
+                                std::to_string(model.num_variables()) + " variables");
   }
   out.resize(static_cast<std::size_t>(model.num_variables()));
   const std::vector<double>& oriented = model.oriented_pairwise();
@@ -929,7 +939,8 @@ void conditional_distributions(const pgm::PairwiseModel& model, const pgm::Assig
     for (int l = 0; l < k; ++l) p[l] = 0.0 + u[static_cast<std::size_t>(l)];
     for (const pgm::PairwiseModel::Incidence& inc : model.incident(v)) {
       const int other = assignment[static_cast<std::size_t>(inc.other)];
-      const std::size_t base = static_cast<std::size_t>(inc.table) + static_cast<std::size_t>(k) * static_cast<std::size_t>(other);
+      const std::size_t base =
+          static_cast<std::size_t>(inc.table) + static_cast<std::size_t>(k) * static_cast<std::size_t>(other);
       for (int l = 0; l < k; ++l) p[l] += oriented[base + static_cast<std::size_t>(l)];
     }
     const double m = p.maxCoeff();
@@ -954,7 +965,8 @@ std::vector<Eigen::VectorXd> conditional_distributions(const pgm::FactorGraph& g
       const pgm::Factor& f = graph.factor(slot.factor);
       const std::size_t stride = f.stride(slot.position);
       const std::size_t base = f.index_of(assignment) - static_cast<std::size_t>(own) * stride;
-      for (int l = 0; l < k; ++l) score[l] += f.log_table()[static_cast<Eigen::Index>(base + static_cast<std::size_t>(l) * stride)];
+      for (int l = 0; l < k; ++l)
+        score[l] += f.log_table()[static_cast<Eigen::Index>(base + static_cast<std::size_t>(l) * stride)];
     }
     const double m = score.maxCoeff();
     Eigen::VectorXd p(k);
@@ -997,19 +1009,18 @@ nlohmann::json to_json(const Event& e, const std::vector<std::string>& categorie
     case EventKind::kLose:
       if (e.unseen_views > 0) j["unseen_views"] = e.unseen_views;
       break;
-    case EventKind::kMerge:
-      j["merged_into"] = e.merged_into;
-      break;
+    case EventKind::kMerge: j["merged_into"] = e.merged_into; break;
     case EventKind::kRelabel:
-      j["from"] = e.old_category >= 0 ? nlohmann::json(category_name(e.old_category, categories)) : nlohmann::json(nullptr);
+      j["from"] =
+          e.old_category >= 0 ? nlohmann::json(category_name(e.old_category, categories)) : nlohmann::json(nullptr);
       j["to"] = category_name(e.new_category, categories);
       j["probability"] = finite_or_null(e.probability);
       break;
     case EventKind::kFind:
-      j["category"] = e.new_category >= 0 ? nlohmann::json(category_name(e.new_category, categories)) : nlohmann::json(nullptr);
+      j["category"] =
+          e.new_category >= 0 ? nlohmann::json(category_name(e.new_category, categories)) : nlohmann::json(nullptr);
       break;
-    default:
-      break;
+    default: break;
   }
   return j;
 }
@@ -1030,7 +1041,8 @@ nlohmann::json to_json(const WorldModel& world) {
     j["confidences"] = std::vector<double>(a.confidences.data(), a.confidences.data() + a.confidences.size());
     j["category"] = a.category >= 0 ? nlohmann::json(category_name(a.category, cats)) : nlohmann::json(nullptr);
     j["category_probability"] = finite_or_null(a.category_probability);
-    j["track_category"] = a.track_category >= 0 ? nlohmann::json(category_name(a.track_category, cats)) : nlohmann::json(nullptr);
+    j["track_category"] =
+        a.track_category >= 0 ? nlohmann::json(category_name(a.track_category, cats)) : nlohmann::json(nullptr);
     j["track_id"] = a.track_id ? nlohmann::json(*a.track_id) : nlohmann::json(nullptr);
     j["last_track_id"] = a.last_track_id ? nlohmann::json(*a.last_track_id) : nlohmann::json(nullptr);
     j["created"] = a.created;

@@ -73,8 +73,7 @@ AssignmentResult solve_assignment(const Eigen::MatrixXd& cost) {
   for (Eigen::Index r = 0; r < cost.rows(); ++r) {
     for (Eigen::Index c = 0; c < cost.cols(); ++c) {
       if (!std::isfinite(cost(r, c))) {
-        throw AssignmentError("assignment: cost(" + std::to_string(r) + ", " + std::to_string(c) +
-                              ") is not finite");
+        throw AssignmentError("assignment: cost(" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite");
       }
     }
   }

@@ -49,8 +49,8 @@ AssociationResult associate(const Eigen::MatrixXd& similarity, const Association
     for (Eigen::Index r = 0; r < similarity.rows(); ++r) {
       for (Eigen::Index c = 0; c < similarity.cols(); ++c) {
         if (!std::isfinite(similarity(r, c))) {
-          throw AssignmentError("association: similarity(" + std::to_string(r) + ", " +
-                                std::to_string(c) + ") is not finite");
+          throw AssignmentError("association: similarity(" + std::to_string(r) + ", " + std::to_string(c) +
+                                ") is not finite");
         }
       }
     }
@@ -59,8 +59,7 @@ AssociationResult associate(const Eigen::MatrixXd& similarity, const Association
       int best = -1;
       for (int j = 0; j < m; ++j) {
         if (taken[static_cast<std::size_t>(j)]) continue;
-        if (best < 0 || similarity(static_cast<Eigen::Index>(i), j) <
-                            similarity(static_cast<Eigen::Index>(i), best)) {
+        if (best < 0 || similarity(static_cast<Eigen::Index>(i), j) < similarity(static_cast<Eigen::Index>(i), best)) {
           best = j;
         }
       }
@@ -87,8 +86,8 @@ namespace {
 // Validated pairs sorted by (object, anchor); the result with every object
 // unassigned.
 std::span<const GatedPair> checked_pairs(int objects, int anchors, std::span<const GatedPair> pairs,
-                                        const AssociationOptions& options, AssociationResult& result,
-                                        std::vector<GatedPair>& copy) {
+                                         const AssociationOptions& options, AssociationResult& result,
+                                         std::vector<GatedPair>& copy) {
   options.validate();
   if (objects < 0 || anchors < 0) throw std::invalid_argument("association: negative object or anchor count");
   const auto n = static_cast<std::size_t>(objects);
@@ -171,9 +170,10 @@ void assign_block(std::span<const int> rows, std::span<const int> cols, const st
     }
     return;
   }
-  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(rows.size()),
-                                                   static_cast<Eigen::Index>(cols.size()), t);
-  Eigen::MatrixXd similarity = Eigen::MatrixXd::Constant(cost.rows(), cost.cols(), std::numeric_limits<double>::quiet_NaN());
+  Eigen::MatrixXd cost =
+      Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()), t);
+  Eigen::MatrixXd similarity =
+      Eigen::MatrixXd::Constant(cost.rows(), cost.cols(), std::numeric_limits<double>::quiet_NaN());
   for (const GatedPair* p : pairs) {
     const Eigen::Index r = local_row[static_cast<std::size_t>(p->object)];
     const Eigen::Index q = local_col[static_cast<std::size_t>(p->anchor)];
@@ -263,7 +263,8 @@ void assign_gated(std::size_t n, std::size_t m, std::span<const GatedPair> sorte
     ++node_start[static_cast<std::size_t>(comp[v]) + 1];
   }
   for (const GatedPair& p : sorted) {
-    if (p.similarity < options.threshold) ++pair_start[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)]) + 1];
+    if (p.similarity < options.threshold)
+      ++pair_start[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)]) + 1];
   }
   for (std::size_t c = 0; c < nodes; ++c) {
     node_start[c + 1] += node_start[c];
@@ -289,7 +290,8 @@ void assign_gated(std::size_t n, std::size_t m, std::span<const GatedPair> sorte
   std::vector<const GatedPair*> pairs(pair_start.back());
   std::vector<std::size_t> next_pair(pair_start.begin(), pair_start.end() - 1);
   for (const GatedPair& p : sorted) {
-    if (p.similarity < options.threshold) pairs[next_pair[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)])]++] = &p;
+    if (p.similarity < options.threshold)
+      pairs[next_pair[static_cast<std::size_t>(comp[static_cast<std::size_t>(p.object)])]++] = &p;
   }
   const std::span<const int> all_members(members);
   const std::span<const GatedPair* const> all_pairs(pairs);

@@ -66,8 +66,7 @@ ConvexHull convex_hull_planes(const std::vector<Eigen::Vector3d>& points) {
         }
         bool duplicate = false;
         for (std::size_t k = 0; k < hull.normals.size() && !duplicate; ++k) {
-          duplicate = hull.normals[k].dot(normal) > 1.0 - 1e-9 &&
-                      std::abs(hull.offsets[k] - offset) <= eps;
+          duplicate = hull.normals[k].dot(normal) > 1.0 - 1e-9 && std::abs(hull.offsets[k] - offset) <= eps;
         }
         if (!duplicate) {
           hull.normals.push_back(normal);
@@ -107,18 +106,15 @@ double convex_area(std::vector<Eigen::Vector2d> p) {
 
 }  // namespace
 
-RemovedObjectDetector::RemovedObjectDetector(RemovedObjectOptions options) : options_(options) {
-  options_.validate();
-}
+RemovedObjectDetector::RemovedObjectDetector(RemovedObjectOptions options) : options_(options) { options_.validate(); }
 
 RemovalResult RemovedObjectDetector::check(const features::OrientedBox& last_box, const CameraPose& pose,
                                            const CameraIntrinsics& camera, const features::OrganizedCloud& cloud,
                                            std::optional<double> support_height) const {
   if (cloud.width != camera.width || cloud.height != camera.height) {
-    throw std::invalid_argument("removed-object detection: cloud is " + std::to_string(cloud.width) +
-                                " x " + std::to_string(cloud.height) + ", camera image is " +
-                                std::to_string(camera.width) + " x " +
-                                std::to_string(camera.height));
+    throw std::invalid_argument("removed-object detection: cloud is " + std::to_string(cloud.width) + " x " +
+                                std::to_string(cloud.height) + ", camera image is " + std::to_string(camera.width) +
+                                " x " + std::to_string(camera.height));
   }
   RemovalResult result;
   features::OrientedBox box = last_box;

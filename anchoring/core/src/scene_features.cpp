@@ -94,8 +94,7 @@ void build_scene_graph(const features::Table& table, std::span<const features::O
   build_scene_graph(table, boxes, confidences, edges, out);
 }
 
-pgm::CrfGraph build_scene_graph(const features::Table& table,
-                                std::span<const features::OrientedBox> boxes,
+pgm::CrfGraph build_scene_graph(const features::Table& table, std::span<const features::OrientedBox> boxes,
                                 const SceneFeatureOptions& options) {
   pgm::CrfGraph g;
   build_scene_graph(table, boxes, {}, options, g);

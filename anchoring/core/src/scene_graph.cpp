@@ -50,8 +50,8 @@ void SceneGraphBuilder::build(std::span<const Eigen::Vector3d> positions, std::s
   pairs_within(node_positions_, range, nodes_grid_, out.edges);
 }
 
-SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
-                             const std::vector<bool>& tracked, const SceneGraphOptions& options) {
+SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions, const std::vector<bool>& tracked,
+                             const SceneGraphOptions& options) {
   const std::vector<char> states(tracked.begin(), tracked.end());
   SceneGraphBuilder builder;
   SceneGraph sg;

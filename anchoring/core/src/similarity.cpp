@@ -56,8 +56,8 @@ double SimilarityReport::f1_same() const {
 }
 
 SimilarityModel::SimilarityModel(features::SimilarityFeatureSet feature_set, int num_categories,
-                                 std::vector<double> mean, std::vector<double> scale,
-                                 std::vector<double> normal, double offset)
+                                 std::vector<double> mean, std::vector<double> scale, std::vector<double> normal,
+                                 double offset)
     : feature_set_(feature_set),
       num_categories_(num_categories),
       mean_(std::move(mean)),
@@ -67,13 +67,12 @@ SimilarityModel::SimilarityModel(features::SimilarityFeatureSet feature_set, int
   const auto n = static_cast<std::size_t>(features::similarity_feature_count(feature_set, num_categories));
   if (num_categories < 1) throw std::invalid_argument("similarity model: num_categories must be >= 1");
   if (mean_.size() != n || scale_.size() != n || normal_.size() != n) {
-    throw std::invalid_argument("similarity model: feature set " + features::to_string(feature_set) +
-                                " with " + std::to_string(num_categories) + " categories has " +
-                                std::to_string(n) + " features; mean/scale/normal sizes differ");
+    throw std::invalid_argument("similarity model: feature set " + features::to_string(feature_set) + " with " +
+                                std::to_string(num_categories) + " categories has " + std::to_string(n) +
+                                " features; mean/scale/normal sizes differ");
   }
   for (std::size_t k = 0; k < n; ++k) {
-    if (!std::isfinite(mean_[k]) || !(scale_[k] > 0.0) || !std::isfinite(scale_[k]) ||
-        !std::isfinite(normal_[k])) {
+    if (!std::isfinite(mean_[k]) || !(scale_[k] > 0.0) || !std::isfinite(scale_[k]) || !std::isfinite(normal_[k])) {
       throw std::invalid_argument("similarity model: feature " + std::to_string(k) +
                                   " needs a finite mean, a positive finite scale and a finite weight");
     }
@@ -97,8 +96,9 @@ SimilarityModel SimilarityModel::train(std::span<const SimilaritySample> samples
   }
   const int different = static_cast<int>(samples.size()) - same;
   if (same == 0 || different == 0) {
-    throw std::invalid_argument("similarity training needs both \"same object\" and \"different object\" pairs (found " +
-                                std::to_string(same) + " same, " + std::to_string(different) + " different)");
+    throw std::invalid_argument(
+        "similarity training needs both \"same object\" and \"different object\" pairs (found " + std::to_string(same) +
+        " same, " + std::to_string(different) + " different)");
   }
   // Standardisation: mean and population standard deviation per feature.
   std::vector<double> mean(nf, 0.0), scale(nf, 0.0);
@@ -228,8 +228,8 @@ SimilarityModel SimilarityModel::from_json(const nlohmann::json& j, const std::s
   try {
     const auto set = features::parse_similarity_feature_set(field("feature_set").get<std::string>());
     return SimilarityModel(set, field("num_categories").get<int>(), field("mean").get<std::vector<double>>(),
-                           field("scale").get<std::vector<double>>(),
-                           field("normal").get<std::vector<double>>(), field("offset").get<double>());
+                           field("scale").get<std::vector<double>>(), field("normal").get<std::vector<double>>(),
+                           field("offset").get<double>());
   } catch (const SimilarityFormatError&) {
     throw;
   } catch (const std::exception& e) {

@@ -39,8 +39,8 @@ void WorldModel::remove(int index) {
 }
 
 int WorldModel::find_id(AnchorId id) const {
-  const auto it = std::lower_bound(anchors_.begin(), anchors_.end(), id,
-                                   [](const Anchor& a, AnchorId v) { return a.id < v; });
+  const auto it =
+      std::lower_bound(anchors_.begin(), anchors_.end(), id, [](const Anchor& a, AnchorId v) { return a.id < v; });
   return it != anchors_.end() && it->id == id ? static_cast<int>(it - anchors_.begin()) : -1;
 }
 

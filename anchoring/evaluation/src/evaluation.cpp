@@ -88,8 +88,8 @@ nlohmann::json report_json(const BinaryReport& r) {
   auto cls = [](const ClassReport& c) {
     return nlohmann::json{{"precision", c.precision}, {"recall", c.recall}, {"f1", c.f1}, {"support", c.support}};
   };
-  return {{"different", cls(r.different)}, {"same", cls(r.same)}, {"average", cls(r.average)},
-          {"accuracy", r.accuracy}};
+  return {
+      {"different", cls(r.different)}, {"same", cls(r.same)}, {"average", cls(r.average)}, {"accuracy", r.accuracy}};
 }
 nlohmann::json cell_json(const AccuracyCell& c) {
   return {{"correct", c.correct}, {"total", c.total}, {"accuracy", c.accuracy()}};
@@ -129,8 +129,9 @@ std::vector<std::filesystem::path> list_recordings(const std::filesystem::path& 
   if (ec) throw std::runtime_error(dataset.string() + ": cannot list the dataset (" + ec.message() + ")");
   std::sort(out.begin(), out.end());
   if (out.size() < 2) {
-    throw std::runtime_error(dataset.string() +
-                             ": leave-one-scene-out needs at least two recordings (sub-directories with recording.jsonl)");
+    throw std::runtime_error(
+        dataset.string() +
+        ": leave-one-scene-out needs at least two recordings (sub-directories with recording.jsonl)");
   }
   return out;
 }
@@ -199,7 +200,8 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
   for (int i = 0; i < n; ++i) {
     const std::string& scene = res.scenes[static_cast<std::size_t>(i)];
     std::string name = scene + ".jsonl";
-    for (int copy = 2; std::find(event_log_names.begin(), event_log_names.end(), name) != event_log_names.end(); ++copy) {
+    for (int copy = 2; std::find(event_log_names.begin(), event_log_names.end(), name) != event_log_names.end();
+         ++copy) {
       name = scene + "-" + std::to_string(copy) + ".jsonl";
     }
     event_log_names.push_back(std::move(name));
@@ -281,10 +283,10 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     // Every anchor's detections by truth object ("" for artifacts), over its life.
     std::unordered_map<AnchorId, std::map<std::string, int>> detections_of_anchor;
     std::set<TrackId> seen_track_ids;
-    std::map<std::string, double> removed_at;                   // truth: object -> stamp removed
+    std::map<std::string, double> removed_at;  // truth: object -> stamp removed
     std::set<std::string> removed_with_anchor, removed_detected;
     std::vector<std::pair<std::string, double>> present_destroyed;  // object still there, stamp of its Destroy
-    std::map<std::string, double> last_anchored;                    // object -> last stamp a detection of it was anchored
+    std::map<std::string, double> last_anchored;  // object -> last stamp a detection of it was anchored
     std::map<std::int64_t, TrackVotes> tracks;
     std::optional<features::Table> table;
     pgm::CrfGraph crf_graph;
@@ -416,7 +418,8 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
           tv.truth = static_cast<int>(cat_it - cats.begin());
           for (auto& v : tv.votes) v.assign(static_cast<std::size_t>(k), 0);
         }
-        const Eigen::Map<const Eigen::VectorXd> conf(det.confidences.data(), static_cast<Eigen::Index>(det.confidences.size()));
+        const Eigen::Map<const Eigen::VectorXd> conf(det.confidences.data(),
+                                                     static_cast<Eigen::Index>(det.confidences.size()));
         ++tv.votes[0][static_cast<std::size_t>(argmax(conf))];
         const AnchorId anchor = d < r.anchor_of_detection.size() ? r.anchor_of_detection[d] : -1;
         const auto ai = index_of.find(anchor);
@@ -530,8 +533,10 @@ nlohmann::json to_json(const EvaluationResults& r) {
   for (const auto& [name, rep] : r.similarity) {
     t4[name] = report_json(rep);
     const auto& c = r.similarity_counts.at(name);
-    t4[name]["counts"] = {{"same_as_same", c[0]}, {"same_as_different", c[1]},
-                          {"different_as_same", c[2]}, {"different_as_different", c[3]}};
+    t4[name]["counts"] = {{"same_as_same", c[0]},
+                          {"same_as_different", c[1]},
+                          {"different_as_same", c[2]},
+                          {"different_as_different", c[3]}};
   }
   j["table4_similarity"] = t4;
   auto decisions_json = [](const AssociationDecisions& d) {
@@ -546,10 +551,14 @@ nlohmann::json to_json(const EvaluationResults& r) {
   j["returning_track_ids"] = {{"decisions", decisions_json(r.returning_decisions)},
                               {"association", report_json(r.returning_association)}};
   const auto& w = r.world_model;
-  j["world_model"] = {{"anchors_per_object", w.anchors_per_object()}, {"objects", w.objects},
-                      {"object_anchors", w.object_anchors},         {"duplicates", w.duplicates},
-                      {"artifact_anchors", w.artifact_anchors},     {"merges", w.merges},
-                      {"merges_right", w.merges_right},             {"merges_wrong", w.merges_wrong}};
+  j["world_model"] = {{"anchors_per_object", w.anchors_per_object()},
+                      {"objects", w.objects},
+                      {"object_anchors", w.object_anchors},
+                      {"duplicates", w.duplicates},
+                      {"artifact_anchors", w.artifact_anchors},
+                      {"merges", w.merges},
+                      {"merges_right", w.merges_right},
+                      {"merges_wrong", w.merges_wrong}};
   nlohmann::json t7;
   for (const auto& [name, acc] : r.accuracy) {
     t7[name] = {{"small", cell_json(acc.small)}, {"others", cell_json(acc.others)}, {"total", cell_json(acc.total)}};
@@ -561,12 +570,15 @@ nlohmann::json to_json(const EvaluationResults& r) {
   j["fig11_similarity"] = {{"features", {"distance", "diff_object_types_norm", "same"}},
                            {"samples", samples},
                            {"svm", r.similarity_all.trained() ? r.similarity_all.to_json() : nlohmann::json(nullptr)}};
-  j["removed_objects"] = {{"destroyed", r.removal.destroyed},     {"destroyed_removed", r.removal.destroyed_removed},
+  j["removed_objects"] = {{"destroyed", r.removal.destroyed},
+                          {"destroyed_removed", r.removal.destroyed_removed},
                           {"destroyed_artifact", r.removal.destroyed_artifact},
                           {"destroyed_present", r.removal.destroyed_present()},
                           {"destroyed_present_reanchored", r.removal.destroyed_present_reanchored},
-                          {"removed", r.removal.removed},         {"removed_detected", r.removal.removed_detected},
-                          {"precision", r.removal.precision()}, {"recall", r.removal.recall()}};
+                          {"removed", r.removal.removed},
+                          {"removed_detected", r.removal.removed_detected},
+                          {"precision", r.removal.precision()},
+                          {"recall", r.removal.recall()}};
   const auto& t = r.timings;
   double train_mean = 0;
   for (double s : t.training_seconds) train_mean += s / std::max<std::size_t>(1, t.training_seconds.size());
@@ -581,9 +593,13 @@ nlohmann::json to_json(const EvaluationResults& r) {
   nlohmann::json folds = nlohmann::json::array();
   for (const auto& f : r.folds) {
     const auto strength = [](double v) { return v == pgm::kNoEdges ? nlohmann::json("no edges") : nlohmann::json(v); };
-    folds.push_back({{"scene", f.scene}, {"frames", f.frames}, {"tracks", f.tracks},
-                     {"crf_a_loc", cell_json(f.full_system)}, {"loc", cell_json(f.local)},
-                     {"crf_l2_node", strength(f.crf_l2_node)}, {"crf_l2_edge", strength(f.crf_l2_edge)},
+    folds.push_back({{"scene", f.scene},
+                     {"frames", f.frames},
+                     {"tracks", f.tracks},
+                     {"crf_a_loc", cell_json(f.full_system)},
+                     {"loc", cell_json(f.local)},
+                     {"crf_l2_node", strength(f.crf_l2_node)},
+                     {"crf_l2_edge", strength(f.crf_l2_edge)},
                      {"crf_variant", f.crf_variant}});
   }
   j["folds"] = folds;

@@ -33,8 +33,8 @@ void binary_table(std::ostream& o, const BinaryReport& b) {
     << num(b.different.f1) << " | " << b.different.support << " |\n";
   o << "| same object | " << num(b.same.precision) << " | " << num(b.same.recall) << " | " << num(b.same.f1) << " | "
     << b.same.support << " |\n";
-  o << "| avg / total | " << num(b.average.precision) << " | " << num(b.average.recall) << " | "
-    << num(b.average.f1) << " | " << b.average.support << " |\n\n";
+  o << "| avg / total | " << num(b.average.precision) << " | " << num(b.average.recall) << " | " << num(b.average.f1)
+    << " | " << b.average.support << " |\n\n";
 }
 
 }  // namespace
@@ -86,8 +86,8 @@ std::string evaluation_report_markdown(const EvaluationResults& r, const std::st
   o << "## Fig. 11: similarity pairs of feature set (a) with the SVM boundary\n\n![similarity](similarity.png)\n\n";
   o << "## Removed-object detection (Algorithm 2) against the truth lines\n\n";
   o << "Destroy events: " << r.removal.destroyed << ", of removed objects: " << r.removal.destroyed_removed
-    << ", of artifacts: " << r.removal.destroyed_artifact << ", of objects still present: "
-    << r.removal.destroyed_present() << " (" << r.removal.destroyed_present_reanchored
+    << ", of artifacts: " << r.removal.destroyed_artifact
+    << ", of objects still present: " << r.removal.destroyed_present() << " (" << r.removal.destroyed_present_reanchored
     << " of them anchored again later; precision " << num(r.removal.precision())
     << "); removed objects with an anchor: " << r.removal.removed << ", detected: " << r.removal.removed_detected
     << " (recall " << num(r.removal.recall()) << ").\n\n";
@@ -119,8 +119,8 @@ std::string confusion_figure_title(const EvaluationResults& r) {
   return title;
 }
 
-void write_evaluation_outputs(const std::filesystem::path& dir, const EvaluationResults& r,
-                              const std::string& command, const nlohmann::json& options) {
+void write_evaluation_outputs(const std::filesystem::path& dir, const EvaluationResults& r, const std::string& command,
+                              const nlohmann::json& options) {
   const nlohmann::json j = evaluation_results_json(r, command, options);
   pgm::write_output_file(dir / "results.json", [&](std::ostream& o) { o << j.dump(1) << "\n"; });
   pgm::write_output_file(dir / "report.md",

@@ -28,8 +28,8 @@ void TrackEvaluator::add(const Frame& frame, const FrameResult& result) {
   for (std::size_t i = 0; i < frame.detections.size(); ++i) {
     const Detection& d = frame.detections[i];
     if (!d.truth || d.truth->is_artifact() || !d.truth->category) continue;
-    const int truth = static_cast<int>(std::find(categories_.begin(), categories_.end(), *d.truth->category) -
-                                       categories_.begin());
+    const int truth =
+        static_cast<int>(std::find(categories_.begin(), categories_.end(), *d.truth->category) - categories_.begin());
     if (truth >= k) continue;
     if (i < result.anchor_of_detection.size() && result.anchor_of_detection[i] >= 0) {
       const AnchorId a = result.anchor_of_detection[i];
@@ -45,7 +45,8 @@ void TrackEvaluator::add(const Frame& frame, const FrameResult& result) {
       t.fused = Eigen::VectorXd::Zero(k);
     }
     t.truth = truth;
-    const auto local = static_cast<int>(std::max_element(d.confidences.begin(), d.confidences.end()) - d.confidences.begin());
+    const auto local =
+        static_cast<int>(std::max_element(d.confidences.begin(), d.confidences.end()) - d.confidences.begin());
     ++t.local_votes[local];
     if (i < result.category_of_detection.size() && result.category_of_detection[i] >= 0) {
       ++t.crf_votes[result.category_of_detection[i]];

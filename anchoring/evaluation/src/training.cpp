@@ -194,8 +194,9 @@ CrfTrainingGraphs parse_crf_training_graphs(std::string_view name) {
                           std::string(name) + "\"");
 }
 
-void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model, const AnchoringOptions& system_options,
-                             const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out) {
+void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model,
+                             const AnchoringOptions& system_options, const TrainingDataOptions& options,
+                             std::vector<pgm::LabelledCrfGraph>& out) {
   options.validate();
   AnchoringOptions so = system_options;
   so.joint_recognition = false;
@@ -214,62 +215,63 @@ void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& mode
   std::optional<features::Table> table;
   std::vector<features::OrientedBox> boxes;
   std::vector<Eigen::VectorXd> confidences;
-  CallbackObserver collect([&](std::int64_t index, const Frame& frame, const FrameResult& r, const AnchoringSystem& sys) {
-    if (frame.table) table = frame.table;
-    for (const auto& e : r.events) {
-      if (e.kind != EventKind::kMerge) continue;
-      auto& into = detections_of[e.merged_into];
-      for (const auto& [obj, n] : detections_of[e.anchor]) into[obj] += n;
-      detections_of.erase(e.anchor);
-    }
-    for (std::size_t d = 0; d < frame.detections.size(); ++d) {
-      const Detection& det = frame.detections[d];
-      if (!det.truth) {
-        throw RecordingError(reader.file(), reader.line_number(),
-                             "detection " + std::to_string(d) + " has no \"truth\": training needs ground truth");
-      }
-      if (d >= r.anchor_of_detection.size() || r.anchor_of_detection[d] < 0) continue;
-      const std::string object = det.truth->object.value_or("");
-      ++detections_of[r.anchor_of_detection[d]][object];
-      if (!object.empty() && det.truth->category) {
-        const auto it = std::find(cats.begin(), cats.end(), *det.truth->category);
-        if (it == cats.end()) {
-          throw RecordingError(reader.file(), reader.line_number(),
-                               "truth category \"" + *det.truth->category + "\" is not a header category");
+  CallbackObserver collect(
+      [&](std::int64_t index, const Frame& frame, const FrameResult& r, const AnchoringSystem& sys) {
+        if (frame.table) table = frame.table;
+        for (const auto& e : r.events) {
+          if (e.kind != EventKind::kMerge) continue;
+          auto& into = detections_of[e.merged_into];
+          for (const auto& [obj, n] : detections_of[e.anchor]) into[obj] += n;
+          detections_of.erase(e.anchor);
         }
-        category_of[object] = static_cast<int>(it - cats.begin());
-      }
-    }
-    if (index % options.frame_stride != 0) return;
-    const WorldModel& world = sys.world();
-    std::vector<Eigen::Vector3d> positions;
-    std::vector<bool> tracked;
-    for (const Anchor& a : world.anchors()) {
-      positions.push_back(a.position);
-      tracked.push_back(a.tracked());
-    }
-    const SceneGraph sg = build_scene_graph(positions, tracked, sg_options);
-    pgm::LabelledCrfGraph lg;
-    boxes.clear();
-    confidences.clear();
-    for (int node : sg.anchor_of_node) {
-      const Anchor& a = world[node];
-      const auto it = detections_of.find(a.id);
-      if (it == detections_of.end() || it->second.empty()) continue;
-      const auto best = std::max_element(it->second.begin(), it->second.end(),
-                                         [](const auto& x, const auto& y) { return x.second < y.second; });
-      if (best->first.empty()) continue;  // an artifact's anchor
-      const auto c = category_of.find(best->first);
-      if (c == category_of.end() || c->second < 0 || c->second >= k) continue;
-      boxes.push_back(a.box);
-      confidences.push_back(a.confidences);
-      lg.labels.push_back(c->second);
-    }
-    if (boxes.empty()) return;
-    build_scene_graph(table.value_or(features::Table{}), boxes, confidences, feature_options, lg.graph);
-    lg.group = group;
-    out.push_back(std::move(lg));
-  });
+        for (std::size_t d = 0; d < frame.detections.size(); ++d) {
+          const Detection& det = frame.detections[d];
+          if (!det.truth) {
+            throw RecordingError(reader.file(), reader.line_number(),
+                                 "detection " + std::to_string(d) + " has no \"truth\": training needs ground truth");
+          }
+          if (d >= r.anchor_of_detection.size() || r.anchor_of_detection[d] < 0) continue;
+          const std::string object = det.truth->object.value_or("");
+          ++detections_of[r.anchor_of_detection[d]][object];
+          if (!object.empty() && det.truth->category) {
+            const auto it = std::find(cats.begin(), cats.end(), *det.truth->category);
+            if (it == cats.end()) {
+              throw RecordingError(reader.file(), reader.line_number(),
+                                   "truth category \"" + *det.truth->category + "\" is not a header category");
+            }
+            category_of[object] = static_cast<int>(it - cats.begin());
+          }
+        }
+        if (index % options.frame_stride != 0) return;
+        const WorldModel& world = sys.world();
+        std::vector<Eigen::Vector3d> positions;
+        std::vector<bool> tracked;
+        for (const Anchor& a : world.anchors()) {
+          positions.push_back(a.position);
+          tracked.push_back(a.tracked());
+        }
+        const SceneGraph sg = build_scene_graph(positions, tracked, sg_options);
+        pgm::LabelledCrfGraph lg;
+        boxes.clear();
+        confidences.clear();
+        for (int node : sg.anchor_of_node) {
+          const Anchor& a = world[node];
+          const auto it = detections_of.find(a.id);
+          if (it == detections_of.end() || it->second.empty()) continue;
+          const auto best = std::max_element(it->second.begin(), it->second.end(),
+                                             [](const auto& x, const auto& y) { return x.second < y.second; });
+          if (best->first.empty()) continue;  // an artifact's anchor
+          const auto c = category_of.find(best->first);
+          if (c == category_of.end() || c->second < 0 || c->second >= k) continue;
+          boxes.push_back(a.box);
+          confidences.push_back(a.confidences);
+          lg.labels.push_back(c->second);
+        }
+        if (boxes.empty()) return;
+        build_scene_graph(table.value_or(features::Table{}), boxes, confidences, feature_options, lg.graph);
+        lg.group = group;
+        out.push_back(std::move(lg));
+      });
   RunObserver* observers[] = {&collect};
   RunDriverOptions driver;
   driver.load_clouds = so.detect_removed;
@@ -319,7 +321,8 @@ pgm::SelectionOptions default_crf_selection() {
 
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options) {
   if (data.categories.empty()) throw std::invalid_argument("training: no categories (no recording read)");
-  if (data.graphs.empty()) throw std::invalid_argument("training: the recordings gave no scene graph with a true object");
+  if (data.graphs.empty())
+    throw std::invalid_argument("training: the recordings gave no scene graph with a true object");
   AnchoringModel m;
   m.categories = data.categories;
   m.context_range = options.data.context_range;

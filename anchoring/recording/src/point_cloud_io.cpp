@@ -21,9 +21,8 @@ namespace {
 
 void check_size(const std::filesystem::path& path, int width, int height, const CameraIntrinsics& camera) {
   if (width != camera.width || height != camera.height) {
-    throw PointCloudError("cloud '" + path.string() + "' is " + std::to_string(width) + "x" +
-                          std::to_string(height) + " but the camera is " + std::to_string(camera.width) +
-                          "x" + std::to_string(camera.height));
+    throw PointCloudError("cloud '" + path.string() + "' is " + std::to_string(width) + "x" + std::to_string(height) +
+                          " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
   }
 }
 

@@ -13,12 +13,9 @@ namespace {
 
 PcdSize read_pcd_size(const std::filesystem::path& path) { no_pcl(path); }
 
-features::OrganizedCloud read_point_cloud(const std::filesystem::path& path, const CameraIntrinsics&) {
-  no_pcl(path);
-}
+features::OrganizedCloud read_point_cloud(const std::filesystem::path& path, const CameraIntrinsics&) { no_pcl(path); }
 
-void write_point_cloud(const std::filesystem::path& path, const features::OrganizedCloud&,
-                       const CameraIntrinsics&) {
+void write_point_cloud(const std::filesystem::path& path, const features::OrganizedCloud&, const CameraIntrinsics&) {
   no_pcl(path);
 }
 

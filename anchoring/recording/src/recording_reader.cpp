@@ -19,8 +19,7 @@ double stamp_of(const RecordingItem& item) {
   return std::visit([](const auto& x) { return x.stamp; }, item);
 }
 
-RecordingError::RecordingError(std::filesystem::path file, std::int64_t line,
-                               const std::string& problem)
+RecordingError::RecordingError(std::filesystem::path file, std::int64_t line, const std::string& problem)
     : std::runtime_error(file.string() + ":" + std::to_string(line) + ": " + problem),
       file_(std::move(file)),
       line_(line),
@@ -40,9 +39,7 @@ struct FieldError {
 std::string join(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
-std::string index(const std::string& parent, std::size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
-}
+std::string index(const std::string& parent, std::size_t i) { return parent + "[" + std::to_string(i) + "]"; }
 
 const char* type_name(const json& j) {
   if (j.is_null()) return "null";
@@ -68,8 +65,8 @@ double number(const json& j, const std::string& path) {
 
 std::int64_t integer(const json& j, const std::string& path) {
   if (!j.is_number_integer()) {
-    field_fail(path, std::string("expected an integer, found ") +
-                         (j.is_number() ? "a non-integral number" : type_name(j)));
+    field_fail(path,
+               std::string("expected an integer, found ") + (j.is_number() ? "a non-integral number" : type_name(j)));
   }
   if (j.is_number_unsigned() &&
       j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
@@ -97,8 +94,7 @@ template <int N>
 Eigen::Matrix<double, N, 1> vector_n(const json& j, const std::string& path) {
   array(j, path);
   if (j.size() != N) {
-    field_fail(path, "expected " + std::to_string(N) + " numbers, found " +
-                         std::to_string(j.size()));
+    field_fail(path, "expected " + std::to_string(N) + " numbers, found " + std::to_string(j.size()));
   }
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) v[i] = number(j[static_cast<std::size_t>(i)], index(path, i));
@@ -131,9 +127,8 @@ CameraIntrinsics parse_camera(const json& j) {
   if (width <= 0 || height <= 0) field_fail(p, "width and height must be positive");
   if (width > kMaxImageSide || height > kMaxImageSide || width * height > kMaxImagePixels) {
     field_fail(p, std::to_string(width) + "x" + std::to_string(height) +
-                      " is larger than the largest supported image (sides up to " +
-                      std::to_string(kMaxImageSide) + ", " + std::to_string(kMaxImagePixels) +
-                      " pixels in all)");
+                      " is larger than the largest supported image (sides up to " + std::to_string(kMaxImageSide) +
+                      ", " + std::to_string(kMaxImagePixels) + " pixels in all)");
   }
   k.width = static_cast<int>(width);
   k.height = static_cast<int>(height);
@@ -251,8 +246,7 @@ RecordingReader::RecordingReader(std::filesystem::path directory, RecordingReade
     }
     const auto version = integer(require(j, "", "version"), "version");
     if (version != kRecordingFormatVersion) {
-      field_fail("version", "unsupported version " + std::to_string(version) +
-                                " (this reader reads version " +
+      field_fail("version", "unsupported version " + std::to_string(version) + " (this reader reads version " +
                                 std::to_string(kRecordingFormatVersion) + ")");
     }
     header_.scene = string(require(j, "", "scene"), "scene");
@@ -274,9 +268,7 @@ RecordingReader::RecordingReader(std::filesystem::path directory, RecordingReade
   }
 }
 
-void RecordingReader::fail(const std::string& problem) const {
-  throw RecordingError(file_, line_, problem);
-}
+void RecordingReader::fail(const std::string& problem) const { throw RecordingError(file_, line_, problem); }
 
 std::optional<RecordingItem> RecordingReader::next() {
   std::string text;
@@ -383,8 +375,8 @@ RecordingItem RecordingReader::parse_line(const std::string& text) {
         const std::string cp = join(p, "confidences");
         const json& conf = array(require(dj, p, "confidences"), cp);
         if (conf.size() != k) {
-          field_fail(cp, "expected " + std::to_string(k) + " values (one per category), found " +
-                             std::to_string(conf.size()));
+          field_fail(
+              cp, "expected " + std::to_string(k) + " values (one per category), found " + std::to_string(conf.size()));
         }
         d.confidences.resize(k);
         for (std::size_t c = 0; c < k; ++c) {

@@ -11,9 +11,7 @@ bool is_small_object_category(const std::string& c) { return c == "fork" || c ==
 namespace {
 double ratio(std::int64_t a, std::int64_t b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : 0.0; }
 
-int argmax(const std::vector<double>& v) {
-  return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());
-}
+int argmax(const std::vector<double>& v) { return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin()); }
 }  // namespace
 
 double RecordingSummary::small_track_accuracy() const { return ratio(small_tracks_correct, small_tracks); }
@@ -180,8 +178,7 @@ std::string to_text(const RecordingSummary& s) {
                 100.0 * s.other_track_accuracy(), static_cast<long long>(s.other_tracks),
                 100.0 * s.total_track_accuracy());
   o << buf;
-  std::snprintf(buf, sizeof buf,
-                "local top-1 accuracy per detection: small objects %.2f %%, other objects %.2f %%\n",
+  std::snprintf(buf, sizeof buf, "local top-1 accuracy per detection: small objects %.2f %%, other objects %.2f %%\n",
                 100.0 * ratio(s.small_detections_correct, s.small_detections),
                 100.0 * ratio(s.other_detections_correct, s.other_detections));
   o << buf;

@@ -21,9 +21,9 @@ json to_json(const features::OrientedBox& b) {
 }
 
 json to_json(const CameraIntrinsics& k) {
-  return json{{"width", k.width}, {"height", k.height}, {"fx", k.fx},   {"fy", k.fy},
-              {"cx", k.cx},       {"cy", k.cy},         {"min_depth", k.min_depth},
-              {"max_depth", k.max_depth}};
+  return json{
+      {"width", k.width},         {"height", k.height},      {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+      {"min_depth", k.min_depth}, {"max_depth", k.max_depth}};
 }
 
 std::string frame_cloud_name(std::int64_t index) {
@@ -83,8 +83,7 @@ void RecordingWriter::write(const Frame& frame, const features::OrganizedCloud* 
   const auto& p = frame.camera_pose.position;
   json j{{"type", "frame"},
          {"stamp", frame.stamp},
-         {"camera_pose",
-          {{"position", {p.x(), p.y(), p.z()}}, {"orientation", {q.x(), q.y(), q.z(), q.w()}}}}};
+         {"camera_pose", {{"position", {p.x(), p.y(), p.z()}}, {"orientation", {q.x(), q.y(), q.z(), q.w()}}}}};
   if (frame.table) {
     json poly = json::array();
     for (const auto& v : frame.table->polygon) poly.push_back({v.x(), v.y()});

@@ -166,8 +166,8 @@ struct PlannedFrame {
   double stamp = 0.0;
   CameraPose true_pose;
   LocalisationError error;
-  int stop = -1;        // index of the stop, -1 while driving
-  int segment = 0;      // stop k and the drive after it share segment k
+  int stop = -1;              // index of the stop, -1 while driving
+  int segment = 0;            // stop k and the drive after it share segment k
   bool drive_middle = false;  // the robot looks along its way, away from the table
 };
 
@@ -316,7 +316,8 @@ std::vector<PlannedFrame> plan_path(const SimulatorOptions& opt, const Simulated
       const double theta = st.theta + u * (nx.theta - st.theta);
       const auto [b, tg] = base_at(theta, st.standoff + u * (nx.standoff - st.standoff));
       const Vector3d p(b.x(), b.y(), st.height + u * (nx.height - st.height));
-      const Vector3d to_table = opt.whole_table_view ? Vector3d(view_centre - p) : Vector3d(Vector3d(tg.x(), tg.y(), scene.table.height) - p);
+      const Vector3d to_table =
+          opt.whole_table_view ? Vector3d(view_centre - p) : Vector3d(Vector3d(tg.x(), tg.y(), scene.table.height) - p);
       const Vector3d travel = Vector3d(-std::sin(theta), std::cos(theta), -0.25).normalized();
       const double alpha = u < 0.3 ? u / 0.3 : (u > 0.7 ? (1.0 - u) / 0.3 : 1.0);
       PlannedFrame f;
@@ -385,7 +386,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
   // paper category paper_index[p].
   std::vector<std::size_t> paper_index(out.header.categories.size());
   for (std::size_t p = 0; p < paper_index.size(); ++p) {
-    paper_index[p] = static_cast<std::size_t>(std::find(cats.begin(), cats.end(), out.header.categories[p]) - cats.begin());
+    paper_index[p] =
+        static_cast<std::size_t>(std::find(cats.begin(), cats.end(), out.header.categories[p]) - cats.begin());
   }
   const auto& k = opt.camera;
   RecordingStatistics stats;
@@ -406,7 +408,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
   {
     std::vector<int> order(n_obj);
     for (std::size_t i = 0; i < n_obj; ++i) order[i] = static_cast<int>(i);
-    for (std::size_t i = n_obj; i > 1; --i) std::swap(order[i - 1], order[static_cast<std::size_t>(event_rng.integer(0, static_cast<int>(i) - 1))]);
+    for (std::size_t i = n_obj; i > 1; --i)
+      std::swap(order[i - 1], order[static_cast<std::size_t>(event_rng.integer(0, static_cast<int>(i) - 1))]);
     for (int i = 0; i < std::min<int>(opt.fluents, static_cast<int>(n_obj)); ++i) {
       const auto& o = scene.objects[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
       FluentLine f;
@@ -427,7 +430,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
   {
     int drives = 0;
     for (const auto& f : frames) drives += f.drive_middle;
-    for (int r = 0; r < opt.removals && drives > 0; ++r) removal_segments.push_back(r * drives / std::max(1, opt.removals));
+    for (int r = 0; r < opt.removals && drives > 0; ++r)
+      removal_segments.push_back(r * drives / std::max(1, opt.removals));
   }
 
   struct ObjectState {
@@ -463,7 +467,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
           if (state[j].active && state[j].seen && !state[j].detected_last) candidates.push_back(static_cast<int>(j));
         }
         if (candidates.empty()) break;
-        const int j = candidates[static_cast<std::size_t>(event_rng.integer(0, static_cast<int>(candidates.size()) - 1))];
+        const int j =
+            candidates[static_cast<std::size_t>(event_rng.integer(0, static_cast<int>(candidates.size()) - 1))];
         state[static_cast<std::size_t>(j)].active = false;
         state[static_cast<std::size_t>(j)].track = -1;
         removed.removed.push_back(scene.objects[static_cast<std::size_t>(j)].id);
@@ -478,7 +483,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
     Frame frame;
     frame.stamp = round_to(pf.stamp, 1e-3);
     frame.camera_pose.position = err.apply(pf.true_pose.position);
-    frame.camera_pose.orientation = (Eigen::AngleAxisd(err.yaw, Vector3d::UnitZ()) * pf.true_pose.orientation).normalized();
+    frame.camera_pose.orientation =
+        (Eigen::AngleAxisd(err.yaw, Vector3d::UnitZ()) * pf.true_pose.orientation).normalized();
     for (int a = 0; a < 3; ++a) frame.camera_pose.position[a] = round_to(frame.camera_pose.position[a], 1e-4);
     auto& qc = frame.camera_pose.orientation.coeffs();
     for (int a = 0; a < 4; ++a) qc[a] = round_to(qc[a], 1e-7);
@@ -491,13 +497,17 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       Detection d;
       d.track_id = track;
       const Vector3d c = err.apply(truth_box.center);
-      d.box.center = Vector3d(c.x() + rec_rng.normal(0.0, opt.position_noise), c.y() + rec_rng.normal(0.0, opt.position_noise),
-                              c.z() + rec_rng.normal(0.0, 0.5 * opt.position_noise));
+      d.box.center =
+          Vector3d(c.x() + rec_rng.normal(0.0, opt.position_noise), c.y() + rec_rng.normal(0.0, opt.position_noise),
+                   c.z() + rec_rng.normal(0.0, 0.5 * opt.position_noise));
       for (int a = 0; a < 3; ++a) {
         d.box.center[a] = round_to(d.box.center[a], 1e-4);
-        d.box.size[a] = round_to(std::max(0.005, truth_box.size[a] * look.size_scale[a] * (1.0 + rec_rng.normal(0.0, opt.size_noise))), 1e-4);
+        d.box.size[a] = round_to(
+            std::max(0.005, truth_box.size[a] * look.size_scale[a] * (1.0 + rec_rng.normal(0.0, opt.size_noise))),
+            1e-4);
       }
-      d.box.yaw = round_to(detail::wrap_angle(truth_box.yaw + err.yaw + look.yaw_offset + rec_rng.normal(0.0, 0.05)), 1e-4);
+      d.box.yaw =
+          round_to(detail::wrap_angle(truth_box.yaw + err.yaw + look.yaw_offset + rec_rng.normal(0.0, 0.05)), 1e-4);
       const std::vector<double> scores = confidences(look, rec_rng);
       d.confidences.resize(scores.size());
       for (std::size_t p = 0; p < scores.size(); ++p) d.confidences[p] = scores[paper_index[p]];
@@ -522,8 +532,10 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       const int full = view.full_pixels[j], vis = view.visible_pixels[j];
       const double frac = full > 0 ? static_cast<double>(vis) / full : 0.0;
       const bool tracked = st.track >= 0;
-      const bool keep = tracked && center_in && corners_in >= 3 && frac >= opt.keep_visible_fraction && vis >= opt.min_visible_pixels;
-      const bool start = center_in && corners_in >= 6 && frac >= opt.min_visible_fraction && vis >= opt.min_visible_pixels;
+      const bool keep =
+          tracked && center_in && corners_in >= 3 && frac >= opt.keep_visible_fraction && vis >= opt.min_visible_pixels;
+      const bool start =
+          center_in && corners_in >= 6 && frac >= opt.min_visible_fraction && vis >= opt.min_visible_pixels;
       if (keep) {
         if (rec_rng.bernoulli(opt.miss_probability)) continue;  // a missed frame does not break the track
       } else if (start && !tracked) {
@@ -538,7 +550,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       st.seen = true;
       st.detected_last = true;
       frame.detections.push_back(make_detection(obj.box, st.look, st.track, &obj));
-      out.max_position_error = std::max(out.max_position_error, (frame.detections.back().box.center - obj.box.center).norm());
+      out.max_position_error =
+          std::max(out.max_position_error, (frame.detections.back().box.center - obj.box.center).norm());
     }
     // Artifacts: pieces of the table, clutter on the floor, segmentation
     // fragments; spawned alongside new real tracks at the configured rate.
@@ -549,7 +562,8 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
         if (features::OrganizedCloud::is_valid(view.cloud.points[p])) measured.push_back(p);
       }
       if (measured.empty()) continue;
-      const std::size_t p = measured[static_cast<std::size_t>(rec_rng.integer(0, static_cast<int>(measured.size()) - 1))];
+      const std::size_t p =
+          measured[static_cast<std::size_t>(rec_rng.integer(0, static_cast<int>(measured.size()) - 1))];
       const Vector3d at = pf.true_pose.to_map(view.cloud.points[p].cast<double>());
       Artifact a;
       a.box.size = Vector3d(rec_rng.uniform(0.03, 0.25), rec_rng.uniform(0.02, 0.15), rec_rng.uniform(0.01, 0.2));
@@ -564,8 +578,9 @@ SimulatedRecording simulate_scene(const SimulatorOptions& opt, int index, const 
       if (a.frames_left-- <= 0) continue;
       frame.detections.push_back(make_detection(a.box, a.look, a.track, nullptr));
     }
-    artifacts.erase(std::remove_if(artifacts.begin(), artifacts.end(), [](const Artifact& a) { return a.frames_left <= 0; }),
-                    artifacts.end());
+    artifacts.erase(
+        std::remove_if(artifacts.begin(), artifacts.end(), [](const Artifact& a) { return a.frames_left <= 0; }),
+        artifacts.end());
 
     std::optional<features::OrganizedCloud> cloud;
     if (opt.cloud_every > 0 && fi % static_cast<std::size_t>(opt.cloud_every) == 0) {
@@ -632,8 +647,14 @@ nlohmann::json to_json(const SimulatorOptions& o) {
       {"frame_period", o.frame_period},
       {"whole_table_view", o.whole_table_view},
       {"camera",
-       {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
-        {"min_depth", k.min_depth}, {"max_depth", k.max_depth}}},
+       {{"width", k.width},
+        {"height", k.height},
+        {"fx", k.fx},
+        {"fy", k.fy},
+        {"cx", k.cx},
+        {"cy", k.cy},
+        {"min_depth", k.min_depth},
+        {"max_depth", k.max_depth}}},
       {"cloud_every", o.cloud_every},
       {"depth_noise", o.depth_noise},
       {"dropout", o.dropout},
@@ -668,10 +689,12 @@ std::string foreign_content_of_scene(const std::filesystem::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (name == "recording.jsonl" || pgm::is_temporary_name(name)) continue;
-    if (name != "clouds" || !e.is_directory(ec) || e.is_symlink(ec)) return e.path().string() + " was not written by the simulator";
+    if (name != "clouds" || !e.is_directory(ec) || e.is_symlink(ec))
+      return e.path().string() + " was not written by the simulator";
     for (const auto& c : fs::directory_iterator(e.path())) {
       const std::string cn = c.path().filename().string();
-      const bool pcd = cn.size() > 4 && cn.compare(cn.size() - 4, 4, ".pcd") == 0 && c.is_regular_file(ec) && !c.is_symlink(ec);
+      const bool pcd =
+          cn.size() > 4 && cn.compare(cn.size() - 4, 4, ".pcd") == 0 && c.is_regular_file(ec) && !c.is_symlink(ec);
       if (!pcd && !pgm::is_temporary_name(cn)) return c.path().string() + " was not written by the simulator";
     }
   }
@@ -681,12 +704,9 @@ std::string foreign_content_of_scene(const std::filesystem::path& dir) {
 void write_manifest(const SimulatorOptions& opt, const std::filesystem::path& out) {
   nlohmann::json scenes = nlohmann::json::array();
   for (int i = 0; i < opt.scenes; ++i) scenes.push_back(scene_name(i));
-  const nlohmann::json j{{"format", kManifestFormat},
-                         {"version", kManifestVersion},
-                         {"seed", opt.seed},
-                         {"categories", simulated_categories(opt)},
-                         {"scenes", scenes},
-                         {"options", to_json(opt)}};
+  const nlohmann::json j{{"format", kManifestFormat}, {"version", kManifestVersion},
+                         {"seed", opt.seed},          {"categories", simulated_categories(opt)},
+                         {"scenes", scenes},          {"options", to_json(opt)}};
   pgm::write_output_file(out / kSimulationManifest, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
 }
 
@@ -716,8 +736,9 @@ void prepare_simulation_output(const std::filesystem::path& out, ExistingOutput 
     marked = j.is_object() && j.value("format", std::string()) == kManifestFormat;
   }
   if (!marked) {
-    throw SimulationOutputError("refusing to clear '" + out.string() + "': it does not look like a simulator output (no " +
-                                kSimulationManifest + " written by `anchoring simulate`)");
+    throw SimulationOutputError("refusing to clear '" + out.string() +
+                                "': it does not look like a simulator output (no " + kSimulationManifest +
+                                " written by `anchoring simulate`)");
   }
   // Check everything before removing anything.
   std::vector<fs::path> scenes, temporaries;
@@ -752,9 +773,8 @@ RecordingSummary simulate_dataset(const SimulatorOptions& opt, const std::filesy
   for (int i = 0; i < opt.scenes; ++i) {
     const std::string name = scene_name(i);
     RecordingWriter writer(out / name, make_header(opt, name));
-    const auto rec = simulate_scene(opt, i, [&](const RecordingItem& item, const features::OrganizedCloud* cloud) {
-      writer.write(item, cloud);
-    });
+    const auto rec = simulate_scene(
+        opt, i, [&](const RecordingItem& item, const features::OrganizedCloud* cloud) { writer.write(item, cloud); });
     writer.close();
     total.merge(rec.summary);
     if (progress) progress(i + 1, opt.scenes, rec);

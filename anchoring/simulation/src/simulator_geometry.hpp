@@ -25,8 +25,7 @@ inline bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eig
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
     const auto& a = poly[i];
     const auto& b = poly[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
       inside = !inside;
     }
   }
@@ -42,7 +41,8 @@ inline double distance_to_segment(const Eigen::Vector2d& a, const Eigen::Vector2
 
 inline double distance_to_boundary(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
   double d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < poly.size(); ++i) d = std::min(d, distance_to_segment(poly[i], poly[(i + 1) % poly.size()], p));
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    d = std::min(d, distance_to_segment(poly[i], poly[(i + 1) % poly.size()], p));
   return d;
 }
 

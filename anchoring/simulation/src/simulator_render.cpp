@@ -89,8 +89,8 @@ DepthRender render_depth(const SimulatedScene& scene, const std::vector<bool>& a
         continue;
       }
       if (r.labels[i] >= 0) ++r.visible_pixels[static_cast<std::size_t>(r.labels[i])];
-      r.cloud.points[i] = Eigen::Vector3f(static_cast<float>((u - k.cx) / k.fx * t), static_cast<float>((v - k.cy) / k.fy * t),
-                                          static_cast<float>(t));
+      r.cloud.points[i] = Eigen::Vector3f(static_cast<float>((u - k.cx) / k.fx * t),
+                                          static_cast<float>((v - k.cy) / k.fy * t), static_cast<float>(t));
     }
   }
   return r;

@@ -25,9 +25,7 @@ std::string to_string(TableShape shape) {
   }
 }
 
-std::string to_string(TablePlacement placement) {
-  return placement == TablePlacement::kDistance ? "distance" : "box";
-}
+std::string to_string(TablePlacement placement) { return placement == TablePlacement::kDistance ? "distance" : "box"; }
 
 std::string to_string(CategoryOrder order) { return order == CategoryOrder::kPermuted ? "permuted" : "paper"; }
 
@@ -35,13 +33,15 @@ TableShape parse_table_shape(const std::string& text) {
   if (text == "mixed") return TableShape::kMixed;
   if (text == "rectangular") return TableShape::kRectangular;
   if (text == "round") return TableShape::kRound;
-  throw SimulatorOptionsError("simulator option 'table_shape': expected mixed, rectangular or round, found '" + text + "'");
+  throw SimulatorOptionsError("simulator option 'table_shape': expected mixed, rectangular or round, found '" + text +
+                              "'");
 }
 
 CategoryOrder parse_category_order(const std::string& text) {
   if (text == "paper" || text == "default") return CategoryOrder::kPaper;
   if (text == "permuted") return CategoryOrder::kPermuted;
-  throw SimulatorOptionsError("simulator option 'category_order': expected default (or paper) or permuted, found '" + text + "'");
+  throw SimulatorOptionsError("simulator option 'category_order': expected default (or paper) or permuted, found '" +
+                              text + "'");
 }
 
 std::vector<std::string> simulated_categories(const SimulatorOptions& options) {
@@ -75,16 +75,25 @@ void SimulatorOptions::validate() const {
   if (min_place_settings < 0 || max_place_settings < min_place_settings || max_place_settings > 8) {
     fail("max_place_settings", "expected 0 <= min_place_settings <= max_place_settings <= 8");
   }
-  for (auto [p, name] : {std::pair{p_dish, "p_dish"}, {p_fork, "p_fork"}, {p_knife, "p_knife"},
-                         {p_spoon, "p_spoon"}, {p_mug, "p_mug"}, {p_sugar_pot, "p_sugar_pot"},
-                         {p_milk_pot, "p_milk_pot"}, {p_coffee_jug, "p_coffee_jug"}, {p_table_sign, "p_table_sign"},
-                         {dropout, "dropout"}, {miss_probability, "miss_probability"},
-                         {small_accuracy, "small_accuracy"}, {other_accuracy, "other_accuracy"}}) {
+  for (auto [p, name] : {std::pair{p_dish, "p_dish"},
+                         {p_fork, "p_fork"},
+                         {p_knife, "p_knife"},
+                         {p_spoon, "p_spoon"},
+                         {p_mug, "p_mug"},
+                         {p_sugar_pot, "p_sugar_pot"},
+                         {p_milk_pot, "p_milk_pot"},
+                         {p_coffee_jug, "p_coffee_jug"},
+                         {p_table_sign, "p_table_sign"},
+                         {dropout, "dropout"},
+                         {miss_probability, "miss_probability"},
+                         {small_accuracy, "small_accuracy"},
+                         {other_accuracy, "other_accuracy"}}) {
     probability(p, name);
   }
   if (!(artifact_rate >= 0.0 && artifact_rate < 0.5)) fail("artifact_rate", "must be in [0, 0.5)");
   if (!(size_variation >= 0.0 && size_variation < 0.5)) fail("size_variation", "must be in [0, 0.5)");
-  if (table_shape != TableShape::kMixed && table_shape != TableShape::kRectangular && table_shape != TableShape::kRound) {
+  if (table_shape != TableShape::kMixed && table_shape != TableShape::kRectangular &&
+      table_shape != TableShape::kRound) {
     fail("table_shape", "must be kMixed, kRectangular or kRound");
   }
   if (!(table_min_yaw >= -2.0 * M_PI && table_max_yaw <= 2.0 * M_PI && table_min_yaw <= table_max_yaw)) {
@@ -92,8 +101,8 @@ void SimulatorOptions::validate() const {
   }
   if (table_placement == TablePlacement::kBox) {
     if (!(table_min_center.allFinite() && table_max_center.allFinite() &&
-          (table_min_center.array() <= table_max_center.array()).all() && table_min_center.cwiseAbs().maxCoeff() <= 1e4 &&
-          table_max_center.cwiseAbs().maxCoeff() <= 1e4)) {
+          (table_min_center.array() <= table_max_center.array()).all() &&
+          table_min_center.cwiseAbs().maxCoeff() <= 1e4 && table_max_center.cwiseAbs().maxCoeff() <= 1e4)) {
       fail("table_min_center", "expected finite table_min_center <= table_max_center in each coordinate, within 10 km");
     }
   } else if (table_placement == TablePlacement::kDistance) {
@@ -103,11 +112,13 @@ void SimulatorOptions::validate() const {
   } else {
     fail("table_placement", "must be kBox or kDistance");
   }
-  if (min_stops < 1 || max_stops < min_stops || max_stops > 20) fail("max_stops", "expected 1 <= min_stops <= max_stops <= 20");
+  if (min_stops < 1 || max_stops < min_stops || max_stops > 20)
+    fail("max_stops", "expected 1 <= min_stops <= max_stops <= 20");
   positive(dwell_time, "dwell_time");
   positive(drive_speed, "drive_speed");
   positive(frame_period, "frame_period");
-  if (!(min_standoff > 0.2 && max_standoff >= min_standoff)) fail("min_standoff", "expected 0.2 < min_standoff <= max_standoff");
+  if (!(min_standoff > 0.2 && max_standoff >= min_standoff))
+    fail("min_standoff", "expected 0.2 < min_standoff <= max_standoff");
   if (!(min_camera_height > 0.8 && max_camera_height >= min_camera_height)) {
     fail("min_camera_height", "expected 0.8 < min_camera_height <= max_camera_height (above the table)");
   }
@@ -116,12 +127,14 @@ void SimulatorOptions::validate() const {
     fail("camera", "width and height must be in [8, 4096]");
   }
   if (!(camera.fx > 0 && camera.fy > 0)) fail("camera", "fx and fy must be positive");
-  if (!(camera.min_depth > 0 && camera.max_depth > camera.min_depth)) fail("camera", "expected 0 < min_depth < max_depth");
+  if (!(camera.min_depth > 0 && camera.max_depth > camera.min_depth))
+    fail("camera", "expected 0 < min_depth < max_depth");
   if (cloud_every < 0) fail("cloud_every", "must not be negative");
   non_negative(depth_noise, "depth_noise");
   probability(min_visible_fraction, "min_visible_fraction");
   probability(keep_visible_fraction, "keep_visible_fraction");
-  if (keep_visible_fraction > min_visible_fraction) fail("keep_visible_fraction", "must not exceed min_visible_fraction");
+  if (keep_visible_fraction > min_visible_fraction)
+    fail("keep_visible_fraction", "must not exceed min_visible_fraction");
   if (min_visible_pixels < 1) fail("min_visible_pixels", "must be at least 1");
   non_negative(localization_error, "localization_error");
   non_negative(localization_yaw_error, "localization_yaw_error");
@@ -213,8 +226,7 @@ struct Placer {
     const Eigen::Rotation2Dd r(b.yaw);
     const Vector2d c = b.center.head<2>();
     const double hx = b.size.x() / 2, hy = b.size.y() / 2;
-    return {c + r * Vector2d(-hx, -hy), c + r * Vector2d(hx, -hy), c + r * Vector2d(hx, hy),
-            c + r * Vector2d(-hx, hy)};
+    return {c + r * Vector2d(-hx, -hy), c + r * Vector2d(hx, -hy), c + r * Vector2d(hx, hy), c + r * Vector2d(-hx, hy)};
   }
   // Separating-axis test of two footprints grown by `clearance`.
   static bool overlap(const features::OrientedBox& a, const features::OrientedBox& b, double clearance) {
@@ -274,7 +286,8 @@ SimulatedScene generate_scene(const SimulatorOptions& options, int index) {
   auto add = [&](int category, const features::OrientedBox& b) {
     SimulatedObject o;
     o.category = category;
-    o.id = paper_categories()[static_cast<std::size_t>(category)] + "_" + std::to_string(++per_category[static_cast<std::size_t>(category)]);
+    o.id = paper_categories()[static_cast<std::size_t>(category)] + "_" +
+           std::to_string(++per_category[static_cast<std::size_t>(category)]);
     o.box = b;
     scene.objects.push_back(std::move(o));
   };
@@ -309,16 +322,19 @@ SimulatedScene generate_scene(const SimulatorOptions& options, int index) {
     const double r = 0.5 * typical_size(kDish).x();
     const double along_n = std::atan2(s.normal.y(), s.normal.x());
     auto at = [&](double u, double w) {  // place-setting coordinates: u along the edge, w inwards
-      return Vector2d(s.point + s.tangent * (u + rng.normal(0.0, 0.008)) + s.normal * (0.03 + r + w + rng.normal(0.0, 0.008)));
+      return Vector2d(s.point + s.tangent * (u + rng.normal(0.0, 0.008)) +
+                      s.normal * (0.03 + r + w + rng.normal(0.0, 0.008)));
     };
     std::vector<std::pair<int, features::OrientedBox>> items;
     if (rng.bernoulli(options.p_dish)) items.emplace_back(kDish, make_box(kDish, at(0.0, 0.0), along_n));
     const double jitter = 0.12;
-    if (rng.bernoulli(options.p_fork)) items.emplace_back(kFork, make_box(kFork, at(-(r + 0.045), 0.0), along_n + rng.uniform(-jitter, jitter)));
+    if (rng.bernoulli(options.p_fork))
+      items.emplace_back(kFork, make_box(kFork, at(-(r + 0.045), 0.0), along_n + rng.uniform(-jitter, jitter)));
     const bool knife = rng.bernoulli(options.p_knife);
     if (knife) items.emplace_back(kKnife, make_box(kKnife, at(r + 0.04, 0.0), along_n + rng.uniform(-jitter, jitter)));
     if (rng.bernoulli(options.p_spoon)) {
-      items.emplace_back(kSpoon, make_box(kSpoon, at(knife ? r + 0.085 : r + 0.045, 0.0), along_n + rng.uniform(-jitter, jitter)));
+      items.emplace_back(
+          kSpoon, make_box(kSpoon, at(knife ? r + 0.085 : r + 0.045, 0.0), along_n + rng.uniform(-jitter, jitter)));
     }
     if (rng.bernoulli(options.p_mug)) {
       items.emplace_back(kMug, make_box(kMug, at(r + 0.1, r + 0.06), rng.uniform(-M_PI, M_PI)));
@@ -353,7 +369,8 @@ SimulatedScene generate_scene(const SimulatorOptions& options, int index) {
   for (const auto& [category, p] : shared) {
     if (!rng.bernoulli(p)) continue;
     for (int attempt = 0; attempt < 200; ++attempt) {
-      const Vector2d xy(rng.uniform(bounds.min().x(), bounds.max().x()), rng.uniform(bounds.min().y(), bounds.max().y()));
+      const Vector2d xy(rng.uniform(bounds.min().x(), bounds.max().x()),
+                        rng.uniform(bounds.min().y(), bounds.max().y()));
       const auto b = make_box(category, xy, rng.uniform(-M_PI, M_PI));
       if (detail::point_in_polygon(poly, xy) && detail::distance_to_boundary(poly, xy) > 0.2 && placer.fits(b, 0.03)) {
         add(category, b);

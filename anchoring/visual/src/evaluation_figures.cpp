@@ -12,9 +12,8 @@
 
 namespace anchoring {
 
-void write_confusion_png(const std::vector<std::string>& categories,
-                         const std::vector<std::vector<int>>& confusion, const std::string& title,
-                         const std::filesystem::path& path) {
+void write_confusion_png(const std::vector<std::string>& categories, const std::vector<std::vector<int>>& confusion,
+                         const std::string& title, const std::filesystem::path& path) {
   const int k = static_cast<int>(categories.size());
   assert(confusion.size() == categories.size());
   const int cell = 56, left = 110, top = 60;
@@ -85,8 +84,10 @@ void write_similarity_png(const std::vector<std::array<double, 3>>& samples, con
       const bool same = p[2] > 0.5;
       if (same != (pass == 1)) continue;
       cairo_arc(cr, X(p[0]), Y(p[1]), 2.5, 0, 2 * std::numbers::pi);
-      if (same) cairo_set_source_rgba(cr, 0.1, 0.6, 0.1, 0.8);
-      else cairo_set_source_rgba(cr, 0.85, 0.2, 0.2, 0.5);
+      if (same)
+        cairo_set_source_rgba(cr, 0.1, 0.6, 0.1, 0.8);
+      else
+        cairo_set_source_rgba(cr, 0.85, 0.2, 0.2, 0.5);
       cairo_fill(cr);
     }
   }

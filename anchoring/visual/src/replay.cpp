@@ -675,19 +675,20 @@ std::string event_detail(const Event& e, const std::vector<std::string>& categor
     case EventKind::kDiscover:
       if (e.returning) add("returning track");
       if (std::isfinite(e.similarity)) add("s = " + fixed(e.similarity, 2));
-      if (e.proposed_anchor >= 0 && e.kind == EventKind::kDiscover) add("proposed #" + std::to_string(e.proposed_anchor));
+      if (e.proposed_anchor >= 0 && e.kind == EventKind::kDiscover)
+        add("proposed #" + std::to_string(e.proposed_anchor));
       add(std::to_string(e.candidates) + (e.candidates == 1 ? " candidate" : " candidates"));
       break;
     case EventKind::kDestroy:
-      if (e.unseen_views > 0) add(std::to_string(e.unseen_views) + " unseen views");
-      else if (e.points_inside >= 0) add(std::to_string(e.points_inside) + " points inside < " + std::to_string(e.removal_threshold));
+      if (e.unseen_views > 0)
+        add(std::to_string(e.unseen_views) + " unseen views");
+      else if (e.points_inside >= 0)
+        add(std::to_string(e.points_inside) + " points inside < " + std::to_string(e.removal_threshold));
       break;
     case EventKind::kLose:
       if (e.unseen_views > 0) add(std::to_string(e.unseen_views) + " unseen views");
       break;
-    case EventKind::kMerge:
-      add("into #" + std::to_string(e.merged_into));
-      break;
+    case EventKind::kMerge: add("into #" + std::to_string(e.merged_into)); break;
     case EventKind::kRelabel:
       add((e.old_category >= 0 ? category_name(e.old_category, categories) : std::string("none")) + " -> " +
           category_name(e.new_category, categories) +
@@ -696,8 +697,7 @@ std::string event_detail(const Event& e, const std::vector<std::string>& categor
     case EventKind::kFind:
       if (e.new_category >= 0) add(category_name(e.new_category, categories));
       break;
-    default:
-      break;
+    default: break;
   }
   return d;
 }
@@ -837,9 +837,9 @@ std::vector<PlacedLabel> place_labels(const std::vector<ReplayAnchor>& anchors, 
       for (std::size_t ring = 0; ring < std::size(kRings) && !found; ++ring) {
         const double d = kRings[ring];
         const double x0 = b.x, y0 = b.y, x1 = b.x + b.w, y1 = b.y + b.h;
-        const double places[8][2] = {{x1 + d, y0 - d - h}, {x1 + d, cy - h / 2}, {cx - w / 2, y0 - d - h},
+        const double places[8][2] = {{x1 + d, y0 - d - h},     {x1 + d, cy - h / 2},     {cx - w / 2, y0 - d - h},
                                      {x0 - d - w, y0 - d - h}, {x0 - d - w, cy - h / 2}, {x0 - d - w, y1 + d},
-                                     {cx - w / 2, y1 + d}, {x1 + d, y1 + d}};
+                                     {cx - w / 2, y1 + d},     {x1 + d, y1 + d}};
         for (const auto& p : places) {
           const Rect r{std::round(p[0]), std::round(p[1]), w, h};
           if (r.x < 0 || r.y < 0 || r.x + r.w > width || r.y + r.h > height) continue;
@@ -1103,8 +1103,10 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
     cairo_new_path(cr);
     bool first = true;
     for (const Eigen::Vector2d& p : points) {
-      if (first) cairo_move_to(cr, X(p), Y(p));
-      else cairo_line_to(cr, X(p), Y(p));
+      if (first)
+        cairo_move_to(cr, X(p), Y(p));
+      else
+        cairo_line_to(cr, X(p), Y(p));
       first = false;
     }
     cairo_close_path(cr);
@@ -1227,7 +1229,8 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
                   counts[2]);
     text += caption;
   }
-  if (labels.size() < f.anchors.size()) text += "; " + std::to_string(f.anchors.size() - labels.size()) + " labels without room";
+  if (labels.size() < f.anchors.size())
+    text += "; " + std::to_string(f.anchors.size() - labels.size()) + " labels without room";
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_move_to(cr, 8, 18);
   cairo_show_text(cr, text.c_str());

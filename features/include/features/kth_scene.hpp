@@ -51,11 +51,11 @@ struct KthObject {
 };
 
 struct KthScene {
-  std::string source;       // file name (or the name given to parse_kth_scene)
-  std::string desk;         // kth_desk_of(source)
-  double length = 0.0;      // table extent along x, metres
-  double width = 0.0;       // table extent along y, metres
-  Table table;              // the length x width rectangle at height 0
+  std::string source;   // file name (or the name given to parse_kth_scene)
+  std::string desk;     // kth_desk_of(source)
+  double length = 0.0;  // table extent along x, metres
+  double width = 0.0;   // table extent along y, metres
+  Table table;          // the length x width rectangle at height 0
   std::vector<KthObject> objects;
   /// <allObjects><numberOfObjects> as written, -1 when absent. Informational:
   /// the <object> entries are authoritative (606-alejandro-27-06-13-morning
@@ -73,8 +73,7 @@ std::string kth_category(std::string_view name);
 std::string kth_desk_of(std::string_view file_name);
 
 /// The box of an object from the file's corner pose and dimensions.
-OrientedBox kth_box_from_corner(double x, double y, double z, double yaw, double length,
-                                double width, double height);
+OrientedBox kth_box_from_corner(double x, double y, double z, double yaw, double length, double width, double height);
 
 /// Parses one scenario; `source` names the input in error messages and sets
 /// KthScene::source / desk. Throws KthFormatError, also for a position or

@@ -20,16 +20,13 @@ struct OrganizedCloud {
   OrganizedCloud(int w, int h)
       : width(w),
         height(h),
-        points(static_cast<std::size_t>(w) * static_cast<std::size_t>(h),
-               Eigen::Vector3f::Constant(std::nanf(""))) {}
+        points(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), Eigen::Vector3f::Constant(std::nanf(""))) {}
 
   const Eigen::Vector3f& at(int u, int v) const {
-    return points[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) +
-                  static_cast<std::size_t>(u)];
+    return points[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)];
   }
   Eigen::Vector3f& at(int u, int v) {
-    return points[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) +
-                  static_cast<std::size_t>(u)];
+    return points[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)];
   }
   static bool is_valid(const Eigen::Vector3f& p) { return std::isfinite(p.z()); }
 };

@@ -57,26 +57,22 @@ enum PairwiseFeature : int {
 };
 
 inline constexpr std::array<std::string_view, kPairwiseFeatureCount> kPairwiseFeatureNames{
-    "bias", "volume_ratio", "hdist_centroids", "table_border_diff", "table_center_diff",
-    "table_angle_diff"};
+    "bias", "volume_ratio", "hdist_centroids", "table_border_diff", "table_center_diff", "table_angle_diff"};
 
 /// The names of the pairwise features, in vector order.
 std::span<const std::string_view> pairwise_feature_names();
 
 /// Signed angle at `center` from the direction to p1 to the direction to p2,
 /// (-pi, pi], counter-clockwise positive; 0 when either direction is undefined.
-double signed_angle_about(const Eigen::Vector2d& center, const Eigen::Vector2d& p1,
-                          const Eigen::Vector2d& p2);
+double signed_angle_about(const Eigen::Vector2d& center, const Eigen::Vector2d& p1, const Eigen::Vector2d& p2);
 
 /// Table 3 features from the endpoints' boxes and their already computed unary
 /// features (u1 = unary_features(b1, table), likewise u2): the fast path for
 /// scene graphs, where each node's unary features are computed once.
-PairwiseFeatureVector pairwise_features(const OrientedBox& b1, const UnaryFeatureVector& u1,
-                                        const OrientedBox& b2, const UnaryFeatureVector& u2,
-                                        const Table& table);
+PairwiseFeatureVector pairwise_features(const OrientedBox& b1, const UnaryFeatureVector& u1, const OrientedBox& b2,
+                                        const UnaryFeatureVector& u2, const Table& table);
 
 /// Table 3 features of the edge x1 -> x2 on `table`.
-PairwiseFeatureVector pairwise_features(const OrientedBox& b1, const OrientedBox& b2,
-                                        const Table& table);
+PairwiseFeatureVector pairwise_features(const OrientedBox& b1, const OrientedBox& b2, const Table& table);
 
 }  // namespace features

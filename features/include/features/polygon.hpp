@@ -25,8 +25,8 @@ enum class PolygonLocation { kInside, kOnBorder, kOutside };
 
 /// The point of a polygon's border nearest to a query point.
 struct BorderProximity {
-  double distance = 0.0;         // unsigned distance to the border, metres (>= 0)
-  double signed_distance = 0.0;  // +distance inside, -distance outside, 0 on the border
+  double distance = 0.0;                                    // unsigned distance to the border, metres (>= 0)
+  double signed_distance = 0.0;                             // +distance inside, -distance outside, 0 on the border
   Eigen::Vector2d nearest_point = Eigen::Vector2d::Zero();  // on the border, map frame
   /// Unit direction of the nearest edge, from vertex edge_index to vertex
   /// edge_index + 1 (so it follows the polygon's own winding). When the nearest

@@ -64,11 +64,10 @@ struct SimilarityObject {
 /// length of both confidence vectors) with the features of the pair (x1, x2).
 /// Throws std::invalid_argument when the confidence vectors differ in length
 /// or `out` has the wrong size. No allocation.
-void similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1,
-                         const SimilarityObject& x2, std::span<double> out);
+void similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1, const SimilarityObject& x2,
+                         std::span<double> out);
 
 /// Convenience: the features in a new vector.
-Eigen::VectorXd similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1,
-                                    const SimilarityObject& x2);
+Eigen::VectorXd similarity_features(SimilarityFeatureSet set, const SimilarityObject& x1, const SimilarityObject& x2);
 
 }  // namespace features

@@ -10,9 +10,9 @@
 namespace features {
 
 struct Table {
-  std::vector<Eigen::Vector2d> polygon;            // vertices, map frame, metres
+  std::vector<Eigen::Vector2d> polygon;              // vertices, map frame, metres
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  // see compute_center()
-  double height = 0.0;                              // z of the table surface, metres
+  double height = 0.0;                               // z of the table surface, metres
 
   /// A table from its polygon and height; the centre is the polygon's area
   /// centroid (the vertex mean for a degenerate polygon of zero area).

@@ -63,10 +63,10 @@ struct TableExtractionOptions {
 };
 
 struct TableExtractionResult {
-  bool found = false;             // false: no horizontal plane with min_inliers inliers
-  Table table;                    // valid when found
-  std::size_t valid_points = 0;   // points that took part (after stride and height range)
-  std::size_t inlier_count = 0;   // RANSAC inliers of the plane
+  bool found = false;                               // false: no horizontal plane with min_inliers inliers
+  Table table;                                      // valid when found
+  std::size_t valid_points = 0;                     // points that took part (after stride and height range)
+  std::size_t inlier_count = 0;                     // RANSAC inliers of the plane
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // map frame: n . x + d = 0, n up, |n| = 1
   bool used_convex_fallback = false;
 };

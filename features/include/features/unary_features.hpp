@@ -57,8 +57,7 @@ enum UnaryFeature : int {
 };
 
 inline constexpr std::array<std::string_view, kUnaryFeatureCount> kUnaryFeatureNames{
-    "volume", "area_h", "area_v", "elong_h", "elong_v", "table_border_distance",
-    "table_center_distance"};
+    "volume", "area_h", "area_v", "elong_h", "elong_v", "table_border_distance", "table_center_distance"};
 
 /// The names of the unary features, in vector order.
 std::span<const std::string_view> unary_feature_names();

@@ -50,8 +50,7 @@ enum class UnlabelledNodes {
 
 /// Throws ModelError unless `g` is a valid graph of `model` (see validate) with
 /// one label per node, in range or (with UnlabelledNodes::kAccept) kUnlabelled.
-void validate(const CrfModel& model, const LabelledCrfGraph& g,
-              UnlabelledNodes unlabelled = UnlabelledNodes::kReject);
+void validate(const CrfModel& model, const LabelledCrfGraph& g, UnlabelledNodes unlabelled = UnlabelledNodes::kReject);
 
 /// Number of nodes labelled kUnlabelled in `graphs`.
 std::size_t count_unlabelled(std::span<const LabelledCrfGraph> graphs);
@@ -82,7 +81,7 @@ std::vector<LabelledCrfGraph> drop_edges(std::span<const LabelledCrfGraph> graph
 /// type the model has differs in endpoints or feature names. Edges whose type
 /// the model does not have are dropped; `dropped_edges` (if given) counts them.
 std::vector<LabelledCrfGraph> to_model_types(const CrfDataset& dataset, const CrfModel& model,
-                                          std::size_t* dropped_edges = nullptr);
+                                             std::size_t* dropped_edges = nullptr);
 
 /// Learns the standardisation of every node and edge type of `model` from the
 /// training graphs (mean and population standard deviation per feature; a

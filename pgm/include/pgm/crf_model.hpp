@@ -25,9 +25,9 @@ namespace pgm {
 /// How a local recogniser's confidence vector c_i enters the unary score of
 /// class l at node i (f = the standardised features, plus the bias if any).
 enum class UnaryMode {
-  kLinear,            // w_l . f(x_i)                 (Eq. 2; confidences ignored)
-  kConfidenceScaled,  // c_i(l) * (w_l . f(x_i))      (Eq. 7)
-  kConfidencePrior,   // w_l . f(x_i) + log c_i(l)    (confidence as a fixed prior)
+  kLinear,              // w_l . f(x_i)                 (Eq. 2; confidences ignored)
+  kConfidenceScaled,    // c_i(l) * (w_l . f(x_i))      (Eq. 7)
+  kConfidencePrior,     // w_l . f(x_i) + log c_i(l)    (confidence as a fixed prior)
   kConfidenceFeatures,  // w_l . [f(x_i), log c_i]     (the K log-confidences join the features:
                         //  a K x K block of learnt weights says how far each class's score
                         //  follows each output of the recogniser)
@@ -85,8 +85,8 @@ struct NodeType {
 /// tie per feature.
 struct EdgeType {
   std::string name;
-  int first = 0;   // node type index of the first endpoint
-  int second = 0;  // node type index of the second endpoint
+  int first = 0;                      // node type index of the first endpoint
+  int second = 0;                     // node type index of the second endpoint
   std::vector<std::string> features;  // names of the feature columns a CrfEdge carries
   /// Adds a constant feature 1 after the given features (named "bias"); it
   /// models the co-occurrence of class pairs (paper, Table 3). Not standardised.
@@ -109,9 +109,7 @@ struct Standardization {
   std::vector<double> scale;  // > 0
 
   bool empty() const { return mean.empty(); }
-  double apply(std::size_t feature, double x) const {
-    return mean.empty() ? x : (x - mean[feature]) / scale[feature];
-  }
+  double apply(std::size_t feature, double x) const { return mean.empty() ? x : (x - mean[feature]) / scale[feature]; }
   bool operator==(const Standardization&) const = default;
 };
 
@@ -161,9 +159,7 @@ class CrfModel {
   /// in a. Symmetric: one weight per a <= b, in the order (0,0), (0,1), ...,
   /// (0,K-1), (1,1), ... Diagonal: K weights. Potts: one weight shared by
   /// every (a, a). Transpose: the source's entry (b, a).
-  std::span<const int> edge_parameter_index(int e) const {
-    return edge_index_[static_cast<std::size_t>(e)];
-  }
+  std::span<const int> edge_parameter_index(int e) const { return edge_index_[static_cast<std::size_t>(e)]; }
 
   /// Expands the tied weights `w` (a full parameter vector) of edge type e to
   /// the dense table dense[(a + K1 * b) * F + f] (K1 * K2 * F entries).
@@ -194,8 +190,8 @@ class CrfModel {
   /// Unary log-potentials of a node of type t (K entries), from its effective
   /// features and its confidence vector (empty: no confidence, treated as all
   /// ones; otherwise K entries).
-  void unary_scores(int t, std::span<const double> effective_features,
-                    std::span<const double> confidence, std::span<double> out) const;
+  void unary_scores(int t, std::span<const double> effective_features, std::span<const double> confidence,
+                    std::span<double> out) const;
 
   bool operator==(const CrfModel& other) const;
 

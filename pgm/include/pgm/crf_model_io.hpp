@@ -24,7 +24,7 @@ struct CrfModelFile {
 std::string format_crf_model(const CrfModel& model, const std::optional<TrainingSummary>& training = std::nullopt);
 /// Writes through a temporary file renamed into place; throws FormatError.
 void write_crf_model(const std::filesystem::path& path, const CrfModel& model,
-                 const std::optional<TrainingSummary>& training = std::nullopt);
+                     const std::optional<TrainingSummary>& training = std::nullopt);
 
 /// Parses model text; throws FormatError naming `source` and the JSON field
 /// (e.g. "edge_types[0].weights[2].matrix") with what was expected.

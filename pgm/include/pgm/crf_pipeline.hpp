@@ -116,8 +116,8 @@ TrainerOptions crf_trainer_options(const CrfTrainOptions& options, TrainingCallb
 /// options)): with the given strengths, or with strengths (and tie variant)
 /// chosen by inner cross-validation inside `graphs`. `progress` is called
 /// during the final fit (and during a fit with given strengths).
-SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& options,
-                      std::span<const LabelledCrfGraph> graphs, TrainingCallback progress = {});
+SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& options, std::span<const LabelledCrfGraph> graphs,
+                      TrainingCallback progress = {});
 
 /// A dataset's graphs in the types of the model the options build, and that
 /// model.
@@ -215,7 +215,7 @@ struct CrfFoldOutcome {
   Fold fold;
   TrainingSummary training;
   std::string variant;
-  double train_seconds = 0.0;  // wall time of fit_crf
+  double train_seconds = 0.0;        // wall time of fit_crf
   std::vector<MethodScores> scores;  // one per solver, finished
 };
 

@@ -22,11 +22,11 @@ namespace pgm {
 
 /// Gradient-based NLopt algorithms (all local, "LD").
 enum class Optimizer {
-  kLbfgs,     // NLOPT_LD_LBFGS: limited-memory BFGS (default)
-  kTnewton,   // NLOPT_LD_TNEWTON_PRECOND_RESTART: preconditioned truncated Newton
-  kVarmetric, // NLOPT_LD_VAR2: shifted limited-memory variable metric
-  kMma,       // NLOPT_LD_MMA: method of moving asymptotes
-  kCcsaq,     // NLOPT_LD_CCSAQ: conservative convex separable quadratic approximations
+  kLbfgs,      // NLOPT_LD_LBFGS: limited-memory BFGS (default)
+  kTnewton,    // NLOPT_LD_TNEWTON_PRECOND_RESTART: preconditioned truncated Newton
+  kVarmetric,  // NLOPT_LD_VAR2: shifted limited-memory variable metric
+  kMma,        // NLOPT_LD_MMA: method of moving asymptotes
+  kCcsaq,      // NLOPT_LD_CCSAQ: conservative convex separable quadratic approximations
 };
 
 /// "lbfgs", "tnewton", "varmetric", "mma", "ccsaq".
@@ -36,9 +36,9 @@ Optimizer parse_optimizer(std::string_view name);
 
 /// Reported after every objective evaluation the optimiser asks for.
 struct TrainingProgress {
-  int evaluation = 0;        // 1-based count of objective + gradient evaluations
-  int iteration = 0;         // evaluations that improved on the best objective so far
-  double objective = 0.0;    // J(w) at this evaluation
+  int evaluation = 0;      // 1-based count of objective + gradient evaluations
+  int iteration = 0;       // evaluations that improved on the best objective so far
+  double objective = 0.0;  // J(w) at this evaluation
   double best_objective = 0.0;
   double gradient_norm = 0.0;  // Euclidean norm of dJ/dw at this evaluation
   double seconds = 0.0;        // since the start of training

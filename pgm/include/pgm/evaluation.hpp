@@ -24,12 +24,12 @@ struct ClassificationReport {
   Eigen::MatrixXi confusion;
   int total = 0;
   int correct = 0;
-  double accuracy = 0.0;           // correct / total (0 when total == 0)
-  std::vector<int> support;        // nodes per true class
-  std::vector<double> precision;   // per class; 0 when the class was never predicted
-  std::vector<double> recall;      // per class; 0 when the class never occurs
-  std::vector<double> f1;          // harmonic mean of the two; 0 when both are 0
-  double macro_f1 = 0.0;           // mean F1 over classes that occur or are predicted
+  double accuracy = 0.0;          // correct / total (0 when total == 0)
+  std::vector<int> support;       // nodes per true class
+  std::vector<double> precision;  // per class; 0 when the class was never predicted
+  std::vector<double> recall;     // per class; 0 when the class never occurs
+  std::vector<double> f1;         // harmonic mean of the two; 0 when both are 0
+  double macro_f1 = 0.0;          // mean F1 over classes that occur or are predicted
 
   explicit ClassificationReport(std::vector<std::string> class_names = {});
   /// Counts one node.
@@ -64,14 +64,14 @@ struct MethodScores {
   /// Node type names of the model, in model order; reports[t] scores type t.
   std::vector<std::string> node_types;
   std::vector<ClassificationReport> reports;
-  int graphs = 0;             // graphs solved
-  double energy_sum = 0.0;    // sum over graphs of the energy (minus the log-score) of the predicted assignment
-  double seconds = 0.0;       // wall time of MapSolver::solve summed over graphs (instantiation excluded)
+  int graphs = 0;           // graphs solved
+  double energy_sum = 0.0;  // sum over graphs of the energy (minus the log-score) of the predicted assignment
+  double seconds = 0.0;     // wall time of MapSolver::solve summed over graphs (instantiation excluded)
 
   // Set by finish():
-  int total = 0;              // labelled nodes scored, over all node types
+  int total = 0;  // labelled nodes scored, over all node types
   int correct = 0;
-  double accuracy = 0.0;      // correct / total (0 when total == 0)
+  double accuracy = 0.0;  // correct / total (0 when total == 0)
   /// Mean F1 over the (node type, class) pairs that occur or are predicted;
   /// with one node type, that type's macro F1.
   double macro_f1 = 0.0;

@@ -45,8 +45,7 @@ struct FactorSlot {
 /// A table factor over an ordered scope of distinct variables.
 class Factor {
  public:
-  Factor(std::vector<VarIndex> scope, std::vector<int> cardinalities,
-         Eigen::ArrayXd log_table);
+  Factor(std::vector<VarIndex> scope, std::vector<int> cardinalities, Eigen::ArrayXd log_table);
 
   const std::vector<VarIndex>& scope() const { return scope_; }
   const std::vector<int>& cardinalities() const { return cardinalities_; }
@@ -98,9 +97,7 @@ class FactorGraph {
   const Factor& factor(FactorIndex f) const { return factors_[static_cast<std::size_t>(f)]; }
   const std::vector<Factor>& factors() const { return factors_; }
   /// The factors whose scope contains `v`, in insertion order.
-  std::span<const FactorSlot> factors_of(VarIndex v) const {
-    return adjacency_[static_cast<std::size_t>(v)];
-  }
+  std::span<const FactorSlot> factors_of(VarIndex v) const { return adjacency_[static_cast<std::size_t>(v)]; }
 
   /// Largest factor arity (0 for a graph without factors).
   int max_arity() const { return max_arity_; }

@@ -46,7 +46,6 @@ LabelledGraph read_fg(const std::filesystem::path& path);
 /// are invalid.
 void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, std::ostream& out,
               const std::string& name);
-void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels,
-              const std::filesystem::path& path);
+void write_fg(const FactorGraph& graph, std::span<const std::int64_t> labels, const std::filesystem::path& path);
 
 }  // namespace pgm

@@ -13,10 +13,7 @@ namespace pgm {
 class FormatError : public std::runtime_error {
  public:
   FormatError(std::string file, std::size_t line, const std::string& problem)
-      : std::runtime_error(compose(file, line, problem)),
-        file_(std::move(file)),
-        line_(line),
-        problem_(problem) {}
+      : std::runtime_error(compose(file, line, problem)), file_(std::move(file)), line_(line), problem_(problem) {}
 
   /// The file as the caller named it.
   const std::string& file() const { return file_; }
@@ -26,8 +23,7 @@ class FormatError : public std::runtime_error {
   const std::string& problem() const { return problem_; }
 
  private:
-  static std::string compose(const std::string& file, std::size_t line,
-                             const std::string& problem) {
+  static std::string compose(const std::string& file, std::size_t line, const std::string& problem) {
     return line > 0 ? file + ":" + std::to_string(line) + ": " + problem : file + ": " + problem;
   }
 

@@ -21,9 +21,9 @@ namespace pgm {
 /// messages, a sample). Returning false from the callback stops the run; the
 /// result then says converged = false.
 struct IterationInfo {
-  int iteration = 0;        // 1-based
-  double change = 0.0;      // algorithm-specific: max message change, energy decrease, ...
-  double energy = 0.0;      // current energy where the algorithm has one, else NaN
+  int iteration = 0;    // 1-based
+  double change = 0.0;  // algorithm-specific: max message change, energy decrease, ...
+  double energy = 0.0;  // current energy where the algorithm has one, else NaN
 };
 using IterationCallback = std::function<bool(const IterationInfo&)>;
 
@@ -37,8 +37,8 @@ struct RunStats {
 
 struct MapResult : RunStats {
   Assignment assignment;
-  double energy = 0.0;                 // -log_score(assignment)
-  std::optional<double> lower_bound;   // a proven lower bound on the minimal energy
+  double energy = 0.0;                // -log_score(assignment)
+  std::optional<double> lower_bound;  // a proven lower bound on the minimal energy
   /// Pairwise terms that a cut-based method (graph_cut.hpp) replaced by a
   /// submodular upper bound, summed over all its cuts; 0 for every other
   /// method. When it is not 0 the result claims nothing beyond "no worse than

@@ -14,17 +14,17 @@
 namespace pgm {
 
 enum class Method {
-  kBruteForce,    // exhaustive enumeration (tiny models)
-  kJunctionTree,  // exact: junction tree / variable elimination
-  kIcm,           // iterated conditional modes
-  kGreedyIcm,     // ICM, one best flip per step
-  kLoopyBp,       // loopy belief propagation (sum-product for marginals, max-product for MAP)
-  kTrwS,          // sequential tree-reweighted message passing (MAP + lower bound)
-  kGraphCut,      // one s-t minimum cut: exact on binary submodular models
+  kBruteForce,      // exhaustive enumeration (tiny models)
+  kJunctionTree,    // exact: junction tree / variable elimination
+  kIcm,             // iterated conditional modes
+  kGreedyIcm,       // ICM, one best flip per step
+  kLoopyBp,         // loopy belief propagation (sum-product for marginals, max-product for MAP)
+  kTrwS,            // sequential tree-reweighted message passing (MAP + lower bound)
+  kGraphCut,        // one s-t minimum cut: exact on binary submodular models
   kAlphaExpansion,  // alpha-expansion moves by graph cuts
   kAlphaBetaSwap,   // alpha-beta swap moves by graph cuts
-  kGibbs,         // Gibbs sampling (marginals from samples, best sample as MAP)
-  kMeanField,     // naive mean field (marginals, lower bound on log Z)
+  kGibbs,           // Gibbs sampling (marginals from samples, best sample as MAP)
+  kMeanField,       // naive mean field (marginals, lower bound on log Z)
 };
 
 /// Parameters given by name on the command line ("damping" -> "0.5"). Each

@@ -25,7 +25,6 @@ LabelledGraph read_model(const std::filesystem::path& path);
 
 /// Writes a .uai or .fg model (temporary file + rename). `.uai` has no
 /// variable names: labels are dropped and variables are written by index.
-void write_model(const FactorGraph& graph, std::span<const std::int64_t> labels,
-                 const std::filesystem::path& path);
+void write_model(const FactorGraph& graph, std::span<const std::int64_t> labels, const std::filesystem::path& path);
 
 }  // namespace pgm

@@ -77,10 +77,10 @@ std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_
 /// the objective kind, class weights and threads (its L2 strengths are
 /// replaced by the candidates'); `trainer` the optimiser (its callback is
 /// not called). `standardize` as in train().
-SelectionResult select_hyperparameters(std::span<const ModelVariant> variants,
-                                       std::span<const LabelledCrfGraph> graphs, const ObjectiveOptions& objective,
-                                       const TrainerOptions& trainer, const MapSolver& solver,
-                                       const SelectionOptions& options, bool standardize = true);
+SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
+                                       const ObjectiveOptions& objective, const TrainerOptions& trainer,
+                                       const MapSolver& solver, const SelectionOptions& options,
+                                       bool standardize = true);
 
 /// A trained model with how it was chosen.
 struct SelectedModel {
@@ -95,7 +95,7 @@ struct SelectedModel {
 /// summary carries the selection. With one graph, trains the first variant
 /// with `objective`'s own strengths and says so in the selection note.
 SelectedModel train_selected(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
-                             const ObjectiveOptions& objective, const TrainerOptions& trainer,
-                             const MapSolver& solver, const SelectionOptions& options, bool standardize = true);
+                             const ObjectiveOptions& objective, const TrainerOptions& trainer, const MapSolver& solver,
+                             const SelectionOptions& options, bool standardize = true);
 
 }  // namespace pgm

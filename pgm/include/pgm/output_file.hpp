@@ -32,8 +32,7 @@ namespace pgm {
 /// one of the program's inputs. Names the file; line() is 0.
 class OutputError : public FormatError {
  public:
-  OutputError(const std::filesystem::path& path, const std::string& problem)
-      : FormatError(path.string(), 0, problem) {}
+  OutputError(const std::filesystem::path& path, const std::string& problem) : FormatError(path.string(), 0, problem) {}
 };
 
 class OutputFile {

@@ -56,7 +56,7 @@ class PseudoLikelihood final : public TrainingObjective {
   };
   struct EdgeRecord {
     int type;
-    int first;   // global node index
+    int first;  // global node index
     int second;
     int num_features;
     std::int64_t feature_offset;
@@ -71,9 +71,9 @@ class PseudoLikelihood final : public TrainingObjective {
 
   int num_parameters_ = 0;
   int num_node_parameters_ = 0;
-  std::vector<UnaryMode> unary_mode_;     // per node type
-  std::vector<double> confidence_floor_;  // per node type
-  std::vector<int> node_offset_;          // per node type
+  std::vector<UnaryMode> unary_mode_;         // per node type
+  std::vector<double> confidence_floor_;      // per node type
+  std::vector<int> node_offset_;              // per node type
   std::vector<std::vector<int>> edge_index_;  // per edge type, the model's dense -> free map
   std::vector<std::int64_t> dense_offset_;    // per edge type, into a block's gradient buffer
   std::size_t block_buffer_size_ = 0;

@@ -24,7 +24,6 @@ struct TaskResult {
 /// unknown or invalid, and std::invalid_argument for task kPr with a method
 /// that gives no estimate of log Z. Clamp evidence first with
 /// FactorGraph::clamped.
-TaskResult solve_task(const FactorGraph& graph, UaiTask task, Method method,
-                      const MethodParams& params = {});
+TaskResult solve_task(const FactorGraph& graph, UaiTask task, Method method, const MethodParams& params = {});
 
 }  // namespace pgm

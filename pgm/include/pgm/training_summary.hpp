@@ -13,11 +13,11 @@ namespace pgm {
 /// What a training run did; stored in model files.
 struct TrainingSummary {
   std::string objective = "pseudo-likelihood";  // to_string(ObjectiveKind)
-  std::string algorithm;       // to_string(Optimizer)
-  std::string termination;     // e.g. "ftol_rel reached", "max_evaluations reached"
-  bool success = false;        // a stopping criterion was met (NLopt: a success code); not a claim of optimality
-  int iterations = 0;          // evaluations that improved the objective
-  int evaluations = 0;         // objective + gradient evaluations
+  std::string algorithm;                        // to_string(Optimizer)
+  std::string termination;                      // e.g. "ftol_rel reached", "max_evaluations reached"
+  bool success = false;  // a stopping criterion was met (NLopt: a success code); not a claim of optimality
+  int iterations = 0;    // evaluations that improved the objective
+  int evaluations = 0;   // objective + gradient evaluations
   double initial_objective = 0.0;
   double final_objective = 0.0;
   double gradient_norm = 0.0;  // at the returned weights

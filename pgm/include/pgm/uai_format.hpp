@@ -49,8 +49,7 @@ UaiModel read_uai(const std::filesystem::path& path);
 /// potential cannot be written.
 void write_uai(const FactorGraph& graph, std::ostream& out, const std::string& name,
                UaiModelType type = UaiModelType::kMarkov);
-void write_uai(const FactorGraph& graph, const std::filesystem::path& path,
-               UaiModelType type = UaiModelType::kMarkov);
+void write_uai(const FactorGraph& graph, const std::filesystem::path& path, UaiModelType type = UaiModelType::kMarkov);
 
 /// Reads evidence for `graph`. Accepts the 2014 form `N v1 x1 ... vN xN` and
 /// the older form with a leading sample count `1 N v1 x1 ...` (detected from
@@ -88,15 +87,12 @@ struct UaiSolution {
 /// Marginal entries must be in [0, 1] (no normalisation check); PR accepts
 /// "-inf". When `graph` is given, the variable count and cardinalities must
 /// match it.
-UaiSolution parse_uai_solution(std::istream& in, const std::string& name,
-                               const FactorGraph* graph = nullptr);
-UaiSolution read_uai_solution(const std::filesystem::path& path,
-                              const FactorGraph* graph = nullptr);
+UaiSolution parse_uai_solution(std::istream& in, const std::string& name, const FactorGraph* graph = nullptr);
+UaiSolution read_uai_solution(const std::filesystem::path& path, const FactorGraph* graph = nullptr);
 
 /// Writes the 2014 form; `precision` significant digits for MAR and PR values
 /// (0: shortest round-trip form).
 void write_uai_solution(const UaiSolution& solution, std::ostream& out, int precision = 0);
-void write_uai_solution(const UaiSolution& solution, const std::filesystem::path& path,
-                        int precision = 0);
+void write_uai_solution(const UaiSolution& solution, const std::filesystem::path& path, int precision = 0);
 
 }  // namespace pgm

@@ -44,8 +44,7 @@ void BinaryCut::add_unary(int v, double e0, double e1) {
   unary_[static_cast<std::size_t>(v)] += e1 - e0;
 }
 
-double BinaryCut::add_pairwise(int i, int j, double e00, double e01, double e10, double e11,
-                               Keep keep) {
+double BinaryCut::add_pairwise(int i, int j, double e00, double e01, double e10, double e11, Keep keep) {
   assert(i != j);
   double raised = 0.0;
   const double excess = submodularity_excess(e00, e01, e10, e11);

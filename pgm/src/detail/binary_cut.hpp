@@ -55,8 +55,7 @@ class BinaryCut {
   /// i != j). Returns by how much an off-diagonal entry was raised (0 when
   /// the term is submodular up to kSubmodularTolerance; such a term's
   /// excess of a few roundings is dropped).
-  double add_pairwise(int i, int j, double e00, double e01, double e10, double e11,
-                      Keep keep = Keep::kNone);
+  double add_pairwise(int i, int j, double e00, double e01, double e10, double e11, Keep keep = Keep::kNone);
   void add_constant(double c) { constant_ += c; }
 
   /// Labels (0/1) of a minimiser of the (truncated) energy; returns its value.

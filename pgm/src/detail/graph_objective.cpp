@@ -69,20 +69,22 @@ GraphObjective::GraphObjective(const CrfModel& model, std::span<const LabelledCr
       nr.label = lg.labels[i];
       nr.num_classes = nt.num_classes();
       nr.num_features = nt.num_effective_features();
-      nr.class_weight = options_.class_weights.empty()
-                            ? 1.0
-                            : options_.class_weights[static_cast<std::size_t>(cn.type)][static_cast<std::size_t>(nr.label)];
+      nr.class_weight =
+          options_.class_weights.empty()
+              ? 1.0
+              : options_.class_weights[static_cast<std::size_t>(cn.type)][static_cast<std::size_t>(nr.label)];
       nr.feature_offset = static_cast<std::int64_t>(features_.size());
       features_.resize(features_.size() + static_cast<std::size_t>(nr.num_features));
-      model.node_features(cn.type, cn.features, cn.confidence,
-                          std::span<double>(features_.data() + nr.feature_offset, static_cast<std::size_t>(nr.num_features)));
+      model.node_features(
+          cn.type, cn.features, cn.confidence,
+          std::span<double>(features_.data() + nr.feature_offset, static_cast<std::size_t>(nr.num_features)));
       nr.confidence_offset = -1;
-      if (!cn.confidence.empty() && (nt.unary_mode == UnaryMode::kConfidenceScaled ||
-                                     nt.unary_mode == UnaryMode::kConfidencePrior)) {
+      if (!cn.confidence.empty() &&
+          (nt.unary_mode == UnaryMode::kConfidenceScaled || nt.unary_mode == UnaryMode::kConfidencePrior)) {
         nr.confidence_offset = static_cast<std::int64_t>(confidence_.size());
         for (double c : cn.confidence)
-          confidence_.push_back(nt.unary_mode == UnaryMode::kConfidenceScaled ? c
-                                                                                : std::log(std::max(c, nt.confidence_floor)));
+          confidence_.push_back(
+              nt.unary_mode == UnaryMode::kConfidenceScaled ? c : std::log(std::max(c, nt.confidence_floor)));
       }
       nr.unary_offset = unary_size;
       unary_size += nr.num_classes;
@@ -98,8 +100,9 @@ GraphObjective::GraphObjective(const CrfModel& model, std::span<const LabelledCr
       er.num_features = model.edge_type(ce.type).num_effective_features();
       er.feature_offset = static_cast<std::int64_t>(features_.size());
       features_.resize(features_.size() + static_cast<std::size_t>(er.num_features));
-      model.edge_features(ce.type, ce.features,
-                          std::span<double>(features_.data() + er.feature_offset, static_cast<std::size_t>(er.num_features)));
+      model.edge_features(
+          ce.type, ce.features,
+          std::span<double>(features_.data() + er.feature_offset, static_cast<std::size_t>(er.num_features)));
       er.pairwise_offset = pairwise_size;
       pairwise_size += static_cast<std::int64_t>(nodes_[static_cast<std::size_t>(base + ce.first)].num_classes) *
                        nodes_[static_cast<std::size_t>(base + ce.second)].num_classes;
@@ -205,7 +208,8 @@ double GraphObjective::score(int g, const GraphScores& scores, std::span<const i
 
 double GraphObjective::truth_score(int g, const GraphScores& scores) const {
   double s = 0.0;
-  for (int i = 0; i < num_nodes(g); ++i) s += scores.unary[static_cast<std::size_t>(node(g, i).unary_offset + node(g, i).label)];
+  for (int i = 0; i < num_nodes(g); ++i)
+    s += scores.unary[static_cast<std::size_t>(node(g, i).unary_offset + node(g, i).label)];
   for (int k = 0; k < num_edges(g); ++k) {
     const EdgeRecord& er = edge(g, k);
     const int a = node(g, er.first).label;
@@ -254,7 +258,8 @@ void GraphObjective::add_features_minus_truth(int g, std::span<const int> labels
   }
 }
 
-void GraphObjective::add_expected_minus_truth(int g, const MarginalResult& marginals, std::span<double> gradient) const {
+void GraphObjective::add_expected_minus_truth(int g, const MarginalResult& marginals,
+                                              std::span<double> gradient) const {
   const int n = num_nodes(g);
   assert(static_cast<int>(marginals.variable_beliefs.size()) == n);
   assert(static_cast<int>(marginals.factor_beliefs.size()) == n + num_edges(g));
@@ -310,9 +315,8 @@ void GraphObjective::add_expected_minus_truth(int g, std::span<const double> nod
   }
 }
 
-void GraphObjective::evaluate_block(int block, std::span<const double> w,
-                                    const std::vector<std::vector<double>>& dense, std::span<double> out,
-                                    bool with_gradient, GraphScores& scores) const {
+void GraphObjective::evaluate_block(int block, std::span<const double> w, const std::vector<std::vector<double>>& dense,
+                                    std::span<double> out, bool with_gradient, GraphScores& scores) const {
   std::fill(out.begin(), out.end(), 0.0);
   const std::span<double> gradient = with_gradient ? out.first(gradient_size_) : std::span<double>{};
   double value = 0.0;
@@ -392,7 +396,8 @@ double GraphObjective::evaluate(std::span<const double> w, std::span<double> gra
     for (std::size_t k = 0; k < gradient_size_; ++k) total[k] += src[k];
   }
   std::fill(gradient.begin(), gradient.end(), 0.0);
-  for (int k = 0; k < num_node_parameters_; ++k) gradient[static_cast<std::size_t>(k)] = total[static_cast<std::size_t>(k)];
+  for (int k = 0; k < num_node_parameters_; ++k)
+    gradient[static_cast<std::size_t>(k)] = total[static_cast<std::size_t>(k)];
   // Folding the dense tables through the tie map (CrfModel::fold_edge_gradient's rule).
   for (std::size_t e = 0; e < edge_index_.size(); ++e) {
     const std::vector<int>& idx = edge_index_[e];

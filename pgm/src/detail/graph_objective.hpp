@@ -62,8 +62,12 @@ class GraphObjective : public TrainingObjective {
   const std::string& name() const { return name_; }
   const ObjectiveOptions& options() const { return options_; }
 
-  int num_nodes(int g) const { return graph_node_[static_cast<std::size_t>(g) + 1] - graph_node_[static_cast<std::size_t>(g)]; }
-  int num_edges(int g) const { return graph_edge_[static_cast<std::size_t>(g) + 1] - graph_edge_[static_cast<std::size_t>(g)]; }
+  int num_nodes(int g) const {
+    return graph_node_[static_cast<std::size_t>(g) + 1] - graph_node_[static_cast<std::size_t>(g)];
+  }
+  int num_edges(int g) const {
+    return graph_edge_[static_cast<std::size_t>(g) + 1] - graph_edge_[static_cast<std::size_t>(g)];
+  }
   /// True label, class count and class weight of node i of graph g.
   int label(int g, int i) const { return node(g, i).label; }
   int num_classes(int g, int i) const { return node(g, i).num_classes; }

@@ -39,7 +39,8 @@ void LabelDomains::reset(const PairwiseModel& model) {
   }
   std::vector<char>& allowed = table_;
   for (const PairwiseModel::Edge& e : model.edges()) {
-    const auto size = static_cast<std::size_t>(model.cardinality(e.i)) * static_cast<std::size_t>(model.cardinality(e.j));
+    const auto size =
+        static_cast<std::size_t>(model.cardinality(e.i)) * static_cast<std::size_t>(model.cardinality(e.j));
     const double* t = model.pairwise().data() + e.offset;
     if (std::none_of(t, t + size, [](double x) { return x == kNegInf; })) continue;
     allowed.resize(size);
@@ -75,7 +76,8 @@ void LabelDomains::finish() {
   const std::size_t n = card_.size();
   adj_offset_.assign(n + 1, 0);
   for (const Constraint& c : constraints_) {
-    for (int q = 0; q < c.arity; ++q) ++adj_offset_[static_cast<std::size_t>(scope_[static_cast<std::size_t>(c.scope + q)]) + 1];
+    for (int q = 0; q < c.arity; ++q)
+      ++adj_offset_[static_cast<std::size_t>(scope_[static_cast<std::size_t>(c.scope + q)]) + 1];
   }
   for (std::size_t v = 0; v < n; ++v) adj_offset_[v + 1] += adj_offset_[v];
   adj_.assign(static_cast<std::size_t>(adj_offset_[n]), 0);
@@ -128,7 +130,8 @@ bool LabelDomains::revise(int ci) {
       bool possible = true;
       for (int q = 0; q < c.arity && possible; ++q) possible = allowed(scope[q], labels_[static_cast<std::size_t>(q)]);
       if (possible) {
-        for (int q = 0; q < c.arity; ++q) supported_[static_cast<std::size_t>(q * kmax + labels_[static_cast<std::size_t>(q)])] = 1;
+        for (int q = 0; q < c.arity; ++q)
+          supported_[static_cast<std::size_t>(q * kmax + labels_[static_cast<std::size_t>(q)])] = 1;
       }
     }
     for (int q = 0; q < c.arity; ++q) {

@@ -49,9 +49,9 @@ class LabelDomains {
 
  private:
   struct Constraint {
-    std::int64_t scope;   // first entry in scope_
+    std::int64_t scope;  // first entry in scope_
     int arity;
-    std::int64_t table;   // first entry in allowed_
+    std::int64_t table;  // first entry in allowed_
     std::int64_t size;
   };
 
@@ -67,19 +67,19 @@ class LabelDomains {
   std::vector<int> card_;
   std::vector<std::int64_t> offset_;  // of each variable's labels in domain_
   std::vector<char> domain_;
-  std::vector<int> size_;             // labels left per variable
+  std::vector<int> size_;  // labels left per variable
   std::vector<Constraint> constraints_;
   std::vector<VarIndex> scope_;
   std::vector<char> allowed_;
   std::vector<std::int64_t> adj_offset_;  // constraints of each variable (CSR)
   std::vector<int> adj_;
-  std::vector<std::int64_t> trail_;   // removed (variable label) slots of domain_
+  std::vector<std::int64_t> trail_;  // removed (variable label) slots of domain_
   std::vector<int> queue_;
   std::vector<char> queued_;
-  std::vector<char> supported_;       // scratch of revise
-  std::vector<int> labels_;           // scratch of revise
-  std::vector<char> table_;           // scratch of reset
-  std::vector<std::int64_t> fill_;    // scratch of finish
+  std::vector<char> supported_;     // scratch of revise
+  std::vector<int> labels_;         // scratch of revise
+  std::vector<char> table_;         // scratch of reset
+  std::vector<std::int64_t> fill_;  // scratch of finish
 };
 
 /// The buffers of breadth_first_order and search_labelling, for a caller that
@@ -154,10 +154,10 @@ SearchedLabelling search_labelling(const std::vector<int>& order, const std::vec
   const std::size_t n = order.size();
   const auto km = static_cast<std::size_t>(std::max(1, kmax));
   Assignment x(card.size(), -1);
-  std::vector<int>& cand = s.cand;                // candidates of depth d at d * km
-  std::vector<int>& count = s.count;              // number of candidates of depth d
-  std::vector<int>& next = s.next;                // next candidate to try at depth d
-  std::vector<std::size_t>& mark = s.mark;        // trail of the domains before depth d's choice
+  std::vector<int>& cand = s.cand;          // candidates of depth d at d * km
+  std::vector<int>& count = s.count;        // number of candidates of depth d
+  std::vector<int>& next = s.next;          // next candidate to try at depth d
+  std::vector<std::size_t>& mark = s.mark;  // trail of the domains before depth d's choice
   std::vector<double>& bp = s.bp;
   std::vector<int>& labels = s.labels;
   cand.resize(n * km);
@@ -200,7 +200,9 @@ SearchedLabelling search_labelling(const std::vector<int>& order, const std::vec
       for (int i = 1; i < c; ++i) {
         const int a = labels[static_cast<std::size_t>(i)];
         int j = i;
-        for (; j > 0 && bp[static_cast<std::size_t>(a)] > bp[static_cast<std::size_t>(labels[static_cast<std::size_t>(j - 1)])]; --j) {
+        for (; j > 0 &&
+               bp[static_cast<std::size_t>(a)] > bp[static_cast<std::size_t>(labels[static_cast<std::size_t>(j - 1)])];
+             --j) {
           labels[static_cast<std::size_t>(j)] = labels[static_cast<std::size_t>(j - 1)];
         }
         labels[static_cast<std::size_t>(j)] = a;

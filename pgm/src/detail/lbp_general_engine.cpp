@@ -39,11 +39,11 @@ double log_mix(double a, double b, double d) {
 
 class GeneralEngine {
  public:
-  GeneralEngine(const FactorGraph& g, bool max_product, double damping)
-      : g_(g), max_(max_product), damping_(damping) {
+  GeneralEngine(const FactorGraph& g, bool max_product, double damping) : g_(g), max_(max_product), damping_(damping) {
     const int n = g.num_variables();
     voff_.resize(static_cast<std::size_t>(n) + 1, 0);
-    for (int v = 0; v < n; ++v) voff_[static_cast<std::size_t>(v) + 1] = voff_[static_cast<std::size_t>(v)] + g.cardinality(v);
+    for (int v = 0; v < n; ++v)
+      voff_[static_cast<std::size_t>(v) + 1] = voff_[static_cast<std::size_t>(v)] + g.cardinality(v);
     lb_.assign(static_cast<std::size_t>(voff_.back()), 0.0);
     sbase_.resize(static_cast<std::size_t>(g.num_factors()) + 1, 0);
     std::size_t max_table = 1;
@@ -60,7 +60,8 @@ class GeneralEngine {
       for (int p = 0; p < fac.arity(); ++p) {
         const int s = sbase_[static_cast<std::size_t>(f)] + p;
         slot_var_[static_cast<std::size_t>(s)] = fac.scope()[static_cast<std::size_t>(p)];
-        moff_[static_cast<std::size_t>(s) + 1] = moff_[static_cast<std::size_t>(s)] + fac.cardinalities()[static_cast<std::size_t>(p)];
+        moff_[static_cast<std::size_t>(s) + 1] =
+            moff_[static_cast<std::size_t>(s)] + fac.cardinalities()[static_cast<std::size_t>(p)];
       }
     }
     msg_.resize(static_cast<std::size_t>(moff_.back()));
@@ -124,7 +125,8 @@ class GeneralEngine {
     for (int step = 0; step < ns; ++step) {
       if (heap_.top_key() < tolerance || heap_.top_key() == 0.0) break;
       const int s = heap_.top();
-      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(s)], size_of(s), msg_.data() + moff_[static_cast<std::size_t>(s)]);
+      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(s)], size_of(s),
+                  msg_.data() + moff_[static_cast<std::size_t>(s)]);
       heap_.set(s, 0.0);
       const VarIndex v = slot_var_[static_cast<std::size_t>(s)];
       recompute_lb(v);
@@ -163,7 +165,8 @@ class GeneralEngine {
       std::fill(labels_.begin(), labels_.end(), 0);
       for (std::size_t idx = 0; idx < sz; ++idx) {
         double val = fac.log_table()[static_cast<Eigen::Index>(idx)];
-        for (int q = 0; q < fac.arity(); ++q) val += cav_[static_cast<std::size_t>(q * kmax_ + labels_[static_cast<std::size_t>(q)])];
+        for (int q = 0; q < fac.arity(); ++q)
+          val += cav_[static_cast<std::size_t>(q * kmax_ + labels_[static_cast<std::size_t>(q)])];
         vals_[idx] = val;
         advance(fac, labels_.data());
       }
@@ -242,7 +245,8 @@ class GeneralEngine {
     double* l = lb_.data() + voff_[static_cast<std::size_t>(v)];
     std::fill_n(l, k, 0.0);
     for (const FactorSlot& fs : g_.factors_of(v)) {
-      const double* m = msg_.data() + moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(fs.factor)] + fs.position)];
+      const double* m =
+          msg_.data() + moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(fs.factor)] + fs.position)];
       for (int a = 0; a < k; ++a) l[a] += m[a];
     }
   }
@@ -263,7 +267,8 @@ class GeneralEngine {
           double sum = 0.0;
           for (const FactorSlot& fs : g_.factors_of(u)) {
             if (fs.factor == f) continue;
-            sum += msg_[static_cast<std::size_t>(moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(fs.factor)] + fs.position)] + a)];
+            sum += msg_[static_cast<std::size_t>(
+                moff_[static_cast<std::size_t>(sbase_[static_cast<std::size_t>(fs.factor)] + fs.position)] + a)];
           }
           c[a] = sum;
         }

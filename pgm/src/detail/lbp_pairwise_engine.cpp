@@ -129,7 +129,6 @@ template <int K>
   return std::max(m0, m1);
 }
 
-
 class PairwiseEngine {
  public:
   static bool fits(const PairwiseModel& m) {
@@ -186,9 +185,11 @@ class PairwiseEngine {
     const int ne = m.num_edges();
     kmax_ = std::max(1, m.max_cardinality());
     uoff_.assign(static_cast<std::size_t>(n) + 1, 0);
-    for (int v = 0; v < n; ++v) uoff_[static_cast<std::size_t>(v) + 1] = uoff_[static_cast<std::size_t>(v)] + m.cardinality(v);
+    for (int v = 0; v < n; ++v)
+      uoff_[static_cast<std::size_t>(v) + 1] = uoff_[static_cast<std::size_t>(v)] + m.cardinality(v);
     phi_.resize(static_cast<std::size_t>(uoff_.back()));
-    for (int v = 0; v < n; ++v) to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
+    for (int v = 0; v < n; ++v)
+      to_linear(m.unary(v).data(), m.unary(v).size(), phi_.data() + uoff_[static_cast<std::size_t>(v)]);
     // Every exp-table once (edge e's at Edge::offset / 2), then every
     // transpose at the same offsets: a sweep reads two streams of whole
     // tables. (With each transpose next to its table, as in the model, a sweep
@@ -218,8 +219,8 @@ class PairwiseEngine {
     msg_.resize(static_cast<std::size_t>(moff_.back()));
     for (int d = 0; d < 2 * ne; ++d) {
       const int k = size_of(d);
-      std::fill(msg_.begin() + moff_[static_cast<std::size_t>(d)], msg_.begin() + moff_[static_cast<std::size_t>(d) + 1],
-                max_ ? 1.0 : 1.0 / k);
+      std::fill(msg_.begin() + moff_[static_cast<std::size_t>(d)],
+                msg_.begin() + moff_[static_cast<std::size_t>(d) + 1], max_ ? 1.0 : 1.0 / k);
     }
     if (parallel) nxt_ = msg_;
     ioff_.assign(static_cast<std::size_t>(n) + 1, 0);
@@ -286,7 +287,8 @@ class PairwiseEngine {
     for (int step = 0; step < nm; ++step) {
       if (heap_.top_key() < tolerance || heap_.top_key() == 0.0) break;
       const int d = heap_.top();
-      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d), msg_.data() + moff_[static_cast<std::size_t>(d)]);
+      std::copy_n(cand_.data() + moff_[static_cast<std::size_t>(d)], size_of(d),
+                  msg_.data() + moff_[static_cast<std::size_t>(d)]);
       heap_.set(d, 0.0);
       refresh(target_of(d), d ^ 1, -1);
       // With damping the message is not yet at its computed value: recompute it.
@@ -307,7 +309,8 @@ class PairwiseEngine {
     for (int v = 0; v < n; ++v) {
       const int k = m_.cardinality(v);
       const double* full = cavities<0>(v, msg_.data(), -1, -1, [&](std::int64_t t, const double* c) {
-        if (edge) std::copy_n(c, k, cav.data() + moff_[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)] ^ 1)]);
+        if (edge)
+          std::copy_n(c, k, cav.data() + moff_[static_cast<std::size_t>(out_[static_cast<std::size_t>(t)] ^ 1)]);
       });
       Eigen::ArrayXd bv = Eigen::Map<const Eigen::ArrayXd>(full, k);
       const double s = bv.sum();
@@ -333,7 +336,8 @@ class PairwiseEngine {
         Eigen::ArrayXd be(ki * kj);
         const double* t = table_.data() + (ed.offset >> 1);
         for (int y = 0; y < kj; ++y) {
-          for (int x = 0; x < ki; ++x) be[x + ki * y] = a[static_cast<std::size_t>(x)] * t[x + ki * y] * bb[static_cast<std::size_t>(y)];
+          for (int x = 0; x < ki; ++x)
+            be[x + ki * y] = a[static_cast<std::size_t>(x)] * t[x + ki * y] * bb[static_cast<std::size_t>(y)];
         }
         const double s = be.sum();
         if (s > 0.0) {
@@ -375,7 +379,8 @@ class PairwiseEngine {
     const int n = m_.num_variables();
     LabelSearch& search = buffers_.search;
     breadth_first_order(
-        n, [&](int v, auto&& f) {
+        n,
+        [&](int v, auto&& f) {
           for (const auto& inc : m_.incident(v)) f(inc.other);
         },
         search.order, search.queued);
@@ -398,8 +403,7 @@ class PairwiseEngine {
       }
     };
     search.domains.reset(m_);
-    return search_labelling(search.order, m_.cardinalities(), kmax_, search.domains, score,
-                            search_budget(n), search)
+    return search_labelling(search.order, m_.cardinalities(), kmax_, search.domains, score, search_budget(n), search)
         .labels;
   }
 
@@ -535,7 +539,7 @@ class PairwiseEngine {
   // send() on the table a (rows x cols); R > 0 fixes rows = cols = R.
   template <bool Max, int R>
   [[gnu::always_inline]] double send_from(const double* __restrict__ a, int rows, int cols,
-                                         const double* __restrict__ c, const double* old, double* dst) {
+                                          const double* __restrict__ c, const double* old, double* dst) {
     if constexpr (R > 0) {
       rows = R;
       cols = R;
@@ -628,7 +632,7 @@ class PairwiseEngine {
   BpBuffers& buffers_;  // where the buffers go back to
   std::vector<std::int64_t> uoff_;
   std::vector<double> phi_;
-  std::vector<double> table_;  // the exp-tables, then their transposes
+  std::vector<double> table_;   // the exp-tables, then their transposes
   std::size_t transposes_ = 0;  // where the transposes start in table_
   std::vector<std::int64_t> moff_;
   std::vector<double> msg_;

@@ -17,7 +17,6 @@
 
 namespace pgm::detail {
 
-
 // Everything the pairwise engine allocates, kept by LoopyBp::Workspace from one
 // solve to the next.
 struct BpBuffers {

@@ -88,7 +88,8 @@ class MoveMaker {
     cut.reset(num_nodes);
     for (int v = 0; v < n; ++v) {
       const auto vi = static_cast<std::size_t>(v);
-      if (node_[vi] >= 0) cut.add_unary(node_[vi], energy_.unary(v)[choice_[vi].zero], energy_.unary(v)[choice_[vi].one]);
+      if (node_[vi] >= 0)
+        cut.add_unary(node_[vi], energy_.unary(v)[choice_[vi].zero], energy_.unary(v)[choice_[vi].one]);
     }
     for (int e = 0; e < model_.num_edges(); ++e) {
       const auto& ed = model_.edges()[static_cast<std::size_t>(e)];
@@ -107,8 +108,7 @@ class MoveMaker {
                            violates);
         }
         // Truncation must keep the entry the current labelling uses.
-        const auto keep =
-            static_cast<BinaryCut::Keep>(2 * (x_[i] == ci.one ? 1 : 0) + (x_[j] == cj.one ? 1 : 0));
+        const auto keep = static_cast<BinaryCut::Keep>(2 * (x_[i] == ci.one ? 1 : 0) + (x_[j] == cj.one ? 1 : 0));
         const double raised = cut.add_pairwise(node_[i], node_[j], e00, e01, e10, e11, keep);
         if (raised > 0.0) {
           ++result_.truncated_terms;

@@ -77,9 +77,7 @@ class PairwiseEnergy {
   /// Unary energies of `v` (stand-in for +infinity where the potential is 0).
   const double* unary(int v) const { return unary_.data() + unary_offset_[static_cast<std::size_t>(v)]; }
   /// Pairwise energy table of edge `e`, entry (a, b) at a + Ki * b.
-  const double* pair(int e) const {
-    return pair_.data() + (model_->edges()[static_cast<std::size_t>(e)].offset >> 1);
-  }
+  const double* pair(int e) const { return pair_.data() + (model_->edges()[static_cast<std::size_t>(e)].offset >> 1); }
   double pair(int e, int a, int b) const {
     const auto& ed = model_->edges()[static_cast<std::size_t>(e)];
     return pair_[static_cast<std::size_t>((ed.offset >> 1) + a + model_->cardinality(ed.i) * b)];
@@ -99,8 +97,7 @@ class PairwiseEnergy {
     x.resize(static_cast<std::size_t>(model_->num_variables()));
     for (int v = 0; v < model_->num_variables(); ++v) {
       const double* u = unary(v);
-      x[static_cast<std::size_t>(v)] =
-          static_cast<int>(std::min_element(u, u + model_->cardinality(v)) - u);
+      x[static_cast<std::size_t>(v)] = static_cast<int>(std::min_element(u, u + model_->cardinality(v)) - u);
     }
   }
   /// Energy of `x` with hard costs in place of +infinity (constant excluded).

@@ -34,9 +34,8 @@ void normalise(double* m, int n) {
 
 }  // namespace
 
-ReweightedBp::ReweightedBp(std::vector<int> num_classes, std::vector<std::int64_t> unary_offset,
-                           std::vector<int> first, std::vector<int> second, std::vector<std::int64_t> pairwise_offset,
-                           std::vector<double> rho)
+ReweightedBp::ReweightedBp(std::vector<int> num_classes, std::vector<std::int64_t> unary_offset, std::vector<int> first,
+                           std::vector<int> second, std::vector<std::int64_t> pairwise_offset, std::vector<double> rho)
     : num_classes_(std::move(num_classes)),
       unary_offset_(std::move(unary_offset)),
       first_(std::move(first)),
@@ -186,8 +185,7 @@ ReweightedBpResult ReweightedBp::solve(std::span<const double> unary, std::span<
           for (int y = 0; y < ks; ++y) prob[uz(y)] = std::exp(fresh[uz(y)]);
         }
         if (options.damping > 0.0) {
-          for (int y = 0; y < ks; ++y)
-            fresh[uz(y)] = (1.0 - options.damping) * fresh[uz(y)] + options.damping * out[y];
+          for (int y = 0; y < ks; ++y) fresh[uz(y)] = (1.0 - options.damping) * fresh[uz(y)] + options.damping * out[y];
           normalise(fresh.data(), ks);
           for (int y = 0; y < ks; ++y) prob[uz(y)] = std::exp(fresh[uz(y)]);
         }

@@ -82,8 +82,7 @@ ReweightedLikelihood::ReweightedLikelihood(const CrfModel& model, std::span<cons
       c.configurations *= num_classes(g, c.clamped[q]);
       if (c.configurations > kMaxConfigurations)
         throw OptionsError("ObjectiveOptions.bp_clamped_variables: clamping " + std::to_string(c.clamped.size()) +
-                           " variables of " + graph_name(g) + " gives more than " +
-                           std::to_string(kMaxConfigurations) +
+                           " variables of " + graph_name(g) + " gives more than " + std::to_string(kMaxConfigurations) +
                            " message-passing runs per evaluation; clamp fewer variables");
     }
     // The rest keeps the graph's node and edge order, so without clamping
@@ -129,9 +128,7 @@ ReweightedLikelihood::ReweightedLikelihood(const CrfModel& model, std::span<cons
     const Clamping& c = clamping_[uz(g)];
     const auto size = uz(c.bp->num_message_entries());
     for (std::int64_t q = 0; q < c.configurations; ++q)
-      c.bp->uniform_messages(std::span<double>(messages_).subspan(
-          uz(message_offset_[uz(g)]) + uz(q) * size,
-          size));
+      c.bp->uniform_messages(std::span<double>(messages_).subspan(uz(message_offset_[uz(g)]) + uz(q) * size, size));
   }
 }
 
@@ -141,9 +138,8 @@ double ReweightedLikelihood::graph_loss(int g, const GraphScores& scores, std::s
   const ReweightedBp& bp = *c.bp;
   const auto message_size = uz(bp.num_message_entries());
   const auto messages = [&](std::int64_t q) {
-    const std::span<double> m = std::span<double>(messages_).subspan(
-        uz(message_offset_[uz(g)]) + uz(q) * message_size,
-        message_size);
+    const std::span<double> m =
+        std::span<double>(messages_).subspan(uz(message_offset_[uz(g)]) + uz(q) * message_size, message_size);
     if (!options().bp_warm_start) bp.uniform_messages(m);
     return m;
   };
@@ -218,8 +214,7 @@ double ReweightedLikelihood::graph_loss(int g, const GraphScores& scores, std::s
     const double weight = std::exp(a - top);
     total += weight;
     if (with_gradient) {
-      for (std::size_t p = 0; p < c.clamped.size(); ++p)
-        node_sum[uz(unary_offset(g, c.clamped[p]) + x[p])] += weight;
+      for (std::size_t p = 0; p < c.clamped.size(); ++p) node_sum[uz(unary_offset(g, c.clamped[p]) + x[p])] += weight;
       for (std::size_t rr = 0, off = 0; rr < c.rest.size(); ++rr) {
         const int k = num_classes(g, c.rest[rr]);
         double* dst = node_sum.data() + unary_offset(g, c.rest[rr]);

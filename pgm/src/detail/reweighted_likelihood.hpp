@@ -54,32 +54,32 @@ std::vector<int> loop_clamping_set(int num_nodes, std::span<const int> first, st
 class ReweightedLikelihood final : public GraphObjective {
  public:
   /// `name` appears in errors; class weights are rejected (OptionsError).
-  ReweightedLikelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
-                       const ObjectiveOptions& options, std::string name, const EdgeAppearance& appearance);
+  ReweightedLikelihood(const CrfModel& model, std::span<const LabelledCrfGraph> graphs, const ObjectiveOptions& options,
+                       std::string name, const EdgeAppearance& appearance);
 
  private:
   // One graph: the clamped nodes, BP on the rest, and where each part of the
   // rest's potentials comes from.
   struct Clamping {
-    std::vector<int> clamped;              // graph nodes
-    std::vector<int> rest;                 // graph node of each node of the rest
-    std::vector<int> rest_edges;           // graph edge of each edge of the rest
-    std::vector<int> boundary_edges;       // graph edges with exactly one clamped end
-    std::vector<int> clamped_edges;        // graph edges with both ends clamped
-    std::vector<int> position;             // per graph node: index in clamped, or -1
-    std::vector<int> rest_index;           // per graph node: index in rest, or -1
+    std::vector<int> clamped;               // graph nodes
+    std::vector<int> rest;                  // graph node of each node of the rest
+    std::vector<int> rest_edges;            // graph edge of each edge of the rest
+    std::vector<int> boundary_edges;        // graph edges with exactly one clamped end
+    std::vector<int> clamped_edges;         // graph edges with both ends clamped
+    std::vector<int> position;              // per graph node: index in clamped, or -1
+    std::vector<int> rest_index;            // per graph node: index in rest, or -1
     std::vector<std::int64_t> rest_offset;  // per graph node: offset of its entries in the rest's unary layout, or -1
-    std::int64_t configurations = 1;       // product of the clamped nodes' class counts
+    std::int64_t configurations = 1;        // product of the clamped nodes' class counts
     std::int64_t rest_unary_size = 0;
     std::int64_t rest_pairwise_size = 0;
-    std::unique_ptr<ReweightedBp> bp;      // on the rest
+    std::unique_ptr<ReweightedBp> bp;  // on the rest
   };
 
   double graph_loss(int g, const GraphScores& scores, std::span<double> gradient) const override;
 
-  std::vector<Clamping> clamping_;             // per graph
-  std::vector<std::int64_t> message_offset_;   // G + 1, into messages_; a graph's configurations one after another
-  mutable std::vector<double> messages_;       // every graph's last messages (log domain)
+  std::vector<Clamping> clamping_;            // per graph
+  std::vector<std::int64_t> message_offset_;  // G + 1, into messages_; a graph's configurations one after another
+  mutable std::vector<double> messages_;      // every graph's last messages (log domain)
 };
 
 }  // namespace pgm::detail

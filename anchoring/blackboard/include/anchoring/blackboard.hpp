@@ -47,28 +47,28 @@ namespace anchoring {
 
 /// What changed in the world model during one frame.
 struct FrameChanges {
-  double stamp = 0.0;                     // frame time, seconds, > 0, not before the last frame
-  std::vector<ObjectState> discovered;    // new anchors; empty symbol = allocate from the category
-  std::vector<ObjectState> updated;       // anchors whose state may have changed
-  std::vector<std::string> destroyed;     // symbols of destroyed anchors
+  double stamp = 0.0;                   // frame time, seconds, > 0, not before the last frame
+  std::vector<ObjectState> discovered;  // new anchors; empty symbol = allocate from the category
+  std::vector<ObjectState> updated;     // anchors whose state may have changed
+  std::vector<std::string> destroyed;   // symbols of destroyed anchors
 };
 
 /// What one synchronize wrote.
 struct SyncResult {
-  std::vector<std::string> discovered;    // symbol of each FrameChanges::discovered, same order
-  int updates_written = 0;                // objects that got new pose/box fluents
-  int updates_skipped = 0;                // below threshold and before the timeout
-  int categories_changed = 0;             // main fluents ended and restarted with a new class
-  int destroyed = 0;                      // objects ended
-  std::vector<std::string> rejected;      // updates/destroys of objects not open on the store,
-                                          // discoveries of symbols already open
-  std::int64_t frame = 0;                 // store transaction id
+  std::vector<std::string> discovered;  // symbol of each FrameChanges::discovered, same order
+  int updates_written = 0;              // objects that got new pose/box fluents
+  int updates_skipped = 0;              // below threshold and before the timeout
+  int categories_changed = 0;           // main fluents ended and restarted with a new class
+  int destroyed = 0;                    // objects ended
+  std::vector<std::string> rejected;    // updates/destroys of objects not open on the store,
+                                        // discoveries of symbols already open
+  std::int64_t frame = 0;               // store transaction id
 };
 
 /// An object's state over one interval of its history.
 struct TrajectoryPoint {
-  double start = 0.0;                     // state valid from here ...
-  std::optional<double> finish;           // ... until here (empty = still valid)
+  double start = 0.0;            // state valid from here ...
+  std::optional<double> finish;  // ... until here (empty = still valid)
   ObjectState state;
 };
 
@@ -142,14 +142,14 @@ class Blackboard {
   // One open object as last written: the ids of its open fluents.
   struct Record {
     std::int64_t main_id = 0;
-    int main_properties = 0;          // property count of the main fluent
-    std::int64_t pose_id = 0;         // 0 = none open
+    int main_properties = 0;   // property count of the main fluent
+    std::int64_t pose_id = 0;  // 0 = none open
     std::int64_t box_id = 0;
     std::int64_t box_pose_id = 0;
-    std::string pose_instance;        // names the main fluent references
+    std::string pose_instance;  // names the main fluent references
     std::string box_instance;
-    ObjectState written;              // state the open fluents describe
-    double written_at = 0.0;          // start time of the open pose fluent
+    ObjectState written;      // state the open fluents describe
+    double written_at = 0.0;  // start time of the open pose fluent
   };
   void reload_cache();
   void refresh_if_changed();
@@ -161,7 +161,7 @@ class Blackboard {
   std::vector<Record> records_;
   std::unordered_map<std::string, std::size_t> index_;  // symbol -> records_
   std::unordered_map<std::string, int> revisions_;      // symbol -> largest revision used
-  std::unordered_set<std::string> known_;                // symbols written or returned by find()
+  std::unordered_set<std::string> known_;               // symbols written or returned by find()
   std::int64_t find_cursor_ = 0;
   std::int64_t data_version_ = 0;
 };
@@ -170,7 +170,6 @@ class Blackboard {
 /// the main fluent valid at t and the Pose / BBox / BBox-pose fluents it
 /// references that are valid at t (the latest reference wins). Empty when no
 /// main fluent of `symbol` is valid at t.
-std::optional<ObjectState> reconstruct_object(const std::string& symbol,
-                                              const std::vector<Fluent>& fluents, double t);
+std::optional<ObjectState> reconstruct_object(const std::string& symbol, const std::vector<Fluent>& fluents, double t);
 
 }  // namespace anchoring

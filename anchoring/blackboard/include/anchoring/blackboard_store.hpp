@@ -35,11 +35,11 @@ class StoreError : public BlackboardError {
 
 /// A fluent as stored, with the bookkeeping the store adds.
 struct StoredFluent {
-  std::int64_t id = 0;          // insertion order; larger = added later
+  std::int64_t id = 0;  // insertion order; larger = added later
   FluentKind kind = FluentKind::kOther;
-  std::string object;           // symbol of the object it belongs to ("" = none)
-  int revision = -1;            // n of poseMug1_n; -1 when not of that form
-  std::int64_t frame = 0;       // transaction that created it
+  std::string object;                     // symbol of the object it belongs to ("" = none)
+  int revision = -1;                      // n of poseMug1_n; -1 when not of that form
+  std::int64_t frame = 0;                 // transaction that created it
   std::optional<std::int64_t> end_frame;  // transaction that ended it
   std::vector<double> property_added;     // time each property was added (parallel to fluent.properties)
   Fluent fluent;
@@ -94,8 +94,7 @@ class BlackboardStore {
   void rollback();
   bool in_write() const;
 
-  std::int64_t insert_fluent(const Fluent& fluent, FluentKind kind, const std::string& object,
-                             int revision);
+  std::int64_t insert_fluent(const Fluent& fluent, FluentKind kind, const std::string& object, int revision);
   void end_fluent(std::int64_t id, double finish_time);
   /// Appends a property at position `ordinal` (the current count) of fluent `id`.
   void append_property(std::int64_t id, int ordinal, const FluentProperty& property, double time);

@@ -57,10 +57,10 @@ bool is_numeric_type(const std::string& type);
 /// fluent (still valid) has no finish time; in a listing this is the special
 /// value 0 of the paper.
 struct Fluent {
-  std::string class_name;               // e.g. "Coffee", "Pose", "BBox"
-  std::string instance;                 // e.g. "mug1", "poseMug1_0"
-  double start_time = 0.0;              // seconds (recording / robot clock)
-  std::optional<double> finish_time;    // seconds; empty = open
+  std::string class_name;             // e.g. "Coffee", "Pose", "BBox"
+  std::string instance;               // e.g. "mug1", "poseMug1_0"
+  double start_time = 0.0;            // seconds (recording / robot clock)
+  std::optional<double> finish_time;  // seconds; empty = open
   std::vector<FluentProperty> properties;
 
   bool is_open() const { return !finish_time.has_value(); }
@@ -97,8 +97,7 @@ struct ObjectState {
 
   /// An object seen as an upright box without a CAD model: the object pose
   /// and the box pose are both the box centre with the box yaw.
-  static ObjectState from_box(std::string symbol, std::string category,
-                              const features::OrientedBox& box);
+  static ObjectState from_box(std::string symbol, std::string category, const features::OrientedBox& box);
   /// The bounding box as a features::OrientedBox (roll and pitch dropped).
   features::OrientedBox box() const;
   bool operator==(const ObjectState&) const = default;
@@ -119,8 +118,8 @@ std::string box_pose_name(const std::string& symbol, int revision);
 /// only when non-zero (as in Listings 1 and 2), then hasYaw. Open, starting at t.
 Fluent make_pose_fluent(const std::string& instance, const Pose& pose, double t);
 /// The BBox fluent: hasPose -> box_pose_instance, hasXSize, hasYSize, hasZSize.
-Fluent make_box_fluent(const std::string& instance, const std::string& box_pose_instance,
-                       const Eigen::Vector3d& size, double t);
+Fluent make_box_fluent(const std::string& instance, const std::string& box_pose_instance, const Eigen::Vector3d& size,
+                       double t);
 /// Reads hasX .. hasYaw of a Pose fluent (absent properties are 0).
 Pose pose_of(const Fluent& pose_fluent);
 

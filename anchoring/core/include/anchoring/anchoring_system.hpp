@@ -189,9 +189,9 @@ struct AnchoringOptions {
 };
 
 enum class EventKind { kFind, kTrack, kLose, kReacquire, kDiscover, kDestroy, kRelabel, kMerge };
-inline constexpr std::array<EventKind, 8> kEventKinds = {EventKind::kFind,      EventKind::kTrack,    EventKind::kLose,
-                                                         EventKind::kReacquire, EventKind::kDiscover, EventKind::kDestroy,
-                                                         EventKind::kRelabel,   EventKind::kMerge};
+inline constexpr std::array<EventKind, 8> kEventKinds = {
+    EventKind::kFind,     EventKind::kTrack,   EventKind::kLose,    EventKind::kReacquire,
+    EventKind::kDiscover, EventKind::kDestroy, EventKind::kRelabel, EventKind::kMerge};
 std::string to_string(EventKind k);
 
 /// One decision of the system. Fields that do not apply keep their defaults.
@@ -201,7 +201,7 @@ struct Event {
   std::int64_t frame = -1;  // 0-based frame count; -1 for Find
   AnchorId anchor = -1;
   std::string symbol;
-  int detection = -1;                   // index into the frame's detections
+  int detection = -1;  // index into the frame's detections
   std::optional<TrackId> track_id;
   /// Reacquire / Discover: s(x, a) of the pair the assignment proposed (NaN
   /// when there was no candidate), the proposed anchor (-1 none) and the

@@ -33,12 +33,8 @@ struct CameraPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 
-  Eigen::Vector3d to_map(const Eigen::Vector3d& p_camera) const {
-    return orientation * p_camera + position;
-  }
-  Eigen::Vector3d to_camera(const Eigen::Vector3d& p_map) const {
-    return orientation.conjugate() * (p_map - position);
-  }
+  Eigen::Vector3d to_map(const Eigen::Vector3d& p_camera) const { return orientation * p_camera + position; }
+  Eigen::Vector3d to_camera(const Eigen::Vector3d& p_map) const { return orientation.conjugate() * (p_map - position); }
 };
 
 /// Pixel coordinates (u right, v down; may lie outside the image) of a point

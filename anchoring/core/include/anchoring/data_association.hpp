@@ -113,8 +113,8 @@ struct OffsetOptions {
 
 struct OffsetEstimate {
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // add to an object's position to reach the anchors' map
-  int support = 0;                                    // objects that agree with it
-  int support_without = 0;                            // objects that agree with no offset
+  int support = 0;                                   // objects that agree with it
+  int support_without = 0;                           // objects that agree with no offset
 };
 
 /// The common horizontal offset t that brings the most objects onto an

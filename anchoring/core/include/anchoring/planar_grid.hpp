@@ -90,7 +90,7 @@ class PlanarGrid {
   double cell_ = 1.0;
   std::int64_t reach_ = 1;
   std::span<const Eigen::Vector3d> points_;
-  std::vector<int> order_;  // point indices sorted by (cell, index), cells column by column
+  std::vector<int> order_;                // point indices sorted by (cell, index), cells column by column
   std::vector<Eigen::Vector3d> ordered_;  // the points in the order of order_
   // Dense form, when the occupied cells' bounding box is small (the usual
   // case): the box's cells column by column, start_[c] the first entry of

@@ -20,9 +20,9 @@ inline constexpr int kRecordingFormatVersion = 1;
 
 /// Line 1 of a recording.
 struct RecordingHeader {
-  std::string scene;                      // recordings of the same scene share it
-  std::vector<std::string> categories;    // order of every confidence vector
-  std::optional<CameraIntrinsics> camera; // required when a frame references a cloud
+  std::string scene;                       // recordings of the same scene share it
+  std::vector<std::string> categories;     // order of every confidence vector
+  std::optional<CameraIntrinsics> camera;  // required when a frame references a cloud
 };
 
 /// Ground truth attached to a detection, for evaluation only: the anchoring
@@ -43,10 +43,10 @@ struct Detection {
 
 /// One camera frame: pose, optional table and cloud, the detections.
 struct Frame {
-  double stamp = 0.0;                  // seconds, strictly increasing over frames
-  CameraPose camera_pose;              // optical frame in the map frame
+  double stamp = 0.0;                    // seconds, strictly increasing over frames
+  CameraPose camera_pose;                // optical frame in the map frame
   std::optional<features::Table> table;  // supporting table as seen in this frame
-  std::optional<std::string> cloud;    // path relative to the recording directory
+  std::optional<std::string> cloud;      // path relative to the recording directory
   std::vector<Detection> detections;
 };
 

@@ -19,9 +19,9 @@
 namespace anchoring {
 
 enum class RemovalCheck {
-  kNotFullyInView,    // some corner outside the depth range or the image: cannot tell
-  kPresentOrOccluded, // at least the threshold's number of points inside the hull
-  kRemoved,           // fully in view and fewer points inside the hull than the threshold
+  kNotFullyInView,     // some corner outside the depth range or the image: cannot tell
+  kPresentOrOccluded,  // at least the threshold's number of points inside the hull
+  kRemoved,            // fully in view and fewer points inside the hull than the threshold
 };
 
 std::string to_string(RemovalCheck c);
@@ -88,9 +88,8 @@ class RemovedObjectDetector {
   /// it is cut off, so that the surface itself, seen where the object stood,
   /// is no evidence even when the last box reached into it (box heights are
   /// measured with noise).
-  RemovalResult check(const features::OrientedBox& box, const CameraPose& pose,
-                      const CameraIntrinsics& camera, const features::OrganizedCloud& cloud,
-                      std::optional<double> support_height = std::nullopt) const;
+  RemovalResult check(const features::OrientedBox& box, const CameraPose& pose, const CameraIntrinsics& camera,
+                      const features::OrganizedCloud& cloud, std::optional<double> support_height = std::nullopt) const;
 
  private:
   RemovedObjectOptions options_;

@@ -44,8 +44,8 @@ class RunObserver {
 struct RunStatistics {
   long frames = 0;
   long detections = 0;
-  long clouds = 0;                 // clouds loaded for removed-object detection
-  double pipeline_seconds = 0.0;   // wall time inside AnchoringSystem::process
+  long clouds = 0;                // clouds loaded for removed-object detection
+  double pipeline_seconds = 0.0;  // wall time inside AnchoringSystem::process
 };
 
 struct RunDriverOptions {

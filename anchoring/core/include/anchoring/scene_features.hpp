@@ -66,14 +66,12 @@ void build_scene_graph(const features::Table& table, std::span<const features::O
                        pgm::CrfGraph& out);
 
 /// Convenience: a new graph.
-pgm::CrfGraph build_scene_graph(const features::Table& table,
-                                std::span<const features::OrientedBox> boxes,
+pgm::CrfGraph build_scene_graph(const features::Table& table, std::span<const features::OrientedBox> boxes,
                                 const SceneFeatureOptions& options = {});
 
 /// The labelled dataset of annotated KTH scenes: one graph per scene (its
 /// objects in file order, labels = their categories), group = the scene's
 /// desk. The classes are the sorted set of categories over all scenes.
-pgm::CrfDataset kth_dataset(std::span<const features::KthScene> scenes,
-                            const SceneFeatureOptions& options = {});
+pgm::CrfDataset kth_dataset(std::span<const features::KthScene> scenes, const SceneFeatureOptions& options = {});
 
 }  // namespace anchoring

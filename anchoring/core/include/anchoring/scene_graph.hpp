@@ -62,8 +62,8 @@ class SceneGraphBuilder {
 
 /// Builds the scene graph over anchors with centroids `positions` and states
 /// `tracked` (same length; std::invalid_argument otherwise).
-SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions,
-                             const std::vector<bool>& tracked, const SceneGraphOptions& options = {});
+SceneGraph build_scene_graph(const std::vector<Eigen::Vector3d>& positions, const std::vector<bool>& tracked,
+                             const SceneGraphOptions& options = {});
 
 // The Boost.Graph form of a scene graph is in anchoring/scene_graph_boost.hpp,
 // so that this header does not bring Boost.Graph to every user of the core.

@@ -15,8 +15,7 @@ namespace anchoring {
 struct SceneNode {
   int anchor = -1;
 };
-using SceneGraphStructure =
-    boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, SceneNode>;
+using SceneGraphStructure = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, SceneNode>;
 
 /// The scene graph as a Boost.Graph: node i is node i, its anchor the node
 /// property, one undirected edge per scene-graph edge.

@@ -73,9 +73,8 @@ class SimilarityModel {
   /// or zero) have one entry per feature of `feature_set` for
   /// `num_categories` categories. s = normal . ((f - mean) / scale) + offset.
   /// Throws std::invalid_argument on inconsistent sizes or values.
-  SimilarityModel(features::SimilarityFeatureSet feature_set, int num_categories,
-                  std::vector<double> mean, std::vector<double> scale, std::vector<double> normal,
-                  double offset);
+  SimilarityModel(features::SimilarityFeatureSet feature_set, int num_categories, std::vector<double> mean,
+                  std::vector<double> scale, std::vector<double> normal, double offset);
 
   /// Trains the SVM on `samples` (raw features of `options.feature_set` for
   /// `num_categories` categories): standardises each feature (mean, population

@@ -88,8 +88,8 @@ struct RemovalScore {
   /// Destroy events of present objects after which the object was anchored
   /// again (a new anchor, or the Reacquire of another, took its detections).
   int destroyed_present_reanchored = 0;
-  int removed = 0;             // removed objects that had an anchor when removed
-  int removed_detected = 0;    // ... whose anchor was destroyed afterwards
+  int removed = 0;           // removed objects that had an anchor when removed
+  int removed_detected = 0;  // ... whose anchor was destroyed afterwards
   /// Destroy events of objects still on the table.
   int destroyed_present() const { return destroyed - destroyed_removed - destroyed_artifact; }
   /// Share of the Destroy events that were right: the object was removed, or
@@ -115,11 +115,11 @@ struct WorldModelScore {
 };
 
 struct EvaluationTimings {
-  std::vector<double> training_seconds;       // per fold
-  double feature_extraction_seconds = 0.0;    // per scene graph (mean)
-  double inference_seconds = 0.0;             // per scene graph (mean, MAP only)
-  double frame_pipeline_seconds = 0.0;        // per frame (mean, AnchoringSystem::process)
-  long scene_graphs = 0;                      // graphs timed
+  std::vector<double> training_seconds;     // per fold
+  double feature_extraction_seconds = 0.0;  // per scene graph (mean)
+  double inference_seconds = 0.0;           // per scene graph (mean, MAP only)
+  double frame_pipeline_seconds = 0.0;      // per frame (mean, AnchoringSystem::process)
+  long scene_graphs = 0;                    // graphs timed
   long frames = 0;
   double total_seconds = 0.0;
 };

@@ -38,7 +38,7 @@ std::string confusion_figure_title(const EvaluationResults& r);
 /// Writes dir/results.json and dir/report.md (pgm/output_file.hpp: through
 /// a temporary file and a rename). `dir` must exist. Throws pgm::OutputError
 /// naming the file when one cannot be written.
-void write_evaluation_outputs(const std::filesystem::path& dir, const EvaluationResults& r,
-                              const std::string& command, const nlohmann::json& options);
+void write_evaluation_outputs(const std::filesystem::path& dir, const EvaluationResults& r, const std::string& command,
+                              const nlohmann::json& options);
 
 }  // namespace anchoring

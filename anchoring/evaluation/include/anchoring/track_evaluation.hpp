@@ -32,7 +32,7 @@ struct TrackEvaluationReport {
   CategoryScore crf_vote_small;  // the same restricted to fork, knife, spoon
   CategoryScore local_vote_small;
   int tracks = 0;
-  int true_objects = 0;          // distinct truth objects seen
+  int true_objects = 0;  // distinct truth objects seen
   int anchors_per_object_max = 0;
   double anchors_per_object_mean = 0.0;  // distinct anchors an object's detections went to
   int objects_sharing_an_anchor = 0;     // anchors that received detections of > 1 true object

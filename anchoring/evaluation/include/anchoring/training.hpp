@@ -82,8 +82,9 @@ CrfTrainingGraphs parse_crf_training_graphs(std::string_view name);
 /// the recording, and appends the labelled scene graph of every
 /// `options.frame_stride`-th frame to `out` (see kPipeline). Every detection
 /// must carry ground truth (RecordingError otherwise).
-void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model, const AnchoringOptions& system_options,
-                             const TrainingDataOptions& options, std::vector<pgm::LabelledCrfGraph>& out);
+void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model,
+                             const AnchoringOptions& system_options, const TrainingDataOptions& options,
+                             std::vector<pgm::LabelledCrfGraph>& out);
 
 /// The CRF objective the system trains with: pgm's defaults except L2 1e-3
 /// on the unary weights and 1 on the pairwise weights. 0.3 came from a study

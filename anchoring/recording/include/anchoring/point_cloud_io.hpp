@@ -27,8 +27,7 @@ PcdSize read_pcd_size(const std::filesystem::path& path);
 
 /// Reads an organized cloud; throws PointCloudError when the file is missing,
 /// unreadable, has no x/y/z fields, or is not camera.width x camera.height.
-features::OrganizedCloud read_point_cloud(const std::filesystem::path& path,
-                                          const CameraIntrinsics& camera);
+features::OrganizedCloud read_point_cloud(const std::filesystem::path& path, const CameraIntrinsics& camera);
 
 /// Writes `cloud` as a binary-compressed PCD file via a temporary file and a
 /// rename. Throws PointCloudError when the cloud's size does not match the

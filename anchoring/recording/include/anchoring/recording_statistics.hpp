@@ -32,7 +32,7 @@ struct RecordingSummary {
   std::int64_t tracks = 0;           // distinct track ids (summed over recordings)
   std::int64_t artifact_tracks = 0;  // tracks whose truth is an artifact
   std::int64_t unlabelled_tracks = 0;
-  std::int64_t objects = 0;          // distinct truth objects (per recording, summed)
+  std::int64_t objects = 0;  // distinct truth objects (per recording, summed)
   std::map<std::string, std::int64_t> objects_per_category;
   std::map<std::string, std::int64_t> tracks_per_category;
   // Local recogniser, per track: the category reported most often as top-1

@@ -70,22 +70,22 @@ CategoryOrder parse_category_order(const std::string& text);
 
 struct SimulatorOptions {
   // --- dataset ---
-  int scenes = 15;          // number of scenes (one recording each)
-  std::uint64_t seed = 1;   // all randomness derives from it
+  int scenes = 15;         // number of scenes (one recording each)
+  std::uint64_t seed = 1;  // all randomness derives from it
 
   // --- table settings (per scene) ---
-  int min_place_settings = 2;    // place settings per table, drawn uniformly
+  int min_place_settings = 2;  // place settings per table, drawn uniformly
   int max_place_settings = 4;
-  double p_dish = 0.95;          // probability that a place setting has each item
+  double p_dish = 0.95;  // probability that a place setting has each item
   double p_fork = 0.75;
   double p_knife = 0.7;
   double p_spoon = 0.55;
   double p_mug = 0.7;
-  double p_sugar_pot = 0.7;      // probability of each shared item in the middle
+  double p_sugar_pot = 0.7;  // probability of each shared item in the middle
   double p_milk_pot = 0.6;
   double p_coffee_jug = 0.55;
   double p_table_sign = 0.6;
-  double size_variation = 0.1;   // relative spread of object sizes (uniform +-)
+  double size_variation = 0.1;  // relative spread of object sizes (uniform +-)
 
   // --- table shape and pose in the map (per scene) ---
   TableShape table_shape = TableShape::kMixed;
@@ -94,20 +94,20 @@ struct SimulatorOptions {
   TablePlacement table_placement = TablePlacement::kBox;
   Eigen::Vector2d table_min_center{2.0, 2.0};  // metres: kBox, the centre's x and y uniform in [min, max]
   Eigen::Vector2d table_max_center{6.0, 6.0};
-  double table_min_distance = 3.0;   // metres: kDistance, the centre's distance from the map origin
+  double table_min_distance = 3.0;  // metres: kDistance, the centre's distance from the map origin
   double table_max_distance = 8.0;
 
   // --- robot ---
-  int min_stops = 3;             // observation stops per scene, drawn uniformly
+  int min_stops = 3;  // observation stops per scene, drawn uniformly
   int max_stops = 5;
-  double dwell_time = 20.0;      // seconds at each stop (+-20 %)
-  double drive_speed = 0.35;     // metres per second between stops
-  double min_standoff = 0.55;    // robot base to table edge, metres
+  double dwell_time = 20.0;    // seconds at each stop (+-20 %)
+  double drive_speed = 0.35;   // metres per second between stops
+  double min_standoff = 0.55;  // robot base to table edge, metres
   double max_standoff = 0.95;
   double min_camera_height = 1.05;  // metres above the floor
   double max_camera_height = 1.3;
-  double pan_amplitude = 0.03;   // radians of slow pan while looking at the table
-  double frame_period = 0.5;     // seconds between frames
+  double pan_amplitude = 0.03;  // radians of slow pan while looking at the table
+  double frame_period = 0.5;    // seconds between frames
   /// Each stop's camera looks at the middle of the table setting and stands
   /// back (beyond the drawn standoff) until every object, and the whole table
   /// top when that fits in the depth range, is in the frustum at every pan angle.
@@ -117,9 +117,9 @@ struct SimulatorOptions {
   /// The sensor (an ASUS Xtion scaled to 160 x 120 pixels); also the
   /// resolution at which visibility and occlusion are decided.
   CameraIntrinsics camera{160, 120, 131.25, 131.25, 79.5, 59.5, 0.5, 3.5};
-  int cloud_every = 4;           // write a cloud on every N-th frame; 0 = never
-  double depth_noise = 1.0;      // scale of the Kinect-type noise model (0 = none)
-  double dropout = 0.01;         // probability that a measured pixel is NaN
+  int cloud_every = 4;       // write a cloud on every N-th frame; 0 = never
+  double depth_noise = 1.0;  // scale of the Kinect-type noise model (0 = none)
+  double dropout = 0.01;     // probability that a measured pixel is NaN
 
   // --- what the recogniser sees and tracks ---
   double min_visible_fraction = 0.5;   // of an object's pixels unoccluded to start a track
@@ -128,15 +128,15 @@ struct SimulatorOptions {
   double miss_probability = 0.02;      // a tracked object is not reported in a frame
 
   // --- localisation and segmentation error ---
-  double localization_error = 0.12;      // metres: radius of the disc the per-stop translation error is uniform in
-  double localization_yaw_error = 0.015; // radians: the per-stop yaw error is uniform in [-this, this]
-  double position_noise = 0.01;          // metres (std dev) per detection
-  double size_noise = 0.08;              // relative (std dev) per detection
+  double localization_error = 0.12;       // metres: radius of the disc the per-stop translation error is uniform in
+  double localization_yaw_error = 0.015;  // radians: the per-stop yaw error is uniform in [-this, this]
+  double position_noise = 0.01;           // metres (std dev) per detection
+  double size_noise = 0.08;               // relative (std dev) per detection
 
   // --- local recogniser (Table 7, Loc) ---
-  double small_accuracy = 0.46;   // P(a track of a fork/knife/spoon looks like its category)
-  double other_accuracy = 0.91;   // the same for the six other categories
-  double artifact_rate = 0.05;    // fraction of tracks that are not real objects
+  double small_accuracy = 0.46;  // P(a track of a fork/knife/spoon looks like its category)
+  double other_accuracy = 0.91;  // the same for the six other categories
+  double artifact_rate = 0.05;   // fraction of tracks that are not real objects
   /// In [0, 1]: how much a wrongly recognised track favours its true category
   /// as the second choice. For such a track the true category's score lies
   /// just above the best of the other wrong categories with probability
@@ -149,8 +149,8 @@ struct SimulatorOptions {
   CategoryOrder category_order = CategoryOrder::kPaper;
 
   // --- optional events ---
-  int removals = 0;   // objects removed per scene while the robot looks elsewhere
-  int fluents = 0;    // objects per scene announced as external fluents at the start
+  int removals = 0;  // objects removed per scene while the robot looks elsewhere
+  int fluents = 0;   // objects per scene announced as external fluents at the start
 
   /// Throws SimulatorOptionsError naming the first bad field.
   void validate() const;
@@ -162,14 +162,14 @@ std::vector<std::string> simulated_categories(const SimulatorOptions& options);
 
 /// One physical object of a simulated scene (true pose; objects never move).
 struct SimulatedObject {
-  std::string id;      // e.g. "mug_2"
-  int category = 0;    // index into paper_categories() (not the header's order)
+  std::string id;    // e.g. "mug_2"
+  int category = 0;  // index into paper_categories() (not the header's order)
   features::OrientedBox box;
 };
 
 /// A table and what stands on it.
 struct SimulatedScene {
-  std::string name;    // "scene_01", ...
+  std::string name;  // "scene_01", ...
   features::Table table;
   std::vector<SimulatedObject> objects;
 };
@@ -194,8 +194,8 @@ struct DepthRender {
 /// objects whose `active` flag is set (all when `active` is empty) through
 /// every pixel. Points nearer than min_depth or farther than max_depth are NaN
 /// and count for no object.
-DepthRender render_depth(const SimulatedScene& scene, const std::vector<bool>& active,
-                         const CameraIntrinsics& camera, const CameraPose& true_pose);
+DepthRender render_depth(const SimulatedScene& scene, const std::vector<bool>& active, const CameraIntrinsics& camera,
+                         const CameraPose& true_pose);
 
 /// Receives the recording's items in file order; `cloud` is set on frames
 /// that carry one.
@@ -205,7 +205,7 @@ using RecordingSink = std::function<void(const RecordingItem& item, const featur
 struct SimulatedRecording {
   RecordingHeader header;
   SimulatedScene scene;
-  RecordingSummary summary;   // statistics of the emitted items
+  RecordingSummary summary;         // statistics of the emitted items
   double max_position_error = 0.0;  // largest |reported - true| box centre, metres
   /// Per track id of a real object: the category the track looks like to the
   /// recogniser (its persistent top class), one of the header's.

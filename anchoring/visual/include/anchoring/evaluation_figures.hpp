@@ -24,9 +24,8 @@ namespace anchoring {
 /// the row (white 0, dark blue 1). `title` is the line above the matrix.
 /// The image is (130 + 56 k) x (140 + 56 k) pixels.
 /// Precondition: `confusion` has k rows of k entries, k = categories.size().
-void write_confusion_png(const std::vector<std::string>& categories,
-                         const std::vector<std::vector<int>>& confusion, const std::string& title,
-                         const std::filesystem::path& path);
+void write_confusion_png(const std::vector<std::string>& categories, const std::vector<std::vector<int>>& confusion,
+                         const std::string& title, const std::filesystem::path& path);
 
 /// Fig. 11: the object-anchor pairs of feature set (a), one dot per sample
 /// (raw distance in m, diff_object_types_norm, same: 1 or 0), green for the

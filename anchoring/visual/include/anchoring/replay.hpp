@@ -65,8 +65,8 @@ struct ReplayOptions {
 struct ReplayAnchor {
   AnchorId id = -1;
   std::string symbol;
-  std::string label;           // CRF category name ("" before the first joint recognition)
-  double probability = 0.0;    // of `label`
+  std::string label;         // CRF category name ("" before the first joint recognition)
+  double probability = 0.0;  // of `label`
   bool tracked = false;
   /// The truth (Detection::truth) of the last detection associated with the
   /// anchor: its object's category, "" when the recording gave none (or the
@@ -83,9 +83,9 @@ struct ReplayAnchor {
 struct ReplayFrame {
   std::int64_t frame = 0;  // 0-based frame count of the run
   double stamp = 0.0;
-  std::vector<Eigen::Vector2d> table;         // polygon (last table seen; empty if none yet)
+  std::vector<Eigen::Vector2d> table;  // polygon (last table seen; empty if none yet)
   Eigen::Vector2d camera = Eigen::Vector2d::Zero();
-  std::array<Eigen::Vector2d, 2> fov_edges;   // ends of the wedge's two sides
+  std::array<Eigen::Vector2d, 2> fov_edges;  // ends of the wedge's two sides
   std::vector<ReplayAnchor> anchors;
   std::vector<std::pair<AnchorId, AnchorId>> edges;  // scene-graph context edges
   int detections = 0;

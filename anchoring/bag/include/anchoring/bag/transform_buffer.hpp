@@ -33,8 +33,8 @@ class TransformBuffer {
   /// the problem (empty when fine): a frame with a second parent, a
   /// non-finite value, a rotation that is not a unit quaternion (within 1 %,
   /// normalised), a static link also given as moving.
-  std::string add(const std::string& parent, const std::string& child, std::int64_t stamp_ns,
-                  const RigidTransform& t, bool is_static);
+  std::string add(const std::string& parent, const std::string& child, std::int64_t stamp_ns, const RigidTransform& t,
+                  bool is_static);
 
   /// The transform that maps points of `source` into `target` at the stamp;
   /// on failure empty, with `problem` saying why (frames unknown or not
