@@ -3,88 +3,101 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <limits>
+#include <initializer_list>
+#include <optional>
 #include <set>
-
-#include "pgm/brute_force.hpp"
-#include "pgm/greedy_icm.hpp"
-#include "pgm/icm.hpp"
-#include "pgm/junction_tree.hpp"
-#include "pgm/loopy_bp.hpp"
-#include "pgm/trw_s.hpp"
-#include "pgm/graph_cut.hpp"
-#include "pgm/alpha_expansion.hpp"
-#include "pgm/alpha_beta_swap.hpp"
-#include "pgm/gibbs.hpp"
-#include "pgm/mean_field.hpp"
+#include <sstream>
+#include <tuple>
+#include <type_traits>
+#include <utility>
 
 namespace pgm {
 
 namespace {
 
-struct MethodInfo {
-  Method method;
-  const char* name;
-  bool map;
-  bool marginals;
-  const char* params;  // help text
-};
+// ---------------------------------------------------------------------------
+// The visitors that walk a bind function. Every bind function calls, per
+// option, one of: integer, mebibytes, real, boolean, choice, optional_choice.
 
-constexpr MethodInfo kMethods[] = {
-    {Method::kBruteForce, "brute-force", true, true, "max_states=N (largest joint state count, default 16777216)"},
-    {Method::kJunctionTree, "junction-tree", true, true,
-     "heuristic=min_fill|min_degree|min_weight, max_memory_mib=N (0: half of the physical memory), "
-     "max_clique_states=N (0: no limit)"},
-    {Method::kIcm, "icm", true, false,
-     "order=index|random, start=unary|random, max_sweeps=N (1000), restarts=N (0), seed=N (1)"},
-    {Method::kGreedyIcm, "greedy-icm", true, false, "start=unary|random, max_steps=N (1000000), seed=N (1)"},
-    {Method::kLoopyBp, "lbp", true, true,
-     "schedule=parallel|sequential|residual (sequential), semiring=sum|max (marginals: sum, MAP: max), "
-     "damping=D in [0,1) (0), tol=T (1e-9), max_iter=N (1000), fast_path=0|1 (1)"},
-    {Method::kTrwS, "trw-s", true, false, "max_iter=N (100), tol=T (1e-6, energy units relative to 1+|E|)"},
-    {Method::kGraphCut, "graph-cut", true, false, "non_submodular=reject|truncate (reject)"},
-    {Method::kAlphaExpansion, "alpha-expansion", true, false,
-     "max_sweeps=N (100), non_submodular=truncate|reject (truncate)"},
-    {Method::kAlphaBetaSwap, "alpha-beta-swap", true, false,
-     "max_sweeps=N (100), non_submodular=truncate|reject (truncate)"},
-    {Method::kGibbs, "gibbs", true, true,
-     "seed=N (0), burn_in=N (100), samples=N (1000), thinning=N (1), rao_blackwell=0|1 (1)"},
-    {Method::kMeanField, "mean-field", true, true,
-     "max_iter=N (1000), tol=T (1e-9), damping=D in [0,1) (0), init=unary|uniform (unary)"},
-};
-
-const MethodInfo& info(Method m) {
-  for (const MethodInfo& i : kMethods) {
-    if (i.method == m) return i;
-  }
-  throw OptionsError("unknown method enum value " + std::to_string(static_cast<int>(m)));
+std::string real_text(double x) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  return ec == std::errc() ? std::string(buf, ptr) : std::to_string(x);
 }
 
-// Reads the parameters a method knows and rejects the rest.
-class ParamReader {
- public:
-  ParamReader(Method m, const MethodParams& p) : method_(to_string(m)), params_(p) {}
+std::string bool_text(bool b) { return b ? "1" : "0"; }
 
-  const std::string* find(const std::string& key) {
-    known_.insert(key);
-    const auto it = params_.find(key);
-    return it == params_.end() ? nullptr : &it->second;
+// Records each option with the value its field holds: run on a
+// default-constructed Options it gives the defaults, on any other the values
+// to print.
+class Describer {
+ public:
+  template <class T>
+  void integer(const char* name, const T& field, const char* help) {
+    add(name, OptionKind::kInteger, std::to_string(field), help);
+  }
+  void mebibytes(const char* name, const std::uint64_t& bytes, const char* help) {
+    add(name, OptionKind::kInteger, std::to_string(bytes >> 20), help);
+  }
+  void real(const char* name, const double& field, const char* help) {
+    add(name, OptionKind::kReal, real_text(field), help);
+  }
+  void boolean(const char* name, const bool& field, const char* help) {
+    add(name, OptionKind::kBoolean, bool_text(field), help);
+  }
+  template <class E>
+  void choice(const char* name, const E& field, std::initializer_list<E> allowed, const char* help) {
+    OptionInfo& o = add(name, OptionKind::kChoice, to_string(field), help);
+    for (E e : allowed) o.choices.push_back(to_string(e));
+  }
+  template <class E>
+  void optional_choice(const char* name, const std::optional<E>& field, const char* unset,
+                       std::initializer_list<E> allowed, const char* help) {
+    OptionInfo& o = add(name, OptionKind::kChoice, field ? to_string(*field) : std::string(unset), help);
+    o.choices.emplace_back(unset);
+    for (E e : allowed) o.choices.push_back(to_string(e));
   }
 
+  std::vector<OptionInfo> options;
+
+ private:
+  OptionInfo& add(const char* name, OptionKind kind, std::string value, const char* help) {
+    options.push_back(OptionInfo{name, kind, std::move(value), help, {}});
+    return options.back();
+  }
+};
+
+// Reads the options a method knows from `key=value` parameters and rejects
+// the rest. Errors name the method and the option.
+class Parser {
+ public:
+  Parser(std::string method, const MethodParams& p) : method_(std::move(method)), params_(p) {}
+
   template <class T>
-  void integer(const std::string& key, T& out) {
-    const std::string* v = find(key);
+  void integer(const char* name, T& field, const char*) {
+    const std::string* v = find(name);
     if (!v) return;
     T x{};
     const auto [ptr, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
-    if (ec != std::errc() || ptr != v->data() + v->size()) {
-      throw OptionsError(method_ + ": parameter '" + key + "' expects an integer, got '" + *v + "'");
+    if (v->empty() || ec != std::errc() || ptr != v->data() + v->size()) {
+      fail(name, std::is_signed_v<T> ? "an integer" : "a non-negative integer", *v);
     }
-    out = x;
+    field = x;
   }
 
-  void real(const std::string& key, double& out) {
-    const std::string* v = find(key);
+  void mebibytes(const char* name, std::uint64_t& bytes, const char* help) {
+    if (!params_.count(name)) {
+      find(name);
+      return;
+    }
+    std::uint64_t mib = 0;
+    integer(name, mib, help);
+    if (mib > (std::uint64_t{1} << 43)) fail(name, "at most 2^43 (MiB)", params_.at(name));
+    bytes = mib << 20;
+  }
+
+  void real(const char* name, double& field, const char*) {
+    const std::string* v = find(name);
     if (!v) return;
     std::size_t used = 0;
     double x = 0.0;
@@ -93,33 +106,55 @@ class ParamReader {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != v->size() || std::isnan(x)) {
-      throw OptionsError(method_ + ": parameter '" + key + "' expects a number, got '" + *v + "'");
-    }
-    out = x;
+    if (used == 0 || used != v->size() || std::isnan(x)) fail(name, "a number", *v);
+    field = x;
   }
 
-  void boolean(const std::string& key, bool& out) {
-    const std::string* v = find(key);
+  void boolean(const char* name, bool& field, const char*) {
+    const std::string* v = find(name);
     if (!v) return;
     if (*v == "1" || *v == "true" || *v == "yes" || *v == "on") {
-      out = true;
+      field = true;
     } else if (*v == "0" || *v == "false" || *v == "no" || *v == "off") {
-      out = false;
+      field = false;
     } else {
-      throw OptionsError(method_ + ": parameter '" + key + "' expects 0 or 1, got '" + *v + "'");
+      fail(name, "0 or 1", *v);
     }
   }
 
-  template <class E, class Parse>
-  void choice(const std::string& key, E& out, Parse parse) {
-    const std::string* v = find(key);
+  template <class E>
+  void choice(const char* name, E& field, std::initializer_list<E> allowed, const char*) {
+    const std::string* v = find(name);
     if (!v) return;
-    try {
-      out = parse(*v);
-    } catch (const OptionsError& e) {
-      throw OptionsError(method_ + ": parameter " + e.what());
+    std::string names;
+    for (E e : allowed) {
+      if (*v == to_string(e)) {
+        field = e;
+        return;
+      }
+      names += (names.empty() ? "" : ", ") + to_string(e);
     }
+    fail(name, "one of " + names, *v);
+  }
+
+  template <class E>
+  void optional_choice(const char* name, std::optional<E>& field, const char* unset, std::initializer_list<E> allowed,
+                       const char*) {
+    const std::string* v = find(name);
+    if (!v) return;
+    if (*v == unset) {
+      field.reset();
+      return;
+    }
+    std::string names = unset;
+    for (E e : allowed) {
+      if (*v == to_string(e)) {
+        field = e;
+        return;
+      }
+      names += ", " + to_string(e);
+    }
+    fail(name, "one of " + names, *v);
   }
 
   /// Throws naming every parameter that was not read.
@@ -130,196 +165,454 @@ class ParamReader {
     }
     if (bad.empty()) return;
     std::string known;
-    for (const auto& k : known_) known += (known.empty() ? "" : ", ") + k;
+    for (const auto& k : order_) known += (known.empty() ? "" : ", ") + k;
     throw OptionsError(method_ + ": unknown parameter" + (bad.find(',') != std::string::npos ? "s " : " ") + bad +
                        " (known: " + (known.empty() ? "none" : known) + ")");
   }
 
-  /// Rethrows a validation error with the method name in front.
-  template <class Options>
-  void validate(const Options& o) const {
-    try {
-      o.validate();
-    } catch (const OptionsError& e) {
-      throw OptionsError(method_ + ": " + e.what());
-    }
+ private:
+  const std::string* find(const std::string& key) {
+    known_.insert(key);
+    order_.push_back(key);
+    const auto it = params_.find(key);
+    return it == params_.end() ? nullptr : &it->second;
   }
 
- private:
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& got) const {
+    throw OptionsError(method_ + ": parameter '" + key + "' expects " + expected + ", got '" + got + "'");
+  }
+
   std::string method_;
   const MethodParams& params_;
   std::set<std::string> known_;
+  std::vector<std::string> order_;
 };
 
-// The options of method `m` from `params`: `read(reader, options)` reads
-// each parameter into its field; unknown parameters and invalid options
-// throw OptionsError naming the method.
-template <class Options, class Read>
-Options read_options(Method m, const MethodParams& params, Read&& read) {
-  ParamReader r(m, params);
-  Options o;
-  read(r, o);
-  r.finish();
-  r.validate(o);
-  return o;
+// ---------------------------------------------------------------------------
+// The registry entries. Each names its method, its solver class and Options,
+// its capabilities, and binds every option the command line sets. A new
+// method adds one entry here and lists it in Entries below (plus its enum
+// value and SolverOptions alternative in methods.hpp).
+
+struct BruteForceEntry {
+  static constexpr Method kMethod = Method::kBruteForce;
+  static constexpr const char* kName = "brute-force";
+  static constexpr const char* kSummary = "exhaustive enumeration of every joint state (tiny models)";
+  static constexpr MethodCapabilities kCapabilities{
+      .map = true, .marginals = true, .log_z = true, .lower_bound = true, .exact = Exactness::kAlways};
+  using Solver = BruteForce;
+  using Options = BruteForceOptions;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.integer("max_states", o.max_states, "largest number of joint states accepted (product of the cardinalities)");
+  }
+};
+
+struct JunctionTreeEntry {
+  static constexpr Method kMethod = Method::kJunctionTree;
+  static constexpr const char* kName = "junction-tree";
+  static constexpr const char* kSummary = "junction tree / variable elimination: exact, cost exponential in the width";
+  static constexpr MethodCapabilities kCapabilities{
+      .map = true, .marginals = true, .log_z = true, .lower_bound = true, .exact = Exactness::kAlways};
+  using Solver = JunctionTree;
+  using Options = JunctionTreeOptions;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.choice("heuristic", o.heuristic,
+             {EliminationHeuristic::kMinFill, EliminationHeuristic::kMinDegree, EliminationHeuristic::kMinWeight},
+             "how the elimination order is chosen");
+    v.mebibytes("max_memory_mib", o.max_memory_bytes,
+                "largest memory of the tables of one solve in MiB (0: a fixed fraction of the physical memory)");
+    v.integer("max_clique_states", o.max_clique_states, "largest number of states of one clique (0: no limit)");
+  }
+};
+
+struct IcmEntry {
+  static constexpr Method kMethod = Method::kIcm;
+  static constexpr const char* kName = "icm";
+  static constexpr const char* kSummary = "iterated conditional modes: sweeps of single-variable best changes";
+  static constexpr MethodCapabilities kCapabilities{.map = true};
+  using Solver = Icm;
+  using Options = IcmOptions;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.choice("order", o.order, {IcmOrder::kIndex, IcmOrder::kRandom},
+             "order of a sweep: by index, or a fresh seeded permutation per sweep");
+    v.choice("start", o.start, {IcmStart::kUnaryMaximum, IcmStart::kRandom},
+             "start labelling: the maximum of the summed unary factors, or seeded random");
+    v.integer("max_sweeps", o.max_sweeps, "upper limit on sweeps per run (>= 1)");
+    v.integer("restarts", o.restarts, "additional runs from seeded random starts; the lowest energy wins (>= 0)");
+    v.integer("seed", o.seed, "seed of the random orders and starts");
+  }
+};
+
+struct GreedyIcmEntry {
+  static constexpr Method kMethod = Method::kGreedyIcm;
+  static constexpr const char* kName = "greedy-icm";
+  static constexpr const char* kSummary = "ICM that makes the single best flip of the whole model at each step";
+  static constexpr MethodCapabilities kCapabilities{.map = true};
+  using Solver = GreedyIcm;
+  using Options = GreedyIcmOptions;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.choice("start", o.start, {IcmStart::kUnaryMaximum, IcmStart::kRandom},
+             "start labelling: the maximum of the summed unary factors, or seeded random");
+    v.integer("max_steps", o.max_steps, "upper limit on flips (>= 1)");
+    v.integer("seed", o.seed, "seed of the random start");
+  }
+};
+
+struct LoopyBpEntry {
+  static constexpr Method kMethod = Method::kLoopyBp;
+  static constexpr const char* kName = "lbp";
+  static constexpr const char* kSummary =
+      "loopy belief propagation: sum-product marginals and Bethe log Z, max-product MAP";
+  static constexpr MethodCapabilities kCapabilities{
+      .map = true, .marginals = true, .log_z = true, .exact = Exactness::kOnTrees};
+  using Solver = LoopyBp;
+  using Options = LoopyBpOptions;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.choice("schedule", o.schedule, {BpSchedule::kParallel, BpSchedule::kSequential, BpSchedule::kResidual},
+             "message order: all at once, by index, or largest pending change first");
+    v.optional_choice("semiring", o.semiring, "auto", {BpSemiring::kSumProduct, BpSemiring::kMaxProduct},
+                      "auto: sum-product for marginals, max-product for MAP");
+    v.real("damping", o.damping, "weight of the old message in each update, in [0, 1)");
+    v.real("tol", o.tolerance, "converged when no message entry changes by more than this (0: run max_iter)");
+    v.integer("max_iter", o.max_iterations, "upper limit on iterations (>= 1)");
+    v.boolean("fast_path", o.pairwise_fast_path, "use the pairwise implementation when the graph allows it");
+  }
+};
+
+struct TrwSEntry {
+  static constexpr Method kMethod = Method::kTrwS;
+  static constexpr const char* kName = "trw-s";
+  static constexpr const char* kSummary = "sequential tree-reweighted message passing: MAP and a lower bound";
+  static constexpr MethodCapabilities kCapabilities{
+      .map = true, .lower_bound = true, .pairwise_only = true, .exact = Exactness::kOnTrees};
+  using Solver = TrwS;
+  using Options = TrwS::Options;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.integer("max_iter", o.max_iterations, "upper limit on iterations (one forward and one backward pass each)");
+    v.real("tol", o.tolerance, "energy units: stop when the gap or the bound's rise is below this");
+  }
+};
+
+struct GraphCutEntry {
+  static constexpr Method kMethod = Method::kGraphCut;
+  static constexpr const char* kName = "graph-cut";
+  static constexpr const char* kSummary = "one s-t minimum cut: exact on binary submodular models";
+  static constexpr MethodCapabilities kCapabilities{
+      .map = true, .lower_bound = true, .pairwise_only = true, .binary_only = true, .exact = Exactness::kOnSubmodular};
+  using Solver = GraphCut;
+  using Options = GraphCut::Options;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.choice("non_submodular", o.non_submodular, {NonSubmodular::kReject, NonSubmodular::kTruncate},
+             "non-submodular terms: refuse the model, or truncate them (no optimality claim)");
+  }
+};
+
+template <Method M, class S>
+struct MoveMakingEntry {
+  static constexpr Method kMethod = M;
+  static constexpr MethodCapabilities kCapabilities{.map = true, .pairwise_only = true};
+  using Solver = S;
+  using Options = MoveMakingOptions;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.integer("max_sweeps", o.max_sweeps, "upper limit on sweeps (each tries every move once)");
+    v.choice("non_submodular", o.non_submodular, {NonSubmodular::kTruncate, NonSubmodular::kReject},
+             "moves with non-submodular terms: truncate them (reported), or refuse the model");
+  }
+};
+
+struct AlphaExpansionEntry : MoveMakingEntry<Method::kAlphaExpansion, AlphaExpansion> {
+  static constexpr const char* kName = "alpha-expansion";
+  static constexpr const char* kSummary = "alpha-expansion moves by graph cuts";
+};
+
+struct AlphaBetaSwapEntry : MoveMakingEntry<Method::kAlphaBetaSwap, AlphaBetaSwap> {
+  static constexpr const char* kName = "alpha-beta-swap";
+  static constexpr const char* kSummary = "alpha-beta swap moves by graph cuts";
+};
+
+struct GibbsEntry {
+  static constexpr Method kMethod = Method::kGibbs;
+  static constexpr const char* kName = "gibbs";
+  static constexpr const char* kSummary = "Gibbs sampling: marginals from samples, the best sample as MAP";
+  static constexpr MethodCapabilities kCapabilities{.map = true, .marginals = true};
+  using Solver = Gibbs;
+  using Options = Gibbs::Options;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.integer("seed", o.seed, "seed of the pseudo-random generator");
+    v.integer("burn_in", o.burn_in, "sweeps discarded before the first sample (>= 0)");
+    v.integer("samples", o.num_samples, "number of samples collected (>= 1)");
+    v.integer("thinning", o.thinning, "sweeps per collected sample (>= 1)");
+    v.boolean("rao_blackwell", o.rao_blackwell, "marginals from the conditionals (1) or from label counts (0)");
+  }
+};
+
+struct MeanFieldEntry {
+  static constexpr Method kMethod = Method::kMeanField;
+  static constexpr const char* kName = "mean-field";
+  static constexpr const char* kSummary = "naive mean field: marginals and a lower bound on log Z";
+  static constexpr MethodCapabilities kCapabilities{.map = true, .marginals = true, .log_z = true, .log_z_bound = true};
+  using Solver = MeanField;
+  using Options = MeanField::Options;
+  template <class V, class O>
+  static void bind(V& v, O& o) {
+    v.integer("max_iter", o.max_iterations, "upper limit on sweeps over all variables (>= 1)");
+    v.real("tol", o.tolerance, "converged when no q_v(a) changes by more than this (>= 0)");
+    v.real("damping", o.damping, "weight of the old q_v in each update, in [0, 1)");
+    v.choice("init", o.init, {MeanField::Init::kUnary, MeanField::Init::kUniform},
+             "starting point of q: the normalised unary factors, or uniform");
+  }
+};
+
+// Every entry, in enum order.
+using Entries = std::tuple<BruteForceEntry, JunctionTreeEntry, IcmEntry, GreedyIcmEntry, LoopyBpEntry, TrwSEntry,
+                           GraphCutEntry, AlphaExpansionEntry, AlphaBetaSwapEntry, GibbsEntry, MeanFieldEntry>;
+
+// What the capabilities claim, the classes must do.
+template <class E>
+constexpr bool consistent() {
+  constexpr MethodCapabilities c = E::kCapabilities;
+  return c.map == std::is_base_of_v<MapSolver, typename E::Solver> &&
+         c.marginals == std::is_base_of_v<MarginalSolver, typename E::Solver> && (!c.log_z || c.marginals) &&
+         (!c.log_z_bound || c.log_z) && std::is_constructible_v<typename E::Solver, typename E::Options> &&
+         std::is_constructible_v<SolverOptions, typename E::Options>;
+}
+static_assert(std::apply([](auto... e) { return (consistent<decltype(e)>() && ...); }, Entries{}),
+              "a registry entry's capabilities disagree with its solver class");
+static_assert(std::tuple_size_v<Entries> == static_cast<std::size_t>(Method::kMeanField) + 1,
+              "every Method needs a registry entry");
+
+// Returns f(Entry{}) for the entry of `m`.
+template <class F>
+auto with_entry(Method m, F&& f) {
+  using R = decltype(f(IcmEntry{}));
+  std::optional<R> out;
+  std::apply(
+      [&](auto... e) {
+        (
+            [&](auto entry) {
+              if (!out && decltype(entry)::kMethod == m) out.emplace(f(entry));
+            }(e),
+            ...);
+      },
+      Entries{});
+  if (!out) throw OptionsError("unknown method enum value " + std::to_string(static_cast<int>(m)));
+  return R(std::move(*out));
 }
 
-IcmStart parse_cli_start(std::string_view s) {
-  if (s == "given")
-    throw OptionsError("start: 'given' needs an assignment and is not available here; use 'unary' or 'random'");
-  return parse_icm_start(s);
+template <class E>
+std::vector<OptionInfo> describe(const typename E::Options& o) {
+  Describer d;
+  E::bind(d, o);
+  return std::move(d.options);
 }
 
-IcmOptions icm_options(const MethodParams& p) {
-  return read_options<IcmOptions>(Method::kIcm, p, [](ParamReader& r, IcmOptions& o) {
-    r.choice("order", o.order, parse_icm_order);
-    r.choice("start", o.start, parse_cli_start);
-    r.integer("max_sweeps", o.max_sweeps);
-    r.integer("restarts", o.restarts);
-    r.integer("seed", o.seed);
-  });
-}
-
-GreedyIcmOptions greedy_icm_options(const MethodParams& p) {
-  return read_options<GreedyIcmOptions>(Method::kGreedyIcm, p, [](ParamReader& r, GreedyIcmOptions& o) {
-    r.choice("start", o.start, parse_cli_start);
-    r.integer("max_steps", o.max_steps);
-    r.integer("seed", o.seed);
-  });
-}
-
-LoopyBpOptions lbp_options(const MethodParams& p) {
-  return read_options<LoopyBpOptions>(Method::kLoopyBp, p, [](ParamReader& r, LoopyBpOptions& o) {
-    r.choice("schedule", o.schedule, parse_bp_schedule);
-    if (r.find("semiring")) {
-      BpSemiring s{};
-      r.choice("semiring", s, parse_bp_semiring);
-      o.semiring = s;
-    }
-    r.real("damping", o.damping);
-    r.real("tol", o.tolerance);
-    r.integer("max_iter", o.max_iterations);
-    r.boolean("fast_path", o.pairwise_fast_path);
-  });
-}
-
-BruteForceOptions brute_force_options(const MethodParams& p) {
-  return read_options<BruteForceOptions>(
-      Method::kBruteForce, p, [](ParamReader& r, BruteForceOptions& o) { r.integer("max_states", o.max_states); });
-}
-
-JunctionTreeOptions junction_tree_options(const MethodParams& p) {
-  return read_options<JunctionTreeOptions>(Method::kJunctionTree, p, [](ParamReader& r, JunctionTreeOptions& o) {
-    r.choice("heuristic", o.heuristic, [](std::string_view s) {
-      const EliminationHeuristic h = parse_elimination_heuristic(s);
-      if (h == EliminationHeuristic::kGiven) {
-        throw OptionsError("heuristic: 'given' needs an order and is not available here");
-      }
-      return h;
-    });
-    r.integer("max_clique_states", o.max_clique_states);
-    std::uint64_t mib = 0;
-    r.integer("max_memory_mib", mib);
-    if (mib > (std::uint64_t{1} << 43)) throw OptionsError("junction-tree: max_memory_mib is too large");
-    o.max_memory_bytes = mib << 20;
-  });
-}
-
-TrwS::Options trw_s_options(const MethodParams& p) {
-  return read_options<TrwS::Options>(Method::kTrwS, p, [](ParamReader& r, TrwS::Options& o) {
-    r.integer("max_iter", o.max_iterations);
-    r.real("tol", o.tolerance);
-  });
-}
-
-GraphCut::Options graph_cut_options(const MethodParams& p) {
-  return read_options<GraphCut::Options>(Method::kGraphCut, p, [](ParamReader& r, GraphCut::Options& o) {
-    r.choice("non_submodular", o.non_submodular, parse_non_submodular);
-  });
-}
-
-MoveMakingOptions move_options(Method m, const MethodParams& p) {
-  return read_options<MoveMakingOptions>(m, p, [](ParamReader& r, MoveMakingOptions& o) {
-    r.integer("max_sweeps", o.max_sweeps);
-    r.choice("non_submodular", o.non_submodular, parse_non_submodular);
-  });
-}
-
-Gibbs::Options gibbs_options(const MethodParams& p) {
-  return read_options<Gibbs::Options>(Method::kGibbs, p, [](ParamReader& r, Gibbs::Options& o) {
-    r.integer("seed", o.seed);
-    r.integer("burn_in", o.burn_in);
-    r.integer("samples", o.num_samples);
-    r.integer("thinning", o.thinning);
-    r.boolean("rao_blackwell", o.rao_blackwell);
-  });
-}
-
-MeanField::Options mean_field_options(const MethodParams& p) {
-  return read_options<MeanField::Options>(Method::kMeanField, p, [](ParamReader& r, MeanField::Options& o) {
-    r.integer("max_iter", o.max_iterations);
-    r.real("tol", o.tolerance);
-    r.real("damping", o.damping);
-    r.choice("init", o.init, parse_mean_field_init);
-  });
+std::string method_list(bool (*wanted)(const MethodCapabilities&)) {
+  std::string s;
+  for (const MethodInfo& i : method_infos()) {
+    if (wanted(i.capabilities)) s += (s.empty() ? "" : ", ") + i.name;
+  }
+  return s;
 }
 
 }  // namespace
 
-std::string to_string(Method m) { return info(m).name; }
+std::string to_string(Exactness e) {
+  switch (e) {
+    case Exactness::kNever: return "no";
+    case Exactness::kOnTrees: return "trees";
+    case Exactness::kOnSubmodular: return "submodular";
+    case Exactness::kAlways: return "always";
+  }
+  return "?";
+}
+
+std::string to_string(OptionKind k) {
+  switch (k) {
+    case OptionKind::kInteger: return "integer";
+    case OptionKind::kReal: return "real";
+    case OptionKind::kBoolean: return "boolean";
+    case OptionKind::kChoice: return "choice";
+  }
+  return "?";
+}
+
+MethodInfo method_info(Method m) {
+  return with_entry(m, [](auto e) {
+    using E = decltype(e);
+    return MethodInfo{E::kMethod, E::kName, E::kSummary, E::kCapabilities, describe<E>(typename E::Options{})};
+  });
+}
+
+std::vector<MethodInfo> method_infos() {
+  std::vector<MethodInfo> r;
+  for (Method m : all_methods()) r.push_back(method_info(m));
+  return r;
+}
+
+std::string to_string(Method m) {
+  return with_entry(m, [](auto e) { return std::string(decltype(e)::kName); });
+}
 
 Method parse_method(std::string_view name) {
+  std::optional<Method> found;
   std::string known;
-  for (const MethodInfo& i : kMethods) {
-    if (name == i.name) return i.method;
-    known += (known.empty() ? "" : ", ") + std::string(i.name);
-  }
+  std::apply(
+      [&](auto... e) {
+        (
+            [&](auto entry) {
+              using E = decltype(entry);
+              if (name == E::kName) found = E::kMethod;
+              known += (known.empty() ? "" : ", ") + std::string(E::kName);
+            }(e),
+            ...);
+      },
+      Entries{});
+  if (found) return *found;
   throw OptionsError("unknown inference method '" + std::string(name) + "' (known: " + known + ")");
 }
 
 std::vector<Method> all_methods() {
-  std::vector<Method> r;
-  for (const MethodInfo& i : kMethods) r.push_back(i.method);
-  return r;
+  return std::apply([](auto... e) { return std::vector<Method>{decltype(e)::kMethod...}; }, Entries{});
 }
 
-bool supports_map(Method m) { return info(m).map; }
-bool supports_marginals(Method m) { return info(m).marginals; }
+bool supports_map(Method m) {
+  return with_entry(m, [](auto e) { return decltype(e)::kCapabilities.map; });
+}
+bool supports_marginals(Method m) {
+  return with_entry(m, [](auto e) { return decltype(e)::kCapabilities.marginals; });
+}
 
-std::string describe_params(Method m) { return info(m).params; }
+std::string describe_params(Method m) {
+  std::string s;
+  for (const OptionInfo& o : method_info(m).options) {
+    std::string values;
+    switch (o.kind) {
+      case OptionKind::kInteger: values = "N"; break;
+      case OptionKind::kReal: values = "X"; break;
+      case OptionKind::kBoolean: values = "0|1"; break;
+      case OptionKind::kChoice:
+        for (const std::string& c : o.choices) values += (values.empty() ? "" : "|") + c;
+        break;
+    }
+    s += (s.empty() ? "" : ", ") + o.name + "=" + values + " (" + o.default_value + ")";
+  }
+  return s.empty() ? "no parameters" : s;
+}
+
+SolverSpec::SolverSpec() : SolverSpec(Method::kIcm) {}
+
+SolverSpec::SolverSpec(Method m)
+    : method_(m), options_(with_entry(m, [](auto e) { return SolverOptions(typename decltype(e)::Options{}); })) {}
+
+SolverSpec::SolverSpec(Method m, SolverOptions options) : method_(m), options_(std::move(options)) {
+  const bool fits =
+      with_entry(m, [&](auto e) { return std::holds_alternative<typename decltype(e)::Options>(options_); });
+  if (!fits) throw OptionsError(to_string(m) + ": the options given are those of another method");
+}
+
+void SolverSpec::validate() const {
+  try {
+    std::visit([](const auto& o) { o.validate(); }, options_);
+  } catch (const OptionsError& e) {
+    throw OptionsError(to_string(method_) + ": " + e.what());
+  }
+}
+
+SolverSpec parse_solver_spec(Method method, const MethodParams& params) {
+  SolverSpec spec = with_entry(method, [&](auto e) {
+    using E = decltype(e);
+    Parser p(E::kName, params);
+    typename E::Options o;
+    E::bind(p, o);
+    p.finish();
+    return SolverSpec(method, std::move(o));
+  });
+  spec.validate();
+  return spec;
+}
+
+SolverSpec parse_solver_spec(std::string_view name, const MethodParams& params) {
+  return parse_solver_spec(parse_method(name), params);
+}
+
+SolverSpec parse_solver_spec(std::string_view text) {
+  std::istringstream in{std::string(text)};
+  std::string name, item;
+  if (!(in >> name)) throw OptionsError("solver specification: no method name in '" + std::string(text) + "'");
+  const Method m = parse_method(name);
+  MethodParams params;
+  while (in >> item) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw OptionsError(name + ": '" + item + "' is not of the form key=value");
+    }
+    if (!params.emplace(item.substr(0, eq), item.substr(eq + 1)).second) {
+      throw OptionsError(name + ": parameter '" + item.substr(0, eq) + "' given twice");
+    }
+  }
+  return parse_solver_spec(m, params);
+}
+
+MethodParams to_params(const SolverSpec& spec) {
+  MethodParams p;
+  for (const OptionInfo& o : with_entry(spec.method(), [&](auto e) {
+         using E = decltype(e);
+         return describe<E>(spec.options_as<typename E::Options>());
+       })) {
+    p[o.name] = o.default_value;
+  }
+  return p;
+}
+
+std::string to_string(const SolverSpec& spec) {
+  std::string s = to_string(spec.method());
+  const std::vector<OptionInfo> values = with_entry(spec.method(), [&](auto e) {
+    using E = decltype(e);
+    return describe<E>(spec.options_as<typename E::Options>());
+  });
+  for (const OptionInfo& o : values) s += " " + o.name + "=" + o.default_value;
+  return s;
+}
+
+std::unique_ptr<MapSolver> make_map_solver(const SolverSpec& spec) {
+  return with_entry(spec.method(), [&](auto e) -> std::unique_ptr<MapSolver> {
+    using E = decltype(e);
+    if constexpr (E::kCapabilities.map) {
+      return std::make_unique<typename E::Solver>(spec.options_as<typename E::Options>());
+    } else {
+      throw OptionsError(std::string(E::kName) + " does not compute MAP assignments (use one of: " +
+                         method_list([](const MethodCapabilities& c) { return c.map; }) + ")");
+    }
+  });
+}
+
+std::unique_ptr<MarginalSolver> make_marginal_solver(const SolverSpec& spec) {
+  return with_entry(spec.method(), [&](auto e) -> std::unique_ptr<MarginalSolver> {
+    using E = decltype(e);
+    if constexpr (E::kCapabilities.marginals) {
+      return std::make_unique<typename E::Solver>(spec.options_as<typename E::Options>());
+    } else {
+      throw OptionsError(std::string(E::kName) + " does not compute marginals (use one of: " +
+                         method_list([](const MethodCapabilities& c) { return c.marginals; }) + ")");
+    }
+  });
+}
 
 std::unique_ptr<MapSolver> make_map_solver(Method m, const MethodParams& params) {
-  switch (m) {
-    case Method::kBruteForce: return std::make_unique<BruteForce>(brute_force_options(params));
-    case Method::kJunctionTree: return std::make_unique<JunctionTree>(junction_tree_options(params));
-    case Method::kIcm: return std::make_unique<Icm>(icm_options(params));
-    case Method::kGreedyIcm: return std::make_unique<GreedyIcm>(greedy_icm_options(params));
-    case Method::kLoopyBp: return std::make_unique<LoopyBp>(lbp_options(params));
-    case Method::kTrwS: return std::make_unique<TrwS>(trw_s_options(params));
-    case Method::kGraphCut: return std::make_unique<GraphCut>(graph_cut_options(params));
-    case Method::kAlphaExpansion: return std::make_unique<AlphaExpansion>(move_options(m, params));
-    case Method::kAlphaBetaSwap: return std::make_unique<AlphaBetaSwap>(move_options(m, params));
-    case Method::kGibbs: return std::make_unique<Gibbs>(gibbs_options(params));
-    case Method::kMeanField: return std::make_unique<MeanField>(mean_field_options(params));
-  }
-  throw OptionsError(to_string(m) + " does not compute MAP assignments");
+  return make_map_solver(parse_solver_spec(m, params));
 }
 
 std::unique_ptr<MarginalSolver> make_marginal_solver(Method m, const MethodParams& params) {
-  switch (m) {
-    case Method::kBruteForce: return std::make_unique<BruteForce>(brute_force_options(params));
-    case Method::kJunctionTree: return std::make_unique<JunctionTree>(junction_tree_options(params));
-    case Method::kLoopyBp: return std::make_unique<LoopyBp>(lbp_options(params));
-    case Method::kGibbs: return std::make_unique<Gibbs>(gibbs_options(params));
-    case Method::kMeanField: return std::make_unique<MeanField>(mean_field_options(params));
-    case Method::kIcm:
-    case Method::kGreedyIcm:
-    case Method::kTrwS:
-    case Method::kGraphCut:
-    case Method::kAlphaExpansion:
-    case Method::kAlphaBetaSwap: break;
-  }
-  throw OptionsError(to_string(m) + " does not compute marginals (use one of: brute-force, junction-tree, lbp)");
+  return make_marginal_solver(parse_solver_spec(m, params));
 }
 
 }  // namespace pgm
