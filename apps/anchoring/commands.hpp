@@ -44,6 +44,16 @@ void add_evaluate_command(CLI::App& app);
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
 // Life cycle, negative evidence and merging (`run`, `evaluate`).
 void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& options);
+// --method NAME and --method-param KEY=VALUE (`run`, `evaluate`): the CRF's
+// MAP method and its options, with help derived from the method registry.
+struct InferenceFlags {
+  std::string method = pgm::to_string(anchoring::AnchoringOptions{}.inference.method());
+  std::vector<std::string> params;
+};
+void add_inference_flags(CLI::App& cmd, InferenceFlags& flags);
+/// The method and options the flags name; throws pgm::OptionsError naming the
+/// method and the option, cli_main::UsageError for an item without '='.
+pgm::SolverSpec inference_spec(const InferenceFlags& flags);
 /// A flag default in its shortest exact form (0.3, not 0.300000).
 std::string number_text(double v);
 // --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.

@@ -28,7 +28,7 @@ void add_evaluate_command(CLI::App& app) {
     std::string dataset, out;
     std::string feature_set = "a";
     std::string association = "hungarian";
-    std::string inference = "icm";
+    InferenceFlags inference;
     std::string track_category = "majority-vote";
     CrfObjectiveFlags objective;
     anchoring::EvaluationOptions options;
@@ -56,8 +56,7 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--association", flags->association, "hungarian or nearest-neighbour")->capture_default_str();
   cmd->add_option("--threshold", o.system.association.threshold, "Reacquire when s(x, a) < threshold")
       ->capture_default_str();
-  cmd->add_option("--method,--inference", flags->inference, "MAP method of the CRF (--inference is an older name)")
-      ->capture_default_str();
+  add_inference_flags(*cmd, flags->inference);
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
       ->capture_default_str();
   add_crf_objective_flags(*cmd, flags->objective);
@@ -72,7 +71,7 @@ void add_evaluate_command(CLI::App& app) {
     opt.training.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
     opt.training.data.gating_radius = opt.system.gating_radius;
     opt.system.association.method = anchoring::parse_association_method(flags->association);
-    opt.system.inference = pgm::parse_method(flags->inference);
+    opt.system.inference = inference_spec(flags->inference);
     opt.system.track_category = anchoring::parse_track_category_rule(flags->track_category);
     apply_crf_objective_flags(flags->objective, opt.training);
     if (!flags->json.empty() && flags->json != "-") {
@@ -120,7 +119,8 @@ void add_evaluate_command(CLI::App& app) {
         {"max_evaluations", opt.training.trainer.max_evaluations},
         {"association", flags->association},
         {"threshold", opt.system.association.threshold},
-        {"inference", flags->inference},
+        {"inference", pgm::to_string(opt.system.inference.method())},
+        {"inference_options", pgm::to_params(opt.system.inference)},
         {"track_category", anchoring::to_string(opt.system.track_category)},
         {"min_points", opt.system.removed_object.min_points},
         {"min_fraction", opt.system.removed_object.min_fraction},

@@ -3,6 +3,7 @@
 #include "cli_main.hpp"
 #include "commands.hpp"
 #include "flag_checks.hpp"
+#include "method_help.hpp"
 
 #include <charconv>
 #include <cstdio>
@@ -15,6 +16,26 @@ std::string number_text(double v) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
+}
+
+void add_inference_flags(CLI::App& cmd, InferenceFlags& flags) {
+  cmd.add_option("--method,--inference", flags.method,
+                 "MAP method of the CRF: " + method_help::map_names() + " (--inference is an older name)")
+      ->capture_default_str();
+  cmd.add_option("--method-param", flags.params,
+                 "Option KEY=VALUE of the --method (repeatable; the options of each method are listed below)");
+  cmd.footer(method_help::options_footer("MAP methods (--method) and their options (--method-param KEY=VALUE):",
+                                         [](const pgm::MethodCapabilities& c) { return c.map; }));
+}
+
+pgm::SolverSpec inference_spec(const InferenceFlags& flags) {
+  const pgm::SolverSpec spec = pgm::parse_solver_spec(
+      flags.method, method_help::parse_params<cli_main::UsageError>(flags.params, "--method-param"));
+  if (!pgm::supports_map(spec.method())) {
+    throw pgm::OptionsError("--method " + flags.method +
+                            ": does not compute MAP assignments (use one of: " + method_help::map_names() + ")");
+  }
+  return spec;
 }
 
 void add_removal_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {

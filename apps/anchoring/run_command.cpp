@@ -44,7 +44,7 @@ void add_run_command(CLI::App& app) {
   struct Flags {
     std::string recording, model, out;
     std::string association = "hungarian";
-    std::string inference = "icm";
+    InferenceFlags inference;
     std::string track_category = "majority-vote";
     bool no_joint = false, no_removal = false, no_track_ids = false;
     int progress_every = 200;
@@ -69,9 +69,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--context-range", o.context_range, "Scene-graph context range (m); default: the model's");
   add_removal_flags(*cmd, o);
   add_world_model_flags(*cmd, o);
-  cmd->add_option("--method,--inference", flags->inference,
-                  "MAP method of the pgm library (icm, greedy_icm, loopy_bp, ...; --inference is an older name)")
-      ->capture_default_str();
+  add_inference_flags(*cmd, flags->inference);
   cmd->add_option("--track-category", flags->track_category, "majority-vote (Section 5.4) or fused-probability")
       ->capture_default_str();
   cmd->add_flag("--no-joint", flags->no_joint, "Skip the CRF: categories from the local recogniser only");
@@ -92,7 +90,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([flags] {
     auto opt = flags->options;
     opt.association.method = anchoring::parse_association_method(flags->association);
-    opt.inference = pgm::parse_method(flags->inference);
+    opt.inference = inference_spec(flags->inference);
     opt.track_category = anchoring::parse_track_category_rule(flags->track_category);
     opt.joint_recognition = !flags->no_joint;
     opt.detect_removed = !flags->no_removal;
@@ -202,7 +200,7 @@ void add_run_command(CLI::App& app) {
       doc["recording"] = flags->recording;
       doc["model"] = flags->model;
       doc["out"] = flags->out;
-      doc["method"] = pgm::to_string(opt.inference);
+      doc["method"] = pgm::to_string(opt.inference.method());
       doc["frames"] = frames;
       doc["detections"] = stats.detections;
       doc["clouds"] = stats.clouds;

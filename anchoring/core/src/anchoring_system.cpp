@@ -215,9 +215,14 @@ void AnchoringOptions::validate() const {
   drift.validate();
   if (!(drift_reset_distance > 0.0))
     throw pgm::OptionsError("AnchoringOptions.drift_reset_distance must be > 0 (metres)");
-  if (!pgm::supports_map(inference)) {
-    throw pgm::OptionsError("AnchoringOptions.inference: method " + pgm::to_string(inference) +
+  if (!pgm::supports_map(inference.method())) {
+    throw pgm::OptionsError("AnchoringOptions.inference: method " + pgm::to_string(inference.method()) +
                             " does not compute a MAP assignment");
+  }
+  try {
+    inference.validate();
+  } catch (const pgm::OptionsError& e) {
+    throw pgm::OptionsError(std::string("AnchoringOptions.inference: ") + e.what());
   }
 }
 
@@ -260,7 +265,7 @@ AnchoringSystem::AnchoringSystem(const AnchoringModel& model, AnchoringOptions o
           "anchoring system: the model's CRF does not have the scene schema (node type \"object\" "
           "over the categories, edge type \"object_object\")");
     }
-    solver_ = pgm::make_map_solver(options_.inference, options_.inference_params);
+    solver_ = pgm::make_map_solver(options_.inference);
     instantiator_.emplace(model_.crf);
   }
 }

@@ -267,7 +267,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     say("fold " + std::to_string(fold + 1) + "/" + std::to_string(n) + ": running on " + scene, fold + 1, n);
     RecordingReader reader(recordings[static_cast<std::size_t>(fold)]);
     AnchoringSystem system(model, options.system, reader.header().camera);
-    const auto solver = pgm::make_map_solver(options.system.inference, options.system.inference_params);
+    const auto solver = pgm::make_map_solver(options.system.inference);
     SceneFeatureOptions feature_options;
     feature_options.context_range = system.context_range();
     SceneGraphOptions sg_options;

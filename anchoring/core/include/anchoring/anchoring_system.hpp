@@ -168,9 +168,10 @@ struct AnchoringOptions {
   /// Run the CRF. When false, an anchor's category is its local recogniser's
   /// top class (the "Loc" baseline).
   bool joint_recognition = true;
-  /// MAP inference method for the CRF; ICM as in the paper (Section 4.3.4).
-  pgm::Method inference = pgm::Method::kIcm;
-  pgm::MethodParams inference_params;
+  /// MAP inference method of the CRF and its options; ICM with its default
+  /// options as in the paper (Section 4.3.4). The method must compute MAP
+  /// assignments (pgm::method_info(...).capabilities.map).
+  pgm::SolverSpec inference;
   TrackCategoryRule track_category = TrackCategoryRule::kMajorityVote;
   /// Use the recogniser's track ids. When false every detection is treated
   /// as untracked input (the paper's "no tracking" mode).

@@ -129,7 +129,7 @@ struct AnchoringTrainingOptions {
   std::optional<pgm::SelectionOptions> selection;
   /// The MAP method that scores the selection's candidates (the system's
   /// default inference method).
-  pgm::Method selection_method = pgm::Method::kIcm;
+  pgm::SolverSpec selection_method;
   /// The perfect-association graphs by default: on the study seed (101,
   /// never reported) they gave 89.1 % against the pipeline's 87.4 %
   /// (docs/anchoring/pipeline.md).
