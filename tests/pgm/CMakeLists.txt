@@ -1,6 +1,7 @@
 ca_add_test(NAME pgm_factor_graph_test SOURCES factor_graph_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_pairwise_model_test SOURCES pairwise_model_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_map_solver_test SOURCES map_solver_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_method_registry_test SOURCES method_registry_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_workspace_test SOURCES workspace_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_workspace_allocation_test SOURCES workspace_allocation_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_graph_cut_test SOURCES graph_cut_test.cpp LIBS pgm::pgm)

@@ -1,23 +1,31 @@
 // Every method of the registry against exact enumeration over the model zoo
-// of test_models.hpp, with the guarantees each method makes:
-//  - brute force and junction tree: exact MAP energy, marginals and log Z;
-//  - loopy BP: exact on trees and forests (sum-product marginals, factor
-//    beliefs and Bethe log Z within 1e-9; max-product an exact MAP), proper
-//    distributions without NaN elsewhere;
+// of test_models.hpp. What each method must do comes from its registry
+// capabilities (pgm::method_info):
+//  - pairwise-only methods skip higher-order models, binary-only ones models
+//    with more than two labels;
+//  - exact always (brute force, junction tree): the MAP energy, marginals,
+//    factor beliefs and log Z of enumeration;
+//  - exact on trees (loopy BP, TRW-S): the same on forests (loopy BP's
+//    sum-product marginals, factor beliefs and Bethe log Z within 1e-9; the
+//    MAP of max-product and of TRW-S exact); proper distributions without NaN
+//    elsewhere;
+//  - exact on submodular models (graph cut): by default it refuses exactly
+//    the models with a non-submodular term (checked here independently) and
+//    is exact on every other binary model; with truncation it is exact when
+//    it truncates nothing and otherwise claims neither convergence nor a
+//    bound;
+//  - a declared MAP lower bound is given and never above the optimum (unless
+//    terms were truncated); a method that declares none gives none;
+//  - a declared log Z is given, a declared log Z bound (mean field) is never
+//    above the exact log Z; a method that declares no log Z gives none.
+// Guarantees of single methods are checked by name:
 //  - ICM and greedy ICM: never worse than the unary-maximum start, and a local
-//    optimum with respect to every single-variable change.
-//  - TRW-S: lower bound never above the optimum, exact MAP on forests;
-//  - graph cut: by default it refuses exactly the models with a
-//    non-submodular term (checked here independently) and is exact on every
-//    other binary model; with truncation it is exact when it truncates
-//    nothing and otherwise claims neither convergence nor a bound;
+//    optimum with respect to every single-variable change;
 //  - alpha-expansion and alpha-beta swap: never worse than their start;
-//  - mean field: log Z bound never above the exact log Z;
 //  - Gibbs (long run, models without hard zeros): marginals within five
 //    standard errors of the chain's exact asymptotic variance, its
 //    autocorrelation included, plus a bound on the burn-in bias
 //    (gibbs_chain.hpp).
-// The pairwise-only methods skip higher-order models, graph cut non-binary ones.
 
 #include <algorithm>
 #include <cctype>
@@ -66,14 +74,25 @@ std::vector<test::NamedModel> all_models() {
   return a;
 }
 
-bool exact_everywhere(Method m) { return m == Method::kBruteForce || m == Method::kJunctionTree; }
+MethodCapabilities caps(Method m) { return method_info(m).capabilities; }
+
+// Whether the method's results must be exact on `model`.
+bool exact_on(Method m, const test::NamedModel& model) {
+  const Exactness e = caps(m).exact;
+  return e == Exactness::kAlways || (e == Exactness::kOnTrees && model.is_forest);
+}
 
 bool accepts(Method m, const FactorGraph& g) {
-  const bool pairwise_only =
-      m == Method::kTrwS || m == Method::kGraphCut || m == Method::kAlphaExpansion || m == Method::kAlphaBetaSwap;
-  if (pairwise_only && !g.is_pairwise()) return false;
-  if (m == Method::kGraphCut && g.max_cardinality() > 2) return false;
+  const MethodCapabilities c = caps(m);
+  if (c.pairwise_only && !g.is_pairwise()) return false;
+  if (c.binary_only && g.max_cardinality() > 2) return false;
   return true;
+}
+
+// Graph cut's exactness on submodular models: the default refuses the others.
+bool refuses_non_submodular(const Config& c) {
+  return caps(c.method).exact == Exactness::kOnSubmodular &&
+         parse_solver_spec(c.method, c.params).options_as<GraphCut::Options>().non_submodular == NonSubmodular::kReject;
 }
 
 Assignment unary_maximum(const FactorGraph& g) {
@@ -150,7 +169,8 @@ TEST_P(MapConformance, AgreesWithEnumeration) {
     SCOPED_TRACE(model.name);
     if (!accepts(c.method, model.graph)) continue;
     const test::Exact ex = test::enumerate(model.graph);
-    const bool strict_cut = c.method == Method::kGraphCut && c.params.empty();
+    const MethodCapabilities cap = caps(c.method);
+    const bool strict_cut = refuses_non_submodular(c);
     if (strict_cut && !is_submodular(model.graph)) {
       EXPECT_THROW(solver->solve(model.graph), ModelError) << "a non-submodular model was not refused";
       continue;
@@ -169,29 +189,29 @@ TEST_P(MapConformance, AgreesWithEnumeration) {
       EXPECT_EQ(r.energy, e);
     }
     const bool feasible = std::isfinite(ex.min_energy);
-    if (exact_everywhere(c.method) || (c.method == Method::kLoopyBp && model.is_forest && feasible)) {
+    // On a forest, the methods exact on trees are held to feasible models
+    // (on infeasible ones they only promise no NaN); exact ones to all.
+    if (cap.exact == Exactness::kAlways || (exact_on(c.method, model) && feasible)) {
       if (feasible) {
-        EXPECT_NEAR(e, ex.min_energy, 1e-9);
+        EXPECT_NEAR(e, ex.min_energy, 1e-9) << "declared exact here";
       } else {
         EXPECT_EQ(e, std::numeric_limits<double>::infinity());
       }
     } else {
       EXPECT_GE(e, ex.min_energy - 1e-9);
     }
-    if (c.method == Method::kTrwS) {
-      ASSERT_TRUE(r.lower_bound.has_value());
+    if (cap.lower_bound && r.truncated_terms == 0) {
+      ASSERT_TRUE(r.lower_bound.has_value()) << "declares a lower bound, gives none";
       EXPECT_LE(*r.lower_bound, ex.min_energy + 1e-9) << "lower bound above the optimum";
-      if (model.is_forest && feasible) {
-        EXPECT_NEAR(e, ex.min_energy, 1e-9) << "not exact on a forest";
-      }
     }
-    if (c.method == Method::kGraphCut) {
+    if (!cap.lower_bound) {
+      EXPECT_FALSE(r.lower_bound.has_value()) << "gives a lower bound it does not declare";
+    }
+    if (cap.exact == Exactness::kOnSubmodular) {
       if (r.truncated_terms == 0) {
         if (feasible) {
           EXPECT_NEAR(e, ex.min_energy, 1e-9) << "cut without truncation not exact";
         }
-        ASSERT_TRUE(r.lower_bound.has_value());
-        EXPECT_LE(*r.lower_bound, ex.min_energy + 1e-9);
         EXPECT_TRUE(r.converged);
       } else {
         EXPECT_FALSE(strict_cut) << "truncated although truncation was not asked for";
@@ -222,10 +242,13 @@ TEST_P(MarginalConformance, AgreesWithEnumeration) {
   const auto solver = make_marginal_solver(c.method, c.params);
   for (const auto& model : all_models()) {
     SCOPED_TRACE(model.name);
+    if (!accepts(c.method, model.graph)) continue;
     const test::Exact ex = test::enumerate(model.graph);
     const MarginalResult r = solver->solve(model.graph);
     ASSERT_EQ(r.variable_beliefs.size(), static_cast<std::size_t>(model.graph.num_variables()));
-    if (c.method == Method::kMeanField) {
+    const MethodCapabilities cap = caps(c.method);
+    EXPECT_EQ(r.log_z.has_value(), cap.log_z) << "log Z given against the declared capability";
+    if (cap.log_z_bound) {
       ASSERT_TRUE(r.log_z.has_value());
       if (std::isfinite(ex.log_z)) {
         EXPECT_LE(*r.log_z, ex.log_z + 1e-9) << "mean-field bound above log Z";
@@ -256,8 +279,7 @@ TEST_P(MarginalConformance, AgreesWithEnumeration) {
       EXPECT_FALSE(std::isnan(*r.log_z));
     }
     const bool feasible = std::isfinite(ex.log_z);
-    const bool exact = exact_everywhere(c.method) || (c.method == Method::kLoopyBp && model.is_forest);
-    if (!exact) continue;
+    if (!exact_on(c.method, model)) continue;
     ASSERT_TRUE(r.log_z.has_value());
     if (!feasible) {
       EXPECT_EQ(*r.log_z, -std::numeric_limits<double>::infinity());
