@@ -8,6 +8,7 @@ add_executable(pgm_app
   predict_command.cpp
   method_table.cpp
   crossval_command.cpp
+  methods_command.cpp
 )
 set_target_properties(pgm_app PROPERTIES OUTPUT_NAME pgm)
 target_link_libraries(pgm_app PRIVATE pgm::pgm CLI11::CLI11 nlohmann_json::nlohmann_json)

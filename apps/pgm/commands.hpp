@@ -13,5 +13,6 @@ void add_train_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_crossval_command(CLI::App& app);
+void add_methods_command(CLI::App& app);
 
 }  // namespace pgm_app

@@ -13,6 +13,7 @@
 #include "cli_main.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
+#include "method_help.hpp"
 #include "pgm/inference_error.hpp"
 #include "pgm/junction_tree.hpp"
 #include "pgm/methods.hpp"
@@ -67,6 +68,21 @@ nlohmann::ordered_json json_row(const std::string& method, const std::string& ta
   return j;
 }
 
+// Why `info`'s method cannot take `graph`, from its capabilities; empty when
+// it can.
+std::string model_skip_reason(const pgm::MethodInfo& info, const pgm::FactorGraph& graph) {
+  const pgm::MethodCapabilities& c = info.capabilities;
+  if (c.pairwise_only && !graph.is_pairwise()) {
+    return info.name + " takes pairwise models only; this one has a factor of " + std::to_string(graph.max_arity()) +
+           " variables";
+  }
+  if (c.binary_only && graph.max_cardinality() > 2) {
+    return info.name + " takes binary models only; this one has a variable of " +
+           std::to_string(graph.max_cardinality()) + " labels";
+  }
+  return "";
+}
+
 // Total-variation distance between two distributions.
 double tv(const Eigen::ArrayXd& p, const Eigen::ArrayXd& q) { return 0.5 * (p - q).abs().sum(); }
 
@@ -86,7 +102,12 @@ void print_table(std::ostream& out, const std::vector<Row>& rows) {
   std::vector<std::size_t> width(head.size());
   for (std::size_t c = 0; c < head.size(); ++c) width[c] = head[c].size();
   for (const Row& r : rows) {
-    if (!r.note.empty()) continue;
+    if (!r.note.empty()) {
+      // A skipped row still aligns its method and task.
+      width[0] = std::max(width[0], r.method.size());
+      width[1] = std::max(width[1], r.task.size());
+      continue;
+    }
     const auto cs = cells(r);
     for (std::size_t c = 0; c < cs.size(); ++c) width[c] = std::max(width[c], cs[c].size());
   }
@@ -125,8 +146,7 @@ void add_compare_command(CLI::App& app) {
     bool quiet = false;
   };
   auto args = std::make_shared<Args>();
-  std::string known;
-  for (pgm::Method m : pgm::all_methods()) known += (known.empty() ? "" : ", ") + pgm::to_string(m);
+  const std::string known = method_help::all_names();
   CLI::App* cmd =
       app.add_subcommand("compare", "Run several inference methods on one model and compare them with exact results");
   cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
@@ -139,6 +159,10 @@ void add_compare_command(CLI::App& app) {
                   "Also write the comparison as JSON (format pgm-compare) to this file ('-': stdout, instead of the "
                   "table)");
   cmd->add_flag("--quiet,-q", args->quiet, "No table on stdout (with --json FILE)");
+  cmd->footer(
+      "Each method runs with its default options on the tasks it computes (MAP, MAR); a method whose "
+      "capabilities exclude the model (pairwise-only, binary-only) gets a skipped row with the reason, and the "
+      "tasks a method does not compute are listed under the table. `pgm methods` lists the capabilities.");
   cmd->callback([args]() {
     if (!args->json.empty() && args->json != "-") pgm::ensure_not_an_input(args->json, {args->model, args->evidence});
     const std::vector<pgm::Method> methods = parse_methods(args->methods);
@@ -189,74 +213,102 @@ void add_compare_command(CLI::App& app) {
 
     std::vector<Row> rows;
     nlohmann::ordered_json json_rows = nlohmann::ordered_json::array();
+    std::vector<std::string> no_map, no_marginals;
+    nlohmann::ordered_json not_run = nlohmann::ordered_json::array();
     for (pgm::Method m : methods) {
-      const std::string name = pgm::to_string(m);
-      if (pgm::supports_map(m)) {
+      const pgm::MethodInfo info = pgm::method_info(m);
+      const std::string& name = info.name;
+      const std::string skip = model_skip_reason(info, graph);
+      const auto task_not_run = [&](const char* task, const char* reason, std::vector<std::string>& list) {
+        list.push_back(name);
+        not_run.push_back({{"method", name}, {"task", task}, {"reason", reason}});
+      };
+      if (!info.capabilities.map) task_not_run("MAP", "does not compute MAP assignments", no_map);
+      if (!info.capabilities.marginals) task_not_run("MAR", "does not compute marginals", no_marginals);
+      if (info.capabilities.map) {
         Row row{name, "MAP", "", "", "", "", "", "", "", "", "", "", "", ""};
         nlohmann::ordered_json j = json_row(name, "MAP");
-        try {
-          const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
-          j["energy"] = json_number(r.energy);
-          j["gap"] = exact_map ? json_number(r.energy - exact_map->energy) : nullptr;
-          j["lower_bound"] = json_number(r.lower_bound);
-          j["bound_gap"] = r.lower_bound ? json_number(r.energy - *r.lower_bound) : nullptr;
-          j["truncated_terms"] = r.truncated_terms;
-          j["iterations"] = r.iterations;
-          j["converged"] = r.converged;
-          j["seconds"] = r.seconds;
-          row.energy = fixed(r.energy, 6);
-          row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
-          row.bound = r.lower_bound ? fixed(*r.lower_bound, 6) : "-";
-          row.bound_gap = r.lower_bound ? sci(r.energy - *r.lower_bound) : "-";
-          row.truncated = std::to_string(r.truncated_terms);
-          row.log_z = row.mean_tv = row.max_tv = "-";
-          row.iterations = std::to_string(r.iterations);
-          row.converged = r.converged ? "yes" : "no";
-          row.seconds = fixed(r.seconds, 4);
-        } catch (const std::exception& e) {
-          row.note = std::string("skipped: ") + e.what();
-          j["skipped"] = e.what();
+        if (!skip.empty()) {
+          row.note = "skipped: " + skip;
+          j["skipped"] = skip;
+        } else {
+          try {
+            const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
+            j["energy"] = json_number(r.energy);
+            j["gap"] = exact_map ? json_number(r.energy - exact_map->energy) : nullptr;
+            j["lower_bound"] = json_number(r.lower_bound);
+            j["bound_gap"] = r.lower_bound ? json_number(r.energy - *r.lower_bound) : nullptr;
+            j["truncated_terms"] = r.truncated_terms;
+            j["iterations"] = r.iterations;
+            j["converged"] = r.converged;
+            j["seconds"] = r.seconds;
+            row.energy = fixed(r.energy, 6);
+            row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
+            row.bound = r.lower_bound ? fixed(*r.lower_bound, 6) : "-";
+            row.bound_gap = r.lower_bound ? sci(r.energy - *r.lower_bound) : "-";
+            row.truncated = std::to_string(r.truncated_terms);
+            row.log_z = row.mean_tv = row.max_tv = "-";
+            row.iterations = std::to_string(r.iterations);
+            row.converged = r.converged ? "yes" : "no";
+            row.seconds = fixed(r.seconds, 4);
+          } catch (const std::exception& e) {
+            row.note = std::string("skipped: ") + e.what();
+            j["skipped"] = e.what();
+          }
         }
         rows.push_back(row);
         json_rows.push_back(std::move(j));
       }
-      if (pgm::supports_marginals(m)) {
+      if (info.capabilities.marginals) {
         Row row{name, "MAR", "-", "-", "-", "-", "-", "", "", "", "", "", "", ""};
         nlohmann::ordered_json j = json_row(name, "MAR");
-        try {
-          const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
-          j["log_z"] = json_number(r.log_z);
-          j["iterations"] = r.iterations;
-          j["converged"] = r.converged;
-          j["seconds"] = r.seconds;
-          row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
-          if (exact) {
-            double sum = 0.0, worst = 0.0;
-            for (std::size_t v = 0; v < r.variable_beliefs.size(); ++v) {
-              const double d = tv(r.variable_beliefs[v], exact->variable_beliefs[v]);
-              sum += d;
-              worst = std::max(worst, d);
+        if (!skip.empty()) {
+          row.note = "skipped: " + skip;
+          j["skipped"] = skip;
+        } else {
+          try {
+            const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
+            j["log_z"] = json_number(r.log_z);
+            j["iterations"] = r.iterations;
+            j["converged"] = r.converged;
+            j["seconds"] = r.seconds;
+            row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
+            if (exact) {
+              double sum = 0.0, worst = 0.0;
+              for (std::size_t v = 0; v < r.variable_beliefs.size(); ++v) {
+                const double d = tv(r.variable_beliefs[v], exact->variable_beliefs[v]);
+                sum += d;
+                worst = std::max(worst, d);
+              }
+              const double n = std::max<double>(1.0, static_cast<double>(r.variable_beliefs.size()));
+              row.mean_tv = sci(sum / n);
+              row.max_tv = sci(worst);
+              j["mean_tv"] = sum / n;
+              j["max_tv"] = worst;
+            } else {
+              row.mean_tv = row.max_tv = "-";
             }
-            const double n = std::max<double>(1.0, static_cast<double>(r.variable_beliefs.size()));
-            row.mean_tv = sci(sum / n);
-            row.max_tv = sci(worst);
-            j["mean_tv"] = sum / n;
-            j["max_tv"] = worst;
-          } else {
-            row.mean_tv = row.max_tv = "-";
+            row.iterations = std::to_string(r.iterations);
+            row.converged = r.converged ? "yes" : "no";
+            row.seconds = fixed(r.seconds, 4);
+          } catch (const std::exception& e) {
+            row.note = std::string("skipped: ") + e.what();
+            j["skipped"] = e.what();
           }
-          row.iterations = std::to_string(r.iterations);
-          row.converged = r.converged ? "yes" : "no";
-          row.seconds = fixed(r.seconds, 4);
-        } catch (const std::exception& e) {
-          row.note = std::string("skipped: ") + e.what();
-          j["skipped"] = e.what();
         }
         rows.push_back(row);
         json_rows.push_back(std::move(j));
       }
     }
     print_table(text, rows);
+    const auto list_line = [&](const char* what, const std::vector<std::string>& names) {
+      if (names.empty()) return;
+      std::string s;
+      for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+      text << "not run for " << what << ": " << s << '\n';
+    };
+    list_line("MAR (no marginals)", no_marginals);
+    list_line("MAP (no MAP assignments)", no_map);
     if (exact) {
       text << "\ngap: MAP energy minus the exact minimum; TV: total-variation distance of "
               "each variable's marginal to the exact one (mean and max over variables)\n";
@@ -266,6 +318,7 @@ void add_compare_command(CLI::App& app) {
             "(0: proven optimal); trunc: non-submodular terms the cuts truncated (then no optimality claim)\n";
     if (!args->json.empty()) {
       doc["rows"] = std::move(json_rows);
+      doc["not_run"] = std::move(not_run);
       json_output::write(args->json, doc);
     }
   });

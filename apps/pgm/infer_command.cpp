@@ -15,6 +15,7 @@
 #include "cli_main.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
+#include "method_help.hpp"
 #include "pgm/format_error.hpp"
 #include "pgm/methods.hpp"
 #include "pgm/model_file.hpp"
@@ -25,18 +26,6 @@
 namespace pgm_app {
 
 namespace {
-
-pgm::MethodParams parse_params(const std::vector<std::string>& items) {
-  pgm::MethodParams params;
-  for (const std::string& item : items) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      throw cli_main::UsageError("--param '" + item + "': expected key=value");
-    }
-    params[item.substr(0, eq)] = item.substr(eq + 1);
-  }
-  return params;
-}
 
 // What one run reports, for the summary line and --json.
 struct RunSummary {
@@ -103,14 +92,18 @@ void add_infer_command(CLI::App& app) {
   cmd->add_option("MODEL", args->model, "Model file (.uai or .fg)")->required();
   cmd->add_option("--task,-t", args->task, "MAR (marginals), PR (log10 Z) or MAP")->capture_default_str();
   cmd->add_option("--method,-m,--inference", args->method,
-                  "Inference method (see `pgm compare --help`; --inference is an older name)")
+                  "Inference method: " + method_help::all_names() +
+                      " (`pgm methods` describes each; --inference is an older name)")
       ->capture_default_str();
   cmd->add_option("--evidence,-e", args->evidence, "Evidence file (UAI .evid, variables by index)");
   cmd->add_option("--out,--output,-o", args->output, "Solution file to write (default: stdout)");
   cmd->add_option(
       "--json", args->json,
       "Also write the run summary as JSON (format pgm-infer) to this file ('-': stdout, which then needs --out)");
-  cmd->add_option("--param,-p", args->params, "Method parameter key=value (repeatable)");
+  cmd->add_option("--param,-p", args->params,
+                  "Method option key=value (repeatable; the options of each method are listed below)");
+  cmd->footer(method_help::options_footer("Methods (--method) and their options (--param key=value):",
+                                          [](const pgm::MethodCapabilities&) { return true; }));
   cmd->add_option("--precision", args->precision, "Significant digits of MAR/PR values (0: exact round-trip form)")
       ->capture_default_str()
       ->check(CLI::Range(0, 17));
@@ -128,7 +121,7 @@ void add_infer_command(CLI::App& app) {
       throw cli_main::UsageError(std::string("--task: ") + e.what());
     }
     const pgm::Method method = pgm::parse_method(args->method);
-    const pgm::MethodParams params = parse_params(args->params);
+    const pgm::MethodParams params = method_help::parse_params<cli_main::UsageError>(args->params, "--param");
     const pgm::LabelledGraph model = pgm::read_model(args->model);
     pgm::FactorGraph graph = model.graph;
     if (!args->evidence.empty()) {

@@ -14,5 +14,6 @@ int main(int argc, char** argv) {
   pgm_app::add_evaluate_command(app);
   pgm_app::add_predict_command(app);
   pgm_app::add_crossval_command(app);
+  pgm_app::add_methods_command(app);
   return cli_main::run(app, argc, argv, "pgm");
 }

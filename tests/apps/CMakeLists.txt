@@ -57,6 +57,15 @@ if(TARGET pgm_app)
            COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DSOURCE=${PROJECT_SOURCE_DIR}
                    -DDIR=${CMAKE_CURRENT_BINARY_DIR}/docs_commands
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands.cmake)
+  set(methods_anchoring "")
+  if(TARGET anchoring_app)
+    set(methods_anchoring $<TARGET_FILE:anchoring_app>)
+  endif()
+  add_test(NAME pgm_app_methods_registry_drives_help_docs_table_and_compare_skips
+           COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=${methods_anchoring}
+                   -DSOURCE=${PROJECT_SOURCE_DIR} -DMODEL=${pgm_fixtures}/small.uai
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/methods_cli
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/methods_cli.cmake)
 endif()
 if(TARGET anchoring_app)
   add_test(NAME anchoring_app_inspect_rejects_a_huge_camera_naming_the_file
