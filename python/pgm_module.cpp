@@ -185,14 +185,47 @@ double time_solve_task(const pgm::FactorGraph& graph, const std::string& task_na
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// An option's default as a Python value of its kind.
+py::object typed_default(const pgm::OptionInfo& o) {
+  switch (o.kind) {
+    case pgm::OptionKind::kInteger: return py::int_(py::str(o.default_value));
+    case pgm::OptionKind::kReal: return py::float_(std::stod(o.default_value));
+    case pgm::OptionKind::kBoolean: return py::bool_(o.default_value == "1");
+    case pgm::OptionKind::kChoice: break;
+  }
+  return py::str(o.default_value);
+}
+
 py::list methods() {
   py::list out;
-  for (pgm::Method m : pgm::all_methods()) {
+  for (const pgm::MethodInfo& info : pgm::method_infos()) {
+    const pgm::MethodCapabilities& c = info.capabilities;
     py::dict d;
-    d["name"] = pgm::to_string(m);
-    d["map"] = pgm::supports_map(m);
-    d["marginals"] = pgm::supports_marginals(m);
-    d["options"] = pgm::describe_params(m);
+    d["name"] = info.name;
+    d["summary"] = info.summary;
+    d["map"] = c.map;
+    d["marginals"] = c.marginals;
+    py::dict caps;
+    caps["map"] = c.map;
+    caps["marginals"] = c.marginals;
+    caps["log_z"] = c.log_z;
+    caps["log_z_bound"] = c.log_z_bound;
+    caps["lower_bound"] = c.lower_bound;
+    caps["pairwise_only"] = c.pairwise_only;
+    caps["binary_only"] = c.binary_only;
+    caps["exact"] = pgm::to_string(c.exact);
+    d["capabilities"] = caps;
+    py::dict options;
+    for (const pgm::OptionInfo& o : info.options) {
+      py::dict od;
+      od["name"] = o.name;
+      od["kind"] = pgm::to_string(o.kind);
+      od["default"] = typed_default(o);
+      od["help"] = o.help;
+      od["choices"] = py::cast(o.choices);
+      options[py::str(o.name)] = od;
+    }
+    d["options"] = options;
     out.append(d);
   }
   return out;
@@ -307,7 +340,10 @@ PYBIND11_MODULE(pgm, m) {
         "Runs one inference method (see pgm.methods()) for task MAR, PR or MAP, with `evidence` "
         "{variable: label} clamped and the method's options as keyword arguments, as `pgm infer` "
         "--param key=value takes them.");
-  m.def("methods", &methods, "Every inference method: name, map, marginals (bools) and its options.");
+  m.def("methods", &methods,
+        "Every inference method of the registry: name, summary, map and marginals (bools), capabilities (map, "
+        "marginals, log_z, log_z_bound, lower_bound, pairwise_only, binary_only: bools; exact: 'no', 'trees', "
+        "'submodular' or 'always') and options (a dict by name of name, kind, default, help, choices).");
 
   m.def("_time_solve_task", &time_solve_task, py::arg("graph"), py::arg("task"), py::arg("method"), py::arg("repeats"),
         "Benchmark helper: wall seconds of `repeats` runs of the C++ solve behind infer (no evidence), "

@@ -177,6 +177,40 @@ def test_methods_lists_the_registry():
     assert icm["map"] and not icm["marginals"]
 
 
+def test_methods_give_typed_options_whose_defaults_the_solver_accepts():
+    g, cards, factors = random_model(3)
+    kinds = {"integer": int, "real": float, "boolean": bool, "choice": str}
+    for info in pgm.methods():
+        caps = info["capabilities"]
+        assert caps["map"] == info["map"] and caps["marginals"] == info["marginals"]
+        assert caps["exact"] in ("no", "trees", "submodular", "always")
+        for name, option in info["options"].items():
+            assert option["name"] == name and option["help"]
+            assert isinstance(option["default"], kinds[option["kind"]]), (info["name"], name)
+            if option["kind"] == "choice":
+                assert option["default"] in option["choices"]
+            else:
+                assert option["choices"] == []
+        if caps["binary_only"]:
+            continue
+        # Every option set to its own default gives the result of no options.
+        task = "MAR" if info["marginals"] else "MAP"
+        defaults = {name: o["default"] for name, o in info["options"].items()}
+        a = pgm.infer(g, task=task, method=info["name"])
+        b = pgm.infer(g, task=task, method=info["name"], **defaults)
+        if task == "MAP":
+            assert list(a.assignment) == list(b.assignment)
+        else:
+            for x, y in zip(a.marginals, b.marginals):
+                np.testing.assert_array_equal(x, y)
+    lbp = next(m for m in pgm.methods() if m["name"] == "lbp")
+    assert lbp["options"]["schedule"]["choices"] == ["parallel", "sequential", "residual"]
+    assert lbp["options"]["max_iter"]["kind"] == "integer"
+    assert lbp["capabilities"]["exact"] == "trees" and lbp["capabilities"]["log_z"]
+    mean_field = next(m for m in pgm.methods() if m["name"] == "mean-field")
+    assert mean_field["capabilities"]["log_z_bound"]
+
+
 def test_options_are_passed_as_on_the_command_line():
     g, cards, factors = random_model(2)
     r = pgm.infer(g, method="lbp", max_iter=1)
