@@ -4,9 +4,19 @@
 #include <cmath>
 #include <limits>
 
+#include "detail/workspace.hpp"
 #include "pgm/inference_error.hpp"
 
 namespace pgm {
+
+// Everything a solve allocates besides its result, kept by
+// BruteForce::Workspace: the enumeration's labels and factor indices.
+struct detail::BruteForceBuffers {
+  Assignment labels;
+  std::vector<std::size_t> index;
+};
+
+template class SolverWorkspace<detail::BruteForceBuffers>;
 
 namespace {
 
@@ -27,13 +37,14 @@ std::uint64_t checked_states(const FactorGraph& graph, std::uint64_t limit) {
 
 // Walks all assignments in lexicographic order (last variable fastest) and
 // keeps every factor's table index up to date, so a step costs the factors of
-// the variables that changed rather than a full re-indexing.
+// the variables that changed rather than a full re-indexing. The labels and
+// indices are those of `b`, set to the first assignment.
 class Enumerator {
  public:
-  explicit Enumerator(const FactorGraph& g)
-      : g_(g),
-        labels_(static_cast<std::size_t>(g.num_variables()), 0),
-        index_(static_cast<std::size_t>(g.num_factors()), 0) {}
+  Enumerator(const FactorGraph& g, detail::BruteForceBuffers& b) : g_(g), labels_(b.labels), index_(b.index) {
+    labels_.assign(static_cast<std::size_t>(g.num_variables()), 0);
+    index_.assign(static_cast<std::size_t>(g.num_factors()), 0);
+  }
 
   const Assignment& labels() const { return labels_; }
   std::size_t index(FactorIndex f) const { return index_[static_cast<std::size_t>(f)]; }
@@ -69,26 +80,18 @@ class Enumerator {
 
  private:
   const FactorGraph& g_;
-  Assignment labels_;
-  std::vector<std::size_t> index_;
+  Assignment& labels_;
+  std::vector<std::size_t>& index_;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-}  // namespace
-
-void BruteForceOptions::validate() const {
-  if (max_states < 1) throw OptionsError("brute force: max_states must be at least 1");
-}
-
-BruteForce::BruteForce(Options options) : options_(options) { options_.validate(); }
-
-MapResult BruteForce::solve_map(const FactorGraph& graph) const {
+MapResult solve_map_in(const BruteForceOptions& options, const FactorGraph& graph, detail::BruteForceBuffers& b) {
   const auto t0 = std::chrono::steady_clock::now();
-  checked_states(graph, options_.max_states);
-  Enumerator e(graph);
+  checked_states(graph, options.max_states);
+  Enumerator e(graph, b);
   MapResult r;
   r.assignment.assign(static_cast<std::size_t>(graph.num_variables()), 0);
   double best = -kInf;
@@ -107,28 +110,31 @@ MapResult BruteForce::solve_map(const FactorGraph& graph) const {
   return r;
 }
 
-MarginalResult BruteForce::solve_marginals(const FactorGraph& graph) const {
+MarginalResult solve_marginals_in(const BruteForceOptions& options, const FactorGraph& graph,
+                                  detail::BruteForceBuffers& b) {
   const auto t0 = std::chrono::steady_clock::now();
-  checked_states(graph, options_.max_states);
+  checked_states(graph, options.max_states);
   double max_score = -kInf;
   {
-    Enumerator e(graph);
+    Enumerator e(graph, b);
     do {
       max_score = std::max(max_score, e.log_score());
     } while (e.next());
   }
   MarginalResult r;
+  r.variable_beliefs.reserve(static_cast<std::size_t>(graph.num_variables()));
   for (VarIndex v = 0; v < graph.num_variables(); ++v) {
     r.variable_beliefs.push_back(Eigen::ArrayXd::Zero(graph.cardinality(v)));
   }
-  if (options_.factor_beliefs) {
+  if (options.factor_beliefs) {
+    r.factor_beliefs.reserve(static_cast<std::size_t>(graph.num_factors()));
     for (const Factor& f : graph.factors()) {
       r.factor_beliefs.push_back(Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(f.size())));
     }
   }
   double z = 0.0;  // relative to exp(max_score)
   if (max_score > -kInf) {
-    Enumerator e(graph);
+    Enumerator e(graph, b);
     do {
       const double s = e.log_score();
       if (s == -kInf) continue;
@@ -136,7 +142,7 @@ MarginalResult BruteForce::solve_marginals(const FactorGraph& graph) const {
       z += w;
       const Assignment& a = e.labels();
       for (std::size_t v = 0; v < a.size(); ++v) r.variable_beliefs[v][a[v]] += w;
-      if (options_.factor_beliefs) {
+      if (options.factor_beliefs) {
         for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
           r.factor_beliefs[static_cast<std::size_t>(f)][static_cast<Eigen::Index>(e.index(f))] += w;
         }
@@ -157,6 +163,40 @@ MarginalResult BruteForce::solve_marginals(const FactorGraph& graph) const {
   r.converged = true;
   r.seconds = seconds_since(t0);
   return r;
+}
+
+}  // namespace
+
+void BruteForceOptions::validate() const {
+  if (max_states < 1) throw OptionsError("brute force: max_states must be at least 1");
+}
+
+BruteForce::BruteForce(Options options) : options_(options) { options_.validate(); }
+
+MapResult BruteForce::solve_map(const FactorGraph& graph) const {
+  detail::BruteForceBuffers b;
+  return solve_map_in(options_, graph, b);
+}
+
+MapResult BruteForce::solve_map(const FactorGraph& graph, Workspace& workspace) const {
+  return solve_map_in(options_, graph, detail::buffers_of(workspace));
+}
+
+MapResult BruteForce::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_map(graph, detail::workspace_in<Workspace>(slot));
+}
+
+MarginalResult BruteForce::solve_marginals(const FactorGraph& graph) const {
+  detail::BruteForceBuffers b;
+  return solve_marginals_in(options_, graph, b);
+}
+
+MarginalResult BruteForce::solve_marginals(const FactorGraph& graph, Workspace& workspace) const {
+  return solve_marginals_in(options_, graph, detail::buffers_of(workspace));
+}
+
+MarginalResult BruteForce::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_marginals(graph, detail::workspace_in<Workspace>(slot));
 }
 
 }  // namespace pgm

@@ -287,6 +287,10 @@ CrfPredictor::CrfPredictor(const CrfPredictOptions& options) {
 std::vector<CrfGraphPrediction> CrfPredictor::predict(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                                       const std::string& what) const {
   std::vector<CrfGraphPrediction> pred(graphs.size());
+  // One workspace per solver for the whole run: a solver that keeps buffers
+  // (MapSolver::solve_map_reusing) reuses them from graph to graph.
+  WorkspaceSlot map_workspace;
+  WorkspaceSlot marginal_workspace;
   for (std::size_t g = 0; g < graphs.size(); ++g) {
     try {
       validate(model, graphs[g], UnlabelledNodes::kAccept);
@@ -294,12 +298,12 @@ std::vector<CrfGraphPrediction> CrfPredictor::predict(const CrfModel& model, std
       throw ModelError(what + ": graph " + std::to_string(g) + " (group '" + graphs[g].group + "'): " + e.what());
     }
     const FactorGraph fg = instantiate(model, graphs[g].graph);
-    MapResult map = map_->solve(fg);
+    MapResult map = map_->solve_map_reusing(fg, map_workspace);
     pred[g].energy = fg.energy(map.assignment);
     pred[g].labels = std::move(map.assignment);
     pred[g].labels.resize(graphs[g].graph.nodes.size());
     if (marginal_) {
-      MarginalResult mar = marginal_->solve(fg);
+      MarginalResult mar = marginal_->solve_marginals_reusing(fg, marginal_workspace);
       mar.variable_beliefs.resize(graphs[g].graph.nodes.size());
       pred[g].marginals = std::move(mar.variable_beliefs);
     }

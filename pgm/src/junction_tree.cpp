@@ -14,6 +14,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include "detail/workspace.hpp"
 #include "pgm/inference_error.hpp"
 
 namespace pgm {
@@ -31,20 +32,17 @@ std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
 
 std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b) { return std::min(a + b, kSaturated); }
 
-// An uninitialised table of `size` entries. Large ones ask for transparent
-// huge pages first: faulting in hundreds of megabytes 4 KiB at a time costs
-// more than the passes over them.
-Eigen::ArrayXd table_of(std::size_t size) {
-  Eigen::ArrayXd t(static_cast<Eigen::Index>(size));
+// Large tables ask for transparent huge pages: faulting in hundreds of
+// megabytes 4 KiB at a time costs more than the passes over them.
+void advise_huge_pages(double* data, std::size_t size) {
   constexpr std::size_t kHuge = std::size_t{2} << 20;
   const std::size_t bytes = size * sizeof(double);
   if (bytes >= 2 * kHuge) {
-    const auto begin = reinterpret_cast<std::uintptr_t>(t.data());
+    const auto begin = reinterpret_cast<std::uintptr_t>(data);
     const std::uintptr_t first = (begin + kHuge - 1) / kHuge * kHuge;
     const std::uintptr_t last = (begin + bytes) / kHuge * kHuge;
     if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
   }
-  return t;
 }
 
 // Exponentials are taken in blocks of this many entries, small enough to
@@ -248,14 +246,16 @@ Elimination eliminate(const FactorGraph& g, const JunctionTreeOptions& opt, Ties
 // together with the index j into a table over a subset of them, whose index
 // grows by inc[p] when position p grows by one. Entries are visited in runs
 // of consecutive indices i .. i + run - 1 sharing one j (the leading
-// positions that do not enter the subset): fn(i, j, run).
+// positions that do not enter the subset): fn(i, j, run). `labels` is
+// scratch.
 template <typename Fn>
-void for_each_run(const std::vector<int>& cards, const std::vector<std::size_t>& inc, std::size_t size, Fn&& fn) {
+void for_each_run(const std::vector<int>& cards, const std::vector<std::size_t>& inc, std::size_t size,
+                  std::vector<int>& labels, Fn&& fn) {
   const std::size_t k = cards.size();
   std::size_t first = 0;
   std::size_t run = 1;
   while (first < k && inc[first] == 0) run *= static_cast<std::size_t>(cards[first++]);
-  std::vector<int> labels(k, 0);
+  labels.assign(k, 0);
   std::size_t j = 0;
   for (std::size_t i = 0; i < size; i += run) {
     fn(i, j, run);
@@ -270,17 +270,21 @@ void for_each_run(const std::vector<int>& cards, const std::vector<std::size_t>&
   }
 }
 
+// A clique table: its layout, and its entries in the solve's table storage.
 struct Table {
   std::vector<VarIndex> vars;
   std::vector<int> cards;
-  Eigen::ArrayXd log;  // first variable fastest
+  std::size_t offset = 0;  // of the first entry in the table storage
+  std::size_t size = 0;    // product of cards
+  double* log = nullptr;   // first variable fastest; from collect on
+  Eigen::Map<Eigen::ArrayXd> array() const { return {log, static_cast<Eigen::Index>(size)}; }
 };
 
-// Per-position increments of the index into a table over `sub` (cards taken
-// from the graph) when the position of `t` grows by one.
-std::vector<std::size_t> increments(const FactorGraph& g, const std::vector<VarIndex>& vars,
-                                    const std::vector<VarIndex>& sub) {
-  std::vector<std::size_t> inc(vars.size(), 0);
+// Per-position increments (into `inc`) of the index into a table over `sub`
+// (cards taken from the graph) when the position of `vars` grows by one.
+void increments(const FactorGraph& g, const std::vector<VarIndex>& vars, const std::vector<VarIndex>& sub,
+                std::vector<std::size_t>& inc) {
+  inc.assign(vars.size(), 0);
   std::size_t stride = 1;
   for (VarIndex s : sub) {
     const auto it = std::find(vars.begin(), vars.end(), s);
@@ -288,7 +292,6 @@ std::vector<std::size_t> increments(const FactorGraph& g, const std::vector<VarI
     inc[static_cast<std::size_t>(it - vars.begin())] = stride;
     stride *= static_cast<std::size_t>(g.cardinality(s));
   }
-  return inc;
 }
 
 std::size_t sub_size(const FactorGraph& g, const std::vector<VarIndex>& sub) {
@@ -299,50 +302,79 @@ std::size_t sub_size(const FactorGraph& g, const std::vector<VarIndex>& sub) {
 
 enum class Reduce { kSum, kMax };
 
-// exp(x - shift) for log-weights x with exact zeros for x = -infinity
-// (Eigen's vectorised exp clamps its argument and would return about 1e-308).
-template <typename Derived>
-Eigen::ArrayXd exp_shifted(const Eigen::ArrayBase<Derived>& x, double shift) {
-  return (x > -kInf).select((x - shift).exp(), 0.0);
-}
+// Storage that grows and never shrinks, uninitialised: Eigen's allocation
+// (16-byte aligned, as every table was when each had an array of its own, so
+// that the vectorised passes split each table at the same entries).
+struct Storage {
+  Eigen::ArrayXd data;
+  // At least `size` entries; the old contents are not kept.
+  double* reserve(std::size_t size) {
+    if (static_cast<std::size_t>(data.size()) < size) {
+      data = Eigen::ArrayXd();  // the old block goes before the new one comes
+      data.resize(static_cast<Eigen::Index>(size));
+      advise_huge_pages(data.data(), size);
+    }
+    return data.data();
+  }
+};
 
-// Marginal of `t` onto `sub` in log space (log-sum-exp or max). Sum: a first
-// pass finds each separator entry's maximum, a second sums exp(x - max) onto
-// it, so nothing over- or underflows relative to the largest entry of its own
-// separator state; the differences are gathered into blocks so that the
-// exponentials are vectorised even when the runs of one separator entry are
-// short.
-Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub, Reduce reduce) {
-  const auto inc = increments(g, t.vars, sub);
-  const auto size = static_cast<std::size_t>(t.log.size());
-  const auto sub_states = static_cast<Eigen::Index>(sub_size(g, sub));
-  Eigen::ArrayXd m = Eigen::ArrayXd::Constant(sub_states, -kInf);
-  const double* x = t.log.data();
-  for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
-    double top = m[static_cast<Eigen::Index>(j)];
-    for (std::size_t k = i; k < i + run; ++k) top = std::max(top, x[k]);
-    m[static_cast<Eigen::Index>(j)] = top;
-  });
-  if (reduce == Reduce::kMax) return m;
-  Eigen::ArrayXd acc = Eigen::ArrayXd::Zero(sub_states);
-  constexpr std::size_t kBlock = kExpBlock;
-  std::vector<double> buf(kBlock);
+// Entries of every table start at a multiple of this many doubles (64 bytes)
+// of the storage.
+constexpr std::size_t kTableAlign = 8;
+std::size_t aligned_up(std::size_t n) { return (n + kTableAlign - 1) / kTableAlign * kTableAlign; }
+
+// The scratch of the passes over the tables.
+struct Scratch {
+  std::vector<int> labels;
+  std::vector<std::size_t> inc;
+  std::vector<double> block = std::vector<double>(kExpBlock);
   std::vector<std::pair<std::size_t, std::size_t>> runs;  // (separator entry, length) of the buffered runs
+  std::vector<double> acc;
+  std::vector<double> down;
+  std::vector<int> prefix_cards;
+  std::vector<VarIndex> prefix;
+};
+
+// Marginal of `t` onto `sub` in log space (log-sum-exp or max), written to
+// m[0 .. states of sub). Sum: a first pass finds each separator entry's
+// maximum, a second sums exp(x - max) onto it, so nothing over- or underflows
+// relative to the largest entry of its own separator state; the differences
+// are gathered into blocks so that the exponentials are vectorised even when
+// the runs of one separator entry are short.
+void marginal(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub, Reduce reduce, double* m,
+              Scratch& w) {
+  increments(g, t.vars, sub, w.inc);
+  const std::size_t size = t.size;
+  const std::size_t sub_states = sub_size(g, sub);
+  std::fill_n(m, sub_states, -kInf);
+  const double* x = t.log;
+  for_each_run(t.cards, w.inc, size, w.labels, [&](std::size_t i, std::size_t j, std::size_t run) {
+    double top = m[j];
+    for (std::size_t k = i; k < i + run; ++k) top = std::max(top, x[k]);
+    m[j] = top;
+  });
+  if (reduce == Reduce::kMax) return;
+  std::vector<double>& acc = w.acc;
+  acc.assign(sub_states, 0.0);
+  constexpr std::size_t kBlock = kExpBlock;
+  double* buf = w.block.data();
+  auto& runs = w.runs;
+  runs.clear();
   std::size_t used = 0;
   const auto flush = [&] {
-    exp_block(buf.data(), used);
+    exp_block(buf, used);
     std::size_t off = 0;
     for (const auto& [j, len] : runs) {
       double sum = 0.0;
       for (std::size_t k = off; k < off + len; ++k) sum += buf[k];
-      acc[static_cast<Eigen::Index>(j)] += sum;
+      acc[j] += sum;
       off += len;
     }
     used = 0;
     runs.clear();
   };
-  for_each_run(t.cards, inc, size, [&](std::size_t i, std::size_t j, std::size_t run) {
-    const double top = m[static_cast<Eigen::Index>(j)];
+  for_each_run(t.cards, w.inc, size, w.labels, [&](std::size_t i, std::size_t j, std::size_t run) {
+    const double top = m[j];
     if (top == -kInf) return;
     // Long runs go through the buffer in pieces.
     for (std::size_t done = 0; done < run;) {
@@ -355,35 +387,28 @@ Eigen::ArrayXd marginal(const FactorGraph& g, const Table& t, const std::vector<
     }
   });
   flush();
-  for (Eigen::Index j = 0; j < m.size(); ++j) {
+  for (std::size_t j = 0; j < sub_states; ++j) {
     if (m[j] > -kInf) m[j] += std::log(acc[j]);
   }
-  return m;
 }
 
-// Sum of a probability table `p` (laid out like `t`) onto `sub`.
-Eigen::ArrayXd summed(const FactorGraph& g, const Table& t, const Eigen::ArrayXd& p, const std::vector<VarIndex>& sub) {
-  const auto inc = increments(g, t.vars, sub);
-  Eigen::ArrayXd m = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(sub_size(g, sub)));
-  for_each_run(t.cards, inc, static_cast<std::size_t>(p.size()), [&](std::size_t i, std::size_t j, std::size_t run) {
-    m[static_cast<Eigen::Index>(j)] += p.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).sum();
+// Sum of the probability table of `t` onto `sub`, added to m[0 .. states of
+// sub) (which the caller has zeroed).
+void summed(const FactorGraph& g, const Table& t, const std::vector<VarIndex>& sub, double* m, Scratch& w) {
+  increments(g, t.vars, sub, w.inc);
+  const Eigen::Map<Eigen::ArrayXd> p = t.array();
+  for_each_run(t.cards, w.inc, t.size, w.labels, [&](std::size_t i, std::size_t j, std::size_t run) {
+    m[j] += p.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)).sum();
   });
-  return m;
 }
 
 // t(x) += s(x restricted to sub).
-void absorb(const FactorGraph& g, Table& t, const std::vector<VarIndex>& sub, const Eigen::ArrayXd& s) {
-  const auto inc = increments(g, t.vars, sub);
-  for_each_run(
-      t.cards, inc, static_cast<std::size_t>(t.log.size()), [&](std::size_t i, std::size_t j, std::size_t run) {
-        t.log.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) += s[static_cast<Eigen::Index>(j)];
-      });
-}
-
-double log_sum_exp(const Eigen::ArrayXd& a) {
-  const double m = a.size() > 0 ? a.maxCoeff() : -kInf;
-  if (m == -kInf) return -kInf;
-  return m + std::log(exp_shifted(a, m).sum());
+void absorb(const FactorGraph& g, Table& t, const std::vector<VarIndex>& sub, const double* s, Scratch& w) {
+  increments(g, t.vars, sub, w.inc);
+  Eigen::Map<Eigen::ArrayXd> x = t.array();
+  for_each_run(t.cards, w.inc, t.size, w.labels, [&](std::size_t i, std::size_t j, std::size_t run) {
+    x.segment(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(run)) += s[j];
+  });
 }
 
 // One term of a clique table: a table over `scope` (first variable fastest).
@@ -393,15 +418,17 @@ struct Term {
 };
 
 // The sum of `terms` (scopes inside t.vars: the clique's factors and the
-// messages of its children) as t.log, built over growing prefixes of the
+// messages of its children) into t.log, built over growing prefixes of the
 // layout: the table over the first j + 1 variables is K_j copies of the one
 // over the first j, plus the terms whose slowest variable is the j-th. A term
 // therefore costs one pass over the prefix it needs, not over the whole
 // clique (a clique of 8 variables with 11 labels and 28 pairwise factors:
-// about 8 passes instead of 28).
-void build_table(const FactorGraph& g, Table& t, const std::vector<Term>& terms) {
+// about 8 passes instead of 28). `by_last` is scratch.
+void build_table(const FactorGraph& g, Table& t, const std::vector<Term>& terms,
+                 std::vector<std::vector<const Term*>>& by_last, Scratch& w) {
   const std::size_t n = t.vars.size();
-  std::vector<std::vector<const Term*>> by_last(n);
+  if (by_last.size() < n) by_last.resize(n);
+  for (std::size_t j = 0; j < n; ++j) by_last[j].clear();
   for (const Term& term : terms) {
     std::size_t last = 0;
     for (VarIndex v : *term.scope) {
@@ -410,22 +437,21 @@ void build_table(const FactorGraph& g, Table& t, const std::vector<Term>& terms)
     }
     by_last[last].push_back(&term);
   }
-  t.log = table_of(sub_size(g, t.vars));
-  double* x = t.log.data();
+  double* x = t.log;
   x[0] = 0.0;
   std::size_t size = 1;
-  std::vector<VarIndex> prefix;
-  std::vector<int> prefix_cards;
+  w.prefix.clear();
+  w.prefix_cards.clear();
   for (std::size_t j = 0; j < n; ++j) {
     const auto k = static_cast<std::size_t>(t.cards[j]);
     for (std::size_t a = 1; a < k; ++a) std::copy_n(x, size, x + a * size);
     size *= k;
-    prefix.push_back(t.vars[j]);
-    prefix_cards.push_back(t.cards[j]);
+    w.prefix.push_back(t.vars[j]);
+    w.prefix_cards.push_back(t.cards[j]);
     for (const Term* term : by_last[j]) {
-      const auto inc = increments(g, prefix, *term->scope);
+      increments(g, w.prefix, *term->scope, w.inc);
       const double* phi = term->table;
-      for_each_run(prefix_cards, inc, size, [&](std::size_t i, std::size_t jj, std::size_t run) {
+      for_each_run(w.prefix_cards, w.inc, size, w.labels, [&](std::size_t i, std::size_t jj, std::size_t run) {
         const double add = phi[jj];
         for (std::size_t e = i; e < i + run; ++e) x[e] += add;
       });
@@ -433,21 +459,26 @@ void build_table(const FactorGraph& g, Table& t, const std::vector<Term>& terms)
   }
 }
 
-// Clique tables with their factors multiplied in, and the tree order.
-// Clique layouts, then (from collect on) tables, and the tree order.
-struct Calibration {
+// The layout of a structure's tables and the tree order: everything a solve
+// needs besides the tables themselves, for every graph of one structure.
+struct Layout {
   std::vector<Table> tables;
   std::vector<int> preorder;  // parents before children
   std::vector<std::vector<int>> children;
   std::vector<std::vector<FactorIndex>> factors;  // multiplied into each clique
-  std::vector<Eigen::ArrayXd> up;                 // message from each clique to its parent
-  double constant = 0.0;                          // sum of constant factors
+  std::vector<std::size_t> up_offset;             // of each clique's message to its parent
+  std::size_t table_entries = 0;                  // of the table storage (with alignment)
+  std::size_t up_entries = 0;                     // of the message storage
+  // For marginals: the variables whose belief each clique gives, and (once
+  // factor_beliefs asked for them) the factors.
+  std::vector<std::vector<VarIndex>> vars_of;
+  std::vector<std::vector<FactorIndex>> factors_of;
+  bool have_factors_of = false;
 };
 
-Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
-  Calibration c;
+void make_layout(const FactorGraph& g, const JunctionTreeStructure& s, Layout& c) {
   const std::size_t m = s.cliques.size();
-  c.tables.resize(m);
+  c.tables.assign(m, Table{});
   // Table layout: a pass over a clique table for a sub-scope visits runs of
   // consecutive entries as long as the product of the cardinalities of the
   // leading variables outside the sub-scope. Variables that take part in few
@@ -470,20 +501,27 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
     add_weight(q, s.separators[q], 3);
     add_weight(static_cast<std::size_t>(s.parent[q]), s.separators[q], 3);
   }
-  c.factors.resize(m);
+  c.factors.assign(m, {});
   for (FactorIndex f = 0; f < g.num_factors(); ++f) {
     const int q = s.factor_clique[static_cast<std::size_t>(f)];
-    if (q < 0) {
-      c.constant += g.factor(f).log_table()[0];
-    } else {
-      c.factors[static_cast<std::size_t>(q)].push_back(f);
-    }
+    if (q >= 0) c.factors[static_cast<std::size_t>(q)].push_back(f);
   }
+  c.table_entries = 0;
   for (std::size_t q = 0; q < m; ++q) {
     Table& t = c.tables[q];
     std::sort(weight[q].begin(), weight[q].end());
     for (const auto& [count, v] : weight[q]) t.vars.push_back(v);
     for (VarIndex v : t.vars) t.cards.push_back(g.cardinality(v));
+    t.size = sub_size(g, t.vars);
+    t.offset = c.table_entries;
+    c.table_entries += aligned_up(t.size);
+  }
+  c.up_offset.assign(m, 0);
+  c.up_entries = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    if (s.parent[q] < 0) continue;
+    c.up_offset[q] = c.up_entries;
+    c.up_entries += sub_size(g, s.separators[q]);
   }
   std::vector<std::vector<int>>& children = c.children;
   children.assign(m, {});
@@ -495,30 +533,152 @@ Calibration initialise(const FactorGraph& g, const JunctionTreeStructure& s) {
       children[static_cast<std::size_t>(s.parent[q])].push_back(static_cast<int>(q));
     }
   }
+  c.preorder.clear();
   while (!stack.empty()) {
     const int q = stack.back();
     stack.pop_back();
     c.preorder.push_back(q);
     for (int ch : children[static_cast<std::size_t>(q)]) stack.push_back(ch);
   }
-  c.up.resize(m);
-  return c;
+  c.vars_of.assign(m, {});
+  for (VarIndex v = 0; v < g.num_variables(); ++v) {
+    c.vars_of[static_cast<std::size_t>(s.variable_clique[static_cast<std::size_t>(v)])].push_back(v);
+  }
+  c.factors_of.clear();
+  c.have_factors_of = false;
+}
+
+// Each factor's belief from the smallest clique holding its scope: the
+// cliques of its first variable are the candidates.
+void make_factors_of(const FactorGraph& g, const JunctionTreeStructure& s, Layout& c) {
+  const std::size_t m = s.cliques.size();
+  c.factors_of.assign(m, {});
+  std::vector<std::vector<int>> cliques_of(static_cast<std::size_t>(g.num_variables()));
+  std::vector<std::uint64_t> states(m, 1);
+  for (std::size_t q = 0; q < m; ++q) {
+    for (VarIndex v : s.cliques[q]) {
+      cliques_of[static_cast<std::size_t>(v)].push_back(static_cast<int>(q));
+      states[q] = saturating_mul(states[q], static_cast<std::uint64_t>(g.cardinality(v)));
+    }
+  }
+  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
+    int q = s.factor_clique[static_cast<std::size_t>(f)];
+    if (q < 0) continue;
+    const auto& scope = g.factor(f).scope();
+    for (int cand : cliques_of[static_cast<std::size_t>(scope[0])]) {
+      const auto& clique = s.cliques[static_cast<std::size_t>(cand)];
+      if (states[static_cast<std::size_t>(cand)] < states[static_cast<std::size_t>(q)] &&
+          std::all_of(scope.begin(), scope.end(), [&](VarIndex v) { return contains(clique, v); })) {
+        q = cand;
+      }
+    }
+    c.factors_of[static_cast<std::size_t>(q)].push_back(f);
+  }
+  c.have_factors_of = true;
+}
+
+}  // namespace
+
+// Everything a solve allocates besides its result, kept by
+// JunctionTree::Workspace: the structure and layout of the graph solved last
+// (with what they were built from, to tell whether the next graph has the
+// same), the table and message storage, and the scratch of the passes.
+struct detail::JunctionTreeBuffers {
+  // What the structure was built from.
+  bool have_structure = false;
+  std::vector<int> cards;
+  std::vector<VarIndex> scopes;  // every factor's scope, one after the other
+  std::vector<std::size_t> scope_ends;
+  EliminationHeuristic heuristic = EliminationHeuristic::kMinFill;
+  std::vector<VarIndex> given_order;
+  std::uint64_t max_clique_states = 0;
+  std::uint64_t memory_limit = 0;
+
+  JunctionTreeStructure structure;
+  Layout layout;
+  Storage tables, up;
+  Scratch scratch;
+  std::vector<Term> terms;
+  std::vector<std::vector<const Term*>> by_last;
+  std::vector<double> root_log_z;  // by clique
+  std::vector<VarIndex> one;       // a one-variable scope
+};
+
+template class SolverWorkspace<detail::JunctionTreeBuffers>;
+
+namespace {
+
+using Buffers = detail::JunctionTreeBuffers;
+
+bool same_structure(const Buffers& b, const FactorGraph& g, const JunctionTreeOptions& o) {
+  if (!b.have_structure || b.cards != g.cardinalities() || b.heuristic != o.heuristic ||
+      b.given_order != o.elimination_order || b.max_clique_states != o.max_clique_states ||
+      b.memory_limit != o.memory_limit() || b.scope_ends.size() != static_cast<std::size_t>(g.num_factors())) {
+    return false;
+  }
+  std::size_t begin = 0;
+  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
+    const auto& scope = g.factor(f).scope();
+    const std::size_t end = b.scope_ends[static_cast<std::size_t>(f)];
+    if (end - begin != scope.size() || !std::equal(scope.begin(), scope.end(), b.scopes.begin() + begin)) return false;
+    begin = end;
+  }
+  return true;
+}
+
+// The structure and layout of `g` in `b`: kept when `g` has the structure of
+// the graph solved last with these options, else built anew; then the tables
+// and messages placed in their storage.
+void prepare(const JunctionTree& jt, const FactorGraph& g, Buffers& b) {
+  const JunctionTreeOptions& o = jt.options();
+  if (!same_structure(b, g, o)) {
+    b.have_structure = false;
+    b.structure = jt.structure(g);  // throws for a model too wide
+    make_layout(g, b.structure, b.layout);
+    b.cards = g.cardinalities();
+    b.scopes.clear();
+    b.scope_ends.clear();
+    for (const Factor& f : g.factors()) {
+      b.scopes.insert(b.scopes.end(), f.scope().begin(), f.scope().end());
+      b.scope_ends.push_back(b.scopes.size());
+    }
+    b.heuristic = o.heuristic;
+    b.given_order = o.elimination_order;
+    b.max_clique_states = o.max_clique_states;
+    b.memory_limit = o.memory_limit();
+    b.have_structure = true;
+  }
+  double* tables = b.tables.reserve(b.layout.table_entries);
+  for (Table& t : b.layout.tables) t.log = tables + t.offset;
+  b.up.reserve(b.layout.up_entries);
+}
+
+// Sum of the constant factors (those of an empty scope), in factor order.
+double constant_of(const FactorGraph& g, const JunctionTreeStructure& s) {
+  double constant = 0.0;
+  for (FactorIndex f = 0; f < g.num_factors(); ++f) {
+    if (s.factor_clique[static_cast<std::size_t>(f)] < 0) constant += g.factor(f).log_table()[0];
+  }
+  return constant;
 }
 
 // Leaves to roots: each clique's table is built from its factors and its
 // children's messages, then sends its marginal on the separator up.
-void collect(const FactorGraph& g, const JunctionTreeStructure& s, Calibration& c, Reduce reduce) {
-  std::vector<Term> terms;
+void collect(const FactorGraph& g, Buffers& b, Reduce reduce) {
+  const JunctionTreeStructure& s = b.structure;
+  Layout& c = b.layout;
+  double* up = b.up.data.data();
   for (auto it = c.preorder.rbegin(); it != c.preorder.rend(); ++it) {
     const auto q = static_cast<std::size_t>(*it);
-    terms.clear();
-    for (FactorIndex f : c.factors[q]) terms.push_back({&g.factor(f).scope(), g.factor(f).log_table().data()});
+    b.terms.clear();
+    for (FactorIndex f : c.factors[q]) b.terms.push_back({&g.factor(f).scope(), g.factor(f).log_table().data()});
     for (int ch : c.children[q]) {
-      terms.push_back({&s.separators[static_cast<std::size_t>(ch)], c.up[static_cast<std::size_t>(ch)].data()});
+      const auto ci = static_cast<std::size_t>(ch);
+      b.terms.push_back({&s.separators[ci], up + c.up_offset[ci]});
     }
-    build_table(g, c.tables[q], terms);
+    build_table(g, c.tables[q], b.terms, b.by_last, b.scratch);
     if (s.parent[q] < 0) continue;
-    c.up[q] = marginal(g, c.tables[q], s.separators[q], reduce);
+    marginal(g, c.tables[q], s.separators[q], reduce, up + c.up_offset[q], b.scratch);
   }
 }
 
@@ -695,95 +855,87 @@ JunctionTreeStructure JunctionTree::structure(const FactorGraph& graph) const {
   return s;
 }
 
-MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
+namespace {
+
+// Exact marginals with the buffers of `b` (see JunctionTree::solve_marginals).
+MarginalResult solve_marginals_in(const JunctionTree& jt, const FactorGraph& graph, Buffers& b) {
   const auto t0 = std::chrono::steady_clock::now();
-  const JunctionTreeStructure s = structure(graph);
-  Calibration c = initialise(graph, s);
-  collect(graph, s, c, Reduce::kSum);
+  prepare(jt, graph, b);
+  const JunctionTreeStructure& s = b.structure;
+  Layout& c = b.layout;
+  Scratch& w = b.scratch;
+  collect(graph, b, Reduce::kSum);
+  const bool factor_beliefs = jt.options().factor_beliefs;
+  if (factor_beliefs && !c.have_factors_of) make_factors_of(graph, s, c);
   MarginalResult r;
-  double log_z = c.constant;
-  for (std::size_t q = 0; q < s.cliques.size(); ++q) {
-    if (s.parent[q] < 0) log_z += log_sum_exp(c.tables[q].log);
-  }
+  const std::size_t m = s.cliques.size();
+  b.root_log_z.assign(m, 0.0);
+  r.variable_beliefs.resize(static_cast<std::size_t>(graph.num_variables()));
+  // Every factor but the constant ones gets its belief from a clique below.
+  if (factor_beliefs) r.factor_beliefs.resize(static_cast<std::size_t>(graph.num_factors()));
+  const double* up = b.up.data.data();
+  std::vector<VarIndex>& one = b.one;
+  one.resize(1);
   // Roots to leaves, parents first. When a clique's turn comes its table is
   // calibrated (its parent's message is in); it becomes probabilities
-  // relative to its largest entry, in place, gives the beliefs it holds and
-  // sends each child the sum onto their separator divided by what the child
-  // sent up (0/0 taken as 0).
-  const std::size_t m = s.cliques.size();
-  std::vector<std::vector<int>> children(m);
-  for (std::size_t q = 0; q < m; ++q) {
-    if (s.parent[q] >= 0) children[static_cast<std::size_t>(s.parent[q])].push_back(static_cast<int>(q));
-  }
-  std::vector<std::vector<VarIndex>> vars_of(m);
-  std::vector<std::vector<FactorIndex>> factors_of(m);
-  for (VarIndex v = 0; v < graph.num_variables(); ++v) {
-    vars_of[static_cast<std::size_t>(s.variable_clique[static_cast<std::size_t>(v)])].push_back(v);
-  }
-  r.variable_beliefs.resize(static_cast<std::size_t>(graph.num_variables()));
-  if (options_.factor_beliefs) {
-    r.factor_beliefs.assign(static_cast<std::size_t>(graph.num_factors()), Eigen::ArrayXd::Ones(1));
-    // Each factor's belief from the smallest clique holding its scope: the
-    // cliques of its first variable are the candidates.
-    std::vector<std::vector<int>> cliques_of(static_cast<std::size_t>(graph.num_variables()));
-    std::vector<std::uint64_t> states(m, 1);
-    for (std::size_t q = 0; q < m; ++q) {
-      for (VarIndex v : s.cliques[q]) {
-        cliques_of[static_cast<std::size_t>(v)].push_back(static_cast<int>(q));
-        states[q] = saturating_mul(states[q], static_cast<std::uint64_t>(graph.cardinality(v)));
-      }
-    }
-    for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
-      int q = s.factor_clique[static_cast<std::size_t>(f)];
-      if (q < 0) continue;
-      const auto& scope = graph.factor(f).scope();
-      for (int cand : cliques_of[static_cast<std::size_t>(scope[0])]) {
-        const auto& clique = s.cliques[static_cast<std::size_t>(cand)];
-        if (states[static_cast<std::size_t>(cand)] < states[static_cast<std::size_t>(q)] &&
-            std::all_of(scope.begin(), scope.end(), [&](VarIndex v) { return contains(clique, v); })) {
-          q = cand;
-        }
-      }
-      factors_of[static_cast<std::size_t>(q)].push_back(f);
-    }
-  }
+  // relative to its largest entry, in place, gives the beliefs it holds (and,
+  // for a root, its tree's share of log Z) and sends each child the sum onto
+  // their separator divided by what the child sent up (0/0 taken as 0).
   for (int q : c.preorder) {
     const auto qi = static_cast<std::size_t>(q);
-    Table& t = c.tables[qi];
-    const double mx = t.log.maxCoeff();
-    Eigen::ArrayXd& prob = t.log;  // from here on probabilities / exp(mx)
+    const Table& t = c.tables[qi];
+    Eigen::Map<Eigen::ArrayXd> prob = t.array();  // from here on probabilities / exp(mx)
+    const double mx = prob.maxCoeff();
     if (mx == -kInf) {
       prob.setConstant(1.0 / static_cast<double>(prob.size()));
     } else {
-      exp_in_place(prob.data(), static_cast<std::size_t>(prob.size()), mx);
+      exp_in_place(prob.data(), t.size, mx);
     }
-    auto belief = [&](const std::vector<VarIndex>& sub) {
-      Eigen::ArrayXd b = summed(graph, t, prob, sub);
-      const double total = b.sum();
+    if (s.parent[qi] < 0) b.root_log_z[qi] = mx == -kInf ? -kInf : mx + std::log(prob.sum());
+    auto belief = [&](const std::vector<VarIndex>& sub, Eigen::ArrayXd& out) {
+      out = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(sub_size(graph, sub)));
+      summed(graph, t, sub, out.data(), w);
+      const double total = out.sum();
       if (total > 0.0) {
-        b /= total;
+        out /= total;
       } else {
-        b.setConstant(1.0 / static_cast<double>(b.size()));
+        out.setConstant(1.0 / static_cast<double>(out.size()));
       }
-      return b;
     };
-    for (VarIndex v : vars_of[qi]) r.variable_beliefs[static_cast<std::size_t>(v)] = belief({v});
-    for (FactorIndex f : factors_of[qi]) {
-      r.factor_beliefs[static_cast<std::size_t>(f)] = belief(graph.factor(f).scope());
+    for (VarIndex v : c.vars_of[qi]) {
+      one[0] = v;
+      belief(one, r.variable_beliefs[static_cast<std::size_t>(v)]);
     }
-    for (int ch : children[qi]) {
+    if (factor_beliefs) {
+      for (FactorIndex f : c.factors_of[qi])
+        belief(graph.factor(f).scope(), r.factor_beliefs[static_cast<std::size_t>(f)]);
+    }
+    for (int ch : c.children[qi]) {
       const auto ci = static_cast<std::size_t>(ch);
-      Eigen::ArrayXd down = summed(graph, t, prob, s.separators[ci]);
-      const Eigen::ArrayXd& up = c.up[ci];
-      for (Eigen::Index j = 0; j < down.size(); ++j) {
-        if (up[j] == -kInf) {
+      const std::vector<VarIndex>& sep = s.separators[ci];
+      std::vector<double>& down = w.down;
+      down.assign(sub_size(graph, sep), 0.0);
+      summed(graph, t, sep, down.data(), w);
+      const double* from_child = up + c.up_offset[ci];
+      for (std::size_t j = 0; j < down.size(); ++j) {
+        if (from_child[j] == -kInf) {
           down[j] = 0.0;
         } else {
-          down[j] = down[j] > 0.0 && mx > -kInf ? std::log(down[j]) + mx - up[j] : -kInf;
+          down[j] = down[j] > 0.0 && mx > -kInf ? std::log(down[j]) + mx - from_child[j] : -kInf;
         }
       }
-      absorb(graph, c.tables[ci], s.separators[ci], down);
+      absorb(graph, c.tables[ci], sep, down.data(), w);
     }
+  }
+  if (factor_beliefs) {
+    for (FactorIndex f = 0; f < graph.num_factors(); ++f) {
+      if (s.factor_clique[static_cast<std::size_t>(f)] < 0)
+        r.factor_beliefs[static_cast<std::size_t>(f)] = Eigen::ArrayXd::Ones(1);
+    }
+  }
+  double log_z = constant_of(graph, s);
+  for (std::size_t q = 0; q < m; ++q) {
+    if (s.parent[q] < 0) log_z += b.root_log_z[q];
   }
   r.log_z = std::isnan(log_z) ? -kInf : log_z;
   r.iterations = 1;
@@ -792,11 +944,14 @@ MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
   return r;
 }
 
-MapResult JunctionTree::solve_map(const FactorGraph& graph) const {
+// An exact MAP assignment with the buffers of `b` (see JunctionTree::solve_map).
+MapResult solve_map_in(const JunctionTree& jt, const FactorGraph& graph, Buffers& b) {
   const auto t0 = std::chrono::steady_clock::now();
-  const JunctionTreeStructure s = structure(graph);
-  Calibration c = initialise(graph, s);
-  collect(graph, s, c, Reduce::kMax);
+  prepare(jt, graph, b);
+  const JunctionTreeStructure& s = b.structure;
+  const Layout& c = b.layout;
+  Scratch& w = b.scratch;
+  collect(graph, b, Reduce::kMax);
   Assignment a(static_cast<std::size_t>(graph.num_variables()), 0);
   // Traceback: each clique picks its best entry consistent with the labels
   // its parent already fixed on the separator.
@@ -810,22 +965,21 @@ MapResult JunctionTree::solve_map(const FactorGraph& graph) const {
       target += stride * static_cast<std::size_t>(a[static_cast<std::size_t>(v)]);
       stride *= static_cast<std::size_t>(graph.cardinality(v));
     }
-    const auto inc = increments(graph, t.vars, sep);
+    increments(graph, t.vars, sep, w.inc);
     std::size_t best = 0;
     double best_value = -kInf;
     bool found = false;
-    for_each_run(t.cards, inc, static_cast<std::size_t>(t.log.size()),
-                 [&](std::size_t i, std::size_t j, std::size_t run) {
-                   if (j != target) return;
-                   for (std::size_t k = i; k < i + run; ++k) {
-                     const double x = t.log[static_cast<Eigen::Index>(k)];
-                     if (!found || x > best_value) {
-                       found = true;
-                       best = k;
-                       best_value = x;
-                     }
-                   }
-                 });
+    for_each_run(t.cards, w.inc, t.size, w.labels, [&](std::size_t i, std::size_t j, std::size_t run) {
+      if (j != target) return;
+      for (std::size_t k = i; k < i + run; ++k) {
+        const double x = t.log[k];
+        if (!found || x > best_value) {
+          found = true;
+          best = k;
+          best_value = x;
+        }
+      }
+    });
     for (std::size_t p = 0; p < t.vars.size(); ++p) {
       const auto k = static_cast<std::size_t>(t.cards[p]);
       a[static_cast<std::size_t>(t.vars[p])] = static_cast<int>(best % k);
@@ -840,6 +994,34 @@ MapResult JunctionTree::solve_map(const FactorGraph& graph) const {
   r.converged = true;
   r.seconds = seconds_since(t0);
   return r;
+}
+
+}  // namespace
+
+MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph) const {
+  Buffers b;
+  return solve_marginals_in(*this, graph, b);
+}
+
+MarginalResult JunctionTree::solve_marginals(const FactorGraph& graph, Workspace& workspace) const {
+  return solve_marginals_in(*this, graph, detail::buffers_of(workspace));
+}
+
+MarginalResult JunctionTree::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_marginals(graph, detail::workspace_in<Workspace>(slot));
+}
+
+MapResult JunctionTree::solve_map(const FactorGraph& graph) const {
+  Buffers b;
+  return solve_map_in(*this, graph, b);
+}
+
+MapResult JunctionTree::solve_map(const FactorGraph& graph, Workspace& workspace) const {
+  return solve_map_in(*this, graph, detail::buffers_of(workspace));
+}
+
+MapResult JunctionTree::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_map(graph, detail::workspace_in<Workspace>(slot));
 }
 
 }  // namespace pgm

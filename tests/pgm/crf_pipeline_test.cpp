@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -180,6 +181,48 @@ TEST(CrfPipeline, PredictionIsTheSolversMapAndNormalisedMarginals) {
     ASSERT_EQ(p.predictions[g].marginals.size(), p.graphs[g].graph.nodes.size());
     for (const Eigen::ArrayXd& m : p.predictions[g].marginals) EXPECT_NEAR(m.sum(), 1.0, 1e-12);
     EXPECT_EQ(p.predictions[g].marginals.back().size(), 2);  // the surface
+  }
+}
+
+// The predictor keeps one workspace per solver across the graphs of a run:
+// its predictions are exactly those of each graph solved on its own, for
+// graphs of the same structure one after another (one structure kept) and of
+// other structures in between.
+TEST(CrfPipeline, PredictionWithWorkspacesIsThatOfSolvesWithoutThem) {
+  const CrfDataset ds = dataset();
+  CrfTrainOptions o;
+  o.l2 = 0.05;
+  o.threads = 1;
+  const CrfModel model = train_crf(ds, o, "test.crfd").model;
+  const std::vector<LabelledCrfGraph> base = to_model_types(ds, model);
+  std::vector<LabelledCrfGraph> graphs;
+  for (const LabelledCrfGraph& g : base) graphs.insert(graphs.end(), 2, g);
+  graphs.insert(graphs.end(), base.rbegin(), base.rend());
+  for (const auto& [map, marginals] : {std::pair<Method, Method>{Method::kJunctionTree, Method::kJunctionTree},
+                                       {Method::kBruteForce, Method::kBruteForce},
+                                       {Method::kJunctionTree, Method::kBruteForce},
+                                       {Method::kIcm, Method::kLoopyBp}}) {
+    SCOPED_TRACE(to_string(map) + " / " + to_string(marginals));
+    const CrfPredictor predictor(CrfPredictOptions{to_string(map), to_string(marginals), {}});
+    const std::vector<CrfGraphPrediction> p = predictor.predict(model, graphs, "test.crfd");
+    ASSERT_EQ(p.size(), graphs.size());
+    const auto map_solver = make_map_solver(map);
+    const auto marginal_solver = make_marginal_solver(marginals);
+    for (std::size_t g = 0; g < graphs.size(); ++g) {
+      SCOPED_TRACE("graph " + std::to_string(g));
+      const FactorGraph fg = instantiate(model, graphs[g].graph);
+      const MapResult alone = map_solver->solve(fg);
+      EXPECT_EQ(p[g].energy, fg.energy(alone.assignment));
+      Assignment labels = alone.assignment;
+      labels.resize(graphs[g].graph.nodes.size());
+      EXPECT_EQ(p[g].labels, labels);
+      const MarginalResult beliefs = marginal_solver->solve(fg);
+      ASSERT_EQ(p[g].marginals.size(), graphs[g].graph.nodes.size());
+      ASSERT_LE(p[g].marginals.size(), beliefs.variable_beliefs.size());
+      for (std::size_t v = 0; v < p[g].marginals.size(); ++v) {
+        EXPECT_TRUE((p[g].marginals[v] == beliefs.variable_beliefs[v]).all()) << "node " << v;
+      }
+    }
   }
 }
 

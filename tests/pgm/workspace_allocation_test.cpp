@@ -16,11 +16,13 @@
 
 #include "pgm/alpha_beta_swap.hpp"
 #include "pgm/alpha_expansion.hpp"
+#include "pgm/brute_force.hpp"
 #include "pgm/factor_graph.hpp"
 #include "pgm/gibbs.hpp"
 #include "pgm/graph_cut.hpp"
 #include "pgm/greedy_icm.hpp"
 #include "pgm/icm.hpp"
+#include "pgm/junction_tree.hpp"
 #include "pgm/loopy_bp.hpp"
 #include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
@@ -132,6 +134,11 @@ class WorkspaceAllocation : public ::testing::Test {
   const PairwiseModel binary_b_ = test::pairwise_grid(12, 10, 2, 4);
   const FactorGraph ga_ = a_.to_factor_graph();
   const FactorGraph gb_ = b_.to_factor_graph();
+  // Narrow enough for the exact methods (width 4; 4^8 joint states).
+  const FactorGraph narrow_a_ = test::pairwise_grid(4, 10, 4, 5).to_factor_graph();
+  const FactorGraph narrow_b_ = test::pairwise_grid(4, 10, 4, 6).to_factor_graph();
+  const FactorGraph tiny_a_ = test::pairwise_grid(2, 4, 4, 7).to_factor_graph();
+  const FactorGraph tiny_b_ = test::pairwise_grid(2, 4, 4, 8).to_factor_graph();
 };
 
 TEST_F(WorkspaceAllocation, OfLoopyBpIsOnlyTheResult) {
@@ -208,6 +215,46 @@ TEST_F(WorkspaceAllocation, OfGibbsIsOnlyTheResult) {
   Gibbs::Workspace ws;
   expect_only_the_result_allocated([&](const FactorGraph& g) { return gibbs.solve_map(g, ws); }, ga_, gb_);
   expect_only_the_result_allocated([&](const FactorGraph& g) { return gibbs.solve_marginals(g, ws); }, ga_, gb_);
+}
+
+TEST_F(WorkspaceAllocation, OfJunctionTreeIsOnlyTheResult) {
+  for (bool factor_beliefs : {true, false}) {
+    JunctionTree::Options o;
+    o.factor_beliefs = factor_beliefs;
+    const JunctionTree jt(o);
+    JunctionTree::Workspace ws;
+    expect_only_the_result_allocated([&](const FactorGraph& g) { return jt.solve_marginals(g, ws); }, narrow_a_,
+                                     narrow_b_);
+    expect_only_the_result_allocated([&](const FactorGraph& g) { return jt.solve_map(g, ws); }, narrow_a_, narrow_b_);
+  }
+}
+
+// A graph of another structure builds its structure again, but its tables
+// go in the storage the larger graph before left: fewer allocations than
+// without a workspace, and the storage is not given back and mapped anew.
+TEST_F(WorkspaceAllocation, OfJunctionTreeOnAnotherStructureKeepsTheTableStorage) {
+  const JunctionTree jt;
+  JunctionTree::Workspace ws;
+  (void)jt.solve_marginals(narrow_a_, ws);
+  const long reused = allocations_of([&] { (void)jt.solve_marginals(tiny_a_, ws); });
+  const long fresh = allocations_of([&] { (void)jt.solve_marginals(tiny_a_); });
+  EXPECT_LT(reused, fresh);
+}
+
+TEST_F(WorkspaceAllocation, OfBruteForceIsOnlyTheResult) {
+  const BruteForce bf;
+  BruteForce::Workspace ws;
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return bf.solve_marginals(g, ws); }, tiny_a_, tiny_b_);
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return bf.solve_map(g, ws); }, tiny_a_, tiny_b_);
+}
+
+// Through the interfaces, with the workspace in a slot.
+TEST_F(WorkspaceAllocation, ThroughAWorkspaceSlotIsOnlyTheResult) {
+  const JunctionTree jt;
+  const MarginalSolver& solver = jt;
+  WorkspaceSlot slot;
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return solver.solve_marginals_reusing(g, slot); },
+                                   narrow_a_, narrow_b_);
 }
 
 // The counter sees the buffers of a solve without a workspace.

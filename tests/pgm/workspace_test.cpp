@@ -1,7 +1,8 @@
 // Solves with a reused workspace (LoopyBp, TrwS, Icm, GreedyIcm, GraphCut,
-// AlphaExpansion, AlphaBetaSwap, MeanField, Gibbs) give exactly what solves
-// without one give, over a run of models of different sizes, label counts and
-// zero potentials, and with different options on one workspace.
+// AlphaExpansion, AlphaBetaSwap, MeanField, Gibbs, JunctionTree, BruteForce)
+// give exactly what solves without one give, over a run of models of
+// different sizes, label counts and zero potentials, and with different
+// options on one workspace.
 
 #include <cmath>
 #include <cstdint>
@@ -15,11 +16,14 @@
 
 #include "pgm/alpha_beta_swap.hpp"
 #include "pgm/alpha_expansion.hpp"
+#include "pgm/brute_force.hpp"
 #include "pgm/factor_graph.hpp"
 #include "pgm/gibbs.hpp"
 #include "pgm/graph_cut.hpp"
 #include "pgm/greedy_icm.hpp"
 #include "pgm/icm.hpp"
+#include "pgm/inference_error.hpp"
+#include "pgm/junction_tree.hpp"
 #include "pgm/loopy_bp.hpp"
 #include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
@@ -329,6 +333,116 @@ TEST(GibbsWorkspace, GivesTheResultsOfSolvesWithoutOne) {
       expect_same(gibbs.solve_marginals(graphs[k], ws), gibbs.solve_marginals(graphs[k]));
       expect_same(gibbs.solve_map(graphs[k], ws), gibbs.solve_map(graphs[k]));
     }
+  }
+}
+
+// Graphs for the exact methods: the graph run (a structure again right
+// after itself, with other tables; a larger one; a higher-order factor with
+// zeros; the first again), then a forest with a constant factor, an
+// impossible model and a graph whose tables need more storage than any
+// before.
+std::vector<FactorGraph> exact_graph_run() {
+  std::vector<FactorGraph> r = graph_run();
+  r.insert(r.begin() + 1, test::pairwise_grid(8, 9, 3, 2).to_factor_graph());
+  FactorGraph forest;
+  forest.add_variables(5, 2);
+  Eigen::MatrixXd p(2, 2);
+  p << 0.5, -1.0, 0.25, 2.0;
+  forest.add_pairwise(0, 1, p);
+  forest.add_pairwise(3, 4, p);
+  forest.add_factor({}, Eigen::ArrayXd::Constant(1, 0.75));
+  r.push_back(forest);
+  FactorGraph impossible;
+  impossible.add_variables(3, 2);
+  const double z = -std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd same(2, 2);
+  same << 0.0, z, z, 0.0;
+  Eigen::MatrixXd differ(2, 2);
+  differ << z, 0.0, 0.0, z;
+  impossible.add_pairwise(0, 1, same);
+  impossible.add_pairwise(1, 2, same);
+  impossible.add_pairwise(0, 2, differ);
+  r.push_back(impossible);
+  r.push_back(test::pairwise_grid(6, 30, 3, 5).to_factor_graph());
+  r.push_back(r.front());
+  return r;
+}
+
+TEST(JunctionTreeWorkspace, GivesTheResultsOfSolvesWithoutOne) {
+  const auto graphs = exact_graph_run();
+  JunctionTree::Workspace ws;
+  std::vector<JunctionTree::Options> options(4);
+  options[1].factor_beliefs = false;
+  options[2].heuristic = EliminationHeuristic::kMinWeight;
+  options[3].heuristic = EliminationHeuristic::kMinDegree;
+  for (const JunctionTree::Options& o : options) {
+    const JunctionTree jt(o);
+    for (std::size_t k = 0; k < graphs.size(); ++k) {
+      SCOPED_TRACE("graph " + std::to_string(k) + ", heuristic " + to_string(o.heuristic));
+      expect_same(jt.solve_marginals(graphs[k], ws), jt.solve_marginals(graphs[k]));
+      expect_same(jt.solve_map(graphs[k], ws), jt.solve_map(graphs[k]));
+      expect_same(jt.solve_marginals(graphs[k], ws), jt.solve_marginals(graphs[k]));
+    }
+  }
+  // Options that change the structure of one graph: a given order, and a
+  // limit that refuses it (the workspace stays usable).
+  const FactorGraph& g = graphs.front();
+  JunctionTree::Options given;
+  given.heuristic = EliminationHeuristic::kGiven;
+  for (VarIndex v = g.num_variables(); v-- > 0;) given.elimination_order.push_back(v);
+  const JunctionTree reversed(given);
+  expect_same(reversed.solve_marginals(g, ws), reversed.solve_marginals(g));
+  JunctionTree::Options narrow;
+  narrow.max_clique_states = 4;
+  EXPECT_THROW(JunctionTree(narrow).solve_marginals(g, ws), InferenceError);
+  expect_same(JunctionTree().solve_map(g, ws), JunctionTree().solve_map(g));
+  expect_same(reversed.solve_map(g, ws), reversed.solve_map(g));
+  // A workspace moves.
+  JunctionTree::Workspace moved = std::move(ws);
+  expect_same(JunctionTree().solve_marginals(g, moved), JunctionTree().solve_marginals(g));
+}
+
+TEST(BruteForceWorkspace, GivesTheResultsOfSolvesWithoutOne) {
+  std::vector<FactorGraph> graphs;
+  for (const FactorGraph& g : exact_graph_run()) {
+    if (g.num_variables() <= 12) graphs.push_back(g);
+  }
+  graphs.push_back(test::pairwise_grid(3, 4, 3, 6).to_factor_graph());
+  graphs.push_back(graphs.front());
+  ASSERT_GE(graphs.size(), 5u);
+  BruteForce::Workspace ws;
+  std::vector<BruteForce::Options> options(2);
+  options[1].factor_beliefs = false;
+  for (const BruteForce::Options& o : options) {
+    const BruteForce bf(o);
+    for (std::size_t k = 0; k < graphs.size(); ++k) {
+      SCOPED_TRACE("graph " + std::to_string(k));
+      expect_same(bf.solve_marginals(graphs[k], ws), bf.solve_marginals(graphs[k]));
+      expect_same(bf.solve_map(graphs[k], ws), bf.solve_map(graphs[k]));
+    }
+  }
+}
+
+// Through the interfaces: a slot holds the workspace of whichever solver
+// used it last, and the results are those of solve().
+TEST(WorkspaceSlot, GivesTheResultsOfSolvesWithoutOne) {
+  const auto graphs = exact_graph_run();
+  const JunctionTree jt;
+  const BruteForce bf;
+  const Icm icm;  // keeps no workspace in a slot
+  WorkspaceSlot slot;
+  for (std::size_t k = 0; k < graphs.size(); ++k) {
+    SCOPED_TRACE("graph " + std::to_string(k));
+    const FactorGraph& g = graphs[k];
+    const MapSolver& map = jt;
+    const MarginalSolver& marginals = jt;
+    expect_same(map.solve_map_reusing(g, slot), map.solve(g));
+    expect_same(marginals.solve_marginals_reusing(g, slot), marginals.solve(g));
+    if (g.num_variables() <= 12) {
+      expect_same(bf.as_map_solver().solve_map_reusing(g, slot), bf.solve_map(g));
+      expect_same(bf.as_marginal_solver().solve_marginals_reusing(g, slot), bf.solve_marginals(g));
+    }
+    expect_same(static_cast<const MapSolver&>(icm).solve_map_reusing(g, slot), icm.solve(g));
   }
 }
 

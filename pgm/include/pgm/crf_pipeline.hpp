@@ -196,7 +196,10 @@ class CrfPredictor {
 
   /// Predicts `graphs` (the model's types; labels may be kUnlabelled).
   /// Throws ModelError "WHAT: graph G (group 'NAME'): ..." for a graph that
-  /// does not fit the model.
+  /// does not fit the model. Each solver keeps one workspace across the
+  /// graphs of a call (MapSolver::solve_map_reusing,
+  /// MarginalSolver::solve_marginals_reusing): the predictions are those of
+  /// solves without one. A predictor may predict on several threads at once.
   std::vector<CrfGraphPrediction> predict(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                           const std::string& what) const;
   /// to_model_types, then the above.

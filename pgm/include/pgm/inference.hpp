@@ -6,6 +6,7 @@
 // the bad field, and returns one of the result structs below.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +59,36 @@ struct MarginalResult : RunStats {
   std::optional<double> log_z;
 };
 
+/// The buffers a solver keeps from one solve to the next, behind the
+/// interfaces below: the solver's own Workspace (pgm/workspace.hpp, whose
+/// contract it keeps) in a WorkspaceSlot. A caller that solves many graphs in
+/// a loop keeps one empty slot per solver (and per thread) and passes it to
+/// every solve_map_reusing / solve_marginals_reusing of that solver; the
+/// solver fills it on the first solve and reuses it after. A slot filled by
+/// another kind of solver is emptied and filled anew.
+class AnyWorkspace {
+ public:
+  virtual ~AnyWorkspace() = default;
+};
+using WorkspaceSlot = std::unique_ptr<AnyWorkspace>;
+
+namespace detail {
+/// The workspace of type W held in `slot`; a new one when the slot is empty
+/// or holds another type. For the solvers' *_reusing overrides.
+template <class W>
+W& workspace_in(WorkspaceSlot& slot) {
+  struct Held final : AnyWorkspace {
+    W workspace;
+  };
+  auto* held = dynamic_cast<Held*>(slot.get());
+  if (held == nullptr) {
+    slot = std::make_unique<Held>();
+    held = static_cast<Held*>(slot.get());
+  }
+  return held->workspace;
+}
+}  // namespace detail
+
 class MapSolver {
  public:
   virtual ~MapSolver() = default;
@@ -69,6 +100,14 @@ class MapSolver {
   /// model.to_factor_graph() returns (the energy may differ in the last bits:
   /// it is summed in the model's order). This default converts.
   virtual MapResult solve(const PairwiseModel& model) const { return solve(model.to_factor_graph()); }
+  /// solve(graph) keeping the solver's buffers in `slot` (see AnyWorkspace):
+  /// returns exactly what solve(graph) returns. The junction tree and brute
+  /// force keep their buffers there; this default keeps none and calls
+  /// solve(graph).
+  virtual MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+    (void)slot;
+    return solve(graph);
+  }
 };
 
 class MarginalSolver {
@@ -76,6 +115,13 @@ class MarginalSolver {
   virtual ~MarginalSolver() = default;
   virtual std::string name() const = 0;
   virtual MarginalResult solve(const FactorGraph& graph) const = 0;
+  /// solve(graph) keeping the solver's buffers in `slot`, as
+  /// MapSolver::solve_map_reusing: exactly what solve(graph) returns; this
+  /// default keeps none.
+  virtual MarginalResult solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+    (void)slot;
+    return solve(graph);
+  }
 };
 
 }  // namespace pgm

@@ -28,9 +28,14 @@
 // separator in one pass (a running maximum per separator entry, one
 // exponential per entry); distribute turns each calibrated clique table into
 // probabilities in place (one exponential per entry), takes the beliefs of
-// the variables and factors it holds, and sends each child the sum onto
-// their separator. Each variable's belief comes from the smallest clique that
-// contains it.
+// the variables and factors it holds (a root also its tree's share of log Z,
+// the sum of those probabilities), and sends each child the sum onto their
+// separator. Each variable's belief comes from the smallest clique that
+// contains it. All clique tables of a solve are one block of memory, and all
+// separator messages another.
+//
+// Repeated solves: JunctionTree::Workspace keeps the buffers of a solve (see
+// its comment for what a solve given it still allocates).
 
 #include <cstdint>
 #include <string>
@@ -38,6 +43,7 @@
 #include <vector>
 
 #include "pgm/map_marginal_solver.hpp"
+#include "pgm/workspace.hpp"
 
 namespace pgm {
 
@@ -111,9 +117,38 @@ struct JunctionTreeStructure {
   std::uint64_t table_bytes() const;
 };
 
+namespace detail {
+struct JunctionTreeBuffers;
+}  // namespace detail
+
+/// A JunctionTree object is not changed by solving: one object may solve on
+/// several threads at once. The buffers of a solve are its own, or those of
+/// the Workspace it is given.
 class JunctionTree : public MapMarginalSolver {
  public:
   using Options = JunctionTreeOptions;
+
+  /// The buffers of a solve, kept from one solve to the next (MAP and
+  /// marginals, any options, one workspace per thread):
+  /// - the structure (elimination order, cliques, tree) and the tables'
+  ///   layout, with the graph's cardinalities and factor scopes they were
+  ///   built from. A graph with the same cardinalities and scopes, in the
+  ///   same order (other tables), solved with the same elimination options,
+  ///   keeps them; any other graph gets them built anew (elimination and
+  ///   layout allocate then, as a solve without a workspace does).
+  /// - one block for all clique tables and one for all separator messages,
+  ///   which grow to the largest model solved and never shrink (release them
+  ///   by destroying or moving from the workspace);
+  /// - the scratch of the passes.
+  /// A solve of a graph with the structure of the one solved before, with
+  /// the same elimination options, allocates only its result (the
+  /// assignment; the beliefs and their vectors), except that the first
+  /// solve of a structure with factor_beliefs allocates the factors' choice
+  /// of clique once. A solve of another structure allocates its structure and
+  /// layout, and table storage only when its tables or messages need more
+  /// entries than the largest solved before. Results are exactly those of
+  /// a solve without a workspace.
+  using Workspace = SolverWorkspace<detail::JunctionTreeBuffers>;
 
   explicit JunctionTree(Options options = {});
 
@@ -130,11 +165,19 @@ class JunctionTree : public MapMarginalSolver {
   /// violates a hard constraint. iterations = 1, converged = true.
   using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
+  /// The same with the buffers of `workspace` (see Workspace); equal results.
+  MapResult solve_map(const FactorGraph& graph, Workspace& workspace) const;
+  /// solve_map(graph, workspace) with a Workspace held in `slot`.
+  MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   /// Exact variable and factor beliefs and log Z. When Z = 0 log_z is
   /// -infinity and the beliefs of an impossible component are uniform.
   /// iterations = 1, converged = true.
   MarginalResult solve_marginals(const FactorGraph& graph) const override;
+  /// The same with the buffers of `workspace` (see Workspace); equal results.
+  MarginalResult solve_marginals(const FactorGraph& graph, Workspace& workspace) const;
+  /// solve_marginals(graph, workspace) with a Workspace held in `slot`.
+  MarginalResult solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   const Options& options() const { return options_; }
 
