@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "crf_options.hpp"
+#include "method_help.hpp"
 #include "pgm/crf_pipeline.hpp"
 #include "pgm/output_file.hpp"
 
@@ -16,7 +17,10 @@ void add_method_flags(CLI::App& cmd, MethodFlags& flags, const std::string& json
   cmd.add_option("--method,-m", flags.method, "One MAP inference method (the same as --methods NAME)")
       ->excludes(methods);
   cmd.add_option("--param", flags.params,
-                 "Method parameter KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable");
+                 "Method option KEY=VALUE (every method) or METHOD:KEY=VALUE (one method); repeatable; the options "
+                 "of each method are listed below");
+  cmd.footer(method_help::options_footer("MAP methods (--methods) and their options (--param KEY=VALUE):",
+                                         [](const pgm::MethodCapabilities& c) { return c.map; }));
   cmd.add_option("--json", flags.json, json_help);
 }
 
