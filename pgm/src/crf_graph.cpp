@@ -66,40 +66,43 @@ void validate(const CrfModel& model, const CrfGraph& graph) {
   const int n = static_cast<int>(graph.nodes.size());
   for (int i = 0; i < n; ++i) {
     const CrfNode& node = graph.nodes[static_cast<std::size_t>(i)];
-    const std::string where = "node " + std::to_string(i);
+    // The message's prefix, built only for an error: a frame validates
+    // every node and edge.
+    const auto where = [i] { return "node " + std::to_string(i); };
     if (node.type < 0 || node.type >= model.num_node_types())
-      throw ModelError(where + ": node type " + std::to_string(node.type) + " out of range (the model has " +
+      throw ModelError(where() + ": node type " + std::to_string(node.type) + " out of range (the model has " +
                        std::to_string(model.num_node_types()) + ")");
     const NodeType& nt = model.node_type(node.type);
     if (node.features.size() != nt.features.size())
-      throw ModelError(where + ": " + std::to_string(node.features.size()) + " features, node type '" + nt.name +
+      throw ModelError(where() + ": " + std::to_string(node.features.size()) + " features, node type '" + nt.name +
                        "' expects " + std::to_string(nt.features.size()));
-    if (!all_finite(node.features)) throw ModelError(where + ": a feature is not finite");
+    if (!all_finite(node.features)) throw ModelError(where() + ": a feature is not finite");
     if (!node.confidence.empty()) {
       if (static_cast<int>(node.confidence.size()) != nt.num_classes())
-        throw ModelError(where + ": " + std::to_string(node.confidence.size()) + " confidences, node type '" + nt.name +
-                         "' has " + std::to_string(nt.num_classes()) + " classes");
+        throw ModelError(where() + ": " + std::to_string(node.confidence.size()) + " confidences, node type '" +
+                         nt.name + "' has " + std::to_string(nt.num_classes()) + " classes");
       for (double c : node.confidence)
-        if (!std::isfinite(c) || c < 0.0) throw ModelError(where + ": confidences must be finite and non-negative");
+        if (!std::isfinite(c) || c < 0.0) throw ModelError(where() + ": confidences must be finite and non-negative");
     }
   }
   for (std::size_t k = 0; k < graph.edges.size(); ++k) {
     const CrfEdge& edge = graph.edges[k];
-    const std::string where = "edge " + std::to_string(k);
+    const auto where = [k] { return "edge " + std::to_string(k); };
     if (edge.type < 0 || edge.type >= model.num_edge_types())
-      throw ModelError(where + ": edge type " + std::to_string(edge.type) + " out of range (the model has " +
+      throw ModelError(where() + ": edge type " + std::to_string(edge.type) + " out of range (the model has " +
                        std::to_string(model.num_edge_types()) + ")");
     const EdgeType& et = model.edge_type(edge.type);
     if (edge.first < 0 || edge.first >= n || edge.second < 0 || edge.second >= n)
-      throw ModelError(where + ": endpoint out of range (the graph has " + std::to_string(n) + " nodes)");
-    if (edge.first == edge.second) throw ModelError(where + ": both endpoints are node " + std::to_string(edge.first));
+      throw ModelError(where() + ": endpoint out of range (the graph has " + std::to_string(n) + " nodes)");
+    if (edge.first == edge.second)
+      throw ModelError(where() + ": both endpoints are node " + std::to_string(edge.first));
     if (graph.nodes[static_cast<std::size_t>(edge.first)].type != et.first ||
         graph.nodes[static_cast<std::size_t>(edge.second)].type != et.second)
-      throw ModelError(where + ": endpoint node types do not match edge type '" + et.name + "'");
+      throw ModelError(where() + ": endpoint node types do not match edge type '" + et.name + "'");
     if (edge.features.size() != et.features.size())
-      throw ModelError(where + ": " + std::to_string(edge.features.size()) + " features, edge type '" + et.name +
+      throw ModelError(where() + ": " + std::to_string(edge.features.size()) + " features, edge type '" + et.name +
                        "' expects " + std::to_string(et.features.size()));
-    if (!all_finite(edge.features)) throw ModelError(where + ": a feature is not finite");
+    if (!all_finite(edge.features)) throw ModelError(where() + ": a feature is not finite");
   }
 }
 

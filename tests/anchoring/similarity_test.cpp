@@ -1,6 +1,7 @@
 #include "anchoring/similarity.hpp"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -113,6 +114,64 @@ TEST(Similarity, RejectsBadInputWithAMessage) {
   } catch (const SimilarityFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("model.similarity.normal"), std::string::npos);
   }
+}
+
+// Every pair at least distance_bound(t) apart has s >= t, for each feature
+// set, at thresholds around the pairs' similarities; a model with a negative
+// weight on another feature, or none on the distance, gives no bound.
+TEST(Similarity, DistanceBoundHoldsForEveryPairBeyondIt) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 1.0), weight(0.05, 1.0);
+  const int k = 4;
+  for (auto set : {SimilarityFeatureSet::kA, SimilarityFeatureSet::kB, SimilarityFeatureSet::kC,
+                   SimilarityFeatureSet::kD, SimilarityFeatureSet::kAll}) {
+    const auto n = static_cast<std::size_t>(features::similarity_feature_count(set, k));
+    std::vector<double> mean(n), scale(n), normal(n);
+    for (std::size_t f = 0; f < n; ++f) {
+      mean[f] = u(rng);
+      scale[f] = 0.1 + u(rng);
+      normal[f] = weight(rng);
+    }
+    const SimilarityModel m(set, k, mean, scale, normal, u(rng) - 0.5);
+    int beyond = 0;
+    for (double t : {-1.0, -0.2, 0.0, 0.3, 2.0}) {
+      const double d0 = m.distance_bound(t);
+      ASSERT_TRUE(std::isfinite(d0)) << features::to_string(set);
+      for (int trial = 0; trial < 400; ++trial) {
+        features::OrientedBox a, b;
+        a.center = {u(rng), u(rng), u(rng)};
+        a.size = {0.05 + 0.1 * u(rng), 0.05 + 0.1 * u(rng), 0.05 + 0.1 * u(rng)};
+        a.yaw = u(rng);
+        b = a;
+        // Pairs from well inside to beyond the bound, some exactly at it.
+        const double d = trial % 10 == 0 ? d0 : 3.0 * d0 * u(rng) + 0.01 * u(rng);
+        const Eigen::Vector3d dir = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+        b.center = a.center + d * dir;
+        b.size.x() *= 0.5 + u(rng);
+        Eigen::VectorXd ca(k), cb(k);
+        for (int c = 0; c < k; ++c) {
+          ca[c] = u(rng);
+          cb[c] = trial % 3 == 0 ? ca[c] : u(rng);
+        }
+        const features::SimilarityObject x{b, cb}, y{a, ca};
+        if ((b.center - a.center).norm() < d0) continue;
+        ++beyond;
+        EXPECT_GE(m.similarity(x, y), t) << features::to_string(set) << " t " << t << " d " << d;
+      }
+    }
+    EXPECT_GT(beyond, 500);
+  }
+  // No bound without a positive weight on the distance, or with a negative
+  // weight on another feature.
+  EXPECT_EQ(SimilarityModel(SimilarityFeatureSet::kA, 9, {0.4, 0.6}, {0.3, 0.3}, {-0.9, 0.4}, 1.0).distance_bound(0.0),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(SimilarityModel(SimilarityFeatureSet::kA, 9, {0.4, 0.6}, {0.3, 0.3}, {0.9, -0.4}, 1.0).distance_bound(0.0),
+            std::numeric_limits<double>::infinity());
+  // The demo model's: pairs 0.26 m apart or more are "different".
+  const SimilarityModel demo(SimilarityFeatureSet::kA, 9, {0.4238697492835393, 0.6643447735061425},
+                             {0.30821711996603796, 0.3186913344723385}, {0.9650479923165577, 0.26207321977985665},
+                             1.0610593559688857);
+  EXPECT_NEAR(demo.distance_bound(0.0), 0.2595, 1e-3);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "anchoring/assignment.hpp"
 #include "anchoring/scene_features.hpp"
 #include "pgm/crf_graph.hpp"
 #include "pgm/inference.hpp"
@@ -473,9 +474,43 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     if (!everything && !options_.dense_reference)
       untracked_grid_.build(untracked_pos, options_.gating_radius, /*reach=*/2);
     std::vector<int> column_of(untracked.size(), -1);
+    // Pairs whose centres are at least `bound` apart have s >= the threshold
+    // (SimilarityModel::distance_bound): the Hungarian assignment accepts no
+    // such pair, and they join no component, so only the nearer pairs are
+    // listed and compared. Their similarity matters only for the proposal of
+    // an object left to Discover, found below from all its gated pairs. The
+    // bound holds for the gating distance when each anchor's position is its
+    // box centre, as the similarity measures it.
+    bool prune =
+        !everything && !options_.dense_reference && options_.association.method == AssociationMethod::kHungarian;
+    double keep2 = 0.0;
+    if (prune) {
+      const double bound = model_.similarity.distance_bound(options_.association.threshold);
+      prune = std::isfinite(bound);
+      for (std::size_t g = 0; prune && g < untracked.size(); ++g) {
+        prune = world_[untracked[g]].box.center == untracked_pos[g];
+      }
+      // A listed pair is within the radius too: d2 <= keep2 means
+      // d2 <= r2 and d2 < wider^2.
+      const double wider = bound * (1.0 + 1e-9);
+      keep2 = std::min(r2, std::nextafter(wider * wider, 0.0));
+      gated_marks_.assign(untracked.size(), 0);
+    }
     for (std::size_t r = 0; r < object_pos.size(); ++r) {
       near_.clear();
-      if (everything || options_.dense_reference) {
+      if (prune) {
+        // Every anchor within the radius is a candidate (marked without a
+        // branch: about half of the anchors read are within it); the few
+        // pairs nearer than the bound are listed.
+        const Eigen::Vector3d p = object_pos[r];
+        std::uint32_t* const marks = gated_marks_.data();
+        untracked_grid_.for_each_candidate_point(p, [&, p, marks, r2, keep2](int g, const Eigen::Vector3d& q) {
+          const double d2 = (p - q).squaredNorm();
+          marks[g] |= static_cast<std::uint32_t>(d2 <= r2);
+          if (d2 <= keep2) near_.push_back(g);
+        });
+        sort_indices(near_, near_bits_);
+      } else if (everything || options_.dense_reference) {
         for (std::size_t g = 0; g < untracked.size(); ++g) {
           if (everything || (object_pos[r] - untracked_pos[g]).squaredNorm() <= r2)
             near_.push_back(static_cast<int>(g));
@@ -492,6 +527,11 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
         gated_pairs_.push_back({static_cast<int>(r), g, 0.0});
       }
     }
+    if (prune) {
+      for (std::size_t g = 0; g < untracked.size(); ++g) {
+        if (gated_marks_[g] != 0) column_of[g] = 0;
+      }
+    }
     for (std::size_t g = 0; g < untracked.size(); ++g) {
       if (column_of[g] < 0) continue;
       column_of[g] = static_cast<int>(candidates.size());
@@ -504,9 +544,43 @@ FrameResult AnchoringSystem::process(const Frame& frame, const features::Organiz
     }
     const int rows = static_cast<int>(new_detections.size());
     const int cols = static_cast<int>(candidates.size());
-    const AssociationResult assoc = options_.dense_reference
-                                        ? associate_gated_dense(rows, cols, gated_pairs_, options_.association)
-                                        : associate_gated(rows, cols, gated_pairs_, options_.association);
+    AssociationResult assoc = options_.dense_reference
+                                  ? associate_gated_dense(rows, cols, gated_pairs_, options_.association)
+                                  : associate_gated(rows, cols, gated_pairs_, options_.association);
+    if (prune) {
+      // The proposal of each object left to Discover, as associate_gated
+      // makes it from every gated pair: its most similar gated anchor that no
+      // accepted pair took, the first in column order on ties.
+      std::vector<char> taken(candidates.size(), 0);
+      for (int j : assoc.anchor_of_object) {
+        if (j >= 0) taken[static_cast<std::size_t>(j)] = 1;
+      }
+      for (std::size_t r = 0; r < object_pos.size(); ++r) {
+        if (assoc.anchor_of_object[r] >= 0) continue;
+        int& proposed = assoc.proposed_anchor_of_object[r];
+        double& best = assoc.similarity_of_object[r];
+        proposed = -1;
+        best = kNaN;
+        near_.clear();
+        untracked_grid_.for_each_candidate_point(object_pos[r], [&](int g, const Eigen::Vector3d& q) {
+          if ((object_pos[r] - q).squaredNorm() <= r2) near_.push_back(g);
+        });
+        sort_indices(near_, near_bits_);
+        for (int g : near_) {
+          const int c = column_of[static_cast<std::size_t>(g)];
+          if (taken[static_cast<std::size_t>(c)]) continue;
+          const double sim = similarity_of(r, untracked[static_cast<std::size_t>(g)]);
+          if (!std::isfinite(sim)) {
+            throw AssignmentError("association: similarity(" + std::to_string(r) + ", " + std::to_string(c) +
+                                  ") is not finite");
+          }
+          if (proposed < 0 || sim < best) {
+            proposed = c;
+            best = sim;
+          }
+        }
+      }
+    }
     // Ids of the candidates: indices shift once anchors are added.
     std::vector<AnchorId> candidate_ids;
     for (int c : candidates) candidate_ids.push_back(world_[c].id);

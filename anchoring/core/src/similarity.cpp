@@ -3,7 +3,9 @@
 #include <linear.h>
 
 #include <array>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "pgm/errors.hpp"
@@ -192,6 +194,32 @@ double SimilarityModel::similarity(const features::SimilarityObject& x, const fe
   std::vector<double> f(n);
   features::similarity_features(feature_set_, x, a, f);
   return similarity(f);
+}
+
+double SimilarityModel::distance_bound(double threshold) const {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  const std::size_t n = normal_.size();
+  if (n == 0 || !(normal_[0] > 0.0) || !std::isfinite(threshold)) return kNone;
+  // s = offset + sum_k w_k (f_k - m_k) / s_k: each other feature at its least
+  // value 0 (needs w_k >= 0), and the distance solved for s = threshold.
+  double rest = offset_;
+  for (std::size_t k = 1; k < n; ++k) {
+    if (!(normal_[k] >= 0.0)) return kNone;
+    rest += normal_[k] * (0.0 - mean_[k]) / scale_[k];
+  }
+  double d0 = mean_[0] + scale_[0] * (threshold - rest) / normal_[0];
+  if (!std::isfinite(d0)) return kNone;
+  d0 = std::max(d0, 0.0) * (1.0 + 1e-9) + 1e-12;
+  // The analytic value, checked (and moved up if rounding needs it) against
+  // the sum as similarity() adds it, with every other feature 0: that sum
+  // only grows with any feature of a nonnegative weight.
+  std::vector<double> raw(n, 0.0);
+  for (int step = 0; step < 64; ++step) {
+    raw[0] = d0;
+    if (similarity(std::span<const double>(raw)) >= threshold) return d0;
+    d0 = d0 * (1.0 + 1e-6) + 1e-9;
+  }
+  return kNone;
 }
 
 SimilarityReport SimilarityModel::evaluate(std::span<const SimilaritySample> samples) const {

@@ -314,6 +314,7 @@ class AnchoringSystem {
   std::vector<int> near_;
   std::vector<std::uint64_t> near_bits_;  // all zero between uses (sort_indices)
   std::vector<GatedPair> gated_pairs_;
+  std::vector<std::uint32_t> gated_marks_;              // per untracked anchor: within the gating radius of an object
   std::vector<std::array<double, 5>> detection_rects_;  // u0, v0, u1, v1, depth
   PlanarGrid merge_grid_;
   std::vector<Eigen::Vector3d> merge_positions_;

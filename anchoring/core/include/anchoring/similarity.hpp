@@ -103,6 +103,18 @@ class SimilarityModel {
   /// to 64 features.
   double similarity(const features::SimilarityObject& x, const features::SimilarityObject& a) const;
 
+  /// A centre distance d0 such that every pair whose box centres are at
+  /// least d0 apart has s(x, a) >= `threshold` as similarity() computes it,
+  /// or +infinity when the model gives no such bound. The centre distance is
+  /// feature 0 of every feature set and the other features are never
+  /// negative, so with a positive weight on the distance and no negative
+  /// weight on another feature, s is at least its value for the distance
+  /// alone with every other feature 0; each step of that sum rounds
+  /// monotonically, and d0 is checked against similarity() itself. The
+  /// frame pipeline gates pairs by it: the assignment accepts no pair at or
+  /// above the threshold, so those pairs' features need not be computed.
+  double distance_bound(double threshold) const;
+
   /// Classification of `samples` by the sign of s (Table 4).
   SimilarityReport evaluate(std::span<const SimilaritySample> samples) const;
 
