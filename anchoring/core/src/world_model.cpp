@@ -39,6 +39,13 @@ void WorldModel::remove(int index) {
 }
 
 int WorldModel::find_id(AnchorId id) const {
+  // Ids are unique and increasing along the anchors, so the anchor of `id`
+  // is at most id - (first id) entries in; where none was removed before it
+  // it is exactly there (the usual case), else the binary search finds it.
+  if (!anchors_.empty() && id >= anchors_.front().id) {
+    const auto guess = static_cast<std::size_t>(id - anchors_.front().id);
+    if (guess < anchors_.size() && anchors_[guess].id == id) return static_cast<int>(guess);
+  }
   const auto it =
       std::lower_bound(anchors_.begin(), anchors_.end(), id, [](const Anchor& a, AnchorId v) { return a.id < v; });
   return it != anchors_.end() && it->id == id ? static_cast<int>(it - anchors_.begin()) : -1;
