@@ -1,6 +1,7 @@
 # Each test links the smallest part of the library it needs (docs/architecture.md).
 ca_add_test(NAME anchoring_camera_test SOURCES camera_test.cpp LIBS anchoring::core)
 ca_add_test(NAME anchoring_world_model_test SOURCES world_model_test.cpp LIBS anchoring::core)
+ca_add_test(NAME anchoring_inference_options_test SOURCES anchoring_inference_options_test.cpp LIBS anchoring::core)
 ca_add_test(NAME anchoring_assignment_test SOURCES assignment_test.cpp LIBS anchoring::core)
 ca_add_test(NAME anchoring_data_association_test SOURCES data_association_test.cpp LIBS anchoring::core)
 ca_add_test(NAME anchoring_removed_object_detector_test SOURCES removed_object_detector_test.cpp LIBS anchoring::core)
