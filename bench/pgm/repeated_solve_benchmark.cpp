@@ -24,6 +24,14 @@
 // BM_RepeatedSolveScene: the same methods (graph cut on K = 2) on a
 // scene-graph-sized model, 20 variables, K = 9, 60 random edges
 // (bench::scene_graph_crf), 2000 solves per case.
+// The exact methods, on models they can solve: BM_RepeatedSolveExactGrid,
+// the junction tree (0 marginals, 1 MAP) on the 4 x 100 grid with K = 5
+// (width 4, 1.2e6 clique states, 10 MB of tables) and brute force (2
+// marginals, 3 MAP) on the 3 x 4 grid with K = 3 (531441 joint states), 20
+// solves per case; BM_RepeatedSolveExactScene, the junction tree on a
+// scene-graph-sized model of 20 variables, K = 4, 30 random edges, and brute
+// force on 8 variables, K = 4, 12 edges (65536 joint states), 200 solves per
+// case.
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -31,10 +39,12 @@
 #include "bench_models.hpp"
 #include "pgm/alpha_beta_swap.hpp"
 #include "pgm/alpha_expansion.hpp"
+#include "pgm/brute_force.hpp"
 #include "pgm/gibbs.hpp"
 #include "pgm/graph_cut.hpp"
 #include "pgm/greedy_icm.hpp"
 #include "pgm/icm.hpp"
+#include "pgm/junction_tree.hpp"
 #include "pgm/loopy_bp.hpp"
 #include "pgm/mean_field.hpp"
 #include "pgm/pairwise_model.hpp"
@@ -174,6 +184,58 @@ BENCHMARK(BM_RepeatedSolveScene)
     ->ArgNames({"method", "reuse"})
     ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 1}})
     ->Iterations(2000)
+    ->Unit(benchmark::kMicrosecond);
+
+// The exact methods with one workspace each: `tree` is the junction tree's
+// model, `small` brute force's.
+struct ExactSolvers {
+  const JunctionTree jt;
+  const BruteForce bf;
+  JunctionTree::Workspace jt_ws;
+  BruteForce::Workspace bf_ws;
+
+  void solve(int method, bool reuse, const FactorGraph& tree, const FactorGraph& small) {
+    switch (method) {
+      case 0:
+        benchmark::DoNotOptimize(reuse ? jt.solve_marginals(tree, jt_ws).log_z : jt.solve_marginals(tree).log_z);
+        break;
+      case 1: benchmark::DoNotOptimize(reuse ? jt.solve_map(tree, jt_ws).energy : jt.solve_map(tree).energy); break;
+      case 2:
+        benchmark::DoNotOptimize(reuse ? bf.solve_marginals(small, bf_ws).log_z : bf.solve_marginals(small).log_z);
+        break;
+      default: benchmark::DoNotOptimize(reuse ? bf.solve_map(small, bf_ws).energy : bf.solve_map(small).energy); break;
+    }
+  }
+};
+
+void run_exact_loop(benchmark::State& state, const FactorGraph& tree, const FactorGraph& small) {
+  const int method = static_cast<int>(state.range(0));
+  const bool reuse = state.range(1) != 0;
+  ExactSolvers solvers;
+  const Usage u0 = usage();
+  for (auto _ : state) solvers.solve(method, reuse, tree, small);
+  const Usage u1 = usage();
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["sys_ms"] = 1e3 * (u1.sys_seconds - u0.sys_seconds) / n;
+  state.counters["page_faults"] = static_cast<double>(u1.minor_faults - u0.minor_faults) / n;
+}
+
+void BM_RepeatedSolveExactGrid(benchmark::State& state) {
+  run_exact_loop(state, bench::grid(4, 100, 5, 3), bench::grid(3, 4, 3, 3));
+}
+BENCHMARK(BM_RepeatedSolveExactGrid)
+    ->ArgNames({"method", "reuse"})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Iterations(20)
+    ->Unit(benchmark::kMillisecond);
+
+void BM_RepeatedSolveExactScene(benchmark::State& state) {
+  run_exact_loop(state, bench::random_graph(20, 30, 4, 5), bench::random_graph(8, 12, 4, 5));
+}
+BENCHMARK(BM_RepeatedSolveExactScene)
+    ->ArgNames({"method", "reuse"})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Iterations(200)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
