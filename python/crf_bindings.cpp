@@ -26,6 +26,7 @@
 #include "pgm/crf_graph.hpp"
 #include "pgm/crf_model_io.hpp"
 #include "pgm/crf_pipeline.hpp"
+#include "pgm/evaluation.hpp"
 #include "pgm/format_error.hpp"
 
 namespace py = pybind11;
@@ -485,12 +486,256 @@ Model load_model(const std::filesystem::path& path) {
   return Model{std::move(f.model), std::move(f.training), {}};
 }
 
+// --- datasets built from arrays ------------------------------------------------
+
+[[noreturn]] void bad_graph(const std::string& what) { throw py::value_error("Dataset.add_graph: " + what); }
+
+// Index of the node type named by `v` (a name or an index).
+int node_type_index(const std::vector<pgm::NodeType>& types, const py::handle& v, const std::string& what) {
+  if (py::isinstance<py::str>(v)) {
+    const std::string name = v.cast<std::string>();
+    for (std::size_t t = 0; t < types.size(); ++t)
+      if (types[t].name == name) return static_cast<int>(t);
+    throw py::value_error(what + ": unknown node type '" + name + "'");
+  }
+  if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
+    throw py::value_error(what + ": expected a node type name or index");
+  const long long t = v.cast<long long>();
+  if (t < 0 || t >= static_cast<long long>(types.size()))
+    throw py::value_error(what + ": node type index " + std::to_string(t) + " out of range [0, " +
+                          std::to_string(types.size()) + ")");
+  return static_cast<int>(t);
+}
+
+std::vector<std::string> string_list(const py::dict& d, const char* key, const std::string& what) {
+  if (!d.contains(key)) return {};
+  std::vector<std::string> out;
+  for (const py::handle& s : py::iter(d[key])) {
+    if (!py::isinstance<py::str>(s)) throw py::value_error(what + ": '" + key + "' must list strings");
+    out.push_back(s.cast<std::string>());
+  }
+  return out;
+}
+
+// The schema of a Dataset built in Python: node types {name, classes,
+// features} and edge types {name, first, second, features}, checked as the
+// dataset reader checks its node_type and edge_type records.
+pgm::CrfSchema schema_of(const py::iterable& node_types, const py::iterable& edge_types) {
+  pgm::CrfSchema s;
+  for (const py::handle& h : node_types) {
+    const std::string what = "node type " + std::to_string(s.node_types.size());
+    if (!py::isinstance<py::dict>(h)) throw py::value_error(what + ": expected a dict {name, classes, features}");
+    const py::dict d = py::reinterpret_borrow<py::dict>(h);
+    pgm::NodeType t;
+    if (!d.contains("name") || !py::isinstance<py::str>(d["name"])) throw py::value_error(what + ": needs a 'name'");
+    t.name = d["name"].cast<std::string>();
+    t.classes = string_list(d, "classes", "node type '" + t.name + "'");
+    t.features = string_list(d, "features", "node type '" + t.name + "'");
+    if (t.classes.empty()) throw py::value_error("node type '" + t.name + "' has no classes");
+    for (std::size_t a = 0; a < t.classes.size(); ++a) {
+      if (t.classes[a] == "?")
+        throw py::value_error("node type '" + t.name + "': '?' is not a class name (it marks a node without a class)");
+      for (std::size_t b = 0; b < a; ++b)
+        if (t.classes[a] == t.classes[b])
+          throw py::value_error("node type '" + t.name + "': class '" + t.classes[a] + "' listed twice");
+    }
+    for (const pgm::NodeType& o : s.node_types)
+      if (o.name == t.name) throw py::value_error("node type '" + t.name + "' declared twice");
+    s.node_types.push_back(std::move(t));
+  }
+  if (s.node_types.empty()) throw py::value_error("Dataset: at least one node type is needed");
+  for (const py::handle& h : edge_types) {
+    const std::string what = "edge type " + std::to_string(s.edge_types.size());
+    if (!py::isinstance<py::dict>(h)) throw py::value_error(what + ": expected a dict {name, first, second, features}");
+    const py::dict d = py::reinterpret_borrow<py::dict>(h);
+    pgm::EdgeType e;
+    if (!d.contains("name") || !py::isinstance<py::str>(d["name"])) throw py::value_error(what + ": needs a 'name'");
+    e.name = d["name"].cast<std::string>();
+    if (!d.contains("first") || !d.contains("second"))
+      throw py::value_error("edge type '" + e.name + "': needs 'first' and 'second' (its endpoint node types)");
+    e.first = node_type_index(s.node_types, d["first"], "edge type '" + e.name + "'");
+    e.second = node_type_index(s.node_types, d["second"], "edge type '" + e.name + "'");
+    e.features = string_list(d, "features", "edge type '" + e.name + "'");
+    for (const pgm::EdgeType& o : s.edge_types)
+      if (o.name == e.name) throw py::value_error("edge type '" + e.name + "' declared twice");
+    s.edge_types.push_back(std::move(e));
+  }
+  return s;
+}
+
+// Rows of a 2-D array, or of a sequence of 1-D arrays (rows of different
+// lengths); None gives `count` empty rows.
+std::vector<std::vector<double>> rows_of(const py::object& v, std::size_t count, const std::string& what) {
+  std::vector<std::vector<double>> rows(count);
+  if (v.is_none()) return rows;
+  if (py::isinstance<py::array>(v) && py::reinterpret_borrow<py::array>(v).ndim() == 2) {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(v);
+    if (!a) bad_graph(what + ": expected numbers");
+    if (static_cast<std::size_t>(a.shape(0)) != count)
+      bad_graph(what + ": " + std::to_string(a.shape(0)) + " rows for " + std::to_string(count));
+    for (std::size_t i = 0; i < count; ++i) rows[i].assign(a.data(i, 0), a.data(i, 0) + a.shape(1));
+  } else {
+    const py::sequence seq = py::reinterpret_borrow<py::sequence>(v);
+    if (seq.size() != count) bad_graph(what + ": " + std::to_string(seq.size()) + " rows for " + std::to_string(count));
+    for (std::size_t i = 0; i < count; ++i) {
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(seq[i]);
+      if (!a || a.ndim() > 1) bad_graph(what + ", row " + std::to_string(i) + ": expected a 1-D array of numbers");
+      rows[i].assign(a.data(), a.data() + a.size());
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i)
+    for (double x : rows[i])
+      if (!std::isfinite(x)) bad_graph(what + ", row " + std::to_string(i) + ": a value is not finite");
+  return rows;
+}
+
+std::vector<long long> ints_of(const py::object& v, const std::string& what) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(v);
+  if (!a || a.ndim() > 1) bad_graph(what + ": expected a 1-D array of integers");
+  std::vector<long long> out;
+  for (py::ssize_t i = 0; i < a.size(); ++i) {
+    const double x = a.data()[i];
+    if (!std::isfinite(x) || x != std::floor(x) || std::fabs(x) > 1e15) bad_graph(what + ": expected integers");
+    out.push_back(static_cast<long long>(x));
+  }
+  return out;
+}
+
+// Appends one labelled graph to `ds` from arrays, checked as the dataset
+// reader checks node and edge records; returns the graph's index.
+std::size_t add_graph(Dataset& ds, const py::object& node_types, const py::object& node_features,
+                      const py::object& edges, const py::object& edge_types, const py::object& edge_features,
+                      const py::object& labels, const std::string& group, const py::object& confidences) {
+  const pgm::CrfSchema& s = ds.data.schema;
+  pgm::LabelledCrfGraph g;
+  g.group = group;
+  if (group.empty() || group.find_first_of(" \t\r\n") != std::string::npos)
+    bad_graph("group '" + group + "' must be a non-empty word (no blanks)");
+  std::vector<int> types;
+  for (long long t : ints_of(node_types, "node_types")) {
+    if (t < 0 || t >= static_cast<long long>(s.node_types.size()))
+      bad_graph("node_types: index " + std::to_string(t) + " out of range [0, " + std::to_string(s.node_types.size()) +
+                ")");
+    types.push_back(static_cast<int>(t));
+  }
+  const std::size_t n = types.size();
+  const auto features = rows_of(node_features, n, "node_features");
+  const auto conf = rows_of(confidences, n, "confidences");
+  for (std::size_t i = 0; i < n; ++i) {
+    const pgm::NodeType& nt = s.node_types[static_cast<std::size_t>(types[i])];
+    pgm::CrfNode node;
+    node.type = types[i];
+    node.features = features[i];
+    if (node.features.size() != nt.features.size())
+      bad_graph("node " + std::to_string(i) + " has " + std::to_string(node.features.size()) +
+                " features, node type '" + nt.name + "' declares " + std::to_string(nt.features.size()));
+    node.confidence = conf[i];
+    if (!node.confidence.empty()) {
+      if (node.confidence.size() != nt.classes.size())
+        bad_graph("node " + std::to_string(i) + " has " + std::to_string(node.confidence.size()) +
+                  " confidences, node type '" + nt.name + "' has " + std::to_string(nt.classes.size()) + " classes");
+      for (double c : node.confidence)
+        if (c < 0.0) bad_graph("node " + std::to_string(i) + ": negative confidence");
+    }
+    g.graph.nodes.push_back(std::move(node));
+  }
+  g.labels.assign(n, pgm::kUnlabelled);
+  if (!labels.is_none()) {
+    const std::vector<long long> l = ints_of(labels, "labels");
+    if (l.size() != n) bad_graph("labels: " + std::to_string(l.size()) + " labels for " + std::to_string(n) + " nodes");
+    for (std::size_t i = 0; i < n; ++i) {
+      const int k = s.node_types[static_cast<std::size_t>(types[i])].num_classes();
+      if (l[i] < -1 || l[i] >= k)
+        bad_graph("node " + std::to_string(i) + ": label " + std::to_string(l[i]) + " out of range [0, " +
+                  std::to_string(k) + ") (-1: no class)");
+      g.labels[i] = static_cast<int>(l[i]);
+    }
+  }
+  if (!edges.is_none()) {
+    const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(edges);
+    if (!a || (!(a.ndim() == 2 && a.shape(1) == 2) && !(a.ndim() == 1 && a.size() == 0)))
+      bad_graph("edges: expected an array of shape (m, 2) of node indices");
+    const std::size_t m = a.ndim() == 2 ? static_cast<std::size_t>(a.shape(0)) : 0;
+    std::vector<long long> et(m, 0);
+    if (!edge_types.is_none()) {
+      et = ints_of(edge_types, "edge_types");
+      if (et.size() != m)
+        bad_graph("edge_types: " + std::to_string(et.size()) + " for " + std::to_string(m) + " edges");
+    } else if (m > 0 && s.edge_types.size() != 1) {
+      bad_graph("edge_types is needed: the dataset has " + std::to_string(s.edge_types.size()) + " edge types");
+    }
+    const auto ef = rows_of(edge_features, m, "edge_features");
+    for (std::size_t j = 0; j < m; ++j) {
+      pgm::CrfEdge e;
+      const long long u = a.at(j, 0), v = a.at(j, 1);
+      if (u < 0 || v < 0 || u >= static_cast<long long>(n) || v >= static_cast<long long>(n))
+        bad_graph("edge " + std::to_string(j) + ": endpoint out of range [0, " + std::to_string(n) + ")");
+      if (u == v) bad_graph("edge " + std::to_string(j) + " from node " + std::to_string(u) + " to itself");
+      if (et[j] < 0 || et[j] >= static_cast<long long>(s.edge_types.size()))
+        bad_graph("edge " + std::to_string(j) + ": edge type index " + std::to_string(et[j]) + " out of range");
+      e.first = static_cast<int>(u);
+      e.second = static_cast<int>(v);
+      e.type = static_cast<int>(et[j]);
+      const pgm::EdgeType& t = s.edge_types[static_cast<std::size_t>(e.type)];
+      if (types[static_cast<std::size_t>(u)] != t.first || types[static_cast<std::size_t>(v)] != t.second)
+        bad_graph("edge " + std::to_string(j) + ": endpoint node types do not match edge type '" + t.name + "'");
+      e.features = ef[j];
+      if (e.features.size() != t.features.size())
+        bad_graph("edge " + std::to_string(j) + " has " + std::to_string(e.features.size()) + " features, edge type '" +
+                  t.name + "' declares " + std::to_string(t.features.size()));
+      g.graph.edges.push_back(std::move(e));
+    }
+  } else if (!edge_types.is_none() || !edge_features.is_none()) {
+    bad_graph("edge_types or edge_features given without edges");
+  }
+  ds.data.graphs.push_back(std::move(g));
+  return ds.data.graphs.size() - 1;
+}
+
+// `pgm evaluate`: the MAP accuracy of each method over the dataset's graphs.
+std::vector<Scores> evaluate(const Model& m, const Dataset& ds, const py::object& methods, const py::object& param,
+                             const py::kwargs& options) {
+  std::string list = "icm";
+  if (!methods.is_none()) {
+    list.clear();
+    for (const std::string& name : as_strings("methods", methods, true)) list += (list.empty() ? "" : ",") + name;
+  }
+  const std::vector<std::string> specs = param_specs(param, options);
+  std::vector<pgm::MethodScores> scores;
+  {
+    py::gil_scoped_release release;
+    const std::vector<pgm::Method> method_list = pgm::parse_crf_method_list(list);
+    const std::vector<pgm::NamedMapSolver> solvers = pgm::make_crf_map_solvers(method_list, specs);
+    const std::vector<pgm::LabelledCrfGraph> graphs = pgm::to_model_types(ds.data, m.model);
+    scores = pgm::evaluate_methods(m.model, graphs, solvers);
+  }
+  std::vector<Scores> out;
+  for (const pgm::MethodScores& s : scores) out.push_back(scores_of(s));
+  return out;
+}
+
 }  // namespace
 
 void add_crf_bindings(py::module_& m) {
   py::class_<Dataset>(m, "Dataset",
                       "Labelled scene graphs of a pgm-crf-dataset file (docs/pgm/training.md, \"Dataset file "
                       "format\"). Labels are class indices of each node's type, -1 for '?'.")
+      .def(py::init([](const py::iterable& node_types, const py::iterable& edge_types) {
+             return Dataset{pgm::CrfDataset{schema_of(node_types, edge_types), {}}, "<dataset>"};
+           }),
+           py::arg("node_types"), py::arg("edge_types") = py::list(),
+           "An empty dataset of the given schema, to fill with add_graph: node types as dicts {name, classes, "
+           "features} (features: the names of the feature columns), edge types as dicts {name, first, second, "
+           "features} (first and second: the endpoint node types, by name or index).")
+      .def("add_graph", &add_graph, py::arg("node_types"), py::arg("node_features") = py::none(),
+           py::arg("edges") = py::none(), py::arg("edge_types") = py::none(), py::arg("edge_features") = py::none(),
+           py::arg("labels") = py::none(), py::arg("group") = "default", py::arg("confidences") = py::none(),
+           "Appends a labelled graph and returns its index. node_types: the type index of each node (length n); "
+           "node_features: n rows (a 2-D array, or one 1-D array per node when types differ in width), each as "
+           "long as its type's features; edges: (m, 2) node indices; edge_types: m type indices (optional with "
+           "one edge type); edge_features: m rows; labels: n class indices, -1 for none (default: all -1); "
+           "group: the word leave-one-group-out splits by; confidences: None or n rows of K non-negative "
+           "values (an empty row: none for that node). Checked as the dataset reader checks a file.")
       .def_property_readonly("num_graphs", [](const Dataset& d) { return d.data.graphs.size(); })
       .def("__len__", [](const Dataset& d) { return d.data.graphs.size(); })
       .def_property_readonly("source", [](const Dataset& d) { return d.source; })
@@ -576,6 +821,10 @@ void add_crf_bindings(py::module_& m) {
            "by default `method` when it computes marginals, 'none' for none), the marginals. Keyword "
            "arguments are method options given to every method run (--param KEY=VALUE); `param` takes "
            "--param specs, KEY=VALUE or METHOD:KEY=VALUE.")
+      .def("evaluate", &evaluate, py::arg("dataset"), py::arg("methods") = py::none(), py::arg("param") = py::none(),
+           "MAP accuracy of each method (a name, a comma-separated list or a list; default icm) on the labelled "
+           "nodes of `dataset`, as `pgm evaluate` scores it: a list of MethodScores. Keyword arguments are "
+           "method options (--param KEY=VALUE); `param` takes --param specs.")
       .def(
           "factor_graph",
           [](const Model& self, const Dataset& ds, std::size_t index) {
@@ -676,6 +925,8 @@ void add_crf_bindings(py::module_& m) {
         return Dataset{pgm::parse_crf_dataset(text, source), source};
       },
       py::arg("text"), py::arg("source") = "<dataset>", "Parses dataset text; `source` names it in errors.");
+  m.def("evaluate", &evaluate, py::arg("model"), py::arg("dataset"), py::arg("methods") = py::none(),
+        py::arg("param") = py::none(), "The same as model.evaluate(dataset, ...): `pgm evaluate` from Python.");
   m.def("load_model", &load_model, py::arg("path"), "Reads a model file (the same as CrfModel.load).");
   m.def("train", &train, py::arg("dataset"),
         "Trains a CRF on `dataset` as `pgm train` does, its options by keyword with the flags' names "

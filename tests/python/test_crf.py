@@ -440,3 +440,124 @@ def test_training_and_crossval_release_the_gil(call):
     # Holding the GIL, the counter could run only at the ends of the call
     # (about one switch interval, 5 ms: a share of a few per cent).
     assert share > 0.15
+
+
+def dataset_from_arrays(text):
+    """The dataset of `text` built through pgm.Dataset and add_graph, from the
+    graphs parse_graphs reads (arrays, not the dataset reader)."""
+    node_types, edge_types = [], []
+    for raw in text.splitlines():
+        tok = raw.split()
+        if tok and tok[0] == "node_type":
+            at = tok.index("features")
+            node_types.append({"name": tok[1], "classes": tok[3:at], "features": tok[at + 1:]})
+        elif tok and tok[0] == "edge_type":
+            edge_types.append({"name": tok[1], "first": tok[2], "second": tok[3], "features": tok[5:]})
+    type_index = {t["name"]: i for i, t in enumerate(node_types)}
+    edge_index = {t["name"]: i for i, t in enumerate(edge_types)}
+    groups = [raw.split()[1] for raw in text.splitlines() if raw.startswith("graph ")]
+    labels = pgm.parse_dataset(text).labels
+    ds = pgm.Dataset(node_types, edge_types)
+    for g, graph in enumerate(parse_graphs(text)):
+        nodes, edges = graph["nodes"], graph["edges"]
+        index = ds.add_graph(
+            node_types=np.array([type_index[t] for t, _, _ in nodes]),
+            node_features=[np.array(f) for _, f, _ in nodes],
+            edges=np.array([(a, b) for a, b, _, _ in edges], dtype=np.int64).reshape(-1, 2),
+            edge_types=[edge_index[t] for _, _, t, _ in edges],
+            edge_features=[np.array(f) for _, _, _, f in edges],
+            labels=labels[g], group=groups[g],
+            confidences=[np.array(c if c is not None else []) for _, _, c in nodes])
+        assert index == g
+    return ds
+
+
+def test_a_dataset_built_from_arrays_is_the_dataset_of_the_file(files, tmp_path):
+    ds = dataset_from_arrays(files["text"])
+    ds.save(tmp_path / "arrays.crfd")
+    pgm.read_dataset(files["data"]).save(tmp_path / "file.crfd")
+    assert (tmp_path / "arrays.crfd").read_text() == (tmp_path / "file.crfd").read_text()
+    assert ds.num_graphs == 6 and ds.source == "<dataset>"
+    # Trained on either, the model is the same.
+    assert trained(files) == pgm.train(ds, threads=1, l2=0.01)
+
+
+def test_a_dataset_from_arrays_takes_a_2d_feature_array_and_no_labels():
+    ds = pgm.Dataset([{"name": "o", "classes": ["a", "b"], "features": ["x", "y"]}],
+                     [{"name": "near", "first": "o", "second": 0, "features": ["d"]}])
+    ds.add_graph([0, 0, 0], np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]), edges=np.array([[0, 1], [2, 1]]),
+                 edge_features=np.array([[0.5], [0.25]]), group="g1")
+    np.testing.assert_array_equal(ds.labels[0], [-1, -1, -1])
+    np.testing.assert_array_equal(ds.edge_counts, [2])
+    assert ds.edge_types[0]["second"] == "o"
+
+
+def test_a_dataset_from_arrays_rejects_what_the_reader_rejects():
+    ds = pgm.Dataset([{"name": "o", "classes": ["a", "b"], "features": ["x"]},
+                      {"name": "s", "classes": ["t"], "features": []}],
+                     [{"name": "near", "first": "o", "second": "o", "features": ["d"]},
+                      {"name": "on", "first": "o", "second": "s", "features": []}])
+    cases = [
+        (dict(node_types=[0], node_features=[[1.0, 2.0]]), "node 0 has 2 features, node type 'o' declares 1"),
+        (dict(node_types=[2], node_features=[[]]), r"node_types: index 2 out of range \[0, 2\)"),
+        (dict(node_types=[0], node_features=[[1.0]], labels=[2]), r"node 0: label 2 out of range \[0, 2\)"),
+        (dict(node_types=[0, 0], node_features=[[1.0], [2.0]], labels=[0]), "1 labels for 2 nodes"),
+        (dict(node_types=[0, 0], node_features=[[1.0], [2.0]], edges=[[0, 1]], edge_features=[[1.0]]),
+         "edge_types is needed"),
+        (dict(node_types=[0, 1], node_features=[[1.0], []], edges=[[0, 1]], edge_types=[0], edge_features=[[1.0]]),
+         "endpoint node types do not match edge type 'near'"),
+        (dict(node_types=[0, 0], node_features=[[1.0], [2.0]], edges=[[0, 0]], edge_types=[0],
+              edge_features=[[1.0]]), "from node 0 to itself"),
+        (dict(node_types=[0, 0], node_features=[[1.0], [2.0]], edges=[[0, 5]], edge_types=[0],
+              edge_features=[[1.0]]), "endpoint out of range"),
+        (dict(node_types=[0], node_features=[[float("nan")]]), "not finite"),
+        (dict(node_types=[0], node_features=[[1.0]], confidences=[[0.5, -0.5]]), "negative confidence"),
+        (dict(node_types=[0], node_features=[[1.0]], confidences=[[1.0]]), "1 confidences, node type 'o' has 2"),
+        (dict(node_types=[0.5], node_features=[[1.0]]), "expected integers"),
+        (dict(node_types=[0], node_features=[[1.0]], group="two words"), "non-empty word"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(ValueError, match=message):
+            ds.add_graph(**kwargs)
+    assert ds.num_graphs == 0
+    with pytest.raises(ValueError, match="class 'a' listed twice"):
+        pgm.Dataset([{"name": "o", "classes": ["a", "a"], "features": []}])
+    with pytest.raises(ValueError, match="unknown node type 'x'"):
+        pgm.Dataset([{"name": "o", "classes": ["a"]}], [{"name": "e", "first": "o", "second": "x"}])
+    with pytest.raises(ValueError, match="at least one node type"):
+        pgm.Dataset([])
+
+
+@pytest.mark.parametrize("methods", ["icm", ["icm", "junction-tree"]])
+def test_evaluate_scores_the_labels_predict_gives_as_the_program_does(files, methods):
+    model = trained(files)
+    ds = pgm.read_dataset(files["data"])
+    scores = pgm.evaluate(model, ds, methods=methods)
+    names = [methods] if isinstance(methods, str) else methods
+    assert [s.method for s in scores] == names
+    for s in scores:
+        p = model.predict(ds, method=s.method)
+        correct = sum(int(np.sum(got == want)) for got, want in zip(p.labels, ds.labels))
+        assert (s.correct, s.total, s.graphs) == (correct, sum(ds.node_counts), 6)
+        assert s.accuracy == pytest.approx(correct / s.total)
+        assert s.mean_energy == pytest.approx(np.mean(p.energies))
+    assert [(s.correct, s.total) for s in model.evaluate(ds, methods=methods)] == [(s.correct, s.total)
+                                                                                  for s in scores]
+    path = files["dir"] / "m.json"
+    model.save(path)
+    run_cli("evaluate", path, files["data"], "--methods", ",".join(names), "--json", files["dir"] / "e.json")
+    doc = json.loads((files["dir"] / "e.json").read_text())
+    assert [(m["method"], m["correct"], m["nodes_scored"]) for m in doc["methods"]] == [(s.method, s.correct, s.total)
+                                                                                      for s in scores]
+
+
+def test_the_arrays_example_of_the_docs_builds_its_graph():
+    text = (SOURCE_DIR / "docs" / "pgm" / "python.md").read_text()
+    section = text.split("**A dataset from arrays.**", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    scope = {}
+    exec(compile(code, "python.md", "exec"), scope)
+    ds = scope["ds"]
+    assert ds.num_graphs == 1 and ds.groups == ["kitchen"]
+    np.testing.assert_array_equal(ds.labels[0], [0, 1, 0])
+    np.testing.assert_array_equal(ds.edge_counts, [2])
