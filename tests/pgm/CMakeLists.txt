@@ -27,6 +27,7 @@ ca_add_test(NAME pgm_malformed_input_test SOURCES malformed_input_test.cpp LIBS 
 ca_add_test(NAME pgm_brute_force_test SOURCES brute_force_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_junction_tree_test SOURCES junction_tree_test.cpp LIBS pgm::pgm)
 ca_add_test(NAME pgm_output_file_test SOURCES output_file_test.cpp LIBS pgm::pgm)
+ca_add_test(NAME pgm_enum_names_test SOURCES enum_names_test.cpp LIBS pgm::pgm)
 if(TARGET pgm_app)
   add_test(NAME pgm_crf_programs
            COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DFIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures
