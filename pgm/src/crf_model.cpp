@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "pgm/enum_names.hpp"
+
 namespace pgm {
 
 std::string EdgeType::feature_name(int f) const {
@@ -279,39 +281,29 @@ bool CrfModel::operator==(const CrfModel& o) const {
   return parameters_ == o.parameters_ && node_std_ == o.node_std_ && edge_std_ == o.edge_std_;
 }
 
-std::string to_string(UnaryMode m) {
-  switch (m) {
-    case UnaryMode::kLinear: return "linear";
-    case UnaryMode::kConfidenceScaled: return "confidence_scaled";
-    case UnaryMode::kConfidencePrior: return "confidence_prior";
-    case UnaryMode::kConfidenceFeatures: return "confidence_features";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumName<UnaryMode> kUnaryModeNames[] = {{UnaryMode::kLinear, "linear"},
+                                                   {UnaryMode::kConfidenceScaled, "confidence_scaled"},
+                                                   {UnaryMode::kConfidencePrior, "confidence_prior"},
+                                                   {UnaryMode::kConfidenceFeatures, "confidence_features"}};
+
+constexpr EnumName<TieKind> kTieKindNames[] = {{TieKind::kFull, "full"},
+                                               {TieKind::kSymmetric, "symmetric"},
+                                               {TieKind::kTranspose, "transpose"},
+                                               {TieKind::kDiagonal, "diagonal"},
+                                               {TieKind::kPotts, "potts"}};
+
+}  // namespace
+
+std::string to_string(UnaryMode m) { return std::string(name_of(kUnaryModeNames, m)); }
 
 UnaryMode parse_unary_mode(const std::string& name) {
-  for (UnaryMode m :
-       {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior, UnaryMode::kConfidenceFeatures})
-    if (to_string(m) == name) return m;
-  throw ModelError("unknown unary mode '" + name +
-                   "' (expected linear, confidence_scaled, confidence_prior or confidence_features)");
+  return parse_name<ModelError>(kUnaryModeNames, name, "unary mode");
 }
 
-std::string to_string(TieKind k) {
-  switch (k) {
-    case TieKind::kFull: return "full";
-    case TieKind::kSymmetric: return "symmetric";
-    case TieKind::kTranspose: return "transpose";
-    case TieKind::kDiagonal: return "diagonal";
-    case TieKind::kPotts: return "potts";
-  }
-  return "?";
-}
+std::string to_string(TieKind k) { return std::string(name_of(kTieKindNames, k)); }
 
-TieKind parse_tie_kind(const std::string& name) {
-  for (TieKind k : {TieKind::kFull, TieKind::kSymmetric, TieKind::kTranspose, TieKind::kDiagonal, TieKind::kPotts})
-    if (to_string(k) == name) return k;
-  throw ModelError("unknown weight tie '" + name + "' (expected full, symmetric, transpose, diagonal or potts)");
-}
+TieKind parse_tie_kind(const std::string& name) { return parse_name<ModelError>(kTieKindNames, name, "weight tie"); }
 
 }  // namespace pgm

@@ -10,25 +10,24 @@
 
 #include <nlopt.h>
 
+#include "pgm/enum_names.hpp"
+
 namespace pgm {
 
-std::string to_string(Optimizer o) {
-  switch (o) {
-    case Optimizer::kLbfgs: return "lbfgs";
-    case Optimizer::kTnewton: return "tnewton";
-    case Optimizer::kVarmetric: return "varmetric";
-    case Optimizer::kMma: return "mma";
-    case Optimizer::kCcsaq: return "ccsaq";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumName<Optimizer> kOptimizerNames[] = {{Optimizer::kLbfgs, "lbfgs"},
+                                                   {Optimizer::kTnewton, "tnewton"},
+                                                   {Optimizer::kVarmetric, "varmetric"},
+                                                   {Optimizer::kMma, "mma"},
+                                                   {Optimizer::kCcsaq, "ccsaq"}};
+
+}  // namespace
+
+std::string to_string(Optimizer o) { return std::string(name_of(kOptimizerNames, o)); }
 
 Optimizer parse_optimizer(std::string_view name) {
-  for (Optimizer o :
-       {Optimizer::kLbfgs, Optimizer::kTnewton, Optimizer::kVarmetric, Optimizer::kMma, Optimizer::kCcsaq})
-    if (to_string(o) == name) return o;
-  throw OptionsError("unknown optimiser '" + std::string(name) +
-                     "' (expected lbfgs, tnewton, varmetric, mma or ccsaq)");
+  return parse_name<OptionsError>(kOptimizerNames, name, "optimiser");
 }
 
 void TrainerOptions::validate() const {

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "detail/workspace.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/inference_error.hpp"
 
 namespace pgm {
@@ -684,23 +685,19 @@ void collect(const FactorGraph& g, Buffers& b, Reduce reduce) {
 
 }  // namespace
 
-std::string to_string(EliminationHeuristic h) {
-  switch (h) {
-    case EliminationHeuristic::kMinFill: return "min_fill";
-    case EliminationHeuristic::kMinDegree: return "min_degree";
-    case EliminationHeuristic::kMinWeight: return "min_weight";
-    case EliminationHeuristic::kGiven: return "given";
-  }
-  return "min_fill";
-}
+namespace {
+
+constexpr EnumName<EliminationHeuristic> kHeuristicNames[] = {{EliminationHeuristic::kMinFill, "min_fill"},
+                                                              {EliminationHeuristic::kMinDegree, "min_degree"},
+                                                              {EliminationHeuristic::kMinWeight, "min_weight"},
+                                                              {EliminationHeuristic::kGiven, "given"}};
+
+}  // namespace
+
+std::string to_string(EliminationHeuristic h) { return std::string(name_of(kHeuristicNames, h, "min_fill")); }
 
 EliminationHeuristic parse_elimination_heuristic(std::string_view text) {
-  for (auto h : {EliminationHeuristic::kMinFill, EliminationHeuristic::kMinDegree, EliminationHeuristic::kMinWeight,
-                 EliminationHeuristic::kGiven}) {
-    if (text == to_string(h)) return h;
-  }
-  throw OptionsError("unknown elimination heuristic '" + std::string(text) +
-                     "' (expected min_fill, min_degree, min_weight or given)");
+  return parse_name<OptionsError>(kHeuristicNames, text, "elimination heuristic");
 }
 
 void JunctionTreeOptions::validate() const {

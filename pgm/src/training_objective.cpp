@@ -5,6 +5,7 @@
 #include <string>
 
 #include "detail/graph_objective.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/pseudo_likelihood.hpp"
 
 namespace pgm {
@@ -14,24 +15,18 @@ namespace {
 constexpr std::array kKinds{ObjectiveKind::kPseudoLikelihood, ObjectiveKind::kLikelihood, ObjectiveKind::kBethe,
                             ObjectiveKind::kTrw, ObjectiveKind::kMaxMargin};
 
+constexpr EnumName<ObjectiveKind> kKindNames[] = {{ObjectiveKind::kPseudoLikelihood, "pseudo-likelihood"},
+                                                  {ObjectiveKind::kLikelihood, "likelihood"},
+                                                  {ObjectiveKind::kBethe, "bethe"},
+                                                  {ObjectiveKind::kTrw, "trw"},
+                                                  {ObjectiveKind::kMaxMargin, "max-margin"}};
+
 }  // namespace
 
-std::string to_string(ObjectiveKind k) {
-  switch (k) {
-    case ObjectiveKind::kPseudoLikelihood: return "pseudo-likelihood";
-    case ObjectiveKind::kLikelihood: return "likelihood";
-    case ObjectiveKind::kBethe: return "bethe";
-    case ObjectiveKind::kTrw: return "trw";
-    case ObjectiveKind::kMaxMargin: return "max-margin";
-  }
-  return "?";
-}
+std::string to_string(ObjectiveKind k) { return std::string(name_of(kKindNames, k)); }
 
 ObjectiveKind parse_objective_kind(std::string_view name) {
-  for (ObjectiveKind k : kKinds)
-    if (to_string(k) == name) return k;
-  throw OptionsError("unknown training objective '" + std::string(name) +
-                     "' (expected pseudo-likelihood, likelihood, bethe, trw or max-margin)");
+  return parse_name<OptionsError>(kKindNames, name, "training objective");
 }
 
 std::span<const ObjectiveKind> objective_kinds() { return kKinds; }

@@ -11,6 +11,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "pgm/enum_names.hpp"
 #include "pgm/format_error.hpp"
 #include "pgm/output_file.hpp"
 #include "text_io.hpp"
@@ -272,21 +273,20 @@ void write_uai_evidence(const Evidence& evidence, const std::filesystem::path& p
   write_output_file(path, [&](std::ostream& out) { write_uai_evidence(evidence, out); });
 }
 
-std::string to_string(UaiTask task) {
-  switch (task) {
-    case UaiTask::kMar: return "MAR";
-    case UaiTask::kPr: return "PR";
-    case UaiTask::kMap: return "MAP";
-  }
-  return "MAR";
-}
+namespace {
+
+constexpr EnumName<UaiTask> kUaiTaskNames[] = {
+    {UaiTask::kMar, "MAR"}, {UaiTask::kPr, "PR"}, {UaiTask::kMap, "MAP"}, {UaiTask::kMap, "MPE", kAlias}};
+
+}  // namespace
+
+std::string to_string(UaiTask task) { return std::string(name_of(kUaiTaskNames, task, "MAR")); }
 
 UaiTask parse_uai_task(std::string_view text) {
-  const std::string u = upper(text);
-  if (u == "MAR") return UaiTask::kMar;
-  if (u == "PR") return UaiTask::kPr;
-  if (u == "MAP" || u == "MPE") return UaiTask::kMap;
-  throw std::invalid_argument("unknown task '" + std::string(text) + "' (expected MAR, PR or MAP)");
+  // Case-insensitive: the names are matched in upper case, the message
+  // quotes the text as given.
+  if (const std::optional<UaiTask> task = find_name(kUaiTaskNames, upper(text))) return *task;
+  throw std::invalid_argument(name_error_message(kUaiTaskNames, text, "task"));
 }
 
 namespace {
