@@ -2,15 +2,21 @@
 
 #include <stdexcept>
 
+#include "pgm/enum_names.hpp"
+
 namespace anchoring {
 
-std::string to_string(AnchorState s) { return s == AnchorState::kTracked ? "tracked" : "untracked"; }
+namespace {
+
+constexpr pgm::EnumName<AnchorState> kAnchorStateNames[] = {{AnchorState::kTracked, "tracked"},
+                                                            {AnchorState::kUntracked, "untracked"}};
+
+}  // namespace
+
+std::string to_string(AnchorState s) { return std::string(pgm::name_of(kAnchorStateNames, s, "untracked")); }
 
 AnchorState parse_anchor_state(std::string_view name) {
-  if (name == "tracked") return AnchorState::kTracked;
-  if (name == "untracked") return AnchorState::kUntracked;
-  throw std::invalid_argument("anchor state: expected \"tracked\" or \"untracked\", found \"" + std::string(name) +
-                              "\"");
+  return pgm::parse_name<std::invalid_argument>(kAnchorStateNames, name, "anchor state", pgm::kExpectedFoundMessage);
 }
 
 }  // namespace anchoring

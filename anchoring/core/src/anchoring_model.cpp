@@ -10,21 +10,21 @@
 
 #include "anchoring/scene_features.hpp"
 #include "pgm/crf_model_io.hpp"
+#include "pgm/enum_names.hpp"
 
 namespace anchoring {
 
-std::string to_string(CrfSharing s) {
-  switch (s) {
-    case CrfSharing::kPaper: return "paper";
-    case CrfSharing::kCooccurrence: return "cooccurrence";
-  }
-  return "?";
-}
+namespace {
+
+constexpr pgm::EnumName<CrfSharing> kCrfSharingNames[] = {{CrfSharing::kPaper, "paper"},
+                                                          {CrfSharing::kCooccurrence, "cooccurrence"}};
+
+}  // namespace
+
+std::string to_string(CrfSharing s) { return std::string(pgm::name_of(kCrfSharingNames, s)); }
 
 CrfSharing parse_crf_sharing(const std::string& name) {
-  for (CrfSharing s : {CrfSharing::kPaper, CrfSharing::kCooccurrence})
-    if (to_string(s) == name) return s;
-  throw std::invalid_argument("unknown CRF sharing '" + name + "' (expected paper or cooccurrence)");
+  return pgm::parse_name<std::invalid_argument>(kCrfSharingNames, name, "CRF sharing");
 }
 
 pgm::CrfModel make_crf_model(const std::vector<std::string>& categories, pgm::UnaryMode unary_mode,

@@ -11,6 +11,7 @@
 #include "anchoring/assignment.hpp"
 #include "anchoring/scene_features.hpp"
 #include "pgm/crf_graph.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/inference.hpp"
 #include "pgm/pairwise_model.hpp"
 
@@ -157,15 +158,21 @@ SceneGraph all_pairs_scene_graph(const std::vector<Eigen::Vector3d>& positions, 
 
 }  // namespace
 
+constexpr pgm::EnumName<TrackCategoryRule> kTrackCategoryRuleNames[] = {
+    {TrackCategoryRule::kMajorityVote, "majority-vote"}, {TrackCategoryRule::kFusedProbability, "fused-probability"}};
+
+constexpr pgm::EnumName<EventKind> kEventKindNames[] = {
+    {EventKind::kFind, "find"},           {EventKind::kTrack, "track"},       {EventKind::kLose, "lose"},
+    {EventKind::kReacquire, "reacquire"}, {EventKind::kDiscover, "discover"}, {EventKind::kDestroy, "destroy"},
+    {EventKind::kRelabel, "relabel"},     {EventKind::kMerge, "merge"}};
+
 std::string to_string(TrackCategoryRule r) {
-  return r == TrackCategoryRule::kMajorityVote ? "majority-vote" : "fused-probability";
+  return std::string(pgm::name_of(kTrackCategoryRuleNames, r, "fused-probability"));
 }
 
 TrackCategoryRule parse_track_category_rule(std::string_view name) {
-  if (name == "majority-vote") return TrackCategoryRule::kMajorityVote;
-  if (name == "fused-probability") return TrackCategoryRule::kFusedProbability;
-  throw pgm::OptionsError("track category rule: expected \"majority-vote\" or \"fused-probability\", found \"" +
-                          std::string(name) + "\"");
+  return pgm::parse_name<pgm::OptionsError>(kTrackCategoryRuleNames, name, "track category rule",
+                                            pgm::kExpectedFoundMessage);
 }
 
 void NegativeEvidenceOptions::validate() const {
@@ -227,19 +234,7 @@ void AnchoringOptions::validate() const {
   }
 }
 
-std::string to_string(EventKind k) {
-  switch (k) {
-    case EventKind::kFind: return "find";
-    case EventKind::kTrack: return "track";
-    case EventKind::kLose: return "lose";
-    case EventKind::kReacquire: return "reacquire";
-    case EventKind::kDiscover: return "discover";
-    case EventKind::kDestroy: return "destroy";
-    case EventKind::kRelabel: return "relabel";
-    case EventKind::kMerge: return "merge";
-  }
-  return "?";
-}
+std::string to_string(EventKind k) { return std::string(pgm::name_of(kEventKindNames, k)); }
 
 AnchoringSystem::AnchoringSystem(const AnchoringModel& model, AnchoringOptions options,
                                  std::optional<CameraIntrinsics> camera)

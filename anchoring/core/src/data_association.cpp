@@ -11,19 +11,25 @@
 
 #include "anchoring/assignment.hpp"
 #include "anchoring/planar_grid.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/errors.hpp"
 
 namespace anchoring {
 
+namespace {
+
+constexpr pgm::EnumName<AssociationMethod> kAssociationMethodNames[] = {
+    {AssociationMethod::kHungarian, "hungarian"}, {AssociationMethod::kNearestNeighbour, "nearest-neighbour"}};
+
+}  // namespace
+
 std::string to_string(AssociationMethod m) {
-  return m == AssociationMethod::kHungarian ? "hungarian" : "nearest-neighbour";
+  return std::string(pgm::name_of(kAssociationMethodNames, m, "nearest-neighbour"));
 }
 
 AssociationMethod parse_association_method(std::string_view name) {
-  if (name == "hungarian") return AssociationMethod::kHungarian;
-  if (name == "nearest-neighbour") return AssociationMethod::kNearestNeighbour;
-  throw pgm::OptionsError("association method: expected \"hungarian\" or \"nearest-neighbour\", found \"" +
-                          std::string(name) + "\"");
+  return pgm::parse_name<pgm::OptionsError>(kAssociationMethodNames, name, "association method",
+                                            pgm::kExpectedFoundMessage);
 }
 
 void AssociationOptions::validate() const {

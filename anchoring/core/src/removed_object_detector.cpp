@@ -4,18 +4,20 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pgm/enum_names.hpp"
 #include "pgm/errors.hpp"
 
 namespace anchoring {
 
-std::string to_string(RemovalCheck c) {
-  switch (c) {
-    case RemovalCheck::kNotFullyInView: return "not-fully-in-view";
-    case RemovalCheck::kPresentOrOccluded: return "present-or-occluded";
-    case RemovalCheck::kRemoved: return "removed";
-  }
-  return "?";
-}
+namespace {
+
+constexpr pgm::EnumName<RemovalCheck> kRemovalCheckNames[] = {{RemovalCheck::kNotFullyInView, "not-fully-in-view"},
+                                                              {RemovalCheck::kPresentOrOccluded, "present-or-occluded"},
+                                                              {RemovalCheck::kRemoved, "removed"}};
+
+}  // namespace
+
+std::string to_string(RemovalCheck c) { return std::string(pgm::name_of(kRemovalCheckNames, c)); }
 
 void RemovedObjectOptions::validate() const {
   if (min_points < 1) throw pgm::OptionsError("RemovedObjectOptions.min_points must be >= 1");

@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 
+#include "pgm/enum_names.hpp"
 #include "pgm/errors.hpp"
 
 namespace anchoring {
@@ -30,12 +31,16 @@ double ratio(int num, int den) { return den == 0 ? 0.0 : static_cast<double>(num
 
 }  // namespace
 
-std::string to_string(SvmLoss l) { return l == SvmLoss::kL2LossDual ? "l2loss" : "l1loss"; }
+namespace {
+
+constexpr pgm::EnumName<SvmLoss> kSvmLossNames[] = {{SvmLoss::kL2LossDual, "l2loss"}, {SvmLoss::kL1LossDual, "l1loss"}};
+
+}  // namespace
+
+std::string to_string(SvmLoss l) { return std::string(pgm::name_of(kSvmLossNames, l, "l1loss")); }
 
 SvmLoss parse_svm_loss(std::string_view name) {
-  if (name == "l2loss") return SvmLoss::kL2LossDual;
-  if (name == "l1loss") return SvmLoss::kL1LossDual;
-  throw pgm::OptionsError("svm loss: expected \"l2loss\" or \"l1loss\", found \"" + std::string(name) + "\"");
+  return pgm::parse_name<pgm::OptionsError>(kSvmLossNames, name, "svm loss", pgm::kExpectedFoundMessage);
 }
 
 void SimilarityTrainingOptions::validate() const {
