@@ -58,7 +58,9 @@ add_library(anchoring_bag
   src/transform_buffer.cpp
 )
 add_library(anchoring::bag ALIAS anchoring_bag)
-target_include_directories(anchoring_bag PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(anchoring_bag PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(anchoring_bag PUBLIC cxx_std_20)
 target_link_libraries(anchoring_bag PUBLIC anchoring Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 ca_set_warnings(anchoring_bag)
@@ -87,3 +89,12 @@ if(ca_rosbag_found)
 else()
   target_sources(anchoring_bag PRIVATE src/without_rosbag.cpp)
 endif()
+
+# Installed and exported with the other parts: find_package(anchoring
+# COMPONENTS bag) gives anchoring::bag (its ROS libraries, when built with
+# them, are linked by their full paths).
+set_target_properties(anchoring_bag PROPERTIES EXPORT_NAME bag)
+install(TARGETS anchoring_bag EXPORT anchoringTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/anchoring DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

@@ -29,6 +29,7 @@ run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix}
 foreach(f lib/cmake/pgm/pgmConfig.cmake lib/cmake/anchoring/anchoringConfig.cmake
           lib/cmake/anchoring/featuresTargets.cmake include/pgm/pgm.hpp include/pgm/version.hpp
           include/anchoring/anchoring.hpp include/anchoring/version.hpp include/anchoring/anchor.hpp
+          include/anchoring/bag/conventions.hpp
           include/features/oriented_box.hpp)
   if(NOT EXISTS ${prefix}/${f})
     file(GLOB_RECURSE listing RELATIVE ${prefix} ${prefix}/*)
@@ -36,7 +37,7 @@ foreach(f lib/cmake/pgm/pgmConfig.cmake lib/cmake/anchoring/anchoringConfig.cmak
   endif()
 endforeach()
 foreach(lib pgm features anchoring_core anchoring_recording anchoring_blackboard anchoring_simulation
-            anchoring_evaluation anchoring_visual)
+            anchoring_evaluation anchoring_visual anchoring_bag)
   file(GLOB found ${prefix}/lib*/lib${lib}.a ${prefix}/lib*/*/lib${lib}.a)
   if(NOT found)
     message(FATAL_ERROR "the install lacks lib${lib}.a")
@@ -75,4 +76,10 @@ run("running the core-only consumer" ${consumer_build}/consumer_core)
 message(STATUS "consumer_core:\n${out}")
 if(NOT out MATCHES "core [0-9.]+: anchors mug1 fork1, assignment 1 0")
   message(FATAL_ERROR "the core-only consumer printed:\n${out}")
+endif()
+
+run("running the bag consumer" ${consumer_build}/consumer_bag)
+message(STATUS "consumer_bag:\n${out}")
+if(NOT out MATCHES "bag: stamp 1\\.250000000, with(out)? ROS bags")
+  message(FATAL_ERROR "the bag consumer printed:\n${out}")
 endif()
