@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "anchoring/simulator.hpp"
+#include "pgm/enum_names.hpp"
 #include "simulator_random.hpp"
 #include "simulator_geometry.hpp"
 
@@ -17,31 +18,41 @@ const std::vector<std::string>& paper_categories() {
   return kCategories;
 }
 
-std::string to_string(TableShape shape) {
-  switch (shape) {
-    case TableShape::kRectangular: return "rectangular";
-    case TableShape::kRound: return "round";
-    default: return "mixed";
-  }
+namespace {
+
+constexpr pgm::EnumName<TableShape> kTableShapeNames[] = {
+    {TableShape::kMixed, "mixed"}, {TableShape::kRectangular, "rectangular"}, {TableShape::kRound, "round"}};
+
+constexpr pgm::EnumName<TablePlacement> kTablePlacementNames[] = {{TablePlacement::kBox, "box"},
+                                                                  {TablePlacement::kDistance, "distance"}};
+
+constexpr pgm::EnumName<CategoryOrder> kCategoryOrderNames[] = {{CategoryOrder::kPaper, "paper"},
+                                                                {CategoryOrder::kPaper, "default", pgm::kAlias},
+                                                                {CategoryOrder::kPermuted, "permuted"}};
+
+// "simulator option 'table_shape': expected mixed, rectangular or round, found 'x'".
+constexpr pgm::NameMessage kOptionMessage{"simulator option '{what}': expected {names}, found '{text}'", "", " or "};
+
+// category_order names its alias in the message.
+constexpr pgm::NameMessage kCategoryOrderMessage{
+    "simulator option '{what}': expected default (or paper) or permuted, found '{text}'", "", " or "};
+
+}  // namespace
+
+std::string to_string(TableShape shape) { return std::string(pgm::name_of(kTableShapeNames, shape, "mixed")); }
+
+std::string to_string(TablePlacement placement) {
+  return std::string(pgm::name_of(kTablePlacementNames, placement, "box"));
 }
 
-std::string to_string(TablePlacement placement) { return placement == TablePlacement::kDistance ? "distance" : "box"; }
-
-std::string to_string(CategoryOrder order) { return order == CategoryOrder::kPermuted ? "permuted" : "paper"; }
+std::string to_string(CategoryOrder order) { return std::string(pgm::name_of(kCategoryOrderNames, order, "paper")); }
 
 TableShape parse_table_shape(const std::string& text) {
-  if (text == "mixed") return TableShape::kMixed;
-  if (text == "rectangular") return TableShape::kRectangular;
-  if (text == "round") return TableShape::kRound;
-  throw SimulatorOptionsError("simulator option 'table_shape': expected mixed, rectangular or round, found '" + text +
-                              "'");
+  return pgm::parse_name<SimulatorOptionsError>(kTableShapeNames, text, "table_shape", kOptionMessage);
 }
 
 CategoryOrder parse_category_order(const std::string& text) {
-  if (text == "paper" || text == "default") return CategoryOrder::kPaper;
-  if (text == "permuted") return CategoryOrder::kPermuted;
-  throw SimulatorOptionsError("simulator option 'category_order': expected default (or paper) or permuted, found '" +
-                              text + "'");
+  return pgm::parse_name<SimulatorOptionsError>(kCategoryOrderNames, text, "category_order", kCategoryOrderMessage);
 }
 
 std::vector<std::string> simulated_categories(const SimulatorOptions& options) {
