@@ -10,6 +10,7 @@
 #include "anchoring/run_driver.hpp"
 #include "anchoring/scene_features.hpp"
 #include "anchoring/scene_graph.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/inference.hpp"
 
 namespace anchoring {
@@ -177,21 +178,19 @@ void collect_training_data(RecordingReader& reader, const TrainingDataOptions& o
   ++out.recordings;
 }
 
-std::string to_string(CrfTrainingGraphs g) {
-  switch (g) {
-    case CrfTrainingGraphs::kPipeline: return "pipeline";
-    case CrfTrainingGraphs::kPerfect: return "perfect";
-    case CrfTrainingGraphs::kBoth: return "both";
-  }
-  return "?";
-}
+namespace {
+
+constexpr pgm::EnumName<CrfTrainingGraphs> kCrfTrainingGraphsNames[] = {{CrfTrainingGraphs::kPipeline, "pipeline"},
+                                                                        {CrfTrainingGraphs::kPerfect, "perfect"},
+                                                                        {CrfTrainingGraphs::kBoth, "both"}};
+
+}  // namespace
+
+std::string to_string(CrfTrainingGraphs g) { return std::string(pgm::name_of(kCrfTrainingGraphsNames, g)); }
 
 CrfTrainingGraphs parse_crf_training_graphs(std::string_view name) {
-  if (name == "pipeline") return CrfTrainingGraphs::kPipeline;
-  if (name == "perfect") return CrfTrainingGraphs::kPerfect;
-  if (name == "both") return CrfTrainingGraphs::kBoth;
-  throw pgm::OptionsError("CRF training graphs: expected \"pipeline\", \"perfect\" or \"both\", found \"" +
-                          std::string(name) + "\"");
+  return pgm::parse_name<pgm::OptionsError>(kCrfTrainingGraphsNames, name, "CRF training graphs",
+                                            pgm::kExpectedFoundMessage);
 }
 
 void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& model,
