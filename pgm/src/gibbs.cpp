@@ -192,4 +192,12 @@ MarginalResult Gibbs::solve_marginals(const FactorGraph& graph, Workspace& works
   return r;
 }
 
+MapResult Gibbs::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_map(graph, detail::workspace_in<Workspace>(slot));
+}
+
+MarginalResult Gibbs::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_marginals(graph, detail::workspace_in<Workspace>(slot));
+}
+
 }  // namespace pgm

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "detail/binary_cut.hpp"
+#include "detail/flattened_workspace.hpp"
 #include "detail/move_making.hpp"
 #include "detail/pairwise_energy.hpp"
 #include "detail/workspace.hpp"
@@ -132,6 +133,16 @@ GraphCutResult GraphCut::run(const PairwiseModel& model, Workspace& workspace) c
   result.last_change = 0.0;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+MapResult GraphCut::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return detail::solve_flattened<Workspace>(
+      graph, slot, "graph-cut", [&](const PairwiseModel& m, Workspace& workspace) { return run(m, workspace); });
+}
+
+MapResult MoveMakingSolver::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return detail::solve_flattened<Workspace>(
+      graph, slot, name(), [&](const PairwiseModel& m, Workspace& workspace) { return run(m, workspace); });
 }
 
 }  // namespace pgm

@@ -5,6 +5,7 @@
 #include <random>
 #include <vector>
 
+#include "detail/flattened_workspace.hpp"
 #include "detail/workspace.hpp"
 #include "local_moves.hpp"
 
@@ -123,6 +124,16 @@ MapResult GreedyIcm::solve(const FactorGraph& graph) const {
   r.energy = graph.energy(r.assignment);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+MapResult GreedyIcm::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  detail::check_initial(options_.start, options_.initial, graph.cardinalities());
+  if (!graph.is_pairwise()) return solve(graph);
+  return detail::solve_flattened<Workspace>(graph, slot, {}, [&](const PairwiseModel& m, Workspace& workspace) {
+    MapResult r = run_greedy(detail::PairwiseLocal(m), options_, detail::buffers_of(workspace));
+    r.energy = graph.energy(r.assignment);
+    return r;
+  });
 }
 
 }  // namespace pgm

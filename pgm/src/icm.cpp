@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "detail/flattened_workspace.hpp"
 #include "detail/workspace.hpp"
 #include "local_moves.hpp"
 
@@ -211,6 +212,16 @@ MapResult Icm::solve(const FactorGraph& graph) const {
   MapResult r = run_icm(detail::GeneralLocal(graph), options_, nullptr);
   r.energy = graph.energy(r.assignment);
   return r;
+}
+
+MapResult Icm::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  detail::check_initial(options_.start, options_.initial, graph.cardinalities());
+  if (!graph.is_pairwise()) return solve(graph);
+  return detail::solve_flattened<Workspace>(graph, slot, {}, [&](const PairwiseModel& m, Workspace& workspace) {
+    MapResult r = run_icm(detail::PairwiseLocal(m), options_, &detail::buffers_of(workspace));
+    r.energy = graph.energy(r.assignment);
+    return r;
+  });
 }
 
 }  // namespace pgm

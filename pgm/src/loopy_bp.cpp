@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/flattened_workspace.hpp"
 #include "detail/lbp_general_engine.hpp"
 #include "detail/lbp_pairwise_engine.hpp"
 #include "detail/workspace.hpp"
@@ -128,64 +129,125 @@ MapResult LoopyBp::solve_map(const PairwiseModel& model, Workspace& workspace) c
   return r;
 }
 
-MarginalResult LoopyBp::solve_marginals(const FactorGraph& graph) const {
-  const auto t0 = Clock::now();
-  const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
-  MarginalResult r;
-  bool done = false;
-  if (options_.pairwise_fast_path && graph.is_pairwise()) {
-    const PairwiseModel m = PairwiseModel::from(graph);
-    if (detail::pairwise_bp_fits(m)) {
-      detail::BpBuffers buffers;
-      MarginalResult pr = detail::pairwise_bp_marginals(m, options_, maxp, buffers);
-      r = pr;
-      // Factor beliefs in the graph's own factors and table order.
-      const auto eof = edges_of_factors(graph, m);
-      r.factor_beliefs.assign(static_cast<std::size_t>(graph.num_factors()), Eigen::ArrayXd());
-      for (int f = 0; f < graph.num_factors(); ++f) {
-        const Factor& fac = graph.factor(f);
-        auto& out = r.factor_beliefs[static_cast<std::size_t>(f)];
-        if (fac.arity() == 0) {
-          out = Eigen::ArrayXd::Ones(1);
-        } else if (fac.arity() == 1) {
-          out = r.variable_beliefs[static_cast<std::size_t>(fac.scope()[0])];
-        } else {
-          const EdgeOfFactor ef = eof[static_cast<std::size_t>(f)];
-          const auto& be = pr.factor_beliefs[static_cast<std::size_t>(ef.edge)];
-          if (ef.same_orientation) {
-            out = be;
-          } else {
-            const int ka = fac.cardinalities()[0];
-            const int kb = fac.cardinalities()[1];
-            out.resize(ka * kb);
-            for (int b = 0; b < kb; ++b) {
-              for (int a = 0; a < ka; ++a) out[a + ka * b] = be[b + kb * a];
-            }
-          }
-        }
+namespace {
+
+// The edge beliefs of `r` (in the edges of m = PairwiseModel::from(graph))
+// made the factor beliefs of `graph`, in its own factors and table order.
+// Without parallel factors the k-th pairwise factor is edge k, in its
+// orientation: the edge beliefs move to their factors' places in the same
+// vector (capacity for every factor reserved by the engine), so that nothing
+// is allocated besides the result.
+void to_graph_factor_beliefs(const FactorGraph& graph, const PairwiseModel& m, MarginalResult& r) {
+  const int nf = graph.num_factors();
+  int pairwise = 0;
+  for (const Factor& fac : graph.factors()) pairwise += fac.arity() == 2;
+  std::vector<Eigen::ArrayXd>& out = r.factor_beliefs;
+  const auto unary_or_constant = [&](const Factor& fac) {
+    return fac.arity() == 0 ? Eigen::ArrayXd::Ones(1).eval()
+                            : Eigen::ArrayXd(r.variable_beliefs[static_cast<std::size_t>(fac.scope()[0])]);
+  };
+  if (pairwise == m.num_edges()) {
+    out.resize(static_cast<std::size_t>(nf));
+    // From the back: edge k (k <= f) moves to factor f before its place is
+    // written.
+    int k = m.num_edges();
+    for (int f = nf; f-- > 0;) {
+      const Factor& fac = graph.factor(f);
+      auto& slot = out[static_cast<std::size_t>(f)];
+      if (fac.arity() == 2) {
+        --k;
+        if (k != f) slot = std::move(out[static_cast<std::size_t>(k)]);
+      } else {
+        slot = unary_or_constant(fac);
       }
-      done = true;
+    }
+    return;
+  }
+  const std::vector<Eigen::ArrayXd> edge_beliefs = std::move(out);
+  const auto eof = edges_of_factors(graph, m);
+  out.assign(static_cast<std::size_t>(nf), Eigen::ArrayXd());
+  for (int f = 0; f < nf; ++f) {
+    const Factor& fac = graph.factor(f);
+    auto& slot = out[static_cast<std::size_t>(f)];
+    if (fac.arity() != 2) {
+      slot = unary_or_constant(fac);
+      continue;
+    }
+    const EdgeOfFactor ef = eof[static_cast<std::size_t>(f)];
+    const auto& be = edge_beliefs[static_cast<std::size_t>(ef.edge)];
+    if (ef.same_orientation) {
+      slot = be;
+    } else {
+      const int ka = fac.cardinalities()[0];
+      const int kb = fac.cardinalities()[1];
+      slot.resize(ka * kb);
+      for (int b = 0; b < kb; ++b) {
+        for (int a = 0; a < ka; ++a) slot[a + ka * b] = be[b + kb * a];
+      }
     }
   }
-  if (!done) r = detail::general_bp_marginals(graph, options_, maxp);
+}
+
+// solve_marginals(graph) with `m` to flatten a pairwise graph into and the
+// engine's buffers; does not set seconds.
+MarginalResult graph_marginals(const FactorGraph& graph, const LoopyBpOptions& o, PairwiseModel& m,
+                               detail::BpBuffers& buffers) {
+  const bool maxp = o.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
+  if (o.pairwise_fast_path && graph.is_pairwise()) {
+    m.assign(graph);
+    if (detail::pairwise_bp_fits(m)) {
+      MarginalResult r =
+          detail::pairwise_bp_marginals(m, o, maxp, buffers, static_cast<std::size_t>(graph.num_factors()));
+      to_graph_factor_beliefs(graph, m, r);
+      return r;
+    }
+  }
+  return detail::general_bp_marginals(graph, o, maxp);
+}
+
+// solve_map(graph) as graph_marginals; sets neither energy nor seconds.
+MapResult graph_map(const FactorGraph& graph, const LoopyBpOptions& o, PairwiseModel& m, detail::BpBuffers& buffers) {
+  const bool maxp = o.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
+  if (o.pairwise_fast_path && graph.is_pairwise()) {
+    m.assign(graph);
+    if (detail::pairwise_bp_fits(m)) return detail::pairwise_bp_map(m, o, maxp, buffers);
+  }
+  return detail::general_bp_map(graph, o, maxp);
+}
+
+}  // namespace
+
+MarginalResult LoopyBp::solve_marginals(const FactorGraph& graph) const {
+  const auto t0 = Clock::now();
+  PairwiseModel m;
+  detail::BpBuffers buffers;
+  MarginalResult r = graph_marginals(graph, options_, m, buffers);
   r.seconds = seconds_since(t0);
   return r;
 }
 
 MapResult LoopyBp::solve_map(const FactorGraph& graph) const {
   const auto t0 = Clock::now();
-  const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
-  MapResult r;
-  bool done = false;
-  if (options_.pairwise_fast_path && graph.is_pairwise()) {
-    const PairwiseModel m = PairwiseModel::from(graph);
-    if (detail::pairwise_bp_fits(m)) {
-      detail::BpBuffers buffers;
-      r = detail::pairwise_bp_map(m, options_, maxp, buffers);
-      done = true;
-    }
-  }
-  if (!done) r = detail::general_bp_map(graph, options_, maxp);
+  PairwiseModel m;
+  detail::BpBuffers buffers;
+  MapResult r = graph_map(graph, options_, m, buffers);
+  r.energy = graph.energy(r.assignment);
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+MarginalResult LoopyBp::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  const auto t0 = Clock::now();
+  auto& held = detail::flattened_workspace_in<Workspace>(slot);
+  MarginalResult r = graph_marginals(graph, options_, held.model, detail::buffers_of(held.workspace));
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+MapResult LoopyBp::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  const auto t0 = Clock::now();
+  auto& held = detail::flattened_workspace_in<Workspace>(slot);
+  MapResult r = graph_map(graph, options_, held.model, detail::buffers_of(held.workspace));
   r.energy = graph.energy(r.assignment);
   r.seconds = seconds_since(t0);
   return r;

@@ -309,4 +309,12 @@ MarginalResult MeanField::solve_marginals(const FactorGraph& graph, Workspace& w
   return r;
 }
 
+MapResult MeanField::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_map(graph, detail::workspace_in<Workspace>(slot));
+}
+
+MarginalResult MeanField::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return solve_marginals(graph, detail::workspace_in<Workspace>(slot));
+}
+
 }  // namespace pgm

@@ -25,7 +25,19 @@ std::string describe_factor(const FactorGraph& graph, int f) {
 }  // namespace
 
 PairwiseModel PairwiseModel::from(const FactorGraph& graph, std::string_view method) {
-  if (!graph.is_pairwise()) {
+  PairwiseModel m;
+  m.assign(graph, method);
+  return m;
+}
+
+PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
+  PairwiseModel m;
+  m.assign(graph);
+  return m;
+}
+
+void PairwiseModel::assign(const FactorGraph& graph, std::string_view method) {
+  if (!method.empty() && !graph.is_pairwise()) {
     for (int f = 0; f < graph.num_factors(); ++f) {
       if (graph.factor(f).arity() > 2) {
         throw ModelError(
@@ -34,31 +46,26 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph, std::string_view met
       }
     }
   }
-  return from(graph);
-}
-
-PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
-  PairwiseModel m;
-  m.reset(graph.cardinalities());
+  reset(graph.cardinalities());
   std::int64_t edges = 0, entries = 0;
   for (const Factor& f : graph.factors()) {
     if (f.arity() != 2) continue;
     ++edges;
     entries += static_cast<std::int64_t>(f.size());
   }
-  m.reserve(edges, entries);
+  reserve(edges, entries);
   for (int fi = 0; fi < graph.num_factors(); ++fi) {
     const Factor& f = graph.factor(fi);
     const auto& t = f.log_table();
     switch (f.arity()) {
-      case 0: m.add_constant(t[0]); break;
+      case 0: add_constant(t[0]); break;
       case 1: {
-        const std::span<double> u = m.mutable_unary(f.scope()[0]);
+        const std::span<double> u = mutable_unary(f.scope()[0]);
         for (std::size_t a = 0; a < u.size(); ++a) u[a] += t[static_cast<Eigen::Index>(a)];
         break;
       }
       case 2: {
-        const std::span<double> p = m.add_edge(f.scope()[0], f.scope()[1]);
+        const std::span<double> p = add_edge(f.scope()[0], f.scope()[1]);
         std::copy_n(t.data(), p.size(), p.begin());
         break;
       }
@@ -66,8 +73,7 @@ PairwiseModel PairwiseModel::from(const FactorGraph& graph) {
         throw ModelError("the pairwise view needs factors of one or two variables; " + describe_factor(graph, fi));
     }
   }
-  m.finalize();
-  return m;
+  finalize();
 }
 
 void PairwiseModel::reset(std::span<const int> cardinalities) {

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/flattened_workspace.hpp"
 #include "detail/pairwise_energy.hpp"
 #include "detail/workspace.hpp"
 #include "pgm/pairwise_model.hpp"
@@ -391,6 +392,11 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   result.lower_bound = bound;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+MapResult TrwS::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
+  return detail::solve_flattened<Workspace>(
+      graph, slot, "trw-s", [&](const PairwiseModel& m, Workspace& workspace) { return solve(m, workspace); });
 }
 
 }  // namespace pgm

@@ -257,6 +257,75 @@ TEST_F(WorkspaceAllocation, ThroughAWorkspaceSlotIsOnlyTheResult) {
                                    narrow_a_, narrow_b_);
 }
 
+// Through the interfaces from FactorGraphs: the slot keeps the flattened
+// model and the solver's workspace, so a second graph of the same size
+// allocates only the result.
+TEST_F(WorkspaceAllocation, OfThePairwiseMethodsThroughASlotIsOnlyTheResult) {
+  Icm::Options random_icm;
+  random_icm.order = IcmOrder::kRandom;
+  random_icm.restarts = 2;
+  TrwS::Options trws_options;
+  trws_options.max_iterations = 10;
+  const Icm icm;
+  const Icm icm_random(random_icm);
+  const GreedyIcm greedy;
+  const TrwS trws(trws_options);
+  const AlphaExpansion expansion;
+  const AlphaBetaSwap swap;
+  for (const MapSolver* solver : std::vector<const MapSolver*>{&icm, &icm_random, &greedy, &trws, &expansion, &swap}) {
+    SCOPED_TRACE(solver->name());
+    WorkspaceSlot slot;
+    expect_only_the_result_allocated([&](const FactorGraph& g) { return solver->solve_map_reusing(g, slot); }, ga_,
+                                     gb_);
+  }
+  GraphCut::Options cut_options;
+  cut_options.non_submodular = NonSubmodular::kTruncate;
+  const GraphCut cut(cut_options);
+  WorkspaceSlot cut_slot;
+  expect_only_the_result_allocated([&](const FactorGraph& g) { return cut.solve_map_reusing(g, cut_slot); },
+                                   binary_a_.to_factor_graph(), binary_b_.to_factor_graph());
+}
+
+TEST_F(WorkspaceAllocation, OfLoopyBpThroughASlotIsOnlyTheResult) {
+  for (BpSchedule s : {BpSchedule::kParallel, BpSchedule::kSequential, BpSchedule::kResidual}) {
+    SCOPED_TRACE(to_string(s));
+    LoopyBp::Options o;
+    o.schedule = s;
+    o.max_iterations = 20;
+    const LoopyBp bp(o);
+    WorkspaceSlot slot;
+    expect_only_the_result_allocated(
+        [&](const FactorGraph& g) { return bp.as_marginal_solver().solve_marginals_reusing(g, slot); }, ga_, gb_);
+    expect_only_the_result_allocated(
+        [&](const FactorGraph& g) { return bp.as_map_solver().solve_map_reusing(g, slot); }, ga_, gb_);
+  }
+}
+
+TEST_F(WorkspaceAllocation, OfMeanFieldAndGibbsThroughASlotIsOnlyTheResult) {
+  MeanField::Options mo;
+  mo.max_iterations = 20;
+  const MeanField mf(mo);
+  Gibbs::Options go;
+  go.burn_in = 5;
+  go.num_samples = 10;
+  const Gibbs gibbs(go);
+  for (const MapMarginalSolver* solver : std::vector<const MapMarginalSolver*>{&mf, &gibbs}) {
+    SCOPED_TRACE(solver->name());
+    WorkspaceSlot slot;
+    expect_only_the_result_allocated(
+        [&](const FactorGraph& g) { return solver->as_map_solver().solve_map_reusing(g, slot); }, ga_, gb_);
+    expect_only_the_result_allocated(
+        [&](const FactorGraph& g) { return solver->as_marginal_solver().solve_marginals_reusing(g, slot); }, ga_, gb_);
+  }
+}
+
+// Without the slot, the same solve from a FactorGraph flattens it afresh.
+TEST_F(WorkspaceAllocation, OfASolveFromAFactorGraphWithoutASlotIsMore) {
+  const Icm icm;
+  const Counts c = count_second_solve([&](const FactorGraph& g) { return icm.solve(g); }, ga_, gb_);
+  EXPECT_GT(c.solve, c.result);
+}
+
 // The counter sees the buffers of a solve without a workspace.
 TEST_F(WorkspaceAllocation, CountsTheBuffersOfASolveWithoutOne) {
   const GreedyIcm greedy;

@@ -4,6 +4,7 @@
 // different sizes, label counts and zero potentials, and with different
 // options on one workspace.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -429,7 +430,7 @@ TEST(WorkspaceSlot, GivesTheResultsOfSolvesWithoutOne) {
   const auto graphs = exact_graph_run();
   const JunctionTree jt;
   const BruteForce bf;
-  const Icm icm;  // keeps no workspace in a slot
+  const Icm icm;  // its workspace and flattened model take the slot in turn
   WorkspaceSlot slot;
   for (std::size_t k = 0; k < graphs.size(); ++k) {
     SCOPED_TRACE("graph " + std::to_string(k));
@@ -443,6 +444,196 @@ TEST(WorkspaceSlot, GivesTheResultsOfSolvesWithoutOne) {
       expect_same(bf.as_marginal_solver().solve_marginals_reusing(g, slot), bf.solve_marginals(g));
     }
     expect_same(static_cast<const MapSolver&>(icm).solve_map_reusing(g, slot), icm.solve(g));
+  }
+}
+
+// Factor graphs that flatten to something else than their own factors: two
+// unary factors on one variable, a pairwise factor repeated in the other
+// orientation, a constant factor. `labels` labels per variable.
+FactorGraph graph_with_parallel_factors(int labels, std::uint64_t seed) {
+  FactorGraph g = test::pairwise_grid(4, 5, labels, seed).to_factor_graph();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::ArrayXd u(labels);
+  for (double& x : u) x = nd(rng);
+  g.add_unary(3, u);
+  Eigen::ArrayXd t(labels * labels);
+  for (double& x : t) x = nd(rng);
+  g.add_factor({1, 0}, t);   // parallel to the grid's edge (0, 1), reversed
+  g.add_factor({6, 11}, t);  // a new edge
+  g.add_factor({}, Eigen::ArrayXd::Constant(1, -0.5));
+  return g;
+}
+
+// Pairwise graphs of several sizes in sequence (the model run, then graphs
+// with parallel factors, then the first again); labels up to `max_labels`.
+std::vector<FactorGraph> pairwise_graph_run(int max_labels) {
+  std::vector<FactorGraph> r;
+  if (max_labels > 2) {
+    for (const PairwiseModel& m : model_run()) r.push_back(m.to_factor_graph());
+    r.push_back(graph_with_parallel_factors(3, 41));
+  } else {
+    r.push_back(test::pairwise_grid(8, 9, 2, 1).to_factor_graph());
+    r.push_back(random_model(5, 6, 2, 0.0, 2).to_factor_graph());
+    r.push_back(random_model(30, 70, 2, 0.0, 3).to_factor_graph());
+    r.push_back(test::pairwise_grid(12, 12, 2, 4).to_factor_graph());
+  }
+  r.push_back(graph_with_parallel_factors(2, 42));
+  r.push_back(r.front());
+  return r;
+}
+
+void expect_same_map(const MapSolver& solver, const std::vector<FactorGraph>& graphs) {
+  SCOPED_TRACE(solver.name());
+  WorkspaceSlot slot;
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t k = 0; k < graphs.size(); ++k) {
+      SCOPED_TRACE("graph " + std::to_string(k));
+      const MapResult reused = solver.solve_map_reusing(graphs[k], slot);
+      const MapResult plain = solver.solve(graphs[k]);
+      expect_same(reused, plain);
+      EXPECT_EQ(reused.truncated_terms, plain.truncated_terms);
+    }
+  }
+  EXPECT_NE(slot, nullptr);  // the solver keeps its buffers there
+}
+
+void expect_same_marginals(const MarginalSolver& solver, const std::vector<FactorGraph>& graphs) {
+  SCOPED_TRACE(solver.name());
+  WorkspaceSlot slot;
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t k = 0; k < graphs.size(); ++k) {
+      SCOPED_TRACE("graph " + std::to_string(k));
+      expect_same(solver.solve_marginals_reusing(graphs[k], slot), solver.solve(graphs[k]));
+    }
+  }
+  EXPECT_NE(slot, nullptr);
+}
+
+// Through the slot, every method with a pairwise path: the flattened model
+// and the solver's workspace are kept from graph to graph, and the results
+// are those of solve(graph), over graphs of different sizes in sequence.
+TEST(WorkspaceSlot, OfEveryPairwiseMethodGivesTheResultsOfSolvesWithoutOne) {
+  const auto graphs = pairwise_graph_run(4);
+  // The methods that take any factor graph also get one of higher order.
+  std::vector<FactorGraph> any = graph_run();
+  any.insert(any.end(), graphs.begin(), graphs.end());
+
+  Icm::Options random_icm;
+  random_icm.order = IcmOrder::kRandom;
+  random_icm.restarts = 2;
+  expect_same_map(Icm(), any);
+  expect_same_map(Icm(random_icm), any);
+  expect_same_map(GreedyIcm(), any);
+
+  std::vector<LoopyBp::Options> bp = bp_options();
+  bp.push_back(bp.front());
+  bp.back().pairwise_fast_path = false;
+  for (const LoopyBp::Options& o : bp) {
+    SCOPED_TRACE("schedule " + to_string(o.schedule) + ", damping " + std::to_string(o.damping));
+    const LoopyBp lbp(o);
+    expect_same_map(lbp, any);
+    expect_same_marginals(lbp, any);
+    // MAP and marginals in turn on one slot.
+    WorkspaceSlot slot;
+    for (const FactorGraph& g : graphs) {
+      expect_same(lbp.as_map_solver().solve_map_reusing(g, slot), lbp.solve_map(g));
+      expect_same(lbp.as_marginal_solver().solve_marginals_reusing(g, slot), lbp.solve_marginals(g));
+    }
+  }
+
+  TrwS::Options trws;
+  trws.max_iterations = 30;
+  expect_same_map(TrwS(trws), graphs);
+  expect_same_map(AlphaExpansion(), graphs);
+  expect_same_map(AlphaBetaSwap(), graphs);
+  GraphCut::Options cut;
+  cut.non_submodular = NonSubmodular::kTruncate;
+  expect_same_map(GraphCut(cut), pairwise_graph_run(2));
+
+  MeanField::Options mf;
+  mf.max_iterations = 20;
+  expect_same_map(MeanField(mf).as_map_solver(), any);
+  expect_same_marginals(MeanField(mf).as_marginal_solver(), any);
+  Gibbs::Options gibbs;
+  gibbs.burn_in = 5;
+  gibbs.num_samples = 10;
+  expect_same_map(Gibbs(gibbs).as_map_solver(), any);
+  expect_same_marginals(Gibbs(gibbs).as_marginal_solver(), any);
+}
+
+// A graph that a pairwise-only method refuses is refused through the slot
+// with the same message, and the slot then serves the next graph.
+TEST(WorkspaceSlot, RefusesWhatSolveRefusesAndStaysUsable) {
+  const std::vector<FactorGraph> higher = graph_run();
+  const FactorGraph& ternary = higher[2];
+  ASSERT_FALSE(ternary.is_pairwise());
+  const FactorGraph good = test::pairwise_grid(5, 6, 2, 9).to_factor_graph();
+  FactorGraph bad_value = good;
+  // Two unary factors whose sum overflows to +infinity, which the flattened
+  // model refuses.
+  bad_value.add_unary(4, Eigen::ArrayXd::Constant(2, 1e308));
+  bad_value.add_unary(4, Eigen::ArrayXd::Constant(2, 1e308));
+  const TrwS trws;
+  const AlphaExpansion expansion;
+  GraphCut::Options truncate;
+  truncate.non_submodular = NonSubmodular::kTruncate;
+  const GraphCut cut(truncate);
+  const Icm icm;
+  for (const MapSolver* solver : std::vector<const MapSolver*>{&trws, &expansion, &cut, &icm}) {
+    SCOPED_TRACE(solver->name());
+    WorkspaceSlot slot;
+    expect_same(solver->solve_map_reusing(good, slot), solver->solve(good));
+    for (const FactorGraph* g : std::vector<const FactorGraph*>{&ternary, &bad_value}) {
+      if (solver == &icm && g == &ternary) continue;  // icm takes it
+      std::string plain, reused;
+      try {
+        (void)solver->solve(*g);
+      } catch (const ModelError& e) {
+        plain = e.what();
+      }
+      try {
+        (void)solver->solve_map_reusing(*g, slot);
+      } catch (const ModelError& e) {
+        reused = e.what();
+      }
+      EXPECT_FALSE(plain.empty());
+      EXPECT_EQ(reused, plain);
+      expect_same(solver->solve_map_reusing(good, slot), solver->solve(good));
+    }
+  }
+}
+
+// PairwiseModel::assign refills a model in place with what from() gives.
+TEST(PairwiseModelAssign, GivesWhatFromGives) {
+  std::vector<FactorGraph> graphs = pairwise_graph_run(4);
+  PairwiseModel m;
+  for (std::size_t k = 0; k < graphs.size(); ++k) {
+    SCOPED_TRACE("graph " + std::to_string(k));
+    m.assign(graphs[k]);
+    const PairwiseModel fresh = PairwiseModel::from(graphs[k]);
+    EXPECT_EQ(m.cardinalities(), fresh.cardinalities());
+    EXPECT_EQ(m.constant(), fresh.constant());
+    ASSERT_EQ(m.num_edges(), fresh.num_edges());
+    EXPECT_EQ(m.pairwise(), fresh.pairwise());
+    for (int v = 0; v < m.num_variables(); ++v) {
+      const auto a = m.unary(v);
+      const auto b = fresh.unary(v);
+      EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end())) << "variable " << v;
+      const auto ia = m.incident(v);
+      const auto ib = fresh.incident(v);
+      ASSERT_EQ(ia.size(), ib.size());
+      for (std::size_t q = 0; q < ia.size(); ++q) {
+        EXPECT_EQ(ia[q].edge, ib[q].edge);
+        EXPECT_EQ(ia[q].other, ib[q].other);
+        EXPECT_EQ(ia[q].table, ib[q].table);
+      }
+    }
+    for (int e = 0; e < m.num_edges(); ++e) {
+      EXPECT_EQ(m.edges()[static_cast<std::size_t>(e)].i, fresh.edges()[static_cast<std::size_t>(e)].i);
+      EXPECT_EQ(m.edges()[static_cast<std::size_t>(e)].j, fresh.edges()[static_cast<std::size_t>(e)].j);
+      EXPECT_EQ(m.edges()[static_cast<std::size_t>(e)].offset, fresh.edges()[static_cast<std::size_t>(e)].offset);
+    }
   }
 }
 

@@ -106,6 +106,10 @@ class MoveMakingSolver : public MapSolver {
   virtual GraphCutResult run(const FactorGraph& graph) const = 0;
   virtual GraphCutResult run(const PairwiseModel& model) const = 0;
   virtual GraphCutResult run(const PairwiseModel& model, Workspace& workspace) const = 0;
+  /// solve(graph) keeping the flattened model and a Workspace in `slot` (see
+  /// AnyWorkspace): exactly what solve(graph) returns; a repeated solve of
+  /// graphs of the same size allocates only its result.
+  MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   const Options& options() const { return options_; }
 
@@ -154,6 +158,10 @@ class GraphCut : public MapSolver {
   GraphCutResult run(const FactorGraph& graph) const;
   GraphCutResult run(const PairwiseModel& model) const;
   GraphCutResult run(const PairwiseModel& model, Workspace& workspace) const;
+  /// solve(graph) keeping the flattened model and a Workspace in `slot` (see
+  /// AnyWorkspace): exactly what solve(graph) returns; a repeated solve of
+  /// graphs of the same size allocates only its result.
+  MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   const Options& options() const { return options_; }
 

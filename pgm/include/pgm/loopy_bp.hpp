@@ -121,6 +121,12 @@ class LoopyBp : public MapMarginalSolver {
   /// The same with the buffers of `workspace` (see Workspace); equal results.
   MapResult solve_map(const PairwiseModel& model, Workspace& workspace) const;
   MarginalResult solve_marginals(const PairwiseModel& model, Workspace& workspace) const;
+  /// solve_map(graph) / solve_marginals(graph) keeping the flattened model and
+  /// a Workspace in `slot` (see AnyWorkspace): exactly what those return; a
+  /// repeated solve of pairwise graphs of the same size allocates only its
+  /// result. Graphs off the fast path are solved as without a slot.
+  MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
+  MarginalResult solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   const Options& options() const { return options_; }
 

@@ -85,6 +85,10 @@ class MeanField : public MapMarginalSolver {
   /// The same with the buffers of `workspace`; equal results.
   MapResult solve_map(const FactorGraph& graph, Workspace& workspace) const;
   MarginalResult solve_marginals(const FactorGraph& graph, Workspace& workspace) const;
+  /// solve_map(graph) / solve_marginals(graph) with a Workspace kept in
+  /// `slot` (see AnyWorkspace): exactly what those return.
+  MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
+  MarginalResult solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   const Options& options() const { return options_; }
 

@@ -68,6 +68,12 @@ class PairwiseModel {
   /// the method, the first factor of arity above two and its variables, and
   /// the methods that take any factor graph.
   static PairwiseModel from(const FactorGraph& graph, std::string_view method);
+  /// Makes this model what from(graph) (from(graph, method) when `method` is
+  /// not empty) returns, bit for bit, in the storage this model already has:
+  /// once its vectors have grown to a graph's size, refilling from a graph of
+  /// at most that size allocates nothing. On a ModelError the model is
+  /// unusable until the next successful assign or reset and finalize.
+  void assign(const FactorGraph& graph, std::string_view method = {});
 
   /// Starts a new model with these cardinalities (each >= 1, ModelError
   /// otherwise naming the variable): unary tables zeroed, no edges, constant

@@ -70,6 +70,10 @@ class TrwS : public MapSolver {
   MapResult solve(const PairwiseModel& model) const override;
   /// The same with the buffers of `workspace` (see Workspace); equal results.
   MapResult solve(const PairwiseModel& model, Workspace& workspace) const;
+  /// solve(graph) keeping the flattened model and a Workspace in `slot` (see
+  /// AnyWorkspace): exactly what solve(graph) returns; a repeated solve of
+  /// graphs of the same size allocates only its result.
+  MapResult solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const override;
 
   const Options& options() const { return options_; }
 

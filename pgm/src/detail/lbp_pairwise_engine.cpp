@@ -653,9 +653,10 @@ class PairwiseEngine {
 bool pairwise_bp_fits(const PairwiseModel& m) { return PairwiseEngine::fits(m); }
 
 MarginalResult pairwise_bp_marginals(const PairwiseModel& m, const LoopyBpOptions& o, bool max_product,
-                                     BpBuffers& buffers) {
+                                     BpBuffers& buffers, std::size_t factor_belief_capacity) {
   PairwiseEngine en(m, max_product, o.damping, o.schedule == BpSchedule::kParallel, buffers);
   MarginalResult r;
+  r.factor_beliefs.reserve(factor_belief_capacity);
   iterate(en, control(o), r);
   const bool ok = en.beliefs(r.variable_beliefs, &r.factor_beliefs);
   if (!max_product) r.log_z = ok ? en.bethe_log_z(r.variable_beliefs) : kNegInf;

@@ -6,6 +6,7 @@
 // (pairwise_bp_fits); LoopyBp sends the others to the general engine
 // (lbp_general_engine.hpp).
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -38,9 +39,11 @@ bool pairwise_bp_fits(const PairwiseModel& m);
 /// semiring when `max_product`, else sum-product. Variable beliefs, edge
 /// beliefs (in m's edge order and table orientation) and, for sum-product,
 /// the Bethe log Z (-inf when some belief was a contradiction). The engine
-/// works in `buffers` and leaves them there. Does not set `seconds`.
+/// works in `buffers` and leaves them there. Does not set `seconds`. The
+/// vector of edge beliefs has room for `factor_belief_capacity` entries (at
+/// least its size), for a caller that lays them out in a graph's factors.
 MarginalResult pairwise_bp_marginals(const PairwiseModel& m, const LoopyBpOptions& o, bool max_product,
-                                     BpBuffers& buffers);
+                                     BpBuffers& buffers, std::size_t factor_belief_capacity = 0);
 
 /// The same iterations, then the labelling decoded from the final messages
 /// (search_labelling over a breadth-first order of the variables, in the
