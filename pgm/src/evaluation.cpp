@@ -77,7 +77,9 @@ std::vector<Assignment> predict(const CrfModel& model, std::span<const LabelledC
                                 const MapSolver& solver) {
   std::vector<Assignment> out;
   out.reserve(graphs.size());
-  for (const LabelledCrfGraph& g : graphs) out.push_back(solver.solve(instantiate(model, g.graph)).assignment);
+  WorkspaceSlot workspace;  // the solver's buffers, from graph to graph
+  for (const LabelledCrfGraph& g : graphs)
+    out.push_back(solver.solve_map_reusing(instantiate(model, g.graph), workspace).assignment);
   return out;
 }
 
@@ -129,6 +131,8 @@ std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<cons
       out[m].reports.emplace_back(nt.classes);
     }
   }
+  // One workspace per solver for all the graphs (MapSolver::solve_map_reusing).
+  std::vector<WorkspaceSlot> workspaces(solvers.size());
   for (std::size_t k = 0; k < graphs.size(); ++k) {
     const LabelledCrfGraph& g = graphs[k];
     try {
@@ -139,7 +143,7 @@ std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<cons
     const FactorGraph fg = instantiate(model, g.graph);
     for (std::size_t m = 0; m < solvers.size(); ++m) {
       const auto t0 = Clock::now();
-      const MapResult r = solvers[m].solver->solve(fg);
+      const MapResult r = solvers[m].solver->solve_map_reusing(fg, workspaces[m]);
       const auto t1 = Clock::now();
       MethodScores& s = out[m];
       s.seconds += std::chrono::duration<double>(t1 - t0).count();

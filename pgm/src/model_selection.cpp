@@ -7,9 +7,13 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <span>
 #include <string>
 #include <thread>
 #include <unordered_map>
+#include <vector>
+
+#include "pgm/crf_graph.hpp"
 
 namespace pgm {
 
@@ -63,6 +67,16 @@ std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_
 }
 
 namespace {
+
+// predict() (evaluation.hpp) with the solver's buffers kept in `workspace`.
+std::vector<Assignment> predict_reusing(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
+                                        const MapSolver& solver, WorkspaceSlot& workspace) {
+  std::vector<Assignment> out;
+  out.reserve(graphs.size());
+  for (const LabelledCrfGraph& g : graphs)
+    out.push_back(solver.solve_map_reusing(instantiate(model, g.graph), workspace).assignment);
+  return out;
+}
 
 std::vector<LabelledCrfGraph> pick(std::span<const LabelledCrfGraph> graphs, const std::vector<int>& idx) {
   std::vector<LabelledCrfGraph> out;
@@ -176,6 +190,7 @@ class Scorer {
     std::vector<std::vector<std::vector<double>>> weights(n, std::vector<std::vector<double>>(cands.size()));
     for_each_fold(n, threads_, [&](std::size_t f) {
       const FoldData& d = data_[f];
+      WorkspaceSlot workspace;  // the solver's buffers, for every candidate and graph of the fold
       CrfModel model = zero_weights(prototype);
       if (!start.empty() && !start[f].empty()) model.set_parameters(start[f]);
       for (std::size_t k : order) {
@@ -183,7 +198,7 @@ class Scorer {
         fit_in_place(model, d.train, objective_, trainer_, c.l2_node, c.l2_edge, standardize_);
         weights[f][k].assign(model.parameters().begin(), model.parameters().end());
         const std::vector<LabelledCrfGraph>& test = c.l2_edge == kNoEdges ? d.test_local : d.test;
-        const std::vector<Assignment> pred = predict(model, test, solver_);
+        const std::vector<Assignment> pred = predict_reusing(model, test, solver_, workspace);
         for (std::size_t g = 0; g < test.size(); ++g)
           for (std::size_t i = 0; i < test[g].labels.size(); ++i) {
             if (test[g].labels[i] < 0) continue;  // unlabelled
