@@ -13,6 +13,7 @@
 #include "pgm/crf_model_io.hpp"
 #include "pgm/crf_pipeline.hpp"
 #include "pgm/crf_trainer.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/errors.hpp"
 #include "pgm/evaluation.hpp"
 #include "pgm/factor_graph.hpp"
