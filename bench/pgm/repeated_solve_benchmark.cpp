@@ -32,9 +32,23 @@
 // scene-graph-sized model of 20 variables, K = 4, 30 random edges, and brute
 // force on 8 variables, K = 4, 12 edges (65536 joint states), 200 solves per
 // case.
+// From FactorGraphs through the MapSolver / MarginalSolver interfaces, as
+// CrfPredictor::predict and evaluate_methods solve a dataset's graphs: each
+// solve with solve(graph) (reuse:0: the graph flattened and the buffers
+// allocated afresh) or with solve_*_reusing(graph, slot) and one
+// WorkspaceSlot kept across the loop (reuse:1: the flattened model and the
+// buffers refilled in place). Methods: 0 ICM, 1 loopy BP MAP, 2 loopy BP
+// sum-product (as above), 3 TRW-S (10 iterations).
+// BM_RepeatedSolveSceneGraphs: ten scene-graph-sized graphs (20 variables,
+// K = 9, 60 random edges, seeds 1 to 10) in turn, 2000 solves per case;
+// BM_RepeatedSolveGraphGrid100: the 100 x 100 grid with K = 5 as a
+// FactorGraph, 20 solves per case.
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+
+#include <cstdint>
+#include <vector>
 
 #include "bench_models.hpp"
 #include "pgm/alpha_beta_swap.hpp"
@@ -185,6 +199,56 @@ BENCHMARK(BM_RepeatedSolveScene)
     ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 1}})
     ->Iterations(2000)
     ->Unit(benchmark::kMicrosecond);
+
+// Solves through the interfaces from FactorGraphs, with or without a slot.
+void run_graph_loop(benchmark::State& state, const std::vector<FactorGraph>& graphs) {
+  const int method = static_cast<int>(state.range(0));
+  const bool reuse = state.range(1) != 0;
+  const Icm icm;
+  const LoopyBp bp(bp_options());
+  const TrwS trws(trws_options());
+  const MapSolver& map = method == 0   ? static_cast<const MapSolver&>(icm)
+                         : method == 3 ? static_cast<const MapSolver&>(trws)
+                                       : bp.as_map_solver();
+  const MarginalSolver& marginals = bp.as_marginal_solver();
+  WorkspaceSlot slot;
+  std::size_t next = 0;
+  const Usage u0 = usage();
+  for (auto _ : state) {
+    const FactorGraph& g = graphs[next];
+    next = next + 1 == graphs.size() ? 0 : next + 1;
+    if (method == 2) {
+      benchmark::DoNotOptimize(reuse ? marginals.solve_marginals_reusing(g, slot).log_z : marginals.solve(g).log_z);
+    } else {
+      benchmark::DoNotOptimize(reuse ? map.solve_map_reusing(g, slot).energy : map.solve(g).energy);
+    }
+  }
+  const Usage u1 = usage();
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["sys_ms"] = 1e3 * (u1.sys_seconds - u0.sys_seconds) / n;
+  state.counters["page_faults"] = static_cast<double>(u1.minor_faults - u0.minor_faults) / n;
+}
+
+void BM_RepeatedSolveSceneGraphs(benchmark::State& state) {
+  std::vector<FactorGraph> graphs;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) graphs.push_back(bench::scene_graph_crf(seed));
+  run_graph_loop(state, graphs);
+}
+BENCHMARK(BM_RepeatedSolveSceneGraphs)
+    ->ArgNames({"method", "reuse"})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Iterations(2000)
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_RepeatedSolveGraphGrid100(benchmark::State& state) {
+  const std::vector<FactorGraph> graphs{bench::grid(100, 100, 5, 3)};
+  run_graph_loop(state, graphs);
+}
+BENCHMARK(BM_RepeatedSolveGraphGrid100)
+    ->ArgNames({"method", "reuse"})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Iterations(20)
+    ->Unit(benchmark::kMillisecond);
 
 // The exact methods with one workspace each: `tree` is the junction tree's
 // model, `small` brute force's.
