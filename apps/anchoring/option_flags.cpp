@@ -89,7 +89,9 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
 
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
   cmd.add_option("--unary-mode", flags.unary_mode,
-                 "How confidences enter the unary: confidence_scaled (Eq. 7), confidence_prior, linear")
+                 "How confidences enter the unary: confidence_features (learnt weights on the log-confidences), "
+                 "confidence_scaled (Eq. 7), confidence_prior, linear (docs/pgm/training.md: why the default differs "
+                 "from pgm train's)")
       ->capture_default_str()
       ->check(cli_main::accepted_by(pgm::parse_unary_mode, "MODE"));
   cmd.add_option("--crf-graphs", flags.crf_graphs,
