@@ -11,16 +11,25 @@
 #include "detail/move_making.hpp"
 #include "detail/pairwise_energy.hpp"
 #include "detail/workspace.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/pairwise_model.hpp"
 
 namespace pgm {
 
-std::string to_string(NonSubmodular t) { return t == NonSubmodular::kReject ? "reject" : "truncate"; }
+namespace {
+
+constexpr EnumName<NonSubmodular> kNonSubmodularNames[] = {{NonSubmodular::kTruncate, "truncate"},
+                                                           {NonSubmodular::kReject, "reject"}};
+
+// "non_submodular: expected 'truncate' or 'reject', got 'x'".
+constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
+
+}  // namespace
+
+std::string to_string(NonSubmodular t) { return std::string(name_of(kNonSubmodularNames, t, "truncate")); }
 
 NonSubmodular parse_non_submodular(std::string_view name) {
-  if (name == "truncate") return NonSubmodular::kTruncate;
-  if (name == "reject") return NonSubmodular::kReject;
-  throw OptionsError("non_submodular: expected 'truncate' or 'reject', got '" + std::string(name) + "'");
+  return parse_name<OptionsError>(kNonSubmodularNames, name, "non_submodular", kOptionMessage);
 }
 
 void MoveMakingOptions::validate() const {

@@ -11,37 +11,32 @@
 #include "detail/flattened_workspace.hpp"
 #include "detail/workspace.hpp"
 #include "local_moves.hpp"
+#include "pgm/enum_names.hpp"
 
 namespace pgm {
 
-std::string to_string(IcmOrder o) {
-  switch (o) {
-    case IcmOrder::kIndex: return "index";
-    case IcmOrder::kRandom: return "random";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumName<IcmOrder> kIcmOrderNames[] = {{IcmOrder::kIndex, "index"}, {IcmOrder::kRandom, "random"}};
+
+constexpr EnumName<IcmStart> kIcmStartNames[] = {
+    {IcmStart::kUnaryMaximum, "unary"}, {IcmStart::kGiven, "given"}, {IcmStart::kRandom, "random"}};
+
+// "order: expected 'index' or 'random', got 'x'".
+constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
+
+}  // namespace
+
+std::string to_string(IcmOrder o) { return std::string(name_of(kIcmOrderNames, o)); }
 
 IcmOrder parse_icm_order(std::string_view s) {
-  if (s == "index") return IcmOrder::kIndex;
-  if (s == "random") return IcmOrder::kRandom;
-  throw OptionsError("order: expected 'index' or 'random', got '" + std::string(s) + "'");
+  return parse_name<OptionsError>(kIcmOrderNames, s, "order", kOptionMessage);
 }
 
-std::string to_string(IcmStart s) {
-  switch (s) {
-    case IcmStart::kUnaryMaximum: return "unary";
-    case IcmStart::kGiven: return "given";
-    case IcmStart::kRandom: return "random";
-  }
-  return "?";
-}
+std::string to_string(IcmStart s) { return std::string(name_of(kIcmStartNames, s)); }
 
 IcmStart parse_icm_start(std::string_view s) {
-  if (s == "unary") return IcmStart::kUnaryMaximum;
-  if (s == "given") return IcmStart::kGiven;
-  if (s == "random") return IcmStart::kRandom;
-  throw OptionsError("start: expected 'unary', 'given' or 'random', got '" + std::string(s) + "'");
+  return parse_name<OptionsError>(kIcmStartNames, s, "start", kOptionMessage);
 }
 
 void IcmOptions::validate() const {

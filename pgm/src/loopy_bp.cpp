@@ -12,31 +12,33 @@
 #include "detail/lbp_general_engine.hpp"
 #include "detail/lbp_pairwise_engine.hpp"
 #include "detail/workspace.hpp"
+#include "pgm/enum_names.hpp"
 
 namespace pgm {
 
-std::string to_string(BpSchedule s) {
-  switch (s) {
-    case BpSchedule::kParallel: return "parallel";
-    case BpSchedule::kSequential: return "sequential";
-    case BpSchedule::kResidual: return "residual";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumName<BpSchedule> kBpScheduleNames[] = {
+    {BpSchedule::kParallel, "parallel"}, {BpSchedule::kSequential, "sequential"}, {BpSchedule::kResidual, "residual"}};
+
+constexpr EnumName<BpSemiring> kBpSemiringNames[] = {{BpSemiring::kSumProduct, "sum"},
+                                                     {BpSemiring::kMaxProduct, "max"}};
+
+// "schedule: expected 'parallel', 'sequential' or 'residual', got 'x'".
+constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
+
+}  // namespace
+
+std::string to_string(BpSchedule s) { return std::string(name_of(kBpScheduleNames, s)); }
 
 BpSchedule parse_bp_schedule(std::string_view s) {
-  if (s == "parallel") return BpSchedule::kParallel;
-  if (s == "sequential") return BpSchedule::kSequential;
-  if (s == "residual") return BpSchedule::kResidual;
-  throw OptionsError("schedule: expected 'parallel', 'sequential' or 'residual', got '" + std::string(s) + "'");
+  return parse_name<OptionsError>(kBpScheduleNames, s, "schedule", kOptionMessage);
 }
 
-std::string to_string(BpSemiring s) { return s == BpSemiring::kSumProduct ? "sum" : "max"; }
+std::string to_string(BpSemiring s) { return std::string(name_of(kBpSemiringNames, s, "max")); }
 
 BpSemiring parse_bp_semiring(std::string_view s) {
-  if (s == "sum") return BpSemiring::kSumProduct;
-  if (s == "max") return BpSemiring::kMaxProduct;
-  throw OptionsError("semiring: expected 'sum' or 'max', got '" + std::string(s) + "'");
+  return parse_name<OptionsError>(kBpSemiringNames, s, "semiring", kOptionMessage);
 }
 
 void LoopyBpOptions::validate() const {

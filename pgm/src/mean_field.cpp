@@ -11,6 +11,7 @@
 
 #include "detail/label_domains.hpp"
 #include "detail/workspace.hpp"
+#include "pgm/enum_names.hpp"
 
 namespace pgm {
 
@@ -248,14 +249,18 @@ Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) 
   return f;
 }
 
+constexpr EnumName<MeanField::Init> kInitNames[] = {{MeanField::Init::kUnary, "unary"},
+                                                    {MeanField::Init::kUniform, "uniform"}};
+
+// "init: expected 'unary' or 'uniform', got 'x'".
+constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
+
 }  // namespace
 
-std::string to_string(MeanField::Init init) { return init == MeanField::Init::kUniform ? "uniform" : "unary"; }
+std::string to_string(MeanField::Init init) { return std::string(name_of(kInitNames, init, "unary")); }
 
 MeanField::Init parse_mean_field_init(std::string_view name) {
-  if (name == "unary") return MeanField::Init::kUnary;
-  if (name == "uniform") return MeanField::Init::kUniform;
-  throw OptionsError("init: expected 'unary' or 'uniform', got '" + std::string(name) + "'");
+  return parse_name<OptionsError>(kInitNames, name, "init", kOptionMessage);
 }
 
 void MeanField::Options::validate() const {

@@ -1,5 +1,7 @@
 #include "pgm/methods.hpp"
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +12,8 @@
 #include <tuple>
 #include <type_traits>
 #include <utility>
+
+#include "pgm/enum_names.hpp"
 
 namespace pgm {
 
@@ -390,6 +394,28 @@ static_assert(std::apply([](auto... e) { return (consistent<decltype(e)>() && ..
 static_assert(std::tuple_size_v<Entries> == static_cast<std::size_t>(Method::kMeanField) + 1,
               "every Method needs a registry entry");
 
+// The name table of Method, read from the entries (their kName, in enum order).
+constexpr auto kMethodNames = std::apply(
+    [](auto... e) {
+      return std::array<EnumName<Method>, sizeof...(e)>{EnumName<Method>{decltype(e)::kMethod, decltype(e)::kName}...};
+    },
+    Entries{});
+static_assert(std::ranges::none_of(kMethodNames, [](const EnumName<Method>& n) { return n.name.empty(); }),
+              "every registry entry needs a name");
+
+// "unknown inference method 'x' (known: brute-force, junction-tree, ...)".
+constexpr NameMessage kUnknownMethodMessage{"unknown {what} '{text}' (known: {names})", "", ", "};
+
+constexpr EnumName<Exactness> kExactnessNames[] = {{Exactness::kNever, "no"},
+                                                   {Exactness::kOnTrees, "trees"},
+                                                   {Exactness::kOnSubmodular, "submodular"},
+                                                   {Exactness::kAlways, "always"}};
+
+constexpr EnumName<OptionKind> kOptionKindNames[] = {{OptionKind::kInteger, "integer"},
+                                                     {OptionKind::kReal, "real"},
+                                                     {OptionKind::kBoolean, "boolean"},
+                                                     {OptionKind::kChoice, "choice"}};
+
 // Returns f(Entry{}) for the entry of `m`.
 template <class F>
 auto with_entry(Method m, F&& f) {
@@ -425,25 +451,9 @@ std::string method_list(bool (*wanted)(const MethodCapabilities&)) {
 
 }  // namespace
 
-std::string to_string(Exactness e) {
-  switch (e) {
-    case Exactness::kNever: return "no";
-    case Exactness::kOnTrees: return "trees";
-    case Exactness::kOnSubmodular: return "submodular";
-    case Exactness::kAlways: return "always";
-  }
-  return "?";
-}
+std::string to_string(Exactness e) { return std::string(name_of(kExactnessNames, e)); }
 
-std::string to_string(OptionKind k) {
-  switch (k) {
-    case OptionKind::kInteger: return "integer";
-    case OptionKind::kReal: return "real";
-    case OptionKind::kBoolean: return "boolean";
-    case OptionKind::kChoice: return "choice";
-  }
-  return "?";
-}
+std::string to_string(OptionKind k) { return std::string(name_of(kOptionKindNames, k)); }
 
 MethodInfo method_info(Method m) {
   return with_entry(m, [](auto e) {
@@ -459,25 +469,14 @@ std::vector<MethodInfo> method_infos() {
 }
 
 std::string to_string(Method m) {
-  return with_entry(m, [](auto e) { return std::string(decltype(e)::kName); });
+  const std::string_view name = name_of(std::span<const EnumName<Method>>(kMethodNames), m, "");
+  if (name.empty()) throw OptionsError("unknown method enum value " + std::to_string(static_cast<int>(m)));
+  return std::string(name);
 }
 
 Method parse_method(std::string_view name) {
-  std::optional<Method> found;
-  std::string known;
-  std::apply(
-      [&](auto... e) {
-        (
-            [&](auto entry) {
-              using E = decltype(entry);
-              if (name == E::kName) found = E::kMethod;
-              known += (known.empty() ? "" : ", ") + std::string(E::kName);
-            }(e),
-            ...);
-      },
-      Entries{});
-  if (found) return *found;
-  throw OptionsError("unknown inference method '" + std::string(name) + "' (known: " + known + ")");
+  return parse_name<OptionsError>(std::span<const EnumName<Method>>(kMethodNames), name, "inference method",
+                                  kUnknownMethodMessage);
 }
 
 std::vector<Method> all_methods() {
