@@ -17,13 +17,6 @@ namespace anchoring::bag {
 using detail::to_msg;
 using nlohmann::json;
 
-BagCompression parse_bag_compression(const std::string& name) {
-  if (name == "none") return BagCompression::kNone;
-  if (name == "bz2") return BagCompression::kBz2;
-  if (name == "lz4") return BagCompression::kLz4;
-  throw std::invalid_argument("unknown bag compression '" + name + "' (none, bz2, lz4)");
-}
-
 namespace {
 
 json box_json(const features::OrientedBox& b) {

@@ -9,9 +9,26 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anchoring/bag/bag_export.hpp"
+#include "pgm/enum_names.hpp"
+
 namespace anchoring::bag {
 
 using ordered_json = nlohmann::ordered_json;
+
+namespace {
+
+constexpr pgm::EnumName<BagCompression> kBagCompressionNames[] = {
+    {BagCompression::kNone, "none"}, {BagCompression::kBz2, "bz2"}, {BagCompression::kLz4, "lz4"}};
+
+// "unknown bag compression 'x' (none, bz2, lz4)".
+constexpr pgm::NameMessage kBagCompressionMessage{"unknown {what} '{text}' ({names})", "", ", "};
+
+}  // namespace
+
+BagCompression parse_bag_compression(const std::string& name) {
+  return pgm::parse_name<std::invalid_argument>(kBagCompressionNames, name, "bag compression", kBagCompressionMessage);
+}
 
 std::string without_rosbag_message() {
   return "built without ROS bag support (configure with -DCA_WITH_ROSBAG=ON after installing librosbag-dev, "

@@ -8,13 +8,6 @@ namespace anchoring::bag {
 
 bool built_with_rosbag() { return false; }
 
-BagCompression parse_bag_compression(const std::string& name) {
-  if (name == "none") return BagCompression::kNone;
-  if (name == "bz2") return BagCompression::kBz2;
-  if (name == "lz4") return BagCompression::kLz4;
-  throw std::invalid_argument("unknown bag compression '" + name + "' (none, bz2, lz4)");
-}
-
 ImportSummary import_bag(const std::filesystem::path&, const std::filesystem::path&, const ImportOptions&) {
   throw BagError(without_rosbag_message());
 }
