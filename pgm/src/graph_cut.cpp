@@ -21,15 +21,12 @@ namespace {
 constexpr EnumName<NonSubmodular> kNonSubmodularNames[] = {{NonSubmodular::kTruncate, "truncate"},
                                                            {NonSubmodular::kReject, "reject"}};
 
-// "non_submodular: expected 'truncate' or 'reject', got 'x'".
-constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
-
 }  // namespace
 
 std::string to_string(NonSubmodular t) { return std::string(name_of(kNonSubmodularNames, t, "truncate")); }
 
 NonSubmodular parse_non_submodular(std::string_view name) {
-  return parse_name<OptionsError>(kNonSubmodularNames, name, "non_submodular", kOptionMessage);
+  return parse_name<OptionsError>(kNonSubmodularNames, name, "non_submodular", kExpectedGotMessage);
 }
 
 void MoveMakingOptions::validate() const {

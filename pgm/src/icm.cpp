@@ -22,21 +22,18 @@ constexpr EnumName<IcmOrder> kIcmOrderNames[] = {{IcmOrder::kIndex, "index"}, {I
 constexpr EnumName<IcmStart> kIcmStartNames[] = {
     {IcmStart::kUnaryMaximum, "unary"}, {IcmStart::kGiven, "given"}, {IcmStart::kRandom, "random"}};
 
-// "order: expected 'index' or 'random', got 'x'".
-constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
-
 }  // namespace
 
 std::string to_string(IcmOrder o) { return std::string(name_of(kIcmOrderNames, o)); }
 
 IcmOrder parse_icm_order(std::string_view s) {
-  return parse_name<OptionsError>(kIcmOrderNames, s, "order", kOptionMessage);
+  return parse_name<OptionsError>(kIcmOrderNames, s, "order", kExpectedGotMessage);
 }
 
 std::string to_string(IcmStart s) { return std::string(name_of(kIcmStartNames, s)); }
 
 IcmStart parse_icm_start(std::string_view s) {
-  return parse_name<OptionsError>(kIcmStartNames, s, "start", kOptionMessage);
+  return parse_name<OptionsError>(kIcmStartNames, s, "start", kExpectedGotMessage);
 }
 
 void IcmOptions::validate() const {

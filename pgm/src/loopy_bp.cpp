@@ -24,21 +24,18 @@ constexpr EnumName<BpSchedule> kBpScheduleNames[] = {
 constexpr EnumName<BpSemiring> kBpSemiringNames[] = {{BpSemiring::kSumProduct, "sum"},
                                                      {BpSemiring::kMaxProduct, "max"}};
 
-// "schedule: expected 'parallel', 'sequential' or 'residual', got 'x'".
-constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
-
 }  // namespace
 
 std::string to_string(BpSchedule s) { return std::string(name_of(kBpScheduleNames, s)); }
 
 BpSchedule parse_bp_schedule(std::string_view s) {
-  return parse_name<OptionsError>(kBpScheduleNames, s, "schedule", kOptionMessage);
+  return parse_name<OptionsError>(kBpScheduleNames, s, "schedule", kExpectedGotMessage);
 }
 
 std::string to_string(BpSemiring s) { return std::string(name_of(kBpSemiringNames, s, "max")); }
 
 BpSemiring parse_bp_semiring(std::string_view s) {
-  return parse_name<OptionsError>(kBpSemiringNames, s, "semiring", kOptionMessage);
+  return parse_name<OptionsError>(kBpSemiringNames, s, "semiring", kExpectedGotMessage);
 }
 
 void LoopyBpOptions::validate() const {

@@ -252,15 +252,12 @@ Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) 
 constexpr EnumName<MeanField::Init> kInitNames[] = {{MeanField::Init::kUnary, "unary"},
                                                     {MeanField::Init::kUniform, "uniform"}};
 
-// "init: expected 'unary' or 'uniform', got 'x'".
-constexpr NameMessage kOptionMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
-
 }  // namespace
 
 std::string to_string(MeanField::Init init) { return std::string(name_of(kInitNames, init, "unary")); }
 
 MeanField::Init parse_mean_field_init(std::string_view name) {
-  return parse_name<OptionsError>(kInitNames, name, "init", kOptionMessage);
+  return parse_name<OptionsError>(kInitNames, name, "init", kExpectedGotMessage);
 }
 
 void MeanField::Options::validate() const {

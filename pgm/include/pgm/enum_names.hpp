@@ -51,6 +51,9 @@ inline constexpr NameMessage kUnknownNameMessage{"unknown {what} '{text}' (expec
 /// "<what>: expected \"a\", \"b\" or \"c\", found \"<text>\"".
 inline constexpr NameMessage kExpectedFoundMessage{"{what}: expected {names}, found \"{text}\"", "\"", " or "};
 
+/// "<what>: expected 'a', 'b' or 'c', got '<text>'" (the solvers' options).
+inline constexpr NameMessage kExpectedGotMessage{"{what}: expected {names}, got '{text}'", "'", " or "};
+
 /// The name of `value`: its first entry that is not an alias, or `fallback`
 /// when the table has none.
 template <class E>
