@@ -171,6 +171,7 @@ string(RANDOM LENGTH 8 profile_tag)
 set(chromium_flags --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update
                    --disable-sync --no-first-run --virtual-time-budget=3000)
 set(dump_count 0)
+set(page_file replay.html)
 
 # Opens the page at #FRAGMENT and sets `out` to its DOM after the scripts ran;
 # fails on a JavaScript error.
@@ -178,7 +179,7 @@ function(open_page fragment out)
   math(EXPR n "${dump_count} + 1")
   set(dump_count ${n} PARENT_SCOPE)
   execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --user-data-dir=${DIR}/profile-${profile_tag}-${n}
-                          --dump-dom "file://${DIR}/out/replay.html#${fragment}"
+                          --dump-dom "file://${DIR}/out/${page_file}#${fragment}"
                   RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 120)
   file(REMOVE_RECURSE ${DIR}/profile-${profile_tag}-${n})
   if(NOT rc EQUAL 0 OR dom STREQUAL "")
@@ -352,6 +353,67 @@ foreach(case "ArrowRight=${next}" "ArrowLeft,ArrowLeft=${back}" "Home=0" "End=${
   endif()
 endforeach()
 
+# 3b. The pointer, on a copy of the page with a script appended that moves
+# and clicks as a user would (the page itself is unchanged): hovering a placed
+# label shows that anchor's tip and leaving the canvas hides it; clicking it
+# selects the anchor; an anchor whose label found no room still shows its tip
+# when the pointer is over its box (a sweep of the canvas finds every hidden
+# one); clicking an event selects the event's anchor.
+file(READ ${DIR}/out/replay.html page)
+string(CONCAT probe
+  "<div id=\"pointer-test\"></div><script>\n"
+  "window.addEventListener('load', function () { setTimeout(function () {\n"
+  "  var out = [], canvas = document.getElementById('view'), tip = document.getElementById('tip');\n"
+  "  var details = document.getElementById('details'), r = canvas.getBoundingClientRect();\n"
+  "  function at(type, x, y) { canvas.dispatchEvent(new MouseEvent(type, {clientX: r.left + x, clientY: r.top + y, bubbles: true})); }\n"
+  "  function tipId() { var m = /anchor #(\\d+)\\)/.exec(tip.textContent); return tip.hidden || !m ? '-' : m[1]; }\n"
+  "  var l = document.getElementById('labels').textContent.split(';')[0].split(' ');\n"
+  "  at('mousemove', +l[1] + l[3] / 2, +l[2] + l[4] / 2);\n"
+  "  out.push('hover ' + l[0] + ' ' + tipId());\n"
+  "  at('click', +l[1] + l[3] / 2, +l[2] + l[4] / 2);\n"
+  "  out.push('click ' + l[0] + ' ' + ((/anchor #(\\d+)\\)/.exec(details.textContent) || [0, '-'])[1]));\n"
+  "  canvas.dispatchEvent(new MouseEvent('mouseleave', {bubbles: true}));\n"
+  "  out.push('leave ' + (tip.hidden ? 'hidden' : 'shown'));\n"
+  "  var seen = {};\n"
+  "  for (var y = 0; y < canvas.clientHeight; y += 2) for (var x = 0; x < canvas.clientWidth; x += 2) { at('mousemove', x, y); seen[tipId()] = 1; }\n"
+  "  var hidden = document.getElementById('hidden-labels').textContent.split(' ').filter(function (s) { return s; });\n"
+  "  out.push('hidden ' + hidden.length + ' ' + hidden.filter(function (id) { return !seen[id]; }).join(','));\n"
+  "  var li = document.querySelectorAll('#events li')[0];\n"
+  "  var want = (/#(\\d+)/.exec(li.textContent) || [0, '-'])[1];\n"
+  "  li.click();\n"
+  "  out.push('event ' + want + ' ' + ((/anchor #(\\d+)\\)/.exec(document.getElementById('details').textContent) || [0, '-'])[1]));\n"
+  "  document.getElementById('pointer-test').textContent = out.join(';');\n"
+  "}, 0); });\n</script>\n</body>")
+string(REPLACE "</body>" "${probe}" page "${page}")
+file(WRITE ${DIR}/out/replay_pointer.html "${page}")
+set(page_file replay_pointer.html)
+open_page("frame=${FRAME}" dom)
+set(page_file replay.html)
+element("${dom}" pointer-test pointer)
+if(NOT pointer MATCHES "^hover ([0-9]+) ([0-9]+);click ([0-9]+) ([0-9]+);leave ([a-z]+);hidden ([0-9]+) ([0-9,]*);event ([0-9]+) ([0-9-]+)$")
+  message(FATAL_ERROR "the pointer probe reported '${pointer}'")
+endif()
+# (Each if() below would reset CMAKE_MATCH_<n>: the captures are kept first.)
+foreach(i RANGE 1 9)
+  set(p${i} "${CMAKE_MATCH_${i}}")
+endforeach()
+if(NOT p1 STREQUAL p2)
+  message(FATAL_ERROR "hovering the label of anchor ${p1} showed the tip of anchor ${p2}")
+endif()
+if(NOT p3 STREQUAL p4)
+  message(FATAL_ERROR "clicking the label of anchor ${p3} selected anchor ${p4}")
+endif()
+if(NOT p5 MATCHES "^hidden$")
+  message(FATAL_ERROR "the tip stays shown after the pointer left the canvas")
+endif()
+set(pointer_hidden ${p6})
+if(NOT p7 STREQUAL "")
+  message(FATAL_ERROR "anchors whose label found no room show no tip on hover: ${p7}")
+endif()
+if(NOT p8 STREQUAL p9)
+  message(FATAL_ERROR "clicking the event of anchor ${p8} selected anchor ${p9}")
+endif()
+
 # 4. A screenshot.
 file(REMOVE ${DIR}/screenshot.png)
 execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --user-data-dir=${DIR}/profile-${profile_tag}-shot
@@ -371,4 +433,5 @@ endif()
 message("frame ${FRAME}: the page drew the ${expected_count} anchors of the event log (${drawn_ids}), ${edges} edges, "
         "${placed} labels without overlap (${hidden_count} hidden), ${listed} events; frame ${VIEW_FRAME}: "
         "${n_in_view} of ${n_view_all} anchors in view; all ${logged_events} events in the ${stride_frames} frames of "
-        "stride 7; toggles, keys and a screenshot (${shot_size} bytes) checked")
+        "stride 7; toggles, keys, the pointer (hover, click, ${pointer_hidden} hidden labels found by hover, an event "
+        "clicked) and a screenshot (${shot_size} bytes) checked")
