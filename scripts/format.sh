@@ -11,13 +11,19 @@ if ! command -v "$tool" >/dev/null; then
 fi
 mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h' 2>/dev/null || find pgm features anchoring apps tests bench python -name '*.[ch]pp')
 if [[ "${1:-}" == "--check" ]]; then
-  bad=0
-  for f in "${files[@]}"; do
-    if ! "$tool" --style=file "$f" | cmp -s - "$f"; then
-      echo "format.sh: $f is not formatted (run scripts/format.sh)" >&2
-      bad=1
-    fi
-  done
-  exit "$bad"
+  # Forty files per clang-format run, two runs at a time; each file that
+  # differs is named once.
+  report=$(printf '%s\0' "${files[@]}" |
+           xargs -0 -n 40 -P 2 "$tool" --style=file --dry-run -Werror 2>&1 >/dev/null || true)
+  bad=$(grep -oE '^[^:]+:[0-9]+:[0-9]+: error' <<<"$report" | cut -d: -f1 | sort -u || true)
+  if [[ -n "$bad" ]]; then
+    while read -r f; do echo "format.sh: $f is not formatted (run scripts/format.sh)" >&2; done <<<"$bad"
+    exit 1
+  fi
+  if [[ -n "$report" ]]; then
+    echo "format.sh: $tool failed: $report" >&2
+    exit 2
+  fi
+  exit 0
 fi
 "$tool" --style=file -i "${files[@]}"
