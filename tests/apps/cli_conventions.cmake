@@ -20,26 +20,12 @@ if(WITH_PCL)
   file(CREATE_LINK ${DEMO}/recording/clouds ${RECORDING}/clouds SYMBOLIC)
 endif()
 
-# run(program expected_status args...): checks the exit status; sets out, err.
-function(run program expected)
-  execute_process(COMMAND ${program} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc STREQUAL "${expected}")
-    message(FATAL_ERROR "${program} ${ARGN}: exit status ${rc}, expected ${expected}\n${out}${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-  set(err "${err}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_checks.cmake)
 
 # One line on stderr, starting with the program's name.
 function(expect_one_line text regex)
   if(NOT text MATCHES "^${regex}[^\n]*\n$")
     message(FATAL_ERROR "expected one line matching '^${regex}', got:\n${text}")
-  endif()
-endfunction()
-
-function(expect_match text regex)
-  if(NOT text MATCHES "${regex}")
-    message(FATAL_ERROR "expected a match of '${regex}' in:\n${text}")
   endif()
 endfunction()
 

@@ -3,22 +3,7 @@
 #   -DPGM=<program> -DFIXTURES=<tests/apps/fixtures> -DDEMO_MODEL=<potts_4x4.uai> -DDIR=<work dir>
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
-
-# run(expected_status args...): runs pgm; checks the exit status.
-function(run expected)
-  execute_process(COMMAND ${PGM} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL expected)
-    message(FATAL_ERROR "pgm ${ARGN}: exit status ${rc}, expected ${expected}\n${out}${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-  set(err "${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_match text regex)
-  if(NOT text MATCHES "${regex}")
-    message(FATAL_ERROR "expected a match of '${regex}' in:\n${text}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_checks.cmake)
 
 # json_get(var file key): the value of a top-level key of a JSON file
 # (CMake gives an empty string for null and ON / OFF for true / false).
@@ -35,21 +20,21 @@ set(frustrated ${FIXTURES}/frustrated.uai)
 
 # compare: exact rows, TRW-S's bound and gap, graph cut refusing a
 # non-submodular model, the truncated terms of the move makers.
-run(0 compare ${DEMO_MODEL})
+run(${PGM} 0 compare ${DEMO_MODEL})
 expect_match("${out}" "junction-tree +MAR( +-)+ +27\\.5356")
 expect_match("${out}" "trw-s +MAP +-21\\.318633 +0\\.00e\\+00 +-21\\.318633 +[0-9.e+-]+ +0 ")
-run(0 compare ${frustrated} --methods junction-tree,trw-s,graph-cut,alpha-expansion)
+run(${PGM} 0 compare ${frustrated} --methods junction-tree,trw-s,graph-cut,alpha-expansion)
 expect_match("${out}" "MAP energy -8\\.119696")
 expect_match("${out}" "graph-cut +MAP +skipped: graph-cut: the pairwise term of edge 0 \\(variables 0, 1\\) is not submodular")
 expect_match("${out}" "alpha-expansion +MAP +-5\\.598422 +2\\.52e\\+00 +- +- +2 ")
 expect_match("${out}" "trw-s +MAP +[0-9.-]+ +[0-9.e+-]+ +-9\\.767")
 
 # infer: graph cut refuses by default and names the edge.
-run(1 infer ${frustrated} -t MAP -m graph-cut -o ${DIR}/gc.MAP)
+run(${PGM} 1 infer ${frustrated} -t MAP -m graph-cut -o ${DIR}/gc.MAP)
 expect_match("${err}" "^pgm: graph-cut: the pairwise term of edge 0 \\(variables 0, 1\\) is not submodular")
 
 # infer --json with truncation: counted, neither converged nor bounded.
-run(0 infer ${frustrated} -t MAP -m graph-cut -p non_submodular=truncate -o ${DIR}/gc.MAP --json ${DIR}/gc.json)
+run(${PGM} 0 infer ${frustrated} -t MAP -m graph-cut -p non_submodular=truncate -o ${DIR}/gc.MAP --json ${DIR}/gc.json)
 expect_match("${err}" "not converged, 4 non-submodular terms truncated")
 json_get(method ${DIR}/gc.json method)
 json_get(task ${DIR}/gc.json task)
@@ -63,7 +48,7 @@ if(NOT method STREQUAL "graph-cut" OR NOT task STREQUAL "MAP" OR NOT truncated E
 endif()
 
 # infer --json with TRW-S: the bound, the gap and the energy agree.
-run(0 infer ${frustrated} -t MAP -m trw-s -o ${DIR}/trws.MAP --json ${DIR}/trws.json)
+run(${PGM} 0 infer ${frustrated} -t MAP -m trw-s -o ${DIR}/trws.MAP --json ${DIR}/trws.json)
 expect_match("${err}" "lower bound -9\\.767[0-9]+ \\(gap 3\\.545[0-9]+\\)")
 json_get(energy ${DIR}/trws.json energy)
 json_get(bound ${DIR}/trws.json lower_bound)
@@ -79,10 +64,10 @@ expect_match("${seconds}" "^[0-9]")
 expect_match("${logz}" "^$")
 
 # infer --json for marginals: log Z, no energy; '-' needs --out (a usage error otherwise).
-run(0 infer ${DEMO_MODEL} -t PR -o ${DIR}/jt.PR --json -)
+run(${PGM} 0 infer ${DEMO_MODEL} -t PR -o ${DIR}/jt.PR --json -)
 string(JSON logz GET "${out}" log_z)
 string(JSON energy GET "${out}" energy)
 expect_match("${logz}" "^27\\.5356")
 expect_match("${energy}" "^$")
-run(2 infer ${DEMO_MODEL} -t PR --json -)
+run(${PGM} 2 infer ${DEMO_MODEL} -t PR --json -)
 expect_match("${err}" "--json -: the summary cannot share stdout with the solution")

@@ -7,28 +7,7 @@
 cmake_policy(SET CMP0054 NEW)
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
-
-# run(program expected_status args...): checks the exit status; sets out, err.
-function(run program expected)
-  execute_process(COMMAND ${program} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL expected)
-    message(FATAL_ERROR "${program} ${ARGN}: exit status ${rc}, expected ${expected}\n${out}${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-  set(err "${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_match text regex)
-  if(NOT text MATCHES "${regex}")
-    message(FATAL_ERROR "expected a match of '${regex}' in:\n${text}")
-  endif()
-endfunction()
-
-function(expect_no_match text regex)
-  if(text MATCHES "${regex}")
-    message(FATAL_ERROR "expected no match of '${regex}' in:\n${text}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_checks.cmake)
 
 set(methods brute-force junction-tree icm greedy-icm lbp trw-s graph-cut alpha-expansion alpha-beta-swap gibbs
             mean-field)
