@@ -225,32 +225,16 @@ void add_compare_command(CLI::App& app) {
       };
       if (!info.capabilities.map) task_not_run("MAP", "does not compute MAP assignments", no_map);
       if (!info.capabilities.marginals) task_not_run("MAR", "does not compute marginals", no_marginals);
-      if (info.capabilities.map) {
-        Row row{name, "MAP", "", "", "", "", "", "", "", "", "", "", "", ""};
-        nlohmann::ordered_json j = json_row(name, "MAP");
+      // One row of the table and the JSON: `fill` runs the solver and sets the
+      // results, unless the model is outside the method's capabilities or the
+      // solver refuses it (then the row says why it was skipped).
+      const auto add_row = [&](Row row, nlohmann::ordered_json j, const auto& fill) {
         if (!skip.empty()) {
           row.note = "skipped: " + skip;
           j["skipped"] = skip;
         } else {
           try {
-            const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
-            j["energy"] = json_number(r.energy);
-            j["gap"] = exact_map ? json_number(r.energy - exact_map->energy) : nullptr;
-            j["lower_bound"] = json_number(r.lower_bound);
-            j["bound_gap"] = r.lower_bound ? json_number(r.energy - *r.lower_bound) : nullptr;
-            j["truncated_terms"] = r.truncated_terms;
-            j["iterations"] = r.iterations;
-            j["converged"] = r.converged;
-            j["seconds"] = r.seconds;
-            row.energy = fixed(r.energy, 6);
-            row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
-            row.bound = r.lower_bound ? fixed(*r.lower_bound, 6) : "-";
-            row.bound_gap = r.lower_bound ? sci(r.energy - *r.lower_bound) : "-";
-            row.truncated = std::to_string(r.truncated_terms);
-            row.log_z = row.mean_tv = row.max_tv = "-";
-            row.iterations = std::to_string(r.iterations);
-            row.converged = r.converged ? "yes" : "no";
-            row.seconds = fixed(r.seconds, 4);
+            fill(row, j);
           } catch (const std::exception& e) {
             row.note = std::string("skipped: ") + e.what();
             j["skipped"] = e.what();
@@ -258,46 +242,58 @@ void add_compare_command(CLI::App& app) {
         }
         rows.push_back(row);
         json_rows.push_back(std::move(j));
+      };
+      if (info.capabilities.map) {
+        add_row(Row{name, "MAP", "", "", "", "", "", "", "", "", "", "", "", ""}, json_row(name, "MAP"),
+                [&](Row& row, nlohmann::ordered_json& j) {
+                  const pgm::MapResult r = pgm::make_map_solver(m)->solve(graph);
+                  j["energy"] = json_number(r.energy);
+                  j["gap"] = exact_map ? json_number(r.energy - exact_map->energy) : nullptr;
+                  j["lower_bound"] = json_number(r.lower_bound);
+                  j["bound_gap"] = r.lower_bound ? json_number(r.energy - *r.lower_bound) : nullptr;
+                  j["truncated_terms"] = r.truncated_terms;
+                  j["iterations"] = r.iterations;
+                  j["converged"] = r.converged;
+                  j["seconds"] = r.seconds;
+                  row.energy = fixed(r.energy, 6);
+                  row.gap = exact_map ? sci(r.energy - exact_map->energy) : "-";
+                  row.bound = r.lower_bound ? fixed(*r.lower_bound, 6) : "-";
+                  row.bound_gap = r.lower_bound ? sci(r.energy - *r.lower_bound) : "-";
+                  row.truncated = std::to_string(r.truncated_terms);
+                  row.log_z = row.mean_tv = row.max_tv = "-";
+                  row.iterations = std::to_string(r.iterations);
+                  row.converged = r.converged ? "yes" : "no";
+                  row.seconds = fixed(r.seconds, 4);
+                });
       }
       if (info.capabilities.marginals) {
-        Row row{name, "MAR", "-", "-", "-", "-", "-", "", "", "", "", "", "", ""};
-        nlohmann::ordered_json j = json_row(name, "MAR");
-        if (!skip.empty()) {
-          row.note = "skipped: " + skip;
-          j["skipped"] = skip;
-        } else {
-          try {
-            const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
-            j["log_z"] = json_number(r.log_z);
-            j["iterations"] = r.iterations;
-            j["converged"] = r.converged;
-            j["seconds"] = r.seconds;
-            row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
-            if (exact) {
-              double sum = 0.0, worst = 0.0;
-              for (std::size_t v = 0; v < r.variable_beliefs.size(); ++v) {
-                const double d = tv(r.variable_beliefs[v], exact->variable_beliefs[v]);
-                sum += d;
-                worst = std::max(worst, d);
-              }
-              const double n = std::max<double>(1.0, static_cast<double>(r.variable_beliefs.size()));
-              row.mean_tv = sci(sum / n);
-              row.max_tv = sci(worst);
-              j["mean_tv"] = sum / n;
-              j["max_tv"] = worst;
-            } else {
-              row.mean_tv = row.max_tv = "-";
-            }
-            row.iterations = std::to_string(r.iterations);
-            row.converged = r.converged ? "yes" : "no";
-            row.seconds = fixed(r.seconds, 4);
-          } catch (const std::exception& e) {
-            row.note = std::string("skipped: ") + e.what();
-            j["skipped"] = e.what();
-          }
-        }
-        rows.push_back(row);
-        json_rows.push_back(std::move(j));
+        add_row(Row{name, "MAR", "-", "-", "-", "-", "-", "", "", "", "", "", "", ""}, json_row(name, "MAR"),
+                [&](Row& row, nlohmann::ordered_json& j) {
+                  const pgm::MarginalResult r = pgm::make_marginal_solver(m)->solve(graph);
+                  j["log_z"] = json_number(r.log_z);
+                  j["iterations"] = r.iterations;
+                  j["converged"] = r.converged;
+                  j["seconds"] = r.seconds;
+                  row.log_z = r.log_z ? fixed(*r.log_z, 6) : "-";
+                  if (exact) {
+                    double sum = 0.0, worst = 0.0;
+                    for (std::size_t v = 0; v < r.variable_beliefs.size(); ++v) {
+                      const double d = tv(r.variable_beliefs[v], exact->variable_beliefs[v]);
+                      sum += d;
+                      worst = std::max(worst, d);
+                    }
+                    const double n = std::max<double>(1.0, static_cast<double>(r.variable_beliefs.size()));
+                    row.mean_tv = sci(sum / n);
+                    row.max_tv = sci(worst);
+                    j["mean_tv"] = sum / n;
+                    j["max_tv"] = worst;
+                  } else {
+                    row.mean_tv = row.max_tv = "-";
+                  }
+                  row.iterations = std::to_string(r.iterations);
+                  row.converged = r.converged ? "yes" : "no";
+                  row.seconds = fixed(r.seconds, 4);
+                });
       }
     }
     print_table(text, rows);
