@@ -25,7 +25,7 @@ add_test(NAME install_consumer_builds_and_runs
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run_consumer.cmake)
 set_tests_properties(install_consumer_builds_and_runs PROPERTIES TIMEOUT 300)
 add_test(NAME umbrella_headers_include_every_public_header
-         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DBINARY=${PROJECT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_umbrella_headers.cmake)
 
 # The C++ sources keep the layout of .clang-format (scripts/format.sh applies it).

@@ -1,7 +1,7 @@
-# Checks that the umbrella headers include every public header:
+# Checks that the umbrella headers include every public header: the generated
 # pgm/pgm.hpp every pgm/include/pgm/*.hpp, and anchoring/anchoring.hpp every
 # header of the six parts (anchoring/<part>/include/anchoring/*.hpp).
-#   cmake -DSOURCE=<project source dir> -P check_umbrella_headers.cmake
+#   cmake -DSOURCE=<project source dir> -DBINARY=<build dir> -P check_umbrella_headers.cmake
 function(check umbrella dir)
   file(READ ${umbrella} text)
   file(GLOB headers RELATIVE ${dir} ${dir}/*.hpp)
@@ -14,7 +14,7 @@ function(check umbrella dir)
   endforeach()
 endfunction()
 
-check(${SOURCE}/pgm/include/pgm/pgm.hpp ${SOURCE}/pgm/include/pgm)
+check(${BINARY}/generated/pgm/include/pgm/pgm.hpp ${SOURCE}/pgm/include/pgm)
 foreach(part core recording blackboard simulation evaluation visual)
   check(${SOURCE}/anchoring/include/anchoring/anchoring.hpp ${SOURCE}/anchoring/${part}/include/anchoring)
 endforeach()
