@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,7 +21,9 @@ namespace pgm {
 
 /// What an algorithm reports after each iteration (a sweep, a round of
 /// messages, a sample). Returning false from the callback stops the run; the
-/// result then says converged = false.
+/// result then says converged = false and StopReason::kCallback. The
+/// callback sees every iteration the run makes, 1, 2, ..., in order
+/// (pgm/run_monitor.hpp).
 struct IterationInfo {
   int iteration = 0;    // 1-based
   double change = 0.0;  // algorithm-specific: max message change, energy decrease, ...
@@ -28,12 +31,43 @@ struct IterationInfo {
 };
 using IterationCallback = std::function<bool(const IterationInfo&)>;
 
-/// Fields every result carries.
+/// How a run ended (RunStats::stop_reason). Only kConverged, kCompleted and
+/// kExact come with converged = true; a run cut short by a limit or by the
+/// callback is never converged.
+enum class StopReason {
+  kNone,            // nothing ran (a default-constructed RunStats)
+  kConverged,       // the method's convergence test passed
+  kIterationLimit,  // the iteration (sweep, step) limit came first
+  kTimeLimit,       // the wall-time limit (Options::max_seconds) came first
+  kCallback,        // the iteration callback returned false
+  kCompleted,       // a method without a convergence test ran its whole schedule (Gibbs)
+  kStalled,         // a sweep changed nothing, yet the convergence test failed (mean field: a variable
+                    // with every label ruled out)
+  kFailed,          // the method found no usable answer (mean field: L(q) = -inf)
+  kSinglePass,      // a one-pass method whose answer carries no guarantee (a cut with truncated terms)
+  kExact,           // an exact method ended (brute force, junction tree, a cut without truncation)
+};
+/// "none" | "converged" | "iteration-limit" | "time-limit" | "callback" |
+/// "completed" | "stalled" | "failed" | "single-pass" | "exact".
+std::string to_string(StopReason r);
+/// The reason named as to_string prints it; OptionsError otherwise.
+StopReason parse_stop_reason(std::string_view name);
+/// Every reason's name, in enum order.
+std::vector<std::string_view> stop_reason_names();
+/// Whether a run that ended for `r` reports converged = true: kConverged,
+/// kCompleted and kExact.
+constexpr bool is_converged(StopReason r) {
+  return r == StopReason::kConverged || r == StopReason::kCompleted || r == StopReason::kExact;
+}
+
+/// Fields every result carries (filled by the solver's RunMonitor,
+/// pgm/run_monitor.hpp).
 struct RunStats {
   int iterations = 0;
   bool converged = false;
-  double last_change = 0.0;  // change of the last iteration (see IterationInfo)
-  double seconds = 0.0;      // wall time of solve()
+  double last_change = 0.0;                    // change of the last iteration (see IterationInfo)
+  double seconds = 0.0;                        // wall time of solve()
+  StopReason stop_reason = StopReason::kNone;  // how the run ended; converged == is_converged(stop_reason)
 };
 
 struct MapResult : RunStats {
