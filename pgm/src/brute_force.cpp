@@ -1,11 +1,11 @@
 #include "pgm/brute_force.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "detail/workspace.hpp"
 #include "pgm/inference_error.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -84,12 +84,8 @@ class Enumerator {
   std::vector<std::size_t>& index_;
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 MapResult solve_map_in(const BruteForceOptions& options, const FactorGraph& graph, detail::BruteForceBuffers& b) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   checked_states(graph, options.max_states);
   Enumerator e(graph, b);
   MapResult r;
@@ -104,15 +100,13 @@ MapResult solve_map_in(const BruteForceOptions& options, const FactorGraph& grap
   } while (e.next());
   r.energy = -best;
   r.lower_bound = r.energy;
-  r.iterations = 1;
-  r.converged = true;
-  r.seconds = seconds_since(t0);
+  finish_single_pass(r, watch, StopReason::kExact);
   return r;
 }
 
 MarginalResult solve_marginals_in(const BruteForceOptions& options, const FactorGraph& graph,
                                   detail::BruteForceBuffers& b) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   checked_states(graph, options.max_states);
   double max_score = -kInf;
   {
@@ -159,9 +153,7 @@ MarginalResult solve_marginals_in(const BruteForceOptions& options, const Factor
   for (auto& b : r.variable_beliefs) normalise(b);
   for (auto& b : r.factor_beliefs) normalise(b);
   r.log_z = z > 0.0 ? max_score + std::log(z) : -kInf;
-  r.iterations = 1;
-  r.converged = true;
-  r.seconds = seconds_since(t0);
+  finish_single_pass(r, watch, StopReason::kExact);
   return r;
 }
 

@@ -1,7 +1,6 @@
 #include "pgm/gibbs.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "detail/workspace.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -43,12 +43,13 @@ void Gibbs::Options::validate() const {
     throw OptionsError("gibbs: num_samples must be at least 1, got " + std::to_string(num_samples));
   }
   if (thinning < 1) throw OptionsError("gibbs: thinning must be at least 1, got " + std::to_string(thinning));
+  validate_max_seconds(max_seconds, "gibbs: ");
 }
 
 Gibbs::Gibbs(Options options) : options_(std::move(options)) { options_.validate(); }
 
 void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
-  const auto start = std::chrono::steady_clock::now();
+  RunMonitor monitor(options_.callback, options_.max_seconds);
   const int n = graph.num_variables();
   std::mt19937_64 rng(options_.seed);
   run.stats = RunStats{};
@@ -76,7 +77,6 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
   prob.resize(k_max);
   const int total_sweeps = options_.burn_in + options_.num_samples * options_.thinning;
   int collected = 0;
-  bool stopped = false;
 
   for (int sweep = 1; sweep <= total_sweeps; ++sweep) {
     const bool keep = sweep > options_.burn_in && (sweep - options_.burn_in) % options_.thinning == 0;
@@ -134,14 +134,8 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
       run.best_energy = e;
       run.best = x;
     }
-    run.stats.iterations = sweep;
-    if (options_.callback && !options_.callback({sweep, std::numeric_limits<double>::quiet_NaN(), e})) {
-      stopped = true;
-      break;
-    }
+    if (!monitor.iteration({sweep, std::numeric_limits<double>::quiet_NaN(), e}, sweep == total_sweeps)) break;
   }
-  run.stats.converged = !stopped;
-  run.stats.last_change = std::numeric_limits<double>::quiet_NaN();
   // A run stopped before its first sample falls back to uniform beliefs.
   // In place (a temporary array would be an allocation per variable).
   for (auto& b : run.variable_beliefs) {
@@ -159,7 +153,7 @@ void Gibbs::sample(const FactorGraph& graph, detail::GibbsBuffers& run) const {
       b.setConstant(1.0 / static_cast<double>(b.size()));
     }
   }
-  run.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  monitor.finish(run.stats, StopReason::kCompleted);
 }
 
 MapResult Gibbs::solve_map(const FactorGraph& graph) const {

@@ -1,7 +1,6 @@
 #include "pgm/graph_cut.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -13,6 +12,7 @@
 #include "detail/workspace.hpp"
 #include "pgm/enum_names.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -31,6 +31,7 @@ NonSubmodular parse_non_submodular(std::string_view name) {
 
 void MoveMakingOptions::validate() const {
   if (max_sweeps < 1) throw OptionsError("max_sweeps must be at least 1, got " + std::to_string(max_sweeps));
+  validate_max_seconds(max_seconds);
 }
 
 // Everything a graph-cut solve allocates besides its result, kept by
@@ -48,9 +49,9 @@ template class SolverWorkspace<detail::MoveMakingBuffers>;
 GraphCut::GraphCut(Options options) : options_(options) { options_.validate(); }
 
 GraphCutResult GraphCut::run(const FactorGraph& graph) const {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   GraphCutResult result = run(PairwiseModel::from(graph, "graph-cut"));
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = watch.seconds();
   return result;
 }
 
@@ -60,7 +61,7 @@ GraphCutResult GraphCut::run(const PairwiseModel& model) const {
 }
 
 GraphCutResult GraphCut::run(const PairwiseModel& model, Workspace& workspace) const {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   detail::GraphCutBuffers& b = detail::buffers_of(workspace);
   const int n = model.num_variables();
   for (int v = 0; v < n; ++v) {
@@ -132,12 +133,9 @@ GraphCutResult GraphCut::run(const PairwiseModel& model, Workspace& workspace) c
   result.energy = model.energy(result.assignment);
   if (result.truncated_terms == 0) result.lower_bound = std::min(value - model.constant(), result.energy);
   result.cuts = 1;
-  result.iterations = 1;
   // The cut minimises the truncated energy, not the model's: no claim of an
   // exact (converged) solution then.
-  result.converged = result.truncated_terms == 0;
-  result.last_change = 0.0;
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  finish_single_pass(result, watch, result.truncated_terms == 0 ? StopReason::kExact : StopReason::kSinglePass);
   return result;
 }
 

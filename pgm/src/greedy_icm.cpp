@@ -1,6 +1,5 @@
 #include "pgm/greedy_icm.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -8,6 +7,7 @@
 #include "detail/flattened_workspace.hpp"
 #include "detail/workspace.hpp"
 #include "local_moves.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -16,6 +16,7 @@ void GreedyIcmOptions::validate() const {
   if (start == IcmStart::kGiven && initial.empty()) {
     throw OptionsError("initial: start is 'given' but no initial assignment was set");
   }
+  validate_max_seconds(max_seconds);
 }
 
 GreedyIcm::GreedyIcm(Options options) : options_(std::move(options)) { options_.validate(); }
@@ -32,7 +33,7 @@ namespace {
 
 template <class Local>
 MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt, detail::GreedyIcmBuffers& b) {
-  const auto t0 = std::chrono::steady_clock::now();
+  RunMonitor monitor(opt.callback, opt.max_seconds);
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
   std::vector<int>& x = b.x;
@@ -85,15 +86,13 @@ MapResult run_greedy(const Local& local, const GreedyIcmOptions& opt, detail::Gr
     local.for_each_neighbour(pick, refresh);
     // An infinite gain leaves an impossible assignment: recompute rather than inf - inf.
     const double e = std::isinf(g) || std::isinf(energy) ? -local.log_score(x.data()) : energy - g;
-    r.last_change = detail::energy_decrease(energy, e);
+    const double change = detail::energy_decrease(energy, e);
     energy = e;
-    if (opt.callback && !opt.callback(IterationInfo{steps, r.last_change, energy})) break;
+    if (!monitor.iteration(IterationInfo{steps, change, energy})) break;
   }
   r.assignment.assign(x.begin(), x.end());
   r.energy = -local.log_score(x.data());
-  r.iterations = steps;
-  r.converged = converged;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  monitor.finish(r, converged ? StopReason::kConverged : StopReason::kIterationLimit);
   return r;
 }
 
@@ -112,7 +111,7 @@ MapResult GreedyIcm::solve(const PairwiseModel& model, Workspace& workspace) con
 
 MapResult GreedyIcm::solve(const FactorGraph& graph) const {
   detail::check_initial(options_.start, options_.initial, graph.cardinalities());
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   MapResult r;
   detail::GreedyIcmBuffers buffers;
   if (graph.is_pairwise()) {
@@ -122,7 +121,7 @@ MapResult GreedyIcm::solve(const FactorGraph& graph) const {
     r = run_greedy(detail::GeneralLocal(graph), options_, buffers);
   }
   r.energy = graph.energy(r.assignment);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds = watch.seconds();
   return r;
 }
 

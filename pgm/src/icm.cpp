@@ -1,7 +1,6 @@
 #include "pgm/icm.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -12,6 +11,7 @@
 #include "detail/workspace.hpp"
 #include "local_moves.hpp"
 #include "pgm/enum_names.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -42,6 +42,7 @@ void IcmOptions::validate() const {
   if (start == IcmStart::kGiven && initial.empty()) {
     throw OptionsError("initial: start is 'given' but no initial assignment was set");
   }
+  validate_max_seconds(max_seconds);
 }
 
 Icm::Icm(Options options) : options_(std::move(options)) { options_.validate(); }
@@ -61,7 +62,7 @@ namespace {
 // With `ws` the buffers are the workspace's, else the solve's own.
 template <class Local>
 MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers* ws) {
-  const auto t0 = std::chrono::steady_clock::now();
+  RunMonitor monitor(opt.callback, opt.max_seconds);
   const int n = local.num_variables();
   const auto un = static_cast<std::size_t>(n);
   // Seeding a Mersenne twister costs more than a sweep of a small graph, and
@@ -104,8 +105,10 @@ MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers*
   if (n > kSmall) big_dirty.resize(un);
   char* dirty = n > kSmall ? big_dirty.data() : small_dirty;
   int total_sweeps = 0;
-  bool stopped = false;
+  bool stopped = false;  // by the callback or the time limit: no further runs
   bool have_best = false;
+  StopReason best_reason = StopReason::kIterationLimit;  // how the best run ended
+  double best_last_change = 0.0;
 
   for (int run = 0; run <= opt.restarts && !stopped; ++run) {
     if (run == 0 && opt.start == IcmStart::kGiven) {
@@ -153,12 +156,9 @@ MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers*
       last_change = detail::energy_decrease(energy, e);
       energy = e;
       if (changed == 0) converged = true;
-      if (opt.callback && !opt.callback(IterationInfo{total_sweeps, last_change, energy})) {
-        stopped = true;
-        break;
-      }
-      if (changed == 0) break;
+      if (!monitor.iteration(IterationInfo{total_sweeps, last_change, energy}, converged)) break;
     }
+    stopped = monitor.interrupted();
     energy = -local.log_score(x.data());  // drop the rounding of the running sum
     if (!have_best || energy < best.energy) {
       have_best = true;
@@ -169,13 +169,12 @@ MapResult run_icm(const Local& local, const IcmOptions& opt, detail::IcmBuffers*
         best.assignment.assign(x.begin(), x.end());
       }
       best.energy = energy;
-      best.converged = converged;
-      best.last_change = last_change;
+      best_reason = converged ? StopReason::kConverged : StopReason::kIterationLimit;
+      best_last_change = last_change;
     }
   }
-  if (stopped) best.converged = false;
-  best.iterations = total_sweeps;
-  best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  monitor.finish(best, best_reason);
+  best.last_change = best_last_change;  // of the run returned, not of the last sweep
   return best;
 }
 
@@ -194,11 +193,11 @@ MapResult Icm::solve(const PairwiseModel& model, Workspace& workspace) const {
 MapResult Icm::solve(const FactorGraph& graph) const {
   detail::check_initial(options_.start, options_.initial, graph.cardinalities());
   if (graph.is_pairwise()) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch watch;
     const PairwiseModel m = PairwiseModel::from(graph);
     MapResult r = run_icm(detail::PairwiseLocal(m), options_, nullptr);
     r.energy = graph.energy(r.assignment);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.seconds = watch.seconds();
     return r;
   }
   MapResult r = run_icm(detail::GeneralLocal(graph), options_, nullptr);

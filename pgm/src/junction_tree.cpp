@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cassert>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iterator>
@@ -17,6 +16,7 @@
 #include "detail/workspace.hpp"
 #include "pgm/enum_names.hpp"
 #include "pgm/inference_error.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -71,10 +71,6 @@ std::string gib(std::uint64_t bytes) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3g GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
   return buf;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 bool contains(const std::vector<VarIndex>& sorted, VarIndex v) {
@@ -856,7 +852,7 @@ namespace {
 
 // Exact marginals with the buffers of `b` (see JunctionTree::solve_marginals).
 MarginalResult solve_marginals_in(const JunctionTree& jt, const FactorGraph& graph, Buffers& b) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   prepare(jt, graph, b);
   const JunctionTreeStructure& s = b.structure;
   Layout& c = b.layout;
@@ -935,15 +931,13 @@ MarginalResult solve_marginals_in(const JunctionTree& jt, const FactorGraph& gra
     if (s.parent[q] < 0) log_z += b.root_log_z[q];
   }
   r.log_z = std::isnan(log_z) ? -kInf : log_z;
-  r.iterations = 1;
-  r.converged = true;
-  r.seconds = seconds_since(t0);
+  finish_single_pass(r, watch, StopReason::kExact);
   return r;
 }
 
 // An exact MAP assignment with the buffers of `b` (see JunctionTree::solve_map).
 MapResult solve_map_in(const JunctionTree& jt, const FactorGraph& graph, Buffers& b) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   prepare(jt, graph, b);
   const JunctionTreeStructure& s = b.structure;
   const Layout& c = b.layout;
@@ -987,9 +981,7 @@ MapResult solve_map_in(const JunctionTree& jt, const FactorGraph& graph, Buffers
   r.energy = graph.energy(a);
   r.assignment = std::move(a);
   r.lower_bound = r.energy;
-  r.iterations = 1;
-  r.converged = true;
-  r.seconds = seconds_since(t0);
+  finish_single_pass(r, watch, StopReason::kExact);
   return r;
 }
 

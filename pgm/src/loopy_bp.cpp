@@ -1,7 +1,6 @@
 #include "pgm/loopy_bp.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
@@ -13,6 +12,7 @@
 #include "detail/lbp_pairwise_engine.hpp"
 #include "detail/workspace.hpp"
 #include "pgm/enum_names.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -48,6 +48,7 @@ void LoopyBpOptions::validate() const {
   if (max_iterations < 1) {
     throw OptionsError("max_iterations must be at least 1, got " + std::to_string(max_iterations));
   }
+  validate_max_seconds(max_seconds);
 }
 
 LoopyBp::LoopyBp(Options options) : options_(std::move(options)) { options_.validate(); }
@@ -56,10 +57,6 @@ LoopyBp::LoopyBp(Options options) : options_(std::move(options)) { options_.vali
 // when the fast path is on and the model fits it, the general one
 // (detail/lbp_general_engine.hpp) otherwise.
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Which merged edge (and orientation) each pairwise factor of `graph` became.
 struct EdgeOfFactor {
@@ -99,32 +96,32 @@ MapResult LoopyBp::solve_map(const PairwiseModel& model) const {
 }
 
 MarginalResult LoopyBp::solve_marginals(const PairwiseModel& model, Workspace& workspace) const {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   if (!options_.pairwise_fast_path || !detail::pairwise_bp_fits(model)) {
     // to_factor_graph() lays out the unary factors first, then the edges.
     MarginalResult r = solve_marginals(model.to_factor_graph());
     r.factor_beliefs.erase(r.factor_beliefs.begin(), r.factor_beliefs.begin() + model.num_variables());
     r.factor_beliefs.resize(static_cast<std::size_t>(model.num_edges()));
-    r.seconds = seconds_since(t0);
+    r.seconds = watch.seconds();
     return r;
   }
   const bool maxp = options_.semiring.value_or(BpSemiring::kSumProduct) == BpSemiring::kMaxProduct;
   MarginalResult r = detail::pairwise_bp_marginals(model, options_, maxp, detail::buffers_of(workspace));
-  r.seconds = seconds_since(t0);
+  r.seconds = watch.seconds();
   return r;
 }
 
 MapResult LoopyBp::solve_map(const PairwiseModel& model, Workspace& workspace) const {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   if (!options_.pairwise_fast_path || !detail::pairwise_bp_fits(model)) {
     MapResult r = solve_map(model.to_factor_graph());
-    r.seconds = seconds_since(t0);
+    r.seconds = watch.seconds();
     return r;
   }
   const bool maxp = options_.semiring.value_or(BpSemiring::kMaxProduct) == BpSemiring::kMaxProduct;
   MapResult r = detail::pairwise_bp_map(model, options_, maxp, detail::buffers_of(workspace));
   r.energy = model.energy(r.assignment);
-  r.seconds = seconds_since(t0);
+  r.seconds = watch.seconds();
   return r;
 }
 
@@ -217,38 +214,38 @@ MapResult graph_map(const FactorGraph& graph, const LoopyBpOptions& o, PairwiseM
 }  // namespace
 
 MarginalResult LoopyBp::solve_marginals(const FactorGraph& graph) const {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   PairwiseModel m;
   detail::BpBuffers buffers;
   MarginalResult r = graph_marginals(graph, options_, m, buffers);
-  r.seconds = seconds_since(t0);
+  r.seconds = watch.seconds();
   return r;
 }
 
 MapResult LoopyBp::solve_map(const FactorGraph& graph) const {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   PairwiseModel m;
   detail::BpBuffers buffers;
   MapResult r = graph_map(graph, options_, m, buffers);
   r.energy = graph.energy(r.assignment);
-  r.seconds = seconds_since(t0);
+  r.seconds = watch.seconds();
   return r;
 }
 
 MarginalResult LoopyBp::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   auto& held = detail::flattened_workspace_in<Workspace>(slot);
   MarginalResult r = graph_marginals(graph, options_, held.model, detail::buffers_of(held.workspace));
-  r.seconds = seconds_since(t0);
+  r.seconds = watch.seconds();
   return r;
 }
 
 MapResult LoopyBp::solve_map_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   auto& held = detail::flattened_workspace_in<Workspace>(slot);
   MapResult r = graph_map(graph, options_, held.model, detail::buffers_of(held.workspace));
   r.energy = graph.energy(r.assignment);
-  r.seconds = seconds_since(t0);
+  r.seconds = watch.seconds();
   return r;
 }
 

@@ -1,7 +1,6 @@
 #include "pgm/mean_field.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -12,6 +11,7 @@
 #include "detail/label_domains.hpp"
 #include "detail/workspace.hpp"
 #include "pgm/enum_names.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -106,15 +106,18 @@ double factor_expectation(const Factor& f, const std::vector<Eigen::ArrayXd>& q,
 }
 
 struct Fit {
-  RunStats stats;
-  double elbo = 0.0;  // L(q), set by best_fit
+  int iterations = 0;                               // sweeps of this fit
+  double last_change = 0.0;                         // change of its last sweep
+  StopReason reason = StopReason::kIterationLimit;  // how it ended, when the monitor did not end it
+  double elbo = 0.0;                                // L(q), set by best_fit
 };
 
 // Coordinate ascent on q, from q as given (`given`) or from the start of
-// o.init. A sweep in which some variable had every label ruled out by its
-// neighbours does not count as converged.
-Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd>& q, bool given, Buffers& b) {
-  const auto start = std::chrono::steady_clock::now();
+// o.init, reporting its sweeps to `monitor` as numbers after `done` (the
+// sweeps of an earlier fit). A sweep in which some variable had every label
+// ruled out by its neighbours does not count as converged (kStalled).
+Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen::ArrayXd>& q, bool given, Buffers& b,
+        RunMonitor& monitor, int done) {
   const int n = graph.num_variables();
   Fit fit;
   const auto k_max = static_cast<std::size_t>(std::max(1, graph.max_cardinality()));
@@ -168,15 +171,12 @@ Fit fit(const FactorGraph& graph, const MeanField::Options& o, std::vector<Eigen
       if (o.damping > 0.0) qv = (1.0 - o.damping) * qv + o.damping * old;
       change = std::max(change, (qv - old).abs().maxCoeff());
     }
-    fit.stats.iterations = iter;
-    fit.stats.last_change = change;
-    if (change <= o.tolerance) {
-      fit.stats.converged = !stuck;
-      break;
-    }
-    if (o.callback && !o.callback({iter, change, std::numeric_limits<double>::quiet_NaN()})) break;
+    fit.iterations = iter;
+    fit.last_change = change;
+    const bool still = change <= o.tolerance;
+    if (still) fit.reason = stuck ? StopReason::kStalled : StopReason::kConverged;
+    if (!monitor.iteration({done + iter, change, std::numeric_limits<double>::quiet_NaN()}, still)) break;
   }
-  fit.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return fit;
 }
 
@@ -206,12 +206,14 @@ double evidence_lower_bound(const FactorGraph& graph, const std::vector<Eigen::A
 // (L = -inf), a second fit from a point mass on a labelling of non-zero
 // probability (found by search with propagation of the zeros, unary
 // log-potentials as the preference), which keeps L finite throughout. When
-// neither is finite the run failed: converged = false and L = -inf.
-Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) {
-  const auto start = std::chrono::steady_clock::now();
-  Fit f = fit(graph, o, b.q, false, b);
+// neither is finite the run failed: converged = false (StopReason::kFailed)
+// and L = -inf. Fills `stats` through `monitor`; no restart once the monitor
+// ended the run.
+double best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b, RunStats& stats) {
+  RunMonitor monitor(o.callback, o.max_seconds);
+  Fit f = fit(graph, o, b.q, false, b, monitor, 0);
   f.elbo = evidence_lower_bound(graph, b.q, nullptr, b);
-  if (f.elbo == kNegInf) {
+  if (f.elbo == kNegInf && !monitor.interrupted()) {
     detail::LabelDomains domains(graph);
     const int n = graph.num_variables();
     const std::vector<int> order = detail::breadth_first_order(n, [&](int v, auto&& visit) {
@@ -235,18 +237,20 @@ Fit best_fit(const FactorGraph& graph, const MeanField::Options& o, Buffers& b) 
         q0[static_cast<std::size_t>(v)] = Eigen::ArrayXd::Zero(graph.cardinality(v));
         q0[static_cast<std::size_t>(v)][start_labels.labels[static_cast<std::size_t>(v)]] = 1.0;
       }
-      Fit g = fit(graph, o, q0, true, b);
+      Fit g = fit(graph, o, q0, true, b, monitor, f.iterations);
       g.elbo = evidence_lower_bound(graph, q0, nullptr, b);
       if (g.elbo > f.elbo) {
-        g.stats.iterations += f.stats.iterations;
+        g.iterations += f.iterations;
         f = g;
         b.q.swap(q0);
       }
     }
   }
-  if (f.elbo == kNegInf) f.stats.converged = false;
-  f.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return f;
+  monitor.finish(stats, f.elbo == kNegInf ? StopReason::kFailed : f.reason);
+  // The counts of the fit kept (a second fit adds its sweeps to the first's).
+  stats.iterations = f.iterations;
+  stats.last_change = f.last_change;
+  return f.elbo;
 }
 
 constexpr EnumName<MeanField::Init> kInitNames[] = {{MeanField::Init::kUnary, "unary"},
@@ -270,6 +274,7 @@ void MeanField::Options::validate() const {
   if (!(damping >= 0.0 && damping < 1.0)) {
     throw OptionsError("mean-field: damping must be in [0, 1), got " + std::to_string(damping));
   }
+  validate_max_seconds(max_seconds, "mean-field: ");
 }
 
 MeanField::MeanField(Options options) : options_(std::move(options)) { options_.validate(); }
@@ -286,9 +291,8 @@ MarginalResult MeanField::solve_marginals(const FactorGraph& graph) const {
 
 MapResult MeanField::solve_map(const FactorGraph& graph, Workspace& workspace) const {
   detail::MeanFieldBuffers& b = detail::buffers_of(workspace);
-  const Fit f = best_fit(graph, options_, b);
   MapResult r;
-  static_cast<RunStats&>(r) = f.stats;
+  best_fit(graph, options_, b, r);
   r.assignment.resize(b.q.size());
   for (std::size_t v = 0; v < b.q.size(); ++v) {
     Eigen::Index best = 0;
@@ -300,14 +304,13 @@ MapResult MeanField::solve_map(const FactorGraph& graph, Workspace& workspace) c
 }
 
 MarginalResult MeanField::solve_marginals(const FactorGraph& graph, Workspace& workspace) const {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   detail::MeanFieldBuffers& b = detail::buffers_of(workspace);
-  const Fit f = best_fit(graph, options_, b);
   MarginalResult r;
-  static_cast<RunStats&>(r) = f.stats;
+  best_fit(graph, options_, b, r);
   r.log_z = evidence_lower_bound(graph, b.q, &r.factor_beliefs, b);
   r.variable_beliefs = b.q;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.seconds = watch.seconds();
   return r;
 }
 

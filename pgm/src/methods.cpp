@@ -192,6 +192,13 @@ class Parser {
   std::vector<std::string> order_;
 };
 
+// The time limit every iterative method's Options has (pgm/run_monitor.hpp).
+template <class V, class O>
+void bind_time_limit(V& v, O& o) {
+  v.real("max_seconds", o.max_seconds,
+         "wall-time limit of a solve in seconds (0 or inf: none); a run cut by it is not converged");
+}
+
 // ---------------------------------------------------------------------------
 // The registry entries. Each names its method, its solver class and Options,
 // its capabilities, and binds every option the command line sets. A new
@@ -247,6 +254,7 @@ struct IcmEntry {
     v.integer("max_sweeps", o.max_sweeps, "upper limit on sweeps per run (>= 1)");
     v.integer("restarts", o.restarts, "additional runs from seeded random starts; the lowest energy wins (>= 0)");
     v.integer("seed", o.seed, "seed of the random orders and starts");
+    bind_time_limit(v, o);
   }
 };
 
@@ -263,6 +271,7 @@ struct GreedyIcmEntry {
              "start labelling: the maximum of the summed unary factors, or seeded random");
     v.integer("max_steps", o.max_steps, "upper limit on flips (>= 1)");
     v.integer("seed", o.seed, "seed of the random start");
+    bind_time_limit(v, o);
   }
 };
 
@@ -285,6 +294,7 @@ struct LoopyBpEntry {
     v.real("tol", o.tolerance, "converged when no message entry changes by more than this (0: run max_iter)");
     v.integer("max_iter", o.max_iterations, "upper limit on iterations (>= 1)");
     v.boolean("fast_path", o.pairwise_fast_path, "use the pairwise implementation when the graph allows it");
+    bind_time_limit(v, o);
   }
 };
 
@@ -300,6 +310,7 @@ struct TrwSEntry {
   static void bind(V& v, O& o) {
     v.integer("max_iter", o.max_iterations, "upper limit on iterations (one forward and one backward pass each)");
     v.real("tol", o.tolerance, "energy units: stop when the gap or the bound's rise is below this");
+    bind_time_limit(v, o);
   }
 };
 
@@ -329,6 +340,7 @@ struct MoveMakingEntry {
     v.integer("max_sweeps", o.max_sweeps, "upper limit on sweeps (each tries every move once)");
     v.choice("non_submodular", o.non_submodular, {NonSubmodular::kTruncate, NonSubmodular::kReject},
              "moves with non-submodular terms: truncate them (reported), or refuse the model");
+    bind_time_limit(v, o);
   }
 };
 
@@ -356,6 +368,7 @@ struct GibbsEntry {
     v.integer("samples", o.num_samples, "number of samples collected (>= 1)");
     v.integer("thinning", o.thinning, "sweeps per collected sample (>= 1)");
     v.boolean("rao_blackwell", o.rao_blackwell, "marginals from the conditionals (1) or from label counts (0)");
+    bind_time_limit(v, o);
   }
 };
 
@@ -373,6 +386,7 @@ struct MeanFieldEntry {
     v.real("damping", o.damping, "weight of the old q_v in each update, in [0, 1)");
     v.choice("init", o.init, {MeanField::Init::kUnary, MeanField::Init::kUniform},
              "starting point of q: the normalised unary factors, or uniform");
+    bind_time_limit(v, o);
   }
 };
 

@@ -1,7 +1,6 @@
 #include "pgm/trw_s.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -15,6 +14,7 @@
 #include "detail/pairwise_energy.hpp"
 #include "detail/workspace.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -172,14 +172,15 @@ void TrwS::Options::validate() const {
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) {
     throw OptionsError("trw-s: tolerance must be a finite number >= 0, got " + std::to_string(tolerance));
   }
+  validate_max_seconds(max_seconds, "trw-s: ");
 }
 
 TrwS::TrwS(Options options) : options_(std::move(options)) { options_.validate(); }
 
 MapResult TrwS::solve(const FactorGraph& graph) const {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   MapResult result = solve(PairwiseModel::from(graph, "trw-s"));
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = watch.seconds();
   return result;
 }
 
@@ -189,7 +190,7 @@ MapResult TrwS::solve(const PairwiseModel& model) const {
 }
 
 MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
-  const auto start = std::chrono::steady_clock::now();
+  RunMonitor monitor(options_.callback, options_.max_seconds);
   detail::TrwSBuffers& buffers = detail::buffers_of(workspace);
   // Each table once: a pass reads it from either endpoint. (Keeping the
   // transposes too, as the model does, doubles what the passes read and made
@@ -342,6 +343,7 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
   std::vector<int>& best_x = buffers.best_x;
   energy.unary_argmin(best_x);
   best_energy = energy.finite_energy(best_x);
+  bool converged = false;
 
   for (int iter = 1; iter <= options_.max_iterations; ++iter) {
     for (VarIndex s = 0; s < n; ++s) {
@@ -370,16 +372,11 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
     const double rise = iter == 1 ? kInf : bound - previous_bound;
     previous_bound = bound;
     best_bound = std::max(best_bound, bound);
-    result.iterations = iter;
-    result.last_change = rise;
     const double scale = 1.0 + std::abs(best_energy);
-    if (best_energy - best_bound <= options_.tolerance * scale || std::abs(rise) < options_.tolerance * scale) {
-      result.converged = true;
-      break;
-    }
-    if (options_.callback && !options_.callback({iter, rise, model.energy(best_x)})) {
-      break;
-    }
+    converged = best_energy - best_bound <= options_.tolerance * scale || std::abs(rise) < options_.tolerance * scale;
+    // The best energy on the model's own terms only when the callback is there to see it.
+    const double reported = options_.callback ? model.energy(best_x) : 0.0;
+    if (!monitor.iteration({iter, rise, reported}, converged)) break;
   }
   result.assignment = best_x;
   result.energy = model.energy(result.assignment);
@@ -390,7 +387,7 @@ MapResult TrwS::solve(const PairwiseModel& model, Workspace& workspace) const {
     bound = result.energy;
   }
   result.lower_bound = bound;
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  monitor.finish(result, converged ? StopReason::kConverged : StopReason::kIterationLimit);
   return result;
 }
 

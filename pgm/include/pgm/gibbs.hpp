@@ -59,6 +59,10 @@ class Gibbs : public MapMarginalSolver {
     /// Called after every sweep (change = NaN, energy = energy of the current
     /// state); returning false stops the run (converged = false).
     IterationCallback callback;
+    /// Wall-time limit of a solve in seconds (0 or infinity: none; >= 0): the
+    /// run stops after the first sweep that ends past it, not converged,
+    /// with StopReason::kTimeLimit.
+    double max_seconds = 0.0;
 
     /// Throws OptionsError naming the bad field.
     void validate() const;
@@ -69,7 +73,8 @@ class Gibbs : public MapMarginalSolver {
 
   std::string name() const override { return "gibbs"; }
   /// The best sample seen. iterations = sweeps run; converged = all sweeps
-  /// ran; no lower bound.
+  /// ran (StopReason::kCompleted; Gibbs has no convergence test); no lower
+  /// bound.
   using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
   /// Sample estimates of variable and factor marginals; log_z is empty.

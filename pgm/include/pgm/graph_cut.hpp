@@ -64,6 +64,10 @@ struct MoveMakingOptions {
   /// Called after every sweep (change = energy decrease of the sweep);
   /// returning false stops the run.
   IterationCallback callback;
+  /// Wall-time limit of a solve in seconds (0 or infinity: none; >= 0): the
+  /// run stops after the first iteration that ends past it, not converged,
+  /// with StopReason::kTimeLimit.
+  double max_seconds = 0.0;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;

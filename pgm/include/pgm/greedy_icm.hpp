@@ -26,6 +26,10 @@ struct GreedyIcmOptions {
   /// Called after every flip with the step number, the energy decrease of the
   /// flip and the energy after it; false stops (converged = false).
   IterationCallback callback;
+  /// Wall-time limit of a solve in seconds (0 or infinity: none; >= 0): the
+  /// run stops after the first flip that ends past it, not converged,
+  /// with StopReason::kTimeLimit.
+  double max_seconds = 0.0;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;

@@ -51,6 +51,10 @@ struct IcmOptions {
   /// Returning false ends the whole solve; the best run so far is returned with
   /// converged = false.
   IterationCallback callback;
+  /// Wall-time limit of the whole solve (all runs) in seconds (0 or infinity: none; >= 0): the
+  /// run stops after the first iteration that ends past it, not converged,
+  /// with StopReason::kTimeLimit.
+  double max_seconds = 0.0;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;

@@ -162,7 +162,8 @@ class JunctionTree : public MapMarginalSolver {
 
   /// An exact MAP assignment (ties broken arbitrarily but consistently);
   /// energy = lower_bound = its energy, +infinity when every assignment
-  /// violates a hard constraint. iterations = 1, converged = true.
+  /// violates a hard constraint. iterations = 1, converged = true, stop reason
+  /// exact.
   using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
   /// The same with the buffers of `workspace` (see Workspace); equal results.
@@ -172,7 +173,7 @@ class JunctionTree : public MapMarginalSolver {
 
   /// Exact variable and factor beliefs and log Z. When Z = 0 log_z is
   /// -infinity and the beliefs of an impossible component are uniform.
-  /// iterations = 1, converged = true.
+  /// iterations = 1, converged = true, stop reason exact.
   MarginalResult solve_marginals(const FactorGraph& graph) const override;
   /// The same with the buffers of `workspace` (see Workspace); equal results.
   MarginalResult solve_marginals(const FactorGraph& graph, Workspace& workspace) const;

@@ -82,6 +82,10 @@ struct LoopyBpOptions {
   /// Called after every iteration with its number and change (energy is NaN);
   /// false stops the run (converged = false).
   IterationCallback callback;
+  /// Wall-time limit of a solve in seconds (0 or infinity: none; >= 0): the
+  /// run stops after the first iteration that ends past it, not converged,
+  /// with StopReason::kTimeLimit.
+  double max_seconds = 0.0;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;

@@ -68,6 +68,10 @@ class MeanField : public MapMarginalSolver {
     /// Called after every sweep (change = largest change of a q_v(a), energy
     /// = NaN); returning false stops the run (converged = false).
     IterationCallback callback;
+    /// Wall-time limit of a solve in seconds (0 or infinity: none; >= 0): the
+    /// run stops after the first sweep that ends past it, not converged,
+    /// with StopReason::kTimeLimit.
+    double max_seconds = 0.0;
 
     /// Throws OptionsError naming the bad field.
     void validate() const;

@@ -5,13 +5,13 @@
 // have grown to a graph's size, a solve through the slot of a graph of at most
 // that size allocates only its result.
 
-#include <chrono>
 #include <string_view>
 #include <utility>
 
 #include "pgm/factor_graph.hpp"
 #include "pgm/inference.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm::detail {
 
@@ -34,11 +34,11 @@ FlattenedWorkspace<Workspace>& flattened_workspace_in(WorkspaceSlot& slot) {
 /// workspace; seconds include the flattening.
 template <class Workspace, class Solve>
 auto solve_flattened(const FactorGraph& graph, WorkspaceSlot& slot, std::string_view method, Solve&& solve) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   FlattenedWorkspace<Workspace>& held = flattened_workspace_in<Workspace>(slot);
   held.model.assign(graph, method);
   auto result = std::forward<Solve>(solve)(std::as_const(held.model), held.workspace);
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = watch.seconds();
   return result;
 }
 

@@ -6,7 +6,6 @@
 // a sweep takes none.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -18,6 +17,7 @@
 #include "pairwise_energy.hpp"
 #include "pgm/graph_cut.hpp"
 #include "pgm/pairwise_model.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm::detail {
 
@@ -152,29 +152,27 @@ class MoveMaker {
 };
 
 /// Sweeps from the unary minimum of `model` until one takes no move, at most
-/// options.max_sweeps; `sweep(maker)` makes one sweep's moves and returns
-/// whether any was taken. Result: iterations = sweeps, converged = a sweep
-/// took nothing, energy of the true model.
+/// options.max_sweeps, within options.max_seconds; `sweep(maker)` makes one
+/// sweep's moves and returns whether any was taken. Result: iterations =
+/// sweeps, converged = a sweep took nothing, energy of the true model.
 template <class Sweep>
 GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptions& options, Sweep&& sweep,
                                MoveMakingBuffers& buffers) {
-  const auto start = std::chrono::steady_clock::now();
+  RunMonitor monitor(options.callback, options.max_seconds);
   GraphCutResult result;
   MoveMaker maker(model, options.non_submodular, result, buffers);
+  bool converged = false;
   for (int s = 1; s <= options.max_sweeps; ++s) {
     const double sweep_start = maker.energy();
     const bool improved = sweep(maker);
-    result.iterations = s;
-    result.last_change = sweep_start - maker.energy();
-    if (!improved) {
-      result.converged = true;
-      break;
-    }
-    if (options.callback && !options.callback({s, result.last_change, model.energy(maker.labelling())})) break;
+    converged = !improved;
+    // The energy after the sweep only when the callback is there to see it.
+    const double energy = options.callback ? model.energy(maker.labelling()) : 0.0;
+    if (!monitor.iteration({s, sweep_start - maker.energy(), energy}, converged)) break;
   }
   result.assignment.assign(maker.labelling().begin(), maker.labelling().end());
   result.energy = model.energy(result.assignment);
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  monitor.finish(result, converged ? StopReason::kConverged : StopReason::kIterationLimit);
   return result;
 }
 
@@ -190,9 +188,9 @@ GraphCutResult run_move_sweeps(const PairwiseModel& model, const MoveMakingOptio
 template <class Sweep>
 GraphCutResult run_move_sweeps(const FactorGraph& graph, std::string_view method, const MoveMakingOptions& options,
                                Sweep&& sweep) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   GraphCutResult result = run_move_sweeps(PairwiseModel::from(graph, method), options, std::forward<Sweep>(sweep));
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = watch.seconds();
   return result;
 }
 
