@@ -15,6 +15,9 @@ target_compile_features(features PUBLIC cxx_std_20)
 target_link_libraries(features PUBLIC Eigen3::Eigen)
 ca_set_warnings(features)
 target_link_libraries(features PRIVATE $<BUILD_INTERFACE:Boost::headers>)
+# pgm's header-only enum name tables (pgm/enum_names.hpp), used by the
+# sources only: features links nothing of pgm.
+target_link_libraries(features PRIVATE $<BUILD_INTERFACE:pgm_enum_names>)
 if(CA_WITH_PCL)
   target_sources(features PRIVATE src/table_extraction.cpp)
   target_include_directories(features SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

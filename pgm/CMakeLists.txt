@@ -4,6 +4,10 @@ file(GLOB pgm_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/src/detail/*.cpp)
 add_library(pgm ${pgm_sources})
 add_library(pgm::pgm ALIAS pgm)
+# The header-only name tables of enums (pgm/enum_names.hpp) on their own, for
+# the sources of libraries that do not link pgm (features).
+add_library(pgm_enum_names INTERFACE)
+target_include_directories(pgm_enum_names INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(pgm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -7,6 +7,7 @@
 
 #include "features/pairwise_features.hpp"
 #include "features/unary_features.hpp"
+#include "pgm/enum_names.hpp"
 
 namespace features {
 
@@ -24,34 +25,29 @@ bool has_additional(SimilarityFeatureSet s) {
   return s == SimilarityFeatureSet::kC || s == SimilarityFeatureSet::kD || s == SimilarityFeatureSet::kAll;
 }
 
+constexpr pgm::EnumName<SimilarityFeatureSet> kFeatureSetNames[] = {
+    {SimilarityFeatureSet::kA, "a"}, {SimilarityFeatureSet::kB, "b"},     {SimilarityFeatureSet::kC, "c"},
+    {SimilarityFeatureSet::kD, "d"}, {SimilarityFeatureSet::kAll, "all"},
+};
+constexpr pgm::NameMessage kFeatureSetMessage{"unknown {what} '{text}' (expected one of: {names})", "", ", "};
+
 constexpr std::string_view kAdditionalNames[5] = {"diff_h_area", "diff_h_elong", "diff_v_area", "diff_v_elong",
                                                   "volume_ratio"};
 
 }  // namespace
 
-std::string to_string(SimilarityFeatureSet set) {
-  switch (set) {
-    case SimilarityFeatureSet::kA: return "a";
-    case SimilarityFeatureSet::kB: return "b";
-    case SimilarityFeatureSet::kC: return "c";
-    case SimilarityFeatureSet::kD: return "d";
-    case SimilarityFeatureSet::kAll: return "all";
-  }
-  return "all";
-}
+std::string to_string(SimilarityFeatureSet set) { return std::string(pgm::name_of(kFeatureSetNames, set, "all")); }
 
 SimilarityFeatureSet parse_similarity_feature_set(std::string_view name) {
+  // "(A)", " a " and "A" all name set a.
   std::string s;
   for (char ch : name) {
     if (ch == '(' || ch == ')' || std::isspace(static_cast<unsigned char>(ch))) continue;
     s.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(ch))));
   }
-  for (auto set : {SimilarityFeatureSet::kA, SimilarityFeatureSet::kB, SimilarityFeatureSet::kC,
-                   SimilarityFeatureSet::kD, SimilarityFeatureSet::kAll}) {
-    if (s == to_string(set)) return set;
-  }
-  throw std::invalid_argument("unknown similarity feature set '" + std::string(name) +
-                              "' (expected one of: a, b, c, d, all)");
+  if (const auto set = pgm::find_name(kFeatureSetNames, s)) return *set;
+  throw std::invalid_argument(
+      pgm::name_error_message(kFeatureSetNames, name, "similarity feature set", kFeatureSetMessage));
 }
 
 int similarity_feature_count(SimilarityFeatureSet set, int num_categories) {

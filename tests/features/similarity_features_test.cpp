@@ -33,8 +33,16 @@ TEST(SimilarityFeatures, SetsParseAndPrint) {
                  SimilarityFeatureSet::kAll}) {
     EXPECT_EQ(parse_similarity_feature_set(to_string(s)), s);
   }
+  EXPECT_EQ(to_string(SimilarityFeatureSet::kAll), "all");
   EXPECT_EQ(parse_similarity_feature_set("(C)"), SimilarityFeatureSet::kC);
+  EXPECT_EQ(parse_similarity_feature_set(" All "), SimilarityFeatureSet::kAll);
   EXPECT_THROW(parse_similarity_feature_set("e"), std::invalid_argument);
+  try {
+    parse_similarity_feature_set("(E)");
+    ADD_FAILURE() << "(E) was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "unknown similarity feature set '(E)' (expected one of: a, b, c, d, all)");
+  }
 }
 
 TEST(SimilarityFeatures, NamesOfTheFourSetsOfSection531) {
