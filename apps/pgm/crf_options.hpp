@@ -40,10 +40,11 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
   pgm::CrfTrainOptions& f = flags.options;
   cmd.add_option("--unary-mode", f.unary_mode,
                  "How confidences enter the unary: linear (Eq. 2), confidence_scaled (Eq. 7), confidence_prior, "
-                 "confidence_features (learnt weights on the log-confidences)")
+                 "confidence_features (learnt weights on the log-confidences), or auto (confidence_scaled or "
+                 "confidence_features, chosen by inner cross-validation with the strengths)")
       ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_unary_mode,
-                                    "linear|confidence_scaled|confidence_prior|confidence_features"));
+      ->check(cli_main::accepted_by(pgm::check_unary_mode_choice,
+                                    "auto|linear|confidence_scaled|confidence_prior|confidence_features"));
   cmd.add_flag("--node-bias,!--no-node-bias", f.node_bias,
                "Add a bias feature to every node type (a learnt class prior); on by default");
   cmd.add_flag("--edge-bias,!--no-edge-bias", f.edge_bias,

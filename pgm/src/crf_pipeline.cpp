@@ -39,6 +39,7 @@ std::string join_names(std::span<const Method> methods) {
 }  // namespace
 
 void CrfTrainOptions::validate() const {
+  check_unary_mode_choice(unary_mode);
   if (l2 && !is_strength(*l2)) throw OptionsError("l2: expected a finite number >= 0");
   if (l2_node != "auto") strength_value(l2_node, "l2_node");
   if (l2_edge != "auto") strength_value(l2_edge, "l2_edge");
@@ -50,9 +51,27 @@ void CrfTrainOptions::validate() const {
   if (max_clique_states == 0) throw OptionsError("max_clique_states: expected a positive number");
 }
 
+void check_unary_mode_choice(const std::string& text) {
+  if (text == "auto") return;
+  try {
+    (void)parse_unary_mode(text);
+  } catch (const ModelError&) {
+    std::string names = "auto";
+    for (UnaryMode m : {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior,
+                        UnaryMode::kConfidenceFeatures})
+      names += ", " + to_string(m);
+    throw OptionsError("unknown unary mode '" + text + "' (expected " + names + ")");
+  }
+}
+
+std::vector<std::string> crf_unary_modes(const CrfTrainOptions& f) {
+  if (f.unary_mode == "auto") return {"confidence_scaled", "confidence_features"};
+  return {f.unary_mode};
+}
+
 CrfModel build_crf_model(const CrfSchema& schema, const CrfTrainOptions& f, const std::string& tie,
-                         const std::string& bias_tie) {
-  const UnaryMode mode = parse_unary_mode(f.unary_mode);
+                         const std::string& bias_tie, const std::string& unary_mode) {
+  const UnaryMode mode = parse_unary_mode(!unary_mode.empty() ? unary_mode : crf_unary_modes(f).front());
   std::vector<NodeType> nts = schema.node_types;
   for (NodeType& nt : nts) {
     nt.bias = f.node_bias;
@@ -113,6 +132,8 @@ CrfModel build_crf_model(const CrfSchema& schema, const CrfTrainOptions& f, cons
 
 bool selects_strengths(const CrfTrainOptions& f) { return !f.l2 && (f.l2_node == "auto" || f.l2_edge == "auto"); }
 
+bool selects_unary_mode(const CrfTrainOptions& f) { return crf_unary_modes(f).size() > 1; }
+
 ObjectiveOptions crf_objective_options(const CrfTrainOptions& f, const CrfModel& model,
                                        std::span<const LabelledCrfGraph> graphs) {
   ObjectiveOptions o;
@@ -160,21 +181,33 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
   f.validate();
   const CrfModel base = build_crf_model(schema, f);
   const ObjectiveOptions po = crf_objective_options(f, base, graphs);
-  if (!selects_strengths(f)) {
+  if (!selects_strengths(f) && !selects_unary_mode(f)) {
     if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
     SelectedModel out{base, {}, f.default_tie};
     out.training = train(out.model, graphs, po, crf_trainer_options(f, std::move(progress)), !f.no_standardize);
     return out;
   }
-  std::vector<ModelVariant> variants;
+  // The variants: each unary mode (several with --unary-mode auto) with each
+  // tie variant (several with --select-ties).
+  std::vector<std::pair<std::string, std::string>> ties;  // name, spec
   if (f.select_ties.empty()) {
-    variants.push_back({f.default_tie + (f.bias_tie.empty() ? "" : "/" + f.bias_tie), base});
+    ties.emplace_back(f.default_tie + (f.bias_tie.empty() ? "" : "/" + f.bias_tie), std::string());
   } else {
-    for (const std::string& v : f.select_ties) {
-      const auto slash = v.find('/');
-      const std::string tie = v.substr(0, slash);
-      const std::string bias = slash == std::string::npos ? std::string() : v.substr(slash + 1);
-      variants.push_back({v, build_crf_model(schema, f, tie, bias)});
+    for (const std::string& v : f.select_ties) ties.emplace_back(v, v);
+  }
+  const std::vector<std::string> modes = crf_unary_modes(f);
+  std::vector<ModelVariant> variants;
+  for (const std::string& mode : modes) {
+    for (const auto& [name, spec] : ties) {
+      const std::string variant = modes.size() > 1 ? mode + ":" + name : name;
+      if (spec.empty()) {
+        variants.push_back({variant, build_crf_model(schema, f, {}, {}, mode)});
+      } else {
+        const auto slash = spec.find('/');
+        const std::string tie = spec.substr(0, slash);
+        const std::string bias = slash == std::string::npos ? std::string() : spec.substr(slash + 1);
+        variants.push_back({variant, build_crf_model(schema, f, tie, bias, mode)});
+      }
     }
   }
   SelectionOptions so;
@@ -183,8 +216,14 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
   if (!f.grid_l2_node.empty()) so.grid.l2_node = f.grid_l2_node;
   if (!f.grid_l2_edge.empty()) so.grid.l2_edge = f.grid_l2_edge;
   // A strength given explicitly is a one-point grid.
-  if (f.l2_node != "auto") so.grid.l2_node = {strength_value(f.l2_node, "l2_node")};
-  if (f.l2_edge != "auto") {
+  if (f.l2) {
+    so.grid.l2_node = {*f.l2};
+    so.grid.l2_edge = {*f.l2};
+    so.grid.allow_no_edges = false;
+    if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
+  }
+  if (!f.l2 && f.l2_node != "auto") so.grid.l2_node = {strength_value(f.l2_node, "l2_node")};
+  if (!f.l2 && f.l2_edge != "auto") {
     so.grid.l2_edge = {strength_value(f.l2_edge, "l2_edge")};
     so.grid.allow_no_edges = false;
     if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");

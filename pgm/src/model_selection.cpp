@@ -237,6 +237,20 @@ bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
   return a.l2_node > b.l2_node;
 }
 
+// Whether two variants' node types are the same (their local models have
+// the same parameters).
+bool same_node_types(const CrfModel& a, const CrfModel& b) {
+  if (a.num_node_types() != b.num_node_types()) return false;
+  for (int t = 0; t < a.num_node_types(); ++t) {
+    const NodeType& x = a.node_type(t);
+    const NodeType& y = b.node_type(t);
+    if (x.name != y.name || x.classes != y.classes || x.features != y.features || x.bias != y.bias ||
+        x.unary_mode != y.unary_mode || x.confidence_floor != y.confidence_floor)
+      return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
@@ -259,32 +273,60 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
                                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const Scorer scorer(graphs, folds, objective, trainer, solver, options, threads, standardize);
 
-  // Step 1: l2_node on the local model.
-  std::vector<SelectionCandidate> local;
-  for (double l2n : options.grid.l2_node) local.push_back({"", l2n, kNoEdges, 0, 0});
-  const auto local_weights = scorer.score(variants.front().prototype, local, {});
-  int best_local = 0;
-  for (std::size_t k = 1; k < local.size(); ++k)
-    if (better(local[k], local[static_cast<std::size_t>(best_local)])) best_local = static_cast<int>(k);
-  r.candidates = local;
-  const double l2_node = local[static_cast<std::size_t>(best_local)].l2_node;
+  // Variants with the same node types (edge ties apart) share step 1; a
+  // variant whose node types differ (another unary mode) has its own. With
+  // one such group, step 1's candidates carry no variant name.
+  std::vector<std::size_t> group_of(variants.size());
+  std::vector<std::size_t> leaders;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    std::size_t g = 0;
+    while (g < leaders.size() && !same_node_types(variants[leaders[g]].prototype, variants[v].prototype)) ++g;
+    if (g == leaders.size()) leaders.push_back(v);
+    group_of[v] = g;
+  }
+
+  // Step 1: l2_node on the local model, per group.
+  struct LocalChoice {
+    double l2_node = 0.0;
+    std::size_t best = 0;  // index in that group's candidates
+    std::vector<std::vector<std::vector<double>>> weights;
+  };
+  std::vector<LocalChoice> local_choice(leaders.size());
+  int best_local = -1;  // index in r.candidates
+  for (std::size_t g = 0; g < leaders.size(); ++g) {
+    const ModelVariant& leader = variants[leaders[g]];
+    std::vector<SelectionCandidate> local;
+    for (double l2n : options.grid.l2_node)
+      local.push_back({leaders.size() > 1 ? leader.name : std::string(), l2n, kNoEdges, 0, 0});
+    LocalChoice& lc = local_choice[g];
+    lc.weights = scorer.score(leader.prototype, local, {});
+    for (std::size_t k = 1; k < local.size(); ++k)
+      if (better(local[k], local[lc.best])) lc.best = k;
+    lc.l2_node = local[lc.best].l2_node;
+    const int index = static_cast<int>(r.candidates.size() + lc.best);
+    if (best_local < 0 || better(local[lc.best], r.candidates[static_cast<std::size_t>(best_local)]))
+      best_local = index;
+    r.candidates.insert(r.candidates.end(), local.begin(), local.end());
+  }
   r.chosen = options.grid.allow_no_edges ? best_local : -1;
 
-  // Step 2: l2_edge per variant, with that l2_node, each fold starting from
-  // its local model's node weights.
+  // Step 2: l2_edge per variant, with its group's l2_node, each fold starting
+  // from its local model's node weights.
   const bool has_edges =
       std::any_of(graphs.begin(), graphs.end(), [](const LabelledCrfGraph& g) { return !g.graph.edges.empty(); });
   if (has_edges && variants.front().prototype.num_edge_types() > 0 && !options.grid.l2_edge.empty()) {
-    for (const ModelVariant& v : variants) {
+    for (std::size_t vi = 0; vi < variants.size(); ++vi) {
+      const ModelVariant& v = variants[vi];
+      const LocalChoice& lc = local_choice[group_of[vi]];
       std::vector<std::vector<double>> start(scorer.folds());
       const int node_weights = v.prototype.num_node_parameters();
       for (std::size_t f = 0; f < start.size(); ++f) {
-        const std::vector<double>& w = local_weights[f][static_cast<std::size_t>(best_local)];
+        const std::vector<double>& w = lc.weights[f][lc.best];
         start[f].assign(static_cast<std::size_t>(v.prototype.num_parameters()), 0.0);
         std::copy(w.begin(), w.begin() + node_weights, start[f].begin());
       }
       std::vector<SelectionCandidate> cands;
-      for (double l2e : options.grid.l2_edge) cands.push_back({v.name, l2_node, l2e, 0, 0});
+      for (double l2e : options.grid.l2_edge) cands.push_back({v.name, lc.l2_node, l2e, 0, 0});
       scorer.score(v.prototype, cands, start);
       for (const SelectionCandidate& c : cands) {
         r.candidates.push_back(c);

@@ -117,6 +117,15 @@ TEST(CrfPipeline, OptionsValidateWhatTheFlagsCheck) {
   bad([](CrfTrainOptions& o) { o.inner_folds = 1; });
   bad([](CrfTrainOptions& o) { o.grid_l2_edge = {0.1, -2.0}; });
   bad([](CrfTrainOptions& o) { o.max_clique_states = 0; });
+  bad([](CrfTrainOptions& o) { o.unary_mode = "automatic"; });
+  try {
+    check_unary_mode_choice("scaled");
+    ADD_FAILURE() << "'scaled' was accepted";
+  } catch (const OptionsError& e) {
+    EXPECT_STREQ(e.what(),
+                 "unknown unary mode 'scaled' (expected auto, linear, confidence_scaled, confidence_prior, "
+                 "confidence_features)");
+  }
   CrfTrainOptions fine;
   fine.l2_node = "0.5";
   EXPECT_NO_THROW(fine.validate());
@@ -152,6 +161,36 @@ TEST(CrfPipeline, AutoStrengthsCarryTheirSelection) {
   ASSERT_TRUE(fitted.training.selection);
   EXPECT_EQ(fitted.training.selection->solver, "icm");
   EXPECT_EQ(fitted.training.selection->scheme, "leave-one-group-out");
+}
+
+TEST(CrfPipeline, AutoUnaryModeSelectsAmongTheTwoConfidenceModes) {
+  CrfTrainOptions o;
+  o.threads = 1;
+  o.unary_mode = "auto";
+  EXPECT_TRUE(selects_unary_mode(o));
+  EXPECT_EQ(crf_unary_modes(o), (std::vector<std::string>{"confidence_scaled", "confidence_features"}));
+  // With the strengths given, the selection is over the modes alone.
+  o.l2 = 0.05;
+  const SelectedModel fitted = train_crf(dataset(), o, "test.crfd");
+  ASSERT_TRUE(fitted.training.selection);
+  const SelectionResult& sel = *fitted.training.selection;
+  std::vector<std::string> names;
+  for (const SelectionCandidate& c : sel.candidates) names.push_back(c.variant);
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"confidence_scaled:potts/symmetric", "confidence_features:potts/symmetric",
+                                      "confidence_scaled:potts/symmetric", "confidence_features:potts/symmetric"}));
+  for (const SelectionCandidate& c : sel.candidates) EXPECT_EQ(c.l2_node, 0.05);
+  EXPECT_EQ(sel.candidates[2].l2_edge, 0.05);
+  ASSERT_NE(sel.best(), nullptr);
+  EXPECT_NE(sel.best()->l2_edge, kNoEdges) << "a given l2_edge keeps the edges";
+  EXPECT_EQ(fitted.variant, sel.best()->variant);
+  const UnaryMode chosen = fitted.variant.rfind("confidence_features", 0) == 0 ? UnaryMode::kConfidenceFeatures
+                                                                               : UnaryMode::kConfidenceScaled;
+  for (int t = 0; t < fitted.model.num_node_types(); ++t) EXPECT_EQ(fitted.model.node_type(t).unary_mode, chosen);
+  // One mode named: no selection.
+  o.unary_mode = "confidence_features";
+  EXPECT_FALSE(selects_unary_mode(o));
+  EXPECT_FALSE(train_crf(dataset(), o, "test.crfd").training.selection);
 }
 
 TEST(CrfPipeline, PredictorPicksMarginalsAsThePredictCommand) {

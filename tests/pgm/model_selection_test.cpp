@@ -223,6 +223,64 @@ TEST(ModelSelection, TrainSelectedUsesTheChoiceAndRecordsIt) {
   EXPECT_EQ(back.training->objective, "pseudo-likelihood");
 }
 
+// Labels that follow the recogniser's confidences through a permutation (it
+// calls class l "l + 1"): confidence_features can learn that, Eq. 7's
+// confidence_scaled cannot.
+std::vector<LabelledCrfGraph> permuted_confidence_data(int count, std::mt19937& rng) {
+  CrfModel truth = small_model(3, 1, 1, UnaryMode::kConfidenceFeatures, TieKind::kFull);
+  std::vector<double> w(static_cast<std::size_t>(truth.num_parameters()), 0.0);
+  const int nf = truth.node_type(0).num_effective_features();  // f0, bias, log c0..c2
+  for (int l = 0; l < 3; ++l) w[static_cast<std::size_t>(l * nf + 2 + (l + 1) % 3)] = 1.5;
+  truth.set_parameters(w);
+  std::vector<LabelledCrfGraph> out;
+  for (int g = 0; g < count; ++g) {
+    LabelledCrfGraph lg = random_graph(truth, 6, 0.4, true, rng, "scene" + std::to_string(g % 6));
+    lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
+    out.push_back(std::move(lg));
+  }
+  return out;
+}
+
+TEST(ModelSelection, EachUnaryModeHasItsOwnLocalStepAndTheBetterModeWins) {
+  std::mt19937 rng(21);
+  const auto graphs = permuted_confidence_data(36, rng);
+  const CrfModel scaled = small_model(3, 1, 1, UnaryMode::kConfidenceScaled, TieKind::kFull);
+  const CrfModel features = small_model(3, 1, 1, UnaryMode::kConfidenceFeatures, TieKind::kFull);
+  const std::vector<ModelVariant> variants{{"scaled", scaled}, {"features", features}};
+  const auto icm = make_map_solver(Method::kIcm);
+  const SelectionOptions o = small_grid();
+  const SelectionResult r = select_hyperparameters(variants, graphs, {}, {}, *icm, o);
+  // Step 1 twice (2 strengths each, named by their group), then step 2 per
+  // variant (3 strengths each).
+  ASSERT_EQ(r.candidates.size(), 2u * 2u + 2u * 3u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(r.candidates[k].l2_edge, kNoEdges);
+    EXPECT_EQ(r.candidates[k].variant, k < 2 ? "scaled" : "features");
+  }
+  // Each group's local step scores what a selection of that variant alone
+  // scores, and its step 2 uses that group's best l2_node.
+  for (std::size_t v = 0; v < 2; ++v) {
+    const SelectionResult alone = select_hyperparameters({&variants[v], 1}, graphs, {}, {}, *icm, o);
+    ASSERT_EQ(alone.candidates.size(), 2u + 3u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(r.candidates[2 * v + k].correct, alone.candidates[k].correct) << variants[v].name;
+      EXPECT_EQ(r.candidates[2 * v + k].total, alone.candidates[k].total) << variants[v].name;
+    }
+    for (std::size_t k = 0; k < 3; ++k) {
+      const SelectionCandidate& c = r.candidates[4 + 3 * v + k];
+      EXPECT_EQ(c.variant, variants[v].name);
+      EXPECT_EQ(c.l2_node, alone.candidates[2 + k].l2_node);
+      EXPECT_EQ(c.correct, alone.candidates[2 + k].correct);
+    }
+  }
+  ASSERT_NE(r.best(), nullptr);
+  EXPECT_EQ(r.best()->variant, "features") << "the permuted recogniser is learnt only with confidence features";
+
+  const SelectedModel m = train_selected(variants, graphs, {}, {}, *icm, o);
+  EXPECT_EQ(m.variant, "features");
+  EXPECT_EQ(m.model.node_type(0).unary_mode, UnaryMode::kConfidenceFeatures);
+}
+
 TEST(ModelSelection, OneGraphCannotBeSelectedAndSaysSo) {
   std::mt19937 rng(9);
   const auto graphs = sampled(context_truth(), 1, rng);

@@ -357,7 +357,7 @@ def test_errors_are_exceptions_with_the_message(files, tmp_path):
         pgm.train(ds, inner_folds=1)
     with pytest.raises(pgm.OptionsError, match="l2_node"):
         pgm.train(ds, l2_node=-1.0)
-    with pytest.raises(pgm.ModelError, match="unary mode"):
+    with pytest.raises(pgm.OptionsError, match="unknown unary mode 'quadratic' \\(expected auto, linear"):
         pgm.train(ds, unary_mode="quadratic")
     with pytest.raises(ValueError, match="no edge type has that feature"):
         pgm.train(ds, tie=["nosuch=full"])

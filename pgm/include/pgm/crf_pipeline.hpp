@@ -35,7 +35,9 @@ namespace pgm {
 /// and `pgm crossval` (--unary-mode is unary_mode, --ties default_tie,
 /// --tie ties, --l2-grid-node grid_l2_node, ...).
 struct CrfTrainOptions {
-  /// linear, confidence_scaled or confidence_prior.
+  /// linear, confidence_scaled, confidence_prior, confidence_features, or
+  /// auto: confidence_scaled or confidence_features, chosen by inner
+  /// cross-validation with the strengths.
   std::string unary_mode = "confidence_scaled";
   // Defaults from the study on shelf datasets of seeds 1 and 2
   // (docs/pgm/training.md, "Parameter sharing"): a class prior, a symmetric
@@ -88,15 +90,27 @@ struct CrfTrainOptions {
   void validate() const;
 };
 
+/// Checks a unary mode choice: "auto" or a UnaryMode name; throws
+/// OptionsError listing the choices otherwise.
+void check_unary_mode_choice(const std::string& text);
+
+/// The unary modes options.unary_mode stands for: itself, or for "auto" the
+/// candidates of the selection (confidence_scaled, confidence_features).
+std::vector<std::string> crf_unary_modes(const CrfTrainOptions& options);
+
 /// The model the options build for a dataset's schema (zero weights), with
-/// `tie` / `bias_tie` in place of default_tie / bias_tie when not empty.
-/// Throws std::invalid_argument for a bad tie spec, ModelError for a bad
-/// name.
+/// `tie` / `bias_tie` / `unary_mode` in place of default_tie / bias_tie /
+/// the options' (first) unary mode when not empty. Throws
+/// std::invalid_argument for a bad tie spec, ModelError for a bad name.
 CrfModel build_crf_model(const CrfSchema& schema, const CrfTrainOptions& options, const std::string& tie = {},
-                         const std::string& bias_tie = {});
+                         const std::string& bias_tie = {}, const std::string& unary_mode = {});
 
 /// Whether the options ask for strengths chosen by inner cross-validation.
 bool selects_strengths(const CrfTrainOptions& options);
+
+/// Whether the options ask for the unary mode chosen by inner
+/// cross-validation (unary_mode "auto").
+bool selects_unary_mode(const CrfTrainOptions& options);
 
 /// The objective options (kind, strengths, class weights, threads) for
 /// `graphs` of `model`. With "auto", the strengths here are only the

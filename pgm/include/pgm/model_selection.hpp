@@ -6,9 +6,11 @@
 // The search is coordinate-wise over a grid (docs/pgm/training.md,
 // "Hyperparameter selection"):
 //   1. l2_node is chosen with every edge removed (the local model), over
-//      grid.l2_node;
-//   2. with that l2_node, for each variant, l2_edge is chosen over
-//      grid.l2_edge, plus "no edges" (the local model of step 1, which is
+//      grid.l2_node, once for each group of variants with the same node
+//      types (variants that differ only in their edges share it; another
+//      unary mode is another group);
+//   2. with its group's l2_node, for each variant, l2_edge is chosen over
+//      grid.l2_edge, plus "no edges" (the local models of step 1, which are
 //      the limit l2_edge -> infinity).
 // A candidate's score is the MAP accuracy, pooled over the inner folds' held-
 // out nodes, with the solver the caller gives. Ties go to the stronger

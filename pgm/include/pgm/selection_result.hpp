@@ -13,7 +13,9 @@ inline constexpr double kNoEdges = std::numeric_limits<double>::infinity();
 
 /// One point of the search and its inner cross-validated score.
 struct SelectionCandidate {
-  std::string variant;  // ModelVariant::name; "" for step 1 (no edges)
+  /// ModelVariant::name; for step 1 (no edges) "" when every variant has
+  /// the same node types, else the first variant of the candidate's group.
+  std::string variant;
   double l2_node = 0.0;
   double l2_edge = 0.0;  // kNoEdges for the local model
   int correct = 0;       // held-out nodes right, over the inner folds
