@@ -56,9 +56,10 @@ void add_inference_flags(CLI::App& cmd, InferenceFlags& flags);
 pgm::SolverSpec inference_spec(const InferenceFlags& flags);
 /// A flag default in its shortest exact form (0.3, not 0.300000).
 std::string number_text(double v);
-// --unary-mode, --l2-node, --l2-edge; parse the mode with pgm::parse_unary_mode.
+// --unary-mode, --l2-node, --l2-edge; the mode is auto or a pgm::UnaryMode name
+// (pgm::check_unary_mode_choice).
 struct CrfObjectiveFlags {
-  std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_mode);
+  std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_modes.front());
   std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
   std::string crf_sharing = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.sharing.front());
   // A number, or auto (inner cross-validation); the defaults are those of

@@ -107,7 +107,7 @@ void add_evaluate_command(CLI::App& app) {
         {"gating_radius", opt.system.gating_radius},
         {"svm_c", opt.training.similarity.c},
         {"svm_loss", anchoring::to_string(opt.training.similarity.loss)},
-        {"unary_mode", pgm::to_string(opt.training.unary_mode)},
+        {"unary_mode", flags->objective.unary_mode},
         {"crf_graphs", anchoring::to_string(opt.training.graphs)},
         {"l2_node",
          flags->objective.l2_node == "auto" ? nlohmann::json("auto") : nlohmann::json(opt.training.objective.l2_node)},

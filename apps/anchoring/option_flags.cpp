@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "flag_checks.hpp"
 #include "method_help.hpp"
+#include "pgm/crf_pipeline.hpp"
 
 #include <charconv>
 #include <cstdio>
@@ -90,10 +91,10 @@ void add_world_model_flags(CLI::App& cmd, anchoring::AnchoringOptions& o) {
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
   cmd.add_option("--unary-mode", flags.unary_mode,
                  "How confidences enter the unary: confidence_features (learnt weights on the log-confidences), "
-                 "confidence_scaled (Eq. 7), confidence_prior, linear (docs/pgm/training.md: why the default differs "
-                 "from pgm train's)")
+                 "confidence_scaled (Eq. 7), confidence_prior, linear, or auto (confidence_scaled or "
+                 "confidence_features, chosen by inner cross-validation with the strengths)")
       ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_unary_mode, "MODE"));
+      ->check(cli_main::accepted_by(pgm::check_unary_mode_choice, "MODE"));
   cmd.add_option("--crf-graphs", flags.crf_graphs,
                  "CRF training graphs: pipeline (built by the system itself), perfect (perfect association) or both")
       ->capture_default_str()
@@ -122,7 +123,11 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
 }
 
 void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::AnchoringTrainingOptions& options) {
-  options.unary_mode = pgm::parse_unary_mode(flags.unary_mode);
+  if (flags.unary_mode == "auto") {
+    options.unary_modes = {pgm::UnaryMode::kConfidenceScaled, pgm::UnaryMode::kConfidenceFeatures};
+  } else {
+    options.unary_modes = {pgm::parse_unary_mode(flags.unary_mode)};
+  }
   options.graphs = anchoring::parse_crf_training_graphs(flags.crf_graphs);
   if (flags.crf_sharing == "auto") {
     options.sharing = {anchoring::CrfSharing::kPaper, anchoring::CrfSharing::kCooccurrence};
@@ -133,7 +138,7 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
   const bool edge_auto = flags.l2_edge == "auto";
   if (!node_auto) options.objective.l2_node = std::stod(flags.l2_node);
   if (!edge_auto) options.objective.l2_edge = std::stod(flags.l2_edge);
-  if (!node_auto && !edge_auto) {
+  if (!node_auto && !edge_auto && options.unary_modes.size() == 1) {
     if (options.sharing.size() > 1) throw std::invalid_argument("--crf-sharing auto needs --l2-edge auto");
     options.selection.reset();
     return;

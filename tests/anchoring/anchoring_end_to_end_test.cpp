@@ -221,6 +221,48 @@ TEST_F(EndToEnd, CrfStrengthsAreFixedByDefaultAndChosenInsideTheTrainingScenesWh
   for (const pgm::SelectionCandidate& c : sel.candidates) EXPECT_LE(c.accuracy(), best->accuracy());
 }
 
+// A choice of unary modes is made by the selection, each mode with its own
+// local step, and the chosen mode is trained as if it had been given.
+TEST_F(EndToEnd, AChoiceOfUnaryModesIsMadeInsideTheTrainingScenes) {
+  TrainingData data;
+  for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
+    RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
+    collect_training_data(reader, {.frame_stride = 4}, data);
+  }
+  AnchoringTrainingOptions options;
+  options.objective.num_threads = 1;
+  options.trainer.max_evaluations = 100;
+  options.unary_modes = {pgm::UnaryMode::kConfidenceScaled, pgm::UnaryMode::kConfidenceFeatures};
+  EXPECT_THROW(train_anchoring_model(data, options), std::invalid_argument) << "a choice needs the selection";
+  options.selection = default_crf_selection();
+  options.selection->num_threads = 1;
+  options.selection->grid.l2_node = {options.objective.l2_node};
+  options.selection->grid.l2_edge = {options.objective.l2_edge};
+  options.selection->grid.allow_no_edges = false;
+  const AnchoringModel m = train_anchoring_model(data, options);
+  ASSERT_TRUE(m.crf_training && m.crf_training->selection);
+  const pgm::SelectionResult& sel = *m.crf_training->selection;
+  std::vector<std::string> names;
+  for (const pgm::SelectionCandidate& c : sel.candidates) names.push_back(c.variant);
+  EXPECT_EQ(names, (std::vector<std::string>{"confidence_scaled:paper", "confidence_features:paper",
+                                             "confidence_scaled:paper", "confidence_features:paper"}));
+  const pgm::SelectionCandidate* best = sel.best();
+  ASSERT_NE(best, nullptr) << sel.note;
+  EXPECT_NE(best->l2_edge, pgm::kNoEdges);
+  const pgm::UnaryMode chosen = best->variant == "confidence_features:paper" ? pgm::UnaryMode::kConfidenceFeatures
+                                                                             : pgm::UnaryMode::kConfidenceScaled;
+  EXPECT_EQ(m.crf.node_type(0).unary_mode, chosen);
+
+  AnchoringTrainingOptions given = options;
+  given.unary_modes = {chosen};
+  given.selection.reset();
+  const AnchoringModel direct = train_anchoring_model(data, given);
+  const auto a = m.crf.parameters();
+  const auto b = direct.crf.parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9) << "weight " << i;
+}
+
 TEST_F(EndToEnd, RunsWithoutTrackIds) {
   AnchoringOptions o;
   o.use_track_ids = false;

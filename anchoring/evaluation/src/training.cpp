@@ -327,11 +327,18 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   m.context_range = options.data.context_range;
   m.gating_radius = options.data.gating_radius;
   if (options.sharing.empty()) throw std::invalid_argument("training: no CRF sharing given");
-  m.crf = make_crf_model(data.categories, options.unary_mode, options.sharing.front());
+  if (options.unary_modes.empty()) throw std::invalid_argument("training: no CRF unary mode given");
+  if (options.unary_modes.size() > 1 && !options.selection)
+    throw std::invalid_argument("training: a choice of unary modes needs the selection");
+  m.crf = make_crf_model(data.categories, options.unary_modes.front(), options.sharing.front());
   if (options.selection) {
+    // Each unary mode with each sharing; a variant is named by its sharing,
+    // prefixed by its unary mode when there is a choice of modes.
     std::vector<pgm::ModelVariant> variants;
-    for (CrfSharing s : options.sharing)
-      variants.push_back({to_string(s), make_crf_model(data.categories, options.unary_mode, s)});
+    for (pgm::UnaryMode mode : options.unary_modes)
+      for (CrfSharing s : options.sharing)
+        variants.push_back({options.unary_modes.size() > 1 ? pgm::to_string(mode) + ":" + to_string(s) : to_string(s),
+                            make_crf_model(data.categories, mode, s)});
     const auto solver = pgm::make_map_solver(options.selection_method);
     pgm::SelectedModel fitted =
         pgm::train_selected(variants, data.graphs, options.objective, options.trainer, *solver, *options.selection);

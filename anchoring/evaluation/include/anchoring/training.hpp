@@ -115,7 +115,10 @@ struct AnchoringTrainingOptions {
   /// 95.2 and 93.9 % against 90.4, 86.9 and 87.7 % for the paper's Eq. 7
   /// (kConfidenceScaled, `--unary-mode confidence_scaled`), with the small
   /// objects at 93 to 95 % instead of 77 to 85 % (docs/anchoring/pipeline.md).
-  pgm::UnaryMode unary_mode = pgm::UnaryMode::kConfidenceFeatures;
+  /// With more than one, the selection chooses among them by inner
+  /// cross-validation (with every sharing and the strengths; it needs
+  /// `selection`), otherwise the first is trained.
+  std::vector<pgm::UnaryMode> unary_modes = {pgm::UnaryMode::kConfidenceFeatures};
   /// Edge weight sharing of the CRF; with more than one, the selection
   /// (when enabled) chooses among them by inner cross-validation, otherwise
   /// the first is trained.
