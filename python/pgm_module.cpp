@@ -39,6 +39,7 @@ struct InferenceResult {
   py::object lower_bound = py::none();
   int iterations = 0;
   bool converged = false;
+  std::string stop_reason = "none";
   double last_change = 0.0;
   double seconds = 0.0;
   int truncated_terms = 0;
@@ -164,6 +165,7 @@ InferenceResult infer(const pgm::FactorGraph& graph, const std::string& task_nam
   }
   r.iterations = stats->iterations;
   r.converged = stats->converged;
+  r.stop_reason = pgm::to_string(stats->stop_reason);
   r.last_change = stats->last_change;
   r.seconds = stats->seconds;
   return r;
@@ -302,6 +304,9 @@ PYBIND11_MODULE(pgm, m) {
       .def_readonly("lower_bound", &InferenceResult::lower_bound, "MAP: a proven lower bound on the energy")
       .def_readonly("iterations", &InferenceResult::iterations)
       .def_readonly("converged", &InferenceResult::converged)
+      .def_readonly("stop_reason", &InferenceResult::stop_reason,
+                    "how the run ended: converged, iteration-limit, time-limit, callback, completed, stalled, "
+                    "failed, single-pass or exact")
       .def_readonly("last_change", &InferenceResult::last_change)
       .def_readonly("seconds", &InferenceResult::seconds)
       .def_readonly("truncated_terms", &InferenceResult::truncated_terms)

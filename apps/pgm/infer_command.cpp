@@ -34,6 +34,7 @@ struct RunSummary {
   std::optional<double> log_z;        // MAR / PR, when the method gives one
   int iterations = 0;
   bool converged = false;
+  pgm::StopReason stop_reason = pgm::StopReason::kNone;
   double seconds = 0.0;
   int truncated_terms = 0;
 };
@@ -61,7 +62,8 @@ std::string summary_line(const RunSummary& r) {
     }
   }
   if (r.log_z) s += "log Z " + number(*r.log_z) + ", ";
-  s += std::to_string(r.iterations) + " iterations, " + (r.converged ? "converged" : "not converged");
+  s += std::to_string(r.iterations) + " iterations (stop: " + pgm::to_string(r.stop_reason) + "), " +
+       (r.converged ? "converged" : "not converged");
   if (r.truncated_terms > 0) {
     s += ", " + std::to_string(r.truncated_terms) +
          " non-submodular terms truncated (an upper-bound labelling: no optimality claim)";
@@ -139,6 +141,7 @@ void add_infer_command(CLI::App& app) {
       summary.truncated_terms = r.truncated_terms;
       summary.iterations = r.iterations;
       summary.converged = r.converged;
+      summary.stop_reason = r.stop_reason;
       summary.seconds = r.seconds;
     } else {
       pgm::MarginalResult& r = *run.marginals;
@@ -150,6 +153,7 @@ void add_infer_command(CLI::App& app) {
       summary.log_z = r.log_z;
       summary.iterations = r.iterations;
       summary.converged = r.converged;
+      summary.stop_reason = r.stop_reason;
       summary.seconds = r.seconds;
     }
     if (args->output.empty()) {
@@ -176,6 +180,7 @@ void add_infer_command(CLI::App& app) {
       doc["log_z"] = json_number(summary.log_z);
       doc["iterations"] = summary.iterations;
       doc["converged"] = summary.converged;
+      doc["stop_reason"] = pgm::to_string(summary.stop_reason);
       doc["seconds"] = summary.seconds;
       doc["truncated_terms"] = summary.truncated_terms;
       json_output::write(args->json, doc);

@@ -85,7 +85,7 @@ expect_match("${out}" "mean-field")
 
 # pgm infer: options are checked against the registry before any work.
 run(${PGM} 2 infer ${MODEL} --task MAP --method icm -p max_sweps=3)
-expect_match("${err}" "^pgm: icm: unknown parameter 'max_sweps' \\(known: order, start, max_sweeps, restarts, seed\\)")
+expect_match("${err}" "^pgm: icm: unknown parameter 'max_sweps' \\(known: order, start, max_sweeps, restarts, seed, max_seconds\\)")
 run(${PGM} 2 infer ${MODEL} --task MAP --method lbp -p damping=lots)
 expect_match("${err}" "^pgm: lbp: parameter 'damping' expects a number, got 'lots'")
 

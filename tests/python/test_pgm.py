@@ -221,6 +221,26 @@ def test_options_are_passed_as_on_the_command_line():
         np.testing.assert_array_equal(x, y)
 
 
+def test_infer_says_how_the_run_stopped():
+    g, cards, factors = random_model(2)
+    capped = pgm.infer(g, method="lbp", max_iter=1, tol=0)
+    assert capped.stop_reason == "iteration-limit" and not capped.converged
+    assert capped.iterations == 1
+    # With tol=0 no iteration ends the run: the limit does, after the first.
+    timed = pgm.infer(g, method="lbp", tol=0, max_seconds=1e-300)
+    assert timed.stop_reason == "time-limit" and not timed.converged
+    assert timed.iterations == 1
+    exact = pgm.infer(g, method="junction-tree")
+    assert exact.stop_reason == "exact" and exact.converged
+    sampled = pgm.infer(g, method="gibbs", burn_in=2, samples=3)
+    assert sampled.stop_reason == "completed" and sampled.iterations == 5
+    mf = next(m for m in pgm.methods() if m["name"] == "mean-field")
+    assert mf["options"]["max_seconds"]["kind"] == "real"
+    assert mf["options"]["max_seconds"]["default"] == 0
+    with pytest.raises(Exception, match="max_seconds"):
+        pgm.infer(g, method="lbp", max_seconds=-1)
+
+
 def test_table_order_is_first_variable_fastest():
     g = pgm.FactorGraph()
     g.add_variable(2)
