@@ -51,6 +51,11 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--min-place-settings", o.min_place_settings, "Fewest place settings per table")
       ->capture_default_str();
   cmd->add_option("--max-place-settings", o.max_place_settings, "Most place settings per table")->capture_default_str();
+  cmd->add_option("--objects", o.objects_per_table,
+                  "Objects on each table: N in [1, " + std::to_string(anchoring::kMaxObjectsPerTable) +
+                      "] exactly (the table setting cut after N, or extra objects scattered on the free table "
+                      "top; crowded tables), 0 = as the place settings and shared items give")
+      ->capture_default_str();
   cmd->add_option("--small-accuracy", o.small_accuracy, "Local top-1 accuracy per track on fork, knife, spoon")
       ->capture_default_str();
   cmd->add_option("--other-accuracy", o.other_accuracy, "Local top-1 accuracy per track on the other categories")

@@ -1,5 +1,7 @@
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -910,4 +912,179 @@ TEST(Simulator, ValidatesTheNewOptionsByName) {
   EXPECT_EQ(parse_table_shape("round"), TableShape::kRound);
   EXPECT_EQ(parse_category_order("default"), CategoryOrder::kPaper);
   EXPECT_EQ(parse_category_order("permuted"), CategoryOrder::kPermuted);
+}
+
+namespace {
+
+// The footprint corners of a box in the x-y plane.
+std::array<Eigen::Vector2d, 4> footprint_of(const features::OrientedBox& b) {
+  const Eigen::Vector2d u(std::cos(b.yaw), std::sin(b.yaw)), v(-std::sin(b.yaw), std::cos(b.yaw));
+  const Eigen::Vector2d c = b.center.head<2>(), hx = u * b.size.x() / 2, hy = v * b.size.y() / 2;
+  return {c - hx - hy, c + hx - hy, c + hx + hy, c - hx + hy};
+}
+
+// Whether two footprints (convex quadrilaterals) share interior points: no
+// edge normal of either separates them.
+bool footprints_intersect(const features::OrientedBox& a, const features::OrientedBox& b) {
+  const auto pa = footprint_of(a), pb = footprint_of(b);
+  for (const auto* poly : {&pa, &pb}) {
+    for (std::size_t i = 0; i < 4; ++i) {
+      const Eigen::Vector2d e = (*poly)[(i + 1) % 4] - (*poly)[i], n(-e.y(), e.x());
+      double amin = 1e18, amax = -1e18, bmin = 1e18, bmax = -1e18;
+      for (const auto& p : pa) amin = std::min(amin, p.dot(n)), amax = std::max(amax, p.dot(n));
+      for (const auto& p : pb) bmin = std::min(bmin, p.dot(n)), bmax = std::max(bmax, p.dot(n));
+      if (amax <= bmin || bmax <= amin) return false;
+    }
+  }
+  return true;
+}
+
+// Every object on the table top (its whole footprint inside the polygon),
+// standing on it, with a unique id, and no two footprints intersecting.
+void expect_a_valid_table_setting(const SimulatedScene& scene) {
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const auto& obj = scene.objects[i];
+    EXPECT_TRUE(ids.insert(obj.id).second) << scene.name << ": " << obj.id << " twice";
+    EXPECT_EQ(obj.id.rfind(paper_categories()[static_cast<std::size_t>(obj.category)] + "_", 0), 0u) << obj.id;
+    for (const auto& q : footprint_of(obj.box)) {
+      EXPECT_TRUE(inside_polygon(scene.table.polygon, q)) << scene.name << ": " << obj.id << " leaves the table";
+      EXPECT_GT(distance_to_edges(scene.table.polygon, q), 0.0199) << scene.name << ": " << obj.id;
+    }
+    EXPECT_NEAR(obj.box.center.z() - obj.box.size.z() / 2, scene.table.height, 1e-9) << obj.id;
+    for (std::size_t j = 0; j < i; ++j) {
+      EXPECT_FALSE(footprints_intersect(obj.box, scene.objects[j].box))
+          << scene.name << ": " << obj.id << " intersects " << scene.objects[j].id;
+    }
+  }
+}
+
+bool same_objects(const std::vector<SimulatedObject>& a, const std::vector<SimulatedObject>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].id != b[i].id || a[i].category != b[i].category || a[i].box.center != b[i].box.center ||
+        a[i].box.size != b[i].box.size || a[i].box.yaw != b[i].box.yaw)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(Simulator, ObjectsPerTableIsHowManyObjectsEveryTableHolds) {
+  const auto base = small_options();
+  for (const int n : {1, 4, 12, 25}) {  // 25 fit on the smallest of the 15 tables (0.69 m^2)
+    auto o = base;
+    o.objects_per_table = n;
+    for (int s = 0; s < o.scenes; ++s) {
+      const auto scene = generate_scene(o, s);
+      EXPECT_EQ(scene.objects.size(), static_cast<std::size_t>(n)) << scene.name;
+      expect_a_valid_table_setting(scene);
+    }
+  }
+  // Crowded rectangles: 60 objects where there is room (1.3 m^2 and more).
+  auto o = base;
+  o.table_shape = TableShape::kRectangular;
+  o.objects_per_table = 60;
+  int crowded = 0;
+  for (int s = 0; s < 15; ++s) {
+    SimulatedScene scene;
+    try {
+      scene = generate_scene(o, s);
+    } catch (const SimulatorOptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find("objects_per_table"), std::string::npos) << e.what();
+      continue;
+    }
+    ++crowded;
+    EXPECT_EQ(scene.objects.size(), 60u) << scene.name;
+    expect_a_valid_table_setting(scene);
+    std::set<int> categories;
+    for (const auto& obj : scene.objects) categories.insert(obj.category);
+    EXPECT_GE(categories.size(), 7u) << scene.name;  // dishes and jugs are few among the extra ones
+  }
+  EXPECT_GE(crowded, 5) << "of 15 rectangles";
+}
+
+TEST(Simulator, ObjectsPerTableKeepsTheTableSettingAndCutsOrExtendsIt) {
+  const auto o = small_options();
+  for (int s = 0; s < o.scenes; ++s) {
+    const auto natural = generate_scene(o, s);
+    ASSERT_GE(natural.objects.size(), 3u);
+    const int count = static_cast<int>(natural.objects.size());
+    auto with = [&](int n) {
+      auto m = o;
+      m.objects_per_table = n;
+      return generate_scene(m, s);
+    };
+    // As many as the setting gives: the same scene.
+    EXPECT_TRUE(same_objects(with(count).objects, natural.objects)) << natural.name;
+    // Fewer: the setting's first ones.
+    const auto cut = with(count - 2);
+    EXPECT_TRUE(same_objects(cut.objects, {natural.objects.begin(), natural.objects.end() - 2})) << natural.name;
+    // More: the setting, then the extra ones; the table itself unchanged.
+    const auto more = with(count + 5);
+    ASSERT_EQ(more.objects.size(), natural.objects.size() + 5);
+    EXPECT_TRUE(same_objects({more.objects.begin(), more.objects.begin() + count}, natural.objects)) << natural.name;
+    EXPECT_EQ(more.table.polygon, natural.table.polygon);
+    EXPECT_EQ(more.table.height, natural.table.height);
+  }
+}
+
+TEST(Simulator, ObjectsPerTableIsValidatedAndATableWithoutRoomIsNamed) {
+  auto o = small_options();
+  EXPECT_EQ(o.objects_per_table, 0);  // the default: what the table setting gives
+  for (const int bad : {-1, kMaxObjectsPerTable + 1}) {
+    o.objects_per_table = bad;
+    try {
+      o.validate();
+      ADD_FAILURE() << "accepted objects_per_table = " << bad;
+    } catch (const SimulatorOptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find("objects_per_table"), std::string::npos) << e.what();
+    }
+  }
+  o.objects_per_table = kMaxObjectsPerTable;
+  EXPECT_NO_THROW(o.validate());
+  // A round table of at most 1.33 m^2 cannot hold the most.
+  o.table_shape = TableShape::kRound;
+  try {
+    generate_scene(o, 2);
+    ADD_FAILURE() << kMaxObjectsPerTable << " objects on a round table";
+  } catch (const SimulatorOptionsError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("objects_per_table"), std::string::npos) << what;
+    EXPECT_NE(what.find("scene_03"), std::string::npos) << what;
+  }
+}
+
+TEST(Simulator, ACrowdedTableIsRecordedAndNamedInTheManifestOnlyWhenSet) {
+  auto o = small_options();
+  o.scenes = 1;
+  o.objects_per_table = 25;
+  o.whole_table_view = true;
+  o.min_camera_height = 1.8;
+  o.max_camera_height = 2.0;
+  SimulatedRecording info;
+  const auto c = collect(o, 0, &info);
+  ASSERT_EQ(info.scene.objects.size(), 25u);
+  std::set<std::string> seen;
+  for (const Frame* f : frames_of(c)) {
+    for (const auto& d : f->detections) {
+      if (d.truth && d.truth->object) seen.insert(*d.truth->object);
+    }
+  }
+  std::set<std::string> ids;
+  for (const auto& obj : info.scene.objects) ids.insert(obj.id);
+  for (const auto& s : seen) EXPECT_TRUE(ids.count(s)) << s;
+  EXPECT_GE(seen.size(), 20u);  // seen from above, nearly every object is detected
+
+  o.min_stops = o.max_stops = 1;
+  o.dwell_time = 1.0;
+  const fs::path base = fs::temp_directory_path() / ("simulator_test_crowded_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  simulate_dataset(o, base / "set");
+  EXPECT_NE(slurp(base / "set" / kSimulationManifest).find("\"objects_per_table\": 25"), std::string::npos);
+  o.objects_per_table = 0;
+  simulate_dataset(o, base / "unset");
+  EXPECT_EQ(slurp(base / "unset" / kSimulationManifest).find("objects_per_table"), std::string::npos);
+  fs::remove_all(base);
 }

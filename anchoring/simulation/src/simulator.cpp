@@ -612,7 +612,7 @@ std::string scene_name(int index) {
 
 nlohmann::json to_json(const SimulatorOptions& o) {
   const auto& k = o.camera;
-  return nlohmann::json{
+  nlohmann::json j{
       {"scenes", o.scenes},
       {"seed", o.seed},
       {"min_place_settings", o.min_place_settings},
@@ -674,6 +674,10 @@ nlohmann::json to_json(const SimulatorOptions& o) {
       {"removals", o.removals},
       {"fluents", o.fluents},
   };
+  // Named only when set, so that the manifests of datasets made with the
+  // table setting's own object counts stay as they were.
+  if (o.objects_per_table > 0) j["objects_per_table"] = o.objects_per_table;
+  return j;
 }
 
 bool is_scene_directory_name(const std::string& name) {

@@ -62,8 +62,9 @@ enum StreamPurpose : std::uint64_t {
   kStreamRecogniser = 3,
   kStreamCloud = 4,
   kStreamEvents = 5,
-  kStreamCategories = 6,  // with scene 0: the dataset's category order
-  kStreamTruthRank = 7,   // the true category's rank among the wrong ones, per track
+  kStreamCategories = 6,    // with scene 0: the dataset's category order
+  kStreamTruthRank = 7,     // the true category's rank among the wrong ones, per track
+  kStreamExtraObjects = 8,  // objects_per_table: the objects scattered beyond the table setting
 };
 
 }  // namespace anchoring::detail

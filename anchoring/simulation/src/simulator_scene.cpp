@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "anchoring/simulator.hpp"
+#include "features/polygon.hpp"
 #include "pgm/enum_names.hpp"
 #include "simulator_random.hpp"
 #include "simulator_geometry.hpp"
@@ -156,6 +157,10 @@ void SimulatorOptions::validate() const {
   if (category_order != CategoryOrder::kPaper && category_order != CategoryOrder::kPermuted) {
     fail("category_order", "must be kPaper or kPermuted");
   }
+  if (objects_per_table < 0 || objects_per_table > kMaxObjectsPerTable) {
+    fail("objects_per_table",
+         "must be in [0, " + std::to_string(kMaxObjectsPerTable) + "] (0 = as the table setting gives)");
+  }
   if (removals < 0) fail("removals", "must not be negative");
   if (fluents < 0) fail("fluents", "must not be negative");
 }
@@ -281,19 +286,20 @@ SimulatedScene generate_scene(const SimulatorOptions& options, int index) {
   const auto& poly = scene.table.polygon;
 
   std::vector<int> per_category(9, 0);
-  auto make_box = [&](int category, Vector2d xy, double yaw) {
+  auto make_box_from = [&](Random& draw, int category, Vector2d xy, double yaw) {
     features::OrientedBox b;
     Eigen::Vector3d s = typical_size(category);
     const double v = options.size_variation;
-    const double scale = rng.uniform(1.0 - v, 1.0 + v);
+    const double scale = draw.uniform(1.0 - v, 1.0 + v);
     s.x() *= scale;
-    s.y() *= (category == kDish || category == kSugarPot) ? scale : rng.uniform(1.0 - v, 1.0 + v);
-    s.z() *= rng.uniform(1.0 - v, 1.0 + v);
+    s.y() *= (category == kDish || category == kSugarPot) ? scale : draw.uniform(1.0 - v, 1.0 + v);
+    s.z() *= draw.uniform(1.0 - v, 1.0 + v);
     b.size = s;
     b.center = Eigen::Vector3d(xy.x(), xy.y(), height + s.z() / 2.0);
     b.yaw = detail::wrap_angle(yaw);
     return b;
   };
+  auto make_box = [&](int category, Vector2d xy, double yaw) { return make_box_from(rng, category, xy, yaw); };
   auto add = [&](int category, const features::OrientedBox& b) {
     SimulatedObject o;
     o.category = category;
@@ -387,6 +393,44 @@ SimulatedScene generate_scene(const SimulatorOptions& options, int index) {
         add(category, b);
         break;
       }
+    }
+  }
+
+  // objects_per_table: the setting cut after its first N objects, or extra
+  // objects scattered on the free table top, from a stream of their own (the
+  // setting above is the default's).
+  const auto wanted = static_cast<std::size_t>(options.objects_per_table);
+  if (wanted > 0 && scene.objects.size() > wanted) scene.objects.resize(wanted);
+  if (wanted > scene.objects.size()) {
+    Random extra(options.seed, static_cast<std::uint64_t>(index), detail::kStreamExtraObjects);
+    // Each category drawn in proportion to its share among the default
+    // dataset's objects over its typical footprint, so that every category
+    // covers about as much of the table as it does there (cutlery, mugs and
+    // pots are many, dishes few); a category that found no room is drawn no
+    // more, so smaller ones fill the gaps.
+    const double shares[] = {9, 11, 9, 22, 30, 23, 16, 16, 8};
+    std::vector<double> weights;
+    for (int c = 0; c < 9; ++c) weights.push_back(shares[c] / (typical_size(c).x() * typical_size(c).y()));
+    while (scene.objects.size() < wanted) {
+      if (std::all_of(weights.begin(), weights.end(), [](double w) { return w == 0.0; })) {
+        char area[32];
+        std::snprintf(area, sizeof area, "%.2f", std::abs(features::polygon_signed_area2(poly)) / 2.0);
+        throw SimulatorOptionsError("simulator option 'objects_per_table': the table of " + scene.name + " (" + area +
+                                    " m^2) has room for " + std::to_string(scene.objects.size()) + " of the " +
+                                    std::to_string(wanted) + " objects; ask for fewer");
+      }
+      const int category = extra.choose(weights);
+      bool placed_one = false;
+      for (int attempt = 0; attempt < 400 && !placed_one; ++attempt) {
+        const Vector2d xy(extra.uniform(bounds.min().x(), bounds.max().x()),
+                          extra.uniform(bounds.min().y(), bounds.max().y()));
+        const auto b = make_box_from(extra, category, xy, extra.uniform(-M_PI, M_PI));
+        if (placer.fits(b, 0.005)) {
+          add(category, b);
+          placed_one = true;
+        }
+      }
+      if (!placed_one) weights[static_cast<std::size_t>(category)] = 0.0;
     }
   }
   return scene;

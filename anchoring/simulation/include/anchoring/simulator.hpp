@@ -68,6 +68,9 @@ TableShape parse_table_shape(const std::string& text);
 /// "paper" (or "default"), "permuted"; throws SimulatorOptionsError otherwise.
 CategoryOrder parse_category_order(const std::string& text);
 
+/// The most objects SimulatorOptions::objects_per_table may ask for.
+inline constexpr int kMaxObjectsPerTable = 120;
+
 struct SimulatorOptions {
   // --- dataset ---
   int scenes = 15;         // number of scenes (one recording each)
@@ -86,6 +89,12 @@ struct SimulatorOptions {
   double p_coffee_jug = 0.55;
   double p_table_sign = 0.6;
   double size_variation = 0.1;  // relative spread of object sizes (uniform +-)
+  /// Objects on each table: 0 = what the place settings and shared items give
+  /// (about 10); N in [1, kMaxObjectsPerTable] = exactly N: the table setting
+  /// is cut after its first N objects, or extra objects of drawn categories
+  /// are scattered on the free table top until it holds N (generate_scene
+  /// throws SimulatorOptionsError when they do not fit on a table).
+  int objects_per_table = 0;
 
   // --- table shape and pose in the map (per scene) ---
   TableShape table_shape = TableShape::kMixed;
@@ -174,7 +183,9 @@ struct SimulatedScene {
   std::vector<SimulatedObject> objects;
 };
 
-/// The table setting of scene `index` (0-based) for these options.
+/// The table setting of scene `index` (0-based) for these options. Throws
+/// SimulatorOptionsError (naming objects_per_table and the scene) when the
+/// table has no room for objects_per_table objects.
 SimulatedScene generate_scene(const SimulatorOptions& options, int index);
 
 /// Labels of a rendered pixel.
