@@ -266,11 +266,24 @@ constexpr const char* kPageTail = R"HTML(
             [b.x0 - d - w, cy - h / 2], [b.x0 - d - w, b.y1 + d], [cx - w / 2, b.y1 + d], [b.x1 + d, b.y1 + d]]
       .map(function (p) { return {x: Math.round(p[0]), y: Math.round(p[1]), w: w, h: h}; });
   }
+  // Whether r, grown by m px on each side, holds the point p.
+  function covers(r, p, m) {
+    return p[0] >= r.x - m && p[0] <= r.x + r.w + m && p[1] >= r.y - m && p[1] <= r.y + r.h + m;
+  }
+  // Labels keep this far (px) from an anchor's centre: the pointer's pixel
+  // there is never under a label.
+  var kCentreClearance = 2;
+  function coversAny(r, list) {
+    for (var i = 0; i < list.length; ++i) if (covers(r, list[i], kCentreClearance)) return true;
+    return false;
+  }
   // Greedy placement in priority order: the first candidate (nearest ring
-  // first) that stays in the canvas and overlaps no placed label and no
-  // reserved area; first among those that also cover no box, then any.
-  // A label without a free place is hidden (shown on hover).
-  function placeLabels(items, reserved, boxRects) {
+  // first) that stays in the canvas, overlaps no placed label and no
+  // reserved area and comes within kCentreClearance of no anchor's centre
+  // (every anchor stays in sight and under the pointer there); first among
+  // those that also cover no box, then any. A label without a free place is
+  // hidden (shown on hover).
+  function placeLabels(items, reserved, boxRects, centres) {
     var placed = [], hidden = [], taken = reserved.slice();
     items.forEach(function (it) {
       var found = null;
@@ -280,7 +293,7 @@ constexpr const char* kPageTail = R"HTML(
           for (var c = 0; c < cs.length; ++c) {
             var rect = cs[c];
             if (rect.x < 0 || rect.y < 0 || rect.x + rect.w > W || rect.y + rect.h > H) continue;
-            if (overlapsAny(rect, taken)) continue;
+            if (overlapsAny(rect, taken) || coversAny(rect, centres)) continue;
             if (pass === 0 && overlapsAny(rect, boxRects)) continue;
             found = {rect: rect, leader: r > 0};
             break;
@@ -440,7 +453,8 @@ constexpr const char* kPageTail = R"HTML(
         if (sp !== sq) return sp - sq;
         return String(p.a.id) < String(q.a.id) ? -1 : String(p.a.id) > String(q.a.id) ? 1 : 0;
       });
-      var placement = placeLabels(items, reserved, boxRects);
+      var centres = shown.map(function (a) { var c = centre(a); return [X(c), Y(c)]; });
+      var placement = placeLabels(items, reserved, boxRects, centres);
       ctx.textBaseline = 'middle';
       placement.placed.forEach(function (l) {
         var r = l.rect, b = l.box;
@@ -475,7 +489,9 @@ constexpr const char* kPageTail = R"HTML(
         '): ' + f.anchors.length + ' anchors, ' + tracked + ' tracked, ' + f.edges.length + ' context edges, ' +
         f.detections + ' detections';
     if (hasTruth) text += '; labels ' + counts.correct + ' correct, ' + counts.wrong + ' wrong, ' + counts.artifact + ' artifacts';
-    if (hiddenIds.length > 0) text += '; ' + hiddenIds.length + ' labels without room (hover to see)';
+    if (hiddenIds.length > 0) {
+      text += '; ' + hiddenIds.length + (hiddenIds.length === 1 ? ' label' : ' labels') + ' without room (hover to see)';
+    }
     info.textContent = text;
     listEvents(f);
     showDetails(f);
@@ -600,15 +616,21 @@ constexpr const char* kPageTail = R"HTML(
     }
     return inside;
   }
+  // A label under the pointer names its anchor; otherwise, of the boxes under
+  // it, the one whose centre is nearest (the topmost on a tie), so that
+  // pointing at the middle of a box that others overlap still finds it.
   function anchorAt(x, y) {
     for (var i = current.labels.length - 1; i >= 0; --i) {
-      var r = current.labels[i].rect;
-      if (x >= r.x && x <= r.x + r.w && y >= r.y && y <= r.y + r.h) return current.labels[i].a;
+      if (covers(current.labels[i].rect, [x, y], 0)) return current.labels[i].a;
     }
+    var best = null, bestDistance = Infinity;
     for (var j = current.anchors.length - 1; j >= 0; --j) {
-      if (pointInPolygon(x, y, current.anchors[j].corners)) return current.anchors[j];
+      var a = current.anchors[j];
+      if (!pointInPolygon(x, y, a.corners)) continue;
+      var c = centre(a), d = Math.pow(X(c) - x, 2) + Math.pow(Y(c) - y, 2);
+      if (d < bestDistance) { best = a; bestDistance = d; }
     }
-    return null;
+    return best;
   }
   function pointer(ev) {
     var r = canvas.getBoundingClientRect();
@@ -803,14 +825,21 @@ struct PlacedLabel {
   bool leader;  // drawn away from the box, with a leader line
 };
 
+// Whether r, grown by the page's centre clearance (2 px) on each side, holds p.
+bool covers(const Rect& r, const Eigen::Vector2d& p) {
+  constexpr double m = 2;
+  return p.x() >= r.x - m && p.x() <= r.x + r.w + m && p.y() >= r.y - m && p.y() <= r.y + r.h + m;
+}
+
 // Greedy placement (docs/anchoring/replay.md): anchors by priority (wrong,
 // artifact, the others, untracked last; ties by id) try 8 places on rings
 // around their screen box, nearest ring first; a place must stay inside the
-// image and overlap no placed label and no reserved area, and one covering no
-// box is preferred. Anchors without a free place get no label.
+// image, overlap no placed label and no reserved area and come no nearer
+// than 2 px to any anchor's centre, and one covering no box is preferred.
+// Anchors without a free place get no label.
 std::vector<PlacedLabel> place_labels(const std::vector<ReplayAnchor>& anchors, const std::vector<Rect>& boxes,
-                                      const std::vector<double>& widths, const std::vector<Rect>& reserved, int width,
-                                      int height) {
+                                      const std::vector<Eigen::Vector2d>& centres, const std::vector<double>& widths,
+                                      const std::vector<Rect>& reserved, int width, int height) {
   constexpr double kLabelH = 15;
   constexpr double kRings[] = {3, 12, 26, 44, 68, 96};
   auto priority = [&](std::size_t i) {
@@ -844,6 +873,8 @@ std::vector<PlacedLabel> place_labels(const std::vector<ReplayAnchor>& anchors, 
           const Rect r{std::round(p[0]), std::round(p[1]), w, h};
           if (r.x < 0 || r.y < 0 || r.x + r.w > width || r.y + r.h > height) continue;
           if (overlaps_any(r, taken)) continue;
+          if (std::any_of(centres.begin(), centres.end(), [&](const Eigen::Vector2d& c) { return covers(r, c); }))
+            continue;
           if (pass == 0 && overlaps_any(r, boxes)) continue;
           taken.push_back(r);
           placed.push_back({i, r, ring > 0});
@@ -1156,6 +1187,7 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
   }
   int counts[3] = {0, 0, 0};  // correct, wrong, artifact
   std::vector<Rect> boxes;
+  std::vector<Eigen::Vector2d> centres;  // of the boxes, in the image
   for (const auto& a : f.anchors) {
     const Verdict v = verdict(a);
     if (v == Verdict::kCorrect) ++counts[0];
@@ -1182,6 +1214,8 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
     r.w -= r.x;
     r.h -= r.y;
     boxes.push_back(r);
+    const Eigen::Vector2d& middle = centre.at(a.id);
+    centres.emplace_back(X(middle), Y(middle));
   }
   std::vector<Rect> reserved = draw_axes_and_scale(cr, width, height, scale);
   reserved.push_back(Rect{0, 0, static_cast<double>(width), 24});  // the caption
@@ -1195,7 +1229,7 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
     cairo_text_extents(cr, texts.back().c_str(), &e);
     widths.push_back(std::ceil(e.x_advance) + 6);
   }
-  const std::vector<PlacedLabel> labels = place_labels(f.anchors, boxes, widths, reserved, width, height);
+  const std::vector<PlacedLabel> labels = place_labels(f.anchors, boxes, centres, widths, reserved, width, height);
   for (const PlacedLabel& l : labels) {
     const Rect& r = l.rect;
     const Rect& b = boxes[l.anchor];
@@ -1229,8 +1263,8 @@ void write_replay_png(const ReplayFrame& f, const std::filesystem::path& path, i
                   counts[2]);
     text += caption;
   }
-  if (labels.size() < f.anchors.size())
-    text += "; " + std::to_string(f.anchors.size() - labels.size()) + " labels without room";
+  if (const std::size_t hidden = f.anchors.size() - labels.size(); hidden > 0)
+    text += "; " + std::to_string(hidden) + (hidden == 1 ? " label" : " labels") + " without room";
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_move_to(cr, 8, 18);
   cairo_show_text(cr, text.c_str());
