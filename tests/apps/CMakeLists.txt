@@ -95,8 +95,8 @@ if(TARGET anchoring_app)
   set_tests_properties(anchoring_app_replay_page_draws_the_anchors_of_a_frame_in_chromium PROPERTIES
                        SKIP_REGULAR_EXPRESSION "SKIP:")
   add_test(NAME anchoring_app_replay_page_shows_hidden_labels_on_hover_on_a_crowded_table_in_chromium
-           COMMAND ${CMAKE_COMMAND} -DANCHORING=$<TARGET_FILE:anchoring_app> -DMODEL=${PROJECT_SOURCE_DIR}/data/demo/model.json
-                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/replay_crowded
+           COMMAND ${CMAKE_COMMAND} -DANCHORING=$<TARGET_FILE:anchoring_app>
+                   -DMODEL=${PROJECT_SOURCE_DIR}/data/demo/model.json -DDIR=${CMAKE_CURRENT_BINARY_DIR}/replay_crowded
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser_crowded.cmake)
   set_tests_properties(anchoring_app_replay_page_shows_hidden_labels_on_hover_on_a_crowded_table_in_chromium
                        PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
