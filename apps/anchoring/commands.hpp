@@ -11,6 +11,7 @@
 #include "anchoring/blackboard.hpp"
 #include "anchoring/training.hpp"
 #include "pgm/crf_model.hpp"
+#include "pgm/crf_pipeline.hpp"
 #include "pgm/pseudo_likelihood.hpp"
 
 namespace anchoring_app {
@@ -59,7 +60,7 @@ std::string number_text(double v);
 // --unary-mode, --l2-node, --l2-edge; the mode is auto or a pgm::UnaryMode name
 // (pgm::check_unary_mode_choice).
 struct CrfObjectiveFlags {
-  std::string unary_mode = pgm::to_string(anchoring::AnchoringTrainingOptions{}.unary_modes.front());
+  std::string unary_mode = pgm::kDefaultUnaryMode;  // both modes of AnchoringTrainingOptions::unary_modes
   std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
   std::string crf_sharing = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.sharing.front());
   // A number, or auto (inner cross-validation); the defaults are those of

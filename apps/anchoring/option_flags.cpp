@@ -6,6 +6,7 @@
 #include "method_help.hpp"
 #include "pgm/crf_pipeline.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <optional>
@@ -163,14 +164,16 @@ void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, d
   const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : std::to_string(v); };
   if (selection && selection->chosen >= 0) {
     std::printf(
-        "CRF L2 strengths chosen by inner cross-validation (inner folds: %s%s; %s accuracy, %.1f s):\n",
-        selection->scheme.c_str(),
+        "CRF chosen by inner cross-validation (inner folds: %s%s; %s accuracy, %.1f s):\n", selection->scheme.c_str(),
         selection->scheme == "leave-one-group-out" ? (", " + std::to_string(selection->folds) + " folds").c_str() : "",
         selection->solver.c_str(), selection->seconds);
+    int width = 13;  // the variant column: as wide as its longest name
+    for (const pgm::SelectionCandidate& c : selection->candidates)
+      width = std::max(width, static_cast<int>(c.variant.size()));
     for (std::size_t k = 0; k < selection->candidates.size(); ++k) {
       const pgm::SelectionCandidate& c = selection->candidates[k];
-      std::printf("  %s %-13s l2_node %-10s l2_edge %-10s accuracy %.4f (%d / %d)\n",
-                  static_cast<int>(k) == selection->chosen ? "*" : " ",
+      std::printf("  %s %-*s l2_node %-10s l2_edge %-10s accuracy %.4f (%d / %d)\n",
+                  static_cast<int>(k) == selection->chosen ? "*" : " ", width,
                   c.variant.empty() ? "(local)" : c.variant.c_str(), text(c.l2_node).c_str(), text(c.l2_edge).c_str(),
                   c.accuracy(), c.correct, c.total);
     }

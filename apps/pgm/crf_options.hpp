@@ -119,6 +119,8 @@ inline pgm::TrainingCallback progress_printer(const CrfTrainFlags& flags, const 
   return pgm::progress_line_printer(std::cerr, label);
 }
 
+/// A strength as printed: "no edges" for the local model, else as the flags
+/// take it.
 inline std::string strength_text(double v) {
   if (v == pgm::kNoEdges) return "no edges";
   std::ostringstream s;
@@ -136,11 +138,13 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
       << (r.scheme == "leave-one-group-out" ? ", " + std::to_string(r.folds) + " folds" : std::string())
       << "; scored by " << r.solver << " accuracy, " << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
       << std::defaultfloat;
+  int width = 18;  // the variant column: as wide as its longest name
+  for (const pgm::SelectionCandidate& c : r.candidates) width = std::max(width, static_cast<int>(c.variant.size()));
   for (std::size_t k = 0; k < r.candidates.size(); ++k) {
     const pgm::SelectionCandidate& c = r.candidates[k];
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%s  %s %-18s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)\n", label.c_str(),
-                  static_cast<int>(k) == r.chosen ? "*" : " ", c.variant.empty() ? "(local)" : c.variant.c_str(),
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%s  %s %-*s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)\n", label.c_str(),
+                  static_cast<int>(k) == r.chosen ? "*" : " ", width, c.variant.empty() ? "(local)" : c.variant.c_str(),
                   strength_text(c.l2_node).c_str(), strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
     out << buf;
   }

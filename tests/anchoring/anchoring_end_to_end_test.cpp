@@ -2,6 +2,7 @@
 // on some scenes, run the pipeline on another, and check that anchors match
 // the true objects, removed objects are destroyed and context improves on
 // the local recogniser.
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -17,6 +18,7 @@
 #include "anchoring/simulator.hpp"
 #include "anchoring/track_evaluation.hpp"
 #include "anchoring/training.hpp"
+#include "pgm/crf_pipeline.hpp"
 
 namespace anchoring {
 namespace {
@@ -191,14 +193,20 @@ TEST_F(EndToEnd, ContextImprovesOnTheLocalRecogniser) {
   std::printf("%d tracks: CRF %d right, local %d\n", tracks, crf, local);
 }
 
-// By default the CRF is trained with the studied fixed strengths; with a
-// selection they are chosen by inner cross-validation over the training
-// scenes only, and the model records the choice.
+// By default the CRF is trained with the studied fixed strengths (only the
+// unary mode is chosen, on one-point grids); with a selection they are
+// chosen by inner cross-validation over the training scenes only, and the
+// model records the choice.
 TEST_F(EndToEnd, CrfStrengthsAreFixedByDefaultAndChosenInsideTheTrainingScenesWhenAsked) {
   ASSERT_TRUE(model_->crf_training.has_value());
-  EXPECT_FALSE(model_->crf_training->selection.has_value());
   EXPECT_EQ(model_->crf_training->l2_node, default_crf_objective().l2_node);
   EXPECT_EQ(model_->crf_training->l2_edge, default_crf_objective().l2_edge);
+  EXPECT_EQ(AnchoringTrainingOptions{}.unary_modes.size(), 2u) << "pgm::kDefaultUnaryMode, auto";
+  ASSERT_TRUE(model_->crf_training->selection.has_value());
+  for (const pgm::SelectionCandidate& c : model_->crf_training->selection->candidates) {
+    EXPECT_EQ(c.l2_node, default_crf_objective().l2_node);
+    if (c.l2_edge != pgm::kNoEdges) EXPECT_EQ(c.l2_edge, default_crf_objective().l2_edge);
+  }
 
   TrainingData data;
   for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
@@ -232,14 +240,19 @@ TEST_F(EndToEnd, AChoiceOfUnaryModesIsMadeInsideTheTrainingScenes) {
   AnchoringTrainingOptions options;
   options.objective.num_threads = 1;
   options.trainer.max_evaluations = 100;
-  options.unary_modes = {pgm::UnaryMode::kConfidenceScaled, pgm::UnaryMode::kConfidenceFeatures};
-  EXPECT_THROW(train_anchoring_model(data, options), std::invalid_argument) << "a choice needs the selection";
-  options.selection = default_crf_selection();
-  options.selection->num_threads = 1;
-  options.selection->grid.l2_node = {options.objective.l2_node};
-  options.selection->grid.l2_edge = {options.objective.l2_edge};
-  options.selection->grid.allow_no_edges = false;
+  EXPECT_EQ(options.unary_modes,
+            (std::vector<pgm::UnaryMode>{pgm::UnaryMode::kConfidenceScaled, pgm::UnaryMode::kConfidenceFeatures}));
+  // Without a selection, the choice is made on one-point grids of the
+  // objective's strengths: as with that selection given.
+  AnchoringTrainingOptions selected = options;
+  selected.selection = default_crf_selection();
+  selected.selection->num_threads = 1;
+  selected.selection->grid.l2_node = {options.objective.l2_node};
+  selected.selection->grid.l2_edge = {options.objective.l2_edge};
+  selected.selection->grid.allow_no_edges = false;
   const AnchoringModel m = train_anchoring_model(data, options);
+  const AnchoringModel with_selection = train_anchoring_model(data, selected);
+  EXPECT_TRUE(std::ranges::equal(m.crf.parameters(), with_selection.crf.parameters()));
   ASSERT_TRUE(m.crf_training && m.crf_training->selection);
   const pgm::SelectionResult& sel = *m.crf_training->selection;
   std::vector<std::string> names;

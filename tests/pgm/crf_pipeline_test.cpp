@@ -137,6 +137,7 @@ TEST(CrfPipeline, OptionsValidateWhatTheFlagsCheck) {
 TEST(CrfPipeline, TrainingWithGivenStrengthsIsTheTrainerCalledByHand) {
   const CrfDataset ds = dataset();
   CrfTrainOptions o;
+  o.unary_mode = "confidence_scaled";
   o.l2 = 0.05;
   o.threads = 1;
   const SelectedModel fitted = train_crf(ds, o, "test.crfd");
@@ -152,6 +153,14 @@ TEST(CrfPipeline, TrainingWithGivenStrengthsIsTheTrainerCalledByHand) {
   CrfDataset empty = ds;
   empty.graphs.clear();
   EXPECT_THROW(train_crf(empty, o, "empty.crfd"), std::invalid_argument);
+}
+
+TEST(CrfPipeline, TheDefaultsChooseTheUnaryModeAndTheStrengths) {
+  const CrfTrainOptions o;
+  EXPECT_EQ(o.unary_mode, kDefaultUnaryMode);
+  EXPECT_EQ(o.unary_mode, "auto");
+  EXPECT_TRUE(selects_strengths(o));
+  EXPECT_TRUE(selects_unary_mode(o));
 }
 
 TEST(CrfPipeline, AutoStrengthsCarryTheirSelection) {

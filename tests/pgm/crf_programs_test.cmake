@@ -8,9 +8,15 @@ set(data ${FIXTURES}/crf_tiny.crfd)
 set(model ${WORK}/crf_programs_tiny.json)
 file(REMOVE ${model})
 
+# The defaults: the unary mode and the strengths chosen by inner
+# cross-validation (here the log-confidence features, 3 x 3 more weights,
+# without edges).
 run(TRUE ${PGM} train ${data} --out ${model} --ties full --bias-tie full --no-node-bias)
-expect_contains("${out}" "24 weights, 6 graphs")
+expect_contains("${out}" "33 weights, 6 graphs, l2_node 1, l2_edge no edges")
 expect_contains("${out}" "selection (")
+expect_contains("${out}" "* confidence_features:full/full l2_node 1        l2_edge no edges")
+run(TRUE ${PGM} train ${data} --out ${model} --ties full --bias-tie full --no-node-bias --unary-mode confidence_scaled)
+expect_contains("${out}" "24 weights, 6 graphs")
 expect_contains("${err}" "objective")
 if(NOT EXISTS ${model})
   message(FATAL_ERROR "pgm train wrote no model")

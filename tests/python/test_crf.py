@@ -104,7 +104,13 @@ def log_scores(model_json, graph):
     for type_name, raw, conf in graph["nodes"]:
         t = nts[type_name]
         w = np.array(t["weights"])
-        s = w @ effective(t["standardization"], t["bias"], raw)
+        x = effective(t["standardization"], t["bias"], raw)
+        if t["unary_mode"] == "confidence_features":
+            # The K log-confidences join the features (0 without confidences).
+            k = w.shape[0]
+            logc = np.zeros(k) if conf is None else np.log(np.maximum(np.array(conf), t["confidence_floor"]))
+            x = np.append(x, logc)
+        s = w @ x
         if conf is not None and t["unary_mode"] == "confidence_scaled":
             s = np.array(conf) * s
         elif conf is not None and t["unary_mode"] == "confidence_prior":

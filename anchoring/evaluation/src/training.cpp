@@ -328,10 +328,17 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   m.gating_radius = options.data.gating_radius;
   if (options.sharing.empty()) throw std::invalid_argument("training: no CRF sharing given");
   if (options.unary_modes.empty()) throw std::invalid_argument("training: no CRF unary mode given");
-  if (options.unary_modes.size() > 1 && !options.selection)
-    throw std::invalid_argument("training: a choice of unary modes needs the selection");
+  std::optional<pgm::SelectionOptions> selection = options.selection;
+  if (options.unary_modes.size() > 1 && !selection) {
+    // The choice of unary mode alone: the given strengths as one-point grids.
+    selection = default_crf_selection();
+    selection->grid.l2_node = {options.objective.l2_node};
+    selection->grid.l2_edge = {options.objective.l2_edge};
+    selection->grid.allow_no_edges = false;
+    selection->num_threads = options.objective.num_threads;
+  }
   m.crf = make_crf_model(data.categories, options.unary_modes.front(), options.sharing.front());
-  if (options.selection) {
+  if (selection) {
     // Each unary mode with each sharing; a variant is named by its sharing,
     // prefixed by its unary mode when there is a choice of modes.
     std::vector<pgm::ModelVariant> variants;
@@ -341,7 +348,7 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
                             make_crf_model(data.categories, mode, s)});
     const auto solver = pgm::make_map_solver(options.selection_method);
     pgm::SelectedModel fitted =
-        pgm::train_selected(variants, data.graphs, options.objective, options.trainer, *solver, *options.selection);
+        pgm::train_selected(variants, data.graphs, options.objective, options.trainer, *solver, *selection);
     m.crf = std::move(fitted.model);
     m.crf_training = std::move(fitted.training);
   } else {

@@ -31,6 +31,12 @@
 
 namespace pgm {
 
+/// The unary mode `pgm train` / `crossval` and `anchoring train` /
+/// `evaluate` share by default: confidence_scaled or confidence_features,
+/// chosen by inner cross-validation (docs/pgm/training.md, "Learning
+/// defaults of the two programs").
+inline constexpr const char* kDefaultUnaryMode = "auto";
+
 /// How a CRF is built and trained; the fields are the flags of `pgm train`
 /// and `pgm crossval` (--unary-mode is unary_mode, --ties default_tie,
 /// --tie ties, --l2-grid-node grid_l2_node, ...).
@@ -38,7 +44,7 @@ struct CrfTrainOptions {
   /// linear, confidence_scaled, confidence_prior, confidence_features, or
   /// auto: confidence_scaled or confidence_features, chosen by inner
   /// cross-validation with the strengths.
-  std::string unary_mode = "confidence_scaled";
+  std::string unary_mode = kDefaultUnaryMode;
   // Defaults from the study on shelf datasets of seeds 1 and 2
   // (docs/pgm/training.md, "Parameter sharing"): a class prior, a symmetric
   // class co-occurrence matrix, and one Potts weight per edge feature.
@@ -56,7 +62,7 @@ struct CrfTrainOptions {
   bool unary_only = false;
   /// Both strengths at once (no selection); when empty, l2_node and l2_edge apply.
   std::optional<double> l2;
-  /// A number, or "auto" (chosen by inner cross-validation).
+  /// A number, or "auto" (chosen by inner cross-validation over a grid).
   std::string l2_node = "auto";
   std::string l2_edge = "auto";
   /// Edge tie variants the selection chooses among, KIND or KIND/BIASKIND;

@@ -93,7 +93,8 @@ void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& mode
 /// reported; docs/anchoring/pipeline.md). Selecting the strengths by inner
 /// cross-validation instead (AnchoringTrainingOptions::selection) was not
 /// better on the study seeds 1 and 3 (docs/anchoring/pipeline.md), so fixed
-/// strengths are the default.
+/// strengths are the default (`pgm train` selects them by default:
+/// docs/pgm/training.md, "Learning defaults of the two programs").
 pgm::ObjectiveOptions default_crf_objective();
 
 /// How the system selects its CRF's L2 strengths when asked (`--l2-node
@@ -107,18 +108,22 @@ pgm::SelectionOptions default_crf_selection();
 struct AnchoringTrainingOptions {
   TrainingDataOptions data;
   SimilarityTrainingOptions similarity;  // its feature_set is taken from `data`
-  /// How the local recogniser's confidences enter the CRF. The default,
-  /// kConfidenceFeatures, gives each class learnt weights on the K
+  /// How the local recogniser's confidences enter the CRF. With more than
+  /// one, the choice is made by inner cross-validation over the training
+  /// scenes (with every sharing, and the strengths as `selection` says, or
+  /// the objective's as one-point grids when it is empty); otherwise the
+  /// first is trained. The default, as `pgm train`'s (`--unary-mode auto`),
+  /// is the choice between the paper's Eq. 7 (kConfidenceScaled) and
+  /// kConfidenceFeatures, which gives each class learnt weights on the K
   /// log-confidences (w_l . [f, log c]), so the CRF learns how far to trust
   /// the recogniser per class and which of its mistakes are systematic. On
-  /// the study seeds 101 and 3 (never reported) it gave CRF+A+Loc 94.8,
-  /// 95.2 and 93.9 % against 90.4, 86.9 and 87.7 % for the paper's Eq. 7
-  /// (kConfidenceScaled, `--unary-mode confidence_scaled`), with the small
-  /// objects at 93 to 95 % instead of 77 to 85 % (docs/anchoring/pipeline.md).
-  /// With more than one, the selection chooses among them by inner
-  /// cross-validation (with every sharing and the strengths; it needs
-  /// `selection`), otherwise the first is trained.
-  std::vector<pgm::UnaryMode> unary_modes = {pgm::UnaryMode::kConfidenceFeatures};
+  /// the study seeds 101 and 3 (never reported) kConfidenceFeatures gave
+  /// CRF+A+Loc 94.8, 95.2 and 93.9 % against 90.4, 86.9 and 87.7 % for Eq. 7,
+  /// with the small objects at 93 to 95 % instead of 77 to 85 %
+  /// (docs/anchoring/pipeline.md); on the study seeds 101, 3 and 4 the
+  /// choice took it in every fold (docs/pgm/training.md, "Learning defaults
+  /// of the two programs").
+  std::vector<pgm::UnaryMode> unary_modes = {pgm::UnaryMode::kConfidenceScaled, pgm::UnaryMode::kConfidenceFeatures};
   /// Edge weight sharing of the CRF; with more than one, the selection
   /// (when enabled) chooses among them by inner cross-validation, otherwise
   /// the first is trained.
@@ -128,7 +133,8 @@ struct AnchoringTrainingOptions {
   /// When set, the L2 strengths of the CRF are chosen by inner
   /// cross-validation over the training scenes (pgm/model_selection.hpp;
   /// default_crf_selection() is the system's setting); its grid's l2_node /
-  /// l2_edge may be one-point grids. Empty (the default): those of `objective`.
+  /// l2_edge may be one-point grids. Empty (the default): those of
+  /// `objective` (with the unary modes chosen on one-point grids).
   std::optional<pgm::SelectionOptions> selection;
   /// The MAP method that scores the selection's candidates (the system's
   /// default inference method).
