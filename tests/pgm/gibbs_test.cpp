@@ -151,7 +151,8 @@ TEST(Gibbs, ThinningKeepsEveryKthSweep) {
   o.thinning = 3;
   const MarginalResult r = Gibbs(o).solve_marginals(g);
   EXPECT_EQ(r.iterations, 10 + 50 * 3);
-  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.stop_reason, StopReason::kCompleted);
+  EXPECT_FALSE(r.converged) << "a finished chain is not known to have mixed";
 }
 
 TEST(Gibbs, ValidatesItsOptions) {

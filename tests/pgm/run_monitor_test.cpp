@@ -186,7 +186,7 @@ TEST(StopReason, NamesRoundTripAndOnlyFinishedRunsCountAsConverged) {
     EXPECT_EQ(to_string(r), n);
     if (is_converged(r)) converging.push_back(n);
   }
-  EXPECT_EQ(converging, (std::vector<std::string_view>{"converged", "completed", "exact"}));
+  EXPECT_EQ(converging, (std::vector<std::string_view>{"converged", "exact"}));
   try {
     parse_stop_reason("done");
     ADD_FAILURE() << "an unknown name parsed";
@@ -343,12 +343,12 @@ TEST(IterativeMethods, AnIterationLimitReachedFirstIsNotConvergence) {
     const std::string limit = iteration_limit_option(info);
     if (limit.empty()) {
       // Gibbs has no convergence test: a run of its whole schedule is
-      // complete, and reported as such.
+      // complete, and reported as such, never as converged.
       ASSERT_EQ(m, Method::kGibbs);
       const MapResult r = make_map_solver(parse_solver_spec(m, {{"burn_in", "3"}, {"samples", "4"}}))->solve(g);
       EXPECT_EQ(r.iterations, 7);
       EXPECT_EQ(r.stop_reason, StopReason::kCompleted);
-      EXPECT_TRUE(r.converged);
+      EXPECT_FALSE(r.converged);
       continue;
     }
     const MapResult free_run = make_map_solver(slow_spec(m))->solve(g);
@@ -376,7 +376,7 @@ TEST(IterativeMethods, AConvergedRunSaysSoAndItsCallbackSawEveryIteration) {
     const MapResult r = make_map_solver(with_monitoring(SolverSpec(m), cb, kInf))->solve(g);
     const StopReason want = m == Method::kGibbs ? StopReason::kCompleted : StopReason::kConverged;
     EXPECT_EQ(r.stop_reason, want) << to_string(r.stop_reason);
-    EXPECT_TRUE(r.converged);
+    EXPECT_EQ(r.converged, m != Method::kGibbs);
     ASSERT_GE(r.iterations, 1);
     std::vector<int> expected;
     for (int i = 1; i <= r.iterations; ++i) expected.push_back(i);

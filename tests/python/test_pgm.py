@@ -233,7 +233,7 @@ def test_infer_says_how_the_run_stopped():
     exact = pgm.infer(g, method="junction-tree")
     assert exact.stop_reason == "exact" and exact.converged
     sampled = pgm.infer(g, method="gibbs", burn_in=2, samples=3)
-    assert sampled.stop_reason == "completed" and sampled.iterations == 5
+    assert sampled.stop_reason == "completed" and sampled.iterations == 5 and not sampled.converged
     mf = next(m for m in pgm.methods() if m["name"] == "mean-field")
     assert mf["options"]["max_seconds"]["kind"] == "real"
     assert mf["options"]["max_seconds"]["default"] == 0

@@ -72,9 +72,9 @@ class Gibbs : public MapMarginalSolver {
   explicit Gibbs(Options options);
 
   std::string name() const override { return "gibbs"; }
-  /// The best sample seen. iterations = sweeps run; converged = all sweeps
-  /// ran (StopReason::kCompleted; Gibbs has no convergence test); no lower
-  /// bound.
+  /// The best sample seen. iterations = sweeps run; a run of every sweep
+  /// stops with StopReason::kCompleted and converged = false (Gibbs has no
+  /// convergence test, so nothing says the chain has mixed); no lower bound.
   using MapMarginalSolver::solve_map;  // the PairwiseModel overload, through to_factor_graph()
   MapResult solve_map(const FactorGraph& graph) const override;
   /// Sample estimates of variable and factor marginals; log_z is empty.

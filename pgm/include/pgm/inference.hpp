@@ -54,11 +54,10 @@ std::string to_string(StopReason r);
 StopReason parse_stop_reason(std::string_view name);
 /// Every reason's name, in enum order.
 std::vector<std::string_view> stop_reason_names();
-/// Whether a run that ended for `r` reports converged = true: kConverged,
-/// kCompleted and kExact.
-constexpr bool is_converged(StopReason r) {
-  return r == StopReason::kConverged || r == StopReason::kCompleted || r == StopReason::kExact;
-}
+/// Whether a run that ended for `r` reports converged = true: kConverged
+/// and kExact. A completed schedule (kCompleted) guarantees nothing about
+/// convergence, so it is not converged.
+constexpr bool is_converged(StopReason r) { return r == StopReason::kConverged || r == StopReason::kExact; }
 
 /// Fields every result carries (filled by the solver's RunMonitor,
 /// pgm/run_monitor.hpp).
