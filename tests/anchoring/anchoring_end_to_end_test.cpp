@@ -122,6 +122,17 @@ class EndToEnd : public ::testing::Test {
     return out;
   }
 
+  // The training data of the scenes after the held-out ones, every fourth
+  // frame (for the tests that train again).
+  static TrainingData training_scenes_every_fourth_frame() {
+    TrainingData data;
+    for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
+      RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
+      collect_training_data(reader, {.frame_stride = 4}, data);
+    }
+    return data;
+  }
+
   // The anchor that received most of an object's detections.
   static AnchorId main_anchor(const std::map<AnchorId, int>& counts) {
     AnchorId best = -1;
@@ -208,11 +219,7 @@ TEST_F(EndToEnd, CrfStrengthsAreFixedByDefaultAndChosenInsideTheTrainingScenesWh
     if (c.l2_edge != pgm::kNoEdges) EXPECT_EQ(c.l2_edge, default_crf_objective().l2_edge);
   }
 
-  TrainingData data;
-  for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
-    RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
-    collect_training_data(reader, {.frame_stride = 4}, data);
-  }
+  const TrainingData data = training_scenes_every_fourth_frame();
   AnchoringTrainingOptions options;
   options.objective.num_threads = 1;
   options.trainer.max_evaluations = 100;
@@ -232,11 +239,7 @@ TEST_F(EndToEnd, CrfStrengthsAreFixedByDefaultAndChosenInsideTheTrainingScenesWh
 // A choice of unary modes is made by the selection, each mode with its own
 // local step, and the chosen mode is trained as if it had been given.
 TEST_F(EndToEnd, AChoiceOfUnaryModesIsMadeInsideTheTrainingScenes) {
-  TrainingData data;
-  for (int s = kHeldOut + 1; s <= small_dataset().scenes; ++s) {
-    RecordingReader reader(*dir_ / ((s < 10 ? "scene_0" : "scene_") + std::to_string(s)));
-    collect_training_data(reader, {.frame_stride = 4}, data);
-  }
+  const TrainingData data = training_scenes_every_fourth_frame();
   AnchoringTrainingOptions options;
   options.objective.num_threads = 1;
   options.trainer.max_evaluations = 100;
