@@ -1,7 +1,6 @@
 #include "pgm/crf_pipeline.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <memory>
@@ -9,6 +8,7 @@
 #include <stdexcept>
 
 #include "pgm/crf_graph.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -399,11 +399,11 @@ CrfCrossvalResult crossval_crf(const CrfDataset& dataset, const CrfTrainOptions&
     for (int g : fold.train) train.push_back(graphs[static_cast<std::size_t>(g)]);
     for (int g : fold.test) test.push_back(graphs[static_cast<std::size_t>(g)]);
     TrainingCallback progress = hooks.progress ? hooks.progress(fold_no, fold_list.size()) : TrainingCallback{};
-    const auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch watch;
     // The selection of this fold sees only its training graphs.
     SelectedModel fitted = fit_crf(dataset.schema, f, train, std::move(progress));
     CrfFoldOutcome outcome;
-    outcome.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    outcome.train_seconds = watch.seconds();
     train_seconds += outcome.train_seconds;
     outcome.number = fold_no;
     outcome.fold = fold;

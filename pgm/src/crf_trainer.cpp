@@ -1,7 +1,6 @@
 #include "pgm/crf_trainer.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,6 +10,7 @@
 #include <nlopt.h>
 
 #include "pgm/enum_names.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -57,7 +57,7 @@ nlopt_algorithm nlopt_of(Optimizer o) {
 struct Context {
   const TrainingObjective* objective;
   const TrainerOptions* options;
-  std::chrono::steady_clock::time_point start;
+  Stopwatch watch;  // started with the context, before the optimiser
   nlopt_opt opt;
   int evaluations = 0;
   int iterations = 0;
@@ -99,7 +99,7 @@ double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
       p.objective = value;
       p.best_objective = ctx->best;
       p.gradient_norm = gnorm;
-      p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx->start).count();
+      p.seconds = ctx->watch.seconds();
       if (!ctx->options->callback(p)) {
         ctx->stopped_by_callback = true;
         nlopt_force_stop(ctx->opt);
@@ -143,8 +143,8 @@ TrainingSummary minimize_subgradient(const TrainingObjective& objective, std::sp
     throw OptionsError(
         "TrainerOptions: the subgradient method (non-smooth objective) needs max_evaluations, "
         "max_seconds, xtol_rel or a callback to stop");
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const Stopwatch watch;
+  auto elapsed = [&] { return watch.seconds(); };
   const std::size_t n = w.size();
   std::vector<double> x(w.begin(), w.end());
   std::vector<double> g(n);
@@ -226,7 +226,6 @@ TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w
   Context ctx;
   ctx.objective = &objective;
   ctx.options = &options;
-  ctx.start = std::chrono::steady_clock::now();
 
   if (n == 0) {
     s.success = true;
@@ -253,7 +252,7 @@ TrainingSummary minimize(const TrainingObjective& objective, std::span<double> w
   double fmin = 0.0;
   const nlopt_result r = nlopt_optimize(opt, x.data(), &fmin);
   nlopt_destroy(opt);
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.start).count();
+  s.seconds = ctx.watch.seconds();
   if (!ctx.error.empty()) throw std::runtime_error("training stopped: " + ctx.error);
   if (ctx.best_w.empty()) throw std::runtime_error("NLopt: " + termination_of(r, false) + " before any evaluation");
 

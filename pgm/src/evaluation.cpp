@@ -1,9 +1,9 @@
 #include "pgm/evaluation.hpp"
 
-#include <chrono>
 #include <unordered_map>
 
 #include "pgm/crf_graph.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -121,7 +121,6 @@ void MethodScores::finish() {
 
 std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
                                            std::span<const NamedMapSolver> solvers) {
-  using Clock = std::chrono::steady_clock;
   std::vector<MethodScores> out(solvers.size());
   for (std::size_t m = 0; m < solvers.size(); ++m) {
     if (!solvers[m].solver) throw ModelError("evaluate_methods: method '" + solvers[m].name + "' has no solver");
@@ -142,11 +141,11 @@ std::vector<MethodScores> evaluate_methods(const CrfModel& model, std::span<cons
     }
     const FactorGraph fg = instantiate(model, g.graph);
     for (std::size_t m = 0; m < solvers.size(); ++m) {
-      const auto t0 = Clock::now();
+      const Stopwatch watch;
       const MapResult r = solvers[m].solver->solve_map_reusing(fg, workspaces[m]);
-      const auto t1 = Clock::now();
+      const double seconds = watch.seconds();
       MethodScores& s = out[m];
-      s.seconds += std::chrono::duration<double>(t1 - t0).count();
+      s.seconds += seconds;
       s.energy_sum += fg.energy(r.assignment);
       ++s.graphs;
       for (std::size_t i = 0; i < g.graph.nodes.size(); ++i)
@@ -179,7 +178,6 @@ CrossValidationResult cross_validate(std::span<const LabelledCrfGraph> graphs, s
                                      const TrainFunction& train, const PredictFunction& predict_fn,
                                      const FoldCallback& on_fold) {
   CrossValidationResult result;
-  using Clock = std::chrono::steady_clock;
   for (const Fold& fold : folds) {
     if (fold.train.empty() || fold.test.empty()) continue;
     std::vector<LabelledCrfGraph> train_set;
@@ -190,13 +188,12 @@ CrossValidationResult cross_validate(std::span<const LabelledCrfGraph> graphs, s
     for (int g : fold.test) test_set.push_back(graphs[static_cast<std::size_t>(g)]);
     FoldResult fr;
     fr.fold = fold;
-    const auto t0 = Clock::now();
+    Stopwatch watch;
     const CrfModel model = train(train_set);
-    const auto t1 = Clock::now();
+    fr.train_seconds = watch.seconds();
+    watch.restart();
     const std::vector<Assignment> pred = predict_fn(model, test_set);
-    const auto t2 = Clock::now();
-    fr.train_seconds = std::chrono::duration<double>(t1 - t0).count();
-    fr.predict_seconds = std::chrono::duration<double>(t2 - t1).count();
+    fr.predict_seconds = watch.seconds();
     fr.reports = score_predictions(model, test_set, pred);
     if (result.total.empty()) {
       for (const auto& r : fr.reports) result.total.emplace_back(r.classes);

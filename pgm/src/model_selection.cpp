@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <mutex>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "pgm/crf_graph.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace pgm {
 
@@ -260,7 +260,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
   objective.validate();
   trainer.validate();
   if (variants.empty()) throw OptionsError("select_hyperparameters: no model variant given");
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   SelectionResult r;
   r.solver = solver.name();
   const std::vector<Fold> folds = inner_folds(graphs, options.folds, &r.scheme);
@@ -336,7 +336,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
     }
   }
   if (r.chosen < 0) r.chosen = best_local;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.seconds = watch.seconds();
   return r;
 }
 
