@@ -5,13 +5,13 @@
 // DIR/similarity.png (Fig. 11) and DIR/events/<scene>.jsonl. The library
 // writes them: anchoring/evaluation_report.hpp the text files,
 // anchoring/evaluation_figures.hpp the images.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <vector>
 
 #include "pgm/output_file.hpp"
+#include "pgm/run_monitor.hpp"
 #include "anchoring/evaluation.hpp"
 #include "anchoring/evaluation_figures.hpp"
 #include "anchoring/evaluation_report.hpp"
@@ -86,8 +86,8 @@ void add_evaluate_command(CLI::App& app) {
     const std::filesystem::path out(flags->out);
     std::filesystem::create_directories(out);
     opt.events_dir = out / "events";
-    const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    const pgm::Stopwatch watch;
+    auto elapsed = [&] { return watch.seconds(); };
     opt.training.trainer.callback = [&](const pgm::TrainingProgress& p) {
       if (!flags->quiet && p.evaluation % 50 == 0) {
         std::fprintf(stderr, "evaluate:   CRF evaluation %d, objective %.6g, %.1f s\n", p.evaluation, p.objective,

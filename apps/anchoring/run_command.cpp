@@ -4,7 +4,6 @@
 // detection and the scores that decided it) and DIR/world.json (the final
 // world model); progress on stderr, a summary on stdout.
 #include <algorithm>
-#include <chrono>
 #include <cstdarg>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +23,7 @@
 #include "commands.hpp"
 #include "json_output.hpp"
 #include "pgm/output_file.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace anchoring_app {
 namespace {
@@ -126,8 +126,8 @@ void add_run_command(CLI::App& app) {
       replay.emplace(model.categories, reader.header().camera, ro);
     }
     auto blackboard = open_blackboard(flags->blackboard);
-    const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    const pgm::Stopwatch watch;
+    auto elapsed = [&] { return watch.seconds(); };
     anchoring::EventLogObserver log(events.stream(), model.categories);
     anchoring::CallbackObserver per_frame(
         [&](std::int64_t index, const anchoring::Frame& frame, const anchoring::FrameResult& r,

@@ -1,11 +1,11 @@
 // anchoring simulate --out DIR [--scenes N] [--seed S] [options]: writes a
 // simulated dataset like the paper's (docs/anchoring/simulator.md).
-#include <chrono>
 #include <cstdio>
 #include <iostream>
 
 #include "anchoring/simulator.hpp"
 #include "commands.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace anchoring_app {
 
@@ -136,18 +136,18 @@ void add_simulate_command(CLI::App& app) {
       opt.table_max_distance = flags->table_distance.back();
     }
     opt.validate();
-    const auto t0 = std::chrono::steady_clock::now();
+    const pgm::Stopwatch watch;
     const auto summary = anchoring::simulate_dataset(
         opt, flags->out,
         [&](int done, int total, const anchoring::SimulatedRecording& rec) {
           if (flags->quiet) return;
-          const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          const double s = watch.seconds();
           std::fprintf(stderr, "simulate: scene %d/%d (%s: %zu objects, %lld frames, %lld tracks) %.1f s\n", done,
                        total, rec.scene.name.c_str(), rec.scene.objects.size(),
                        static_cast<long long>(rec.summary.frames), static_cast<long long>(rec.summary.tracks), s);
         },
         flags->force ? anchoring::ExistingOutput::kReplacePrevious : anchoring::ExistingOutput::kRefuse);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s = watch.seconds();
     std::error_code ec;
     std::uintmax_t bytes = 0;
     for (const auto& e : std::filesystem::recursive_directory_iterator(flags->out, ec)) {

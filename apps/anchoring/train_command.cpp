@@ -2,7 +2,6 @@
 // recognition on scene graphs built from the recordings and the similarity
 // SVM on pairs from a perfect-association run (Section 5.3.1); writes one
 // model file (docs/anchoring/pipeline.md).
-#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -13,6 +12,7 @@
 #include "cli_main.hpp"
 #include "commands.hpp"
 #include "pgm/output_file.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace anchoring_app {
 
@@ -51,8 +51,8 @@ void add_train_command(CLI::App& app) {
     auto& opt = flags->options;
     opt.data.feature_set = features::parse_similarity_feature_set(flags->feature_set);
     apply_crf_objective_flags(flags->objective, opt);
-    const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    const pgm::Stopwatch watch;
+    auto elapsed = [&] { return watch.seconds(); };
     std::vector<std::filesystem::path> inputs;
     for (const auto& r : flags->recordings) inputs.push_back(anchoring::recording_file(r));
     pgm::ensure_not_an_input(flags->out, inputs);

@@ -1,7 +1,6 @@
 // export_bag: a recording directory as a ROS 1 bag (docs/anchoring/ros-bags.md).
 #include "anchoring/bag/bag_export.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <unistd.h>
@@ -10,6 +9,7 @@
 
 #include "anchoring/recording_reader.hpp"
 #include "bag_common.hpp"
+#include "pgm/run_monitor.hpp"
 #include "ros_bag_io.hpp"
 
 namespace anchoring::bag {
@@ -58,8 +58,8 @@ ExportSummary export_bag(const std::filesystem::path& recording, const std::file
       throw BagError(bag_path.string() + ": the bag would overwrite its recording");
     }
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const pgm::Stopwatch watch;
+  const auto elapsed = [&] { return watch.seconds(); };
   double last_progress = 0.0;
 
   const std::filesystem::path partial = bag_path.string() + ".partial-" + std::to_string(::getpid());

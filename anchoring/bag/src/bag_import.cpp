@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -23,6 +22,7 @@
 #include "anchoring/recording_reader.hpp"
 #include "anchoring/recording_writer.hpp"
 #include "bag_common.hpp"
+#include "pgm/run_monitor.hpp"
 #include "ros_bag_io.hpp"
 
 namespace anchoring::bag {
@@ -82,7 +82,7 @@ double wrap_angle(double a) {
 class Importer {
  public:
   Importer(const std::filesystem::path& bag, const std::filesystem::path& out, const ImportOptions& options)
-      : bag_path_(bag), out_(out), o_(options), reader_(bag.string()), t0_(std::chrono::steady_clock::now()) {}
+      : bag_path_(bag), out_(out), o_(options), reader_(bag.string()) {}
 
   ImportSummary run();
 
@@ -92,7 +92,7 @@ class Importer {
     throw BagError(bag_path_.string() + ": " + where(topic, index, stamp_ns) + ": " + problem);
   }
   [[noreturn]] void fail(const std::string& problem) const { throw BagError(bag_path_.string() + ": " + problem); }
-  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  double elapsed() const { return watch_.seconds(); }
   void tick() {
     ++done_;
     if (o_.progress && elapsed() - last_progress_ >= 1.0) {
@@ -120,7 +120,7 @@ class Importer {
   std::filesystem::path bag_path_, out_;
   ImportOptions o_;
   ros_io::BagReader reader_;
-  std::chrono::steady_clock::time_point t0_;
+  pgm::Stopwatch watch_;  // started after the bag is opened
   double last_progress_ = 0.0;
   std::int64_t done_ = 0, total_ = 0;
   std::map<std::string, ros_io::TopicInfo> topics_;

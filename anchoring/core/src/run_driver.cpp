@@ -1,10 +1,11 @@
 #include "anchoring/run_driver.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <optional>
 #include <ostream>
 #include <variant>
+
+#include "pgm/run_monitor.hpp"
 
 namespace anchoring {
 
@@ -32,9 +33,9 @@ RunStatistics run_recording(RecordingSource& reader, AnchoringSystem& system, st
       cloud = reader.load_cloud(frame);
       ++stats.clouds;
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    const pgm::Stopwatch watch;
     const FrameResult result = system.process(frame, cloud ? &*cloud : nullptr);
-    stats.pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats.pipeline_seconds += watch.seconds();
     for (RunObserver* o : observers) o->on_frame(stats.frames, frame, result, system);
     ++stats.frames;
     stats.detections += static_cast<long>(frame.detections.size());

@@ -1,7 +1,6 @@
 #include "anchoring/evaluation.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -18,12 +17,10 @@
 #include "pgm/crf_model.hpp"
 #include "pgm/inference.hpp"
 #include "pgm/output_file.hpp"
+#include "pgm/run_monitor.hpp"
 
 namespace anchoring {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 constexpr std::array<features::SimilarityFeatureSet, 4> kTable4Sets = {
     features::SimilarityFeatureSet::kA, features::SimilarityFeatureSet::kB, features::SimilarityFeatureSet::kC,
@@ -139,7 +136,7 @@ std::vector<std::filesystem::path> list_recordings(const std::filesystem::path& 
 EvaluationResults run_evaluation(const std::filesystem::path& dataset, const EvaluationOptions& options,
                                  const EvaluationProgress& progress) {
   options.validate();
-  const auto t_start = Clock::now();
+  const pgm::Stopwatch total_watch;
   auto say = [&](const std::string& m, int fold, int folds) {
     if (progress) progress(m, fold, folds);
   };
@@ -227,7 +224,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       train.frames += d.frames;
     }
     train.similarity = subset(train_all, main_cols);
-    const auto t_train = Clock::now();
+    const pgm::Stopwatch train_watch;
     if (options.training.graphs != CrfTrainingGraphs::kPerfect) {
       // The CRF of the fold learns from the graphs the pipeline builds on the
       // fold's training scenes, with the fold's similarity SVM.
@@ -239,7 +236,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
       train.graphs = crf_training_graphs(train, svm, train_recordings, options.training, options.system);
     }
     const AnchoringModel model = train_anchoring_model(train, options.training);
-    res.timings.training_seconds.push_back(seconds_since(t_train));
+    res.timings.training_seconds.push_back(train_watch.seconds());
     // CRF+A: a CRF trained and run without local confidences (unary w_l . f).
     TrainingData train_context = train;
     for (auto& g : train_context.graphs)
@@ -298,7 +295,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     auto crf_labels = [&](const std::vector<int>& nodes, bool local) {
       std::vector<int> labels;
       if (nodes.empty()) return labels;
-      const auto t0 = Clock::now();
+      pgm::Stopwatch watch;
       boxes.clear();
       confidences.clear();
       for (int a : nodes) {
@@ -310,10 +307,10 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
         for (auto& node : crf_graph.nodes) node.confidence.clear();
       }
       const pgm::FactorGraph fg = pgm::instantiate(local ? model.crf : context_crf, crf_graph);
-      const auto t1 = Clock::now();
+      feature_time += watch.seconds();
+      watch.restart();
       const pgm::MapResult map = solver->solve(fg);
-      feature_time += std::chrono::duration<double>(t1 - t0).count();
-      inference_time += seconds_since(t1);
+      inference_time += watch.seconds();
       ++graphs_timed;
       labels.assign(map.assignment.begin(), map.assignment.end());
       return labels;
@@ -519,7 +516,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
   res.timings.feature_extraction_seconds = graphs_timed ? feature_time / graphs_timed : 0.0;
   res.timings.inference_seconds = graphs_timed ? inference_time / graphs_timed : 0.0;
   res.timings.frame_pipeline_seconds = frames_total ? pipeline_time / frames_total : 0.0;
-  res.timings.total_seconds = seconds_since(t_start);
+  res.timings.total_seconds = total_watch.seconds();
   return res;
 }
 
