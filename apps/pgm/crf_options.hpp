@@ -5,7 +5,6 @@
 // plus the progress and report printing shared with `pgm evaluate`.
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <iomanip>
