@@ -254,11 +254,6 @@ void CrfModel::unary_scores(int t, std::span<const double> x, std::span<const do
 
 namespace {
 
-bool same_types(const NodeType& a, const NodeType& b) {
-  return a.name == b.name && a.classes == b.classes && a.features == b.features && a.bias == b.bias &&
-         a.unary_mode == b.unary_mode && a.confidence_floor == b.confidence_floor;
-}
-
 bool same_types(const EdgeType& a, const EdgeType& b) {
   if (!(a.name == b.name && a.first == b.first && a.second == b.second && a.features == b.features && a.bias == b.bias))
     return false;
@@ -275,7 +270,7 @@ bool same_types(const EdgeType& a, const EdgeType& b) {
 bool CrfModel::operator==(const CrfModel& o) const {
   if (num_node_types() != o.num_node_types() || num_edge_types() != o.num_edge_types()) return false;
   for (int t = 0; t < num_node_types(); ++t)
-    if (!same_types(node_type(t), o.node_type(t))) return false;
+    if (node_type(t) != o.node_type(t)) return false;
   for (int e = 0; e < num_edge_types(); ++e)
     if (!same_types(edge_type(e), o.edge_type(e))) return false;
   return parameters_ == o.parameters_ && node_std_ == o.node_std_ && edge_std_ == o.edge_std_;
@@ -301,6 +296,8 @@ std::string to_string(UnaryMode m) { return std::string(name_of(kUnaryModeNames,
 UnaryMode parse_unary_mode(const std::string& name) {
   return parse_name<ModelError>(kUnaryModeNames, name, "unary mode");
 }
+
+std::vector<std::string_view> unary_mode_names() { return names_of(kUnaryModeNames); }
 
 std::string to_string(TieKind k) { return std::string(name_of(kTieKindNames, k)); }
 

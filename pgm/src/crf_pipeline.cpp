@@ -57,9 +57,7 @@ void check_unary_mode_choice(const std::string& text) {
     (void)parse_unary_mode(text);
   } catch (const ModelError&) {
     std::string names = "auto";
-    for (UnaryMode m : {UnaryMode::kLinear, UnaryMode::kConfidenceScaled, UnaryMode::kConfidencePrior,
-                        UnaryMode::kConfidenceFeatures})
-      names += ", " + to_string(m);
+    for (std::string_view m : unary_mode_names()) (names += ", ") += m;
     throw OptionsError("unknown unary mode '" + text + "' (expected " + names + ")");
   }
 }

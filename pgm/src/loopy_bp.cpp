@@ -213,23 +213,15 @@ MapResult graph_map(const FactorGraph& graph, const LoopyBpOptions& o, PairwiseM
 
 }  // namespace
 
+// A solve without a caller's slot is a solve with a fresh one.
 MarginalResult LoopyBp::solve_marginals(const FactorGraph& graph) const {
-  const Stopwatch watch;
-  PairwiseModel m;
-  detail::BpBuffers buffers;
-  MarginalResult r = graph_marginals(graph, options_, m, buffers);
-  r.seconds = watch.seconds();
-  return r;
+  WorkspaceSlot slot;
+  return solve_marginals_reusing(graph, slot);
 }
 
 MapResult LoopyBp::solve_map(const FactorGraph& graph) const {
-  const Stopwatch watch;
-  PairwiseModel m;
-  detail::BpBuffers buffers;
-  MapResult r = graph_map(graph, options_, m, buffers);
-  r.energy = graph.energy(r.assignment);
-  r.seconds = watch.seconds();
-  return r;
+  WorkspaceSlot slot;
+  return solve_map_reusing(graph, slot);
 }
 
 MarginalResult LoopyBp::solve_marginals_reusing(const FactorGraph& graph, WorkspaceSlot& slot) const {

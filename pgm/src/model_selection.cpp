@@ -241,13 +241,8 @@ bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
 // the same parameters).
 bool same_node_types(const CrfModel& a, const CrfModel& b) {
   if (a.num_node_types() != b.num_node_types()) return false;
-  for (int t = 0; t < a.num_node_types(); ++t) {
-    const NodeType& x = a.node_type(t);
-    const NodeType& y = b.node_type(t);
-    if (x.name != y.name || x.classes != y.classes || x.features != y.features || x.bias != y.bias ||
-        x.unary_mode != y.unary_mode || x.confidence_floor != y.confidence_floor)
-      return false;
-  }
+  for (int t = 0; t < a.num_node_types(); ++t)
+    if (a.node_type(t) != b.node_type(t)) return false;
   return true;
 }
 

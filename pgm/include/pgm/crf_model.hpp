@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -78,6 +79,8 @@ struct NodeType {
   }
   /// Name of effective feature f ("bias", "log_confidence:<class>").
   std::string feature_name(int f) const;
+
+  bool operator==(const NodeType&) const = default;
 };
 
 /// One kind of edge: the node types at its two ends (in order: the first
@@ -208,10 +211,13 @@ class CrfModel {
   std::vector<Standardization> edge_std_;
 };
 
-/// Command-line and file names: "linear", "confidence_scaled", "confidence_prior".
+/// Command-line and file names: "linear", "confidence_scaled", "confidence_prior",
+/// "confidence_features".
 std::string to_string(UnaryMode m);
 /// Throws ModelError listing the known names.
 UnaryMode parse_unary_mode(const std::string& name);
+/// Every unary mode's name, in enum order.
+std::vector<std::string_view> unary_mode_names();
 /// "full", "symmetric", "transpose", "diagonal", "potts".
 std::string to_string(TieKind k);
 TieKind parse_tie_kind(const std::string& name);
