@@ -148,12 +148,9 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
   so.folds = flags.inner_folds;
   so.max_graphs = flags.selection_max_graphs;
   so.num_threads = options.objective.num_threads;
-  if (!node_auto) so.grid.l2_node = {options.objective.l2_node};
-  if (!edge_auto) {
-    so.grid.l2_edge = {options.objective.l2_edge};
-    so.grid.allow_no_edges = false;
-  }
-  options.selection = so;
+  options.selection =
+      anchoring::with_fixed_strengths(so, node_auto ? std::nullopt : std::optional(options.objective.l2_node),
+                                      edge_auto ? std::nullopt : std::optional(options.objective.l2_edge));
 }
 
 }  // namespace anchoring_app

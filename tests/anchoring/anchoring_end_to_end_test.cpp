@@ -253,6 +253,14 @@ TEST_F(EndToEnd, AChoiceOfUnaryModesIsMadeInsideTheTrainingScenes) {
   selected.selection->grid.l2_node = {options.objective.l2_node};
   selected.selection->grid.l2_edge = {options.objective.l2_edge};
   selected.selection->grid.allow_no_edges = false;
+  const pgm::SelectionOptions fixed = with_fixed_strengths(*selected.selection, 0.5, 2.0);
+  EXPECT_EQ(fixed.grid.l2_node, std::vector<double>{0.5});
+  EXPECT_EQ(fixed.grid.l2_edge, std::vector<double>{2.0});
+  EXPECT_FALSE(fixed.grid.allow_no_edges);
+  const pgm::SelectionOptions node_only = with_fixed_strengths(default_crf_selection(), 0.5, std::nullopt);
+  EXPECT_EQ(node_only.grid.l2_node, std::vector<double>{0.5});
+  EXPECT_EQ(node_only.grid.l2_edge, pgm::HyperparameterGrid{}.l2_edge);
+  EXPECT_TRUE(node_only.grid.allow_no_edges);
   const AnchoringModel m = train_anchoring_model(data, options);
   const AnchoringModel with_selection = train_anchoring_model(data, selected);
   EXPECT_TRUE(std::ranges::equal(m.crf.parameters(), with_selection.crf.parameters()));

@@ -318,6 +318,16 @@ pgm::SelectionOptions default_crf_selection() {
   return o;
 }
 
+pgm::SelectionOptions with_fixed_strengths(pgm::SelectionOptions base, std::optional<double> l2_node,
+                                           std::optional<double> l2_edge) {
+  if (l2_node) base.grid.l2_node = {*l2_node};
+  if (l2_edge) {
+    base.grid.l2_edge = {*l2_edge};
+    base.grid.allow_no_edges = false;
+  }
+  return base;
+}
+
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options) {
   if (data.categories.empty()) throw std::invalid_argument("training: no categories (no recording read)");
   if (data.graphs.empty())
@@ -330,11 +340,8 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   if (options.unary_modes.empty()) throw std::invalid_argument("training: no CRF unary mode given");
   std::optional<pgm::SelectionOptions> selection = options.selection;
   if (options.unary_modes.size() > 1 && !selection) {
-    // The choice of unary mode alone: the given strengths as one-point grids.
-    selection = default_crf_selection();
-    selection->grid.l2_node = {options.objective.l2_node};
-    selection->grid.l2_edge = {options.objective.l2_edge};
-    selection->grid.allow_no_edges = false;
+    // The choice of unary mode alone, at the objective's strengths.
+    selection = with_fixed_strengths(default_crf_selection(), options.objective.l2_node, options.objective.l2_edge);
     selection->num_threads = options.objective.num_threads;
   }
   m.crf = make_crf_model(data.categories, options.unary_modes.front(), options.sharing.front());

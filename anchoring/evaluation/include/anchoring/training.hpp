@@ -105,6 +105,12 @@ pgm::ObjectiveOptions default_crf_objective();
 /// third of the time; docs/anchoring/pipeline.md).
 pgm::SelectionOptions default_crf_selection();
 
+/// `base` with each strength that is given as a one-point grid; a given
+/// l2_edge also leaves "no edges" out of the candidates. With both given, the
+/// selection chooses only among unary modes and sharings.
+pgm::SelectionOptions with_fixed_strengths(pgm::SelectionOptions base, std::optional<double> l2_node,
+                                           std::optional<double> l2_edge);
+
 struct AnchoringTrainingOptions {
   TrainingDataOptions data;
   SimilarityTrainingOptions similarity;  // its feature_set is taken from `data`
