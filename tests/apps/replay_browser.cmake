@@ -12,7 +12,7 @@
 # and that a screenshot is a non-empty PNG.
 # Inputs: -DANCHORING=<program> -DDEMO=<data/demo> -DDIR=<work dir> -DFRAME=<n>
 # -DVIEW_FRAME=<n, a frame with anchors in and out of view> [-DCHROMIUM=<browser>]
-include(${CMAKE_CURRENT_LIST_DIR}/replay_label_checks.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/replay_page_checks.cmake)
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
 execute_process(COMMAND ${ANCHORING} run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/out --replay
@@ -77,11 +77,7 @@ endif()
 # The page's data: the anchors of frame FRAME with truth; those in view at
 # VIEW_FRAME, which must have some in view and some out of view.
 file(READ ${DIR}/out/replay.html page)
-string(REGEX MATCH "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>" found "${page}")
-if(NOT found)
-  message(FATAL_ERROR "replay.html holds no replay-data script")
-endif()
-set(replay_json "${CMAKE_MATCH_1}")
+replay_data("${page}" replay_json)
 string(JSON frame_count LENGTH "${replay_json}" frames)
 math(EXPR last_index "${frame_count} - 1")
 string(JSON last_frame GET "${replay_json}" frames ${last_index} frame)
@@ -143,8 +139,7 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "anchoring run --replay --replay-stride 7 failed (${rc}): ${out} ${err}")
 endif()
 file(READ ${DIR}/stride/replay.html stride_page)
-string(REGEX MATCH "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>" found "${stride_page}")
-set(stride_json "${CMAKE_MATCH_1}")
+replay_data("${stride_page}" stride_json)
 string(JSON stride_frames LENGTH "${stride_json}" frames)
 math(EXPR last_stride "${stride_frames} - 1")
 set(stride_events 0)

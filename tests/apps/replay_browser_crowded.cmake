@@ -12,7 +12,7 @@
 # and centred, map y up), shows the tip with that anchor's label text
 # (`symbol: label`, `≠ truth` when wrong, `(artifact)`).
 # Inputs: -DANCHORING=<program> -DMODEL=<model.json> -DDIR=<work dir> [-DCHROMIUM=<browser>]
-include(${CMAKE_CURRENT_LIST_DIR}/replay_label_checks.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/replay_page_checks.cmake)
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
 execute_process(COMMAND ${ANCHORING} simulate --out ${DIR}/sim --scenes 1 --seed 6 --objects 80 --table-shape rectangular
@@ -32,11 +32,7 @@ endif()
 # whole table) and the label text of each of its anchors. Each string(JSON)
 # parses its whole input: the frame is taken out of the page's data once.
 file(READ ${DIR}/out/replay.html page)
-string(REGEX MATCH "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>" found "${page}")
-set(replay_json "${CMAKE_MATCH_1}")
-if(NOT found)
-  message(FATAL_ERROR "replay.html holds no replay-data script")
-endif()
+replay_data("${page}" replay_json)
 string(JSON frame_count LENGTH "${replay_json}" frames)
 math(EXPR last_index "${frame_count} - 1")
 string(JSON frame_json GET "${replay_json}" frames ${last_index})

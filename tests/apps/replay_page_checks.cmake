@@ -1,5 +1,16 @@
-# The label checks the replay browser tests share (included by
-# replay_browser.cmake and replay_browser_crowded.cmake).
+# What the replay browser tests share (included by replay_browser.cmake and
+# replay_browser_crowded.cmake).
+#
+# replay_data(PAGE JSON_OUT): the JSON of PAGE's (replay.html's text)
+# replay-data script; fails when the page has none.
+function(replay_data page json_out)
+  string(REGEX MATCH "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>" found "${page}")
+  if(NOT found)
+    message(FATAL_ERROR "replay.html holds no replay-data script")
+  endif()
+  set(${json_out} "${CMAKE_MATCH_1}" PARENT_SCOPE)
+endfunction()
+
 #
 # check_placed_labels(FRAME LABELS IDS_OUT COUNT_OUT): LABELS is the page's
 # "#labels" text, one "id x y w h" rectangle per placed label separated by
