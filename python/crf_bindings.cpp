@@ -191,7 +191,7 @@ std::string as_strength(const std::string& key, const py::handle& v) {
 
 const char* const kTrainOptionNames =
     "unary_mode, node_bias, edge_bias, ties, bias_tie, tie, no_standardize, unary_only, l2, l2_node, l2_edge, "
-    "select_ties, inner_folds, select_by, l2_grid_node, l2_grid_edge, objective, max_clique_states, "
+    "select_ties, inner_folds, select_by, select_rule, l2_grid_node, l2_grid_edge, objective, max_clique_states, "
     "loss_augmented_method, class_weights, algorithm, ftol_rel, max_evaluations, max_seconds, threads, quiet";
 
 // Sets the field of `o` named by `key` (the flag's name, dashes as
@@ -225,6 +225,8 @@ bool set_train_option(pgm::CrfTrainOptions& o, bool& quiet, const std::string& k
     o.inner_folds = as_int32(key, v);
   else if (key == "select_by")
     o.select_by = as_string(key, v);
+  else if (key == "select_rule")
+    o.select_rule = as_string(key, v);
   else if (key == "l2_grid_node")
     o.grid_l2_node = as_doubles(key, v);
   else if (key == "l2_grid_edge")
@@ -352,6 +354,7 @@ py::dict training_dict(const pgm::TrainingSummary& s) {
     sel["scheme"] = s.selection->scheme;
     sel["folds"] = s.selection->folds;
     sel["solver"] = s.selection->solver;
+    sel["rule"] = pgm::to_string(s.selection->rule);
     sel["chosen"] = s.selection->chosen;
     sel["note"] = s.selection->note;
     py::list cands;
@@ -363,6 +366,9 @@ py::dict training_dict(const pgm::TrainingSummary& s) {
       cd["correct"] = c.correct;
       cd["total"] = c.total;
       cd["accuracy"] = c.accuracy();
+      cd["standard_error"] = c.standard_error();
+      cd["fold_correct"] = c.fold_correct;
+      cd["fold_total"] = c.fold_total;
       cands.append(cd);
     }
     sel["candidates"] = cands;

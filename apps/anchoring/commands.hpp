@@ -68,6 +68,7 @@ struct CrfObjectiveFlags {
   std::string l2_node = number_text(anchoring::default_crf_objective().l2_node);
   std::string l2_edge = number_text(anchoring::default_crf_objective().l2_edge);
   int inner_folds = pgm::SelectionOptions{}.folds;
+  std::string select_rule = pgm::to_string(anchoring::default_crf_selection().rule);
   int selection_max_graphs = anchoring::default_crf_selection().max_graphs;
 };
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags);

@@ -117,6 +117,12 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
   cmd.add_option("--inner-folds", flags.inner_folds, "Inner cross-validation folds of the L2 selection, at most")
       ->capture_default_str()
       ->check(CLI::Range(2, 1000));
+  cmd.add_option("--select-rule", flags.select_rule,
+                 "How the L2 selection picks: best (highest inner accuracy), one-se (the strongest regularisation "
+                 "within one standard error of the best) or paired-se (the same, with the fold-by-fold deficit "
+                 "against the best and its standard error)")
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
   cmd.add_option("--selection-max-graphs", flags.selection_max_graphs,
                  "Scene graphs an inner fold of the L2 selection trains on, at most, taken evenly (0: all)")
       ->capture_default_str()
@@ -147,6 +153,7 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
   pgm::SelectionOptions so = anchoring::default_crf_selection();
   so.folds = flags.inner_folds;
   so.max_graphs = flags.selection_max_graphs;
+  so.rule = pgm::parse_selection_rule(flags.select_rule);
   so.num_threads = options.objective.num_threads;
   options.selection =
       anchoring::with_fixed_strengths(so, node_auto ? std::nullopt : std::optional(options.objective.l2_node),
@@ -160,19 +167,23 @@ namespace anchoring_app {
 void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, double l2_node, double l2_edge) {
   const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : std::to_string(v); };
   if (selection && selection->chosen >= 0) {
+    const bool with_se = selection->rule != pgm::SelectionRule::kBest;
     std::printf(
-        "CRF chosen by inner cross-validation (inner folds: %s%s; %s accuracy, %.1f s):\n", selection->scheme.c_str(),
+        "CRF chosen by inner cross-validation (inner folds: %s%s; %s accuracy%s, %.1f s):\n", selection->scheme.c_str(),
         selection->scheme == "leave-one-group-out" ? (", " + std::to_string(selection->folds) + " folds").c_str() : "",
-        selection->solver.c_str(), selection->seconds);
+        selection->solver.c_str(), with_se ? (", rule " + pgm::to_string(selection->rule)).c_str() : "",
+        selection->seconds);
     int width = 13;  // the variant column: as wide as its longest name
     for (const pgm::SelectionCandidate& c : selection->candidates)
       width = std::max(width, static_cast<int>(c.variant.size()));
     for (std::size_t k = 0; k < selection->candidates.size(); ++k) {
       const pgm::SelectionCandidate& c = selection->candidates[k];
-      std::printf("  %s %-*s l2_node %-10s l2_edge %-10s accuracy %.4f (%d / %d)\n",
+      std::printf("  %s %-*s l2_node %-10s l2_edge %-10s accuracy %.4f (%d / %d)",
                   static_cast<int>(k) == selection->chosen ? "*" : " ", width,
                   c.variant.empty() ? "(local)" : c.variant.c_str(), text(c.l2_node).c_str(), text(c.l2_edge).c_str(),
                   c.accuracy(), c.correct, c.total);
+      if (with_se) std::printf("  se %.4f", c.standard_error());
+      std::printf("\n");
     }
   } else if (selection) {
     std::printf("CRF L2 strengths not selected: %s\n", selection->note.c_str());

@@ -81,6 +81,12 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
       ->capture_default_str()
       ->check(CLI::Range(2, 1000));
   cmd.add_option("--select-by", f.select_by, "MAP method scoring the selection's candidates")->default_str("icm");
+  cmd.add_option("--select-rule", f.select_rule,
+                 "How the selection picks: best (highest inner accuracy), one-se (the strongest regularisation "
+                 "within one standard error of the best) or paired-se (the same, with the fold-by-fold deficit "
+                 "against the best and its standard error)")
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
   cmd.add_option("--l2-grid-node", f.grid_l2_node, "Grid of node L2 strengths for the selection (comma-separated)")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
@@ -135,17 +141,25 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
   }
   out << label << "selection (inner folds: " << r.scheme
       << (r.scheme == "leave-one-group-out" ? ", " + std::to_string(r.folds) + " folds" : std::string())
-      << "; scored by " << r.solver << " accuracy, " << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
+      << "; scored by " << r.solver << " accuracy"
+      << (r.rule == pgm::SelectionRule::kBest ? std::string() : ", rule " + pgm::to_string(r.rule)) << ", "
+      << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
       << std::defaultfloat;
+  const bool with_se = r.rule != pgm::SelectionRule::kBest;
   int width = 18;  // the variant column: as wide as its longest name
   for (const pgm::SelectionCandidate& c : r.candidates) width = std::max(width, static_cast<int>(c.variant.size()));
   for (std::size_t k = 0; k < r.candidates.size(); ++k) {
     const pgm::SelectionCandidate& c = r.candidates[k];
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%s  %s %-*s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)\n", label.c_str(),
+    std::snprintf(buf, sizeof buf, "%s  %s %-*s l2_node %-8s l2_edge %-9s accuracy %.4f (%d / %d)", label.c_str(),
                   static_cast<int>(k) == r.chosen ? "*" : " ", width, c.variant.empty() ? "(local)" : c.variant.c_str(),
                   strength_text(c.l2_node).c_str(), strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
     out << buf;
+    if (with_se) {
+      std::snprintf(buf, sizeof buf, "  se %.4f", c.standard_error());
+      out << buf;
+    }
+    out << '\n';
   }
 }
 

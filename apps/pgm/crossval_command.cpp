@@ -30,6 +30,7 @@ nlohmann::ordered_json selection_json(const pgm::SelectionResult& r) {
   j["scheme"] = r.scheme;
   j["folds"] = r.folds;
   j["solver"] = r.solver;
+  j["rule"] = pgm::to_string(r.rule);
   if (!r.note.empty()) j["note"] = r.note;
   j["seconds"] = r.seconds;
   nlohmann::ordered_json cands = nlohmann::ordered_json::array();
@@ -42,6 +43,9 @@ nlohmann::ordered_json selection_json(const pgm::SelectionResult& r) {
     cj["accuracy"] = c.accuracy();
     cj["correct"] = c.correct;
     cj["total"] = c.total;
+    cj["standard_error"] = c.standard_error();
+    cj["fold_correct"] = c.fold_correct;
+    cj["fold_total"] = c.fold_total;
     cj["chosen"] = static_cast<int>(k) == r.chosen;
     cands.push_back(cj);
   }

@@ -1,4 +1,5 @@
 #include "pgm/crf_model_io.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/output_file.hpp"
 #include "pgm/training_objective.hpp"  // parse_objective_kind
 #include "text_io.hpp"
@@ -37,9 +38,11 @@ json selection_json(const SelectionResult& r) {
                          {"l2_edge", strength_json(c.l2_edge)},
                          {"correct", c.correct},
                          {"total", c.total},
-                         {"accuracy", c.accuracy()}});
-  return json{{"scheme", r.scheme}, {"folds", r.folds},     {"solver", r.solver}, {"note", r.note},
-              {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
+                         {"accuracy", c.accuracy()},
+                         {"fold_correct", c.fold_correct},
+                         {"fold_total", c.fold_total}});
+  return json{{"scheme", r.scheme}, {"folds", r.folds},   {"solver", r.solver},   {"rule", to_string(r.rule)},
+              {"note", r.note},     {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
 }
 
 json standardization_json(const Standardization& s) {
@@ -188,6 +191,13 @@ class Reader {
     r.note = string(j, f, "note");
     r.chosen = integer(j, f, "chosen");
     r.seconds = number(j, f, "seconds");
+    if (j.contains("rule")) {  // absent in files written before the rule was kept: best
+      const std::string rule = string(j, f, "rule");
+      const auto names = selection_rule_names();
+      if (std::find(names.begin(), names.end(), rule) == names.end())
+        fail(f + ".rule", "expected " + join_names(names, "\"") + ", found \"" + rule + "\"");
+      r.rule = parse_selection_rule(rule);
+    }
     const json& cs = member(j, f, "candidates");
     if (!cs.is_array()) fail(f + ".candidates", "expected an array");
     for (std::size_t k = 0; k < cs.size(); ++k) {
@@ -199,6 +209,22 @@ class Reader {
       c.correct = integer(cs[k], cf, "correct");
       c.total = integer(cs[k], cf, "total");
       if (c.correct < 0 || c.total < c.correct) fail(cf, "expected 0 <= correct <= total");
+      if (cs[k].contains("fold_correct") || cs[k].contains("fold_total")) {
+        c.fold_correct = integers(cs[k], cf, "fold_correct");
+        c.fold_total = integers(cs[k], cf, "fold_total");
+        if (c.fold_correct.size() != c.fold_total.size())
+          fail(cf, "expected fold_correct and fold_total of the same length");
+        long sum_correct = 0;
+        long sum_total = 0;
+        for (std::size_t i = 0; i < c.fold_total.size(); ++i) {
+          if (c.fold_correct[i] < 0 || c.fold_total[i] < c.fold_correct[i])
+            fail(cf, "expected 0 <= fold_correct <= fold_total in every fold");
+          sum_correct += c.fold_correct[i];
+          sum_total += c.fold_total[i];
+        }
+        if (sum_correct != c.correct || sum_total != c.total)
+          fail(cf, "expected fold_correct and fold_total to sum to correct and total");
+      }
       r.candidates.push_back(c);
     }
     if (r.chosen < -1 || r.chosen >= static_cast<int>(r.candidates.size()))
@@ -216,6 +242,22 @@ class Reader {
            "integer " + v.dump() + " is outside [" + std::to_string(kMin) + ", " + std::to_string(kMax) + "]");
     }
     return v.get<int>();
+  }
+  std::vector<int> integers(const json& obj, const std::string& field, const std::string& key) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_array()) fail(join(field, key), "expected an array of integers");
+    std::vector<int> out;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (!v[k].is_number_integer()) fail(join(field, key) + "[" + std::to_string(k) + "]", "expected an integer");
+      const std::int64_t x = v[k].is_number_unsigned()
+                                 ? static_cast<std::int64_t>(std::min<std::uint64_t>(
+                                       v[k].get<std::uint64_t>(), std::numeric_limits<int>::max() + 1ULL))
+                                 : v[k].get<std::int64_t>();
+      if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+        fail(join(field, key) + "[" + std::to_string(k) + "]", "integer outside the range of int");
+      out.push_back(static_cast<int>(x));
+    }
+    return out;
   }
   std::vector<std::string> strings(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);

@@ -48,6 +48,7 @@ void CrfTrainOptions::validate() const {
   for (double v : grid_l2_edge)
     if (!is_strength(v)) throw OptionsError("l2_grid_edge: expected finite numbers >= 0");
   if (inner_folds < 2 || inner_folds > 1000) throw OptionsError("inner_folds: expected 2 to 1000");
+  (void)parse_selection_rule(select_rule);
   if (max_clique_states == 0) throw OptionsError("max_clique_states: expected a positive number");
 }
 
@@ -210,6 +211,7 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
   }
   SelectionOptions so;
   so.folds = f.inner_folds;
+  so.rule = parse_selection_rule(f.select_rule);
   so.num_threads = f.threads;
   if (!f.grid_l2_node.empty()) so.grid.l2_node = f.grid_l2_node;
   if (!f.grid_l2_edge.empty()) so.grid.l2_edge = f.grid_l2_edge;

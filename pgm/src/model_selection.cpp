@@ -13,9 +13,53 @@
 #include <vector>
 
 #include "pgm/crf_graph.hpp"
+#include "pgm/enum_names.hpp"
 #include "pgm/run_monitor.hpp"
 
 namespace pgm {
+
+namespace {
+
+constexpr EnumName<SelectionRule> kSelectionRuleNames[] = {
+    {SelectionRule::kBest, "best"},
+    {SelectionRule::kOneSe, "one-se"},
+    {SelectionRule::kPairedSe, "paired-se"},
+};
+
+// The mean of `x` and its standard error (sample standard deviation over
+// the square root of the count; 0 with fewer than two values).
+struct MeanSe {
+  double mean = 0.0;
+  double se = 0.0;
+};
+MeanSe mean_se(const std::vector<double>& x) {
+  MeanSe out;
+  if (x.empty()) return out;
+  for (double v : x) out.mean += v;
+  out.mean /= static_cast<double>(x.size());
+  if (x.size() < 2) return out;
+  double ss = 0.0;
+  for (double v : x) ss += (v - out.mean) * (v - out.mean);
+  out.se = std::sqrt(ss / static_cast<double>(x.size() - 1)) / std::sqrt(static_cast<double>(x.size()));
+  return out;
+}
+
+}  // namespace
+
+std::string to_string(SelectionRule rule) { return std::string(name_of(kSelectionRuleNames, rule)); }
+
+SelectionRule parse_selection_rule(std::string_view name) {
+  return parse_name<OptionsError>(kSelectionRuleNames, name, "selection rule");
+}
+
+std::vector<std::string_view> selection_rule_names() { return names_of(kSelectionRuleNames); }
+
+double SelectionCandidate::standard_error() const {
+  std::vector<double> acc;
+  for (std::size_t f = 0; f < fold_total.size() && f < fold_correct.size(); ++f)
+    if (fold_total[f] > 0) acc.push_back(static_cast<double>(fold_correct[f]) / fold_total[f]);
+  return mean_se(acc).se;
+}
 
 void SelectionOptions::validate() const {
   if (folds < 2) throw OptionsError("SelectionOptions.folds must be >= 2");
@@ -210,9 +254,13 @@ class Scorer {
     for (std::size_t k = 0; k < cands.size(); ++k) {
       cands[k].correct = 0;
       cands[k].total = 0;
+      cands[k].fold_correct.assign(n, 0);
+      cands[k].fold_total.assign(n, 0);
       for (std::size_t f = 0; f < n; ++f) {
         cands[k].correct += correct[f][k];
         cands[k].total += total[f][k];
+        cands[k].fold_correct[f] = correct[f][k];
+        cands[k].fold_total[f] = total[f][k];
       }
     }
     return weights;
@@ -227,14 +275,36 @@ class Scorer {
   std::vector<FoldData> data_;
 };
 
-// a better than b: a higher score, or an equal score and stronger
-// regularisation (no edges strongest).
-bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
+// a scores higher than b (pooled accuracy, compared exactly).
+int compare_scores(const SelectionCandidate& a, const SelectionCandidate& b) {
   const long lhs = static_cast<long>(a.correct) * b.total;
   const long rhs = static_cast<long>(b.correct) * a.total;
-  if (lhs != rhs) return lhs > rhs;
-  if (a.l2_edge != b.l2_edge) return a.l2_edge > b.l2_edge;
-  return a.l2_node > b.l2_node;
+  return lhs > rhs ? 1 : lhs < rhs ? -1 : 0;
+}
+
+// a regularises more than b: a larger l2_edge (no edges largest), then a
+// larger l2_node.
+int compare_strengths(const SelectionCandidate& a, const SelectionCandidate& b) {
+  if (a.l2_edge != b.l2_edge) return a.l2_edge > b.l2_edge ? 1 : -1;
+  if (a.l2_node != b.l2_node) return a.l2_node > b.l2_node ? 1 : -1;
+  return 0;
+}
+
+// a better than b: a higher score, or an equal score and stronger
+// regularisation.
+bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
+  const int s = compare_scores(a, b);
+  return s != 0 ? s > 0 : compare_strengths(a, b) > 0;
+}
+
+// The rule's pick among r.candidates[pool]: an index into r.candidates, -1
+// for an empty pool.
+int choose_in(const std::vector<SelectionCandidate>& all, const std::vector<int>& pool, SelectionRule rule) {
+  std::vector<SelectionCandidate> cands;
+  cands.reserve(pool.size());
+  for (int i : pool) cands.push_back(all[static_cast<std::size_t>(i)]);
+  const int k = choose_candidate(cands, rule);
+  return k < 0 ? -1 : pool[static_cast<std::size_t>(k)];
 }
 
 // Whether two variants' node types are the same (their local models have
@@ -248,6 +318,34 @@ bool same_node_types(const CrfModel& a, const CrfModel& b) {
 
 }  // namespace
 
+int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule) {
+  if (candidates.empty()) return -1;
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < candidates.size(); ++k)
+    if (better(candidates[k], candidates[best])) best = k;
+  if (rule == SelectionRule::kBest) return static_cast<int>(best);
+  const SelectionCandidate& b = candidates[best];
+  const auto within = [&](const SelectionCandidate& c) {
+    if (rule == SelectionRule::kOneSe) return c.accuracy() >= b.accuracy() - b.standard_error();
+    // paired-se: the deficit fold by fold, over the folds both were scored on.
+    std::vector<double> d;
+    for (std::size_t f = 0; f < c.fold_total.size() && f < b.fold_total.size(); ++f)
+      if (c.fold_total[f] > 0 && b.fold_total[f] > 0)
+        d.push_back(static_cast<double>(b.fold_correct[f]) / b.fold_total[f] -
+                    static_cast<double>(c.fold_correct[f]) / c.fold_total[f]);
+    if (d.size() < 2) return compare_scores(c, b) >= 0;
+    const MeanSe m = mean_se(d);
+    return m.mean <= m.se;
+  };
+  std::size_t pick = best;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (k == pick || !within(candidates[k])) continue;
+    const int s = compare_strengths(candidates[k], candidates[pick]);
+    if (s > 0 || (s == 0 && compare_scores(candidates[k], candidates[pick]) > 0)) pick = k;
+  }
+  return static_cast<int>(pick);
+}
+
 SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, std::span<const LabelledCrfGraph> graphs,
                                        const ObjectiveOptions& objective, const TrainerOptions& trainer,
                                        const MapSolver& solver, const SelectionOptions& options, bool standardize) {
@@ -258,6 +356,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
   const Stopwatch watch;
   SelectionResult r;
   r.solver = solver.name();
+  r.rule = options.rule;
   const std::vector<Fold> folds = inner_folds(graphs, options.folds, &r.scheme);
   r.folds = static_cast<int>(folds.size());
   if (folds.empty()) {
@@ -287,23 +386,28 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
     std::vector<std::vector<std::vector<double>>> weights;
   };
   std::vector<LocalChoice> local_choice(leaders.size());
-  int best_local = -1;  // index in r.candidates
+  std::vector<int> locals;  // each group's pick, indices in r.candidates
   for (std::size_t g = 0; g < leaders.size(); ++g) {
     const ModelVariant& leader = variants[leaders[g]];
     std::vector<SelectionCandidate> local;
-    for (double l2n : options.grid.l2_node)
-      local.push_back({leaders.size() > 1 ? leader.name : std::string(), l2n, kNoEdges, 0, 0});
+    for (double l2n : options.grid.l2_node) {
+      SelectionCandidate c;
+      c.variant = leaders.size() > 1 ? leader.name : std::string();
+      c.l2_node = l2n;
+      c.l2_edge = kNoEdges;
+      local.push_back(std::move(c));
+    }
     LocalChoice& lc = local_choice[g];
     lc.weights = scorer.score(leader.prototype, local, {});
-    for (std::size_t k = 1; k < local.size(); ++k)
-      if (better(local[k], local[lc.best])) lc.best = k;
+    lc.best = static_cast<std::size_t>(choose_candidate(local, options.rule));
     lc.l2_node = local[lc.best].l2_node;
-    const int index = static_cast<int>(r.candidates.size() + lc.best);
-    if (best_local < 0 || better(local[lc.best], r.candidates[static_cast<std::size_t>(best_local)]))
-      best_local = index;
+    locals.push_back(static_cast<int>(r.candidates.size() + lc.best));
     r.candidates.insert(r.candidates.end(), local.begin(), local.end());
   }
-  r.chosen = options.grid.allow_no_edges ? best_local : -1;
+  // The final pick is among the step-2 candidates, with the groups' local
+  // picks when "no edges" competes (or when there is no step 2).
+  std::vector<int> pool;
+  if (options.grid.allow_no_edges) pool = locals;
 
   // Step 2: l2_edge per variant, with its group's l2_node, each fold starting
   // from its local model's node weights.
@@ -321,16 +425,22 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
         std::copy(w.begin(), w.begin() + node_weights, start[f].begin());
       }
       std::vector<SelectionCandidate> cands;
-      for (double l2e : options.grid.l2_edge) cands.push_back({v.name, lc.l2_node, l2e, 0, 0});
+      for (double l2e : options.grid.l2_edge) {
+        SelectionCandidate c;
+        c.variant = v.name;
+        c.l2_node = lc.l2_node;
+        c.l2_edge = l2e;
+        cands.push_back(std::move(c));
+      }
       scorer.score(v.prototype, cands, start);
-      for (const SelectionCandidate& c : cands) {
-        r.candidates.push_back(c);
-        const int i = static_cast<int>(r.candidates.size()) - 1;
-        if (r.chosen < 0 || better(c, r.candidates[static_cast<std::size_t>(r.chosen)])) r.chosen = i;
+      for (SelectionCandidate& c : cands) {
+        pool.push_back(static_cast<int>(r.candidates.size()));
+        r.candidates.push_back(std::move(c));
       }
     }
   }
-  if (r.chosen < 0) r.chosen = best_local;
+  if (pool.empty()) pool = locals;
+  r.chosen = choose_in(r.candidates, pool, options.rule);
   r.seconds = watch.seconds();
   return r;
 }

@@ -81,6 +81,15 @@ run(${PGM} evaluate ${DIR}/crf.json ${CRFD} --methods icm,junction-tree --json $
 check_file(${DIR}/evaluate.json pgm-evaluate model dataset graphs "methods 1 accuracy")
 run(${PGM} crossval ${CRFD} --l2 0.1 -q --json -)
 check_doc("${out}" pgm-crossval dataset graphs groups methods folds)
+# With the strengths selected, each fold's selection and its candidates.
+run(${PGM} crossval ${CRFD} --select-rule one-se -q --json -)
+check_doc("${out}" pgm-crossval "folds 0 selection rule" "folds 0 selection candidates 0 standard_error"
+          "folds 0 selection candidates 0 fold_correct 0" "folds 0 selection candidates 0 fold_total 0"
+          "folds 0 selection candidates 0 chosen")
+string(JSON rule GET "${out}" folds 0 selection rule)
+if(NOT rule STREQUAL "one-se")
+  message(FATAL_ERROR "crossval --select-rule one-se: the selection's rule is '${rule}'")
+endif()
 run(${PGM} predict ${DIR}/crf.json ${CRFD} --format csv --out ${DIR}/predict.csv --json ${DIR}/predict.json -q)
 check_file(${DIR}/predict.json pgm-predict model dataset method "graphs 0 nodes 0 class")
 file(STRINGS ${DIR}/predict.csv csv_head LIMIT_COUNT 1)

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <regex>
 
 #include <unistd.h>
 
@@ -116,6 +117,63 @@ TEST(CrfModelFile, MalformedFilesNameTheProblem) {
   asym.set_parameters(w);
   const std::string text = format_crf_model(asym);
   expect_format_error(replace(text, "0.5", "0.25"), "breaks the symmetric tie");
+}
+
+// A model file with a selection of two candidates scored on two folds.
+std::string file_with_selection(SelectionRule rule) {
+  TrainingSummary s;
+  s.num_parameters = 0;
+  SelectionResult r;
+  r.scheme = "leave-one-group-out";
+  r.folds = 2;
+  r.solver = "icm";
+  r.rule = rule;
+  r.chosen = 1;
+  SelectionCandidate a;
+  a.l2_node = 0.01;
+  a.l2_edge = kNoEdges;
+  a.correct = 7;
+  a.total = 10;
+  a.fold_correct = {3, 4};
+  a.fold_total = {5, 5};
+  SelectionCandidate b = a;
+  b.variant = "potts/symmetric";
+  b.l2_edge = 1.0;
+  b.correct = 9;
+  b.fold_correct = {5, 4};
+  r.candidates = {a, b};
+  s.selection = r;
+  return format_crf_model(testing::small_model(2, 1, 1, UnaryMode::kLinear, TieKind::kSymmetric), s);
+}
+
+TEST(CrfModelFile, TheSelectionKeepsItsRuleAndEachFoldsCounts) {
+  const std::string text = file_with_selection(SelectionRule::kOneSe);
+  const CrfModelFile back = parse_crf_model(text, "m.json");
+  ASSERT_TRUE(back.training && back.training->selection);
+  const SelectionResult& r = *back.training->selection;
+  EXPECT_EQ(r.rule, SelectionRule::kOneSe);
+  EXPECT_EQ(r.candidates[1].fold_correct, (std::vector<int>{5, 4}));
+  EXPECT_EQ(r.candidates[1].fold_total, (std::vector<int>{5, 5}));
+  EXPECT_NE(text.find("\"rule\": \"one-se\""), std::string::npos);
+
+  // A file written before the rule and the counts were kept: best, no counts.
+  std::string old = replace(text, "\"rule\": \"one-se\",", "");
+  for (int k = 0; k < 2; ++k) {
+    const auto from = old.find("\"fold_correct\"");
+    const auto to = old.find(']', old.find("\"fold_total\"", from));
+    ASSERT_NE(from, std::string::npos);
+    old.erase(from, to + 1 - from);
+  }
+  // Trailing commas left by the erasures, before "l2_edge" (keys are sorted).
+  const CrfModelFile older = parse_crf_model(std::regex_replace(old, std::regex(",\\s*,"), ","), "m.json");
+  ASSERT_TRUE(older.training && older.training->selection);
+  EXPECT_EQ(older.training->selection->rule, SelectionRule::kBest);
+  EXPECT_TRUE(older.training->selection->candidates[1].fold_correct.empty());
+
+  expect_format_error(replace(text, "\"rule\": \"one-se\"", "\"rule\": \"median\""),
+                      "training.selection.rule: expected \"best\", \"one-se\" or \"paired-se\", found \"median\"");
+  expect_format_error(replace(text, "5,\n", "6,\n"), "to sum to correct and total");
+  expect_format_error(replace(text, "\"fold_total\": [", "\"fold_total\": [1, "), "of the same length");
 }
 
 TEST(CrfModelFile, MissingFileIsAnError) { EXPECT_THROW(read_crf_model("/nonexistent/dir/model.json"), FormatError); }

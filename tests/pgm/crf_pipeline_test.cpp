@@ -115,6 +115,7 @@ TEST(CrfPipeline, OptionsValidateWhatTheFlagsCheck) {
   bad([](CrfTrainOptions& o) { o.l2_node = "sometimes"; });
   bad([](CrfTrainOptions& o) { o.l2_edge = "1e-3x"; });
   bad([](CrfTrainOptions& o) { o.inner_folds = 1; });
+  bad([](CrfTrainOptions& o) { o.select_rule = "median"; });
   bad([](CrfTrainOptions& o) { o.grid_l2_edge = {0.1, -2.0}; });
   bad([](CrfTrainOptions& o) { o.max_clique_states = 0; });
   bad([](CrfTrainOptions& o) { o.unary_mode = "automatic"; });

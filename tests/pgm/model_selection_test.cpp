@@ -1,6 +1,7 @@
 #include "pgm/model_selection.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 #include <set>
@@ -127,7 +128,12 @@ TEST(ModelSelection, ScoresAreThoseOfTrainingAndTestingEachInnerFold) {
     const SelectionCandidate& c = r.candidates[k];
     int correct = 0;
     int total = 0;
-    for (const Fold& f : folds) {
+    ASSERT_EQ(c.fold_correct.size(), folds.size());
+    ASSERT_EQ(c.fold_total.size(), folds.size());
+    for (std::size_t fi = 0; fi < folds.size(); ++fi) {
+      const Fold& f = folds[fi];
+      const int correct_before = correct;
+      const int total_before = total;
       std::vector<LabelledCrfGraph> train_set;
       std::vector<LabelledCrfGraph> test_set;
       for (int i : f.train) train_set.push_back(graphs[static_cast<std::size_t>(i)]);
@@ -147,6 +153,8 @@ TEST(ModelSelection, ScoresAreThoseOfTrainingAndTestingEachInnerFold) {
           ++total;
           correct += pred[g][i] == test_set[g].labels[i];
         }
+      EXPECT_EQ(c.fold_correct[fi], correct - correct_before) << "candidate " << k << ", fold " << fi;
+      EXPECT_EQ(c.fold_total[fi], total - total_before) << "candidate " << k << ", fold " << fi;
     }
     EXPECT_EQ(c.correct, correct) << "candidate " << k;
     EXPECT_EQ(c.total, total) << "candidate " << k;
@@ -312,6 +320,138 @@ TEST(ModelSelection, BadOptionsAreRefused) {
   o.grid.l2_edge = {-1.0};
   EXPECT_THROW(select_hyperparameters(variants, graphs, {}, {}, *icm, o), OptionsError);
   EXPECT_THROW(select_hyperparameters({}, graphs, {}, {}, *icm, {}), OptionsError);
+}
+
+SelectionCandidate scored(double l2_node, double l2_edge, std::vector<int> fold_correct, std::vector<int> fold_total,
+                          std::string variant = "v") {
+  SelectionCandidate c;
+  c.variant = std::move(variant);
+  c.l2_node = l2_node;
+  c.l2_edge = l2_edge;
+  for (std::size_t f = 0; f < fold_total.size(); ++f) {
+    c.correct += fold_correct[f];
+    c.total += fold_total[f];
+  }
+  c.fold_correct = std::move(fold_correct);
+  c.fold_total = std::move(fold_total);
+  return c;
+}
+
+TEST(SelectionRule, StandardErrorIsTheFoldsSpreadOverTheRootOfTheirNumber) {
+  // Fold accuracies 0.8, 0.6, 0.7: sample standard deviation 0.1, three folds.
+  EXPECT_NEAR(scored(1, 1, {8, 6, 7}, {10, 10, 10}).standard_error(), 0.1 / std::sqrt(3.0), 1e-12);
+  // A fold without held-out nodes is left out: 0.9 and 0.7 over two folds.
+  EXPECT_NEAR(scored(1, 1, {9, 0, 7}, {10, 0, 10}).standard_error(), std::sqrt(0.02) / std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(scored(1, 1, {9}, {10}).standard_error(), 0.0);
+  EXPECT_EQ(SelectionCandidate{}.standard_error(), 0.0);  // no fold counts kept
+}
+
+TEST(SelectionRule, OneSeTakesTheStrongestRegularisationWithinOneStandardErrorOfTheBest) {
+  // Best: 80 / 100, folds 0.9 and 0.7, standard error 0.1: the threshold is 0.70.
+  const std::vector<SelectionCandidate> c{
+      scored(0.01, 0.1, {45, 35}, {50, 50}),       // 0.80, the best
+      scored(0.01, 1.0, {38, 37}, {50, 50}),       // 0.75, within
+      scored(0.01, 10.0, {33, 32}, {50, 50}),      // 0.65, outside
+      scored(0.01, kNoEdges, {35, 34}, {50, 50}),  // 0.69, outside
+      scored(0.001, 1.0, {36, 36}, {50, 50}),      // 0.72, within, but a weaker l2_node than c[1]
+  };
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kBest), 0);
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kOneSe), 1);
+
+  // "No edges" within the band is the strongest of all.
+  std::vector<SelectionCandidate> d = c;
+  d[3] = scored(0.01, kNoEdges, {36, 36}, {50, 50});  // 0.72
+  EXPECT_EQ(choose_candidate(d, SelectionRule::kOneSe), 3);
+  EXPECT_EQ(choose_candidate(d, SelectionRule::kBest), 0);
+
+  // Equal strengths (two variants): the higher accuracy.
+  const std::vector<SelectionCandidate> e{scored(0.1, 1.0, {40, 40}, {50, 50}, "a"),
+                                          scored(0.1, 10.0, {36, 37}, {50, 50}, "a"),
+                                          scored(0.1, 10.0, {38, 37}, {50, 50}, "b")};
+  EXPECT_EQ(choose_candidate(e, SelectionRule::kOneSe), 0) << "equal folds: no spread, the best alone";
+  const std::vector<SelectionCandidate> f{scored(0.1, 1.0, {45, 35}, {50, 50}, "a"),
+                                          scored(0.1, 10.0, {36, 37}, {50, 50}, "a"),
+                                          scored(0.1, 10.0, {38, 37}, {50, 50}, "b")};
+  EXPECT_EQ(choose_candidate(f, SelectionRule::kOneSe), 2);
+
+  // Without fold counts the standard error is 0 and one-se is best.
+  std::vector<SelectionCandidate> g = c;
+  for (SelectionCandidate& x : g) x.fold_correct.clear(), x.fold_total.clear();
+  EXPECT_EQ(choose_candidate(g, SelectionRule::kOneSe), 0);
+  EXPECT_EQ(choose_candidate({}, SelectionRule::kOneSe), -1);
+}
+
+TEST(SelectionRule, PairedSeComparesFoldByFold) {
+  // The best, 0.80 (folds 0.90, 0.70). A candidate whose folds follow the
+  // best's 0.02 lower (0.88, 0.68): deficit mean 0.02, no spread, so not
+  // within. One whose deficits are -0.02 and 0.06 (folds 0.92, 0.64): mean
+  // 0.02, standard error 0.04, within.
+  const std::vector<SelectionCandidate> c{scored(0.01, 0.1, {45, 35}, {50, 50}), scored(0.01, 1.0, {44, 34}, {50, 50}),
+                                          scored(0.01, 0.5, {46, 32}, {50, 50})};
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kPairedSe), 2);
+  // one-se takes the strongest here: both are within 0.80 - 0.10.
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kOneSe), 1);
+  // Without fold counts, only an equal score is within.
+  std::vector<SelectionCandidate> g = c;
+  for (SelectionCandidate& x : g) x.fold_correct.clear(), x.fold_total.clear();
+  EXPECT_EQ(choose_candidate(g, SelectionRule::kPairedSe), 0);
+  g[1].correct = g[0].correct;
+  EXPECT_EQ(choose_candidate(g, SelectionRule::kPairedSe), 1);
+}
+
+TEST(SelectionRule, NamesParseAndBadNamesAreRefused) {
+  for (std::string_view n : selection_rule_names()) EXPECT_EQ(to_string(parse_selection_rule(n)), n);
+  EXPECT_EQ(parse_selection_rule("one-se"), SelectionRule::kOneSe);
+  try {
+    (void)parse_selection_rule("median");
+    FAIL() << "no error";
+  } catch (const OptionsError& e) {
+    EXPECT_STREQ(e.what(), "unknown selection rule 'median' (expected best, one-se or paired-se)");
+  }
+}
+
+// The search's choice under one-se, redone by hand from its scored
+// candidates: each local step within its own band, then the step-2
+// candidates and the local pick.
+TEST(ModelSelection, OneSeChoosesAsTheRuleSaysAtEachStep) {
+  std::mt19937 rng(21);
+  const auto graphs = sampled(context_truth(), 36, rng);
+  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const auto icm = make_map_solver(Method::kIcm);
+  SelectionOptions o = small_grid();
+  o.grid.l2_node = {1e-3, 1e-2, 0.1, 1.0};
+  o.grid.l2_edge = {1e-3, 1e-2, 0.1, 1.0, 10.0};
+  o.rule = SelectionRule::kOneSe;
+  const SelectionResult r = select_hyperparameters(variants, graphs, {}, {}, *icm, o);
+  EXPECT_EQ(r.rule, SelectionRule::kOneSe);
+  ASSERT_EQ(r.candidates.size(), 4u + 5u);
+
+  const auto by_hand = [](const std::vector<SelectionCandidate>& cands) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < cands.size(); ++k) {
+      const double a = cands[k].accuracy();
+      const double b = cands[best].accuracy();
+      if (a > b || (a == b && (cands[k].l2_edge > cands[best].l2_edge ||
+                               (cands[k].l2_edge == cands[best].l2_edge && cands[k].l2_node > cands[best].l2_node))))
+        best = k;
+    }
+    const double floor = cands[best].accuracy() - cands[best].standard_error();
+    std::size_t pick = best;
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      if (cands[k].accuracy() < floor) continue;
+      const bool stronger = cands[k].l2_edge > cands[pick].l2_edge ||
+                            (cands[k].l2_edge == cands[pick].l2_edge && cands[k].l2_node > cands[pick].l2_node);
+      if (stronger) pick = k;
+    }
+    return pick;
+  };
+  const std::vector<SelectionCandidate> local(r.candidates.begin(), r.candidates.begin() + 4);
+  const std::size_t local_pick = by_hand(local);
+  for (std::size_t k = 4; k < r.candidates.size(); ++k) EXPECT_EQ(r.candidates[k].l2_node, local[local_pick].l2_node);
+  std::vector<SelectionCandidate> pool{local[local_pick]};
+  pool.insert(pool.end(), r.candidates.begin() + 4, r.candidates.end());
+  const std::size_t pick = by_hand(pool);
+  EXPECT_EQ(r.chosen, pick == 0 ? static_cast<int>(local_pick) : static_cast<int>(3 + pick));
 }
 
 }  // namespace

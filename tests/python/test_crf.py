@@ -279,6 +279,7 @@ def test_train_save_load_predict_round_trip_is_identical(files):
      {"ties": "full", "bias_tie": "full", "node_bias": False, "unary_mode": "linear"}),
     (["--l2-edge", "auto", "--select-ties", "full,potts/symmetric", "--l2-grid-node", "0.01,1"],
      {"l2_edge": "auto", "select_ties": ["full", "potts/symmetric"], "l2_grid_node": [0.01, 1]}),
+    (["--select-rule", "one-se"], {"select_rule": "one-se"}),
 ])
 def test_train_gives_the_model_of_the_program(files, flags, options):
     cli_model = files["dir"] / "cli.json"
@@ -292,6 +293,50 @@ def test_train_gives_the_model_of_the_program(files, flags, options):
     if ours["selection"]:
         ours["selection"].pop("seconds", None), theirs["selection"].pop("seconds", None)
     assert ours == theirs
+
+
+@pytest.mark.parametrize("rule", ["best", "one-se", "paired-se"])
+def test_the_selection_keeps_each_folds_counts_and_picks_by_its_rule(files, rule):
+    model = pgm.train(pgm.read_dataset(files["data"]), threads=1, select_rule=rule)
+    sel = model.training["selection"]
+    assert sel["rule"] == rule
+    cands = sel["candidates"]
+    for c in cands:
+        assert len(c["fold_correct"]) == len(c["fold_total"]) == sel["folds"]
+        assert sum(c["fold_correct"]) == c["correct"] and sum(c["fold_total"]) == c["total"]
+        acc = np.array(c["fold_correct"]) / np.array(c["fold_total"])
+        assert c["standard_error"] == pytest.approx(np.std(acc, ddof=1) / np.sqrt(len(acc)), abs=1e-12)
+
+    def strength(c):  # larger regularises more; "no edges" most
+        return (np.inf if c["l2_edge"] == "no edges" else c["l2_edge"], c["l2_node"])
+
+    def pick(pool):
+        best = max(pool, key=lambda c: (c["accuracy"], strength(c)))
+        if rule == "best":
+            return best
+        if rule == "one-se":
+            band = [c for c in pool if c["accuracy"] >= best["accuracy"] - best["standard_error"]]
+        else:
+            band = []
+            for c in pool:
+                d = np.array(best["fold_correct"]) / np.array(best["fold_total"]) - \
+                    np.array(c["fold_correct"]) / np.array(c["fold_total"])
+                if d.mean() <= np.std(d, ddof=1) / np.sqrt(len(d)) + 1e-15:
+                    band.append(c)
+        return max(band, key=lambda c: (strength(c), c["accuracy"]))
+
+    # One unary mode per local step (auto has two), then the step-2 pool.
+    local = [c for c in cands if c["l2_edge"] == "no edges"]
+    edges = [c for c in cands if c["l2_edge"] != "no edges"]
+    picks = []
+    for name in dict.fromkeys(c["variant"] for c in local):
+        group = [c for c in local if c["variant"] == name]
+        picks.append(pick(group))
+        mode = name.split(":")[0]
+        for c in edges:
+            if c["variant"].startswith(mode + ":"):
+                assert c["l2_node"] == picks[-1]["l2_node"]
+    assert cands[sel["chosen"]] == pick(picks + edges)
 
 
 @pytest.mark.parametrize("method,marginals", [("icm", None), ("junction-tree", None), ("icm", "lbp"),

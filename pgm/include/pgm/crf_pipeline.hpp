@@ -73,6 +73,9 @@ struct CrfTrainOptions {
   /// MAP method scoring the selection's candidates; empty: icm for
   /// training, the first method scored for cross-validation.
   std::string select_by;
+  /// How the selection picks among its candidates: "best", "one-se" or
+  /// "paired-se" (SelectionRule).
+  std::string select_rule = to_string(SelectionOptions{}.rule);
   /// Grids of the selection; empty: the library's (HyperparameterGrid).
   std::vector<double> grid_l2_node;
   std::vector<double> grid_l2_edge;

@@ -13,9 +13,11 @@
 //      grid.l2_edge, plus "no edges" (the local models of step 1, which are
 //      the limit l2_edge -> infinity).
 // A candidate's score is the MAP accuracy, pooled over the inner folds' held-
-// out nodes, with the solver the caller gives. Ties go to the stronger
-// regularisation, and "no edges" counts as the strongest, so a dataset whose
-// context does not help in the inner folds gets the local model.
+// out nodes, with the solver the caller gives. Each step picks by the
+// options' SelectionRule: the best score (ties to the stronger
+// regularisation), or the strongest regularisation within one standard error
+// of the best. "No edges" counts as the strongest, so a dataset whose context
+// does not help in the inner folds gets the local model.
 //
 // Inner folds: leave-one-group-out when the graphs have 2..folds groups;
 // groups dealt round-robin (in order of first appearance) into `folds` folds
@@ -65,6 +67,8 @@ struct SelectionOptions {
   /// training graphs (0: all). Bounds the cost on datasets of many similar
   /// graphs, such as consecutive frames of a recording.
   int max_graphs = 0;
+  /// How each step picks among its scored candidates.
+  SelectionRule rule = SelectionRule::kBest;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;
@@ -73,6 +77,16 @@ struct SelectionOptions {
 /// The inner folds of `graphs` as described above (`scheme` receives their
 /// kind). Empty when there is only one graph.
 std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_folds, std::string* scheme = nullptr);
+
+/// The candidate `rule` picks among `candidates` (scored): an index into
+/// it, -1 when it is empty. A candidate regularises more than another with a
+/// larger l2_edge (kNoEdges the largest), then a larger l2_node; under
+/// kOneSe, the one that regularises most among those whose accuracy is at
+/// least the best's minus the best's standard_error(); under kPairedSe, among
+/// those whose fold-by-fold deficit against the best has a mean of at most
+/// its standard error (without two folds of counts: an equal score). Ties
+/// go to the higher accuracy, then to the earlier candidate.
+int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule);
 
 /// Runs the search. `graphs` use the variants' type indices (every variant
 /// has the same node and edge types, in the same order); `objective` gives

@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pgm {
@@ -20,10 +21,34 @@ struct SelectionCandidate {
   double l2_edge = 0.0;  // kNoEdges for the local model
   int correct = 0;       // held-out nodes right, over the inner folds
   int total = 0;
+  /// correct and total of each inner fold, in fold order (they sum to
+  /// correct and total); empty in model files written before they were kept.
+  std::vector<int> fold_correct;
+  std::vector<int> fold_total;
   double accuracy() const { return total > 0 ? static_cast<double>(correct) / total : 0.0; }
+  /// The standard error of the cross-validated accuracy: the standard
+  /// deviation of the inner folds' accuracies (folds without held-out nodes
+  /// left out) over the square root of their number; 0 with fewer than two.
+  double standard_error() const;
 
   bool operator==(const SelectionCandidate&) const = default;
 };
+
+/// How the search picks among its scored candidates
+/// (docs/pgm/training.md, "Hyperparameter selection"):
+///   best    the highest pooled accuracy; ties go to the stronger
+///           regularisation;
+///   one-se  the strongest regularisation whose accuracy is within one
+///           standard error of the best's (the "one-standard-error rule");
+///   paired-se  the strongest regularisation whose mean deficit against the
+///           best, fold by fold, is within one standard error of that
+///           deficit (the folds are shared, so their common spread cancels).
+enum class SelectionRule { kBest, kOneSe, kPairedSe };
+
+std::string to_string(SelectionRule rule);
+/// Throws OptionsError naming the accepted rules.
+SelectionRule parse_selection_rule(std::string_view name);
+std::vector<std::string_view> selection_rule_names();
 
 struct SelectionResult {
   /// Every candidate scored, in search order.
@@ -34,6 +59,7 @@ struct SelectionResult {
   int folds = 0;
   std::string scheme;  // "leave-one-group-out", "groups in k folds", "graphs in k folds"
   std::string solver;  // the MAP method that scored the candidates
+  SelectionRule rule = SelectionRule::kBest;
   std::string note;
   double seconds = 0.0;
 
@@ -42,7 +68,7 @@ struct SelectionResult {
   }
   bool operator==(const SelectionResult& o) const {
     return candidates == o.candidates && chosen == o.chosen && folds == o.folds && scheme == o.scheme &&
-           solver == o.solver && note == o.note;
+           solver == o.solver && note == o.note && rule == o.rule;
   }
 };
 
