@@ -191,7 +191,8 @@ std::string as_strength(const std::string& key, const py::handle& v) {
 
 const char* const kTrainOptionNames =
     "unary_mode, node_bias, edge_bias, ties, bias_tie, tie, no_standardize, unary_only, l2, l2_node, l2_edge, "
-    "select_ties, inner_folds, select_by, select_rule, l2_grid_node, l2_grid_edge, objective, max_clique_states, "
+    "select_ties, inner_folds, select_by, select_rule, select_score, select_marginals, l2_grid_node, l2_grid_edge, "
+    "objective, max_clique_states, "
     "loss_augmented_method, class_weights, algorithm, ftol_rel, max_evaluations, max_seconds, threads, quiet";
 
 // Sets the field of `o` named by `key` (the flag's name, dashes as
@@ -227,6 +228,10 @@ bool set_train_option(pgm::CrfTrainOptions& o, bool& quiet, const std::string& k
     o.select_by = as_string(key, v);
   else if (key == "select_rule")
     o.select_rule = as_string(key, v);
+  else if (key == "select_score")
+    o.select_score = as_string(key, v);
+  else if (key == "select_marginals")
+    o.select_marginals = as_string(key, v);
   else if (key == "l2_grid_node")
     o.grid_l2_node = as_doubles(key, v);
   else if (key == "l2_grid_edge")
@@ -355,6 +360,8 @@ py::dict training_dict(const pgm::TrainingSummary& s) {
     sel["folds"] = s.selection->folds;
     sel["solver"] = s.selection->solver;
     sel["rule"] = pgm::to_string(s.selection->rule);
+    sel["score"] = pgm::to_string(s.selection->score);
+    sel["marginal_solver"] = s.selection->marginal_solver;
     sel["chosen"] = s.selection->chosen;
     sel["note"] = s.selection->note;
     py::list cands;
@@ -366,7 +373,9 @@ py::dict training_dict(const pgm::TrainingSummary& s) {
       cd["correct"] = c.correct;
       cd["total"] = c.total;
       cd["accuracy"] = c.accuracy();
-      cd["standard_error"] = c.standard_error();
+      cd["log_loss"] = c.log_loss();
+      cd["fold_log_loss_sum"] = c.fold_log_loss_sum;
+      cd["standard_error"] = c.standard_error(s.selection->score);
       cd["fold_correct"] = c.fold_correct;
       cd["fold_total"] = c.fold_total;
       cands.append(cd);

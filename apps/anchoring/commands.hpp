@@ -69,6 +69,8 @@ struct CrfObjectiveFlags {
   std::string l2_edge = number_text(anchoring::default_crf_objective().l2_edge);
   int inner_folds = pgm::SelectionOptions{}.folds;
   std::string select_rule = pgm::to_string(anchoring::default_crf_selection().rule);
+  std::string select_score = pgm::to_string(anchoring::default_crf_selection().score);
+  std::string select_marginals = pgm::to_string(anchoring::default_crf_selection().marginal_method);
   int selection_max_graphs = anchoring::default_crf_selection().max_graphs;
 };
 void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags);

@@ -115,6 +115,7 @@ void add_evaluate_command(CLI::App& app) {
          flags->objective.l2_edge == "auto" ? nlohmann::json("auto") : nlohmann::json(opt.training.objective.l2_edge)},
         {"inner_folds", flags->objective.inner_folds},
         {"select_rule", flags->objective.select_rule},
+        {"select_score", flags->objective.select_score},
         {"crf_sharing", flags->objective.crf_sharing},
         {"selection_max_graphs", flags->objective.selection_max_graphs},
         {"max_evaluations", opt.training.trainer.max_evaluations},

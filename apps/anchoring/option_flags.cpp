@@ -123,6 +123,14 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
                  "against the best and its standard error)")
       ->capture_default_str()
       ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
+  cmd.add_option("--select-score", flags.select_score,
+                 "What the L2 selection scores by: accuracy (of the ICM labels) or log-loss (minus the log of the "
+                 "true label's marginal, from --select-marginals)")
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_selection_score, "SCORE"));
+  cmd.add_option("--select-marginals", flags.select_marginals, "Marginal method of --select-score log-loss")
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_method, "METHOD"));
   cmd.add_option("--selection-max-graphs", flags.selection_max_graphs,
                  "Scene graphs an inner fold of the L2 selection trains on, at most, taken evenly (0: all)")
       ->capture_default_str()
@@ -154,6 +162,8 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
   so.folds = flags.inner_folds;
   so.max_graphs = flags.selection_max_graphs;
   so.rule = pgm::parse_selection_rule(flags.select_rule);
+  so.score = pgm::parse_selection_score(flags.select_score);
+  so.marginal_method = pgm::parse_method(flags.select_marginals);
   so.num_threads = options.objective.num_threads;
   options.selection =
       anchoring::with_fixed_strengths(so, node_auto ? std::nullopt : std::optional(options.objective.l2_node),
@@ -168,11 +178,15 @@ void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, d
   const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : std::to_string(v); };
   if (selection && selection->chosen >= 0) {
     const bool with_se = selection->rule != pgm::SelectionRule::kBest;
+    const bool log_loss = selection->score == pgm::SelectionScore::kLogLoss;
+    const std::string scored =
+        selection->solver + " accuracy" +
+        (log_loss ? " and log-loss of " + selection->marginal_solver + " marginals" : std::string()) +
+        (with_se ? ", rule " + pgm::to_string(selection->rule) : std::string());
     std::printf(
-        "CRF chosen by inner cross-validation (inner folds: %s%s; %s accuracy%s, %.1f s):\n", selection->scheme.c_str(),
+        "CRF chosen by inner cross-validation (inner folds: %s%s; %s, %.1f s):\n", selection->scheme.c_str(),
         selection->scheme == "leave-one-group-out" ? (", " + std::to_string(selection->folds) + " folds").c_str() : "",
-        selection->solver.c_str(), with_se ? (", rule " + pgm::to_string(selection->rule)).c_str() : "",
-        selection->seconds);
+        scored.c_str(), selection->seconds);
     int width = 13;  // the variant column: as wide as its longest name
     for (const pgm::SelectionCandidate& c : selection->candidates)
       width = std::max(width, static_cast<int>(c.variant.size()));
@@ -182,7 +196,8 @@ void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, d
                   static_cast<int>(k) == selection->chosen ? "*" : " ", width,
                   c.variant.empty() ? "(local)" : c.variant.c_str(), text(c.l2_node).c_str(), text(c.l2_edge).c_str(),
                   c.accuracy(), c.correct, c.total);
-      if (with_se) std::printf("  se %.4f", c.standard_error());
+      if (log_loss) std::printf("  log-loss %.4f", c.log_loss());
+      if (with_se) std::printf("  se %.4f", c.standard_error(selection->score));
       std::printf("\n");
     }
   } else if (selection) {

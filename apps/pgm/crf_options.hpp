@@ -87,6 +87,15 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
                  "against the best and its standard error)")
       ->capture_default_str()
       ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
+  cmd.add_option("--select-score", f.select_score,
+                 "What the selection scores the candidates by: accuracy (of the MAP labels) or log-loss (minus the "
+                 "log of the true label's marginal, from --select-marginals)")
+      ->capture_default_str()
+      ->check(cli_main::accepted_by(pgm::parse_selection_score, "SCORE"));
+  cmd.add_option("--select-marginals", f.select_marginals,
+                 "Marginal method of --select-score log-loss (default: the scoring method when it computes "
+                 "marginals, else lbp)")
+      ->check(cli_main::accepted_by(pgm::parse_method, "METHOD"));
   cmd.add_option("--l2-grid-node", f.grid_l2_node, "Grid of node L2 strengths for the selection (comma-separated)")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
@@ -142,6 +151,8 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
   out << label << "selection (inner folds: " << r.scheme
       << (r.scheme == "leave-one-group-out" ? ", " + std::to_string(r.folds) + " folds" : std::string())
       << "; scored by " << r.solver << " accuracy"
+      << (r.score == pgm::SelectionScore::kLogLoss ? " and log-loss of " + r.marginal_solver + " marginals"
+                                                   : std::string())
       << (r.rule == pgm::SelectionRule::kBest ? std::string() : ", rule " + pgm::to_string(r.rule)) << ", "
       << std::fixed << std::setprecision(2) << r.seconds << " s):\n"
       << std::defaultfloat;
@@ -155,8 +166,12 @@ inline void print_selection(std::ostream& out, const std::string& label, const p
                   static_cast<int>(k) == r.chosen ? "*" : " ", width, c.variant.empty() ? "(local)" : c.variant.c_str(),
                   strength_text(c.l2_node).c_str(), strength_text(c.l2_edge).c_str(), c.accuracy(), c.correct, c.total);
     out << buf;
+    if (r.score == pgm::SelectionScore::kLogLoss) {
+      std::snprintf(buf, sizeof buf, "  log-loss %.4f", c.log_loss());
+      out << buf;
+    }
     if (with_se) {
-      std::snprintf(buf, sizeof buf, "  se %.4f", c.standard_error());
+      std::snprintf(buf, sizeof buf, "  se %.4f", c.standard_error(r.score));
       out << buf;
     }
     out << '\n';

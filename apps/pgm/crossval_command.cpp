@@ -31,6 +31,8 @@ nlohmann::ordered_json selection_json(const pgm::SelectionResult& r) {
   j["folds"] = r.folds;
   j["solver"] = r.solver;
   j["rule"] = pgm::to_string(r.rule);
+  j["score"] = pgm::to_string(r.score);
+  if (r.score == pgm::SelectionScore::kLogLoss) j["marginal_solver"] = r.marginal_solver;
   if (!r.note.empty()) j["note"] = r.note;
   j["seconds"] = r.seconds;
   nlohmann::ordered_json cands = nlohmann::ordered_json::array();
@@ -43,7 +45,8 @@ nlohmann::ordered_json selection_json(const pgm::SelectionResult& r) {
     cj["accuracy"] = c.accuracy();
     cj["correct"] = c.correct;
     cj["total"] = c.total;
-    cj["standard_error"] = c.standard_error();
+    if (r.score == pgm::SelectionScore::kLogLoss) cj["log_loss"] = c.log_loss();
+    cj["standard_error"] = c.standard_error(r.score);
     cj["fold_correct"] = c.fold_correct;
     cj["fold_total"] = c.fold_total;
     cj["chosen"] = static_cast<int>(k) == r.chosen;

@@ -31,18 +31,23 @@ json strength_json(double v) {
 }
 
 json selection_json(const SelectionResult& r) {
+  const bool log_loss = r.score == SelectionScore::kLogLoss;
   json cands = json::array();
-  for (const SelectionCandidate& c : r.candidates)
-    cands.push_back(json{{"variant", c.variant},
-                         {"l2_node", c.l2_node},
-                         {"l2_edge", strength_json(c.l2_edge)},
-                         {"correct", c.correct},
-                         {"total", c.total},
-                         {"accuracy", c.accuracy()},
-                         {"fold_correct", c.fold_correct},
-                         {"fold_total", c.fold_total}});
-  return json{{"scheme", r.scheme}, {"folds", r.folds},   {"solver", r.solver},   {"rule", to_string(r.rule)},
-              {"note", r.note},     {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
+  for (const SelectionCandidate& c : r.candidates) {
+    json cj{{"variant", c.variant},           {"l2_node", c.l2_node},      {"l2_edge", strength_json(c.l2_edge)},
+            {"correct", c.correct},           {"total", c.total},          {"accuracy", c.accuracy()},
+            {"fold_correct", c.fold_correct}, {"fold_total", c.fold_total}};
+    if (log_loss) {
+      cj["log_loss_sum"] = c.log_loss_sum;
+      cj["fold_log_loss_sum"] = c.fold_log_loss_sum;
+    }
+    cands.push_back(std::move(cj));
+  }
+  json j{{"scheme", r.scheme}, {"folds", r.folds},   {"solver", r.solver},   {"rule", to_string(r.rule)},
+         {"note", r.note},     {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
+  j["score"] = to_string(r.score);
+  if (log_loss) j["marginal_solver"] = r.marginal_solver;
+  return j;
 }
 
 json standardization_json(const Standardization& s) {
@@ -198,6 +203,14 @@ class Reader {
         fail(f + ".rule", "expected " + join_names(names, "\"") + ", found \"" + rule + "\"");
       r.rule = parse_selection_rule(rule);
     }
+    if (j.contains("score")) {  // absent in files written before the score was kept: accuracy
+      const std::string score = string(j, f, "score");
+      const auto names = selection_score_names();
+      if (std::find(names.begin(), names.end(), score) == names.end())
+        fail(f + ".score", "expected " + join_names(names, "\"") + ", found \"" + score + "\"");
+      r.score = parse_selection_score(score);
+    }
+    if (r.score == SelectionScore::kLogLoss) r.marginal_solver = string(j, f, "marginal_solver");
     const json& cs = member(j, f, "candidates");
     if (!cs.is_array()) fail(f + ".candidates", "expected an array");
     for (std::size_t k = 0; k < cs.size(); ++k) {
@@ -224,6 +237,14 @@ class Reader {
         }
         if (sum_correct != c.correct || sum_total != c.total)
           fail(cf, "expected fold_correct and fold_total to sum to correct and total");
+      }
+      if (r.score == SelectionScore::kLogLoss) {
+        c.log_loss_sum = number(cs[k], cf, "log_loss_sum");
+        const json& fl = member(cs[k], cf, "fold_log_loss_sum");
+        c.fold_log_loss_sum = numbers(fl, cf + ".fold_log_loss_sum", c.fold_total.size());
+        if (c.log_loss_sum < 0.0) fail(cf + ".log_loss_sum", "expected a number >= 0");
+        for (double x : c.fold_log_loss_sum)
+          if (x < 0.0) fail(cf + ".fold_log_loss_sum", "expected numbers >= 0");
       }
       r.candidates.push_back(c);
     }

@@ -49,6 +49,9 @@ void CrfTrainOptions::validate() const {
     if (!is_strength(v)) throw OptionsError("l2_grid_edge: expected finite numbers >= 0");
   if (inner_folds < 2 || inner_folds > 1000) throw OptionsError("inner_folds: expected 2 to 1000");
   (void)parse_selection_rule(select_rule);
+  (void)parse_selection_score(select_score);
+  if (!select_marginals.empty() && !method_info(parse_method(select_marginals)).capabilities.marginals)
+    throw OptionsError("select_marginals: " + select_marginals + " computes no marginals");
   if (max_clique_states == 0) throw OptionsError("max_clique_states: expected a positive number");
 }
 
@@ -212,6 +215,7 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
   SelectionOptions so;
   so.folds = f.inner_folds;
   so.rule = parse_selection_rule(f.select_rule);
+  so.score = parse_selection_score(f.select_score);
   so.num_threads = f.threads;
   if (!f.grid_l2_node.empty()) so.grid.l2_node = f.grid_l2_node;
   if (!f.grid_l2_edge.empty()) so.grid.l2_edge = f.grid_l2_edge;
@@ -229,7 +233,12 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
     if (!f.select_ties.empty()) throw std::invalid_argument("--select-ties needs --l2-edge auto");
   }
   if (f.unary_only) so.grid.l2_edge.clear(), so.grid.allow_no_edges = true;
-  const auto solver = make_map_solver(parse_method(f.select_by.empty() ? "icm" : f.select_by));
+  const Method scoring = parse_method(f.select_by.empty() ? "icm" : f.select_by);
+  const auto solver = make_map_solver(scoring);
+  if (!f.select_marginals.empty())
+    so.marginal_method = parse_method(f.select_marginals);
+  else if (method_info(scoring).capabilities.marginals)
+    so.marginal_method = scoring;
   // The selection's inner fits report no progress; the final fit does.
   const TrainerOptions to = crf_trainer_options(f, std::move(progress));
   return train_selected(variants, graphs, po, to, *solver, so, !f.no_standardize);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <atomic>
+#include <memory>
+#include <optional>
 #include <cmath>
 #include <exception>
 #include <mutex>
@@ -25,6 +27,20 @@ constexpr EnumName<SelectionRule> kSelectionRuleNames[] = {
     {SelectionRule::kOneSe, "one-se"},
     {SelectionRule::kPairedSe, "paired-se"},
 };
+
+constexpr EnumName<SelectionScore> kSelectionScoreNames[] = {
+    {SelectionScore::kAccuracy, "accuracy"},
+    {SelectionScore::kLogLoss, "log-loss"},
+};
+
+// The score of fold f, higher is better; nothing for a fold without
+// held-out nodes or without counts.
+std::optional<double> fold_score(const SelectionCandidate& c, std::size_t f, SelectionScore score) {
+  if (f >= c.fold_total.size() || f >= c.fold_correct.size() || c.fold_total[f] <= 0) return std::nullopt;
+  if (score == SelectionScore::kAccuracy) return static_cast<double>(c.fold_correct[f]) / c.fold_total[f];
+  if (f >= c.fold_log_loss_sum.size()) return std::nullopt;
+  return -c.fold_log_loss_sum[f] / c.fold_total[f];
+}
 
 // The mean of `x` and its standard error (sample standard deviation over
 // the square root of the count; 0 with fewer than two values).
@@ -54,12 +70,22 @@ SelectionRule parse_selection_rule(std::string_view name) {
 
 std::vector<std::string_view> selection_rule_names() { return names_of(kSelectionRuleNames); }
 
-double SelectionCandidate::standard_error() const {
-  std::vector<double> acc;
-  for (std::size_t f = 0; f < fold_total.size() && f < fold_correct.size(); ++f)
-    if (fold_total[f] > 0) acc.push_back(static_cast<double>(fold_correct[f]) / fold_total[f]);
-  return mean_se(acc).se;
+std::string to_string(SelectionScore score) { return std::string(name_of(kSelectionScoreNames, score)); }
+
+SelectionScore parse_selection_score(std::string_view name) {
+  return parse_name<OptionsError>(kSelectionScoreNames, name, "selection score");
 }
+
+std::vector<std::string_view> selection_score_names() { return names_of(kSelectionScoreNames); }
+
+std::vector<double> SelectionCandidate::fold_scores(SelectionScore score) const {
+  std::vector<double> out;
+  for (std::size_t f = 0; f < fold_total.size(); ++f)
+    if (const auto s = fold_score(*this, f, score)) out.push_back(*s);
+  return out;
+}
+
+double SelectionCandidate::standard_error(SelectionScore score) const { return mean_se(fold_scores(score)).se; }
 
 void SelectionOptions::validate() const {
   if (folds < 2) throw OptionsError("SelectionOptions.folds must be >= 2");
@@ -67,6 +93,9 @@ void SelectionOptions::validate() const {
   if (!(ftol_rel > 0.0 && std::isfinite(ftol_rel)))
     throw OptionsError("SelectionOptions.ftol_rel must be finite and > 0");
   if (max_graphs < 0) throw OptionsError("SelectionOptions.max_graphs must be >= 0");
+  if (score == SelectionScore::kLogLoss && !method_info(marginal_method).capabilities.marginals)
+    throw OptionsError("SelectionOptions.marginal_method: " + to_string(marginal_method) +
+                       " computes no marginals for the log-loss");
   if (grid.l2_node.empty()) throw OptionsError("SelectionOptions.grid.l2_node must not be empty");
   if (grid.l2_edge.empty() && !grid.allow_no_edges)
     throw OptionsError("SelectionOptions.grid.l2_edge must not be empty");
@@ -198,6 +227,7 @@ class Scorer {
          const TrainerOptions& trainer, const MapSolver& solver, const SelectionOptions& options, int threads,
          bool standardize)
       : objective_(objective), trainer_(trainer), solver_(solver), threads_(threads), standardize_(standardize) {
+    if (options.score == SelectionScore::kLogLoss) marginals_ = make_marginal_solver(options.marginal_method);
     objective_.num_threads = 1;  // the folds run in parallel instead
     trainer_.callback = {};
     trainer_.ftol_rel = std::max(trainer_.ftol_rel, options.ftol_rel);
@@ -231,10 +261,12 @@ class Scorer {
     });
     std::vector<std::vector<int>> correct(n, std::vector<int>(cands.size(), 0));
     std::vector<std::vector<int>> total(n, std::vector<int>(cands.size(), 0));
+    std::vector<std::vector<double>> loss(n, std::vector<double>(cands.size(), 0.0));
     std::vector<std::vector<std::vector<double>>> weights(n, std::vector<std::vector<double>>(cands.size()));
     for_each_fold(n, threads_, [&](std::size_t f) {
       const FoldData& d = data_[f];
       WorkspaceSlot workspace;  // the solver's buffers, for every candidate and graph of the fold
+      WorkspaceSlot marginal_workspace;
       CrfModel model = zero_weights(prototype);
       if (!start.empty() && !start[f].empty()) model.set_parameters(start[f]);
       for (std::size_t k : order) {
@@ -249,6 +281,18 @@ class Scorer {
             ++total[f][k];
             correct[f][k] += pred[g][i] == test[g].labels[i];
           }
+        if (marginals_) {
+          for (const LabelledCrfGraph& g : test) {
+            const MarginalResult m =
+                marginals_->solve_marginals_reusing(instantiate(model, g.graph), marginal_workspace);
+            for (std::size_t i = 0; i < g.labels.size(); ++i) {
+              if (g.labels[i] < 0) continue;
+              double b = m.variable_beliefs[i](g.labels[i]);
+              if (!(b >= kLogLossFloor)) b = kLogLossFloor;  // NaN too
+              loss[f][k] -= std::log(b);
+            }
+          }
+        }
       }
     });
     for (std::size_t k = 0; k < cands.size(); ++k) {
@@ -256,11 +300,18 @@ class Scorer {
       cands[k].total = 0;
       cands[k].fold_correct.assign(n, 0);
       cands[k].fold_total.assign(n, 0);
+      cands[k].log_loss_sum = 0.0;
+      cands[k].fold_log_loss_sum.clear();
+      if (marginals_) cands[k].fold_log_loss_sum.assign(n, 0.0);
       for (std::size_t f = 0; f < n; ++f) {
         cands[k].correct += correct[f][k];
         cands[k].total += total[f][k];
         cands[k].fold_correct[f] = correct[f][k];
         cands[k].fold_total[f] = total[f][k];
+        if (marginals_) {
+          cands[k].log_loss_sum += loss[f][k];
+          cands[k].fold_log_loss_sum[f] = loss[f][k];
+        }
       }
     }
     return weights;
@@ -270,13 +321,20 @@ class Scorer {
   ObjectiveOptions objective_;
   TrainerOptions trainer_;
   const MapSolver& solver_;
+  std::unique_ptr<MarginalSolver> marginals_;  // the log-loss's; null under the accuracy
   int threads_;
   bool standardize_;
   std::vector<FoldData> data_;
 };
 
-// a scores higher than b (pooled accuracy, compared exactly).
-int compare_scores(const SelectionCandidate& a, const SelectionCandidate& b) {
+// a scores higher than b (the pooled accuracy compared exactly, or the mean
+// log-loss, lower being higher).
+int compare_scores(const SelectionCandidate& a, const SelectionCandidate& b, SelectionScore score) {
+  if (score == SelectionScore::kLogLoss) {
+    const double x = a.score(score);
+    const double y = b.score(score);
+    return x > y ? 1 : x < y ? -1 : 0;
+  }
   const long lhs = static_cast<long>(a.correct) * b.total;
   const long rhs = static_cast<long>(b.correct) * a.total;
   return lhs > rhs ? 1 : lhs < rhs ? -1 : 0;
@@ -292,18 +350,19 @@ int compare_strengths(const SelectionCandidate& a, const SelectionCandidate& b) 
 
 // a better than b: a higher score, or an equal score and stronger
 // regularisation.
-bool better(const SelectionCandidate& a, const SelectionCandidate& b) {
-  const int s = compare_scores(a, b);
+bool better(const SelectionCandidate& a, const SelectionCandidate& b, SelectionScore score) {
+  const int s = compare_scores(a, b, score);
   return s != 0 ? s > 0 : compare_strengths(a, b) > 0;
 }
 
 // The rule's pick among r.candidates[pool]: an index into r.candidates, -1
 // for an empty pool.
-int choose_in(const std::vector<SelectionCandidate>& all, const std::vector<int>& pool, SelectionRule rule) {
+int choose_in(const std::vector<SelectionCandidate>& all, const std::vector<int>& pool, SelectionRule rule,
+              SelectionScore score) {
   std::vector<SelectionCandidate> cands;
   cands.reserve(pool.size());
   for (int i : pool) cands.push_back(all[static_cast<std::size_t>(i)]);
-  const int k = choose_candidate(cands, rule);
+  const int k = choose_candidate(cands, rule, score);
   return k < 0 ? -1 : pool[static_cast<std::size_t>(k)];
 }
 
@@ -318,22 +377,23 @@ bool same_node_types(const CrfModel& a, const CrfModel& b) {
 
 }  // namespace
 
-int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule) {
+int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule, SelectionScore score) {
   if (candidates.empty()) return -1;
   std::size_t best = 0;
   for (std::size_t k = 1; k < candidates.size(); ++k)
-    if (better(candidates[k], candidates[best])) best = k;
+    if (better(candidates[k], candidates[best], score)) best = k;
   if (rule == SelectionRule::kBest) return static_cast<int>(best);
   const SelectionCandidate& b = candidates[best];
   const auto within = [&](const SelectionCandidate& c) {
-    if (rule == SelectionRule::kOneSe) return c.accuracy() >= b.accuracy() - b.standard_error();
+    if (rule == SelectionRule::kOneSe) return c.score(score) >= b.score(score) - b.standard_error(score);
     // paired-se: the deficit fold by fold, over the folds both were scored on.
     std::vector<double> d;
-    for (std::size_t f = 0; f < c.fold_total.size() && f < b.fold_total.size(); ++f)
-      if (c.fold_total[f] > 0 && b.fold_total[f] > 0)
-        d.push_back(static_cast<double>(b.fold_correct[f]) / b.fold_total[f] -
-                    static_cast<double>(c.fold_correct[f]) / c.fold_total[f]);
-    if (d.size() < 2) return compare_scores(c, b) >= 0;
+    for (std::size_t f = 0; f < c.fold_total.size() && f < b.fold_total.size(); ++f) {
+      const auto sb = fold_score(b, f, score);
+      const auto sc = fold_score(c, f, score);
+      if (sb && sc) d.push_back(*sb - *sc);
+    }
+    if (d.size() < 2) return compare_scores(c, b, score) >= 0;
     const MeanSe m = mean_se(d);
     return m.mean <= m.se;
   };
@@ -341,7 +401,7 @@ int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRu
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     if (k == pick || !within(candidates[k])) continue;
     const int s = compare_strengths(candidates[k], candidates[pick]);
-    if (s > 0 || (s == 0 && compare_scores(candidates[k], candidates[pick]) > 0)) pick = k;
+    if (s > 0 || (s == 0 && compare_scores(candidates[k], candidates[pick], score) > 0)) pick = k;
   }
   return static_cast<int>(pick);
 }
@@ -357,6 +417,8 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
   SelectionResult r;
   r.solver = solver.name();
   r.rule = options.rule;
+  r.score = options.score;
+  if (options.score == SelectionScore::kLogLoss) r.marginal_solver = to_string(options.marginal_method);
   const std::vector<Fold> folds = inner_folds(graphs, options.folds, &r.scheme);
   r.folds = static_cast<int>(folds.size());
   if (folds.empty()) {
@@ -399,7 +461,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
     }
     LocalChoice& lc = local_choice[g];
     lc.weights = scorer.score(leader.prototype, local, {});
-    lc.best = static_cast<std::size_t>(choose_candidate(local, options.rule));
+    lc.best = static_cast<std::size_t>(choose_candidate(local, options.rule, options.score));
     lc.l2_node = local[lc.best].l2_node;
     locals.push_back(static_cast<int>(r.candidates.size() + lc.best));
     r.candidates.insert(r.candidates.end(), local.begin(), local.end());
@@ -440,7 +502,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
     }
   }
   if (pool.empty()) pool = locals;
-  r.chosen = choose_in(r.candidates, pool, options.rule);
+  r.chosen = choose_in(r.candidates, pool, options.rule, options.score);
   r.seconds = watch.seconds();
   return r;
 }

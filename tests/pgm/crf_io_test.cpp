@@ -176,6 +176,27 @@ TEST(CrfModelFile, TheSelectionKeepsItsRuleAndEachFoldsCounts) {
   expect_format_error(replace(text, "\"fold_total\": [", "\"fold_total\": [1, "), "of the same length");
 }
 
+TEST(CrfModelFile, ALogLossSelectionKeepsItsSums) {
+  std::string text = file_with_selection(SelectionRule::kBest);
+  CrfModelFile m = parse_crf_model(text, "m.json");
+  SelectionResult& r = *m.training->selection;
+  EXPECT_EQ(r.score, SelectionScore::kAccuracy);
+  r.score = SelectionScore::kLogLoss;
+  r.marginal_solver = "lbp";
+  r.candidates[0].log_loss_sum = 6.5;
+  r.candidates[0].fold_log_loss_sum = {2.5, 4.0};
+  r.candidates[1].log_loss_sum = 1.0 / 3.0;
+  r.candidates[1].fold_log_loss_sum = {0.125, 1.0 / 3.0 - 0.125};
+  text = format_crf_model(m.model, m.training);
+  const CrfModelFile back = parse_crf_model(text, "m.json");
+  EXPECT_EQ(*back.training->selection, r);
+  EXPECT_EQ(back.training->selection->candidates[1].fold_log_loss_sum, r.candidates[1].fold_log_loss_sum);
+  expect_format_error(replace(text, "\"score\": \"log-loss\"", "\"score\": \"brier\""),
+                      "training.selection.score: expected \"accuracy\" or \"log-loss\", found \"brier\"");
+  expect_format_error(replace(text, "\"log_loss_sum\": 6.5", "\"log_loss_sum\": -6.5"), "expected a number >= 0");
+  expect_format_error(replace(text, "\"marginal_solver\"", "\"marginal\""), "marginal_solver: missing");
+}
+
 TEST(CrfModelFile, MissingFileIsAnError) { EXPECT_THROW(read_crf_model("/nonexistent/dir/model.json"), FormatError); }
 
 CrfDataset small_dataset() {

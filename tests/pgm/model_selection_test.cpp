@@ -322,6 +322,69 @@ TEST(ModelSelection, BadOptionsAreRefused) {
   EXPECT_THROW(select_hyperparameters({}, graphs, {}, {}, *icm, {}), OptionsError);
 }
 
+// The log-loss of a candidate, redone by hand: each fold trained from zero,
+// the held-out nodes' marginals by enumeration.
+TEST(ModelSelection, LogLossIsMinusTheLogOfEachHeldOutNodesMarginal) {
+  std::mt19937 rng(11);
+  const auto graphs = sampled(context_truth(), 24, rng);
+  const CrfModel prototype = small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull);
+  const std::vector<ModelVariant> variants{{"full", prototype}};
+  const auto icm = make_map_solver(Method::kIcm);
+  SelectionOptions o = small_grid();
+  o.score = SelectionScore::kLogLoss;
+  o.marginal_method = Method::kJunctionTree;
+  const SelectionResult r = select_hyperparameters(variants, graphs, {}, {}, *icm, o);
+  EXPECT_EQ(r.score, SelectionScore::kLogLoss);
+  EXPECT_EQ(r.marginal_solver, "junction-tree");
+  // The fits and their accuracies are those of the accuracy score.
+  const SelectionResult by_accuracy = select_hyperparameters(variants, graphs, {}, {}, *icm, small_grid());
+  ASSERT_EQ(r.candidates.size(), by_accuracy.candidates.size());
+  for (std::size_t k = 0; k < r.candidates.size(); ++k) {
+    EXPECT_EQ(r.candidates[k].correct, by_accuracy.candidates[k].correct);
+    EXPECT_EQ(r.candidates[k].fold_correct, by_accuracy.candidates[k].fold_correct);
+  }
+
+  const auto brute = make_marginal_solver(Method::kBruteForce);
+  const auto folds = inner_folds(graphs, 3);
+  for (const std::size_t k : {std::size_t{0}, std::size_t{3}}) {
+    const SelectionCandidate& c = r.candidates[k];
+    ASSERT_EQ(c.fold_log_loss_sum.size(), folds.size());
+    double sum = 0.0;
+    for (std::size_t fi = 0; fi < folds.size(); ++fi) {
+      std::vector<LabelledCrfGraph> train_set;
+      std::vector<LabelledCrfGraph> test_set;
+      for (int i : folds[fi].train) train_set.push_back(graphs[static_cast<std::size_t>(i)]);
+      for (int i : folds[fi].test) test_set.push_back(graphs[static_cast<std::size_t>(i)]);
+      if (c.l2_edge == kNoEdges) {
+        train_set = drop_edges(train_set);
+        test_set = drop_edges(test_set);
+      }
+      CrfModel m = prototype;
+      ObjectiveOptions po;
+      po.l2_node = c.l2_node;
+      po.l2_edge = c.l2_edge == kNoEdges ? 0.0 : c.l2_edge;
+      train(m, train_set, po, {});
+      double fold = 0.0;
+      for (const LabelledCrfGraph& g : test_set) {
+        const MarginalResult mr = brute->solve(instantiate(m, g.graph));
+        for (std::size_t i = 0; i < g.labels.size(); ++i) fold -= std::log(mr.variable_beliefs[i](g.labels[i]));
+      }
+      EXPECT_NEAR(c.fold_log_loss_sum[fi], fold, 5e-3 * fold) << "candidate " << k << ", fold " << fi;
+      sum += fold;
+    }
+    EXPECT_NEAR(c.log_loss_sum, sum, 5e-3 * sum);
+    EXPECT_NEAR(c.log_loss(), sum / c.total, 5e-3 * sum / c.total);
+    EXPECT_GT(c.log_loss(), 0.0);
+  }
+  // The pick is the lowest mean log-loss.
+  ASSERT_NE(r.best(), nullptr);
+  for (const SelectionCandidate& c : r.candidates) EXPECT_GE(c.log_loss(), r.best()->log_loss());
+
+  SelectionOptions bad = o;
+  bad.marginal_method = Method::kIcm;
+  EXPECT_THROW(select_hyperparameters(variants, graphs, {}, {}, *icm, bad), OptionsError);
+}
+
 SelectionCandidate scored(double l2_node, double l2_edge, std::vector<int> fold_correct, std::vector<int> fold_total,
                           std::string variant = "v") {
   SelectionCandidate c;
@@ -397,6 +460,28 @@ TEST(SelectionRule, PairedSeComparesFoldByFold) {
   EXPECT_EQ(choose_candidate(g, SelectionRule::kPairedSe), 0);
   g[1].correct = g[0].correct;
   EXPECT_EQ(choose_candidate(g, SelectionRule::kPairedSe), 1);
+}
+
+TEST(SelectionRule, TheLogLossScoreComparesMeanLogLosses) {
+  // Accuracy prefers a, the log-loss b; the log-loss's standard error comes
+  // from the folds' mean log-losses.
+  SelectionCandidate a = scored(0.01, 0.1, {45, 35}, {50, 50});  // 0.80
+  a.fold_log_loss_sum = {30.0, 40.0};                            // 0.6, 0.8: mean 0.7
+  a.log_loss_sum = 70.0;
+  SelectionCandidate b = scored(0.01, 1.0, {40, 35}, {50, 50});  // 0.75
+  b.fold_log_loss_sum = {25.0, 35.0};                            // 0.5, 0.7: mean 0.6
+  b.log_loss_sum = 60.0;
+  SelectionCandidate c = scored(0.01, 10.0, {40, 35}, {50, 50});
+  c.fold_log_loss_sum = {30.0, 36.0};  // mean 0.66, within 0.6 + se 0.1
+  c.log_loss_sum = 66.0;
+  const std::vector<SelectionCandidate> v{a, b, c};
+  EXPECT_EQ(choose_candidate(v, SelectionRule::kBest, SelectionScore::kAccuracy), 0);
+  EXPECT_EQ(choose_candidate(v, SelectionRule::kBest, SelectionScore::kLogLoss), 1);
+  EXPECT_NEAR(b.standard_error(SelectionScore::kLogLoss), 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(b.score(SelectionScore::kLogLoss), -0.6);
+  EXPECT_EQ(choose_candidate(v, SelectionRule::kOneSe, SelectionScore::kLogLoss), 2);
+  EXPECT_EQ(to_string(parse_selection_score("log-loss")), "log-loss");
+  EXPECT_THROW(parse_selection_score("brier"), OptionsError);
 }
 
 TEST(SelectionRule, NamesParseAndBadNamesAreRefused) {

@@ -280,6 +280,8 @@ def test_train_save_load_predict_round_trip_is_identical(files):
     (["--l2-edge", "auto", "--select-ties", "full,potts/symmetric", "--l2-grid-node", "0.01,1"],
      {"l2_edge": "auto", "select_ties": ["full", "potts/symmetric"], "l2_grid_node": [0.01, 1]}),
     (["--select-rule", "one-se"], {"select_rule": "one-se"}),
+    (["--select-score", "log-loss", "--select-marginals", "junction-tree"],
+     {"select_score": "log-loss", "select_marginals": "junction-tree"}),
 ])
 def test_train_gives_the_model_of_the_program(files, flags, options):
     cli_model = files["dir"] / "cli.json"
@@ -295,35 +297,48 @@ def test_train_gives_the_model_of_the_program(files, flags, options):
     assert ours == theirs
 
 
-@pytest.mark.parametrize("rule", ["best", "one-se", "paired-se"])
-def test_the_selection_keeps_each_folds_counts_and_picks_by_its_rule(files, rule):
-    model = pgm.train(pgm.read_dataset(files["data"]), threads=1, select_rule=rule)
+@pytest.mark.parametrize("rule,score", [("best", "accuracy"), ("one-se", "accuracy"), ("paired-se", "accuracy"),
+                                        ("best", "log-loss"), ("one-se", "log-loss")])
+def test_the_selection_keeps_each_folds_counts_and_picks_by_its_rule(files, rule, score):
+    model = pgm.train(pgm.read_dataset(files["data"]), threads=1, select_rule=rule, select_score=score)
     sel = model.training["selection"]
-    assert sel["rule"] == rule
+    assert sel["rule"] == rule and sel["score"] == score
+    assert sel["marginal_solver"] == ("lbp" if score == "log-loss" else "")
     cands = sel["candidates"]
+
+    def fold_scores(c):  # higher is better
+        if score == "accuracy":
+            return np.array(c["fold_correct"]) / np.array(c["fold_total"])
+        return -np.array(c["fold_log_loss_sum"]) / np.array(c["fold_total"])
+
     for c in cands:
         assert len(c["fold_correct"]) == len(c["fold_total"]) == sel["folds"]
         assert sum(c["fold_correct"]) == c["correct"] and sum(c["fold_total"]) == c["total"]
-        acc = np.array(c["fold_correct"]) / np.array(c["fold_total"])
-        assert c["standard_error"] == pytest.approx(np.std(acc, ddof=1) / np.sqrt(len(acc)), abs=1e-12)
+        if score == "log-loss":
+            assert c["log_loss"] == pytest.approx(sum(c["fold_log_loss_sum"]) / c["total"], rel=1e-12)
+            c["score"] = -c["log_loss"]
+        else:
+            assert c["fold_log_loss_sum"] == [] and c["log_loss"] == 0
+            c["score"] = c["accuracy"]
+        f = fold_scores(c)
+        assert c["standard_error"] == pytest.approx(np.std(f, ddof=1) / np.sqrt(len(f)), abs=1e-12)
 
     def strength(c):  # larger regularises more; "no edges" most
         return (np.inf if c["l2_edge"] == "no edges" else c["l2_edge"], c["l2_node"])
 
     def pick(pool):
-        best = max(pool, key=lambda c: (c["accuracy"], strength(c)))
+        best = max(pool, key=lambda c: (c["score"], strength(c)))
         if rule == "best":
             return best
         if rule == "one-se":
-            band = [c for c in pool if c["accuracy"] >= best["accuracy"] - best["standard_error"]]
+            band = [c for c in pool if c["score"] >= best["score"] - best["standard_error"]]
         else:
             band = []
             for c in pool:
-                d = np.array(best["fold_correct"]) / np.array(best["fold_total"]) - \
-                    np.array(c["fold_correct"]) / np.array(c["fold_total"])
+                d = fold_scores(best) - fold_scores(c)
                 if d.mean() <= np.std(d, ddof=1) / np.sqrt(len(d)) + 1e-15:
                     band.append(c)
-        return max(band, key=lambda c: (strength(c), c["accuracy"]))
+        return max(band, key=lambda c: (strength(c), c["score"]))
 
     # One unary mode per local step (auto has two), then the step-2 pool.
     local = [c for c in cands if c["l2_edge"] == "no edges"]
@@ -336,7 +351,7 @@ def test_the_selection_keeps_each_folds_counts_and_picks_by_its_rule(files, rule
         for c in edges:
             if c["variant"].startswith(mode + ":"):
                 assert c["l2_node"] == picks[-1]["l2_node"]
-    assert cands[sel["chosen"]] == pick(picks + edges)
+    assert cands[sel["chosen"]] is pick(picks + edges)
 
 
 @pytest.mark.parametrize("method,marginals", [("icm", None), ("junction-tree", None), ("icm", "lbp"),

@@ -76,6 +76,12 @@ struct CrfTrainOptions {
   /// How the selection picks among its candidates: "best", "one-se" or
   /// "paired-se" (SelectionRule).
   std::string select_rule = to_string(SelectionOptions{}.rule);
+  /// What the selection scores the candidates by: "accuracy" or "log-loss"
+  /// (SelectionScore).
+  std::string select_score = to_string(SelectionOptions{}.score);
+  /// The marginal method of the log-loss; empty: the scoring method when it
+  /// computes marginals, else lbp.
+  std::string select_marginals;
   /// Grids of the selection; empty: the library's (HyperparameterGrid).
   std::vector<double> grid_l2_node;
   std::vector<double> grid_l2_edge;

@@ -34,6 +34,7 @@
 #include "pgm/crf_trainer.hpp"
 #include "pgm/evaluation.hpp"
 #include "pgm/inference.hpp"
+#include "pgm/methods.hpp"
 #include "pgm/selection_result.hpp"
 #include "pgm/training_objective.hpp"
 
@@ -69,6 +70,11 @@ struct SelectionOptions {
   int max_graphs = 0;
   /// How each step picks among its scored candidates.
   SelectionRule rule = SelectionRule::kBest;
+  /// What the candidates are scored by.
+  SelectionScore score = SelectionScore::kAccuracy;
+  /// The marginal method of SelectionScore::kLogLoss (it must compute
+  /// marginals); its default options.
+  Method marginal_method = Method::kLoopyBp;
 
   /// Throws OptionsError naming the bad field.
   void validate() const;
@@ -78,7 +84,8 @@ struct SelectionOptions {
 /// kind). Empty when there is only one graph.
 std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_folds, std::string* scheme = nullptr);
 
-/// The candidate `rule` picks among `candidates` (scored): an index into
+/// The candidate `rule` picks among `candidates` (scored by `score`; the
+/// text below says accuracy for SelectionCandidate::score): an index into
 /// it, -1 when it is empty. A candidate regularises more than another with a
 /// larger l2_edge (kNoEdges the largest), then a larger l2_node; under
 /// kOneSe, the one that regularises most among those whose accuracy is at
@@ -86,7 +93,8 @@ std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_
 /// those whose fold-by-fold deficit against the best has a mean of at most
 /// its standard error (without two folds of counts: an equal score). Ties
 /// go to the higher accuracy, then to the earlier candidate.
-int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule);
+int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule,
+                     SelectionScore score = SelectionScore::kAccuracy);
 
 /// Runs the search. `graphs` use the variants' type indices (every variant
 /// has the same node and edge types, in the same order); `objective` gives
