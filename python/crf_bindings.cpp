@@ -191,7 +191,8 @@ std::string as_strength(const std::string& key, const py::handle& v) {
 
 const char* const kTrainOptionNames =
     "unary_mode, node_bias, edge_bias, ties, bias_tie, tie, no_standardize, unary_only, l2, l2_node, l2_edge, "
-    "select_ties, inner_folds, select_by, select_rule, select_score, select_marginals, l2_grid_node, l2_grid_edge, "
+    "select_ties, inner_folds, select_by, select_rule, select_default, select_score, select_marginals, l2_grid_node, "
+    "l2_grid_edge, "
     "objective, max_clique_states, "
     "loss_augmented_method, class_weights, algorithm, ftol_rel, max_evaluations, max_seconds, threads, quiet";
 
@@ -228,7 +229,11 @@ bool set_train_option(pgm::CrfTrainOptions& o, bool& quiet, const std::string& k
     o.select_by = as_string(key, v);
   else if (key == "select_rule")
     o.select_rule = as_string(key, v);
-  else if (key == "select_score")
+  else if (key == "select_default") {
+    const std::vector<double> d = as_doubles(key, v);
+    if (d.size() != 2) throw pgm::OptionsError("option 'select_default': expected two strengths, (node, edge)");
+    o.select_default = {d[0], d[1]};
+  } else if (key == "select_score")
     o.select_score = as_string(key, v);
   else if (key == "select_marginals")
     o.select_marginals = as_string(key, v);
@@ -360,6 +365,8 @@ py::dict training_dict(const pgm::TrainingSummary& s) {
     sel["folds"] = s.selection->folds;
     sel["solver"] = s.selection->solver;
     sel["rule"] = pgm::to_string(s.selection->rule);
+    sel["default_strengths"] =
+        py::make_tuple(s.selection->default_strengths.l2_node, s.selection->default_strengths.l2_edge);
     sel["score"] = pgm::to_string(s.selection->score);
     sel["marginal_solver"] = s.selection->marginal_solver;
     sel["chosen"] = s.selection->chosen;

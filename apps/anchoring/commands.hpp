@@ -69,6 +69,7 @@ struct CrfObjectiveFlags {
   std::string l2_edge = number_text(anchoring::default_crf_objective().l2_edge);
   int inner_folds = pgm::SelectionOptions{}.folds;
   std::string select_rule = pgm::to_string(anchoring::default_crf_selection().rule);
+  pgm::DefaultStrengths select_default = anchoring::default_crf_selection().default_strengths;
   std::string select_score = pgm::to_string(anchoring::default_crf_selection().score);
   std::string select_marginals = pgm::to_string(anchoring::default_crf_selection().marginal_method);
   int selection_max_graphs = anchoring::default_crf_selection().max_graphs;

@@ -116,6 +116,7 @@ void add_evaluate_command(CLI::App& app) {
         {"inner_folds", flags->objective.inner_folds},
         {"select_rule", flags->objective.select_rule},
         {"select_score", flags->objective.select_score},
+        {"select_default", {flags->objective.select_default.l2_node, flags->objective.select_default.l2_edge}},
         {"crf_sharing", flags->objective.crf_sharing},
         {"selection_max_graphs", flags->objective.selection_max_graphs},
         {"max_evaluations", opt.training.trainer.max_evaluations},

@@ -123,6 +123,16 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
                  "against the best and its standard error)")
       ->capture_default_str()
       ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
+  cmd.add_option_function<std::vector<double>>(
+         "--select-default",
+         [&flags](const std::vector<double>& v) {
+           if (v.size() != 2) throw CLI::ValidationError("--select-default", "expected two strengths, NODE,EDGE");
+           flags.select_default = {v[0], v[1]};
+         },
+         "The strengths --select-rule prefer-default keeps unless the inner folds clearly prefer others, NODE,EDGE "
+         "(default 0.001,1)")
+      ->delimiter(',')
+      ->check(flag_checks::finite_non_negative());
   cmd.add_option("--select-score", flags.select_score,
                  "What the L2 selection scores by: accuracy (of the ICM labels) or log-loss (minus the log of the "
                  "true label's marginal, from --select-marginals)")
@@ -163,6 +173,7 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
   so.max_graphs = flags.selection_max_graphs;
   so.rule = pgm::parse_selection_rule(flags.select_rule);
   so.score = pgm::parse_selection_score(flags.select_score);
+  so.default_strengths = flags.select_default;
   so.marginal_method = pgm::parse_method(flags.select_marginals);
   so.num_threads = options.objective.num_threads;
   options.selection =

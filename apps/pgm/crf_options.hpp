@@ -87,6 +87,16 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
                  "against the best and its standard error)")
       ->capture_default_str()
       ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
+  cmd.add_option_function<std::vector<double>>(
+         "--select-default",
+         [&f](const std::vector<double>& v) {
+           if (v.size() != 2) throw CLI::ValidationError("--select-default", "expected two strengths, NODE,EDGE");
+           f.select_default = {v[0], v[1]};
+         },
+         "The strengths --select-rule prefer-default keeps unless the inner folds clearly prefer others, NODE,EDGE "
+         "(default 0.001,1)")
+      ->delimiter(',')
+      ->check(flag_checks::finite_non_negative());
   cmd.add_option("--select-score", f.select_score,
                  "What the selection scores the candidates by: accuracy (of the MAP labels) or log-loss (minus the "
                  "log of the true label's marginal, from --select-marginals)")

@@ -31,6 +31,8 @@ nlohmann::ordered_json selection_json(const pgm::SelectionResult& r) {
   j["folds"] = r.folds;
   j["solver"] = r.solver;
   j["rule"] = pgm::to_string(r.rule);
+  if (r.rule == pgm::SelectionRule::kPreferDefault)
+    j["default_strengths"] = {{"l2_node", r.default_strengths.l2_node}, {"l2_edge", r.default_strengths.l2_edge}};
   j["score"] = pgm::to_string(r.score);
   if (r.score == pgm::SelectionScore::kLogLoss) j["marginal_solver"] = r.marginal_solver;
   if (!r.note.empty()) j["note"] = r.note;

@@ -45,6 +45,8 @@ json selection_json(const SelectionResult& r) {
   }
   json j{{"scheme", r.scheme}, {"folds", r.folds},   {"solver", r.solver},   {"rule", to_string(r.rule)},
          {"note", r.note},     {"chosen", r.chosen}, {"seconds", r.seconds}, {"candidates", cands}};
+  if (r.rule == SelectionRule::kPreferDefault)
+    j["default_strengths"] = json{{"l2_node", r.default_strengths.l2_node}, {"l2_edge", r.default_strengths.l2_edge}};
   j["score"] = to_string(r.score);
   if (log_loss) j["marginal_solver"] = r.marginal_solver;
   return j;
@@ -202,6 +204,11 @@ class Reader {
       if (std::find(names.begin(), names.end(), rule) == names.end())
         fail(f + ".rule", "expected " + join_names(names, "\"") + ", found \"" + rule + "\"");
       r.rule = parse_selection_rule(rule);
+    }
+    if (r.rule == SelectionRule::kPreferDefault) {
+      const json& d = member(j, f, "default_strengths");
+      r.default_strengths.l2_node = strength(d, f + ".default_strengths", "l2_node");
+      r.default_strengths.l2_edge = strength(d, f + ".default_strengths", "l2_edge");
     }
     if (j.contains("score")) {  // absent in files written before the score was kept: accuracy
       const std::string score = string(j, f, "score");

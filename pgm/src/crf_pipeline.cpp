@@ -49,6 +49,8 @@ void CrfTrainOptions::validate() const {
     if (!is_strength(v)) throw OptionsError("l2_grid_edge: expected finite numbers >= 0");
   if (inner_folds < 2 || inner_folds > 1000) throw OptionsError("inner_folds: expected 2 to 1000");
   (void)parse_selection_rule(select_rule);
+  if (!is_strength(select_default.l2_node) || !is_strength(select_default.l2_edge))
+    throw OptionsError("select_default: expected finite numbers >= 0");
   (void)parse_selection_score(select_score);
   if (!select_marginals.empty() && !method_info(parse_method(select_marginals)).capabilities.marginals)
     throw OptionsError("select_marginals: " + select_marginals + " computes no marginals");
@@ -215,6 +217,7 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
   SelectionOptions so;
   so.folds = f.inner_folds;
   so.rule = parse_selection_rule(f.select_rule);
+  so.default_strengths = f.select_default;
   so.score = parse_selection_score(f.select_score);
   so.num_threads = f.threads;
   if (!f.grid_l2_node.empty()) so.grid.l2_node = f.grid_l2_node;

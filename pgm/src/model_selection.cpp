@@ -26,6 +26,7 @@ constexpr EnumName<SelectionRule> kSelectionRuleNames[] = {
     {SelectionRule::kBest, "best"},
     {SelectionRule::kOneSe, "one-se"},
     {SelectionRule::kPairedSe, "paired-se"},
+    {SelectionRule::kPreferDefault, "prefer-default"},
 };
 
 constexpr EnumName<SelectionScore> kSelectionScoreNames[] = {
@@ -93,6 +94,9 @@ void SelectionOptions::validate() const {
   if (!(ftol_rel > 0.0 && std::isfinite(ftol_rel)))
     throw OptionsError("SelectionOptions.ftol_rel must be finite and > 0");
   if (max_graphs < 0) throw OptionsError("SelectionOptions.max_graphs must be >= 0");
+  if (!(default_strengths.l2_node >= 0.0 && std::isfinite(default_strengths.l2_node) &&
+        default_strengths.l2_edge >= 0.0 && std::isfinite(default_strengths.l2_edge)))
+    throw OptionsError("SelectionOptions.default_strengths must be finite and >= 0");
   if (score == SelectionScore::kLogLoss && !method_info(marginal_method).capabilities.marginals)
     throw OptionsError("SelectionOptions.marginal_method: " + to_string(marginal_method) +
                        " computes no marginals for the log-loss");
@@ -358,11 +362,11 @@ bool better(const SelectionCandidate& a, const SelectionCandidate& b, SelectionS
 // The rule's pick among r.candidates[pool]: an index into r.candidates, -1
 // for an empty pool.
 int choose_in(const std::vector<SelectionCandidate>& all, const std::vector<int>& pool, SelectionRule rule,
-              SelectionScore score) {
+              SelectionScore score, const DefaultStrengths& defaults) {
   std::vector<SelectionCandidate> cands;
   cands.reserve(pool.size());
   for (int i : pool) cands.push_back(all[static_cast<std::size_t>(i)]);
-  const int k = choose_candidate(cands, rule, score);
+  const int k = choose_candidate(cands, rule, score, defaults);
   return k < 0 ? -1 : pool[static_cast<std::size_t>(k)];
 }
 
@@ -377,13 +381,28 @@ bool same_node_types(const CrfModel& a, const CrfModel& b) {
 
 }  // namespace
 
-int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule, SelectionScore score) {
+int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule, SelectionScore score,
+                     const DefaultStrengths& defaults) {
   if (candidates.empty()) return -1;
   std::size_t best = 0;
   for (std::size_t k = 1; k < candidates.size(); ++k)
     if (better(candidates[k], candidates[best], score)) best = k;
   if (rule == SelectionRule::kBest) return static_cast<int>(best);
   const SelectionCandidate& b = candidates[best];
+  if (rule == SelectionRule::kPreferDefault) {
+    const bool local = std::all_of(candidates.begin(), candidates.end(),
+                                   [](const SelectionCandidate& c) { return c.l2_edge == kNoEdges; });
+    int at_default = -1;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const SelectionCandidate& c = candidates[k];
+      if (local ? c.l2_node != defaults.l2_node : c.l2_edge != defaults.l2_edge) continue;
+      if (at_default < 0 || better(c, candidates[static_cast<std::size_t>(at_default)], score))
+        at_default = static_cast<int>(k);
+    }
+    if (at_default < 0) return static_cast<int>(best);
+    const SelectionCandidate& d = candidates[static_cast<std::size_t>(at_default)];
+    return b.score(score) - d.score(score) > b.standard_error(score) ? static_cast<int>(best) : at_default;
+  }
   const auto within = [&](const SelectionCandidate& c) {
     if (rule == SelectionRule::kOneSe) return c.score(score) >= b.score(score) - b.standard_error(score);
     // paired-se: the deficit fold by fold, over the folds both were scored on.
@@ -417,6 +436,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
   SelectionResult r;
   r.solver = solver.name();
   r.rule = options.rule;
+  r.default_strengths = options.default_strengths;
   r.score = options.score;
   if (options.score == SelectionScore::kLogLoss) r.marginal_solver = to_string(options.marginal_method);
   const std::vector<Fold> folds = inner_folds(graphs, options.folds, &r.scheme);
@@ -461,7 +481,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
     }
     LocalChoice& lc = local_choice[g];
     lc.weights = scorer.score(leader.prototype, local, {});
-    lc.best = static_cast<std::size_t>(choose_candidate(local, options.rule, options.score));
+    lc.best = static_cast<std::size_t>(choose_candidate(local, options.rule, options.score, options.default_strengths));
     lc.l2_node = local[lc.best].l2_node;
     locals.push_back(static_cast<int>(r.candidates.size() + lc.best));
     r.candidates.insert(r.candidates.end(), local.begin(), local.end());
@@ -502,7 +522,7 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
     }
   }
   if (pool.empty()) pool = locals;
-  r.chosen = choose_in(r.candidates, pool, options.rule, options.score);
+  r.chosen = choose_in(r.candidates, pool, options.rule, options.score, options.default_strengths);
   r.seconds = watch.seconds();
   return r;
 }

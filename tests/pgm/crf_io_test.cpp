@@ -170,10 +170,25 @@ TEST(CrfModelFile, TheSelectionKeepsItsRuleAndEachFoldsCounts) {
   EXPECT_EQ(older.training->selection->rule, SelectionRule::kBest);
   EXPECT_TRUE(older.training->selection->candidates[1].fold_correct.empty());
 
-  expect_format_error(replace(text, "\"rule\": \"one-se\"", "\"rule\": \"median\""),
-                      "training.selection.rule: expected \"best\", \"one-se\" or \"paired-se\", found \"median\"");
+  expect_format_error(
+      replace(text, "\"rule\": \"one-se\"", "\"rule\": \"median\""),
+      "training.selection.rule: expected \"best\", \"one-se\", \"paired-se\" or \"prefer-default\", found \"median\"");
   expect_format_error(replace(text, "5,\n", "6,\n"), "to sum to correct and total");
   expect_format_error(replace(text, "\"fold_total\": [", "\"fold_total\": [1, "), "of the same length");
+}
+
+TEST(CrfModelFile, PreferDefaultKeepsItsDefaultStrengths) {
+  std::string text = file_with_selection(SelectionRule::kBest);
+  EXPECT_EQ(text.find("default_strengths"), std::string::npos);
+  CrfModelFile m = parse_crf_model(text, "m.json");
+  SelectionResult& r = *m.training->selection;
+  r.rule = SelectionRule::kPreferDefault;
+  r.default_strengths = {0.01, 0.3};
+  text = format_crf_model(m.model, m.training);
+  const CrfModelFile back = parse_crf_model(text, "m.json");
+  EXPECT_EQ(*back.training->selection, r);
+  EXPECT_EQ(back.training->selection->default_strengths, (DefaultStrengths{0.01, 0.3}));
+  expect_format_error(replace(text, "\"default_strengths\"", "\"defaults\""), "default_strengths: missing");
 }
 
 TEST(CrfModelFile, ALogLossSelectionKeepsItsSums) {

@@ -484,6 +484,36 @@ TEST(SelectionRule, TheLogLossScoreComparesMeanLogLosses) {
   EXPECT_THROW(parse_selection_score("brier"), OptionsError);
 }
 
+TEST(SelectionRule, PreferDefaultKeepsTheDefaultUnlessTheBestBeatsItByMoreThanItsStandardError) {
+  const DefaultStrengths defaults{0.001, 1.0};
+  // Step 2: the best (0.80, se 0.10) against the best at l2_edge 1 (0.75):
+  // a gain of 0.05 is within, so the default stays.
+  const std::vector<SelectionCandidate> c{
+      scored(0.001, 0.1, {45, 35}, {50, 50}),       // 0.80, se 0.10
+      scored(0.001, 1.0, {37, 36}, {50, 50}, "a"),  // 0.73
+      scored(0.001, 1.0, {38, 37}, {50, 50}, "b"),  // 0.75: the best at the default
+      scored(0.001, kNoEdges, {30, 30}, {50, 50}),  // 0.60
+  };
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kPreferDefault, SelectionScore::kAccuracy, defaults), 2);
+  // A clear gain: 0.80 with no spread (se 0) beats 0.75.
+  std::vector<SelectionCandidate> d = c;
+  d[0] = scored(0.001, 0.1, {40, 40}, {50, 50});
+  EXPECT_EQ(choose_candidate(d, SelectionRule::kPreferDefault, SelectionScore::kAccuracy, defaults), 0);
+  // Another default edge strength: 0.1 is the default, and the best.
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kPreferDefault, SelectionScore::kAccuracy, {0.001, 0.1}), 0);
+  // No candidate at the default: the best.
+  EXPECT_EQ(choose_candidate(c, SelectionRule::kPreferDefault, SelectionScore::kAccuracy, {0.001, 3.0}), 0);
+
+  // Step 1 (local models only): the default is an l2_node.
+  const std::vector<SelectionCandidate> local{scored(0.001, kNoEdges, {40, 30}, {50, 50}),  // 0.70, se 0.10
+                                              scored(0.01, kNoEdges, {40, 38}, {50, 50}),   // 0.78, se 0.02
+                                              scored(0.1, kNoEdges, {39, 38}, {50, 50})};   // 0.77
+  EXPECT_EQ(choose_candidate(local, SelectionRule::kPreferDefault, SelectionScore::kAccuracy, defaults), 1)
+      << "0.78 beats the default's 0.70 by more than its own 0.02";
+  EXPECT_EQ(choose_candidate(local, SelectionRule::kPreferDefault, SelectionScore::kAccuracy, {0.1, 1.0}), 2)
+      << "0.78 beats 0.77 by less than 0.02";
+}
+
 TEST(SelectionRule, NamesParseAndBadNamesAreRefused) {
   for (std::string_view n : selection_rule_names()) EXPECT_EQ(to_string(parse_selection_rule(n)), n);
   EXPECT_EQ(parse_selection_rule("one-se"), SelectionRule::kOneSe);
@@ -491,7 +521,7 @@ TEST(SelectionRule, NamesParseAndBadNamesAreRefused) {
     (void)parse_selection_rule("median");
     FAIL() << "no error";
   } catch (const OptionsError& e) {
-    EXPECT_STREQ(e.what(), "unknown selection rule 'median' (expected best, one-se or paired-se)");
+    EXPECT_STREQ(e.what(), "unknown selection rule 'median' (expected best, one-se, paired-se or prefer-default)");
   }
 }
 

@@ -280,6 +280,8 @@ def test_train_save_load_predict_round_trip_is_identical(files):
     (["--l2-edge", "auto", "--select-ties", "full,potts/symmetric", "--l2-grid-node", "0.01,1"],
      {"l2_edge": "auto", "select_ties": ["full", "potts/symmetric"], "l2_grid_node": [0.01, 1]}),
     (["--select-rule", "one-se"], {"select_rule": "one-se"}),
+    (["--select-rule", "prefer-default", "--select-default", "0.01,0.1"],
+     {"select_rule": "prefer-default", "select_default": [0.01, 0.1]}),
     (["--select-score", "log-loss", "--select-marginals", "junction-tree"],
      {"select_score": "log-loss", "select_marginals": "junction-tree"}),
 ])
@@ -298,11 +300,12 @@ def test_train_gives_the_model_of_the_program(files, flags, options):
 
 
 @pytest.mark.parametrize("rule,score", [("best", "accuracy"), ("one-se", "accuracy"), ("paired-se", "accuracy"),
-                                        ("best", "log-loss"), ("one-se", "log-loss")])
+                                        ("prefer-default", "accuracy"), ("best", "log-loss"), ("one-se", "log-loss"),
+                                        ("prefer-default", "log-loss")])
 def test_the_selection_keeps_each_folds_counts_and_picks_by_its_rule(files, rule, score):
     model = pgm.train(pgm.read_dataset(files["data"]), threads=1, select_rule=rule, select_score=score)
     sel = model.training["selection"]
-    assert sel["rule"] == rule and sel["score"] == score
+    assert sel["rule"] == rule and sel["score"] == score and sel["default_strengths"] == (0.001, 1.0)
     assert sel["marginal_solver"] == ("lbp" if score == "log-loss" else "")
     cands = sel["candidates"]
 
@@ -330,6 +333,13 @@ def test_the_selection_keeps_each_folds_counts_and_picks_by_its_rule(files, rule
         best = max(pool, key=lambda c: (c["score"], strength(c)))
         if rule == "best":
             return best
+        if rule == "prefer-default":
+            local = all(c["l2_edge"] == "no edges" for c in pool)
+            at = [c for c in pool if (c["l2_node"] == 0.001 if local else c["l2_edge"] == 1.0)]
+            if not at:
+                return best
+            default = max(at, key=lambda c: (c["score"], strength(c)))
+            return best if best["score"] - default["score"] > best["standard_error"] else default
         if rule == "one-se":
             band = [c for c in pool if c["score"] >= best["score"] - best["standard_error"]]
         else:

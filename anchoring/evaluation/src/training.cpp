@@ -315,6 +315,8 @@ pgm::ObjectiveOptions default_crf_objective() {
 pgm::SelectionOptions default_crf_selection() {
   pgm::SelectionOptions o;
   o.max_graphs = 500;
+  // prefer-default keeps the fixed strengths of the flags' default.
+  o.default_strengths = {default_crf_objective().l2_node, default_crf_objective().l2_edge};
   return o;
 }
 

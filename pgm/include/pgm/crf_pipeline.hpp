@@ -76,6 +76,9 @@ struct CrfTrainOptions {
   /// How the selection picks among its candidates: "best", "one-se" or
   /// "paired-se" (SelectionRule).
   std::string select_rule = to_string(SelectionOptions{}.rule);
+  /// The strengths "prefer-default" keeps unless the inner folds clearly
+  /// prefer others (node, edge); each must be in its grid.
+  DefaultStrengths select_default = SelectionOptions{}.default_strengths;
   /// What the selection scores the candidates by: "accuracy" or "log-loss"
   /// (SelectionScore).
   std::string select_score = to_string(SelectionOptions{}.score);

@@ -70,6 +70,9 @@ struct SelectionOptions {
   int max_graphs = 0;
   /// How each step picks among its scored candidates.
   SelectionRule rule = SelectionRule::kBest;
+  /// The strengths of SelectionRule::kPreferDefault; each must be in its
+  /// grid for the rule to keep it.
+  DefaultStrengths default_strengths;
   /// What the candidates are scored by.
   SelectionScore score = SelectionScore::kAccuracy;
   /// The marginal method of SelectionScore::kLogLoss (it must compute
@@ -92,9 +95,13 @@ std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_
 /// least the best's minus the best's standard_error(); under kPairedSe, among
 /// those whose fold-by-fold deficit against the best has a mean of at most
 /// its standard error (without two folds of counts: an equal score). Ties
-/// go to the higher accuracy, then to the earlier candidate.
+/// go to the higher accuracy, then to the earlier candidate. Under
+/// kPreferDefault: the best unless the candidates at the default strengths
+/// (when every candidate is a local model, those with defaults.l2_node;
+/// else those with defaults.l2_edge) have one within the best's standard
+/// error, and then the best of those; the best when none is at the default.
 int choose_candidate(std::span<const SelectionCandidate> candidates, SelectionRule rule,
-                     SelectionScore score = SelectionScore::kAccuracy);
+                     SelectionScore score = SelectionScore::kAccuracy, const DefaultStrengths& defaults = {});
 
 /// Runs the search. `graphs` use the variants' type indices (every variant
 /// has the same node and edge types, in the same order); `objective` gives

@@ -70,8 +70,19 @@ struct SelectionCandidate {
 ///           standard error of the best's (the "one-standard-error rule");
 ///   paired-se  the strongest regularisation whose mean deficit against the
 ///           best, fold by fold, is within one standard error of that
-///           deficit (the folds are shared, so their common spread cancels).
-enum class SelectionRule { kBest, kOneSe, kPairedSe };
+///           deficit (the folds are shared, so their common spread cancels);
+///   prefer-default  the default strengths (SelectionOptions::
+///           default_strengths), unless the best beats them by more than its
+///           standard error.
+enum class SelectionRule { kBest, kOneSe, kPairedSe, kPreferDefault };
+
+/// The strengths SelectionRule::kPreferDefault keeps unless the inner folds
+/// clearly prefer others.
+struct DefaultStrengths {
+  double l2_node = 1e-3;
+  double l2_edge = 1.0;
+  bool operator==(const DefaultStrengths&) const = default;
+};
 
 std::string to_string(SelectionRule rule);
 /// Throws OptionsError naming the accepted rules.
@@ -88,6 +99,9 @@ struct SelectionResult {
   std::string scheme;  // "leave-one-group-out", "groups in k folds", "graphs in k folds"
   std::string solver;  // the MAP method that scored the candidates
   SelectionRule rule = SelectionRule::kBest;
+  /// The default strengths of kPreferDefault (the library's under the other
+  /// rules).
+  DefaultStrengths default_strengths;
   SelectionScore score = SelectionScore::kAccuracy;
   /// The marginal method of the log-loss; empty under kAccuracy.
   std::string marginal_solver;
@@ -99,8 +113,8 @@ struct SelectionResult {
   }
   bool operator==(const SelectionResult& o) const {
     return candidates == o.candidates && chosen == o.chosen && folds == o.folds && scheme == o.scheme &&
-           solver == o.solver && note == o.note && rule == o.rule && score == o.score &&
-           marginal_solver == o.marginal_solver;
+           solver == o.solver && note == o.note && rule == o.rule && default_strengths == o.default_strengths &&
+           score == o.score && marginal_solver == o.marginal_solver;
   }
 };
 
