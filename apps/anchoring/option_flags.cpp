@@ -3,6 +3,7 @@
 #include "cli_main.hpp"
 #include "commands.hpp"
 #include "flag_checks.hpp"
+#include "selection_flags.hpp"
 #include "method_help.hpp"
 #include "pgm/crf_pipeline.hpp"
 
@@ -117,30 +118,8 @@ void add_crf_objective_flags(CLI::App& cmd, CrfObjectiveFlags& flags) {
   cmd.add_option("--inner-folds", flags.inner_folds, "Inner cross-validation folds of the L2 selection, at most")
       ->capture_default_str()
       ->check(CLI::Range(2, 1000));
-  cmd.add_option("--select-rule", flags.select_rule,
-                 "How the L2 selection picks: best (highest inner accuracy), one-se (the strongest regularisation "
-                 "within one standard error of the best) or paired-se (the same, with the fold-by-fold deficit "
-                 "against the best and its standard error)")
-      ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
-  cmd.add_option_function<std::vector<double>>(
-         "--select-default",
-         [&flags](const std::vector<double>& v) {
-           if (v.size() != 2) throw CLI::ValidationError("--select-default", "expected two strengths, NODE,EDGE");
-           flags.select_default = {v[0], v[1]};
-         },
-         "The strengths --select-rule prefer-default keeps unless the inner folds clearly prefer others, NODE,EDGE "
-         "(default 0.001,1)")
-      ->delimiter(',')
-      ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--select-score", flags.select_score,
-                 "What the L2 selection scores by: accuracy (of the ICM labels) or log-loss (minus the log of the "
-                 "true label's marginal, from --select-marginals)")
-      ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_selection_score, "SCORE"));
-  cmd.add_option("--select-marginals", flags.select_marginals, "Marginal method of --select-score log-loss")
-      ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_method, "METHOD"));
+  selection_flags::add(cmd, {flags.select_rule, flags.select_default, flags.select_score, flags.select_marginals},
+                       "ICM");
   cmd.add_option("--selection-max-graphs", flags.selection_max_graphs,
                  "Scene graphs an inner fold of the L2 selection trains on, at most, taken evenly (0: all)")
       ->capture_default_str()

@@ -22,6 +22,7 @@
 
 #include "cli_main.hpp"
 #include "flag_checks.hpp"
+#include "selection_flags.hpp"
 #include "pgm/crf_pipeline.hpp"
 #include "pgm/evaluation.hpp"
 #include "pgm/selection_result.hpp"
@@ -81,31 +82,8 @@ inline void add_crf_train_flags(CLI::App& cmd, CrfTrainFlags& flags) {
       ->capture_default_str()
       ->check(CLI::Range(2, 1000));
   cmd.add_option("--select-by", f.select_by, "MAP method scoring the selection's candidates")->default_str("icm");
-  cmd.add_option("--select-rule", f.select_rule,
-                 "How the selection picks: best (highest inner accuracy), one-se (the strongest regularisation "
-                 "within one standard error of the best) or paired-se (the same, with the fold-by-fold deficit "
-                 "against the best and its standard error)")
-      ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_selection_rule, "RULE"));
-  cmd.add_option_function<std::vector<double>>(
-         "--select-default",
-         [&f](const std::vector<double>& v) {
-           if (v.size() != 2) throw CLI::ValidationError("--select-default", "expected two strengths, NODE,EDGE");
-           f.select_default = {v[0], v[1]};
-         },
-         "The strengths --select-rule prefer-default keeps unless the inner folds clearly prefer others, NODE,EDGE "
-         "(default 0.001,1)")
-      ->delimiter(',')
-      ->check(flag_checks::finite_non_negative());
-  cmd.add_option("--select-score", f.select_score,
-                 "What the selection scores the candidates by: accuracy (of the MAP labels) or log-loss (minus the "
-                 "log of the true label's marginal, from --select-marginals)")
-      ->capture_default_str()
-      ->check(cli_main::accepted_by(pgm::parse_selection_score, "SCORE"));
-  cmd.add_option("--select-marginals", f.select_marginals,
-                 "Marginal method of --select-score log-loss (default: the scoring method when it computes "
-                 "marginals, else lbp)")
-      ->check(cli_main::accepted_by(pgm::parse_method, "METHOD"));
+  selection_flags::add(cmd, {f.select_rule, f.select_default, f.select_score, f.select_marginals}, "MAP",
+                       "the --select-by method when it computes marginals, else lbp");
   cmd.add_option("--l2-grid-node", f.grid_l2_node, "Grid of node L2 strengths for the selection (comma-separated)")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());

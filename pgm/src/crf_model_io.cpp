@@ -198,25 +198,15 @@ class Reader {
     r.note = string(j, f, "note");
     r.chosen = integer(j, f, "chosen");
     r.seconds = number(j, f, "seconds");
-    if (j.contains("rule")) {  // absent in files written before the rule was kept: best
-      const std::string rule = string(j, f, "rule");
-      const auto names = selection_rule_names();
-      if (std::find(names.begin(), names.end(), rule) == names.end())
-        fail(f + ".rule", "expected " + join_names(names, "\"") + ", found \"" + rule + "\"");
-      r.rule = parse_selection_rule(rule);
-    }
+    // "rule" and "score" are absent in files written before they were kept:
+    // best and accuracy.
+    if (j.contains("rule")) r.rule = parse_selection_rule(choice(j, f, "rule", selection_rule_names()));
     if (r.rule == SelectionRule::kPreferDefault) {
       const json& d = member(j, f, "default_strengths");
       r.default_strengths.l2_node = strength(d, f + ".default_strengths", "l2_node");
       r.default_strengths.l2_edge = strength(d, f + ".default_strengths", "l2_edge");
     }
-    if (j.contains("score")) {  // absent in files written before the score was kept: accuracy
-      const std::string score = string(j, f, "score");
-      const auto names = selection_score_names();
-      if (std::find(names.begin(), names.end(), score) == names.end())
-        fail(f + ".score", "expected " + join_names(names, "\"") + ", found \"" + score + "\"");
-      r.score = parse_selection_score(score);
-    }
+    if (j.contains("score")) r.score = parse_selection_score(choice(j, f, "score", selection_score_names()));
     if (r.score == SelectionScore::kLogLoss) r.marginal_solver = string(j, f, "marginal_solver");
     const json& cs = member(j, f, "candidates");
     if (!cs.is_array()) fail(f + ".candidates", "expected an array");
@@ -270,6 +260,14 @@ class Reader {
            "integer " + v.dump() + " is outside [" + std::to_string(kMin) + ", " + std::to_string(kMax) + "]");
     }
     return v.get<int>();
+  }
+  // A string that must be one of `names`.
+  std::string choice(const json& obj, const std::string& field, const std::string& key,
+                     const std::vector<std::string_view>& names) const {
+    const std::string v = string(obj, field, key);
+    if (std::find(names.begin(), names.end(), v) == names.end())
+      fail(join(field, key), "expected " + join_names(names, "\"") + ", found \"" + v + "\"");
+    return v;
   }
   std::vector<int> integers(const json& obj, const std::string& field, const std::string& key) const {
     const json& v = member(obj, field, key);
