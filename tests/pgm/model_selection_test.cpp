@@ -5,6 +5,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -108,6 +109,28 @@ SelectionOptions small_grid() {
   return o;
 }
 
+// One candidate's inner fold redone by hand: trained from zero on the fold's
+// training graphs (without edges for "no edges"); returns the model and the
+// fold's test graphs as the candidate sees them.
+std::pair<CrfModel, std::vector<LabelledCrfGraph>> fit_fold_by_hand(const CrfModel& prototype,
+                                                                    const std::vector<LabelledCrfGraph>& graphs,
+                                                                    const Fold& fold, const SelectionCandidate& c) {
+  std::vector<LabelledCrfGraph> train_set;
+  std::vector<LabelledCrfGraph> test_set;
+  for (int i : fold.train) train_set.push_back(graphs[static_cast<std::size_t>(i)]);
+  for (int i : fold.test) test_set.push_back(graphs[static_cast<std::size_t>(i)]);
+  if (c.l2_edge == kNoEdges) {
+    train_set = drop_edges(train_set);
+    test_set = drop_edges(test_set);
+  }
+  CrfModel m = prototype;
+  ObjectiveOptions o;
+  o.l2_node = c.l2_node;
+  o.l2_edge = c.l2_edge == kNoEdges ? 0.0 : c.l2_edge;
+  train(m, train_set, o, {});
+  return {std::move(m), std::move(test_set)};
+}
+
 TEST(ModelSelection, ScoresAreThoseOfTrainingAndTestingEachInnerFold) {
   std::mt19937 rng(11);
   const CrfModel truth = context_truth();
@@ -131,22 +154,9 @@ TEST(ModelSelection, ScoresAreThoseOfTrainingAndTestingEachInnerFold) {
     ASSERT_EQ(c.fold_correct.size(), folds.size());
     ASSERT_EQ(c.fold_total.size(), folds.size());
     for (std::size_t fi = 0; fi < folds.size(); ++fi) {
-      const Fold& f = folds[fi];
       const int correct_before = correct;
       const int total_before = total;
-      std::vector<LabelledCrfGraph> train_set;
-      std::vector<LabelledCrfGraph> test_set;
-      for (int i : f.train) train_set.push_back(graphs[static_cast<std::size_t>(i)]);
-      for (int i : f.test) test_set.push_back(graphs[static_cast<std::size_t>(i)]);
-      if (c.l2_edge == kNoEdges) {
-        train_set = drop_edges(train_set);
-        test_set = drop_edges(test_set);
-      }
-      CrfModel m = prototype;
-      ObjectiveOptions o;
-      o.l2_node = c.l2_node;
-      o.l2_edge = c.l2_edge == kNoEdges ? 0.0 : c.l2_edge;
-      train(m, train_set, o, to);
+      const auto [m, test_set] = fit_fold_by_hand(prototype, graphs, folds[fi], c);
       const auto pred = predict(m, test_set, *icm);
       for (std::size_t g = 0; g < test_set.size(); ++g)
         for (std::size_t i = 0; i < test_set[g].labels.size(); ++i) {
@@ -351,19 +361,7 @@ TEST(ModelSelection, LogLossIsMinusTheLogOfEachHeldOutNodesMarginal) {
     ASSERT_EQ(c.fold_log_loss_sum.size(), folds.size());
     double sum = 0.0;
     for (std::size_t fi = 0; fi < folds.size(); ++fi) {
-      std::vector<LabelledCrfGraph> train_set;
-      std::vector<LabelledCrfGraph> test_set;
-      for (int i : folds[fi].train) train_set.push_back(graphs[static_cast<std::size_t>(i)]);
-      for (int i : folds[fi].test) test_set.push_back(graphs[static_cast<std::size_t>(i)]);
-      if (c.l2_edge == kNoEdges) {
-        train_set = drop_edges(train_set);
-        test_set = drop_edges(test_set);
-      }
-      CrfModel m = prototype;
-      ObjectiveOptions po;
-      po.l2_node = c.l2_node;
-      po.l2_edge = c.l2_edge == kNoEdges ? 0.0 : c.l2_edge;
-      train(m, train_set, po, {});
+      const auto [m, test_set] = fit_fold_by_hand(prototype, graphs, folds[fi], c);
       double fold = 0.0;
       for (const LabelledCrfGraph& g : test_set) {
         const MarginalResult mr = brute->solve(instantiate(m, g.graph));
