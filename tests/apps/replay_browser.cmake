@@ -15,12 +15,7 @@
 include(${CMAKE_CURRENT_LIST_DIR}/replay_page_checks.cmake)
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
-execute_process(COMMAND ${ANCHORING} run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/out --replay
-                        --progress-every 0
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "anchoring run --replay failed (${rc}): ${out} ${err}")
-endif()
+run(${ANCHORING} 0 run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/out --replay --progress-every 0)
 foreach(f replay.html last_frame.png events.jsonl)
   if(NOT EXISTS ${DIR}/out/${f})
     message(FATAL_ERROR "anchoring run --replay did not write ${f}")
@@ -132,12 +127,8 @@ endif()
 
 # With --replay-stride 7 every event of the log is listed with some recorded
 # frame (the skipped frames' with the next one, the last frame's too).
-execute_process(COMMAND ${ANCHORING} run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/stride --replay
-                        --replay-stride 7 --progress-every 0
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "anchoring run --replay --replay-stride 7 failed (${rc}): ${out} ${err}")
-endif()
+run(${ANCHORING} 0 run ${DEMO}/recording --model ${DEMO}/model.json --out ${DIR}/stride --replay --replay-stride 7
+    --progress-every 0)
 file(READ ${DIR}/stride/replay.html stride_page)
 replay_data("${stride_page}" stride_json)
 string(JSON stride_frames LENGTH "${stride_json}" frames)
@@ -161,38 +152,8 @@ if(NOT CHROMIUM)
   message("SKIP: no chromium found; the replay page was written but not opened in a browser")
   return()
 endif()
-# A fresh profile per start: a browser that still holds the previous one
-# while it exits would make the next start fail (profile in use).
-string(RANDOM LENGTH 8 profile_tag)
-set(chromium_flags --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update
-                   --disable-sync --no-first-run --virtual-time-budget=3000)
-set(dump_count 0)
+# The page open_replay_page opens (replay_page_checks.cmake).
 set(page_file replay.html)
-
-# Opens the page at #FRAGMENT and sets `out` to its DOM after the scripts ran;
-# fails on a JavaScript error.
-function(open_page fragment out)
-  math(EXPR n "${dump_count} + 1")
-  set(dump_count ${n} PARENT_SCOPE)
-  execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --user-data-dir=${DIR}/profile-${profile_tag}-${n}
-                          --dump-dom "file://${DIR}/out/${page_file}#${fragment}"
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 120)
-  file(REMOVE_RECURSE ${DIR}/profile-${profile_tag}-${n})
-  if(NOT rc EQUAL 0 OR dom STREQUAL "")
-    if(n EQUAL 1)
-      message("SKIP: chromium could not be started (${rc}): ${err}")
-      set(${out} "" PARENT_SCOPE)
-      return()
-    endif()
-    message(FATAL_ERROR "chromium failed on #${fragment} (${rc}): ${err}")
-  endif()
-  file(WRITE ${DIR}/dom${n}.html "${dom}")
-  if(NOT dom MATCHES "<pre id=\"errors\"></pre>")
-    string(REGEX MATCH "<pre id=\"errors\">[^<]*</pre>" errors "${dom}")
-    message(FATAL_ERROR "#${fragment}: the replay page reported JavaScript errors: ${errors}")
-  endif()
-  set(${out} "${dom}" PARENT_SCOPE)
-endfunction()
 
 # Sets `frame` to the frame the page drew and `ids` to the sorted anchor ids.
 function(drawn_anchors dom frame ids)
@@ -206,16 +167,8 @@ function(drawn_anchors dom frame ids)
   set(${ids} "${list}" PARENT_SCOPE)
 endfunction()
 
-function(element dom id out)
-  string(REGEX MATCH "<div id=\"${id}\"[^>]*>([^<]*)</div>" found "${dom}")
-  if(NOT found)
-    message(FATAL_ERROR "the replay page has no <div id=\"${id}\">")
-  endif()
-  set(${out} "${CMAKE_MATCH_1}" PARENT_SCOPE)
-endfunction()
-
 # 1. Everything on.
-open_page("frame=${FRAME}" dom)
+open_replay_page(${DIR}/out/${page_file} "frame=${FRAME}" dom)
 if(dom STREQUAL "")
   return()
 endif()
@@ -232,15 +185,15 @@ list(SORT alive COMPARE NATURAL)
 if(NOT "${alive}" STREQUAL "${drawn_ids}")
   message(FATAL_ERROR "frame ${FRAME}: the page drew anchors [${drawn_ids}], the event log has [${alive}]")
 endif()
-element("${dom}" drawn-edges edges)
+page_element("${dom}" drawn-edges edges)
 if(NOT edges GREATER 0)
   message(FATAL_ERROR "frame ${FRAME}: no context edge drawn with edges on")
 endif()
 
 # The label rectangles: inside the 900 x 640 canvas, pairwise disjoint; every
 # drawn anchor has exactly one placed or hidden label.
-element("${dom}" labels labels)
-element("${dom}" hidden-labels hidden)
+page_element("${dom}" labels labels)
+page_element("${dom}" hidden-labels hidden)
 check_placed_labels(${FRAME} "${labels}" label_ids placed)
 if(placed EQUAL 0)
   message(FATAL_ERROR "frame ${FRAME}: no label placed")
@@ -262,36 +215,36 @@ endif()
 
 # A selected anchor: its details shown, its label placed first.
 list(GET drawn_ids -1 selected)
-open_page("frame=${FRAME}&select=${selected}" dom)
+open_replay_page(${DIR}/out/${page_file} "frame=${FRAME}&select=${selected}" dom)
 if(NOT dom MATCHES "<div id=\"details\">[^<]*\\(anchor #${selected}\\)")
   message(FATAL_ERROR "select=${selected}: the details of the anchor are not shown")
 endif()
-element("${dom}" labels labels_selected)
+page_element("${dom}" labels labels_selected)
 if(NOT labels_selected MATCHES "^${selected} ")
   message(FATAL_ERROR "select=${selected}: the selected anchor's label is not placed first (${labels_selected})")
 endif()
 
 # 2. Toggles.
-open_page("frame=${FRAME}&edges=0" dom)
-element("${dom}" drawn-edges edges_off)
+open_replay_page(${DIR}/out/${page_file} "frame=${FRAME}&edges=0" dom)
+page_element("${dom}" drawn-edges edges_off)
 drawn_anchors("${dom}" f ids)
 if(NOT edges_off EQUAL 0 OR NOT "${ids}" STREQUAL "${drawn_ids}")
   message(FATAL_ERROR "edges=0: ${edges_off} edges and anchors [${ids}] drawn (expected 0 and [${drawn_ids}])")
 endif()
-open_page("frame=${FRAME}&labels=0" dom)
-element("${dom}" labels labels_off)
-element("${dom}" hidden-labels hidden_off)
+open_replay_page(${DIR}/out/${page_file} "frame=${FRAME}&labels=0" dom)
+page_element("${dom}" labels labels_off)
+page_element("${dom}" hidden-labels hidden_off)
 if(NOT labels_off STREQUAL "" OR NOT hidden_off STREQUAL "")
   message(FATAL_ERROR "labels=0: labels still placed (${labels_off}) or listed hidden (${hidden_off})")
 endif()
 list(SORT in_view COMPARE NATURAL)
 list(SORT view_all COMPARE NATURAL)
-open_page("frame=${VIEW_FRAME}&outofview=0" dom)
+open_replay_page(${DIR}/out/${page_file} "frame=${VIEW_FRAME}&outofview=0" dom)
 drawn_anchors("${dom}" f ids)
 if(NOT "${ids}" STREQUAL "${in_view}")
   message(FATAL_ERROR "frame ${VIEW_FRAME}, outofview=0: drawn [${ids}], the anchors in view are [${in_view}]")
 endif()
-open_page("frame=${VIEW_FRAME}" dom)
+open_replay_page(${DIR}/out/${page_file} "frame=${VIEW_FRAME}" dom)
 drawn_anchors("${dom}" f ids)
 if(NOT "${ids}" STREQUAL "${view_all}")
   message(FATAL_ERROR "frame ${VIEW_FRAME}: drawn [${ids}], the frame has [${view_all}]")
@@ -305,7 +258,7 @@ foreach(case "ArrowRight=${next}" "ArrowLeft,ArrowLeft=${back}" "Home=0" "End=${
   string(REPLACE "=" ";" case "${case}")
   list(GET case 0 keys)
   list(GET case 1 expected)
-  open_page("frame=${FRAME}&keys=${keys}" dom)
+  open_replay_page(${DIR}/out/${page_file} "frame=${FRAME}&keys=${keys}" dom)
   drawn_anchors("${dom}" f ids)
   if(NOT f EQUAL expected)
     message(FATAL_ERROR "keys ${keys} from frame ${FRAME}: the page shows frame ${f}, expected ${expected}")
@@ -346,9 +299,9 @@ string(CONCAT probe
 string(REPLACE "</body>" "${probe}" page "${page}")
 file(WRITE ${DIR}/out/replay_pointer.html "${page}")
 set(page_file replay_pointer.html)
-open_page("frame=${FRAME}" dom)
+open_replay_page(${DIR}/out/${page_file} "frame=${FRAME}" dom)
 set(page_file replay.html)
-element("${dom}" pointer-test pointer)
+page_element("${dom}" pointer-test pointer)
 if(NOT pointer MATCHES "^hover ([0-9]+) ([0-9]+);click ([0-9]+) ([0-9]+);leave ([a-z]+);hidden ([0-9]+) ([0-9,]*);event ([0-9]+) ([0-9-]+)$")
   message(FATAL_ERROR "the pointer probe reported '${pointer}'")
 endif()
@@ -375,11 +328,11 @@ endif()
 
 # 4. A screenshot.
 file(REMOVE ${DIR}/screenshot.png)
-execute_process(COMMAND ${CHROMIUM} ${chromium_flags} --user-data-dir=${DIR}/profile-${profile_tag}-shot
+execute_process(COMMAND ${CHROMIUM} ${replay_chromium_flags} --user-data-dir=${DIR}/profile-${replay_profile_tag}-shot
                         --hide-scrollbars --window-size=1320,900
                         --screenshot=${DIR}/screenshot.png "file://${DIR}/out/replay.html#frame=${FRAME}"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
-file(REMOVE_RECURSE ${DIR}/profile-${profile_tag}-shot)
+file(REMOVE_RECURSE ${DIR}/profile-${replay_profile_tag}-shot)
 if(NOT rc EQUAL 0 OR NOT EXISTS ${DIR}/screenshot.png)
   message(FATAL_ERROR "chromium --screenshot failed (${rc}): ${err}")
 endif()

@@ -15,18 +15,9 @@
 include(${CMAKE_CURRENT_LIST_DIR}/replay_page_checks.cmake)
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
-execute_process(COMMAND ${ANCHORING} simulate --out ${DIR}/sim --scenes 1 --seed 6 --objects 80 --table-shape rectangular
-                        --whole-table-view --camera-height 1.8,2.0 --no-clouds --quiet
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "anchoring simulate --objects 80 failed (${rc}): ${out} ${err}")
-endif()
-execute_process(COMMAND ${ANCHORING} run ${DIR}/sim/scene_01 --model ${MODEL} --out ${DIR}/out --replay
-                        --progress-every 0 --quiet
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "anchoring run --replay failed (${rc}): ${out} ${err}")
-endif()
+run(${ANCHORING} 0 simulate --out ${DIR}/sim --scenes 1 --seed 6 --objects 80 --table-shape rectangular
+    --whole-table-view --camera-height 1.8,2.0 --no-clouds --quiet)
+run(${ANCHORING} 0 run ${DIR}/sim/scene_01 --model ${MODEL} --out ${DIR}/out --replay --progress-every 0 --quiet)
 
 # The last frame (the most anchors are there once the robot has seen the
 # whole table) and the label text of each of its anchors. Each string(JSON)
@@ -96,30 +87,11 @@ math(EXPR after "${at} + 7")
 string(SUBSTRING "${page}" ${after} -1 tail)
 file(WRITE ${DIR}/out/replay_hover.html "${head}${probe}${tail}")
 
-string(RANDOM LENGTH 8 profile_tag)
-execute_process(COMMAND ${CHROMIUM} --headless --no-sandbox --disable-gpu --disable-background-networking
-                        --disable-component-update --disable-sync --no-first-run --virtual-time-budget=3000
-                        --user-data-dir=${DIR}/profile-${profile_tag}
-                        --dump-dom "file://${DIR}/out/replay_hover.html#frame=${FRAME}"
-                RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 120)
-file(REMOVE_RECURSE ${DIR}/profile-${profile_tag})
-if(NOT rc EQUAL 0 OR dom STREQUAL "")
-  message("SKIP: chromium could not be started (${rc}): ${err}")
+open_replay_page(${DIR}/out/replay_hover.html "frame=${FRAME}" dom)
+if(dom STREQUAL "")
   return()
 endif()
-file(WRITE ${DIR}/dom.html "${dom}")
-if(NOT dom MATCHES "<pre id=\"errors\"></pre>")
-  string(REGEX MATCH "<pre id=\"errors\">[^<]*</pre>" errors "${dom}")
-  message(FATAL_ERROR "frame ${FRAME}: the replay page reported JavaScript errors: ${errors}")
-endif()
-function(element id out)
-  string(REGEX MATCH "<(div|span) id=\"${id}\"[^>]*>([^<]*)</(div|span)>" found "${dom}")
-  if(NOT found)
-    message(FATAL_ERROR "the replay page has no element #${id}")
-  endif()
-  set(${out} "${CMAKE_MATCH_2}" PARENT_SCOPE)
-endfunction()
-element(drawn drawn)
+page_element("${dom}" drawn drawn)
 string(REPLACE " " ";" drawn_ids "${drawn}")
 list(SORT drawn_ids COMPARE NATURAL)
 list(LENGTH drawn_ids drawn_count)
@@ -129,13 +101,13 @@ endif()
 
 # Hidden labels: some; the placed ones inside the canvas and disjoint; every
 # drawn anchor placed or hidden.
-element(hidden-labels hidden)
+page_element("${dom}" hidden-labels hidden)
 string(REPLACE " " ";" hidden_ids "${hidden}")
 list(LENGTH hidden_ids hidden_count)
 if(hidden_count EQUAL 0)
   message(FATAL_ERROR "frame ${FRAME} (${anchor_count} anchors): no label hidden; the table is not crowded enough")
 endif()
-element(labels labels)
+page_element("${dom}" labels labels)
 check_placed_labels(${FRAME} "${labels}" label_ids placed)
 set(labelled ${label_ids} ${hidden_ids})
 list(SORT labelled COMPARE NATURAL)
@@ -144,7 +116,7 @@ if(NOT "${labelled}" STREQUAL "${drawn_ids}")
 endif()
 
 # The line above the canvas counts them.
-element(info info)
+page_element("${dom}" info info)
 if(NOT info MATCHES "; ([0-9]+) labels? without room \\(hover to see\\)$")
   message(FATAL_ERROR "frame ${FRAME}: the line above the canvas does not count the hidden labels: '${info}'")
 endif()
@@ -156,7 +128,7 @@ endif()
 # Hovering each anchor at its centre shows its label: the hidden ones' only
 # way to be read, and every other one too (no label covers a centre, and of
 # the boxes under the pointer the one whose centre it is wins).
-element(hover-test hovered)
+page_element("${dom}" hover-test hovered)
 string(REPLACE "|" ";" hovered "${hovered}")
 list(LENGTH hovered hovered_count)
 if(NOT hovered_count EQUAL anchor_count)

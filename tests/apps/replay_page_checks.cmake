@@ -1,5 +1,6 @@
 # What the replay browser tests share (included by replay_browser.cmake and
-# replay_browser_crowded.cmake).
+# replay_browser_crowded.cmake), with cli_checks.cmake's run().
+include(${CMAKE_CURRENT_LIST_DIR}/cli_checks.cmake)
 #
 # replay_data(PAGE JSON_OUT): the JSON of PAGE's (replay.html's text)
 # replay-data script; fails when the page has none.
@@ -60,4 +61,48 @@ function(check_placed_labels frame labels ids_out count_out)
   endif()
   set(${ids_out} "${label_ids}" PARENT_SCOPE)
   set(${count_out} ${placed} PARENT_SCOPE)
+endfunction()
+
+# open_replay_page(FILE FRAGMENT OUT): OUT is the DOM of FILE (a page under
+# DIR) opened at #FRAGMENT in headless CHROMIUM once its scripts ran, also
+# written to DIR/domN.html; fails on a JavaScript error or a browser that
+# fails after a first page opened. When chromium cannot open the first page,
+# prints SKIP and sets OUT to "" (the caller returns). Each start gets a
+# fresh profile, removed after: a browser that still holds the previous one
+# while it exits would make the next start fail (profile in use).
+string(RANDOM LENGTH 8 replay_profile_tag)
+set(replay_chromium_flags --headless --no-sandbox --disable-gpu --disable-background-networking
+                          --disable-component-update --disable-sync --no-first-run --virtual-time-budget=3000)
+set(replay_dump_count 0)
+function(open_replay_page file fragment out)
+  math(EXPR n "${replay_dump_count} + 1")
+  set(replay_dump_count ${n} PARENT_SCOPE)
+  execute_process(COMMAND ${CHROMIUM} ${replay_chromium_flags} --user-data-dir=${DIR}/profile-${replay_profile_tag}-${n}
+                          --dump-dom "file://${file}#${fragment}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 120)
+  file(REMOVE_RECURSE ${DIR}/profile-${replay_profile_tag}-${n})
+  if(NOT rc EQUAL 0 OR dom STREQUAL "")
+    if(n EQUAL 1)
+      message("SKIP: chromium could not be started (${rc}): ${err}")
+      set(${out} "" PARENT_SCOPE)
+      return()
+    endif()
+    message(FATAL_ERROR "chromium failed on #${fragment} (${rc}): ${err}")
+  endif()
+  file(WRITE ${DIR}/dom${n}.html "${dom}")
+  if(NOT dom MATCHES "<pre id=\"errors\"></pre>")
+    string(REGEX MATCH "<pre id=\"errors\">[^<]*</pre>" errors "${dom}")
+    message(FATAL_ERROR "#${fragment}: the replay page reported JavaScript errors: ${errors}")
+  endif()
+  set(${out} "${dom}" PARENT_SCOPE)
+endfunction()
+
+# page_element(DOM ID OUT): OUT is the text of DOM's <div> or <span> with id
+# ID; fails when there is none.
+function(page_element dom id out)
+  string(REGEX MATCH "<(div|span) id=\"${id}\"[^>]*>([^<]*)</(div|span)>" found "${dom}")
+  if(NOT found)
+    message(FATAL_ERROR "the replay page has no element #${id}")
+  endif()
+  set(${out} "${CMAKE_MATCH_2}" PARENT_SCOPE)
 endfunction()
