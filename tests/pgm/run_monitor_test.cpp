@@ -27,6 +27,14 @@ double fake_clock() { return fake_now; }
 
 IterationInfo info(int iteration, double change = 0.5) { return IterationInfo{iteration, change, kNaN}; }
 
+// A run that stopped after `iterations` iterations for `reason`, without
+// converging.
+void expect_stopped(const RunStats& s, int iterations, StopReason reason) {
+  EXPECT_EQ(s.iterations, iterations);
+  EXPECT_FALSE(s.converged);
+  EXPECT_EQ(s.stop_reason, reason);
+}
+
 TEST(Stopwatch, MeasuresFromItsStartOrLastRestart) {
   fake_now = 10.0;
   Stopwatch w(&fake_clock);
@@ -97,9 +105,7 @@ TEST(RunMonitor, ACallbackThatSaysStopEndsTheRunNotConverged) {
   EXPECT_TRUE(m.interrupted());
   RunStats s;
   m.finish(s, StopReason::kConverged);
-  EXPECT_EQ(s.iterations, 3);
-  EXPECT_FALSE(s.converged);
-  EXPECT_EQ(s.stop_reason, StopReason::kCallback);
+  expect_stopped(s, 3, StopReason::kCallback);
 }
 
 TEST(RunMonitor, TheTimeLimitEndsTheFirstIterationThatEndsPastIt) {
@@ -116,9 +122,7 @@ TEST(RunMonitor, TheTimeLimitEndsTheFirstIterationThatEndsPastIt) {
   EXPECT_EQ(calls, 3);  // the callback saw the iteration the limit ended
   RunStats s;
   m.finish(s, StopReason::kIterationLimit);
-  EXPECT_EQ(s.iterations, 3);
-  EXPECT_FALSE(s.converged);
-  EXPECT_EQ(s.stop_reason, StopReason::kTimeLimit);
+  expect_stopped(s, 3, StopReason::kTimeLimit);
   EXPECT_EQ(s.seconds, 2.5);
 }
 
@@ -320,16 +324,12 @@ TEST(IterativeMethods, ACallbackThatReturnsFalseAtIterationKEndsTheRunThere) {
       std::vector<int> expected;
       for (int i = 1; i <= k; ++i) expected.push_back(i);
       EXPECT_EQ(seen, expected);
-      EXPECT_EQ(r.iterations, k);
-      EXPECT_FALSE(r.converged);
-      EXPECT_EQ(r.stop_reason, StopReason::kCallback);
+      expect_stopped(r, k, StopReason::kCallback);
       if (supports_marginals(m)) {
         seen.clear();
         const MarginalResult mr = make_marginal_solver(with_monitoring(slow_spec(m), cb, 0.0))->solve(g);
         EXPECT_EQ(seen, expected);
-        EXPECT_EQ(mr.iterations, k);
-        EXPECT_FALSE(mr.converged);
-        EXPECT_EQ(mr.stop_reason, StopReason::kCallback);
+        expect_stopped(mr, k, StopReason::kCallback);
       }
     }
   }
@@ -357,9 +357,7 @@ TEST(IterativeMethods, AnIterationLimitReachedFirstIsNotConvergence) {
     // prefix, cut before it converged.
     for (int cap = 1; cap < std::min(free_run.iterations, 4); ++cap) {
       const MapResult r = make_map_solver(slow_spec(m, {{limit, std::to_string(cap)}}))->solve(g);
-      EXPECT_EQ(r.iterations, cap);
-      EXPECT_FALSE(r.converged);
-      EXPECT_EQ(r.stop_reason, StopReason::kIterationLimit);
+      expect_stopped(r, cap, StopReason::kIterationLimit);
     }
   }
 }
@@ -412,9 +410,7 @@ TEST(IterativeMethods, ATimeLimitOfAlmostZeroStopsAfterTheFirstIteration) {
     EXPECT_EQ(unset.stop_reason, StopReason::kTimeLimit);
     if (supports_marginals(m)) {
       const MarginalResult mr = make_marginal_solver(with_monitoring(slow_spec(m), {}, limit))->solve(g);
-      EXPECT_EQ(mr.iterations, 1);
-      EXPECT_FALSE(mr.converged);
-      EXPECT_EQ(mr.stop_reason, StopReason::kTimeLimit);
+      expect_stopped(mr, 1, StopReason::kTimeLimit);
     }
   }
 }
