@@ -131,6 +131,20 @@ inline Assignment exact_sample(const FactorGraph& fg, std::mt19937& rng) {
   return states.back();
 }
 
+/// `count` graphs of random_graph(truth, nodes, p, with_confidence), in the
+/// groups "scene0", "scene1", ... "scene<groups - 1>" in turn, whose labels
+/// are drawn exactly from `truth` (exact_sample).
+inline std::vector<LabelledCrfGraph> sampled_graphs(const CrfModel& truth, int count, int nodes, double p,
+                                                    bool with_confidence, int groups, std::mt19937& rng) {
+  std::vector<LabelledCrfGraph> out;
+  for (int g = 0; g < count; ++g) {
+    LabelledCrfGraph lg = random_graph(truth, nodes, p, with_confidence, rng, "scene" + std::to_string(g % groups));
+    lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
+    out.push_back(std::move(lg));
+  }
+  return out;
+}
+
 /// Share of the nodes of `data` whose exact MAP label under `model` is the
 /// ground truth.
 inline double map_accuracy(const CrfModel& model, const std::vector<LabelledCrfGraph>& data) {

@@ -17,21 +17,13 @@ namespace pgm {
 namespace {
 
 using testing::exact_map;
-using testing::exact_sample;
 using testing::map_accuracy;
-using testing::random_graph;
 using testing::small_model;
 
 // Graphs of 6 nodes (3^6 = 729 joint states: exact sampling and exact MAP by
 // enumeration) whose labels are drawn exactly from `truth`.
 std::vector<LabelledCrfGraph> sample_dataset(const CrfModel& truth, int count, std::mt19937& rng) {
-  std::vector<LabelledCrfGraph> out;
-  for (int g = 0; g < count; ++g) {
-    LabelledCrfGraph lg = random_graph(truth, 6, 0.5, true, rng, "scene" + std::to_string(g % 4));
-    lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
-    out.push_back(std::move(lg));
-  }
-  return out;
+  return testing::sampled_graphs(truth, count, 6, 0.5, true, 4, rng);
 }
 
 Eigen::VectorXd as_vector(std::span<const double> w) {

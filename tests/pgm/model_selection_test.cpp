@@ -17,8 +17,6 @@
 namespace pgm {
 namespace {
 
-using testing::exact_sample;
-using testing::random_graph;
 using testing::small_model;
 
 std::vector<LabelledCrfGraph> graphs_in_groups(int graphs, int groups) {
@@ -92,13 +90,7 @@ CrfModel context_truth() {
 }
 
 std::vector<LabelledCrfGraph> sampled(const CrfModel& truth, int count, std::mt19937& rng) {
-  std::vector<LabelledCrfGraph> out;
-  for (int g = 0; g < count; ++g) {
-    LabelledCrfGraph lg = random_graph(truth, 6, 0.6, false, rng, "scene" + std::to_string(g % 6));
-    lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
-    out.push_back(std::move(lg));
-  }
-  return out;
+  return testing::sampled_graphs(truth, count, 6, 0.6, false, 6, rng);
 }
 
 SelectionOptions small_grid() {
@@ -250,13 +242,7 @@ std::vector<LabelledCrfGraph> permuted_confidence_data(int count, std::mt19937& 
   const int nf = truth.node_type(0).num_effective_features();  // f0, bias, log c0..c2
   for (int l = 0; l < 3; ++l) w[static_cast<std::size_t>(l * nf + 2 + (l + 1) % 3)] = 1.5;
   truth.set_parameters(w);
-  std::vector<LabelledCrfGraph> out;
-  for (int g = 0; g < count; ++g) {
-    LabelledCrfGraph lg = random_graph(truth, 6, 0.4, true, rng, "scene" + std::to_string(g % 6));
-    lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
-    out.push_back(std::move(lg));
-  }
-  return out;
+  return testing::sampled_graphs(truth, count, 6, 0.4, true, 6, rng);
 }
 
 TEST(ModelSelection, EachUnaryModeHasItsOwnLocalStepAndTheBetterModeWins) {

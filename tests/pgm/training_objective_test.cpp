@@ -496,10 +496,10 @@ TEST(MaxMarginObjective, ExactSolversAgreeAndAnApproximateOneGivesALowerBound) {
 // joins a random earlier one instead (trees: every objective but the
 // pseudo-likelihood is then exact or, for max-margin, has an exact MAP).
 std::vector<LabelledCrfGraph> sample_dataset(const CrfModel& truth, int count, std::mt19937& rng, bool forest = false) {
+  if (!forest) return testing::sampled_graphs(truth, count, 6, 0.5, true, 4, rng);
   std::vector<LabelledCrfGraph> out;
   for (int g = 0; g < count; ++g) {
-    LabelledCrfGraph lg = forest ? random_tree(truth, 6, true, false, rng)
-                                 : random_graph(truth, 6, 0.5, true, rng, "scene" + std::to_string(g % 4));
+    LabelledCrfGraph lg = random_tree(truth, 6, true, false, rng);
     lg.labels = exact_sample(instantiate(truth, lg.graph), rng);
     out.push_back(std::move(lg));
   }
