@@ -145,16 +145,6 @@ std::vector<Fold> inner_folds(std::span<const LabelledCrfGraph> graphs, int max_
 
 namespace {
 
-// predict() (evaluation.hpp) with the solver's buffers kept in `workspace`.
-std::vector<Assignment> predict_reusing(const CrfModel& model, std::span<const LabelledCrfGraph> graphs,
-                                        const MapSolver& solver, WorkspaceSlot& workspace) {
-  std::vector<Assignment> out;
-  out.reserve(graphs.size());
-  for (const LabelledCrfGraph& g : graphs)
-    out.push_back(solver.solve_map_reusing(instantiate(model, g.graph), workspace).assignment);
-  return out;
-}
-
 std::vector<LabelledCrfGraph> pick(std::span<const LabelledCrfGraph> graphs, const std::vector<int>& idx) {
   std::vector<LabelledCrfGraph> out;
   out.reserve(idx.size());
@@ -278,23 +268,23 @@ class Scorer {
         fit_in_place(model, d.train, objective_, trainer_, c.l2_node, c.l2_edge, standardize_);
         weights[f][k].assign(model.parameters().begin(), model.parameters().end());
         const std::vector<LabelledCrfGraph>& test = c.l2_edge == kNoEdges ? d.test_local : d.test;
-        const std::vector<Assignment> pred = predict_reusing(model, test, solver_, workspace);
-        for (std::size_t g = 0; g < test.size(); ++g)
-          for (std::size_t i = 0; i < test[g].labels.size(); ++i) {
-            if (test[g].labels[i] < 0) continue;  // unlabelled
+        // Each held-out graph instantiated once, for its MAP labels and (under
+        // the log-loss) its marginals; the solvers' buffers kept per fold.
+        for (const LabelledCrfGraph& g : test) {
+          const FactorGraph fg = instantiate(model, g.graph);
+          const Assignment pred = solver_.solve_map_reusing(fg, workspace).assignment;
+          for (std::size_t i = 0; i < g.labels.size(); ++i) {
+            if (g.labels[i] < 0) continue;  // unlabelled
             ++total[f][k];
-            correct[f][k] += pred[g][i] == test[g].labels[i];
+            correct[f][k] += pred[i] == g.labels[i];
           }
-        if (marginals_) {
-          for (const LabelledCrfGraph& g : test) {
-            const MarginalResult m =
-                marginals_->solve_marginals_reusing(instantiate(model, g.graph), marginal_workspace);
-            for (std::size_t i = 0; i < g.labels.size(); ++i) {
-              if (g.labels[i] < 0) continue;
-              double b = m.variable_beliefs[i](g.labels[i]);
-              if (!(b >= kLogLossFloor)) b = kLogLossFloor;  // NaN too
-              loss[f][k] -= std::log(b);
-            }
+          if (!marginals_) continue;
+          const MarginalResult m = marginals_->solve_marginals_reusing(fg, marginal_workspace);
+          for (std::size_t i = 0; i < g.labels.size(); ++i) {
+            if (g.labels[i] < 0) continue;
+            double b = m.variable_beliefs[i](g.labels[i]);
+            if (!(b >= kLogLossFloor)) b = kLogLossFloor;  // NaN too
+            loss[f][k] -= std::log(b);
           }
         }
       }
