@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "flag_checks.hpp"
+
 #include "anchoring/anchoring_system.hpp"
 #include "anchoring/blackboard.hpp"
 #include "anchoring/training.hpp"
@@ -56,7 +58,7 @@ void add_inference_flags(CLI::App& cmd, InferenceFlags& flags);
 /// method and the option, cli_main::UsageError for an item without '='.
 pgm::SolverSpec inference_spec(const InferenceFlags& flags);
 /// A flag default in its shortest exact form (0.3, not 0.300000).
-std::string number_text(double v);
+using flag_checks::number_text;
 // --unary-mode, --l2-node, --l2-edge; the mode is auto or a pgm::UnaryMode name
 // (pgm::check_unary_mode_choice).
 struct CrfObjectiveFlags {

@@ -8,18 +8,11 @@
 #include "pgm/crf_pipeline.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
 #include <optional>
 #include <string>
 
 namespace anchoring_app {
-
-std::string number_text(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 void add_inference_flags(CLI::App& cmd, InferenceFlags& flags) {
   cmd.add_option("--method,--inference", flags.method,

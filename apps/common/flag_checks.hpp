@@ -5,6 +5,7 @@
 // A failed check is a CLI11 ValidationError: "--flag: <what is wrong>".
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
@@ -13,6 +14,14 @@
 #include <CLI/CLI.hpp>
 
 namespace flag_checks {
+
+/// `v` as a flag takes it, in the shortest form that reads back to it
+/// ("0.001", "1").
+inline std::string number_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 /// The value of `text` when it is a finite number (no nan, inf or overflow).
 inline std::optional<double> finite_value(const std::string& text) {

@@ -4,7 +4,6 @@
 // --select-score and --select-marginals (docs/pgm/training.md,
 // "Hyperparameter selection").
 
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,13 +15,6 @@
 #include "pgm/selection_result.hpp"
 
 namespace selection_flags {
-
-/// A strength as the flags take it ("0.001", "1").
-inline std::string strength_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 /// Where the flags store their values.
 struct Targets {
@@ -52,7 +44,7 @@ inline void add(CLI::App& cmd, Targets t, const std::string& labels, const std::
          },
          "The strengths --select-rule prefer-default keeps unless the inner folds clearly prefer others, NODE,EDGE "
          "(default " +
-             strength_text(defaults.l2_node) + "," + strength_text(defaults.l2_edge) + ")")
+             flag_checks::number_text(defaults.l2_node) + "," + flag_checks::number_text(defaults.l2_edge) + ")")
       ->delimiter(',')
       ->check(flag_checks::finite_non_negative());
   cmd.add_option("--select-score", t.score,
