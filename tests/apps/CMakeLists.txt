@@ -111,6 +111,13 @@ if(TARGET pgm_app AND TARGET anchoring_app)
                    -DDIR=${CMAKE_CURRENT_BINARY_DIR}/output_safety
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/output_safety.cmake)
 endif()
+if(TARGET anchoring_app AND Python3_EXECUTABLE)
+  add_test(NAME scripts_make_desk_scenes_writes_scenes_import_kth_reads
+           COMMAND ${CMAKE_COMMAND} -DANCHORING=$<TARGET_FILE:anchoring_app> -DPYTHON=${Python3_EXECUTABLE}
+                   -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/make_desk_scenes.py
+                   -DDIR=${CMAKE_CURRENT_BINARY_DIR}/desk_scenes
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/desk_scenes.cmake)
+endif()
 if(TARGET pgm_app AND TARGET anchoring_app)
   add_test(NAME apps_reject_nan_and_negative_numeric_flags
            COMMAND ${CMAKE_COMMAND} -DPGM=$<TARGET_FILE:pgm_app> -DANCHORING=$<TARGET_FILE:anchoring_app>
