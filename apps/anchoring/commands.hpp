@@ -57,18 +57,21 @@ void add_inference_flags(CLI::App& cmd, InferenceFlags& flags);
 /// The method and options the flags name; throws pgm::OptionsError naming the
 /// method and the option, cli_main::UsageError for an item without '='.
 pgm::SolverSpec inference_spec(const InferenceFlags& flags);
-/// A flag default in its shortest exact form (0.3, not 0.300000).
-using flag_checks::number_text;
+/// The library's training defaults, which the flags' defaults read.
+inline const anchoring::AnchoringTrainingOptions& default_training_options() {
+  static const anchoring::AnchoringTrainingOptions defaults;
+  return defaults;
+}
 // --unary-mode, --l2-node, --l2-edge; the mode is auto or a pgm::UnaryMode name
 // (pgm::check_unary_mode_choice).
 struct CrfObjectiveFlags {
   std::string unary_mode = pgm::kDefaultUnaryMode;  // both modes of AnchoringTrainingOptions::unary_modes
-  std::string crf_graphs = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.graphs);
-  std::string crf_sharing = anchoring::to_string(anchoring::AnchoringTrainingOptions{}.sharing.front());
-  // A number, or auto (inner cross-validation); the defaults are those of
-  // anchoring::default_crf_objective(), the one place they are set.
-  std::string l2_node = number_text(anchoring::default_crf_objective().l2_node);
-  std::string l2_edge = number_text(anchoring::default_crf_objective().l2_edge);
+  std::string crf_graphs = anchoring::to_string(default_training_options().graphs);
+  std::string crf_sharing = anchoring::to_string(default_training_options().sharing.front());
+  // A number, or auto (inner cross-validation, the default shared with `pgm
+  // train`: pgm::kDefaultL2Strength).
+  std::string l2_node = pgm::kDefaultL2Strength;
+  std::string l2_edge = pgm::kDefaultL2Strength;
   int inner_folds = pgm::SelectionOptions{}.folds;
   std::string select_rule = pgm::to_string(anchoring::default_crf_selection().rule);
   pgm::DefaultStrengths select_default = anchoring::default_crf_selection().default_strengths;

@@ -46,12 +46,12 @@ const FoldData& fold_data() {
   return d;
 }
 
-// Arg: 1 = selection by inner cross-validation (default_crf_selection()),
-// 0 = the fixed strengths of default_crf_objective() (the default).
+// Arg: 1 = selection by inner cross-validation (default_crf_selection(), the
+// default), 0 = the fixed strengths of default_crf_objective().
 void BM_AnchoringTrainingFold(benchmark::State& state) {
   const FoldData& d = fold_data();
   anchoring::AnchoringTrainingOptions options;
-  if (state.range(0) == 1) options.selection = anchoring::default_crf_selection();
+  if (state.range(0) == 0) options.selection.reset();
   anchoring::AnchoringModel model;
   for (auto _ : state) {
     model = anchoring::train_anchoring_model(d.data, options);

@@ -204,36 +204,46 @@ TEST_F(EndToEnd, ContextImprovesOnTheLocalRecogniser) {
   std::printf("%d tracks: CRF %d right, local %d\n", tracks, crf, local);
 }
 
-// By default the CRF is trained with the studied fixed strengths (only the
-// unary mode is chosen, on one-point grids); with a selection they are
-// chosen by inner cross-validation over the training scenes only, and the
-// model records the choice.
-TEST_F(EndToEnd, CrfStrengthsAreFixedByDefaultAndChosenInsideTheTrainingScenesWhenAsked) {
-  ASSERT_TRUE(model_->crf_training.has_value());
-  EXPECT_EQ(model_->crf_training->l2_node, default_crf_objective().l2_node);
-  EXPECT_EQ(model_->crf_training->l2_edge, default_crf_objective().l2_edge);
-  EXPECT_EQ(AnchoringTrainingOptions{}.unary_modes.size(), 2u) << "pgm::kDefaultUnaryMode, auto";
-  ASSERT_TRUE(model_->crf_training->selection.has_value());
-  for (const pgm::SelectionCandidate& c : model_->crf_training->selection->candidates) {
-    EXPECT_EQ(c.l2_node, default_crf_objective().l2_node);
-    if (c.l2_edge != pgm::kNoEdges) EXPECT_EQ(c.l2_edge, default_crf_objective().l2_edge);
+// By default the CRF's strengths are chosen by inner cross-validation over
+// the training scenes only, over the whole grid with "no edges" (as `pgm
+// train`'s), and the model records the choice; given as numbers with one
+// unary mode, they are trained as given, with no selection.
+TEST_F(EndToEnd, CrfStrengthsAreChosenInsideTheTrainingScenesByDefaultAndFixedWhenGiven) {
+  EXPECT_EQ(std::string(pgm::kDefaultL2Strength), "auto");
+  const AnchoringTrainingOptions defaults;
+  ASSERT_TRUE(defaults.selection.has_value());
+  EXPECT_EQ(defaults.selection->max_graphs, default_crf_selection().max_graphs);
+  EXPECT_EQ(defaults.selection->rule, pgm::SelectionRule::kBest);
+  ASSERT_TRUE(model_->crf_training && model_->crf_training->selection);
+  const pgm::SelectionResult& sel = *model_->crf_training->selection;
+  const pgm::SelectionCandidate* best = sel.best();
+  ASSERT_NE(best, nullptr) << sel.note;
+  EXPECT_EQ(sel.folds, std::min(5, small_dataset().scenes - kHeldOut));
+  EXPECT_EQ(model_->crf_training->l2_node, best->l2_node);
+  EXPECT_EQ(model_->crf_training->l2_edge, best->l2_edge);
+  std::set<double> node_strengths, edge_strengths;
+  for (const pgm::SelectionCandidate& c : sel.candidates) {
+    node_strengths.insert(c.l2_node);
+    edge_strengths.insert(c.l2_edge);
+    EXPECT_LE(c.accuracy(), best->accuracy());
   }
+  const pgm::HyperparameterGrid grid;
+  EXPECT_EQ(node_strengths, std::set<double>(grid.l2_node.begin(), grid.l2_node.end()));
+  std::set<double> edges(grid.l2_edge.begin(), grid.l2_edge.end());
+  edges.insert(pgm::kNoEdges);
+  EXPECT_EQ(edge_strengths, edges);
 
   const TrainingData data = training_scenes_every_fourth_frame();
   AnchoringTrainingOptions options;
   options.objective.num_threads = 1;
   options.trainer.max_evaluations = 100;
-  options.selection = default_crf_selection();
-  options.selection->num_threads = 1;
+  options.unary_modes = {pgm::UnaryMode::kConfidenceFeatures};
+  options.selection.reset();
   const AnchoringModel m = train_anchoring_model(data, options);
-  ASSERT_TRUE(m.crf_training && m.crf_training->selection);
-  const pgm::SelectionResult& sel = *m.crf_training->selection;
-  const pgm::SelectionCandidate* best = sel.best();
-  ASSERT_NE(best, nullptr) << sel.note;
-  EXPECT_EQ(sel.folds, std::min(5, small_dataset().scenes - kHeldOut));
-  EXPECT_EQ(m.crf_training->l2_node, best->l2_node);
-  EXPECT_EQ(m.crf_training->l2_edge, best->l2_edge);
-  for (const pgm::SelectionCandidate& c : sel.candidates) EXPECT_LE(c.accuracy(), best->accuracy());
+  ASSERT_TRUE(m.crf_training.has_value());
+  EXPECT_FALSE(m.crf_training->selection.has_value());
+  EXPECT_EQ(m.crf_training->l2_node, default_crf_objective().l2_node);
+  EXPECT_EQ(m.crf_training->l2_edge, default_crf_objective().l2_edge);
 }
 
 // A choice of unary modes is made by the selection, each mode with its own
@@ -243,6 +253,7 @@ TEST_F(EndToEnd, AChoiceOfUnaryModesIsMadeInsideTheTrainingScenes) {
   AnchoringTrainingOptions options;
   options.objective.num_threads = 1;
   options.trainer.max_evaluations = 100;
+  options.selection.reset();
   EXPECT_EQ(options.unary_modes,
             (std::vector<pgm::UnaryMode>{pgm::UnaryMode::kConfidenceScaled, pgm::UnaryMode::kConfidenceFeatures}));
   // Without a selection, the choice is made on one-point grids of the

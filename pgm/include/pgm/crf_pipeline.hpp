@@ -37,6 +37,12 @@ namespace pgm {
 /// defaults of the two programs").
 inline constexpr const char* kDefaultUnaryMode = "auto";
 
+/// The L2 strengths `pgm train` / `crossval` and `anchoring train` /
+/// `evaluate` share by default (--l2-node, --l2-edge): chosen by inner
+/// cross-validation over the grid, with the `best` rule (docs/pgm/training.md,
+/// "Learning defaults of the two programs").
+inline constexpr const char* kDefaultL2Strength = "auto";
+
 /// How a CRF is built and trained; the fields are the flags of `pgm train`
 /// and `pgm crossval` (--unary-mode is unary_mode, --ties default_tie,
 /// --tie ties, --l2-grid-node grid_l2_node, ...).
@@ -63,8 +69,8 @@ struct CrfTrainOptions {
   /// Both strengths at once (no selection); when empty, l2_node and l2_edge apply.
   std::optional<double> l2;
   /// A number, or "auto" (chosen by inner cross-validation over a grid).
-  std::string l2_node = "auto";
-  std::string l2_edge = "auto";
+  std::string l2_node = kDefaultL2Strength;
+  std::string l2_edge = kDefaultL2Strength;
   /// Edge tie variants the selection chooses among, KIND or KIND/BIASKIND;
   /// needs l2_edge "auto".
   std::vector<std::string> select_ties;

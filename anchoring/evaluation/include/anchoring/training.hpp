@@ -87,17 +87,17 @@ void collect_pipeline_graphs(RecordingReader& reader, const AnchoringModel& mode
                              std::vector<pgm::LabelledCrfGraph>& out);
 
 /// The CRF objective the system trains with: pgm's defaults except L2 1e-3
-/// on the unary weights and 1 on the pairwise weights. 0.3 came from a study
-/// of Eq. 7 on seeds 1 and 2; with the log-confidence unary, 1 was better
-/// than 0.1 and 0.3 on each of the study datasets of seeds 101 and 3 (never
-/// reported; docs/anchoring/pipeline.md). Selecting the strengths by inner
-/// cross-validation instead (AnchoringTrainingOptions::selection) was not
-/// better on the study seeds 1 and 3 (docs/anchoring/pipeline.md), so fixed
-/// strengths are the default (`pgm train` selects them by default:
-/// docs/pgm/training.md, "Learning defaults of the two programs").
+/// on the unary weights and 1 on the pairwise weights, the strengths used
+/// when none is selected (AnchoringTrainingOptions::selection empty, or both
+/// given as numbers) and those `--select-rule prefer-default` keeps. 1 was
+/// better than 0.1 and 0.3 with the log-confidence unary on each of the
+/// study datasets of seeds 101 and 3 (never reported;
+/// docs/anchoring/pipeline.md). They are no longer the default: like `pgm
+/// train`, the system selects its strengths by inner cross-validation
+/// (docs/pgm/training.md, "Learning defaults of the two programs").
 pgm::ObjectiveOptions default_crf_objective();
 
-/// How the system selects its CRF's L2 strengths when asked (`--l2-node
+/// How the system selects its CRF's L2 strengths (by default, `--l2-node
 /// auto --l2-edge auto`): pgm's defaults (5 inner
 /// folds by scene, the documented grid) with each inner fold training on at
 /// most 500 scene graphs taken evenly, as consecutive frames are alike (on
@@ -135,13 +135,14 @@ struct AnchoringTrainingOptions {
   /// the first is trained.
   std::vector<CrfSharing> sharing = {CrfSharing::kPaper};
   pgm::ObjectiveOptions objective = default_crf_objective();
+  /// When set (the default, default_crf_selection(), as `pgm train`'s
+  /// pgm::kDefaultL2Strength), the L2 strengths of the CRF are chosen by
+  /// inner cross-validation over the training scenes
+  /// (pgm/model_selection.hpp); its grid's l2_node / l2_edge may be
+  /// one-point grids (with_fixed_strengths). Empty: those of `objective`
+  /// (with the unary modes chosen on one-point grids).
+  std::optional<pgm::SelectionOptions> selection = default_crf_selection();
   pgm::TrainerOptions trainer;
-  /// When set, the L2 strengths of the CRF are chosen by inner
-  /// cross-validation over the training scenes (pgm/model_selection.hpp;
-  /// default_crf_selection() is the system's setting); its grid's l2_node /
-  /// l2_edge may be one-point grids. Empty (the default): those of
-  /// `objective` (with the unary modes chosen on one-point grids).
-  std::optional<pgm::SelectionOptions> selection;
   /// The MAP method that scores the selection's candidates (the system's
   /// default inference method).
   pgm::SolverSpec selection_method;
