@@ -158,7 +158,8 @@ void apply_crf_objective_flags(const CrfObjectiveFlags& flags, anchoring::Anchor
 namespace anchoring_app {
 
 void print_crf_selection(const std::optional<pgm::SelectionResult>& selection, double l2_node, double l2_edge) {
-  const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : std::to_string(v); };
+  // Strengths in their shortest exact form, as `pgm train` prints them.
+  const auto text = [](double v) { return v == pgm::kNoEdges ? std::string("no edges") : flag_checks::number_text(v); };
   if (selection && selection->chosen >= 0) {
     const bool with_se = selection->rule != pgm::SelectionRule::kBest;
     const bool log_loss = selection->score == pgm::SelectionScore::kLogLoss;
