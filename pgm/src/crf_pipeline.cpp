@@ -199,11 +199,17 @@ SelectedModel fit_crf(const CrfSchema& schema, const CrfTrainOptions& f, std::sp
   } else {
     for (const std::string& v : f.select_ties) ties.emplace_back(v, v);
   }
-  const std::vector<std::string> modes = crf_unary_modes(f);
+  // Without confidences in the graphs the unary modes agree, and only the
+  // first is trained (unary_modes_to_compare); the names keep the mode.
+  const std::vector<std::string> asked = crf_unary_modes(f);
+  std::vector<UnaryMode> parsed;
+  for (const std::string& mode : asked) parsed.push_back(parse_unary_mode(mode));
+  std::vector<std::string> modes;
+  for (UnaryMode mode : unary_modes_to_compare(parsed, graphs)) modes.push_back(to_string(mode));
   std::vector<ModelVariant> variants;
   for (const std::string& mode : modes) {
     for (const auto& [name, spec] : ties) {
-      const std::string variant = modes.size() > 1 ? mode + ":" + name : name;
+      const std::string variant = asked.size() > 1 ? mode + ":" + name : name;
       if (spec.empty()) {
         variants.push_back({variant, build_crf_model(schema, f, {}, {}, mode)});
       } else {

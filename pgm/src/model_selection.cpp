@@ -537,4 +537,14 @@ SelectedModel train_selected(std::span<const ModelVariant> variants, std::span<c
   return out;
 }
 
+std::vector<UnaryMode> unary_modes_to_compare(std::span<const UnaryMode> modes,
+                                              std::span<const LabelledCrfGraph> graphs) {
+  const bool confidences = std::any_of(graphs.begin(), graphs.end(), [](const LabelledCrfGraph& g) {
+    return std::any_of(g.graph.nodes.begin(), g.graph.nodes.end(),
+                       [](const CrfNode& n) { return !n.confidence.empty(); });
+  });
+  if (confidences || modes.empty()) return {modes.begin(), modes.end()};
+  return {modes.front()};
+}
+
 }  // namespace pgm

@@ -288,6 +288,18 @@ TEST_F(EndToEnd, AChoiceOfUnaryModesIsMadeInsideTheTrainingScenes) {
                                                                              : pgm::UnaryMode::kConfidenceScaled;
   EXPECT_EQ(m.crf.node_type(0).unary_mode, chosen);
 
+  // Without confidences (the evaluation's CRF+A) the modes agree, and only
+  // the first is trained.
+  TrainingData no_confidences = data;
+  for (pgm::LabelledCrfGraph& g : no_confidences.graphs)
+    for (pgm::CrfNode& n : g.graph.nodes) n.confidence.clear();
+  const AnchoringModel context_only = train_anchoring_model(no_confidences, options);
+  ASSERT_TRUE(context_only.crf_training && context_only.crf_training->selection);
+  names.clear();
+  for (const pgm::SelectionCandidate& c : context_only.crf_training->selection->candidates) names.push_back(c.variant);
+  EXPECT_EQ(names, (std::vector<std::string>{"", "confidence_scaled:paper"}));
+  EXPECT_EQ(context_only.crf.node_type(0).unary_mode, pgm::UnaryMode::kConfidenceScaled);
+
   AnchoringTrainingOptions given = options;
   given.unary_modes = {chosen};
   given.selection.reset();

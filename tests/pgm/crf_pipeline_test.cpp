@@ -203,6 +203,59 @@ TEST(CrfPipeline, AutoUnaryModeSelectsAmongTheTwoConfidenceModes) {
   EXPECT_FALSE(train_crf(dataset(), o, "test.crfd").training.selection);
 }
 
+// Without confidences every unary mode scores w_l . f: confidence_scaled and
+// confidence_features train the same energies (checked on every assignment
+// of every graph), so `auto` trains the first mode only, under its name; one
+// node with confidences brings the comparison back.
+TEST(CrfPipeline, WithoutConfidencesTheUnaryModesAgreeAndAutoTrainsOnlyTheFirst) {
+  CrfDataset ds = dataset();
+  for (LabelledCrfGraph& g : ds.graphs)
+    for (CrfNode& n : g.graph.nodes) n.confidence.clear();
+  CrfTrainOptions o;
+  o.threads = 1;
+  o.l2 = 0.05;
+  o.unary_mode = "confidence_scaled";
+  const CrfModel scaled = train_crf(ds, o, "test.crfd").model;
+  o.unary_mode = "confidence_features";
+  const CrfModel features = train_crf(ds, o, "test.crfd").model;
+  int assignments = 0;
+  for (const LabelledCrfGraph& g : crf_training_set(ds, o).graphs) {
+    const FactorGraph a = instantiate(scaled, g.graph);
+    const FactorGraph b = instantiate(features, g.graph);
+    Assignment x(static_cast<std::size_t>(a.num_variables()), 0);
+    for (;;) {
+      EXPECT_NEAR(a.energy(x), b.energy(x), 1e-9);
+      ++assignments;
+      int v = 0;
+      while (v < a.num_variables() && ++x[static_cast<std::size_t>(v)] == a.cardinality(v))
+        x[static_cast<std::size_t>(v++)] = 0;
+      if (v == a.num_variables()) break;
+    }
+  }
+  EXPECT_EQ(assignments, 6 * 3 * 3 * 2);
+
+  o.unary_mode = "auto";
+  const SelectedModel fitted = train_crf(ds, o, "test.crfd");
+  ASSERT_TRUE(fitted.training.selection);
+  std::vector<std::string> names;
+  for (const SelectionCandidate& c : fitted.training.selection->candidates) names.push_back(c.variant);
+  // The local candidate of a single node-type variant is unnamed, "(local)".
+  EXPECT_EQ(names, (std::vector<std::string>{"", "confidence_scaled:potts/symmetric"}));
+  EXPECT_EQ(fitted.variant, "confidence_scaled:potts/symmetric");
+  const auto p = fitted.model.parameters();
+  const auto q = scaled.parameters();
+  ASSERT_EQ(p.size(), q.size());
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], q[i], 1e-9) << "weight " << i;
+
+  ds.graphs[0].graph.nodes[0].confidence = {0.7, 0.2, 0.1};
+  EXPECT_EQ(train_crf(ds, o, "test.crfd").training.selection->candidates.size(), 4u);
+  const std::vector<UnaryMode> both{UnaryMode::kConfidenceScaled, UnaryMode::kConfidenceFeatures};
+  EXPECT_EQ(unary_modes_to_compare(both, ds.graphs), both);
+  EXPECT_EQ(unary_modes_to_compare(both, std::span<const LabelledCrfGraph>(ds.graphs).subspan(1)),
+            std::vector<UnaryMode>{UnaryMode::kConfidenceScaled});
+  EXPECT_TRUE(unary_modes_to_compare({}, ds.graphs).empty());
+}
+
 TEST(CrfPipeline, PredictorPicksMarginalsAsThePredictCommand) {
   EXPECT_EQ(CrfPredictor(CrfPredictOptions{"junction-tree", "", {}}).marginals_method(), "junction-tree");
   EXPECT_EQ(CrfPredictor(CrfPredictOptions{"icm", "", {}}).marginals_method(), "");

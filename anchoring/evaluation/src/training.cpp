@@ -350,8 +350,9 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   if (selection) {
     // Each unary mode with each sharing; a variant is named by its sharing,
     // prefixed by its unary mode when there is a choice of modes.
+    // Graphs without confidences (CRF+A) need one unary mode: the modes agree there.
     std::vector<pgm::ModelVariant> variants;
-    for (pgm::UnaryMode mode : options.unary_modes)
+    for (pgm::UnaryMode mode : pgm::unary_modes_to_compare(options.unary_modes, data.graphs))
       for (CrfSharing s : options.sharing)
         variants.push_back({options.unary_modes.size() > 1 ? pgm::to_string(mode) + ":" + to_string(s) : to_string(s),
                             make_crf_model(data.categories, mode, s)});

@@ -113,6 +113,15 @@ SelectionResult select_hyperparameters(std::span<const ModelVariant> variants, s
                                        const MapSolver& solver, const SelectionOptions& options,
                                        bool standardize = true);
 
+/// The unary modes a choice among `modes` has to compare on `graphs`: all
+/// of them, or only the first when no node of the graphs carries a
+/// confidence vector. Without confidences every unary mode scores w_l . f
+/// (confidence_features' log-confidence features are all zero, and their
+/// weights stay at zero), so the modes train the same scores and tie on
+/// every candidate, where the first one is picked.
+std::vector<UnaryMode> unary_modes_to_compare(std::span<const UnaryMode> modes,
+                                              std::span<const LabelledCrfGraph> graphs);
+
 /// A trained model with how it was chosen.
 struct SelectedModel {
   CrfModel model;
