@@ -19,6 +19,23 @@ function(expect_match text regex)
   endif()
 endfunction()
 
+# match_groups(TEXT REGEX WHAT OUT...): the first match of REGEX in TEXT,
+# its groups 1, 2, ... into the OUT variables in order (a name may be "-"
+# for a group not wanted); fails with the message WHAT when there is none.
+function(match_groups text regex what)
+  string(REGEX MATCH "${regex}" found "${text}")
+  if(NOT found)
+    message(FATAL_ERROR "${what}")
+  endif()
+  set(group 1)
+  foreach(out IN LISTS ARGN)
+    if(NOT out STREQUAL "-")
+      set(${out} "${CMAKE_MATCH_${group}}" PARENT_SCOPE)
+    endif()
+    math(EXPR group "${group} + 1")
+  endforeach()
+endfunction()
+
 function(expect_no_match text regex)
   if(text MATCHES "${regex}")
     message(FATAL_ERROR "expected no match of '${regex}' in:\n${text}")

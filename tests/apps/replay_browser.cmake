@@ -157,12 +157,10 @@ set(page_file replay.html)
 
 # Sets `frame` to the frame the page drew and `ids` to the sorted anchor ids.
 function(drawn_anchors dom frame ids)
-  string(REGEX MATCH "<div id=\"drawn\" data-frame=\"([0-9]*)\">([^<]*)</div>" drawn "${dom}")
-  if(NOT drawn)
-    message(FATAL_ERROR "the replay page did not report what it drew")
-  endif()
-  set(${frame} "${CMAKE_MATCH_1}" PARENT_SCOPE)
-  string(REPLACE " " ";" list "${CMAKE_MATCH_2}")
+  match_groups("${dom}" "<div id=\"drawn\" data-frame=\"([0-9]*)\">([^<]*)</div>"
+               "the replay page did not report what it drew" drawn_frame drawn_ids)
+  set(${frame} "${drawn_frame}" PARENT_SCOPE)
+  string(REPLACE " " ";" list "${drawn_ids}")
   list(SORT list COMPARE NATURAL)
   set(${ids} "${list}" PARENT_SCOPE)
 endfunction()

@@ -5,11 +5,9 @@ include(${CMAKE_CURRENT_LIST_DIR}/cli_checks.cmake)
 # replay_data(PAGE JSON_OUT): the JSON of PAGE's (replay.html's text)
 # replay-data script; fails when the page has none.
 function(replay_data page json_out)
-  string(REGEX MATCH "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>" found "${page}")
-  if(NOT found)
-    message(FATAL_ERROR "replay.html holds no replay-data script")
-  endif()
-  set(${json_out} "${CMAKE_MATCH_1}" PARENT_SCOPE)
+  match_groups("${page}" "<script type=\"application/json\" id=\"replay-data\">([^<]*)</script>"
+               "replay.html holds no replay-data script" json)
+  set(${json_out} "${json}" PARENT_SCOPE)
 endfunction()
 
 #
@@ -100,9 +98,7 @@ endfunction()
 # page_element(DOM ID OUT): OUT is the text of DOM's <div> or <span> with id
 # ID; fails when there is none.
 function(page_element dom id out)
-  string(REGEX MATCH "<(div|span) id=\"${id}\"[^>]*>([^<]*)</(div|span)>" found "${dom}")
-  if(NOT found)
-    message(FATAL_ERROR "the replay page has no element #${id}")
-  endif()
-  set(${out} "${CMAKE_MATCH_2}" PARENT_SCOPE)
+  match_groups("${dom}" "<(div|span) id=\"${id}\"[^>]*>([^<]*)</(div|span)>" "the replay page has no element #${id}" -
+               text)
+  set(${out} "${text}" PARENT_SCOPE)
 endfunction()

@@ -93,6 +93,11 @@ std::vector<LabelledCrfGraph> sampled(const CrfModel& truth, int count, std::mt1
   return testing::sampled_graphs(truth, count, 6, 0.6, false, 6, rng);
 }
 
+// One variant: the linear unary and full edge matrices of the truths above.
+std::vector<ModelVariant> full_variant() {
+  return {{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+}
+
 SelectionOptions small_grid() {
   SelectionOptions o;
   o.grid.l2_node = {1e-2, 1.0};
@@ -170,7 +175,7 @@ TEST(ModelSelection, ScoresAreThoseOfTrainingAndTestingEachInnerFold) {
 TEST(ModelSelection, ContextThatDecidesIsKeptAndTheResultDoesNotDependOnThreads) {
   std::mt19937 rng(3);
   const auto graphs = sampled(context_truth(), 48, rng);
-  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const std::vector<ModelVariant> variants = full_variant();
   const auto icm = make_map_solver(Method::kIcm);
   SelectionOptions one = small_grid();
   one.num_threads = 1;
@@ -195,7 +200,7 @@ TEST(ModelSelection, EdgesThatCarryNothingLoseToTheLocalModel) {
   }
   truth.set_parameters(w);
   const auto graphs = sampled(truth, 30, rng);
-  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const std::vector<ModelVariant> variants = full_variant();
   const auto icm = make_map_solver(Method::kIcm);
   SelectionOptions o = small_grid();
   o.grid.l2_edge = {1e-3, 1e-2};  // only weak edge regularisation competes with no edges
@@ -288,7 +293,7 @@ TEST(ModelSelection, EachUnaryModeHasItsOwnLocalStepAndTheBetterModeWins) {
 TEST(ModelSelection, OneGraphCannotBeSelectedAndSaysSo) {
   std::mt19937 rng(9);
   const auto graphs = sampled(context_truth(), 1, rng);
-  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const std::vector<ModelVariant> variants = full_variant();
   const auto icm = make_map_solver(Method::kIcm);
   ObjectiveOptions po;
   po.l2_node = 0.5;
@@ -302,7 +307,7 @@ TEST(ModelSelection, OneGraphCannotBeSelectedAndSaysSo) {
 }
 
 TEST(ModelSelection, BadOptionsAreRefused) {
-  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const std::vector<ModelVariant> variants = full_variant();
   const auto icm = make_map_solver(Method::kIcm);
   std::mt19937 rng(1);
   const auto graphs = sampled(context_truth(), 4, rng);
@@ -515,7 +520,7 @@ TEST(SelectionRule, NamesParseAndBadNamesAreRefused) {
 TEST(ModelSelection, OneSeChoosesAsTheRuleSaysAtEachStep) {
   std::mt19937 rng(21);
   const auto graphs = sampled(context_truth(), 36, rng);
-  const std::vector<ModelVariant> variants{{"full", small_model(3, 1, 1, UnaryMode::kLinear, TieKind::kFull)}};
+  const std::vector<ModelVariant> variants = full_variant();
   const auto icm = make_map_solver(Method::kIcm);
   SelectionOptions o = small_grid();
   o.grid.l2_node = {1e-3, 1e-2, 0.1, 1.0};
