@@ -241,7 +241,7 @@ EvaluationResults run_evaluation(const std::filesystem::path& dataset, const Eva
     TrainingData train_context = train;
     for (auto& g : train_context.graphs)
       for (auto& node : g.graph.nodes) node.confidence.clear();
-    const pgm::CrfModel context_crf = train_anchoring_model(train_context, options.training).crf;
+    const pgm::CrfModel context_crf = train_anchoring_crf(train_context, options.training).crf;
 
     // Table 4: one SVM per feature set on the other scenes, scored on this one.
     const auto& test_all = per_scene[static_cast<std::size_t>(fold)].similarity;

@@ -331,6 +331,12 @@ pgm::SelectionOptions with_fixed_strengths(pgm::SelectionOptions base, std::opti
 }
 
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options) {
+  AnchoringModel m = train_anchoring_crf(data, options);
+  m.similarity = train_similarity_model(data, options);
+  return m;
+}
+
+AnchoringModel train_anchoring_crf(const TrainingData& data, const AnchoringTrainingOptions& options) {
   if (data.categories.empty()) throw std::invalid_argument("training: no categories (no recording read)");
   if (data.graphs.empty())
     throw std::invalid_argument("training: the recordings gave no scene graph with a true object");
@@ -364,7 +370,6 @@ AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTr
   } else {
     m.crf_training = pgm::train(m.crf, data.graphs, options.objective, options.trainer, true);
   }
-  m.similarity = train_similarity_model(data, options);
   return m;
 }
 

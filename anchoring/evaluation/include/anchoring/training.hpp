@@ -158,6 +158,10 @@ struct AnchoringTrainingOptions {
 /// when a part has no usable data.
 AnchoringModel train_anchoring_model(const TrainingData& data, const AnchoringTrainingOptions& options);
 
+/// The CRF part of train_anchoring_model alone (`crf`, `crf_training`, the
+/// categories and ranges); `similarity` is left untrained.
+AnchoringModel train_anchoring_crf(const TrainingData& data, const AnchoringTrainingOptions& options);
+
 /// The similarity SVM alone, from data.similarity (as train_anchoring_model).
 SimilarityModel train_similarity_model(const TrainingData& data, const AnchoringTrainingOptions& options);
 
